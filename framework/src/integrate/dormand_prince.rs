@@ -1,0 +1,303 @@
+//! Dormand-Prince 5(4): adaptive explicit Runge-Kutta with dense output.
+//!
+//! Seven stages (the last reused as the first of the next step, "first same as last"), a
+//! fifth-order solution, an embedded fourth-order error estimate, and a fourth-order
+//! continuous extension for output between steps (Hairer, Norsett and Wanner, Solving ODEs I,
+//! Sec. II.5 and II.6). Step control: err = RMS_i(e_i / (atol + rtol max(|x_i|, |x_new,i|))),
+//! accept when err <= 1, h_new = h min(5, max(0.2, 0.9 err^(-1/5))).
+
+use super::{check_dimension, evaluate, Counters, IntegrationError, Integrator, Stepper};
+use crate::model::VectorField;
+
+/// Adaptive Dormand-Prince 5(4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DormandPrince {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Initial step; `None` chooses one from the problem (Hairer's heuristic).
+    pub initial_step: Option<f64>,
+    /// Largest allowed step; `None` for no limit.
+    pub max_step: Option<f64>,
+}
+
+impl DormandPrince {
+    /// Tolerances `rtol`, `atol`; initial and largest step chosen automatically.
+    pub fn new(rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol,
+            initial_step: None,
+            max_step: None,
+        }
+    }
+}
+
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+];
+/// Fifth-order weights minus embedded fourth-order weights.
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+/// Coefficients of the continuous extension.
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
+struct DormandPrinceStepper {
+    options: DormandPrince,
+    t: f64,
+    t_previous: f64,
+    h: f64,
+    x: Vec<f64>,
+    x_previous: Vec<f64>,
+    /// Stage derivatives; k[0] is f at the current point (first same as last).
+    k: [Vec<f64>; 7],
+    stage: Vec<f64>,
+    candidate: Vec<f64>,
+    /// Dense-output coefficients of the last accepted step.
+    dense: [Vec<f64>; 4],
+    counters: Counters,
+}
+
+impl Integrator for DormandPrince {
+    fn name(&self) -> &'static str {
+        "dormand-prince"
+    }
+
+    fn stepper(
+        &self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t0: f64,
+        x0: &[f64],
+    ) -> Result<Box<dyn Stepper>, IntegrationError> {
+        for (option, value) in [("rtol", self.rtol), ("atol", self.atol)] {
+            if !(value.is_finite() && value > 0.0 && value < 1.0) {
+                return Err(IntegrationError::InvalidOption {
+                    option,
+                    value,
+                    reason: "tolerances must lie in (0, 1)",
+                });
+            }
+        }
+        for (option, value) in [("initial_step", self.initial_step), ("max_step", self.max_step)] {
+            if let Some(value) = value {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(IntegrationError::InvalidOption {
+                        option,
+                        value,
+                        reason: "a step size must be positive and finite",
+                    });
+                }
+            }
+        }
+        check_dimension(field, x0)?;
+        let n = x0.len();
+        let zeros = || vec![0.0; n];
+        let mut stepper = DormandPrinceStepper {
+            options: *self,
+            t: t0,
+            t_previous: t0,
+            h: 0.0,
+            x: x0.to_vec(),
+            x_previous: x0.to_vec(),
+            k: [zeros(), zeros(), zeros(), zeros(), zeros(), zeros(), zeros()],
+            stage: zeros(),
+            candidate: zeros(),
+            dense: [x0.to_vec(), zeros(), zeros(), zeros()],
+            counters: Counters::default(),
+        };
+        evaluate(field, x0, p, t0, &mut stepper.k[0])?;
+        stepper.counters.evaluations = 1;
+        stepper.h = match self.initial_step {
+            Some(h) => h,
+            None => stepper.initial_step(field, p)?,
+        };
+        Ok(Box::new(stepper))
+    }
+}
+
+impl DormandPrinceStepper {
+    fn scale(&self, a: f64, b: f64) -> f64 {
+        self.options.atol + self.options.rtol * a.abs().max(b.abs())
+    }
+
+    /// Hairer's starting step: h0 from |x| / |f|, refined by a trial Euler step.
+    fn initial_step(&mut self, field: &dyn VectorField, p: &[f64]) -> Result<f64, IntegrationError> {
+        let n = self.x.len() as f64;
+        let rms = |v: &dyn Fn(usize) -> f64| {
+            ((0..self.x.len()).map(|i| v(i).powi(2)).sum::<f64>() / n).sqrt()
+        };
+        let d0 = rms(&|i| self.x[i] / self.scale(self.x[i], self.x[i]));
+        let d1 = rms(&|i| self.k[0][i] / self.scale(self.x[i], self.x[i]));
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        for i in 0..self.x.len() {
+            self.stage[i] = self.x[i] + h0 * self.k[0][i];
+        }
+        let (first, rest) = self.k.split_at_mut(1);
+        evaluate(field, &self.stage, p, self.t + h0, &mut rest[0])?;
+        self.counters.evaluations += 1;
+        let (atol, rtol) = (self.options.atol, self.options.rtol);
+        let d2 = ((0..self.x.len())
+            .map(|i| ((rest[0][i] - first[0][i]) / (atol + rtol * self.x[i].abs())).powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt()
+            / h0;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(0.2)
+        };
+        let mut h = (100.0 * h0).min(h1);
+        if let Some(max) = self.options.max_step {
+            h = h.min(max);
+        }
+        Ok(h)
+    }
+
+    /// Computes stages 2..7 for step h; the candidate solution goes to `candidate`.
+    fn attempt(&mut self, field: &dyn VectorField, p: &[f64], h: f64) -> Result<f64, IntegrationError> {
+        let n = self.x.len();
+        for s in 1..7 {
+            for i in 0..n {
+                let mut sum = 0.0;
+                for (j, a) in A[s][..s].iter().enumerate() {
+                    sum += a * self.k[j][i];
+                }
+                self.stage[i] = self.x[i] + h * sum;
+            }
+            let (_, todo) = self.k.split_at_mut(s);
+            evaluate(field, &self.stage, p, self.t + C[s] * h, &mut todo[0])?;
+        }
+        self.counters.evaluations += 6;
+        // Stage 7 was evaluated at the fifth-order solution, which `stage` still holds.
+        self.candidate.copy_from_slice(&self.stage);
+        let mut sum = 0.0;
+        for i in 0..n {
+            let mut e = 0.0;
+            for (j, coefficient) in E.iter().enumerate() {
+                e += coefficient * self.k[j][i];
+            }
+            let ratio = h * e / self.scale(self.x[i], self.candidate[i]);
+            sum += ratio * ratio;
+        }
+        Ok((sum / n as f64).sqrt())
+    }
+}
+
+impl Stepper for DormandPrinceStepper {
+    fn step(&mut self, field: &dyn VectorField, p: &[f64], t_max: f64) -> Result<(), IntegrationError> {
+        loop {
+            let mut h = self.h;
+            if let Some(max) = self.options.max_step {
+                h = h.min(max);
+            }
+            let remaining = t_max - self.t;
+            let last = h >= remaining;
+            if last {
+                h = remaining;
+            }
+            if h.abs() <= 16.0 * f64::EPSILON * self.t.abs().max(1.0) {
+                return Err(IntegrationError::StepSizeTooSmall { time: self.t, step: h });
+            }
+            let error = self.attempt(field, p, h)?;
+            let factor = if error == 0.0 {
+                5.0
+            } else {
+                (0.9 * error.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            if error <= 1.0 {
+                let n = self.x.len();
+                for i in 0..n {
+                    let difference = self.candidate[i] - self.x[i];
+                    let bspl = h * self.k[0][i] - difference;
+                    self.dense[0][i] = self.x[i];
+                    self.dense[1][i] = difference;
+                    self.dense[2][i] = bspl;
+                    self.dense[3][i] = difference - h * self.k[6][i] - bspl;
+                }
+                // The fifth dense coefficient is formed on demand from k in `interpolate`;
+                // keep the stages of this step by rotating k[6] into k[0] only afterwards.
+                std::mem::swap(&mut self.x, &mut self.x_previous);
+                self.x.copy_from_slice(&self.candidate);
+                self.t_previous = self.t;
+                self.t = if last { t_max } else { self.t + h };
+                self.counters.steps += 1;
+                self.finish_dense(h);
+                self.k.swap(0, 6);
+                self.h = if last { self.h.max(h) } else { h * factor };
+                return Ok(());
+            }
+            self.counters.rejected += 1;
+            self.h = h * factor.min(1.0);
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.x
+    }
+
+    fn previous_time(&self) -> f64 {
+        self.t_previous
+    }
+
+    fn interpolate(&self, t: f64, out: &mut [f64]) {
+        let h = self.t - self.t_previous;
+        if h == 0.0 {
+            out.copy_from_slice(&self.x);
+            return;
+        }
+        let s = (t - self.t_previous) / h;
+        let s1 = 1.0 - s;
+        let [r1, r2, r3, r4] = &self.dense;
+        let r5 = &self.stage;
+        for i in 0..out.len() {
+            out[i] = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
+        }
+    }
+
+    fn counters(&self) -> Counters {
+        self.counters
+    }
+}
+
+impl DormandPrinceStepper {
+    /// The fifth dense-output coefficient h sum_j d_j k_j, stored in `stage` (free after an
+    /// accepted step, and overwritten only by the next attempt).
+    fn finish_dense(&mut self, h: f64) {
+        for i in 0..self.x.len() {
+            let mut sum = 0.0;
+            for (j, d) in D.iter().enumerate() {
+                sum += d * self.k[j][i];
+            }
+            self.stage[i] = h * sum;
+        }
+    }
+}

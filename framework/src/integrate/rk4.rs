@@ -1,0 +1,174 @@
+//! The classical fourth-order Runge-Kutta method with a fixed step.
+//!
+//! k1 = f(x), k2 = f(x + h/2 k1), k3 = f(x + h/2 k2), k4 = f(x + h k3),
+//! x_{n+1} = x_n + h/6 (k1 + 2 k2 + 2 k3 + k4). Global error O(h^4).
+
+use super::{check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError, Integrator, Stepper};
+use crate::model::VectorField;
+
+/// Fixed-step RK4.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4 {
+    /// Step size.
+    pub dt: f64,
+}
+
+impl Rk4 {
+    /// RK4 with step `dt`.
+    pub fn new(dt: f64) -> Self {
+        Self { dt }
+    }
+}
+
+/// The four stage buffers of one RK4 step, reusable by other methods (Adams start-up).
+#[derive(Debug, Clone)]
+pub(crate) struct Rk4Stages {
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    stage: Vec<f64>,
+}
+
+impl Rk4Stages {
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            k2: vec![0.0; n],
+            k3: vec![0.0; n],
+            k4: vec![0.0; n],
+            stage: vec![0.0; n],
+        }
+    }
+
+    /// One RK4 step of size h from (t, x) with k1 = f(x) given; writes x_{n+1} into `out`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn step(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t: f64,
+        h: f64,
+        x: &[f64],
+        k1: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), IntegrationError> {
+        let half = 0.5 * h;
+        for i in 0..x.len() {
+            self.stage[i] = x[i] + half * k1[i];
+        }
+        evaluate(field, &self.stage, p, t + half, &mut self.k2)?;
+        for i in 0..x.len() {
+            self.stage[i] = x[i] + half * self.k2[i];
+        }
+        evaluate(field, &self.stage, p, t + half, &mut self.k3)?;
+        for i in 0..x.len() {
+            self.stage[i] = x[i] + h * self.k3[i];
+        }
+        evaluate(field, &self.stage, p, t + h, &mut self.k4)?;
+        let sixth = h / 6.0;
+        for i in 0..x.len() {
+            out[i] = x[i] + sixth * (k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        }
+        Ok(())
+    }
+}
+
+struct Rk4Stepper {
+    dt: f64,
+    t0: f64,
+    step_index: u64,
+    t: f64,
+    t_previous: f64,
+    x: Vec<f64>,
+    x_previous: Vec<f64>,
+    f: Vec<f64>,
+    f_previous: Vec<f64>,
+    stages: Rk4Stages,
+    counters: Counters,
+}
+
+impl Integrator for Rk4 {
+    fn name(&self) -> &'static str {
+        "rk4"
+    }
+
+    fn stepper(
+        &self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t0: f64,
+        x0: &[f64],
+    ) -> Result<Box<dyn Stepper>, IntegrationError> {
+        check_step(self.dt)?;
+        check_dimension(field, x0)?;
+        let n = x0.len();
+        let mut f = vec![0.0; n];
+        evaluate(field, x0, p, t0, &mut f)?;
+        Ok(Box::new(Rk4Stepper {
+            dt: self.dt,
+            t0,
+            step_index: 0,
+            t: t0,
+            t_previous: t0,
+            x: x0.to_vec(),
+            x_previous: x0.to_vec(),
+            f_previous: f.clone(),
+            f,
+            stages: Rk4Stages::new(n),
+            counters: Counters {
+                evaluations: 1,
+                ..Counters::default()
+            },
+        }))
+    }
+}
+
+impl Stepper for Rk4Stepper {
+    fn step(&mut self, field: &dyn VectorField, p: &[f64], t_max: f64) -> Result<(), IntegrationError> {
+        let regular = fixed_time(self.t0, self.step_index + 1, self.dt);
+        // The last step is shortened to land on t_max exactly.
+        let t_next = if regular > t_max { t_max } else { regular };
+        let h = t_next - self.t;
+        std::mem::swap(&mut self.x, &mut self.x_previous);
+        std::mem::swap(&mut self.f, &mut self.f_previous);
+        self.stages
+            .step(field, p, self.t, h, &self.x_previous, &self.f_previous, &mut self.x)?;
+        evaluate(field, &self.x, p, t_next, &mut self.f)?;
+        self.t_previous = self.t;
+        self.t = t_next;
+        if t_next == regular {
+            self.step_index += 1;
+        }
+        self.counters.steps += 1;
+        self.counters.evaluations += 4;
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.x
+    }
+
+    fn previous_time(&self) -> f64 {
+        self.t_previous
+    }
+
+    fn interpolate(&self, t: f64, out: &mut [f64]) {
+        hermite::interpolate(
+            self.t_previous,
+            &self.x_previous,
+            &self.f_previous,
+            self.t,
+            &self.x,
+            &self.f,
+            t,
+            out,
+        );
+    }
+
+    fn counters(&self) -> Counters {
+        self.counters
+    }
+}

@@ -1,0 +1,22 @@
+//! clusterfold-framework: dynamical systems with symmetry.
+//!
+//! Data flows top to bottom through these modules (see `DESIGN.md`):
+//!
+//! - [`model`]: vector fields with named parameters, their layout and symmetry;
+//! - [`symmetry`]: the groups a model declares and their action on states;
+//! - [`integrate`]: integrators behind one trait and one solve loop;
+//! - [`linalg`]: the one interface to dense linear algebra;
+//! - [`config`]: the TOML schema and its validation;
+//! - [`analysis`]: the runner turning each `[[analysis]]` into calls of the modules above;
+//! - [`output`]: writers (NPY, CSV, JSON) and plots.
+//!
+//! Numerics never import `config`, `analysis` or `output`.
+#![warn(missing_docs)]
+
+pub mod integrate;
+pub mod linalg;
+pub mod model;
+pub mod random;
+pub mod symmetry;
+
+pub use nalgebra;

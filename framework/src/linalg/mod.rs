@@ -1,0 +1,10 @@
+//! The one internal interface to dense linear algebra.
+//!
+//! Algorithms in the framework ask this module for factorizations; which library does the
+//! work (nalgebra for small matrices, faer for large ones) is decided here, by size, and can
+//! change without touching any caller.
+
+mod lu;
+
+pub use lu::{LuFactorization, SingularMatrix};
+pub use nalgebra::DMatrix;

@@ -1,0 +1,79 @@
+//! Central finite differences: the default Jacobian and parameter derivative.
+//!
+//! Step for component j: h_j = eps^(1/3) * max(1, |x_j|), which balances the O(h^2)
+//! truncation error of the central difference against the O(eps/h) rounding error.
+
+use nalgebra::DMatrix;
+
+use super::{FieldError, VectorField};
+
+fn step(value: f64) -> f64 {
+    f64::EPSILON.cbrt() * value.abs().max(1.0)
+}
+
+/// J_ij ~ (f_i(x + h_j e_j) - f_i(x - h_j e_j)) / (2 h_j).
+pub fn jacobian<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    out: &mut DMatrix<f64>,
+) -> Result<(), FieldError> {
+    let n = field.dimension();
+    let mut shifted = x.to_vec();
+    let mut plus = vec![0.0; n];
+    let mut minus = vec![0.0; n];
+    for j in 0..n {
+        let h = step(x[j]);
+        shifted[j] = x[j] + h;
+        field.eval(&shifted, p, &mut plus)?;
+        shifted[j] = x[j] - h;
+        field.eval(&shifted, p, &mut minus)?;
+        shifted[j] = x[j];
+        let width = 2.0 * h;
+        for i in 0..n {
+            out[(i, j)] = (plus[i] - minus[i]) / width;
+        }
+    }
+    Ok(())
+}
+
+/// d f / d p_k ~ (f(x; p + h e_k) - f(x; p - h e_k)) / (2 h).
+pub fn parameter_derivative<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    k: usize,
+    out: &mut [f64],
+) -> Result<(), FieldError> {
+    let n = field.dimension();
+    let mut shifted = p.to_vec();
+    let mut minus = vec![0.0; n];
+    let h = step(p[k]);
+    shifted[k] = p[k] + h;
+    field.eval(x, &shifted, out)?;
+    shifted[k] = p[k] - h;
+    field.eval(x, &shifted, &mut minus)?;
+    for (o, m) in out.iter_mut().zip(&minus) {
+        *o = (*o - m) / (2.0 * h);
+    }
+    Ok(())
+}
+
+/// Largest |J_analytic - J_fd| relative to max(1, |J_fd|) over all entries: the check behind
+/// every model's "analytic Jacobian equals finite differences" test.
+pub fn jacobian_mismatch<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+) -> Result<f64, FieldError> {
+    let n = field.dimension();
+    let mut analytic = DMatrix::zeros(n, n);
+    let mut numeric = DMatrix::zeros(n, n);
+    field.jacobian(x, p, &mut analytic)?;
+    jacobian(field, x, p, &mut numeric)?;
+    Ok(analytic
+        .iter()
+        .zip(numeric.iter())
+        .map(|(a, b)| (a - b).abs() / b.abs().max(1.0))
+        .fold(0.0, f64::max))
+}

@@ -1,0 +1,151 @@
+//! Models: vector fields with named parameters, their symmetry and metadata.
+//!
+//! A [`VectorField`] states the mathematics x' = f(x; p). A [`Model`] adds what the
+//! framework derives everything else from: the state layout, the declared
+//! [`SymmetryGroup`](crate::symmetry::SymmetryGroup) and optional fast paths
+//! ([`WeightedUnits`] for cluster reduction, [`SemilinearField`] for exponential integrators).
+//! A [`System`] is a model at one point in parameter space, the form most callers hold.
+
+mod ensemble;
+pub mod finite_difference;
+mod layout;
+mod parameters;
+mod semilinear;
+mod system;
+mod vector_field;
+
+pub use ensemble::WeightedUnits;
+pub use layout::StateLayout;
+pub use parameters::{ParameterSpec, Parameters};
+pub use semilinear::SemilinearField;
+pub use system::System;
+pub use vector_field::VectorField;
+
+use crate::symmetry::SymmetryGroup;
+
+/// Descriptive metadata of a model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInfo {
+    /// Registry name, e.g. `"stuart-landau"`.
+    pub name: String,
+    /// Version of the model implementation (the plugin crate's version).
+    pub version: String,
+    /// One paragraph for `clusterfold models`.
+    pub description: String,
+}
+
+/// A vector field together with its state layout and symmetry: everything an analysis needs.
+pub trait Model: VectorField {
+    /// Name, version and description.
+    fn info(&self) -> &ModelInfo;
+
+    /// How the state vector splits into units and complex coordinates.
+    fn layout(&self) -> &StateLayout;
+
+    /// The group the field is equivariant under: f(g x) = g f(x) for every g.
+    fn symmetry(&self) -> &SymmetryGroup;
+
+    /// The mean-coupled weighted-unit evaluation, when the model offers it (fast cluster
+    /// reduction).
+    fn weighted_units(&self) -> Option<&dyn WeightedUnits> {
+        None
+    }
+
+    /// The split x' = L x + N(x) with diagonal L, when the model offers it (ETDRK4).
+    fn semilinear(&self) -> Option<&dyn SemilinearField> {
+        None
+    }
+}
+
+impl<M: Model + ?Sized> Model for Box<M> {
+    fn info(&self) -> &ModelInfo {
+        (**self).info()
+    }
+    fn layout(&self) -> &StateLayout {
+        (**self).layout()
+    }
+    fn symmetry(&self) -> &SymmetryGroup {
+        (**self).symmetry()
+    }
+    fn weighted_units(&self) -> Option<&dyn WeightedUnits> {
+        (**self).weighted_units()
+    }
+    fn semilinear(&self) -> Option<&dyn SemilinearField> {
+        (**self).semilinear()
+    }
+}
+
+/// A failed evaluation of a field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FieldError {
+    /// The state lies outside the field's domain (for example R_k = 0 in polar coordinates).
+    #[error("state outside the domain of the field: {0}")]
+    Domain(String),
+    /// A dynamically loaded plugin reported an error from one of its calls.
+    #[error("plugin `{plugin}` failed in `{call}`: {message}")]
+    Plugin {
+        /// The plugin's model name.
+        plugin: String,
+        /// The ABI call, e.g. `rhs`.
+        call: &'static str,
+        /// The plugin's own message.
+        message: String,
+    },
+    /// A dynamically loaded plugin panicked; the panic was caught at the ABI boundary.
+    #[error("plugin `{plugin}` panicked in `{call}`: {message}")]
+    Panic {
+        /// The plugin's model name.
+        plugin: String,
+        /// The ABI call, e.g. `rhs`.
+        call: &'static str,
+        /// The panic payload, when it was a string.
+        message: String,
+    },
+    /// A plugin returned NaN or infinity.
+    #[error("plugin `{plugin}` returned a non-finite value from `{call}` at component {component}")]
+    NonFiniteOutput {
+        /// The plugin's model name.
+        plugin: String,
+        /// The ABI call, e.g. `rhs`.
+        call: &'static str,
+        /// Index of the first non-finite output.
+        component: usize,
+    },
+}
+
+/// A model could not be built or configured.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A parameter name the model does not declare.
+    #[error("unknown parameter `{name}` (this model has: {})", known.join(", "))]
+    UnknownParameter {
+        /// The name asked for.
+        name: String,
+        /// The names the model declares.
+        known: Vec<String>,
+    },
+    /// A parameter value that is NaN or infinite.
+    #[error("parameter `{name}` must be finite, got {value}")]
+    NonFiniteParameter {
+        /// The parameter.
+        name: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A model option (a key of `[model.options]`, or `units`) that is missing or invalid.
+    #[error("model option `{key}`: {message}")]
+    InvalidOption {
+        /// The option's key.
+        key: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// No model of that name in the registry.
+    #[error("no model named `{name}` (available: {})", available.join(", "))]
+    UnknownModel {
+        /// The name asked for.
+        name: String,
+        /// Registered names.
+        available: Vec<String>,
+    },
+}

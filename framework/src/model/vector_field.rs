@@ -1,0 +1,99 @@
+//! The vector field trait: x' = f(x; p) on R^n.
+
+use nalgebra::DMatrix;
+
+use super::{finite_difference, FieldError, ParameterSpec};
+
+/// An autonomous vector field x' = f(x; p) on R^n with named parameters p.
+///
+/// Implementations are immutable and shared: parameter values arrive with every call, so one
+/// field serves many threads at many parameter points. Only `dimension`, `parameters` and
+/// `eval` are required; the Jacobian and the parameter derivative default to central finite
+/// differences, and a model with analytic forms should override them.
+pub trait VectorField: Send + Sync {
+    /// n, the length of a state vector.
+    fn dimension(&self) -> usize;
+
+    /// The parameters in the order `eval` receives their values.
+    fn parameters(&self) -> &[ParameterSpec];
+
+    /// Writes f(x; p) into `dx`. `x.len() == dx.len() == self.dimension()` and
+    /// `p.len() == self.parameters().len()`.
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError>;
+
+    /// Writes the Jacobian J_ij = d f_i / d x_j at (x; p) into the n x n matrix `jacobian`.
+    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        finite_difference::jacobian(self, x, p, jacobian)
+    }
+
+    /// Writes d f / d p_k at (x; p) into `out`.
+    fn parameter_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        k: usize,
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        finite_difference::parameter_derivative(self, x, p, k, out)
+    }
+
+    /// Whether `jacobian` is analytic (true) or the finite-difference default (false); recorded
+    /// in outputs so a reader knows how derivatives were obtained.
+    fn has_analytic_jacobian(&self) -> bool {
+        false
+    }
+}
+
+impl<F: VectorField + ?Sized> VectorField for &F {
+    fn dimension(&self) -> usize {
+        (**self).dimension()
+    }
+    fn parameters(&self) -> &[ParameterSpec] {
+        (**self).parameters()
+    }
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        (**self).eval(x, p, dx)
+    }
+    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        (**self).jacobian(x, p, jacobian)
+    }
+    fn parameter_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        k: usize,
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        (**self).parameter_derivative(x, p, k, out)
+    }
+    fn has_analytic_jacobian(&self) -> bool {
+        (**self).has_analytic_jacobian()
+    }
+}
+
+impl<F: VectorField + ?Sized> VectorField for Box<F> {
+    fn dimension(&self) -> usize {
+        (**self).dimension()
+    }
+    fn parameters(&self) -> &[ParameterSpec] {
+        (**self).parameters()
+    }
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        (**self).eval(x, p, dx)
+    }
+    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        (**self).jacobian(x, p, jacobian)
+    }
+    fn parameter_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        k: usize,
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        (**self).parameter_derivative(x, p, k, out)
+    }
+    fn has_analytic_jacobian(&self) -> bool {
+        (**self).has_analytic_jacobian()
+    }
+}

@@ -1,0 +1,180 @@
+//! Symmetry as data: the groups a model declares and their action on states.
+//!
+//! A model declares a [`SymmetryGroup`], a direct product of [`GroupFactor`]s acting on its
+//! [`StateLayout`]: the symmetric group S_N permuting N identical units, and the phase rotation
+//! S^1 acting on every complex coordinate. Everything symmetric in the framework (equivariance
+//! checks, neutral modes, cluster subspaces) is derived from this declaration.
+
+mod equivariance;
+pub mod permutation;
+pub mod phase_rotation;
+
+pub use equivariance::{check_equivariance, EquivarianceViolation};
+pub use permutation::Permutation;
+
+use crate::model::StateLayout;
+use crate::random::Random;
+
+/// One factor of a product group.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum GroupFactor {
+    /// S_N: all permutations of the N units of the layout.
+    SymmetricGroup,
+    /// S^1: W -> e^{i phi} W on every complex coordinate of the layout, the same phi for all.
+    PhaseRotation,
+}
+
+/// The symmetry group of a model: a direct product of factors acting on one layout.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SymmetryGroup {
+    layout: StateLayout,
+    factors: Vec<GroupFactor>,
+}
+
+/// One element of a [`SymmetryGroup`]: a permutation of units (if S_N is a factor) followed by
+/// a phase rotation (if S^1 is a factor). The two commute.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupElement {
+    /// The permutation of units, `None` when the group has no S_N factor.
+    pub permutation: Option<Permutation>,
+    /// The rotation angle phi, zero when the group has no S^1 factor.
+    pub phase: f64,
+}
+
+impl SymmetryGroup {
+    /// The trivial group: no symmetry.
+    pub fn trivial(layout: StateLayout) -> Self {
+        Self {
+            layout,
+            factors: Vec::new(),
+        }
+    }
+
+    /// The product of the given factors acting on `layout`. A phase rotation needs complex
+    /// coordinates in the layout; S_N needs at least one unit.
+    pub fn new(layout: StateLayout, factors: Vec<GroupFactor>) -> Self {
+        debug_assert!(
+            !factors.contains(&GroupFactor::PhaseRotation) || !layout.complex_offsets.is_empty(),
+            "a phase rotation needs complex coordinates"
+        );
+        Self { layout, factors }
+    }
+
+    /// S_N x S^1 on N complex units: the symmetry of mean-coupled oscillator ensembles.
+    pub fn permutations_and_phase(layout: StateLayout) -> Self {
+        Self::new(
+            layout,
+            vec![GroupFactor::SymmetricGroup, GroupFactor::PhaseRotation],
+        )
+    }
+
+    /// The layout the group acts on.
+    pub fn layout(&self) -> &StateLayout {
+        &self.layout
+    }
+
+    /// The factors, in declaration order.
+    pub fn factors(&self) -> &[GroupFactor] {
+        &self.factors
+    }
+
+    /// True when S_N permuting the units is a factor.
+    pub fn permutes_units(&self) -> bool {
+        self.factors.contains(&GroupFactor::SymmetricGroup)
+    }
+
+    /// True when the phase rotation S^1 is a factor.
+    pub fn has_phase_rotation(&self) -> bool {
+        self.factors.contains(&GroupFactor::PhaseRotation)
+    }
+
+    /// Number of continuous symmetry directions: neutral modes of every relative equilibrium.
+    pub fn continuous_dimension(&self) -> usize {
+        usize::from(self.has_phase_rotation())
+    }
+
+    /// The identity element.
+    pub fn identity(&self) -> GroupElement {
+        GroupElement {
+            permutation: self
+                .permutes_units()
+                .then(|| Permutation::identity(self.layout.units)),
+            phase: 0.0,
+        }
+    }
+
+    /// A random element: a uniform permutation and a uniform angle in [0, 2 pi).
+    pub fn random_element(&self, rng: &mut Random) -> GroupElement {
+        GroupElement {
+            permutation: self
+                .permutes_units()
+                .then(|| Permutation::random(self.layout.units, rng)),
+            phase: if self.has_phase_rotation() {
+                rng.uniform_in(0.0, std::f64::consts::TAU)
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// out = g x.
+    pub fn act(&self, g: &GroupElement, x: &[f64], out: &mut [f64]) {
+        match &g.permutation {
+            Some(sigma) => sigma.act_on_blocks(self.layout.unit_dimension, x, out),
+            None => out.copy_from_slice(x),
+        }
+        if g.phase != 0.0 {
+            phase_rotation::rotate(&self.layout, g.phase, out);
+        }
+    }
+
+    /// The generator of the phase rotation at x (i W per complex coordinate), or `None` when
+    /// S^1 is not a factor.
+    pub fn phase_generator(&self, x: &[f64]) -> Option<Vec<f64>> {
+        self.has_phase_rotation().then(|| {
+            let mut out = vec![0.0; x.len()];
+            phase_rotation::generator(&self.layout, x, &mut out);
+            out
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn action_moves_units_then_rotates() {
+        let group = SymmetryGroup::permutations_and_phase(StateLayout::complex_units(3, "W"));
+        let g = GroupElement {
+            permutation: Permutation::from_images(vec![1, 2, 0]),
+            phase: std::f64::consts::FRAC_PI_2,
+        };
+        let x = [1.0, 0.0, 2.0, 0.0, 3.0, 0.0];
+        let mut out = [0.0; 6];
+        group.act(&g, &x, &mut out);
+        // unit 0 -> position 1, 1 -> 2, 2 -> 0; then multiplied by i.
+        let expected = [0.0, 3.0, 0.0, 1.0, 0.0, 2.0];
+        for (o, e) in out.iter().zip(expected) {
+            assert!((o - e).abs() < 1e-15, "{out:?}");
+        }
+    }
+
+    #[test]
+    fn inverse_undoes_permutation() {
+        let mut rng = Random::seeded(3);
+        let sigma = Permutation::random(7, &mut rng);
+        let x: Vec<f64> = (0..14).map(f64::from).collect();
+        let (mut y, mut z) = (vec![0.0; 14], vec![0.0; 14]);
+        sigma.act_on_blocks(2, &x, &mut y);
+        sigma.inverse().act_on_blocks(2, &y, &mut z);
+        assert_eq!(x, z);
+    }
+
+    #[test]
+    fn from_images_rejects_non_bijections() {
+        assert!(Permutation::from_images(vec![0, 0]).is_none());
+        assert!(Permutation::from_images(vec![0, 2]).is_none());
+        assert!(Permutation::from_images(vec![1, 0]).is_some());
+    }
+}

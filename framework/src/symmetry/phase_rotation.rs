@@ -1,0 +1,31 @@
+//! The phase rotation S^1 acting on complex coordinates: W -> e^{i phi} W.
+
+use crate::model::StateLayout;
+
+/// Rotates every complex coordinate of the layout by the angle `phi`, in place.
+pub fn rotate(layout: &StateLayout, phi: f64, x: &mut [f64]) {
+    let (s, c) = phi.sin_cos();
+    for unit in x.chunks_exact_mut(layout.unit_dimension) {
+        for &o in &layout.complex_offsets {
+            let (re, im) = (unit[o], unit[o + 1]);
+            unit[o] = c * re - s * im;
+            unit[o + 1] = s * re + c * im;
+        }
+    }
+}
+
+/// The infinitesimal generator T x = d/dphi (e^{i phi} x) at phi = 0, i.e. i W for each complex
+/// coordinate W; real coordinates are left at zero. T x spans the neutral direction of a
+/// relative equilibrium along its group orbit.
+pub fn generator(layout: &StateLayout, x: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    for (unit, tangent) in x
+        .chunks_exact(layout.unit_dimension)
+        .zip(out.chunks_exact_mut(layout.unit_dimension))
+    {
+        for &o in &layout.complex_offsets {
+            tangent[o] = -unit[o + 1];
+            tangent[o + 1] = unit[o];
+        }
+    }
+}

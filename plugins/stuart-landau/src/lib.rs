@@ -1,0 +1,212 @@
+//! The mean-coupled Stuart-Landau ensemble, Eq. (1) of Kemeth, Haugland and Krischer (2019):
+//!
+//! ```text
+//! dW_k/dt = W_k - (1 + i c2) |W_k|^2 W_k + (alpha + i beta) (<W> - W_k),   k = 1..N,
+//! <W> = (1/N) sum_l W_l.
+//! ```
+//!
+//! **State layout.** `x = [Re W_1, Im W_1, Re W_2, Im W_2, ..., Re W_N, Im W_N]`, length 2N.
+//!
+//! **Parameters.** `c2` (shear, default 2), `alpha` and `beta` (real and imaginary parts of the
+//! coupling constant kappa, defaults 1.12 and -2, the parameter cut of the paper's Figs. 5-6).
+//!
+//! **Symmetry.** S_N x S^1: permuting the oscillators and rotating all phases together.
+//!
+//! Evaluation is O(N): the mean field is computed once, then every unit is updated.
+
+use clusterfold_framework::model::{
+    FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField, WeightedUnits,
+};
+use clusterfold_framework::nalgebra::DMatrix;
+use clusterfold_framework::symmetry::SymmetryGroup;
+
+/// Index of c2 in the parameter slice.
+pub const C2: usize = 0;
+/// Index of alpha in the parameter slice.
+pub const ALPHA: usize = 1;
+/// Index of beta in the parameter slice.
+pub const BETA: usize = 2;
+
+/// The Stuart-Landau ensemble of N oscillators.
+#[derive(Debug, Clone)]
+pub struct StuartLandau {
+    info: ModelInfo,
+    parameters: Vec<ParameterSpec>,
+    symmetry: SymmetryGroup,
+}
+
+impl StuartLandau {
+    /// The ensemble of `units` oscillators (`units >= 1`).
+    pub fn new(units: usize) -> Self {
+        assert!(units >= 1, "a Stuart-Landau ensemble needs at least one oscillator");
+        Self {
+            info: ModelInfo {
+                name: "stuart-landau".into(),
+                version: env!("CARGO_PKG_VERSION").into(),
+                description: "Mean-coupled Stuart-Landau oscillators: dW_k/dt = W_k - (1 + i c2)|W_k|^2 W_k + (alpha + i beta)(<W> - W_k)".into(),
+            },
+            parameters: parameter_specs(),
+            symmetry: SymmetryGroup::permutations_and_phase(StateLayout::complex_units(units, "W")),
+        }
+    }
+
+    /// The ensemble at its default parameters, ready for `.with("c2", 2.0)?` chains.
+    pub fn ensemble(units: usize) -> clusterfold_framework::model::System<Self> {
+        clusterfold_framework::model::System::new(Self::new(units))
+    }
+
+    /// Number of oscillators N.
+    pub fn units(&self) -> usize {
+        self.symmetry.layout().units
+    }
+}
+
+/// The declared parameters, in slice order (c2, alpha, beta).
+pub fn parameter_specs() -> Vec<ParameterSpec> {
+    vec![
+        ParameterSpec::new("c2", 2.0, "shear (nonlinear frequency shift) c2"),
+        ParameterSpec::new("alpha", 1.12, "real part of the coupling constant kappa = alpha + i beta"),
+        ParameterSpec::new("beta", -2.0, "imaginary part of the coupling constant kappa = alpha + i beta"),
+    ]
+}
+
+/// sum_k w_k W_k over units stored (re, im); `weights = None` means all 1/N.
+#[inline]
+fn mean_field(x: &[f64], weights: Option<&[f64]>) -> (f64, f64) {
+    match weights {
+        None => {
+            let (mut re, mut im) = (0.0, 0.0);
+            for w in x.chunks_exact(2) {
+                re += w[0];
+                im += w[1];
+            }
+            let scale = 2.0 / x.len() as f64;
+            (re * scale, im * scale)
+        }
+        Some(weights) => {
+            let (mut re, mut im) = (0.0, 0.0);
+            for (w, &weight) in x.chunks_exact(2).zip(weights) {
+                re += weight * w[0];
+                im += weight * w[1];
+            }
+            (re, im)
+        }
+    }
+}
+
+/// dW_k for every unit, given the mean field.
+#[inline]
+fn update(x: &[f64], p: &[f64], mean: (f64, f64), dx: &mut [f64]) {
+    let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
+    for (w, d) in x.chunks_exact(2).zip(dx.chunks_exact_mut(2)) {
+        let (u, v) = (w[0], w[1]);
+        let r2 = u * u + v * v;
+        let (du, dv) = (mean.0 - u, mean.1 - v);
+        d[0] = u - (u - c2 * v) * r2 + alpha * du - beta * dv;
+        d[1] = v - (v + c2 * u) * r2 + beta * du + alpha * dv;
+    }
+}
+
+impl VectorField for StuartLandau {
+    fn dimension(&self) -> usize {
+        2 * self.units()
+    }
+
+    fn parameters(&self) -> &[ParameterSpec] {
+        &self.parameters
+    }
+
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        update(x, p, mean_field(x, None), dx);
+        Ok(())
+    }
+
+    /// J = blockdiag(L(W_k) - K) + (1/N) K on every block, where K = [[alpha, -beta],
+    /// [beta, alpha]] is kappa as a real 2x2 matrix and L the derivative of the local term.
+    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        let n = self.units();
+        let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
+        let coupling = [[alpha, -beta], [beta, alpha]];
+        let share = 1.0 / n as f64;
+        for k in 0..n {
+            for l in 0..n {
+                for (i, row) in coupling.iter().enumerate() {
+                    for (j, entry) in row.iter().enumerate() {
+                        jacobian[(2 * k + i, 2 * l + j)] = entry * share;
+                    }
+                }
+            }
+            let (u, v) = (x[2 * k], x[2 * k + 1]);
+            let local = local_jacobian(u, v, c2);
+            for i in 0..2 {
+                for j in 0..2 {
+                    jacobian[(2 * k + i, 2 * k + j)] += local[i][j] - coupling[i][j];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn parameter_derivative(
+        &self,
+        x: &[f64],
+        _p: &[f64],
+        k: usize,
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        let mean = mean_field(x, None);
+        for (w, d) in x.chunks_exact(2).zip(out.chunks_exact_mut(2)) {
+            let (u, v) = (w[0], w[1]);
+            let (du, dv) = (mean.0 - u, mean.1 - v);
+            let r2 = u * u + v * v;
+            (d[0], d[1]) = match k {
+                C2 => (v * r2, -u * r2),
+                ALPHA => (du, dv),
+                BETA => (-dv, du),
+                _ => panic!("parameter index {k} out of range"),
+            };
+        }
+        Ok(())
+    }
+
+    fn has_analytic_jacobian(&self) -> bool {
+        true
+    }
+}
+
+/// Derivative of W - (1 + i c2)|W|^2 W with respect to (u, v), W = u + i v.
+fn local_jacobian(u: f64, v: f64, c2: f64) -> [[f64; 2]; 2] {
+    let r2 = u * u + v * v;
+    [
+        [1.0 - r2 - 2.0 * u * u + 2.0 * c2 * u * v, c2 * r2 - 2.0 * u * v + 2.0 * c2 * v * v],
+        [-c2 * r2 - 2.0 * u * v - 2.0 * c2 * u * u, 1.0 - r2 - 2.0 * v * v - 2.0 * c2 * u * v],
+    ]
+}
+
+impl WeightedUnits for StuartLandau {
+    fn eval_weighted(
+        &self,
+        weights: &[f64],
+        x: &[f64],
+        p: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), FieldError> {
+        update(x, p, mean_field(x, Some(weights)), dx);
+        Ok(())
+    }
+}
+
+impl Model for StuartLandau {
+    fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+    fn layout(&self) -> &StateLayout {
+        self.symmetry.layout()
+    }
+    fn symmetry(&self) -> &SymmetryGroup {
+        &self.symmetry
+    }
+    fn weighted_units(&self) -> Option<&dyn WeightedUnits> {
+        Some(self)
+    }
+}
