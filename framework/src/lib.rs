@@ -13,9 +13,13 @@
 //! Numerics never import `config`, `analysis` or `output`.
 #![warn(missing_docs)]
 
+pub mod analysis;
+pub mod config;
 pub mod integrate;
 pub mod linalg;
 pub mod model;
+pub mod output;
+pub mod plugin;
 pub mod random;
 pub mod symmetry;
 

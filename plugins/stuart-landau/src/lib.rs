@@ -210,3 +210,18 @@ impl Model for StuartLandau {
         Some(self)
     }
 }
+
+/// The registry entry of this model: `[model] plugin = "stuart-landau"`, `units = N`.
+pub fn factory() -> clusterfold_framework::plugin::BuiltinModel {
+    clusterfold_framework::plugin::BuiltinModel {
+        name: "stuart-landau",
+        description: "Mean-coupled Stuart-Landau ensemble (Kemeth, Haugland, Krischer 2019, Eq. 1): \
+                      dW_k/dt = W_k - (1 + i c2)|W_k|^2 W_k + (alpha + i beta)(<W> - W_k). \
+                      State: (Re W_k, Im W_k) per oscillator; needs `units`.",
+        parameters: parameter_specs,
+        create: |spec| {
+            spec.reject_options_except(&[])?;
+            Ok(Box::new(StuartLandau::new(spec.required_units()?)))
+        },
+    }
+}

@@ -1,0 +1,137 @@
+//! The `record.json` every analysis writes: the exact config, versions, seed and outcome.
+
+use std::collections::BTreeMap;
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use serde::Serialize;
+
+use super::Context;
+
+/// How an analysis ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunStatus {
+    /// Everything requested was computed.
+    Completed,
+    /// Stopped by Ctrl-C; the files hold what was computed until then.
+    Interrupted,
+    /// Stopped by an error, named in `error`; the files hold what was computed until then.
+    Failed,
+}
+
+/// The model as it was run.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelRecord {
+    /// Registry name.
+    pub name: String,
+    /// Implementation version.
+    pub version: String,
+    /// State dimension.
+    pub dimension: usize,
+    /// Number of units.
+    pub units: usize,
+    /// Parameter values, all of them (defaults included).
+    pub parameters: BTreeMap<String, f64>,
+    /// Whether the Jacobian is analytic or by finite differences.
+    pub analytic_jacobian: bool,
+}
+
+/// Contents of `record.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Record {
+    /// Version of the framework that ran.
+    pub clusterfold_version: &'static str,
+    /// The analysis name (its output directory).
+    pub analysis: String,
+    /// The analysis kind.
+    pub kind: String,
+    /// The config file's path as given.
+    pub config_file: String,
+    /// The config file's full text.
+    pub config: String,
+    /// The model.
+    pub model: ModelRecord,
+    /// The seed of every random number used, when there were any.
+    pub seed: Option<u64>,
+    /// Start, in seconds since the Unix epoch.
+    pub started_unix_seconds: f64,
+    /// Wall-clock duration in seconds.
+    pub wall_time_seconds: f64,
+    /// Completed, interrupted or failed.
+    pub status: RunStatus,
+    /// The error, when failed.
+    pub error: Option<String>,
+    /// Analysis-specific facts: integrator, step counts, final time, ...
+    pub details: serde_json::Value,
+    /// Files written, relative to the analysis directory.
+    pub files: Vec<String>,
+}
+
+/// Collects a record while an analysis runs.
+#[derive(Debug)]
+pub struct RecordBuilder {
+    record: Record,
+    clock: Instant,
+}
+
+impl RecordBuilder {
+    /// Starts the clock for the analysis of `context`.
+    pub fn start(context: &Context<'_>, kind: &str) -> Self {
+        let model = context.model;
+        let started = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64());
+        Self {
+            record: Record {
+                clusterfold_version: env!("CARGO_PKG_VERSION"),
+                analysis: context.name.to_string(),
+                kind: kind.to_string(),
+                config_file: context.config.source.file().display().to_string(),
+                config: context.config.text.clone(),
+                model: ModelRecord {
+                    name: model.info().name.clone(),
+                    version: model.info().version.clone(),
+                    dimension: model.dimension(),
+                    units: model.layout().units,
+                    parameters: context
+                        .parameters
+                        .iter()
+                        .map(|(k, v)| (k.to_string(), v))
+                        .collect(),
+                    analytic_jacobian: model.has_analytic_jacobian(),
+                },
+                seed: None,
+                started_unix_seconds: started,
+                wall_time_seconds: 0.0,
+                status: RunStatus::Completed,
+                error: None,
+                details: serde_json::Value::Null,
+                files: Vec::new(),
+            },
+            clock: Instant::now(),
+        }
+    }
+
+    /// Records the seed.
+    pub fn seed(&mut self, seed: Option<u64>) {
+        self.record.seed = seed;
+    }
+
+    /// Records analysis-specific facts.
+    pub fn details(&mut self, details: serde_json::Value) {
+        self.record.details = details;
+    }
+
+    /// Notes a file written.
+    pub fn file(&mut self, name: &str) {
+        self.record.files.push(name.to_string());
+    }
+
+    /// The finished record.
+    pub fn finish(mut self, status: RunStatus, error: Option<String>) -> Record {
+        self.record.wall_time_seconds = self.clock.elapsed().as_secs_f64();
+        self.record.status = status;
+        self.record.error = error;
+        self.record
+    }
+}

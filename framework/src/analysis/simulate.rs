@@ -1,0 +1,194 @@
+//! `kind = "simulate"`: integrate the model from an initial state and save the trajectory.
+//!
+//! Writes `trajectory.npy` (samples x state), `times.npy`, `final_state.csv` (one row per unit),
+//! `record.json` and `trajectory.png` (amplitudes over time, final state in the complex plane).
+
+use std::ops::ControlFlow;
+
+use serde_json::json;
+
+use super::initial_state::initial_state;
+use super::progress::RangeProgress;
+use super::record::{RecordBuilder, RunStatus};
+use super::{AnalysisError, AnalysisReport, Context};
+use crate::config::{InitialKind, Method, SimulateSection};
+use crate::integrate::{
+    solve, AdamsBashforthMoulton, DormandPrince, Integrator, Observer, Rk4, Rosenbrock,
+    Sampling, Status, Trajectory,
+};
+use crate::output::csv::Cell;
+use crate::output::{csv, npy, plot, record};
+
+/// The integrator a section asks for, with defaults applied.
+pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
+    let dt = section.dt.unwrap_or(0.01);
+    match section.method.unwrap_or(Method::AdamsBashforthMoulton) {
+        Method::Rk4 => Box::new(Rk4::new(dt)),
+        Method::AdamsBashforthMoulton => Box::new(AdamsBashforthMoulton::new(dt)),
+        Method::Rosenbrock => Box::new(Rosenbrock::new(dt)),
+        Method::DormandPrince => Box::new(DormandPrince::new(
+            section.rtol.unwrap_or(1e-8),
+            section.atol.unwrap_or(1e-10),
+        )),
+    }
+}
+
+/// Samples into a trajectory, drives the progress bar, and stops on interrupt.
+struct Watch<'a> {
+    trajectory: Trajectory,
+    progress: RangeProgress,
+    context: &'a Context<'a>,
+    steps: u64,
+}
+
+impl Observer for Watch<'_> {
+    fn sample(&mut self, t: f64, x: &[f64]) {
+        self.trajectory.sample(t, x);
+    }
+
+    fn step_taken(&mut self, t: f64) -> ControlFlow<()> {
+        self.steps += 1;
+        if self.steps % 256 == 0 {
+            self.progress.update(t, || format!("t = {t:.3}"));
+        }
+        if self.context.interrupt.is_requested() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
+/// Runs one simulation.
+pub fn run(section: &SimulateSection, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+    let mut record = RecordBuilder::start(context, "simulate");
+    let model = context.model;
+    let layout = model.layout();
+    let x0 = initial_state(&section.initial, &context.key("initial"), layout, context.config)?;
+    let uses_seed = matches!(section.initial.kind, InitialKind::Random)
+        || section.initial.noise.is_some_and(|s| s > 0.0);
+    record.seed(uses_seed.then_some(section.initial.seed.unwrap_or(0)));
+
+    let integrator = integrator(section);
+    let sampling = match section.sample_every {
+        Some(k) => Sampling::EverySteps(k),
+        None => Sampling::uniform(section.t_start, section.t_end, section.samples.unwrap_or(1001)),
+    };
+    let mut watch = Watch {
+        trajectory: Trajectory::default(),
+        progress: RangeProgress::new(context.options.show_progress, context.name, section.t_start, section.t_end),
+        context,
+        steps: 0,
+    };
+    let outcome = solve(
+        model,
+        context.parameters.values(),
+        integrator.as_ref(),
+        section.t_start,
+        section.t_end,
+        &x0,
+        &sampling,
+        &mut watch,
+    );
+    let (status, error, final_time, final_state, counters) = match &outcome {
+        Ok(solution) => {
+            let status = match solution.status {
+                Status::Completed => RunStatus::Completed,
+                Status::Interrupted => RunStatus::Interrupted,
+            };
+            (status, None, solution.time, solution.state.clone(), Some(solution.counters))
+        }
+        Err(e) => {
+            let (t, x) = match (watch.trajectory.times.last(), watch.trajectory.times.len()) {
+                (Some(&t), k) if k > 0 => (t, watch.trajectory.state(k - 1).to_vec()),
+                _ => (section.t_start, x0.clone()),
+            };
+            (RunStatus::Failed, Some(e.to_string()), t, x, None)
+        }
+    };
+    watch.progress.finish(match status {
+        RunStatus::Completed => "done",
+        RunStatus::Interrupted => "interrupted",
+        RunStatus::Failed => "failed",
+    });
+
+    let directory = &context.directory;
+    let trajectory = &watch.trajectory;
+    let n = model.dimension();
+    let write = |source| AnalysisError::Output {
+        analysis: context.name.to_string(),
+        source,
+    };
+    if !trajectory.times.is_empty() {
+        npy::write(
+            &directory.join("trajectory.npy"),
+            &[trajectory.times.len() as u64, n as u64],
+            &trajectory.states,
+        )
+        .map_err(write)?;
+        record.file("trajectory.npy");
+        npy::write(&directory.join("times.npy"), &[trajectory.times.len() as u64], &trajectory.times)
+            .map_err(write)?;
+        record.file("times.npy");
+    }
+    let d = layout.unit_dimension;
+    let mut header = vec!["unit".to_string()];
+    header.extend(layout.component_names.iter().cloned());
+    csv::write(
+        &directory.join("final_state.csv"),
+        &header,
+        (0..layout.units).map(|k| {
+            let mut row = vec![Cell::Integer(k as i64)];
+            row.extend(final_state[k * d..(k + 1) * d].iter().map(|&v| Cell::Number(v)));
+            row
+        }),
+    )
+    .map_err(write)?;
+    record.file("final_state.csv");
+    if context.options.plots && trajectory.times.len() >= 2 {
+        let title = format!(
+            "{} ({} units): {}",
+            model.info().name,
+            layout.units,
+            context
+                .parameters
+                .iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        plot::trajectory(&directory.join("trajectory.png"), layout, &trajectory.times, &trajectory.states, &title)
+            .map_err(write)?;
+        record.file("trajectory.png");
+    }
+    record.details(json!({
+        "method": integrator.name(),
+        "integrator": format!("{integrator:?}"),
+        "t_start": section.t_start,
+        "t_end": section.t_end,
+        "final_time": final_time,
+        "samples": trajectory.times.len(),
+        "counters": counters,
+    }));
+    record.file("record.json");
+    let record = record.finish(status, error);
+    record::write(&directory.join("record.json"), &record).map_err(write)?;
+
+    match outcome {
+        Err(source) => Err(AnalysisError::Integration {
+            analysis: context.name.to_string(),
+            source,
+        }),
+        Ok(_) => Ok(AnalysisReport {
+            name: context.name.to_string(),
+            kind: "simulate",
+            directory: directory.clone(),
+            status,
+            summary: format!(
+                "t = {final_time} reached, {} samples, {} steps",
+                trajectory.times.len(),
+                counters.map_or(0, |c| c.steps)
+            ),
+        }),
+    }
+}

@@ -1,0 +1,234 @@
+//! The TOML config of a run: schema, parsing with locations, validation.
+//!
+//! ```toml
+//! [model]
+//! plugin = "stuart-landau"
+//! units = 16
+//! parameters = { c2 = 2.0, alpha = 1.12, beta = -2.0 }
+//!
+//! [[analysis]]
+//! kind = "simulate"
+//! t_end = 100.0
+//! initial = { kind = "random", seed = 1 }
+//! ```
+//!
+//! [`Config::parse`] rejects unknown keys and invalid values with a [`ConfigError`] naming the
+//! file, line, column, key and value. Checks that need the model (parameter names, the state
+//! dimension) happen when the analysis builds it, through the same [`SourceMap`].
+
+mod error;
+mod schema;
+mod source;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+pub use error::ConfigError;
+pub use schema::{
+    InitialKind, InitialSection, Method, ModelSection, OutputSection, SimulateSection, ANALYSIS_KINDS,
+};
+pub use source::{Location, SourceMap};
+
+use serde::de::IntoDeserializer;
+use serde::Deserialize;
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+
+/// One `[[analysis]]` entry, by kind.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum AnalysisSection {
+    /// `kind = "simulate"`.
+    Simulate(SimulateSection),
+}
+
+impl AnalysisSection {
+    /// The kind, as written in the config.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Simulate(_) => "simulate",
+        }
+    }
+
+    /// The output name: `name`, or the kind when no name was given.
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Simulate(s) => s.name.as_deref().unwrap_or("simulate"),
+        }
+    }
+}
+
+/// A parsed and validated config file.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// `[model]`.
+    pub model: ModelSection,
+    /// `[output]`.
+    pub output: OutputSection,
+    /// The `[[analysis]]` entries in file order.
+    pub analyses: Vec<AnalysisSection>,
+    /// The text as read, recorded with every result.
+    pub text: String,
+    /// Locations of every key, for errors found later (for example by the model).
+    pub source: SourceMap,
+}
+
+impl Config {
+    /// Reads and validates a config file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses and validates config text; `file` names it in errors and anchors relative paths.
+    pub fn parse(text: &str, file: &Path) -> Result<Self, ConfigError> {
+        let root = DeTable::parse(text).map_err(|e| syntax_error(file, text, &e))?;
+        let source = SourceMap::new(file, text, &root);
+        let table = root.get_ref();
+
+        for (key, _) in table.iter() {
+            let key = key.get_ref();
+            if !["model", "output", "analysis"].contains(&key.as_ref()) {
+                return Err(source.invalid(
+                    key,
+                    "(table)",
+                    "unknown top-level key; expected `model`, `output` or `analysis`",
+                ));
+            }
+        }
+
+        let model_value = table.get("model").ok_or_else(|| {
+            source.invalid("model", "(missing)", "a config needs a [model] table")
+        })?;
+        let model: ModelSection = deserialize(model_value, &source)?;
+
+        let output = match table.get("output") {
+            Some(value) => deserialize(value, &source)?,
+            None => OutputSection::default(),
+        };
+
+        let mut analyses = Vec::new();
+        match table.get("analysis").map(|v| v.get_ref()) {
+            None => {}
+            Some(DeValue::Array(entries)) => {
+                for (i, entry) in entries.iter().enumerate() {
+                    analyses.push(analysis(entry, i, &source)?);
+                }
+            }
+            Some(_) => {
+                return Err(source.invalid(
+                    "analysis",
+                    "(not an array)",
+                    "write each analysis as an [[analysis]] table",
+                ))
+            }
+        }
+        if analyses.is_empty() {
+            return Err(source.invalid(
+                "analysis",
+                "(missing)",
+                "a config needs at least one [[analysis]] table",
+            ));
+        }
+
+        let config = Self {
+            model,
+            output,
+            analyses,
+            text: text.to_string(),
+            source,
+        };
+        validate::config(&config)?;
+        Ok(config)
+    }
+
+    /// The directory relative paths in the config are anchored to.
+    pub fn base_directory(&self) -> PathBuf {
+        self.source
+            .file()
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default()
+    }
+
+    /// A path from the config, resolved against its directory.
+    pub fn resolve(&self, path: &Path) -> PathBuf {
+        if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            self.base_directory().join(path)
+        }
+    }
+}
+
+impl SourceMap {
+    /// An [`ConfigError::Invalid`] located at `key`.
+    pub fn invalid(&self, key: &str, value: impl std::fmt::Display, message: impl Into<String>) -> ConfigError {
+        ConfigError::Invalid {
+            location: self.locate(key),
+            key: key.to_string(),
+            value: value.to_string(),
+            message: message.into(),
+        }
+    }
+}
+
+fn syntax_error(file: &Path, text: &str, error: &toml::de::Error) -> ConfigError {
+    let offset = error.span().map_or(0, |s| s.start);
+    // A throwaway map only to turn the offset into line and column.
+    let root = Spanned::new(0..0, DeTable::default());
+    ConfigError::Syntax {
+        location: SourceMap::new(file, text, &root).location_of(offset),
+        message: error.message().trim().to_string(),
+    }
+}
+
+fn deserialize<'de, T: Deserialize<'de>>(
+    value: &Spanned<DeValue<'de>>,
+    source: &SourceMap,
+) -> Result<T, ConfigError> {
+    T::deserialize(value.clone().into_deserializer()).map_err(|e| {
+        let offset = e.span().map_or(value.span().start, |s| s.start);
+        let key = source.key_at(offset);
+        let message = e.message().trim();
+        ConfigError::Syntax {
+            location: source.location_of(offset),
+            message: if key.is_empty() {
+                message.to_string()
+            } else {
+                format!("in `{key}`: {message}")
+            },
+        }
+    })
+}
+
+fn analysis(
+    entry: &Spanned<DeValue<'_>>,
+    index: usize,
+    source: &SourceMap,
+) -> Result<AnalysisSection, ConfigError> {
+    let path = format!("analysis[{index}]");
+    let kind = entry
+        .get_ref()
+        .as_table()
+        .and_then(|t| t.get("kind"))
+        .and_then(|k| k.get_ref().as_str())
+        .ok_or_else(|| {
+            source.invalid(
+                &format!("{path}.kind"),
+                "(missing)",
+                format!("each analysis needs `kind`, one of: {}", ANALYSIS_KINDS.join(", ")),
+            )
+        })?;
+    match kind {
+        "simulate" => Ok(AnalysisSection::Simulate(deserialize(entry, source)?)),
+        other => Err(source.invalid(
+            &format!("{path}.kind"),
+            format!("\"{other}\""),
+            format!("unknown analysis kind; expected one of: {}", ANALYSIS_KINDS.join(", ")),
+        )),
+    }
+}

@@ -1,0 +1,120 @@
+//! The TOML schema: one struct per table, unknown keys rejected.
+//!
+//! Every key, its type and default is listed in `docs/config.md`.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+/// `[model]`: which model, how many units, parameter values, plugin-specific options.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSection {
+    /// A built-in model by name (`clusterfold models` lists them).
+    pub plugin: Option<String>,
+    /// A model plugin loaded from a shared library, relative to the config file.
+    pub path: Option<PathBuf>,
+    /// Number of units N of an ensemble.
+    pub units: Option<usize>,
+    /// Parameter values by name; parameters not given keep their defaults.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// Model-specific options, passed to the model unchanged.
+    #[serde(default)]
+    pub options: toml::Table,
+}
+
+/// `[output]`: where results go.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Output directory (relative to the working directory); `--out` overrides it.
+    pub directory: Option<PathBuf>,
+    /// Write PNG plots (default true).
+    pub plots: Option<bool>,
+}
+
+/// Integration methods by config name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Classical Runge-Kutta, fixed step `dt`.
+    Rk4,
+    /// Adaptive Dormand-Prince 5(4) with `rtol`, `atol`.
+    DormandPrince,
+    /// Adams-Bashforth-Moulton 4 (PECE), fixed step `dt`: the paper's method.
+    AdamsBashforthMoulton,
+    /// Rosenbrock ROS2 for stiff problems, fixed step `dt`.
+    Rosenbrock,
+}
+
+/// Kinds of initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialKind {
+    /// Every unit at the same `value`.
+    Sync,
+    /// Every component uniform in [-amplitude, amplitude], from `seed`.
+    Random,
+    /// Clusters of `sizes` units at `values`.
+    Partition,
+    /// Read from a `.npy` or `.csv` file at `path`.
+    File,
+}
+
+/// `initial = { kind = ..., ... }` of a simulation. Which keys apply depends on `kind`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    /// Which kind of initial state.
+    pub kind: InitialKind,
+    /// `sync`: the state of one unit (default: 1 in the first coordinate, 0 elsewhere).
+    pub value: Option<Vec<f64>>,
+    /// `partition`: the number of units in each cluster, summing to N.
+    pub sizes: Option<Vec<usize>>,
+    /// `partition`: one unit state per cluster.
+    pub values: Option<Vec<Vec<f64>>>,
+    /// `random`: half-width of the uniform distribution (default 1).
+    pub amplitude: Option<f64>,
+    /// `sync`, `partition`: standard deviation of Gaussian noise added to every component
+    /// (default 0).
+    pub noise: Option<f64>,
+    /// `random`, and `sync`/`partition` with noise: the seed (default 0).
+    pub seed: Option<u64>,
+    /// `file`: a `.npy` (1-D state, or 2-D whose last row is used) or `.csv` file, relative to
+    /// the config file.
+    pub path: Option<PathBuf>,
+}
+
+/// `[[analysis]]` with `kind = "simulate"`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulateSection {
+    /// Always `"simulate"`.
+    pub kind: String,
+    /// Name of the output subdirectory (default `simulate`).
+    pub name: Option<String>,
+    /// Start time (default 0).
+    #[serde(default)]
+    pub t_start: f64,
+    /// End time.
+    pub t_end: f64,
+    /// Integration method (default `adams-bashforth-moulton`).
+    pub method: Option<Method>,
+    /// Step of fixed-step methods (default 0.01).
+    pub dt: Option<f64>,
+    /// Relative tolerance of `dormand-prince` (default 1e-8).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of `dormand-prince` (default 1e-10).
+    pub atol: Option<f64>,
+    /// Number of equally spaced samples from t_start to t_end (default 1001).
+    pub samples: Option<usize>,
+    /// Sample every k steps instead of at equally spaced times.
+    pub sample_every: Option<usize>,
+    /// The initial state.
+    pub initial: InitialSection,
+}
+
+/// The analysis kinds this version knows.
+pub const ANALYSIS_KINDS: &[&str] = &["simulate"];

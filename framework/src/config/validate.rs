@@ -1,0 +1,227 @@
+//! Checks on values that the schema's types cannot express.
+
+use std::collections::BTreeSet;
+
+use super::{AnalysisSection, Config, ConfigError, InitialKind, InitialSection, Method, SimulateSection};
+
+pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let model = &config.model;
+    match (&model.plugin, &model.path) {
+        (Some(_), Some(_)) => {
+            return Err(source.invalid(
+                "model.path",
+                "(both set)",
+                "give either `plugin` (a built-in model) or `path` (a plugin library), not both",
+            ))
+        }
+        (None, None) => {
+            return Err(source.invalid(
+                "model",
+                "(missing)",
+                "name a model: `plugin = \"stuart-landau\"` or `path = \"libmodel.so\"`",
+            ))
+        }
+        _ => {}
+    }
+    if model.units == Some(0) {
+        return Err(source.invalid("model.units", 0, "an ensemble needs units >= 1"));
+    }
+    for (name, value) in &model.parameters {
+        if !value.is_finite() {
+            return Err(source.invalid(
+                &format!("model.parameters.{name}"),
+                value,
+                "parameters must be finite",
+            ));
+        }
+    }
+
+    let mut names = BTreeSet::new();
+    for (i, analysis) in config.analyses.iter().enumerate() {
+        let path = format!("analysis[{i}]");
+        if !names.insert(analysis.name().to_string()) {
+            return Err(source.invalid(
+                &format!("{path}.name"),
+                format!("\"{}\"", analysis.name()),
+                "two analyses write to the same output directory; give each a distinct `name`",
+            ));
+        }
+        let name = analysis.name();
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+            || name.starts_with('.')
+        {
+            return Err(source.invalid(
+                &format!("{path}.name"),
+                format!("\"{name}\""),
+                "names become directory names: use letters, digits, '-', '_' and '.'",
+            ));
+        }
+        match analysis {
+            AnalysisSection::Simulate(s) => simulate(s, &path, config)?,
+        }
+    }
+    Ok(())
+}
+
+fn positive(config: &Config, key: &str, value: Option<f64>) -> Result<(), ConfigError> {
+    match value {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            Err(config.source.invalid(key, v, "must be positive and finite"))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn simulate(s: &SimulateSection, path: &str, config: &Config) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    if !s.t_start.is_finite() {
+        return Err(source.invalid(&key("t_start"), s.t_start, "must be finite"));
+    }
+    if !(s.t_end.is_finite() && s.t_end > s.t_start) {
+        return Err(source.invalid(
+            &key("t_end"),
+            s.t_end,
+            format!("must be finite and greater than t_start = {}", s.t_start),
+        ));
+    }
+    positive(config, &key("dt"), s.dt)?;
+    positive(config, &key("rtol"), s.rtol)?;
+    positive(config, &key("atol"), s.atol)?;
+    let method = s.method.unwrap_or(Method::AdamsBashforthMoulton);
+    if method == Method::DormandPrince && s.dt.is_some() {
+        return Err(source.invalid(
+            &key("dt"),
+            s.dt.unwrap_or_default(),
+            "dormand-prince chooses its own steps; set `rtol` and `atol` instead",
+        ));
+    }
+    if method != Method::DormandPrince {
+        for (k, v) in [("rtol", s.rtol), ("atol", s.atol)] {
+            if let Some(v) = v {
+                return Err(source.invalid(
+                    &key(k),
+                    v,
+                    "tolerances apply only to method = \"dormand-prince\"; fixed-step methods use `dt`",
+                ));
+            }
+        }
+        let dt = s.dt.unwrap_or(0.01);
+        let steps = (s.t_end - s.t_start) / dt;
+        if steps > 1e10 {
+            return Err(source.invalid(
+                &key("dt"),
+                dt,
+                format!("{steps:.3e} steps to t_end; choose a larger dt"),
+            ));
+        }
+    }
+    if let (Some(_), Some(_)) = (s.samples, s.sample_every) {
+        return Err(source.invalid(
+            &key("sample_every"),
+            s.sample_every.unwrap_or_default(),
+            "give either `samples` (equally spaced) or `sample_every` (steps), not both",
+        ));
+    }
+    if let Some(n) = s.samples {
+        if n < 2 {
+            return Err(source.invalid(&key("samples"), n, "need at least 2 samples (both ends)"));
+        }
+    }
+    if s.sample_every == Some(0) {
+        return Err(source.invalid(&key("sample_every"), 0, "must be at least 1"));
+    }
+    initial(&s.initial, &key("initial"), config)
+}
+
+fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    let allowed: &[&str] = match i.kind {
+        InitialKind::Sync => &["value", "noise", "seed"],
+        InitialKind::Random => &["amplitude", "seed"],
+        InitialKind::Partition => &["sizes", "values", "noise", "seed"],
+        InitialKind::File => &["path"],
+    };
+    let present = [
+        ("value", i.value.is_some()),
+        ("sizes", i.sizes.is_some()),
+        ("values", i.values.is_some()),
+        ("amplitude", i.amplitude.is_some()),
+        ("noise", i.noise.is_some()),
+        ("seed", i.seed.is_some()),
+        ("path", i.path.is_some()),
+    ];
+    let kind = serde_json::to_value(i.kind)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    for (name, is_present) in present {
+        if is_present && !allowed.contains(&name) {
+            return Err(source.invalid(
+                &key(name),
+                "(set)",
+                format!(
+                    "does not apply to initial kind \"{kind}\", which takes: {}",
+                    allowed.join(", ")
+                ),
+            ));
+        }
+    }
+    for (name, value) in [("noise", i.noise), ("amplitude", i.amplitude)] {
+        if let Some(v) = value {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(source.invalid(&key(name), v, "must be finite and >= 0"));
+            }
+        }
+    }
+    let finite = |name: &str, values: &[f64]| -> Result<(), ConfigError> {
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(j) => Err(source.invalid(&format!("{}[{j}]", key(name)), values[j], "must be finite")),
+            None => Ok(()),
+        }
+    };
+    match i.kind {
+        InitialKind::Sync => {
+            if let Some(value) = &i.value {
+                finite("value", value)?;
+            }
+        }
+        InitialKind::Partition => {
+            let sizes = i.sizes.as_ref().ok_or_else(|| {
+                source.invalid(&key("sizes"), "(missing)", "a partition needs `sizes`, e.g. [8, 8]")
+            })?;
+            let values = i.values.as_ref().ok_or_else(|| {
+                source.invalid(
+                    &key("values"),
+                    "(missing)",
+                    "a partition needs `values`: one unit state per cluster",
+                )
+            })?;
+            if let Some(j) = sizes.iter().position(|&n| n == 0) {
+                return Err(source.invalid(&format!("{}[{j}]", key("sizes")), 0, "clusters must not be empty"));
+            }
+            if sizes.len() != values.len() {
+                return Err(source.invalid(
+                    &key("values"),
+                    format!("({} entries)", values.len()),
+                    format!("need one value per cluster: `sizes` has {} clusters", sizes.len()),
+                ));
+            }
+            for (j, v) in values.iter().enumerate() {
+                finite(&format!("values[{j}]"), v)?;
+            }
+        }
+        InitialKind::File => {
+            if i.path.is_none() {
+                return Err(source.invalid(&key("path"), "(missing)", "a file initial state needs `path`"));
+            }
+        }
+        InitialKind::Random => {}
+    }
+    Ok(())
+}

@@ -1,0 +1,125 @@
+//! Factories of models by name.
+
+use crate::model::{Model, ModelError, ParameterSpec};
+
+/// What a config says about the model besides its name and parameters.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModelSpec {
+    /// `[model] units`, the ensemble size N, if given.
+    pub units: Option<usize>,
+    /// `[model.options]`, model-specific keys; a model rejects keys it does not know.
+    pub options: toml::Table,
+}
+
+impl ModelSpec {
+    /// The ensemble size, or an error naming the key when it is missing.
+    pub fn required_units(&self) -> Result<usize, ModelError> {
+        match self.units {
+            Some(n) if n >= 1 => Ok(n),
+            Some(n) => Err(ModelError::InvalidOption {
+                key: "units".into(),
+                message: format!("need at least one unit, got {n}"),
+            }),
+            None => Err(ModelError::InvalidOption {
+                key: "units".into(),
+                message: "this model is an ensemble: set `units` to the number of units N".into(),
+            }),
+        }
+    }
+
+    /// Fails on any option key the model does not take.
+    pub fn reject_options_except(&self, known: &[&str]) -> Result<(), ModelError> {
+        match self.options.keys().find(|k| !known.contains(&k.as_str())) {
+            Some(key) => Err(ModelError::InvalidOption {
+                key: format!("options.{key}"),
+                message: if known.is_empty() {
+                    "this model takes no options".into()
+                } else {
+                    format!("unknown option; this model takes: {}", known.join(", "))
+                },
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Creates models of one kind.
+pub trait ModelFactory: Send + Sync {
+    /// The registry name, e.g. `"stuart-landau"`.
+    fn name(&self) -> &str;
+    /// One paragraph for `clusterfold models`.
+    fn description(&self) -> &str;
+    /// The parameters with their defaults.
+    fn parameters(&self) -> Vec<ParameterSpec>;
+    /// A model as the config describes it.
+    fn create(&self, spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError>;
+}
+
+/// A factory made of plain functions: what a statically linked plugin registers.
+#[derive(Debug, Clone, Copy)]
+pub struct BuiltinModel {
+    /// Registry name.
+    pub name: &'static str,
+    /// Description.
+    pub description: &'static str,
+    /// The parameter declarations.
+    pub parameters: fn() -> Vec<ParameterSpec>,
+    /// The constructor.
+    pub create: fn(&ModelSpec) -> Result<Box<dyn Model>, ModelError>,
+}
+
+impl ModelFactory for BuiltinModel {
+    fn name(&self) -> &str {
+        self.name
+    }
+    fn description(&self) -> &str {
+        self.description
+    }
+    fn parameters(&self) -> Vec<ParameterSpec> {
+        (self.parameters)()
+    }
+    fn create(&self, spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
+        (self.create)(spec)
+    }
+}
+
+/// The models available to a run, by name.
+#[derive(Default)]
+pub struct Registry {
+    factories: Vec<Box<dyn ModelFactory>>,
+}
+
+impl Registry {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a factory (a later one with the same name replaces the earlier).
+    pub fn register(&mut self, factory: impl ModelFactory + 'static) {
+        self.factories.retain(|f| f.name() != factory.name());
+        self.factories.push(Box::new(factory));
+    }
+
+    /// The factory of `name`.
+    pub fn get(&self, name: &str) -> Result<&dyn ModelFactory, ModelError> {
+        self.factories
+            .iter()
+            .find(|f| f.name() == name)
+            .map(|f| f.as_ref())
+            .ok_or_else(|| ModelError::UnknownModel {
+                name: name.to_string(),
+                available: self.names(),
+            })
+    }
+
+    /// Registered names, in registration order.
+    pub fn names(&self) -> Vec<String> {
+        self.factories.iter().map(|f| f.name().to_string()).collect()
+    }
+
+    /// All factories.
+    pub fn iter(&self) -> impl Iterator<Item = &dyn ModelFactory> {
+        self.factories.iter().map(|f| f.as_ref())
+    }
+}
