@@ -30,10 +30,12 @@ pub use clusterfold_stuart_landau as stuart_landau;
 /// The names most programs need.
 pub mod prelude {
     pub use clusterfold_framework::integrate::{
-        solve, AdamsBashforthMoulton, DormandPrince, Integrator, Observer, Rk4, Rosenbrock, Sampling, Solution,
-        Trajectory,
+        solve, AdamsBashforthMoulton, DormandPrince, Integrator, Observer, Rk4, Rosenbrock,
+        Sampling, Solution, Trajectory,
     };
-    pub use clusterfold_framework::model::{Model, ParameterSpec, Parameters, StateLayout, System, VectorField};
+    pub use clusterfold_framework::model::{
+        Model, ParameterSpec, Parameters, StateLayout, System, VectorField,
+    };
     pub use clusterfold_framework::symmetry::{GroupElement, GroupFactor, SymmetryGroup};
 }
 

@@ -54,8 +54,11 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         None => {
-            let config = Config::parse(clusterfold::DEFAULT_CONFIG, Path::new("<built-in quickstart>"))
-                .context("the built-in default config is invalid")?;
+            let config = Config::parse(
+                clusterfold::DEFAULT_CONFIG,
+                Path::new("<built-in quickstart>"),
+            )
+            .context("the built-in default config is invalid")?;
             println!("running the built-in quick start (examples/quickstart.toml) into ./clusterfold-out/");
             execute(&config, None, false)
         }
@@ -82,9 +85,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Some(Command::Models) => {
             for factory in clusterfold::builtin_registry().iter() {
-                println!("{}\n  {}\n  parameters:", factory.name(), factory.description());
+                println!(
+                    "{}\n  {}\n  parameters:",
+                    factory.name(),
+                    factory.description()
+                );
                 for p in factory.parameters() {
-                    println!("    {:<8} default {:<8} {}", p.name, p.default, p.description);
+                    println!(
+                        "    {:<8} default {:<8} {}",
+                        p.name, p.default, p.description
+                    );
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -109,7 +119,9 @@ fn execute(config: &Config, out: Option<PathBuf>, quiet: bool) -> anyhow::Result
             eprintln!("\nsecond interrupt: aborting");
             std::process::exit(130);
         }
-        eprintln!("\ninterrupt: finishing the current step and saving results (Ctrl-C again to abort)");
+        eprintln!(
+            "\ninterrupt: finishing the current step and saving results (Ctrl-C again to abort)"
+        );
         handler.request();
     })
     .context("installing the Ctrl-C handler")?;

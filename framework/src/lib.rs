@@ -12,6 +12,8 @@
 //!
 //! Numerics never import `config`, `analysis` or `output`.
 #![warn(missing_docs)]
+// Numerical kernels index several arrays in lockstep; index loops read as the equations do.
+#![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
 pub mod config;

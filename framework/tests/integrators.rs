@@ -58,7 +58,10 @@ struct StiffLinear {
 impl StiffLinear {
     fn matrix(&self) -> [[f64; 2]; 2] {
         let (a, b) = (-1.0, -self.stiffness);
-        [[(a + b) / 2.0, (a - b) / 2.0], [(a - b) / 2.0, (a + b) / 2.0]]
+        [
+            [(a + b) / 2.0, (a - b) / 2.0],
+            [(a - b) / 2.0, (a + b) / 2.0],
+        ]
     }
     fn exact(&self, x0: &[f64], t: f64) -> [f64; 2] {
         let slow = (x0[0] + x0[1]) / 2.0 * (-t).exp();
@@ -80,7 +83,12 @@ impl VectorField for StiffLinear {
         dx[1] = a[1][0] * x[0] + a[1][1] * x[1];
         Ok(())
     }
-    fn jacobian(&self, _x: &[f64], _p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        _x: &[f64],
+        _p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         let a = self.matrix();
         for i in 0..2 {
             for j in 0..2 {
@@ -115,7 +123,10 @@ fn final_error(integrator: &dyn Integrator) -> f64 {
 
 /// Observed order log2(e(h) / e(h/2)) for the two finest of a halving sequence.
 fn observed_orders(make: impl Fn(f64) -> Box<dyn Integrator>, steps: &[f64]) -> Vec<f64> {
-    let errors: Vec<f64> = steps.iter().map(|&h| final_error(make(h).as_ref())).collect();
+    let errors: Vec<f64> = steps
+        .iter()
+        .map(|&h| final_error(make(h).as_ref()))
+        .collect();
     errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect()
 }
 
@@ -157,7 +168,10 @@ fn dormand_prince_error_tracks_tolerance() {
         // The global error of a 5(4) pair stays within a small multiple of the tolerance
         // and falls as the tolerance falls.
         assert!(error < 10.0 * tol, "tol {tol:e}: error {error:e}");
-        assert!(error < previous, "tol {tol:e}: error {error:e} did not fall");
+        assert!(
+            error < previous,
+            "tol {tol:e}: error {error:e} did not fall"
+        );
         previous = error;
     }
 }
@@ -189,7 +203,11 @@ fn dense_output_matches_the_exact_solution_between_steps() {
             let exact = Oscillator::exact(&X0, C2, t);
             let x = trajectory.state(i);
             let error = (x[0] - exact[0]).hypot(x[1] - exact[1]);
-            assert!(error < tolerance, "{}: t = {t}, error {error:e}", integrator.name());
+            assert!(
+                error < tolerance,
+                "{}: t = {t}, error {error:e}",
+                integrator.name()
+            );
         }
     }
 }
@@ -252,7 +270,12 @@ fn sampling_every_k_steps_includes_both_ends() {
     )
     .unwrap();
     let expected = [0.0, 0.3, 0.6, 0.9, 1.0];
-    assert_eq!(trajectory.times.len(), expected.len(), "{:?}", trajectory.times);
+    assert_eq!(
+        trajectory.times.len(),
+        expected.len(),
+        "{:?}",
+        trajectory.times
+    );
     for (t, e) in trajectory.times.iter().zip(expected) {
         assert!((t - e).abs() < 1e-12, "{:?}", trajectory.times);
     }

@@ -51,7 +51,9 @@ pub fn initial_state(
         }
         InitialKind::Random => {
             let amplitude = section.amplitude.unwrap_or(1.0);
-            (0..n).map(|_| rng.uniform_in(-amplitude, amplitude)).collect()
+            (0..n)
+                .map(|_| rng.uniform_in(-amplitude, amplitude))
+                .collect()
         }
         InitialKind::Partition => {
             let sizes = section.sizes.as_deref().unwrap_or_default();
@@ -61,7 +63,10 @@ pub fn initial_state(
                 return Err(source.invalid(
                     &at("sizes"),
                     format!("{sizes:?}"),
-                    format!("cluster sizes sum to {total}, the model has {} units", layout.units),
+                    format!(
+                        "cluster sizes sum to {total}, the model has {} units",
+                        layout.units
+                    ),
                 ));
             }
             let mut x = Vec::with_capacity(n);
@@ -103,14 +108,20 @@ fn read_state(path: &Path, layout: &StateLayout) -> Result<Vec<f64>, String> {
                     let cols = *cols as usize;
                     data[data.len() - cols..].to_vec()
                 }
-                _ => return Err(format!("expected a 1-D state or a 2-D trajectory, found shape {shape:?}")),
+                _ => {
+                    return Err(format!(
+                        "expected a 1-D state or a 2-D trajectory, found shape {shape:?}"
+                    ))
+                }
             }
         }
         "csv" => {
             let rows = csv::read_numbers(path).map_err(|e| e.to_string())?;
             let widths: Vec<usize> = rows.iter().map(Vec::len).collect();
             if rows.len() == layout.units && widths.iter().all(|&w| w == d + 1) {
-                rows.into_iter().flat_map(|r| r.into_iter().skip(1)).collect()
+                rows.into_iter()
+                    .flat_map(|r| r.into_iter().skip(1))
+                    .collect()
             } else {
                 rows.into_iter().flatten().collect()
             }

@@ -5,12 +5,16 @@ use crate::model::{Model, ModelError, Parameters};
 use crate::plugin::{ModelSpec, Registry};
 
 /// The model of `[model]` and its parameter values.
-pub fn build_model(config: &Config, registry: &Registry) -> Result<(Box<dyn Model>, Parameters), ConfigError> {
+pub fn build_model(
+    config: &Config,
+    registry: &Registry,
+) -> Result<(Box<dyn Model>, Parameters), ConfigError> {
     let section = &config.model;
     let located = |error: ModelError| -> ConfigError {
         let source = &config.source;
         match &error {
-            ModelError::UnknownParameter { name, .. } | ModelError::NonFiniteParameter { name, .. } => {
+            ModelError::UnknownParameter { name, .. }
+            | ModelError::NonFiniteParameter { name, .. } => {
                 let key = format!("model.parameters.{name}");
                 let value = section
                     .parameters

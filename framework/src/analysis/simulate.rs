@@ -13,8 +13,8 @@ use super::record::{RecordBuilder, RunStatus};
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{InitialKind, Method, SimulateSection};
 use crate::integrate::{
-    solve, AdamsBashforthMoulton, DormandPrince, Integrator, Observer, Rk4, Rosenbrock,
-    Sampling, Status, Trajectory,
+    solve, AdamsBashforthMoulton, DormandPrince, Integrator, Observer, Rk4, Rosenbrock, Sampling,
+    Status, Trajectory,
 };
 use crate::output::csv::Cell;
 use crate::output::{csv, npy, plot, record};
@@ -60,11 +60,19 @@ impl Observer for Watch<'_> {
 }
 
 /// Runs one simulation.
-pub fn run(section: &SimulateSection, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+pub fn run(
+    section: &SimulateSection,
+    context: &Context<'_>,
+) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "simulate");
     let model = context.model;
     let layout = model.layout();
-    let x0 = initial_state(&section.initial, &context.key("initial"), layout, context.config)?;
+    let x0 = initial_state(
+        &section.initial,
+        &context.key("initial"),
+        layout,
+        context.config,
+    )?;
     let uses_seed = matches!(section.initial.kind, InitialKind::Random)
         || section.initial.noise.is_some_and(|s| s > 0.0);
     record.seed(uses_seed.then_some(section.initial.seed.unwrap_or(0)));
@@ -72,11 +80,20 @@ pub fn run(section: &SimulateSection, context: &Context<'_>) -> Result<AnalysisR
     let integrator = integrator(section);
     let sampling = match section.sample_every {
         Some(k) => Sampling::EverySteps(k),
-        None => Sampling::uniform(section.t_start, section.t_end, section.samples.unwrap_or(1001)),
+        None => Sampling::uniform(
+            section.t_start,
+            section.t_end,
+            section.samples.unwrap_or(1001),
+        ),
     };
     let mut watch = Watch {
         trajectory: Trajectory::default(),
-        progress: RangeProgress::new(context.options.show_progress, context.name, section.t_start, section.t_end),
+        progress: RangeProgress::new(
+            context.options.show_progress,
+            context.name,
+            section.t_start,
+            section.t_end,
+        ),
         context,
         steps: 0,
     };
@@ -96,7 +113,13 @@ pub fn run(section: &SimulateSection, context: &Context<'_>) -> Result<AnalysisR
                 Status::Completed => RunStatus::Completed,
                 Status::Interrupted => RunStatus::Interrupted,
             };
-            (status, None, solution.time, solution.state.clone(), Some(solution.counters))
+            (
+                status,
+                None,
+                solution.time,
+                solution.state.clone(),
+                Some(solution.counters),
+            )
         }
         Err(e) => {
             let (t, x) = match (watch.trajectory.times.last(), watch.trajectory.times.len()) {
@@ -127,8 +150,12 @@ pub fn run(section: &SimulateSection, context: &Context<'_>) -> Result<AnalysisR
         )
         .map_err(write)?;
         record.file("trajectory.npy");
-        npy::write(&directory.join("times.npy"), &[trajectory.times.len() as u64], &trajectory.times)
-            .map_err(write)?;
+        npy::write(
+            &directory.join("times.npy"),
+            &[trajectory.times.len() as u64],
+            &trajectory.times,
+        )
+        .map_err(write)?;
         record.file("times.npy");
     }
     let d = layout.unit_dimension;
@@ -139,7 +166,11 @@ pub fn run(section: &SimulateSection, context: &Context<'_>) -> Result<AnalysisR
         &header,
         (0..layout.units).map(|k| {
             let mut row = vec![Cell::Integer(k as i64)];
-            row.extend(final_state[k * d..(k + 1) * d].iter().map(|&v| Cell::Number(v)));
+            row.extend(
+                final_state[k * d..(k + 1) * d]
+                    .iter()
+                    .map(|&v| Cell::Number(v)),
+            );
             row
         }),
     )
@@ -157,8 +188,14 @@ pub fn run(section: &SimulateSection, context: &Context<'_>) -> Result<AnalysisR
                 .collect::<Vec<_>>()
                 .join(", ")
         );
-        plot::trajectory(&directory.join("trajectory.png"), layout, &trajectory.times, &trajectory.states, &title)
-            .map_err(write)?;
+        plot::trajectory(
+            &directory.join("trajectory.png"),
+            layout,
+            &trajectory.times,
+            &trajectory.states,
+            &title,
+        )
+        .map_err(write)?;
         record.file("trajectory.png");
     }
     record.details(json!({

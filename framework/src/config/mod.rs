@@ -25,7 +25,8 @@ use std::path::{Path, PathBuf};
 
 pub use error::ConfigError;
 pub use schema::{
-    InitialKind, InitialSection, Method, ModelSection, OutputSection, SimulateSection, ANALYSIS_KINDS,
+    InitialKind, InitialSection, Method, ModelSection, OutputSection, SimulateSection,
+    ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 
@@ -166,7 +167,12 @@ impl Config {
 
 impl SourceMap {
     /// An [`ConfigError::Invalid`] located at `key`.
-    pub fn invalid(&self, key: &str, value: impl std::fmt::Display, message: impl Into<String>) -> ConfigError {
+    pub fn invalid(
+        &self,
+        key: &str,
+        value: impl std::fmt::Display,
+        message: impl Into<String>,
+    ) -> ConfigError {
         ConfigError::Invalid {
             location: self.locate(key),
             key: key.to_string(),
@@ -220,7 +226,10 @@ fn analysis(
             source.invalid(
                 &format!("{path}.kind"),
                 "(missing)",
-                format!("each analysis needs `kind`, one of: {}", ANALYSIS_KINDS.join(", ")),
+                format!(
+                    "each analysis needs `kind`, one of: {}",
+                    ANALYSIS_KINDS.join(", ")
+                ),
             )
         })?;
     match kind {
@@ -228,7 +237,10 @@ fn analysis(
         other => Err(source.invalid(
             &format!("{path}.kind"),
             format!("\"{other}\""),
-            format!("unknown analysis kind; expected one of: {}", ANALYSIS_KINDS.join(", ")),
+            format!(
+                "unknown analysis kind; expected one of: {}",
+                ANALYSIS_KINDS.join(", ")
+            ),
         )),
     }
 }

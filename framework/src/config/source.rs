@@ -100,7 +100,11 @@ fn index_table(table: &DeTable<'_>, prefix: &str, spans: &mut BTreeMap<String, R
     }
 }
 
-fn index_value(value: &Spanned<DeValue<'_>>, path: String, spans: &mut BTreeMap<String, Range<usize>>) {
+fn index_value(
+    value: &Spanned<DeValue<'_>>,
+    path: String,
+    spans: &mut BTreeMap<String, Range<usize>>,
+) {
     match value.get_ref() {
         DeValue::Table(table) => index_table(table, &path, spans),
         DeValue::Array(items) => {

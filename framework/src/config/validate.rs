@@ -2,7 +2,9 @@
 
 use std::collections::BTreeSet;
 
-use super::{AnalysisSection, Config, ConfigError, InitialKind, InitialSection, Method, SimulateSection};
+use super::{
+    AnalysisSection, Config, ConfigError, InitialKind, InitialSection, Method, SimulateSection,
+};
 
 pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
     let source = &config.source;
@@ -181,7 +183,9 @@ fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), Config
     }
     let finite = |name: &str, values: &[f64]| -> Result<(), ConfigError> {
         match values.iter().position(|v| !v.is_finite()) {
-            Some(j) => Err(source.invalid(&format!("{}[{j}]", key(name)), values[j], "must be finite")),
+            Some(j) => {
+                Err(source.invalid(&format!("{}[{j}]", key(name)), values[j], "must be finite"))
+            }
             None => Ok(()),
         }
     };
@@ -193,7 +197,11 @@ fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), Config
         }
         InitialKind::Partition => {
             let sizes = i.sizes.as_ref().ok_or_else(|| {
-                source.invalid(&key("sizes"), "(missing)", "a partition needs `sizes`, e.g. [8, 8]")
+                source.invalid(
+                    &key("sizes"),
+                    "(missing)",
+                    "a partition needs `sizes`, e.g. [8, 8]",
+                )
             })?;
             let values = i.values.as_ref().ok_or_else(|| {
                 source.invalid(
@@ -203,13 +211,20 @@ fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), Config
                 )
             })?;
             if let Some(j) = sizes.iter().position(|&n| n == 0) {
-                return Err(source.invalid(&format!("{}[{j}]", key("sizes")), 0, "clusters must not be empty"));
+                return Err(source.invalid(
+                    &format!("{}[{j}]", key("sizes")),
+                    0,
+                    "clusters must not be empty",
+                ));
             }
             if sizes.len() != values.len() {
                 return Err(source.invalid(
                     &key("values"),
                     format!("({} entries)", values.len()),
-                    format!("need one value per cluster: `sizes` has {} clusters", sizes.len()),
+                    format!(
+                        "need one value per cluster: `sizes` has {} clusters",
+                        sizes.len()
+                    ),
                 ));
             }
             for (j, v) in values.iter().enumerate() {
@@ -218,7 +233,11 @@ fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), Config
         }
         InitialKind::File => {
             if i.path.is_none() {
-                return Err(source.invalid(&key("path"), "(missing)", "a file initial state needs `path`"));
+                return Err(source.invalid(
+                    &key("path"),
+                    "(missing)",
+                    "a file initial state needs `path`",
+                ));
             }
         }
         InitialKind::Random => {}

@@ -12,7 +12,10 @@
 //! integrates with, at dt = 0.01, in its predictor-corrector form.
 
 use super::rk4::Rk4Stages;
-use super::{check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError, Integrator, Stepper};
+use super::{
+    check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError,
+    Integrator, Stepper,
+};
 use crate::model::VectorField;
 
 /// Fixed-step Adams-Bashforth-Moulton of order 4.
@@ -92,7 +95,12 @@ fn history_entry(history: &[Vec<f64>; 4], newest: usize, back: usize) -> &[f64] 
 }
 
 impl Stepper for AdamsStepper {
-    fn step(&mut self, field: &dyn VectorField, p: &[f64], _t_max: f64) -> Result<(), IntegrationError> {
+    fn step(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+        _t_max: f64,
+    ) -> Result<(), IntegrationError> {
         let h = self.dt;
         let t = fixed_time(self.t0, self.step_index, h);
         let t_next = fixed_time(self.t0, self.step_index + 1, h);

@@ -40,9 +40,30 @@ const A: [[f64; 6]; 7] = [
     [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
 ];
 /// Fifth-order weights minus embedded fourth-order weights.
 const E: [f64; 7] = [
@@ -102,7 +123,10 @@ impl Integrator for DormandPrince {
                 });
             }
         }
-        for (option, value) in [("initial_step", self.initial_step), ("max_step", self.max_step)] {
+        for (option, value) in [
+            ("initial_step", self.initial_step),
+            ("max_step", self.max_step),
+        ] {
             if let Some(value) = value {
                 if !(value.is_finite() && value > 0.0) {
                     return Err(IntegrationError::InvalidOption {
@@ -123,7 +147,15 @@ impl Integrator for DormandPrince {
             h: 0.0,
             x: x0.to_vec(),
             x_previous: x0.to_vec(),
-            k: [zeros(), zeros(), zeros(), zeros(), zeros(), zeros(), zeros()],
+            k: [
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+            ],
             stage: zeros(),
             candidate: zeros(),
             dense: [x0.to_vec(), zeros(), zeros(), zeros()],
@@ -145,14 +177,22 @@ impl DormandPrinceStepper {
     }
 
     /// Hairer's starting step: h0 from |x| / |f|, refined by a trial Euler step.
-    fn initial_step(&mut self, field: &dyn VectorField, p: &[f64]) -> Result<f64, IntegrationError> {
+    fn initial_step(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+    ) -> Result<f64, IntegrationError> {
         let n = self.x.len() as f64;
         let rms = |v: &dyn Fn(usize) -> f64| {
             ((0..self.x.len()).map(|i| v(i).powi(2)).sum::<f64>() / n).sqrt()
         };
         let d0 = rms(&|i| self.x[i] / self.scale(self.x[i], self.x[i]));
         let d1 = rms(&|i| self.k[0][i] / self.scale(self.x[i], self.x[i]));
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         for i in 0..self.x.len() {
             self.stage[i] = self.x[i] + h0 * self.k[0][i];
         }
@@ -179,7 +219,12 @@ impl DormandPrinceStepper {
     }
 
     /// Computes stages 2..7 for step h; the candidate solution goes to `candidate`.
-    fn attempt(&mut self, field: &dyn VectorField, p: &[f64], h: f64) -> Result<f64, IntegrationError> {
+    fn attempt(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+        h: f64,
+    ) -> Result<f64, IntegrationError> {
         let n = self.x.len();
         for s in 1..7 {
             for i in 0..n {
@@ -209,7 +254,12 @@ impl DormandPrinceStepper {
 }
 
 impl Stepper for DormandPrinceStepper {
-    fn step(&mut self, field: &dyn VectorField, p: &[f64], t_max: f64) -> Result<(), IntegrationError> {
+    fn step(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t_max: f64,
+    ) -> Result<(), IntegrationError> {
         loop {
             let mut h = self.h;
             if let Some(max) = self.options.max_step {
@@ -221,7 +271,10 @@ impl Stepper for DormandPrinceStepper {
                 h = remaining;
             }
             if h.abs() <= 16.0 * f64::EPSILON * self.t.abs().max(1.0) {
-                return Err(IntegrationError::StepSizeTooSmall { time: self.t, step: h });
+                return Err(IntegrationError::StepSizeTooSmall {
+                    time: self.t,
+                    step: h,
+                });
             }
             let error = self.attempt(field, p, h)?;
             let factor = if error == 0.0 {

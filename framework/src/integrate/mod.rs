@@ -54,7 +54,12 @@ pub trait Integrator: std::fmt::Debug + Send + Sync {
 pub trait Stepper: Send {
     /// Takes one step, ending no later than `t_max` (single-step methods shorten the last step
     /// to land on it; multistep methods keep their step and may pass it).
-    fn step(&mut self, field: &dyn VectorField, p: &[f64], t_max: f64) -> Result<(), IntegrationError>;
+    fn step(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t_max: f64,
+    ) -> Result<(), IntegrationError>;
 
     /// Current time.
     fn time(&self) -> f64;

@@ -3,7 +3,10 @@
 //! k1 = f(x), k2 = f(x + h/2 k1), k3 = f(x + h/2 k2), k4 = f(x + h k3),
 //! x_{n+1} = x_n + h/6 (k1 + 2 k2 + 2 k3 + k4). Global error O(h^4).
 
-use super::{check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError, Integrator, Stepper};
+use super::{
+    check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError,
+    Integrator, Stepper,
+};
 use crate::model::VectorField;
 
 /// Fixed-step RK4.
@@ -123,15 +126,27 @@ impl Integrator for Rk4 {
 }
 
 impl Stepper for Rk4Stepper {
-    fn step(&mut self, field: &dyn VectorField, p: &[f64], t_max: f64) -> Result<(), IntegrationError> {
+    fn step(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t_max: f64,
+    ) -> Result<(), IntegrationError> {
         let regular = fixed_time(self.t0, self.step_index + 1, self.dt);
         // The last step is shortened to land on t_max exactly.
         let t_next = if regular > t_max { t_max } else { regular };
         let h = t_next - self.t;
         std::mem::swap(&mut self.x, &mut self.x_previous);
         std::mem::swap(&mut self.f, &mut self.f_previous);
-        self.stages
-            .step(field, p, self.t, h, &self.x_previous, &self.f_previous, &mut self.x)?;
+        self.stages.step(
+            field,
+            p,
+            self.t,
+            h,
+            &self.x_previous,
+            &self.f_previous,
+            &mut self.x,
+        )?;
         evaluate(field, &self.x, p, t_next, &mut self.f)?;
         self.t_previous = self.t;
         self.t = t_next;

@@ -12,7 +12,10 @@
 //! One Jacobian, one LU factorization and two solves per step; no Newton iteration, so the
 //! step never fails to converge. Dense linear algebra limits it to moderate dimensions.
 
-use super::{check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError, Integrator, Stepper};
+use super::{
+    check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError,
+    Integrator, Stepper,
+};
 use crate::linalg::{DMatrix, LuFactorization};
 use crate::model::VectorField;
 
@@ -101,14 +104,22 @@ impl Integrator for Rosenbrock {
 }
 
 impl Stepper for RosenbrockStepper {
-    fn step(&mut self, field: &dyn VectorField, p: &[f64], t_max: f64) -> Result<(), IntegrationError> {
+    fn step(
+        &mut self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t_max: f64,
+    ) -> Result<(), IntegrationError> {
         let regular = fixed_time(self.t0, self.step_index + 1, self.dt);
         let t_next = if regular > t_max { t_max } else { regular };
         let h = t_next - self.t;
         let n = self.x.len();
         field
             .jacobian(&self.x, p, &mut self.jacobian)
-            .map_err(|source| IntegrationError::Field { time: self.t, source })?;
+            .map_err(|source| IntegrationError::Field {
+                time: self.t,
+                source,
+            })?;
         let matrix = self.lu.matrix_mut();
         for j in 0..n {
             for i in 0..n {
@@ -118,7 +129,10 @@ impl Stepper for RosenbrockStepper {
         }
         self.lu
             .factor()
-            .map_err(|source| IntegrationError::Singular { time: self.t, source })?;
+            .map_err(|source| IntegrationError::Singular {
+                time: self.t,
+                source,
+            })?;
         self.k1.copy_from_slice(&self.f);
         self.lu.solve_in_place(&mut self.k1);
         for i in 0..n {

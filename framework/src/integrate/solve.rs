@@ -128,7 +128,7 @@ pub fn solve(
     sampling: &Sampling,
     observer: &mut dyn Observer,
 ) -> Result<Solution, IntegrationError> {
-    if !(t_end > t_start) {
+    if t_end.partial_cmp(&t_start) != Some(std::cmp::Ordering::Greater) {
         return Err(IntegrationError::InvalidOption {
             option: "t_end",
             value: t_end,

@@ -102,7 +102,9 @@ mod tests {
     fn solves_a_system_needing_pivoting() {
         let a = DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 1.0, 1.0, 1.0, 1.0, 4.0, -1.0, 3.0]);
         let x = [1.0, -2.0, 3.0];
-        let mut b: Vec<f64> = (0..3).map(|i| (0..3).map(|j| a[(i, j)] * x[j]).sum()).collect();
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[(i, j)] * x[j]).sum())
+            .collect();
         let mut lu = LuFactorization::new(3);
         lu.matrix_mut().copy_from(&a);
         lu.factor().unwrap();

@@ -102,7 +102,9 @@ pub enum FieldError {
         message: String,
     },
     /// A plugin returned NaN or infinity.
-    #[error("plugin `{plugin}` returned a non-finite value from `{call}` at component {component}")]
+    #[error(
+        "plugin `{plugin}` returned a non-finite value from `{call}` at component {component}"
+    )]
     NonFiniteOutput {
         /// The plugin's model name.
         plugin: String,

@@ -22,7 +22,12 @@ pub trait VectorField: Send + Sync {
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError>;
 
     /// Writes the Jacobian J_ij = d f_i / d x_j at (x; p) into the n x n matrix `jacobian`.
-    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         finite_difference::jacobian(self, x, p, jacobian)
     }
 
@@ -54,7 +59,12 @@ impl<F: VectorField + ?Sized> VectorField for &F {
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
         (**self).eval(x, p, dx)
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         (**self).jacobian(x, p, jacobian)
     }
     fn parameter_derivative(
@@ -81,7 +91,12 @@ impl<F: VectorField + ?Sized> VectorField for Box<F> {
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
         (**self).eval(x, p, dx)
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         (**self).jacobian(x, p, jacobian)
     }
     fn parameter_derivative(

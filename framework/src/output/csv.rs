@@ -23,7 +23,9 @@ impl std::fmt::Display for Cell {
         match self {
             Cell::Number(x) => write!(f, "{x:?}"),
             Cell::Integer(i) => write!(f, "{i}"),
-            Cell::Text(s) if s.contains([',', '"', '\n']) => write!(f, "\"{}\"", s.replace('"', "\"\"")),
+            Cell::Text(s) if s.contains([',', '"', '\n']) => {
+                write!(f, "\"{}\"", s.replace('"', "\"\""))
+            }
             Cell::Text(s) => f.write_str(s),
             Cell::Empty => Ok(()),
         }
@@ -66,7 +68,8 @@ pub fn read_numbers(path: &Path) -> Result<Vec<Vec<f64>>, OutputError> {
         if line.is_empty() {
             continue;
         }
-        let parsed: Result<Vec<f64>, _> = line.split(',').map(|c| c.trim().parse::<f64>()).collect();
+        let parsed: Result<Vec<f64>, _> =
+            line.split(',').map(|c| c.trim().parse::<f64>()).collect();
         match parsed {
             Ok(row) => rows.push(row),
             Err(_) if i == 0 => continue,

@@ -30,10 +30,13 @@ pub fn read(path: &Path) -> Result<(Vec<u64>, Vec<f64>), OutputError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let file = npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not a valid .npy file: {e}")))?;
+    let file =
+        npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not a valid .npy file: {e}")))?;
     let shape = file.shape().to_vec();
     if file.order() == npyz::Order::Fortran && shape.len() > 1 {
-        return Err(bad("Fortran-ordered arrays are not supported; save with numpy's default C order".into()));
+        return Err(bad(
+            "Fortran-ordered arrays are not supported; save with numpy's default C order".into(),
+        ));
     }
     let data: Vec<f64> = file
         .into_vec()

@@ -115,7 +115,10 @@ impl Registry {
 
     /// Registered names, in registration order.
     pub fn names(&self) -> Vec<String> {
-        self.factories.iter().map(|f| f.name().to_string()).collect()
+        self.factories
+            .iter()
+            .map(|f| f.name().to_string())
+            .collect()
     }
 
     /// All factories.

@@ -25,14 +25,20 @@ pub fn check_equivariance<M: Model + ?Sized>(
 ) -> Result<EquivarianceViolation, FieldError> {
     let group = model.symmetry();
     let n = model.dimension();
-    let (mut x, mut gx, mut fx, mut gfx, mut fgx) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut x, mut gx, mut fx, mut gfx, mut fgx) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let mut worst = EquivarianceViolation {
         relative_error: 0.0,
         sample: 0,
     };
     for sample in 0..samples {
-        x.iter_mut().for_each(|v| *v = rng.uniform_in(-scale, scale));
+        x.iter_mut()
+            .for_each(|v| *v = rng.uniform_in(-scale, scale));
         let g = group.random_element(rng);
         model.eval(&x, p, &mut fx)?;
         group.act(&g, &fx, &mut gfx);

@@ -64,7 +64,8 @@ impl Permutation {
     /// Moves each block of `block` reals: `out[sigma(k)] = x[k]` blockwise.
     pub fn act_on_blocks(&self, block: usize, x: &[f64], out: &mut [f64]) {
         for (k, &target) in self.image.iter().enumerate() {
-            out[target * block..(target + 1) * block].copy_from_slice(&x[k * block..(k + 1) * block]);
+            out[target * block..(target + 1) * block]
+                .copy_from_slice(&x[k * block..(k + 1) * block]);
         }
     }
 }

@@ -38,7 +38,10 @@ pub struct StuartLandau {
 impl StuartLandau {
     /// The ensemble of `units` oscillators (`units >= 1`).
     pub fn new(units: usize) -> Self {
-        assert!(units >= 1, "a Stuart-Landau ensemble needs at least one oscillator");
+        assert!(
+            units >= 1,
+            "a Stuart-Landau ensemble needs at least one oscillator"
+        );
         Self {
             info: ModelInfo {
                 name: "stuart-landau".into(),
@@ -65,8 +68,16 @@ impl StuartLandau {
 pub fn parameter_specs() -> Vec<ParameterSpec> {
     vec![
         ParameterSpec::new("c2", 2.0, "shear (nonlinear frequency shift) c2"),
-        ParameterSpec::new("alpha", 1.12, "real part of the coupling constant kappa = alpha + i beta"),
-        ParameterSpec::new("beta", -2.0, "imaginary part of the coupling constant kappa = alpha + i beta"),
+        ParameterSpec::new(
+            "alpha",
+            1.12,
+            "real part of the coupling constant kappa = alpha + i beta",
+        ),
+        ParameterSpec::new(
+            "beta",
+            -2.0,
+            "imaginary part of the coupling constant kappa = alpha + i beta",
+        ),
     ]
 }
 
@@ -123,7 +134,12 @@ impl VectorField for StuartLandau {
 
     /// J = blockdiag(L(W_k) - K) + (1/N) K on every block, where K = [[alpha, -beta],
     /// [beta, alpha]] is kappa as a real 2x2 matrix and L the derivative of the local term.
-    fn jacobian(&self, x: &[f64], p: &[f64], jacobian: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         let n = self.units();
         let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
         let coupling = [[alpha, -beta], [beta, alpha]];
@@ -178,8 +194,14 @@ impl VectorField for StuartLandau {
 fn local_jacobian(u: f64, v: f64, c2: f64) -> [[f64; 2]; 2] {
     let r2 = u * u + v * v;
     [
-        [1.0 - r2 - 2.0 * u * u + 2.0 * c2 * u * v, c2 * r2 - 2.0 * u * v + 2.0 * c2 * v * v],
-        [-c2 * r2 - 2.0 * u * v - 2.0 * c2 * u * u, 1.0 - r2 - 2.0 * v * v - 2.0 * c2 * u * v],
+        [
+            1.0 - r2 - 2.0 * u * u + 2.0 * c2 * u * v,
+            c2 * r2 - 2.0 * u * v + 2.0 * c2 * v * v,
+        ],
+        [
+            -c2 * r2 - 2.0 * u * v - 2.0 * c2 * u * u,
+            1.0 - r2 - 2.0 * v * v - 2.0 * c2 * u * v,
+        ],
     ]
 }
 
@@ -215,7 +237,8 @@ impl Model for StuartLandau {
 pub fn factory() -> clusterfold_framework::plugin::BuiltinModel {
     clusterfold_framework::plugin::BuiltinModel {
         name: "stuart-landau",
-        description: "Mean-coupled Stuart-Landau ensemble (Kemeth, Haugland, Krischer 2019, Eq. 1): \
+        description:
+            "Mean-coupled Stuart-Landau ensemble (Kemeth, Haugland, Krischer 2019, Eq. 1): \
                       dW_k/dt = W_k - (1 + i c2)|W_k|^2 W_k + (alpha + i beta)(<W> - W_k). \
                       State: (Re W_k, Im W_k) per oscillator; needs `units`.",
         parameters: parameter_specs,

@@ -58,15 +58,16 @@ pub fn trajectory(
         Some(_) => format!("|{}|", layout.component_names[a].trim_start_matches("Re ")),
         None => layout.component_names[0].clone(),
     };
-    let (x_label, y_label) = (layout.component_names[a].clone(), layout.component_names[b].clone());
+    let (x_label, y_label) = (
+        layout.component_names[a].clone(),
+        layout.component_names[b].clone(),
+    );
     let t_range = padded(times[0], times[samples - 1]);
     let v_range = padded(lo, hi);
 
     render(path, (1400, 600), |root| {
         let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-        let root = root
-            .titled(title, (FAMILY, 24))
-            .map_err(e)?;
+        let root = root.titled(title, (FAMILY, 24)).map_err(e)?;
         let (left, right) = root.split_horizontally(860);
         let mut chart = ChartBuilder::on(&left)
             .margin(12)
@@ -91,7 +92,10 @@ pub fn trajectory(
         }
         let mut plane = ChartBuilder::on(&right)
             .margin(12)
-            .caption(format!("final state, t = {:.6}", times[samples - 1]), (FAMILY, 18))
+            .caption(
+                format!("final state, t = {:.6}", times[samples - 1]),
+                (FAMILY, 18),
+            )
             .x_label_area_size(44)
             .y_label_area_size(64)
             .build_cartesian_2d(-extent..extent, -extent..extent)

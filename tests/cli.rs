@@ -1,0 +1,232 @@
+//! The command line end to end: default run, example configs, errors, interrupt.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn binary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("clusterfold-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn repository(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+fn record(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("record.json")).unwrap()).unwrap()
+}
+
+fn npy_shape(path: &Path) -> Vec<u64> {
+    let bytes = std::fs::read(path).unwrap();
+    npyz::NpyFile::new(&bytes[..]).unwrap().shape().to_vec()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+#[test]
+fn no_arguments_runs_the_built_in_quick_start() {
+    let dir = scratch("default");
+    let output = binary().current_dir(&dir).output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("clusterfold-out/quickstart");
+    for file in [
+        "trajectory.npy",
+        "times.npy",
+        "final_state.csv",
+        "record.json",
+        "trajectory.png",
+    ] {
+        assert!(out.join(file).is_file(), "missing {file}");
+    }
+    assert_eq!(npy_shape(&out.join("trajectory.npy")), vec![2001, 32]);
+    assert_eq!(npy_shape(&out.join("times.npy")), vec![2001]);
+    let record = record(&out);
+    assert_eq!(record["status"], "completed");
+    assert_eq!(record["seed"], 1);
+    assert_eq!(record["model"]["parameters"]["beta"], -2.0);
+    assert_eq!(record["details"]["final_time"], 200.0);
+    let csv = std::fs::read_to_string(out.join("final_state.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("unit,Re W,Im W"));
+    assert_eq!(csv.lines().count(), 17);
+    // No temporary files left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
+#[test]
+fn example_config_runs_and_a_final_state_restarts_a_run() {
+    let dir = scratch("example");
+    let output = binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(repository("examples/two_cluster_simulation.toml"))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let first = dir.join("two-cluster");
+    assert_eq!(npy_shape(&first.join("trajectory.npy")), vec![1001, 32]);
+    assert_eq!(record(&first)["details"]["method"], "dormand-prince");
+
+    // Restart from final_state.csv: the new run's first sample is the old run's last.
+    let config = "[model]\nplugin = \"stuart-landau\"\nunits = 16\nparameters = { c2 = 2.0, alpha = 1.12, beta = -2.0 }\n\
+         [[analysis]]\nkind = \"simulate\"\nname = \"again\"\nt_end = 1.0\nmethod = \"rk4\"\nsamples = 2\n\
+         initial = { kind = \"file\", path = \"two-cluster/final_state.csv\" }\n";
+    std::fs::write(dir.join("again.toml"), config).unwrap();
+    let output = binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(dir.join("again.toml"))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let read = |path: PathBuf| -> Vec<f64> {
+        let bytes = std::fs::read(path).unwrap();
+        npyz::NpyFile::new(&bytes[..]).unwrap().into_vec().unwrap()
+    };
+    let old = read(first.join("trajectory.npy"));
+    let new = read(dir.join("again/trajectory.npy"));
+    assert_eq!(&new[..32], &old[old.len() - 32..]);
+}
+
+#[test]
+fn check_reports_a_located_error_and_fails() {
+    let dir = scratch("check");
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 4\nparameters = { gamma = 1.0 }\n\
+         [[analysis]]\nkind = \"simulate\"\nt_end = 1\ninitial = { kind = \"sync\" }\n",
+    )
+    .unwrap();
+    let output = binary().arg("check").arg(&file).output().unwrap();
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains(
+            "bad.toml:4:24: `model.parameters.gamma` = 1: unknown parameter `gamma` (this model has: c2, alpha, beta)"
+        ),
+        "{}",
+        stderr(&output)
+    );
+    let good = binary()
+        .arg("check")
+        .arg(repository("examples/quickstart.toml"))
+        .output()
+        .unwrap();
+    assert!(good.status.success(), "{}", stderr(&good));
+}
+
+#[test]
+fn wrong_initial_value_length_is_located() {
+    let dir = scratch("length");
+    let file = dir.join("run.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 4\n[[analysis]]\nkind = \"simulate\"\nt_end = 1\n\
+         initial = { kind = \"sync\", value = [1.0, 0.0, 2.0] }\n",
+    )
+    .unwrap();
+    let output = binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains(
+            "run.toml:7:36: `analysis[0].initial.value` = [1.0, 0.0, 2.0]: a unit of this model has 2 coordinates (Re W, Im W), got 3"
+        ),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn blow_up_names_the_time_and_component_and_keeps_a_failed_record() {
+    let dir = scratch("blowup");
+    let file = dir.join("run.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 3\n[[analysis]]\nkind = \"simulate\"\nname = \"boom\"\n\
+         t_end = 10\nmethod = \"rk4\"\ndt = 0.5\ninitial = { kind = \"random\", amplitude = 30.0, seed = 3 }\n",
+    )
+    .unwrap();
+    let output = binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let message = stderr(&output);
+    assert!(
+        message.contains("analysis `boom`: state became non-finite at t = "),
+        "{message}"
+    );
+    assert!(message.contains(": component "), "{message}");
+    let record = record(&dir.join("boom"));
+    assert_eq!(record["status"], "failed");
+    assert!(record["error"].as_str().unwrap().contains("non-finite"));
+}
+
+#[test]
+fn models_lists_parameters_with_defaults() {
+    let output = binary().arg("models").output().unwrap();
+    assert!(output.status.success());
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(text.contains("stuart-landau"));
+    for line in [
+        "c2       default 2",
+        "alpha    default 1.12",
+        "beta     default -2",
+    ] {
+        assert!(text.contains(line), "{text}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn interrupt_stops_cleanly_and_keeps_what_was_computed() {
+    let dir = scratch("interrupt");
+    let file = dir.join("long.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 64\n[[analysis]]\nkind = \"simulate\"\nname = \"long\"\n\
+         t_end = 1e7\nsample_every = 1000\ninitial = { kind = \"random\", seed = 9 }\n",
+    )
+    .unwrap();
+    let child = binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(&file)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(130));
+    let out = dir.join("long");
+    let record = record(&out);
+    assert_eq!(record["status"], "interrupted");
+    let shape = npy_shape(&out.join("trajectory.npy"));
+    assert!(shape[0] >= 2 && shape[1] == 128, "{shape:?}");
+    let final_time = record["details"]["final_time"].as_f64().unwrap();
+    assert!(final_time > 0.0 && final_time < 1e7);
+}
