@@ -152,7 +152,13 @@ impl Stepper for AdamsStepper {
         fixed_time(self.t0, self.step_index.saturating_sub(1), self.dt)
     }
 
-    fn interpolate(&self, t: f64, out: &mut [f64]) {
+    fn interpolate(
+        &self,
+        _field: &dyn VectorField,
+        _p: &[f64],
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), IntegrationError> {
         hermite::interpolate(
             self.previous_time(),
             &self.x_previous,
@@ -163,6 +169,7 @@ impl Stepper for AdamsStepper {
             t,
             out,
         );
+        Ok(())
     }
 
     fn counters(&self) -> Counters {

@@ -321,11 +321,17 @@ impl Stepper for DormandPrinceStepper {
         self.t_previous
     }
 
-    fn interpolate(&self, t: f64, out: &mut [f64]) {
+    fn interpolate(
+        &self,
+        _field: &dyn VectorField,
+        _p: &[f64],
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), IntegrationError> {
         let h = self.t - self.t_previous;
         if h == 0.0 {
             out.copy_from_slice(&self.x);
-            return;
+            return Ok(());
         }
         let s = (t - self.t_previous) / h;
         let s1 = 1.0 - s;
@@ -334,6 +340,7 @@ impl Stepper for DormandPrinceStepper {
         for i in 0..out.len() {
             out[i] = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
         }
+        Ok(())
     }
 
     fn counters(&self) -> Counters {

@@ -70,11 +70,24 @@ pub trait Stepper: Send {
     /// Time at the start of the last step.
     fn previous_time(&self) -> f64;
 
-    /// Dense output: the state at `t` within the last step, written into `out`.
-    fn interpolate(&self, t: f64, out: &mut [f64]);
+    /// Dense output: the state at `t` within the last step, written into `out`. Some methods
+    /// evaluate the field to interpolate, so it is passed again.
+    fn interpolate(
+        &self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), IntegrationError>;
 
     /// Work done so far.
     fn counters(&self) -> Counters;
+
+    /// True when the stepper itself verified that the last step left every component finite,
+    /// so the solve loop can skip its own scan of the state.
+    fn known_finite(&self) -> bool {
+        false
+    }
 }
 
 /// Why an integration failed.

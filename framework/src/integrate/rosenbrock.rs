@@ -172,7 +172,13 @@ impl Stepper for RosenbrockStepper {
         self.t_previous
     }
 
-    fn interpolate(&self, t: f64, out: &mut [f64]) {
+    fn interpolate(
+        &self,
+        _field: &dyn VectorField,
+        _p: &[f64],
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), IntegrationError> {
         hermite::interpolate(
             self.t_previous,
             &self.x_previous,
@@ -183,6 +189,7 @@ impl Stepper for RosenbrockStepper {
             t,
             out,
         );
+        Ok(())
     }
 
     fn counters(&self) -> Counters {

@@ -105,9 +105,8 @@ impl Observer for Trajectory {
 
 /// Index and value of the first non-finite component, if any.
 fn first_non_finite(x: &[f64]) -> Option<(usize, f64)> {
-    // One multiply-add pass: NaN and infinity both turn the sum into NaN.
-    let probe = x.iter().fold(0.0, |acc, v| acc + v * 0.0);
-    if probe == 0.0 {
+    // A branch-free pass first (it vectorises); the search runs only on failure.
+    if !x.iter().fold(false, |bad, v| bad | !v.is_finite()) {
         return None;
     }
     x.iter().copied().enumerate().find(|(_, v)| !v.is_finite())
@@ -166,7 +165,12 @@ pub fn solve(
         stepper.step(field, p, t_end)?;
         steps += 1;
         let t = stepper.time();
-        if let Some((component, value)) = first_non_finite(stepper.state()) {
+        let scan = if stepper.known_finite() {
+            None
+        } else {
+            first_non_finite(stepper.state())
+        };
+        if let Some((component, value)) = scan {
             return Err(IntegrationError::NonFinite {
                 time: t,
                 component,
@@ -178,7 +182,7 @@ pub fn solve(
             if ts >= t - tolerance {
                 observer.sample(times[next_sample], stepper.state());
             } else {
-                stepper.interpolate(ts, &mut buffer);
+                stepper.interpolate(field, p, ts, &mut buffer)?;
                 observer.sample(times[next_sample], &buffer);
             }
             next_sample += 1;
@@ -198,7 +202,7 @@ pub fn solve(
         Status::Interrupted => (stepper.time(), stepper.state().to_vec()),
         Status::Completed if stepper.time() > t_end + tolerance => {
             // A multistep method passed t_end: report the dense output at t_end.
-            stepper.interpolate(t_end, &mut buffer);
+            stepper.interpolate(field, p, t_end, &mut buffer)?;
             (t_end, buffer.clone())
         }
         Status::Completed => (t_end, stepper.state().to_vec()),

@@ -2,8 +2,9 @@
 //!
 //! A [`VectorField`] states the mathematics x' = f(x; p). A [`Model`] adds what the
 //! framework derives everything else from: the state layout, the declared
-//! [`SymmetryGroup`](crate::symmetry::SymmetryGroup) and optional fast paths
-//! ([`WeightedUnits`] for cluster reduction, [`SemilinearField`] for exponential integrators).
+//! [`SymmetryGroup`](crate::symmetry::SymmetryGroup). A field may also expose structure that
+//! algorithms exploit: [`MeanField`] (mean-coupled units: weighted cluster reduction, fused
+//! integrators) and [`SemilinearField`] (a diagonal linear part: exponential integrators).
 //! A [`System`] is a model at one point in parameter space, the form most callers hold.
 
 mod ensemble;
@@ -14,7 +15,7 @@ mod semilinear;
 mod system;
 mod vector_field;
 
-pub use ensemble::WeightedUnits;
+pub use ensemble::MeanField;
 pub use layout::StateLayout;
 pub use parameters::{ParameterSpec, Parameters};
 pub use semilinear::SemilinearField;
@@ -44,17 +45,6 @@ pub trait Model: VectorField {
 
     /// The group the field is equivariant under: f(g x) = g f(x) for every g.
     fn symmetry(&self) -> &SymmetryGroup;
-
-    /// The mean-coupled weighted-unit evaluation, when the model offers it (fast cluster
-    /// reduction).
-    fn weighted_units(&self) -> Option<&dyn WeightedUnits> {
-        None
-    }
-
-    /// The split x' = L x + N(x) with diagonal L, when the model offers it (ETDRK4).
-    fn semilinear(&self) -> Option<&dyn SemilinearField> {
-        None
-    }
 }
 
 impl<M: Model + ?Sized> Model for Box<M> {
@@ -66,12 +56,6 @@ impl<M: Model + ?Sized> Model for Box<M> {
     }
     fn symmetry(&self) -> &SymmetryGroup {
         (**self).symmetry()
-    }
-    fn weighted_units(&self) -> Option<&dyn WeightedUnits> {
-        (**self).weighted_units()
-    }
-    fn semilinear(&self) -> Option<&dyn SemilinearField> {
-        (**self).semilinear()
     }
 }
 

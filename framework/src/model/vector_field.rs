@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use super::{finite_difference, FieldError, ParameterSpec};
+use super::{finite_difference, FieldError, MeanField, ParameterSpec, SemilinearField};
 
 /// An autonomous vector field x' = f(x; p) on R^n with named parameters p.
 ///
@@ -47,6 +47,16 @@ pub trait VectorField: Send + Sync {
     fn has_analytic_jacobian(&self) -> bool {
         false
     }
+
+    /// The mean-coupled structure x_k' = g(x_k, m), when the field has it.
+    fn mean_field(&self) -> Option<&dyn MeanField> {
+        None
+    }
+
+    /// The split x' = L x + N(x) with diagonal L, when the field has it.
+    fn semilinear(&self) -> Option<&dyn SemilinearField> {
+        None
+    }
 }
 
 impl<F: VectorField + ?Sized> VectorField for &F {
@@ -79,6 +89,12 @@ impl<F: VectorField + ?Sized> VectorField for &F {
     fn has_analytic_jacobian(&self) -> bool {
         (**self).has_analytic_jacobian()
     }
+    fn mean_field(&self) -> Option<&dyn MeanField> {
+        (**self).mean_field()
+    }
+    fn semilinear(&self) -> Option<&dyn SemilinearField> {
+        (**self).semilinear()
+    }
 }
 
 impl<F: VectorField + ?Sized> VectorField for Box<F> {
@@ -110,5 +126,11 @@ impl<F: VectorField + ?Sized> VectorField for Box<F> {
     }
     fn has_analytic_jacobian(&self) -> bool {
         (**self).has_analytic_jacobian()
+    }
+    fn mean_field(&self) -> Option<&dyn MeanField> {
+        (**self).mean_field()
+    }
+    fn semilinear(&self) -> Option<&dyn SemilinearField> {
+        (**self).semilinear()
     }
 }

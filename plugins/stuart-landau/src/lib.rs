@@ -15,7 +15,7 @@
 //! Evaluation is O(N): the mean field is computed once, then every unit is updated.
 
 use clusterfold_framework::model::{
-    FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField, WeightedUnits,
+    FieldError, MeanField, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
 };
 use clusterfold_framework::nalgebra::DMatrix;
 use clusterfold_framework::symmetry::SymmetryGroup;
@@ -81,40 +81,76 @@ pub fn parameter_specs() -> Vec<ParameterSpec> {
     ]
 }
 
-/// sum_k w_k W_k over units stored (re, im); `weights = None` means all 1/N.
+/// sum_k W_k over the units of `x`, stored (re, im), with two interleaved partial sums so the
+/// additions do not wait on each other.
 #[inline]
-fn mean_field(x: &[f64], weights: Option<&[f64]>) -> (f64, f64) {
-    match weights {
-        None => {
-            let (mut re, mut im) = (0.0, 0.0);
-            for w in x.chunks_exact(2) {
-                re += w[0];
-                im += w[1];
-            }
-            let scale = 2.0 / x.len() as f64;
-            (re * scale, im * scale)
-        }
-        Some(weights) => {
-            let (mut re, mut im) = (0.0, 0.0);
-            for (w, &weight) in x.chunks_exact(2).zip(weights) {
-                re += weight * w[0];
-                im += weight * w[1];
-            }
-            (re, im)
+fn sum_units(x: &[f64]) -> (f64, f64) {
+    let (pairs, rest) = x.as_chunks::<4>();
+    let mut s = [0.0; 4];
+    for q in pairs {
+        for j in 0..4 {
+            s[j] += q[j];
         }
     }
+    let (mut re, mut im) = (s[0] + s[2], s[1] + s[3]);
+    if let [u, v] = rest {
+        re += u;
+        im += v;
+    }
+    (re, im)
 }
 
-/// dW_k for every unit, given the mean field.
+/// dW_k for every unit, given the mean field: the portable loop, or the same loop compiled for
+/// AVX2 when the processor has it. Both perform the same IEEE operations in the same order (no
+/// fused multiply-add), so results are bit-identical on every x86-64 machine.
 #[inline]
 fn update(x: &[f64], p: &[f64], mean: (f64, f64), dx: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            unsafe { update_avx2(x, p, mean, dx) };
+            return;
+        }
+    }
+    update_portable(x, p, mean, dx);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_avx2(x: &[f64], p: &[f64], mean: (f64, f64), dx: &mut [f64]) {
+    update_portable(x, p, mean, dx);
+}
+
+/// dW = W (1 - alpha - |W|^2) - i W (beta + c2 |W|^2) + kappa <W>, in real arithmetic,
+/// two units per iteration in the lane order (u0, v0, u1, v1) so the loop maps onto vector
+/// registers.
+#[inline(always)]
+fn update_portable(x: &[f64], p: &[f64], mean: (f64, f64), dx: &mut [f64]) {
     let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
-    for (w, d) in x.chunks_exact(2).zip(dx.chunks_exact_mut(2)) {
-        let (u, v) = (w[0], w[1]);
+    let c = [
+        alpha * mean.0 - beta * mean.1,
+        beta * mean.0 + alpha * mean.1,
+    ];
+    let one_minus_alpha = 1.0 - alpha;
+    let unit = |u: f64, v: f64| -> [f64; 2] {
         let r2 = u * u + v * v;
-        let (du, dv) = (mean.0 - u, mean.1 - v);
-        d[0] = u - (u - c2 * v) * r2 + alpha * du - beta * dv;
-        d[1] = v - (v + c2 * u) * r2 + beta * du + alpha * dv;
+        let a = one_minus_alpha - r2;
+        let b = beta + c2 * r2;
+        [u * a + v * b + c[0], v * a - u * b + c[1]]
+    };
+    let (pairs, rest) = x.as_chunks::<4>();
+    let (out, out_rest) = dx.as_chunks_mut::<4>();
+    for (q, d) in pairs.iter().zip(out.iter_mut()) {
+        let sq = [q[0] * q[0], q[1] * q[1], q[2] * q[2], q[3] * q[3]];
+        let r2 = [sq[0] + sq[1], sq[0] + sq[1], sq[2] + sq[3], sq[2] + sq[3]];
+        let a = [0, 1, 2, 3].map(|i| one_minus_alpha - r2[i]);
+        let b = [0, 1, 2, 3].map(|i| beta + c2 * r2[i]);
+        let swapped = [q[1], -q[0], q[3], -q[2]];
+        *d = [0, 1, 2, 3].map(|i| q[i] * a[i] + swapped[i] * b[i] + c[i % 2]);
+    }
+    if let [u, v] = rest {
+        out_rest.copy_from_slice(&unit(*u, *v));
     }
 }
 
@@ -128,7 +164,9 @@ impl VectorField for StuartLandau {
     }
 
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
-        update(x, p, mean_field(x, None), dx);
+        let (re, im) = sum_units(x);
+        let scale = 1.0 / self.units() as f64;
+        update(x, p, (re * scale, im * scale), dx);
         Ok(())
     }
 
@@ -170,7 +208,8 @@ impl VectorField for StuartLandau {
         k: usize,
         out: &mut [f64],
     ) -> Result<(), FieldError> {
-        let mean = mean_field(x, None);
+        let (re, im) = sum_units(x);
+        let mean = (re / self.units() as f64, im / self.units() as f64);
         for (w, d) in x.chunks_exact(2).zip(out.chunks_exact_mut(2)) {
             let (u, v) = (w[0], w[1]);
             let (du, dv) = (mean.0 - u, mean.1 - v);
@@ -187,6 +226,10 @@ impl VectorField for StuartLandau {
 
     fn has_analytic_jacobian(&self) -> bool {
         true
+    }
+
+    fn mean_field(&self) -> Option<&dyn MeanField> {
+        Some(self)
     }
 }
 
@@ -205,15 +248,30 @@ fn local_jacobian(u: f64, v: f64, c2: f64) -> [[f64; 2]; 2] {
     ]
 }
 
-impl WeightedUnits for StuartLandau {
-    fn eval_weighted(
+/// phi(W) = W: the ensemble couples through the plain mean <W>.
+impl MeanField for StuartLandau {
+    fn unit_dimension(&self) -> usize {
+        2
+    }
+
+    fn coupling_dimension(&self) -> usize {
+        2
+    }
+
+    fn add_coupling(&self, x: &[f64], sum: &mut [f64]) {
+        let (re, im) = sum_units(x);
+        sum[0] += re;
+        sum[1] += im;
+    }
+
+    fn eval_units(
         &self,
-        weights: &[f64],
         x: &[f64],
+        mean: &[f64],
         p: &[f64],
         dx: &mut [f64],
     ) -> Result<(), FieldError> {
-        update(x, p, mean_field(x, Some(weights)), dx);
+        update(x, p, (mean[0], mean[1]), dx);
         Ok(())
     }
 }
@@ -227,9 +285,6 @@ impl Model for StuartLandau {
     }
     fn symmetry(&self) -> &SymmetryGroup {
         &self.symmetry
-    }
-    fn weighted_units(&self) -> Option<&dyn WeightedUnits> {
-        Some(self)
     }
 }
 

@@ -1,9 +1,7 @@
 //! The Stuart-Landau ensemble against exact solutions, its own derivatives and its symmetry.
 
 use clusterfold_framework::integrate::{solve, DormandPrince, Rk4, Sampling, Trajectory};
-use clusterfold_framework::model::{
-    finite_difference, Model, Parameters, VectorField, WeightedUnits,
-};
+use clusterfold_framework::model::{finite_difference, MeanField, Model, Parameters, VectorField};
 use clusterfold_framework::random::Random;
 use clusterfold_framework::symmetry::check_equivariance;
 use clusterfold_stuart_landau::StuartLandau;

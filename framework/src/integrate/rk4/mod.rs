@@ -3,6 +3,8 @@
 //! k1 = f(x), k2 = f(x + h/2 k1), k3 = f(x + h/2 k2), k4 = f(x + h k3),
 //! x_{n+1} = x_n + h/6 (k1 + 2 k2 + 2 k3 + k4). Global error O(h^4).
 
+mod fused;
+
 use super::{
     check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError,
     Integrator, Stepper,
@@ -10,16 +12,27 @@ use super::{
 use crate::model::VectorField;
 
 /// Fixed-step RK4.
+///
+/// For large mean-coupled fields (those offering [`MeanField`](crate::model::MeanField), with
+/// at least 8192 units) the steps run through a fused, cache-blocked kernel: the same method
+/// with far less memory traffic. `fused = false` forces the generic path.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rk4 {
     /// Step size.
     pub dt: f64,
+    /// Use the fused kernel when the field is mean-coupled (default true).
+    pub fused: bool,
 }
 
 impl Rk4 {
     /// RK4 with step `dt`.
     pub fn new(dt: f64) -> Self {
-        Self { dt }
+        Self { dt, fused: true }
+    }
+
+    /// The generic RK4 path, whatever the field's structure.
+    pub fn generic(dt: f64) -> Self {
+        Self { dt, fused: false }
     }
 }
 
@@ -75,6 +88,13 @@ impl Rk4Stages {
     }
 }
 
+/// The number of units of a mean-coupled field, from its dimension and coupling: a field
+/// whose units cannot be told apart this way takes the generic path.
+fn units_of(field: &dyn VectorField, mean_field: &dyn crate::model::MeanField) -> Option<usize> {
+    let (n, d) = (field.dimension(), mean_field.unit_dimension());
+    (d > 0 && n % d == 0).then_some(n / d)
+}
+
 struct Rk4Stepper {
     dt: f64,
     t0: f64,
@@ -103,6 +123,13 @@ impl Integrator for Rk4 {
     ) -> Result<Box<dyn Stepper>, IntegrationError> {
         check_step(self.dt)?;
         check_dimension(field, x0)?;
+        if let (true, Some(mean_field)) = (self.fused, field.mean_field()) {
+            if let Some(units) = units_of(field, mean_field).filter(|&u| u >= fused::MIN_UNITS) {
+                return Ok(Box::new(fused::FusedRk4Stepper::new(
+                    self.dt, mean_field, units, t0, x0,
+                )));
+            }
+        }
         let n = x0.len();
         let mut f = vec![0.0; n];
         evaluate(field, x0, p, t0, &mut f)?;
@@ -170,7 +197,13 @@ impl Stepper for Rk4Stepper {
         self.t_previous
     }
 
-    fn interpolate(&self, t: f64, out: &mut [f64]) {
+    fn interpolate(
+        &self,
+        _field: &dyn VectorField,
+        _p: &[f64],
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), IntegrationError> {
         hermite::interpolate(
             self.t_previous,
             &self.x_previous,
@@ -181,6 +214,7 @@ impl Stepper for Rk4Stepper {
             t,
             out,
         );
+        Ok(())
     }
 
     fn counters(&self) -> Counters {
