@@ -48,7 +48,7 @@ impl Observer for Watch<'_> {
 
     fn step_taken(&mut self, t: f64) -> ControlFlow<()> {
         self.steps += 1;
-        if self.steps % 256 == 0 {
+        if self.steps.is_multiple_of(256) {
             self.progress.update(t, || format!("t = {t:.3}"));
         }
         if self.context.interrupt.is_requested() {

@@ -188,7 +188,7 @@ pub fn solve(
             next_sample += 1;
         }
         if let Some(k) = every {
-            if steps % k == 0 && t < t_end - tolerance {
+            if steps.is_multiple_of(k) && t < t_end - tolerance {
                 observer.sample(t, stepper.state());
             }
         }
