@@ -7,6 +7,8 @@ use anyhow::Context as _;
 use clap::{Parser, Subcommand};
 use clusterfold::framework::analysis::{self, Interrupt, RunOptions, RunStatus};
 use clusterfold::framework::config::Config;
+use clusterfold::framework::plugin::abi::ABI_VERSION;
+use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory};
 
 /// Dynamical systems with symmetry: cluster states of coupled oscillators from a TOML file.
 ///
@@ -39,16 +41,34 @@ enum Command {
     },
     /// List the built-in models with their parameters and defaults.
     Models,
+    /// Print a plugin library's metadata and parameters without running it.
+    Inspect {
+        /// The shared library (.so) of a model plugin.
+        path: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", describe(&error));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes, each cause added only when the message above does not already
+/// quote it (the framework's errors include their sources in their own text).
+fn describe(error: &anyhow::Error) -> String {
+    let mut text = error.to_string();
+    for cause in error.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text = format!("{text}: {cause}");
+        }
+    }
+    text
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -68,8 +88,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Some(Command::Check { file }) => {
             let config = Config::load(&file)?;
-            let registry = clusterfold::builtin_registry();
-            analysis::build_model(&config, &registry)?;
+            analysis::check(&config, &clusterfold::builtin_registry())?;
             println!(
                 "{}: valid ({} analyses: {})",
                 file.display(),
@@ -85,20 +104,34 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Some(Command::Models) => {
             for factory in clusterfold::builtin_registry().iter() {
-                println!(
-                    "{}\n  {}\n  parameters:",
-                    factory.name(),
-                    factory.description()
-                );
-                for p in factory.parameters() {
-                    println!(
-                        "    {:<8} default {:<8} {}",
-                        p.name, p.default, p.description
-                    );
-                }
+                print_factory(factory);
             }
             Ok(ExitCode::SUCCESS)
         }
+        Some(Command::Inspect { path }) => {
+            let plugin = DynamicPlugin::load(&path)?;
+            println!(
+                "plugin {} (ABI version {ABI_VERSION})",
+                plugin.path().display()
+            );
+            println!("version {}", plugin.version());
+            print_factory(&plugin);
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn print_factory(factory: &dyn ModelFactory) {
+    println!(
+        "{}\n  {}\n  parameters:",
+        factory.name(),
+        factory.description()
+    );
+    for p in factory.parameters() {
+        println!(
+            "    {:<8} default {:<8} {}",
+            p.name, p.default, p.description
+        );
     }
 }
 
@@ -126,9 +159,8 @@ fn execute(config: &Config, out: Option<PathBuf>, quiet: bool) -> anyhow::Result
     })
     .context("installing the Ctrl-C handler")?;
 
-    let reports = analysis::run(config, &registry, &options, &interrupt)?;
     let mut interrupted = false;
-    for report in &reports {
+    analysis::run(config, &registry, &options, &interrupt, &mut |report| {
         let status = match report.status {
             RunStatus::Completed => "completed",
             RunStatus::Interrupted => {
@@ -144,7 +176,7 @@ fn execute(config: &Config, out: Option<PathBuf>, quiet: bool) -> anyhow::Result
             report.summary,
             report.directory.display()
         );
-    }
+    })?;
     Ok(if interrupted {
         ExitCode::from(130)
     } else {

@@ -114,16 +114,47 @@ pub enum AnalysisError {
     },
 }
 
-/// Runs every analysis of `config`, in order.
+/// An analysis checked against the model, ready to run.
+enum Plan<'a> {
+    Simulate(simulate::Plan<'a>),
+}
+
+fn prepare<'a>(config: &'a Config, model: &dyn Model) -> Result<Vec<Plan<'a>>, AnalysisError> {
+    config
+        .analyses
+        .iter()
+        .enumerate()
+        .map(|(index, section)| {
+            let key = format!("analysis[{index}]");
+            Ok(match section {
+                AnalysisSection::Simulate(s) => {
+                    Plan::Simulate(simulate::prepare(s, &key, model.layout(), config)?)
+                }
+            })
+        })
+        .collect()
+}
+
+/// Checks `config` as far as possible without running it: the model is built and every
+/// analysis prepared (initial states read, dimensions matched).
+pub fn check(config: &Config, registry: &Registry) -> Result<(), AnalysisError> {
+    let (model, _) = build_model(config, registry)?;
+    prepare(config, model.as_ref()).map(|_| ())
+}
+
+/// Runs every analysis of `config`, in order, handing each report to `on_report` as soon as
+/// it is written. Every analysis is prepared (and so checked) before the first one runs.
 pub fn run(
     config: &Config,
     registry: &Registry,
     options: &RunOptions,
     interrupt: &Interrupt,
+    on_report: &mut dyn FnMut(&AnalysisReport),
 ) -> Result<Vec<AnalysisReport>, AnalysisError> {
     let (model, parameters) = build_model(config, registry)?;
+    let plans = prepare(config, model.as_ref())?;
     let mut reports = Vec::new();
-    for (index, section) in config.analyses.iter().enumerate() {
+    for ((index, section), plan) in config.analyses.iter().enumerate().zip(plans) {
         if interrupt.is_requested() {
             break;
         }
@@ -140,9 +171,10 @@ pub fn run(
             options,
             interrupt,
         };
-        let report = match section {
-            AnalysisSection::Simulate(s) => simulate::run(s, &context)?,
+        let report = match plan {
+            Plan::Simulate(plan) => simulate::run(plan, &context)?,
         };
+        on_report(&report);
         reports.push(report);
     }
     Ok(reports)

@@ -2,7 +2,7 @@
 
 use crate::config::{Config, ConfigError};
 use crate::model::{Model, ModelError, Parameters};
-use crate::plugin::{ModelSpec, Registry};
+use crate::plugin::{DynamicPlugin, ModelFactory, ModelSpec, Registry};
 
 /// The model of `[model]` and its parameter values.
 pub fn build_model(
@@ -38,23 +38,41 @@ pub fn build_model(
             ModelError::UnknownModel { name, .. } => {
                 source.invalid("model.plugin", format!("\"{name}\""), error.to_string())
             }
+            ModelError::Plugin { .. } => {
+                let key = if section.path.is_some() {
+                    "model.path"
+                } else {
+                    "model.plugin"
+                };
+                let value = section
+                    .path
+                    .as_ref()
+                    .map(|p| format!("\"{}\"", p.display()))
+                    .or_else(|| section.plugin.as_ref().map(|n| format!("\"{n}\"")))
+                    .unwrap_or_default();
+                source.invalid(key, value, error.to_string())
+            }
         }
     };
+    let spec = ModelSpec {
+        units: section.units,
+        options: section.options.clone(),
+    };
     let model = match (&section.plugin, &section.path) {
-        (Some(name), _) => {
-            let factory = registry.get(name).map_err(located)?;
-            let spec = ModelSpec {
-                units: section.units,
-                options: section.options.clone(),
-            };
-            factory.create(&spec).map_err(located)?
-        }
+        (Some(name), _) => registry
+            .get(name)
+            .map_err(located)?
+            .create(&spec)
+            .map_err(located)?,
         (None, Some(path)) => {
-            return Err(config.source.invalid(
-                "model.path",
-                format!("\"{}\"", path.display()),
-                "loading model plugins from shared libraries is not available in this build; use a built-in `plugin`",
-            ))
+            let plugin = DynamicPlugin::load(&config.resolve(path)).map_err(|e| {
+                config.source.invalid(
+                    "model.path",
+                    format!("\"{}\"", path.display()),
+                    e.to_string(),
+                )
+            })?;
+            plugin.create(&spec).map_err(located)?
         }
         (None, None) => unreachable!("validated: a model names a plugin or a path"),
     };

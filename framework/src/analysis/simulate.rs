@@ -59,33 +59,55 @@ impl Observer for Watch<'_> {
     }
 }
 
-/// Runs one simulation.
-pub fn run(
-    section: &SimulateSection,
-    context: &Context<'_>,
-) -> Result<AnalysisReport, AnalysisError> {
-    let mut record = RecordBuilder::start(context, "simulate");
-    let model = context.model;
-    let layout = model.layout();
-    let x0 = initial_state(
-        &section.initial,
-        &context.key("initial"),
-        layout,
-        context.config,
-    )?;
+/// A simulation checked against the model and ready to run.
+pub struct Plan<'a> {
+    section: &'a SimulateSection,
+    x0: Vec<f64>,
+    seed: Option<u64>,
+    integrator: Box<dyn Integrator>,
+    sampling: Sampling,
+}
+
+/// Builds the initial state and the integrator: every error a simulation can find before
+/// integrating, found before any analysis runs.
+pub fn prepare<'a>(
+    section: &'a SimulateSection,
+    key: &str,
+    layout: &crate::model::StateLayout,
+    config: &crate::config::Config,
+) -> Result<Plan<'a>, AnalysisError> {
+    let x0 = initial_state(&section.initial, &format!("{key}.initial"), layout, config)?;
     let uses_seed = matches!(section.initial.kind, InitialKind::Random)
         || section.initial.noise.is_some_and(|s| s > 0.0);
-    record.seed(uses_seed.then_some(section.initial.seed.unwrap_or(0)));
+    Ok(Plan {
+        section,
+        x0,
+        seed: uses_seed.then_some(section.initial.seed.unwrap_or(0)),
+        integrator: integrator(section),
+        sampling: match section.sample_every {
+            Some(k) => Sampling::EverySteps(k),
+            None => Sampling::uniform(
+                section.t_start,
+                section.t_end,
+                section.samples.unwrap_or(1001),
+            ),
+        },
+    })
+}
 
-    let integrator = integrator(section);
-    let sampling = match section.sample_every {
-        Some(k) => Sampling::EverySteps(k),
-        None => Sampling::uniform(
-            section.t_start,
-            section.t_end,
-            section.samples.unwrap_or(1001),
-        ),
-    };
+/// Runs one prepared simulation.
+pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+    let Plan {
+        section,
+        x0,
+        seed,
+        integrator,
+        sampling,
+    } = plan;
+    let mut record = RecordBuilder::start(context, "simulate");
+    record.seed(seed);
+    let model = context.model;
+    let layout = model.layout();
     let mut watch = Watch {
         trajectory: Trajectory::default(),
         progress: RangeProgress::new(
@@ -129,6 +151,14 @@ pub fn run(
             (RunStatus::Failed, Some(e.to_string()), t, x, None)
         }
     };
+    if status == RunStatus::Interrupted && watch.trajectory.times.last() != Some(&final_time) {
+        // Keep the state reached as the last sample, so every output ends at the same time.
+        watch.trajectory.sample(final_time, &final_state);
+    }
+    if status == RunStatus::Interrupted && watch.trajectory.times.last() != Some(&final_time) {
+        // Keep the state reached as the last sample, so every output ends at the same time.
+        watch.trajectory.sample(final_time, &final_state);
+    }
     watch.progress.finish(match status {
         RunStatus::Completed => "done",
         RunStatus::Interrupted => "interrupted",

@@ -192,7 +192,8 @@ pub fn solve(
                 observer.sample(t, stepper.state());
             }
         }
-        if observer.step_taken(t).is_break() {
+        // A stop requested during the final step does not undo the completed run.
+        if observer.step_taken(t).is_break() && t < t_end - tolerance {
             status = Status::Interrupted;
             break;
         }

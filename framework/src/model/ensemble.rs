@@ -27,7 +27,7 @@ pub trait MeanField: Send + Sync {
     fn coupling_dimension(&self) -> usize;
 
     /// Adds sum_k phi(x_k), over the units in the block `x`, to `sum`.
-    fn add_coupling(&self, x: &[f64], sum: &mut [f64]);
+    fn add_coupling(&self, x: &[f64], sum: &mut [f64]) -> Result<(), FieldError>;
 
     /// Writes g(x_k, mean; p) for every unit of the block `x` into `dx`.
     fn eval_units(
@@ -53,7 +53,7 @@ pub trait MeanField: Send + Sync {
         let mut single = vec![0.0; c];
         for (unit, &w) in x.chunks_exact(d).zip(weights) {
             single.fill(0.0);
-            self.add_coupling(unit, &mut single);
+            self.add_coupling(unit, &mut single)?;
             for (m, s) in mean.iter_mut().zip(&single) {
                 *m += w * s;
             }

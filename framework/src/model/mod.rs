@@ -126,6 +126,14 @@ pub enum ModelError {
         /// What is wrong with it.
         message: String,
     },
+    /// A dynamically loaded plugin could not create its model.
+    #[error("plugin `{plugin}`: {message}")]
+    Plugin {
+        /// The plugin's name.
+        plugin: String,
+        /// Its message.
+        message: String,
+    },
     /// No model of that name in the registry.
     #[error("no model named `{name}` (available: {})", available.join(", "))]
     UnknownModel {

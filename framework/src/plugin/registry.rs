@@ -60,6 +60,8 @@ pub trait ModelFactory: Send + Sync {
 pub struct BuiltinModel {
     /// Registry name.
     pub name: &'static str,
+    /// Version of the model implementation (the plugin crate's `CARGO_PKG_VERSION`).
+    pub version: &'static str,
     /// Description.
     pub description: &'static str,
     /// The parameter declarations.

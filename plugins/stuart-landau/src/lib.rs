@@ -20,6 +20,12 @@ use clusterfold_framework::model::{
 use clusterfold_framework::nalgebra::DMatrix;
 use clusterfold_framework::symmetry::SymmetryGroup;
 
+/// What `clusterfold models` says about this model.
+pub const DESCRIPTION: &str =
+    "Mean-coupled Stuart-Landau ensemble (Kemeth, Haugland, Krischer 2019, Eq. 1): \
+     dW_k/dt = W_k - (1 + i c2)|W_k|^2 W_k + (alpha + i beta)(<W> - W_k). \
+     State: (Re W_k, Im W_k) per oscillator; needs `units`.";
+
 /// Index of c2 in the parameter slice.
 pub const C2: usize = 0;
 /// Index of alpha in the parameter slice.
@@ -46,7 +52,7 @@ impl StuartLandau {
             info: ModelInfo {
                 name: "stuart-landau".into(),
                 version: env!("CARGO_PKG_VERSION").into(),
-                description: "Mean-coupled Stuart-Landau oscillators: dW_k/dt = W_k - (1 + i c2)|W_k|^2 W_k + (alpha + i beta)(<W> - W_k)".into(),
+                description: DESCRIPTION.into(),
             },
             parameters: parameter_specs(),
             symmetry: SymmetryGroup::permutations_and_phase(StateLayout::complex_units(units, "W")),
@@ -258,10 +264,11 @@ impl MeanField for StuartLandau {
         2
     }
 
-    fn add_coupling(&self, x: &[f64], sum: &mut [f64]) {
+    fn add_coupling(&self, x: &[f64], sum: &mut [f64]) -> Result<(), FieldError> {
         let (re, im) = sum_units(x);
         sum[0] += re;
         sum[1] += im;
+        Ok(())
     }
 
     fn eval_units(
@@ -292,10 +299,8 @@ impl Model for StuartLandau {
 pub fn factory() -> clusterfold_framework::plugin::BuiltinModel {
     clusterfold_framework::plugin::BuiltinModel {
         name: "stuart-landau",
-        description:
-            "Mean-coupled Stuart-Landau ensemble (Kemeth, Haugland, Krischer 2019, Eq. 1): \
-                      dW_k/dt = W_k - (1 + i c2)|W_k|^2 W_k + (alpha + i beta)(<W> - W_k). \
-                      State: (Re W_k, Im W_k) per oscillator; needs `units`.",
+        version: env!("CARGO_PKG_VERSION"),
+        description: DESCRIPTION,
         parameters: parameter_specs,
         create: |spec| {
             spec.reject_options_except(&[])?;
@@ -303,3 +308,6 @@ pub fn factory() -> clusterfold_framework::plugin::BuiltinModel {
         },
     }
 }
+
+#[cfg(feature = "dynamic")]
+clusterfold_framework::export_plugin!(factory());

@@ -80,15 +80,15 @@ impl FusedRk4Stepper {
         units: usize,
         t0: f64,
         x0: &[f64],
-    ) -> Self {
+    ) -> Result<Self, FieldError> {
         let block_len = BLOCK_UNITS * (x0.len() / units);
         let c = mean_field.coupling_dimension();
         let blocks = units.div_ceil(BLOCK_UNITS);
         let workers = rayon::current_num_threads() + 1;
         let mut m1 = vec![0.0; c];
-        mean_field.add_coupling(x0, &mut m1);
+        mean_field.add_coupling(x0, &mut m1)?;
         m1.iter_mut().for_each(|m| *m /= units as f64);
-        Self {
+        Ok(Self {
             dt,
             t0,
             step_index: 0,
@@ -106,7 +106,7 @@ impl FusedRk4Stepper {
                 .collect(),
             finite: true,
             counters: Counters::default(),
-        }
+        })
     }
 
     /// Sweep `s` (1..=4) of a step of size h from `x_previous`; stores m_{s+1} (or, after the
@@ -139,8 +139,7 @@ impl FusedRk4Stepper {
                 stages(mean_field, p, h, old, &known, s, buffers)?;
                 let n = old.len();
                 if s < 4 {
-                    mean_field.add_coupling(&buffers.stage[..n], sums);
-                    return Ok(());
+                    return mean_field.add_coupling(&buffers.stage[..n], sums);
                 }
                 let [k1, k2, k3, k4] = &buffers.k;
                 let sixth = h / 6.0;
@@ -150,8 +149,7 @@ impl FusedRk4Stepper {
                     non_finite |= !new[i].is_finite();
                 }
                 flag[0] = f64::from(u8::from(non_finite));
-                mean_field.add_coupling(new, sums);
-                Ok(())
+                mean_field.add_coupling(new, sums)
             };
         if *units >= PARALLEL_UNITS {
             x_previous

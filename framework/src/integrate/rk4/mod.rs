@@ -125,9 +125,9 @@ impl Integrator for Rk4 {
         check_dimension(field, x0)?;
         if let (true, Some(mean_field)) = (self.fused, field.mean_field()) {
             if let Some(units) = units_of(field, mean_field).filter(|&u| u >= fused::MIN_UNITS) {
-                return Ok(Box::new(fused::FusedRk4Stepper::new(
-                    self.dt, mean_field, units, t0, x0,
-                )));
+                let stepper = fused::FusedRk4Stepper::new(self.dt, mean_field, units, t0, x0)
+                    .map_err(|source| IntegrationError::Field { time: t0, source })?;
+                return Ok(Box::new(stepper));
             }
         }
         let n = x0.len();

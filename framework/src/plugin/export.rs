@@ -1,0 +1,334 @@
+//! The plugin side of the ABI: the shims behind [`export_plugin!`](crate::export_plugin).
+//!
+//! A plugin crate implements the ordinary traits ([`Model`], and optionally
+//! [`MeanField`](crate::model::MeanField)), describes itself with a
+//! [`BuiltinModel`], and calls `export_plugin!(factory())`. Every shim here runs its body
+//! inside `catch_unwind` and reports failures through the status code and error buffer.
+
+use std::ffi::{c_char, c_void, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use super::abi::{
+    ErrorBuffer, ModelDeclaration, PluginTable, Status, ABI_VERSION, MAX_COMPLEX_OFFSETS,
+};
+use super::{BuiltinModel, ModelSpec};
+use crate::linalg::DMatrix;
+use crate::model::Model;
+use crate::symmetry::GroupFactor;
+
+/// A model owned by the plugin, behind the opaque handle the host holds.
+struct Handle {
+    model: Box<dyn Model>,
+    component_names: Vec<CString>,
+    component_pointers: Vec<*const c_char>,
+}
+
+/// The table of a plugin, with the strings it points to (kept alive for the process).
+pub struct ExportedTable {
+    table: PluginTable,
+    _strings: Vec<CString>,
+    _pointers: Vec<Vec<*const c_char>>,
+    _defaults: Vec<f64>,
+}
+
+// SAFETY: the table and its strings are immutable after construction and live for the
+// process; the raw pointers only ever point into this structure.
+unsafe impl Sync for ExportedTable {}
+unsafe impl Send for ExportedTable {}
+
+impl ExportedTable {
+    /// The C table.
+    pub fn table(&self) -> &PluginTable {
+        &self.table
+    }
+}
+
+fn c_string(text: &str) -> CString {
+    CString::new(text.replace('\0', " ")).unwrap_or_default()
+}
+
+/// Builds the table of `factory`; `create` is the macro-generated shim bound to it.
+pub fn table(factory: &BuiltinModel, create: super::abi::CreateFn) -> ExportedTable {
+    let parameters = (factory.parameters)();
+    let mut strings = vec![
+        c_string(factory.name),
+        c_string(factory.version),
+        c_string(factory.description),
+    ];
+    let names: Vec<CString> = parameters.iter().map(|p| c_string(&p.name)).collect();
+    let descriptions: Vec<CString> = parameters
+        .iter()
+        .map(|p| c_string(&p.description))
+        .collect();
+    let name_pointers: Vec<*const c_char> = names.iter().map(|s| s.as_ptr()).collect();
+    let description_pointers: Vec<*const c_char> =
+        descriptions.iter().map(|s| s.as_ptr()).collect();
+    let defaults: Vec<f64> = parameters.iter().map(|p| p.default).collect();
+    let table = PluginTable {
+        abi_version: ABI_VERSION,
+        table_size: std::mem::size_of::<PluginTable>() as u32,
+        name: strings[0].as_ptr(),
+        version: strings[1].as_ptr(),
+        description: strings[2].as_ptr(),
+        parameter_count: parameters.len(),
+        parameter_names: name_pointers.as_ptr(),
+        parameter_defaults: defaults.as_ptr(),
+        parameter_descriptions: description_pointers.as_ptr(),
+        create,
+        destroy,
+        declare,
+        rhs,
+        jacobian: Some(jacobian),
+        eval_units: Some(eval_units),
+        add_coupling: Some(add_coupling),
+    };
+    strings.extend(names);
+    strings.extend(descriptions);
+    ExportedTable {
+        table,
+        _strings: strings,
+        _pointers: vec![name_pointers, description_pointers],
+        _defaults: defaults,
+    }
+}
+
+/// Runs `body`, turning an `Err` into [`Status::Error`] and a panic into [`Status::Panic`],
+/// with the message in `error`.
+fn guard(error: *mut ErrorBuffer, body: impl FnOnce() -> Result<(), String>) -> Status {
+    let (status, message) = match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(Ok(())) => return Status::Ok,
+        Ok(Err(message)) => (Status::Error, message),
+        Err(payload) => {
+            let message = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic with a non-string payload".to_string());
+            (Status::Panic, message)
+        }
+    };
+    if !error.is_null() {
+        // SAFETY: the host passes a valid buffer of `capacity` bytes.
+        unsafe { (*error).write(&message) };
+    }
+    status
+}
+
+/// # Safety
+/// `handle` must come from this plugin's `create` and not be destroyed.
+unsafe fn handle<'a>(handle: *const c_void) -> &'a Handle {
+    &*(handle as *const Handle)
+}
+
+/// The `create` shim: parses the TOML text `units = N` / `[options]` and builds the model.
+///
+/// # Safety
+/// `config` points to `length` bytes of UTF-8; `out` and `error` are valid for writes.
+pub unsafe fn create(
+    factory: &BuiltinModel,
+    config: *const u8,
+    length: usize,
+    out: *mut *mut c_void,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let bytes = std::slice::from_raw_parts(config, length);
+        let text = std::str::from_utf8(bytes).map_err(|e| format!("config is not UTF-8: {e}"))?;
+        let spec = spec_from_toml(text)?;
+        let model = (factory.create)(&spec).map_err(|e| e.to_string())?;
+        let layout = model.layout();
+        let component_names: Vec<CString> =
+            layout.component_names.iter().map(|n| c_string(n)).collect();
+        let component_pointers = component_names.iter().map(|s| s.as_ptr()).collect();
+        let boxed = Box::new(Handle {
+            model,
+            component_names,
+            component_pointers,
+        });
+        *out = Box::into_raw(boxed) as *mut c_void;
+        Ok(())
+    })
+}
+
+/// Reads the `[model]` text the host passes: `units` and an `options` table.
+pub fn spec_from_toml(text: &str) -> Result<ModelSpec, String> {
+    let mut table: toml::Table = text.parse().map_err(|e| format!("model config: {e}"))?;
+    let units = match table.remove("units") {
+        None => None,
+        Some(toml::Value::Integer(n)) if n >= 0 => Some(n as usize),
+        Some(other) => {
+            return Err(format!(
+                "`units` must be a non-negative integer, got {other}"
+            ))
+        }
+    };
+    let options = match table.remove("options") {
+        None => toml::Table::new(),
+        Some(toml::Value::Table(t)) => t,
+        Some(other) => return Err(format!("`options` must be a table, got {other}")),
+    };
+    if let Some(key) = table.keys().next() {
+        return Err(format!("unexpected key `{key}` in the model config"));
+    }
+    Ok(ModelSpec { units, options })
+}
+
+unsafe extern "C" fn destroy(handle: *mut c_void) {
+    if !handle.is_null() {
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            drop(Box::from_raw(handle as *mut Handle))
+        }));
+    }
+}
+
+unsafe extern "C" fn declare(
+    raw: *const c_void,
+    out: *mut ModelDeclaration,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let h = handle(raw);
+        let model = h.model.as_ref();
+        let layout = model.layout();
+        if layout.complex_offsets.len() > MAX_COMPLEX_OFFSETS {
+            return Err(format!(
+                "{} complex coordinates per unit; the ABI carries at most {MAX_COMPLEX_OFFSETS}",
+                layout.complex_offsets.len()
+            ));
+        }
+        let mut offsets = [0; MAX_COMPLEX_OFFSETS];
+        offsets[..layout.complex_offsets.len()].copy_from_slice(&layout.complex_offsets);
+        let factors = model.symmetry().factors();
+        let mean_field = model.mean_field();
+        *out = ModelDeclaration {
+            dimension: model.dimension(),
+            units: layout.units,
+            unit_dimension: layout.unit_dimension,
+            complex_count: layout.complex_offsets.len(),
+            complex_offsets: offsets,
+            component_names: h.component_pointers.as_ptr(),
+            permutes_units: u8::from(factors.contains(&GroupFactor::SymmetricGroup)),
+            phase_rotation: u8::from(factors.contains(&GroupFactor::PhaseRotation)),
+            analytic_jacobian: u8::from(model.has_analytic_jacobian()),
+            mean_field: u8::from(mean_field.is_some()),
+            coupling_dimension: mean_field.map_or(0, |m| m.coupling_dimension()),
+        };
+        let _ = &h.component_names;
+        Ok(())
+    })
+}
+
+unsafe extern "C" fn rhs(
+    raw: *const c_void,
+    x: *const f64,
+    p: *const f64,
+    dx: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let n = model.dimension();
+        let x = std::slice::from_raw_parts(x, n);
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let dx = std::slice::from_raw_parts_mut(dx, n);
+        model.eval(x, p, dx).map_err(|e| e.to_string())
+    })
+}
+
+unsafe extern "C" fn jacobian(
+    raw: *const c_void,
+    x: *const f64,
+    p: *const f64,
+    out: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let n = model.dimension();
+        let x = std::slice::from_raw_parts(x, n);
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let mut matrix = DMatrix::zeros(n, n);
+        model
+            .jacobian(x, p, &mut matrix)
+            .map_err(|e| e.to_string())?;
+        std::slice::from_raw_parts_mut(out, n * n).copy_from_slice(matrix.as_slice());
+        Ok(())
+    })
+}
+
+unsafe extern "C" fn eval_units(
+    raw: *const c_void,
+    units: usize,
+    x: *const f64,
+    mean: *const f64,
+    p: *const f64,
+    dx: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let mean_field = model
+            .mean_field()
+            .ok_or("this model has no mean-field structure")?;
+        let len = units * mean_field.unit_dimension();
+        let x = std::slice::from_raw_parts(x, len);
+        let mean = std::slice::from_raw_parts(mean, mean_field.coupling_dimension());
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let dx = std::slice::from_raw_parts_mut(dx, len);
+        mean_field
+            .eval_units(x, mean, p, dx)
+            .map_err(|e| e.to_string())
+    })
+}
+
+unsafe extern "C" fn add_coupling(
+    raw: *const c_void,
+    units: usize,
+    x: *const f64,
+    sum: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let mean_field = model
+            .mean_field()
+            .ok_or("this model has no mean-field structure")?;
+        let x = std::slice::from_raw_parts(x, units * mean_field.unit_dimension());
+        let sum = std::slice::from_raw_parts_mut(sum, mean_field.coupling_dimension());
+        mean_field.add_coupling(x, sum).map_err(|e| e.to_string())
+    })
+}
+
+/// Exports a model plugin: `clusterfold_framework::export_plugin!(my_crate::factory());`
+///
+/// The argument is an expression of type [`BuiltinModel`]. The macro defines the entry symbol
+/// `clusterfold_plugin_entry` and the `create` shim; the library must be built as a `cdylib`.
+/// Call it once per library: two plugins linked into one binary would define the symbol twice
+/// (in-tree plugins therefore export only with their `dynamic` feature).
+#[macro_export]
+macro_rules! export_plugin {
+    ($factory:expr) => {
+        /// The clusterfold plugin entry point: returns the plugin's ABI table.
+        #[no_mangle]
+        pub extern "C" fn clusterfold_plugin_entry() -> *const $crate::plugin::abi::PluginTable {
+            static TABLE: ::std::sync::OnceLock<$crate::plugin::export::ExportedTable> =
+                ::std::sync::OnceLock::new();
+            unsafe extern "C" fn __clusterfold_create(
+                config: *const u8,
+                length: usize,
+                out: *mut *mut ::std::ffi::c_void,
+                error: *mut $crate::plugin::abi::ErrorBuffer,
+            ) -> $crate::plugin::abi::Status {
+                $crate::plugin::export::create(&$factory, config, length, out, error)
+            }
+            match ::std::panic::catch_unwind(|| {
+                TABLE
+                    .get_or_init(|| $crate::plugin::export::table(&$factory, __clusterfold_create))
+                    .table() as *const _
+            }) {
+                Ok(table) => table,
+                Err(_) => ::std::ptr::null(),
+            }
+        }
+    };
+}

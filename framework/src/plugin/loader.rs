@@ -1,0 +1,495 @@
+//! The host side of the ABI: loading a plugin library and using its models.
+//!
+//! A loaded library is never unloaded: thread-local destructors and function pointers handed
+//! out by the plugin would dangle, so the library handle is leaked on purpose.
+
+use std::ffi::{c_char, c_void, CStr};
+use std::path::{Path, PathBuf};
+
+use super::abi::{ErrorBuffer, ModelDeclaration, PluginTable, Status, ABI_VERSION, ENTRY_SYMBOL};
+use super::{ModelFactory, ModelSpec};
+use crate::linalg::DMatrix;
+use crate::model::{
+    finite_difference, FieldError, MeanField, Model, ModelError, ModelInfo, ParameterSpec,
+    StateLayout, VectorField,
+};
+use crate::symmetry::{GroupFactor, SymmetryGroup};
+
+/// A plugin library could not be loaded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PluginError {
+    /// No file at the path.
+    #[error("plugin file {} does not exist", path.display())]
+    NotFound {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// The file is not a loadable shared library.
+    #[error("{} is not a loadable shared library: {message}", path.display())]
+    NotALibrary {
+        /// The path given.
+        path: PathBuf,
+        /// The dynamic loader's message.
+        message: String,
+    },
+    /// The library does not export the entry symbol.
+    #[error("{} is a shared library but not a clusterfold plugin: it exports no `clusterfold_plugin_entry` symbol", path.display())]
+    MissingEntry {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// The plugin was built against another ABI version.
+    #[error("{}: plugin ABI version {found}, this clusterfold speaks version {expected}; rebuild the plugin against this clusterfold", path.display())]
+    AbiVersion {
+        /// The path given.
+        path: PathBuf,
+        /// The plugin's version.
+        found: u32,
+        /// The host's version.
+        expected: u32,
+    },
+    /// The plugin's table has another size than the host's.
+    #[error("{}: plugin table has {found} bytes, expected {expected} (ABI mismatch)", path.display())]
+    TableSize {
+        /// The path given.
+        path: PathBuf,
+        /// The plugin's size.
+        found: u32,
+        /// The host's size.
+        expected: u32,
+    },
+    /// The entry returned no table, or a table with unusable contents.
+    #[error("{}: invalid plugin table: {message}", path.display())]
+    InvalidTable {
+        /// The path given.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A plugin library: a factory of models like a built-in one.
+#[derive(Debug, Clone)]
+pub struct DynamicPlugin {
+    path: PathBuf,
+    table: &'static PluginTable,
+    name: String,
+    version: String,
+    description: String,
+    parameters: Vec<ParameterSpec>,
+}
+
+// SAFETY: the table is immutable and lives for the process (the library is never unloaded);
+// the plugin's functions are required to be thread-safe (its models are `Send + Sync`).
+unsafe impl Send for DynamicPlugin {}
+unsafe impl Sync for DynamicPlugin {}
+
+/// # Safety
+/// `text` is null or a NUL-terminated string.
+unsafe fn text(pointer: *const c_char) -> Option<String> {
+    (!pointer.is_null()).then(|| CStr::from_ptr(pointer).to_string_lossy().into_owned())
+}
+
+impl DynamicPlugin {
+    /// Loads the plugin library at `path` and checks its ABI version and table size.
+    pub fn load(path: &Path) -> Result<Self, PluginError> {
+        let path = path.to_path_buf();
+        if !path.is_file() {
+            return Err(PluginError::NotFound { path });
+        }
+        // SAFETY: loading a library runs its initialisers; a clusterfold plugin has none that
+        // matter, and we accept that risk for any library the user names.
+        let library =
+            unsafe { libloading::Library::new(&path) }.map_err(|e| PluginError::NotALibrary {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+        let library: &'static libloading::Library = Box::leak(Box::new(library));
+        // SAFETY: the symbol, if present, has the documented signature.
+        let entry =
+            unsafe { library.get::<unsafe extern "C" fn() -> *const PluginTable>(ENTRY_SYMBOL) }
+                .map_err(|_| PluginError::MissingEntry { path: path.clone() })?;
+        // SAFETY: calling the entry has no preconditions.
+        let table = unsafe { entry() };
+        if table.is_null() {
+            return Err(PluginError::InvalidTable {
+                path,
+                message: "the entry returned a null table".into(),
+            });
+        }
+        // SAFETY: non-null; the first two fields are read before trusting the rest.
+        let (version, size) = unsafe { ((*table).abi_version, (*table).table_size) };
+        if version != ABI_VERSION {
+            return Err(PluginError::AbiVersion {
+                path,
+                found: version,
+                expected: ABI_VERSION,
+            });
+        }
+        let expected = std::mem::size_of::<PluginTable>() as u32;
+        if size != expected {
+            return Err(PluginError::TableSize {
+                path,
+                found: size,
+                expected,
+            });
+        }
+        // SAFETY: version and size match: the table has this layout and lives forever.
+        let table: &'static PluginTable = unsafe { &*table };
+        let invalid = |message: &str| PluginError::InvalidTable {
+            path: path.clone(),
+            message: message.into(),
+        };
+        // SAFETY: strings and arrays are as documented in `abi`.
+        let (name, version, description, parameters) = unsafe {
+            let name = text(table.name).ok_or_else(|| invalid("no model name"))?;
+            let version = text(table.version).unwrap_or_default();
+            let description = text(table.description).unwrap_or_default();
+            let mut parameters = Vec::with_capacity(table.parameter_count);
+            for i in 0..table.parameter_count {
+                let name = text(*table.parameter_names.add(i))
+                    .ok_or_else(|| invalid("a parameter without a name"))?;
+                let default = *table.parameter_defaults.add(i);
+                let about = text(*table.parameter_descriptions.add(i)).unwrap_or_default();
+                parameters.push(ParameterSpec::new(name, default, about));
+            }
+            (name, version, description, parameters)
+        };
+        Ok(Self {
+            path,
+            table,
+            name,
+            version,
+            description,
+            parameters,
+        })
+    }
+
+    /// The library's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The model version the plugin reports.
+    pub fn version(&self) -> &str {
+        &self.version
+    }
+}
+
+/// Capacity of the error message buffer handed to every call.
+const MESSAGE_CAPACITY: usize = 1024;
+
+/// Runs `call` with an uninitialised stack buffer for the plugin's error message; returns the
+/// status and, on failure, the message.
+fn with_message(call: impl FnOnce(*mut ErrorBuffer) -> Status) -> Result<(), (Status, String)> {
+    let mut bytes = std::mem::MaybeUninit::<[u8; MESSAGE_CAPACITY]>::uninit();
+    let mut buffer = ErrorBuffer {
+        data: bytes.as_mut_ptr() as *mut u8,
+        capacity: MESSAGE_CAPACITY,
+        length: 0,
+    };
+    match call(&mut buffer) {
+        Status::Ok => Ok(()),
+        status => {
+            // SAFETY: the plugin wrote `length` (<= capacity) bytes at the start of the buffer.
+            let written = unsafe {
+                std::slice::from_raw_parts(buffer.data, buffer.length.min(MESSAGE_CAPACITY))
+            };
+            Err((status, String::from_utf8_lossy(written).into_owned()))
+        }
+    }
+}
+
+impl ModelFactory for DynamicPlugin {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn description(&self) -> &str {
+        &self.description
+    }
+
+    fn parameters(&self) -> Vec<ParameterSpec> {
+        self.parameters.clone()
+    }
+
+    fn create(&self, spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
+        let mut config = toml::Table::new();
+        if let Some(units) = spec.units {
+            config.insert("units".into(), toml::Value::Integer(units as i64));
+        }
+        config.insert("options".into(), toml::Value::Table(spec.options.clone()));
+        let config = toml::to_string(&config).map_err(|e| self.error(e.to_string()))?;
+        let mut handle: *mut c_void = std::ptr::null_mut();
+        // SAFETY: buffers are valid for the call; the plugin writes the handle on success.
+        let created = with_message(|buffer| unsafe {
+            (self.table.create)(config.as_ptr(), config.len(), &mut handle, buffer)
+        });
+        match created {
+            Ok(()) if !handle.is_null() => {}
+            Ok(()) => return Err(self.error("create returned no model".into())),
+            Err((Status::Panic, message)) => {
+                return Err(self.error(format!("panicked in create: {message}")))
+            }
+            Err((_, message)) => return Err(self.error(message)),
+        }
+        let model = DynamicModel {
+            table: self.table,
+            handle,
+            info: ModelInfo {
+                name: self.name.clone(),
+                version: self.version.clone(),
+                description: self.description.clone(),
+            },
+            parameters: self.parameters.clone(),
+            symmetry: SymmetryGroup::trivial(StateLayout::real_units(1, &["x"])),
+            dimension: 0,
+            analytic_jacobian: false,
+            mean_field: None,
+        };
+        let model = model.declared().map_err(|e| self.error(e))?;
+        Ok(Box::new(model))
+    }
+}
+
+impl DynamicPlugin {
+    fn error(&self, message: String) -> ModelError {
+        ModelError::Plugin {
+            plugin: self.name.clone(),
+            message,
+        }
+    }
+}
+
+/// A model living in a plugin library.
+pub struct DynamicModel {
+    table: &'static PluginTable,
+    handle: *mut c_void,
+    info: ModelInfo,
+    parameters: Vec<ParameterSpec>,
+    symmetry: SymmetryGroup,
+    dimension: usize,
+    analytic_jacobian: bool,
+    /// (unit dimension, coupling dimension) when the plugin offers the mean-field calls.
+    mean_field: Option<(usize, usize)>,
+}
+
+// SAFETY: plugin models implement `Send + Sync` on their side; the handle is only passed to
+// the plugin's own thread-safe calls, and destroyed once, in `Drop`.
+unsafe impl Send for DynamicModel {}
+unsafe impl Sync for DynamicModel {}
+
+impl Drop for DynamicModel {
+    fn drop(&mut self) {
+        // SAFETY: the handle came from `create` and is destroyed exactly once.
+        unsafe { (self.table.destroy)(self.handle) };
+    }
+}
+
+impl DynamicModel {
+    /// Reads the plugin's declaration of layout and symmetry into this model.
+    fn declared(mut self) -> Result<Self, String> {
+        let mut declaration = std::mem::MaybeUninit::<ModelDeclaration>::zeroed();
+        // SAFETY: valid handle and buffers.
+        with_message(|buffer| unsafe {
+            (self.table.declare)(self.handle, declaration.as_mut_ptr(), buffer)
+        })
+        .map_err(|(_, message)| format!("declare failed: {message}"))?;
+        // SAFETY: the plugin filled the declaration (and it was zeroed before).
+        let d = unsafe { declaration.assume_init() };
+        if d.units == 0 || d.unit_dimension == 0 || d.units * d.unit_dimension != d.dimension {
+            return Err(format!(
+                "inconsistent declaration: {} units of dimension {} but state dimension {}",
+                d.units, d.unit_dimension, d.dimension
+            ));
+        }
+        if d.complex_count > d.complex_offsets.len()
+            || d.complex_offsets[..d.complex_count]
+                .iter()
+                .any(|&o| o + 1 >= d.unit_dimension)
+        {
+            return Err("complex coordinate offsets outside the unit".into());
+        }
+        let component_names = (0..d.unit_dimension)
+            .map(|i| {
+                // SAFETY: the plugin declares `unit_dimension` names, valid until destroy.
+                unsafe {
+                    if d.component_names.is_null() {
+                        None
+                    } else {
+                        text(*d.component_names.add(i))
+                    }
+                }
+                .unwrap_or_else(|| format!("x{i}"))
+            })
+            .collect();
+        let layout = StateLayout {
+            units: d.units,
+            unit_dimension: d.unit_dimension,
+            complex_offsets: d.complex_offsets[..d.complex_count].to_vec(),
+            component_names,
+        };
+        let mut factors = Vec::new();
+        if d.permutes_units == 1 {
+            factors.push(GroupFactor::SymmetricGroup);
+        }
+        if d.phase_rotation == 1 {
+            if d.complex_count == 0 {
+                return Err("declares a phase rotation but no complex coordinates".into());
+            }
+            factors.push(GroupFactor::PhaseRotation);
+        }
+        self.symmetry = SymmetryGroup::new(layout, factors);
+        self.dimension = d.dimension;
+        self.analytic_jacobian = d.analytic_jacobian == 1 && self.table.jacobian.is_some();
+        self.mean_field = (d.mean_field == 1
+            && self.table.eval_units.is_some()
+            && self.table.add_coupling.is_some())
+        .then_some((d.unit_dimension, d.coupling_dimension));
+        Ok(self)
+    }
+
+    fn failure(&self, call: &'static str, (status, message): (Status, String)) -> FieldError {
+        let plugin = self.info.name.clone();
+        match status {
+            Status::Panic => FieldError::Panic {
+                plugin,
+                call,
+                message,
+            },
+            _ => FieldError::Plugin {
+                plugin,
+                call,
+                message,
+            },
+        }
+    }
+
+    fn check_finite(&self, call: &'static str, values: &[f64]) -> Result<(), FieldError> {
+        if values.iter().fold(false, |bad, v| bad | !v.is_finite()) {
+            let component = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            return Err(FieldError::NonFiniteOutput {
+                plugin: self.info.name.clone(),
+                call,
+                component,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Calls a plugin function with a fresh message buffer and maps its status.
+macro_rules! call {
+    ($self:ident, $name:literal, |$buffer:ident| $call:expr) => {
+        // SAFETY: the handle is live and every buffer has the length the ABI requires.
+        with_message(|$buffer| unsafe { $call }).map_err(|failure| $self.failure($name, failure))?
+    };
+}
+
+impl VectorField for DynamicModel {
+    fn dimension(&self) -> usize {
+        self.dimension
+    }
+
+    fn parameters(&self) -> &[ParameterSpec] {
+        &self.parameters
+    }
+
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        call!(self, "rhs", |buffer| (self.table.rhs)(
+            self.handle,
+            x.as_ptr(),
+            p.as_ptr(),
+            dx.as_mut_ptr(),
+            buffer
+        ));
+        self.check_finite("rhs", dx)
+    }
+
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        match self.table.jacobian {
+            Some(f) if self.analytic_jacobian => {
+                call!(self, "jacobian", |buffer| f(
+                    self.handle,
+                    x.as_ptr(),
+                    p.as_ptr(),
+                    jacobian.as_mut_slice().as_mut_ptr(),
+                    buffer
+                ));
+                self.check_finite("jacobian", jacobian.as_slice())
+            }
+            _ => finite_difference::jacobian(self, x, p, jacobian),
+        }
+    }
+
+    fn has_analytic_jacobian(&self) -> bool {
+        self.analytic_jacobian
+    }
+
+    fn mean_field(&self) -> Option<&dyn MeanField> {
+        self.mean_field.map(|_| self as &dyn MeanField)
+    }
+}
+
+impl MeanField for DynamicModel {
+    fn unit_dimension(&self) -> usize {
+        self.mean_field.map_or(0, |(d, _)| d)
+    }
+
+    fn coupling_dimension(&self) -> usize {
+        self.mean_field.map_or(0, |(_, c)| c)
+    }
+
+    fn add_coupling(&self, x: &[f64], sum: &mut [f64]) -> Result<(), FieldError> {
+        let f = self.table.add_coupling.expect("checked when declared");
+        let units = x.len() / self.unit_dimension();
+        call!(self, "add_coupling", |buffer| f(
+            self.handle,
+            units,
+            x.as_ptr(),
+            sum.as_mut_ptr(),
+            buffer
+        ));
+        self.check_finite("add_coupling", sum)
+    }
+
+    fn eval_units(
+        &self,
+        x: &[f64],
+        mean: &[f64],
+        p: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), FieldError> {
+        let f = self.table.eval_units.expect("checked when declared");
+        let units = x.len() / self.unit_dimension();
+        call!(self, "eval_units", |buffer| f(
+            self.handle,
+            units,
+            x.as_ptr(),
+            mean.as_ptr(),
+            p.as_ptr(),
+            dx.as_mut_ptr(),
+            buffer
+        ));
+        self.check_finite("eval_units", dx)
+    }
+}
+
+impl Model for DynamicModel {
+    fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    fn layout(&self) -> &StateLayout {
+        self.symmetry.layout()
+    }
+
+    fn symmetry(&self) -> &SymmetryGroup {
+        &self.symmetry
+    }
+}

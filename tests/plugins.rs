@@ -1,0 +1,318 @@
+//! Dynamic plugins: the loaded Stuart-Landau library agrees bit for bit with the static one,
+//! and broken plugins give specific errors while the host carries on.
+
+mod support;
+
+use std::path::Path;
+use std::process::Command;
+
+use clusterfold::framework::integrate::{
+    solve, AdamsBashforthMoulton, Integrator, Rk4, Sampling, Trajectory,
+};
+use clusterfold::framework::model::{FieldError, Model, ModelError, Parameters, VectorField};
+use clusterfold::framework::nalgebra::DMatrix;
+use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory, ModelSpec, PluginError};
+use clusterfold::framework::random::Random;
+use clusterfold::stuart_landau::StuartLandau;
+use support::{library, scratch};
+
+fn spec(units: usize) -> ModelSpec {
+    ModelSpec {
+        units: Some(units),
+        options: toml::Table::new(),
+    }
+}
+
+fn loaded_stuart_landau(units: usize) -> Box<dyn Model> {
+    DynamicPlugin::load(&library("clusterfold_stuart_landau"))
+        .unwrap()
+        .create(&spec(units))
+        .unwrap()
+}
+
+fn broken(fault: &str) -> Result<Box<dyn Model>, ModelError> {
+    let plugin = DynamicPlugin::load(&library("clusterfold_broken_plugin")).unwrap();
+    let mut options = toml::Table::new();
+    options.insert("fault".into(), toml::Value::String(fault.into()));
+    plugin.create(&ModelSpec {
+        units: Some(3),
+        options,
+    })
+}
+
+#[test]
+fn loaded_plugin_declares_what_the_static_one_declares() {
+    let dynamic = loaded_stuart_landau(7);
+    let native = StuartLandau::new(7);
+    assert_eq!(dynamic.info(), native.info());
+    assert_eq!(dynamic.layout(), native.layout());
+    assert_eq!(dynamic.symmetry(), native.symmetry());
+    assert_eq!(dynamic.parameters(), native.parameters());
+    assert!(dynamic.has_analytic_jacobian());
+    assert!(dynamic.mean_field().is_some());
+}
+
+#[test]
+fn field_and_jacobian_are_bit_identical() {
+    let dynamic = loaded_stuart_landau(9);
+    let native = StuartLandau::new(9);
+    let mut rng = Random::seeded(17);
+    let p = Parameters::defaults(native.parameters())
+        .with("c2", 1.3)
+        .unwrap();
+    for _ in 0..20 {
+        let x: Vec<f64> = (0..18).map(|_| rng.uniform_in(-2.0, 2.0)).collect();
+        let (mut a, mut b) = (vec![0.0; 18], vec![0.0; 18]);
+        dynamic.eval(&x, p.values(), &mut a).unwrap();
+        native.eval(&x, p.values(), &mut b).unwrap();
+        assert_eq!(a, b);
+        let (mut ja, mut jb) = (DMatrix::zeros(18, 18), DMatrix::zeros(18, 18));
+        dynamic.jacobian(&x, p.values(), &mut ja).unwrap();
+        native.jacobian(&x, p.values(), &mut jb).unwrap();
+        assert_eq!(ja, jb);
+    }
+}
+
+#[test]
+fn simulations_are_bit_identical_through_the_generic_and_fused_paths() {
+    for (units, integrator, t_end) in [
+        (
+            16,
+            Box::new(AdamsBashforthMoulton::new(0.01)) as Box<dyn Integrator>,
+            20.0,
+        ),
+        (9_000, Box::new(Rk4::new(0.01)), 0.5),
+    ] {
+        let dynamic = loaded_stuart_landau(units);
+        let native = StuartLandau::new(units);
+        let p = Parameters::defaults(native.parameters());
+        let mut rng = Random::seeded(units as u64);
+        let x0: Vec<f64> = (0..2 * units).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+        let run = |model: &dyn Model| {
+            let mut trajectory = Trajectory::default();
+            solve(
+                model,
+                p.values(),
+                integrator.as_ref(),
+                0.0,
+                t_end,
+                &x0,
+                &Sampling::uniform(0.0, t_end, 11),
+                &mut trajectory,
+            )
+            .unwrap();
+            trajectory
+        };
+        assert_eq!(run(dynamic.as_ref()), run(&native), "N = {units}");
+    }
+}
+
+#[test]
+fn cli_run_with_a_plugin_path_matches_the_built_in_model_byte_for_byte() {
+    let dir = scratch("plugin-cli");
+    let body = "units = 16\nparameters = { c2 = 2.0, alpha = 1.12, beta = -2.0 }\n\
+                [[analysis]]\nkind = \"simulate\"\nname = \"run\"\nt_end = 20\nsamples = 101\n\
+                initial = { kind = \"random\", seed = 4 }\n";
+    let library = library("clusterfold_stuart_landau");
+    std::fs::write(
+        dir.join("static.toml"),
+        format!("[model]\nplugin = \"stuart-landau\"\n{body}"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("dynamic.toml"),
+        format!(
+            "[model]\npath = {:?}\n{body}",
+            library.display().to_string()
+        ),
+    )
+    .unwrap();
+    for name in ["static", "dynamic"] {
+        let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+            .args(["run", "--quiet", "--out"])
+            .arg(dir.join(name))
+            .arg(dir.join(format!("{name}.toml")))
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    for file in ["trajectory.npy", "times.npy", "final_state.csv"] {
+        let a = std::fs::read(dir.join("static/run").join(file)).unwrap();
+        let b = std::fs::read(dir.join("dynamic/run").join(file)).unwrap();
+        assert!(
+            a == b,
+            "{file} differs between the static and the loaded plugin"
+        );
+    }
+}
+
+#[test]
+fn a_panicking_rhs_is_caught_and_the_host_carries_on() {
+    let model = broken("panic-rhs").unwrap();
+    let mut dx = vec![0.0; 3];
+    let error = model.eval(&[1.0, 2.0, 3.0], &[1.0], &mut dx).unwrap_err();
+    assert_eq!(
+        error,
+        FieldError::Panic {
+            plugin: "broken".into(),
+            call: "rhs",
+            message: "deliberate panic in rhs".into()
+        }
+    );
+    // The process survived: the same library still serves healthy models.
+    let healthy = broken("none").unwrap();
+    healthy.eval(&[1.0, 2.0, 3.0], &[2.0], &mut dx).unwrap();
+    assert_eq!(dx, vec![-2.0, -4.0, -6.0]);
+}
+
+#[test]
+fn a_nan_returning_rhs_is_reported_with_its_component() {
+    let model = broken("nan-rhs").unwrap();
+    let mut dx = vec![0.0; 3];
+    let error = model.eval(&[1.0, 2.0, 3.0], &[1.0], &mut dx).unwrap_err();
+    assert_eq!(
+        error,
+        FieldError::NonFiniteOutput {
+            plugin: "broken".into(),
+            call: "rhs",
+            component: 2
+        }
+    );
+    assert_eq!(
+        error.to_string(),
+        "plugin `broken` returned a non-finite value from `rhs` at component 2"
+    );
+}
+
+#[test]
+fn an_error_in_rhs_carries_the_plugins_message() {
+    let model = broken("error-rhs").unwrap();
+    let error = model
+        .eval(&[1.0, 2.0, 3.0], &[1.0], &mut [0.0; 3])
+        .unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "plugin `broken` failed in `rhs`: state outside the domain of the field: deliberate error in rhs"
+    );
+}
+
+#[test]
+fn create_failures_carry_the_plugins_message() {
+    let err = broken("error-create").err().unwrap();
+    assert_eq!(
+        err.to_string(),
+        "plugin `broken`: model option `options.fault`: deliberate failure in create"
+    );
+    let err = broken("panic-create").err().unwrap();
+    assert_eq!(
+        err.to_string(),
+        "plugin `broken`: panicked in create: deliberate panic in create"
+    );
+}
+
+#[test]
+fn wrong_abi_version_is_refused() {
+    let path = library("clusterfold_wrong_abi_plugin");
+    let err = DynamicPlugin::load(&path).unwrap_err();
+    assert_eq!(
+        err,
+        PluginError::AbiVersion {
+            path: path.clone(),
+            found: 999,
+            expected: 1
+        }
+    );
+}
+
+/// The C library this test process has loaded: a real shared library without our entry symbol.
+fn libc_path() -> std::path::PathBuf {
+    let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
+    maps.lines()
+        .filter_map(|l| l.split_whitespace().nth(5))
+        .find(|p| p.contains("libc.so") || p.contains("libc-"))
+        .map(Into::into)
+        .expect("libc is mapped into every test process on Linux")
+}
+
+#[test]
+fn missing_file_non_library_and_missing_symbol_are_told_apart() {
+    let missing = Path::new("/nonexistent/libmodel.so");
+    assert_eq!(
+        DynamicPlugin::load(missing).unwrap_err(),
+        PluginError::NotFound {
+            path: missing.into()
+        }
+    );
+    let dir = scratch("not-a-library");
+    let text = dir.join("libfake.so");
+    std::fs::write(&text, "this is not ELF").unwrap();
+    assert!(matches!(
+        DynamicPlugin::load(&text).unwrap_err(),
+        PluginError::NotALibrary { .. }
+    ));
+    let libc = libc_path();
+    assert_eq!(
+        DynamicPlugin::load(&libc).unwrap_err(),
+        PluginError::MissingEntry { path: libc }
+    );
+}
+
+#[test]
+fn inspect_prints_metadata_and_refuses_a_non_library() {
+    let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+        .arg("inspect")
+        .arg(library("clusterfold_stuart_landau"))
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(text.contains("(ABI version 1)"), "{text}");
+    assert!(text.contains("stuart-landau"), "{text}");
+    assert!(text.contains("alpha    default 1.12"), "{text}");
+
+    let dir = scratch("inspect");
+    let file = dir.join("notes.txt");
+    std::fs::write(&file, "plain text").unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+        .arg("inspect")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        message.contains("is not a loadable shared library"),
+        "{message}"
+    );
+}
+
+#[test]
+fn simulate_reports_a_plugin_panic_with_its_time() {
+    let dir = scratch("plugin-panic");
+    let config = format!(
+        "[model]\npath = {:?}\nunits = 3\noptions = {{ fault = \"panic-rhs\" }}\n\
+         [[analysis]]\nkind = \"simulate\"\nname = \"p\"\nt_end = 1\ninitial = {{ kind = \"sync\" }}\n",
+        library("clusterfold_broken_plugin").display().to_string()
+    );
+    std::fs::write(dir.join("run.toml"), config).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(dir.join("run.toml"))
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        message.contains("evaluating the field at t = 0: plugin `broken` panicked in `rhs`: deliberate panic in rhs"),
+        "{message}"
+    );
+}
