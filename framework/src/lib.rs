@@ -17,12 +17,15 @@
 
 pub mod analysis;
 pub mod config;
+pub mod equilibria;
+pub mod exponents;
 pub mod integrate;
 pub mod linalg;
 pub mod model;
 pub mod output;
 pub mod plugin;
 pub mod random;
+pub mod reduce;
 pub mod symmetry;
 
 pub use nalgebra;

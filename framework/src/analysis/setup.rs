@@ -38,6 +38,9 @@ pub fn build_model(
             ModelError::UnknownModel { name, .. } => {
                 source.invalid("model.plugin", format!("\"{name}\""), error.to_string())
             }
+            ModelError::UnknownState { .. } | ModelError::StateDoesNotExist { .. } => {
+                source.invalid("model", "(model)", error.to_string())
+            }
             ModelError::Plugin { .. } => {
                 let key = if section.path.is_some() {
                     "model.path"

@@ -4,7 +4,9 @@
 //! work (nalgebra for small matrices, faer for large ones) is decided here, by size, and can
 //! change without touching any caller.
 
+mod eigen;
 mod lu;
 
+pub use eigen::{eigenvalues, EigenvalueFailure};
 pub use lu::{LuFactorization, SingularMatrix};
-pub use nalgebra::DMatrix;
+pub use nalgebra::{Complex, DMatrix};

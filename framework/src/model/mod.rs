@@ -45,6 +45,46 @@ pub trait Model: VectorField {
 
     /// The group the field is equivariant under: f(g x) = g f(x) for every g.
     fn symmetry(&self) -> &SymmetryGroup;
+
+    /// Cluster states this model knows by name (`state = "sync"` in a config), with a line
+    /// describing each.
+    fn named_states(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
+
+    /// The cluster state called `name` at parameters `p`, as a partition and a guess (exact
+    /// where the model knows the closed form).
+    fn named_state(&self, name: &str, p: &[f64]) -> Result<ClusterGuess, ModelError> {
+        let _ = p;
+        Err(ModelError::UnknownState {
+            name: name.to_string(),
+            known: self.named_states().into_iter().map(|(n, _)| n).collect(),
+        })
+    }
+
+    /// Closed-form conditions g(p) = 0 this model knows (bifurcation curves), with a line
+    /// describing each; plots draw their zero sets.
+    fn analytic_conditions(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
+
+    /// g(p) of the condition called `name`, `None` when unknown.
+    fn analytic_condition(&self, name: &str, p: &[f64]) -> Option<f64> {
+        let _ = (name, p);
+        None
+    }
+}
+
+/// A cluster state as a model describes it: which units cluster, one unit state per cluster,
+/// and the rotation frequency when known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClusterGuess {
+    /// Cluster sizes.
+    pub partition: crate::symmetry::Partition,
+    /// One unit state per cluster, k d numbers.
+    pub clusters: Vec<f64>,
+    /// Rotation frequency of a relative equilibrium, when known.
+    pub frequency: Option<f64>,
 }
 
 impl<M: Model + ?Sized> Model for Box<M> {
@@ -56,6 +96,18 @@ impl<M: Model + ?Sized> Model for Box<M> {
     }
     fn symmetry(&self) -> &SymmetryGroup {
         (**self).symmetry()
+    }
+    fn named_states(&self) -> Vec<(String, String)> {
+        (**self).named_states()
+    }
+    fn named_state(&self, name: &str, p: &[f64]) -> Result<ClusterGuess, ModelError> {
+        (**self).named_state(name, p)
+    }
+    fn analytic_conditions(&self) -> Vec<(String, String)> {
+        (**self).analytic_conditions()
+    }
+    fn analytic_condition(&self, name: &str, p: &[f64]) -> Option<f64> {
+        (**self).analytic_condition(name, p)
     }
 }
 
@@ -125,6 +177,22 @@ pub enum ModelError {
         key: String,
         /// What is wrong with it.
         message: String,
+    },
+    /// A state name the model does not know.
+    #[error("unknown state `{name}` (this model knows: {})", if known.is_empty() { "none".to_string() } else { known.join(", ") })]
+    UnknownState {
+        /// The name asked for.
+        name: String,
+        /// The names it knows.
+        known: Vec<String>,
+    },
+    /// A named state that does not exist at these parameters.
+    #[error("state `{name}` does not exist here: {reason}")]
+    StateDoesNotExist {
+        /// The state.
+        name: String,
+        /// Why not.
+        reason: String,
     },
     /// A dynamically loaded plugin could not create its model.
     #[error("plugin `{plugin}`: {message}")]

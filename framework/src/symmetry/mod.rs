@@ -6,10 +6,12 @@
 //! checks, neutral modes, cluster subspaces) is derived from this declaration.
 
 mod equivariance;
+mod partition;
 pub mod permutation;
 pub mod phase_rotation;
 
 pub use equivariance::{check_equivariance, EquivarianceViolation};
+pub use partition::{FixedSubspace, Partition, PartitionError};
 pub use permutation::Permutation;
 
 use crate::model::StateLayout;

@@ -14,10 +14,14 @@
 //!
 //! Evaluation is O(N): the mean field is computed once, then every unit is updated.
 
+pub mod analytic;
+
 use clusterfold_framework::model::{
-    FieldError, MeanField, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
+    ClusterGuess, FieldError, MeanField, Model, ModelError, ModelInfo, ParameterSpec, StateLayout,
+    VectorField,
 };
 use clusterfold_framework::nalgebra::DMatrix;
+use clusterfold_framework::symmetry::Partition;
 use clusterfold_framework::symmetry::SymmetryGroup;
 
 /// What `clusterfold models` says about this model.
@@ -287,11 +291,121 @@ impl Model for StuartLandau {
     fn info(&self) -> &ModelInfo {
         &self.info
     }
+
     fn layout(&self) -> &StateLayout {
         self.symmetry.layout()
     }
+
     fn symmetry(&self) -> &SymmetryGroup {
         &self.symmetry
+    }
+
+    fn named_states(&self) -> Vec<(String, String)> {
+        [
+            ("sync", "all oscillators at W = e^{-i c2 t}"),
+            ("anti-phase", "two equal clusters at W and -W, |W|^2 = 1 - alpha (N even, alpha < 1)"),
+            ("balanced", "balanced asymmetric two-cluster state u_1 of Appendix A, the root of larger R1^2 + R2^2 (N even)"),
+            ("balanced-other", "the other balanced asymmetric state u_2 of Appendix A, where it exists (N even)"),
+        ]
+        .into_iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect()
+    }
+
+    fn named_state(&self, name: &str, p: &[f64]) -> Result<ClusterGuess, ModelError> {
+        let n = self.units();
+        let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
+        let missing = |reason: String| ModelError::StateDoesNotExist {
+            name: name.to_string(),
+            reason,
+        };
+        let halves = || {
+            if n % 2 == 0 {
+                Partition::new(&[n / 2, n / 2]).map_err(|e| missing(e.to_string()))
+            } else {
+                Err(missing(format!(
+                    "two equal clusters need an even number of units, N = {n}"
+                )))
+            }
+        };
+        match name {
+            "sync" => Ok(ClusterGuess {
+                partition: Partition::synchronized(n),
+                clusters: vec![1.0, 0.0],
+                frequency: Some(-c2),
+            }),
+            "anti-phase" => {
+                let r = analytic::anti_phase_amplitude(alpha)
+                    .ok_or_else(|| missing(format!("it needs alpha < 1, alpha = {alpha}")))?;
+                Ok(ClusterGuess {
+                    partition: halves()?,
+                    clusters: vec![r, 0.0, -r, 0.0],
+                    frequency: Some(analytic::anti_phase_frequency(c2, alpha, beta)),
+                })
+            }
+            "balanced" | "balanced-other" => {
+                let partition = halves()?;
+                let state = analytic::balanced_states(c2, alpha, beta)
+                    .into_iter()
+                    .nth(usize::from(name == "balanced-other"))
+                    .ok_or_else(|| missing(format!("Appendix A has no real solution at c2 = {c2}, alpha = {alpha}, beta = {beta}")))?;
+                let (s, c) = state.phase_difference.sin_cos();
+                Ok(ClusterGuess {
+                    partition,
+                    clusters: vec![state.r1, 0.0, state.r2 * c, state.r2 * s],
+                    frequency: None,
+                })
+            }
+            _ => Err(ModelError::UnknownState {
+                name: name.to_string(),
+                known: self.named_states().into_iter().map(|(n, _)| n).collect(),
+            }),
+        }
+    }
+
+    fn analytic_conditions(&self) -> Vec<(String, String)> {
+        [
+            (
+                "sync-transverse",
+                "Eq. (6): alpha^2 + beta^2 + 2 alpha + 2 beta c2 = 0",
+            ),
+            (
+                "sync-hopf",
+                "alpha + 1 = 0: complex integrity exponents of sync cross",
+            ),
+            (
+                "anti-phase-transverse",
+                "Eq. (7): alpha^2 + beta^2 - 2 (1 - alpha)(alpha + beta c2) = 0",
+            ),
+            (
+                "anti-phase-existence",
+                "alpha = 1: the anti-phase amplitude vanishes",
+            ),
+            (
+                "balanced-existence",
+                "the discriminant of Eq. (A13) vanishes",
+            ),
+            (
+                "unbalanced-saddle-node",
+                "Eq. (B8): alpha^2 + beta^2 = 1 + c2^2, the eps -> 0 saddle node",
+            ),
+        ]
+        .into_iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect()
+    }
+
+    fn analytic_condition(&self, name: &str, p: &[f64]) -> Option<f64> {
+        let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
+        Some(match name {
+            "sync-transverse" => analytic::sync_transverse(c2, alpha, beta),
+            "sync-hopf" => analytic::sync_hopf(alpha),
+            "anti-phase-transverse" => analytic::anti_phase_transverse(c2, alpha, beta),
+            "anti-phase-existence" => 1.0 - alpha,
+            "balanced-existence" => analytic::balanced_discriminant(c2, alpha, beta),
+            "unbalanced-saddle-node" => analytic::unbalanced_saddle_node(c2, alpha, beta),
+            _ => return None,
+        })
     }
 }
 

@@ -1,0 +1,200 @@
+//! Cluster states: (relative) equilibria in a fixed subspace, and their full stability.
+
+use serde::Serialize;
+
+use super::{
+    rotation_generator, Equilibrium, EquilibriumError, Newton, RelativeEquilibrium, Spectrum,
+};
+use crate::exponents::{integrity_matrix, IntegrityRoute};
+use crate::linalg::{eigenvalues, DMatrix};
+use crate::model::Model;
+use crate::reduce::ClusterField;
+use crate::symmetry::Partition;
+
+/// A cluster state: units in each cluster of `partition` share one value; for models with the
+/// phase rotation a relative equilibrium rotating at `frequency`, otherwise an equilibrium.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClusterState {
+    /// Which units cluster together.
+    pub partition: Partition,
+    /// One unit state per cluster (k d numbers).
+    pub clusters: Vec<f64>,
+    /// Rotation frequency, for relative equilibria.
+    pub frequency: Option<f64>,
+    /// Residual of the defining equations.
+    pub residual: f64,
+}
+
+/// Integrity exponents of one cluster.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClusterIntegrity {
+    /// Cluster index.
+    pub cluster: usize,
+    /// Its size n_j.
+    pub size: usize,
+    /// Multiplicity n_j - 1 of each exponent.
+    pub multiplicity: usize,
+    /// The d exponents (eigenvalues of A_j - omega T in the co-rotating frame).
+    pub exponents: Spectrum,
+    /// Exponents with positive real part, times the multiplicity.
+    pub unstable: usize,
+    /// How A_j was computed.
+    pub route: IntegrityRoute,
+}
+
+/// Full stability of a cluster state.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClusterStability {
+    /// Eigenvalues of the reduced field on Fix(Sigma) (co-rotating frame), neutral modes removed.
+    pub system_orbit: Spectrum,
+    /// The removed neutral eigenvalues (one per continuous symmetry), for the record.
+    pub neutral: Spectrum,
+    /// Integrity exponents of every cluster of size >= 2.
+    pub integrity: Vec<ClusterIntegrity>,
+    /// Unstable system-orbit directions.
+    pub unstable_reduced: usize,
+    /// Unstable transverse directions, over all clusters, with multiplicity.
+    pub unstable_integrity: usize,
+    /// All unstable directions of the full N-unit system.
+    pub unstable: usize,
+    /// Number of distinct states in the group orbit under S_N (N! / prod n_j!).
+    pub orbit_size: f64,
+}
+
+impl ClusterState {
+    /// Solves for the cluster state of `partition` near `guess` (one unit state per cluster),
+    /// at parameters `p` of `model`.
+    pub fn solve(
+        model: &dyn Model,
+        partition: Partition,
+        guess: &[f64],
+        frequency_guess: Option<f64>,
+        p: &[f64],
+        newton: &Newton,
+    ) -> Result<Self, EquilibriumError> {
+        let field = ClusterField::new(model, partition)?;
+        Self::solve_reduced(&field, guess, frequency_guess, p, newton)
+    }
+
+    /// The same on an existing reduction (which may carry the cluster fraction `eps` in `p`).
+    pub fn solve_reduced(
+        field: &ClusterField<'_>,
+        guess: &[f64],
+        frequency_guess: Option<f64>,
+        p: &[f64],
+        newton: &Newton,
+    ) -> Result<Self, EquilibriumError> {
+        let partition = field.partition().clone();
+        if field.symmetry().has_phase_rotation() {
+            let state = RelativeEquilibrium::solve(field, p, guess, frequency_guess, newton)?;
+            Ok(Self {
+                partition,
+                clusters: state.state,
+                frequency: Some(state.frequency),
+                residual: state.residual,
+            })
+        } else {
+            let state = Equilibrium::solve(field, p, guess, newton)?;
+            Ok(Self {
+                partition,
+                clusters: state.state,
+                frequency: None,
+                residual: state.residual,
+            })
+        }
+    }
+
+    /// The full N-unit state.
+    pub fn full_state(&self, unit_dimension: usize) -> Vec<f64> {
+        let fixed = crate::symmetry::FixedSubspace::new(self.partition.clone(), unit_dimension);
+        let mut x = vec![0.0; fixed.ambient_dimension()];
+        fixed.embed(&self.clusters, &mut x);
+        x
+    }
+
+    /// The smallest distance between two clusters' unit states: near zero when the state has
+    /// collapsed onto a state of larger isotropy (for example two clusters merged into sync).
+    pub fn cluster_separation(&self, unit_dimension: usize) -> f64 {
+        let units: Vec<&[f64]> = self.clusters.chunks_exact(unit_dimension).collect();
+        let mut smallest = f64::INFINITY;
+        for i in 0..units.len() {
+            for j in i + 1..units.len() {
+                let distance = units[i]
+                    .iter()
+                    .zip(units[j])
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                smallest = smallest.min(distance);
+            }
+        }
+        smallest
+    }
+
+    /// System-orbit and integrity exponents at parameters `p` (model parameters, plus `eps`
+    /// last when `field` has the cluster fraction).
+    pub fn stability(
+        &self,
+        field: &ClusterField<'_>,
+        p: &[f64],
+        tolerance: f64,
+    ) -> Result<ClusterStability, EquilibriumError> {
+        let model = field.model();
+        let n = field.dimension();
+        let mut jacobian = DMatrix::zeros(n, n);
+        field.jacobian(&self.clusters, p, &mut jacobian)?;
+        let omega = self.frequency.unwrap_or(0.0);
+        if self.frequency.is_some() {
+            jacobian -= rotation_generator(field) * omega;
+        }
+        let mut system_orbit = Spectrum::new(eigenvalues(&jacobian)?);
+        let neutral =
+            Spectrum::new(system_orbit.remove_neutral(field.symmetry().continuous_dimension()));
+        let unstable_reduced = system_orbit.unstable(tolerance);
+
+        let d = model.layout().unit_dimension;
+        let weights = field.weights(p);
+        let q = field.model_parameters(p);
+        let unit_rotation = {
+            let mut t = DMatrix::zeros(d, d);
+            for &o in &model.layout().complex_offsets {
+                t[(o, o + 1)] = -1.0;
+                t[(o + 1, o)] = 1.0;
+            }
+            t
+        };
+        let mut integrity = Vec::new();
+        for (cluster, &size) in self.partition.sizes().iter().enumerate() {
+            if size < 2 {
+                continue;
+            }
+            let (mut a, route) =
+                integrity_matrix(model, &self.partition, &weights, &self.clusters, q, cluster)?;
+            if self.frequency.is_some() {
+                a -= &unit_rotation * omega;
+            }
+            let exponents = Spectrum::new(eigenvalues(&a)?);
+            let multiplicity = size - 1;
+            integrity.push(ClusterIntegrity {
+                cluster,
+                size,
+                multiplicity,
+                unstable: exponents.unstable(tolerance) * multiplicity,
+                exponents,
+                route,
+            });
+        }
+        let unstable_integrity = integrity.iter().map(|c| c.unstable).sum();
+        Ok(ClusterStability {
+            system_orbit,
+            neutral,
+            unstable_reduced,
+            unstable_integrity,
+            unstable: unstable_reduced + unstable_integrity,
+            integrity,
+            orbit_size: self.partition.orbit_size(),
+        })
+    }
+}
+
+use crate::model::VectorField as _;

@@ -1,0 +1,221 @@
+//! Equilibria and relative equilibria, their spectra and stability.
+//!
+//! - [`Equilibrium`]: f(x) = 0 by damped [`Newton`].
+//! - [`RelativeEquilibrium`]: a state rotating rigidly under the phase rotation,
+//!   x(t) = e^{i omega t} x_0, found as f(x) - omega T x = 0 with the frequency omega unknown
+//!   and the phase condition <T x_guess, x - x_guess> = 0 fixing the point on the group orbit
+//!   (T x is the generator of the rotation, i W for each complex coordinate).
+//! - [`ClusterState`]: a (relative) equilibrium inside the fixed subspace of a partition, with
+//!   its full stability: system-orbit exponents (within the cluster subspace) and cluster
+//!   integrity exponents (transverse to it), see [`crate::exponents`].
+//!
+//! Neutral modes: a relative equilibrium of a field with S^1 symmetry has the eigenvalue 0 in
+//! the co-rotating frame, with eigenvector T x along its group orbit; moving along the orbit
+//! changes nothing, so that direction is neither stable nor unstable. The count of unstable
+//! directions removes exactly one eigenvalue per continuous symmetry (the one closest to 0).
+//! Permutations are discrete and force no neutral modes.
+
+mod cluster_state;
+mod newton;
+mod spectrum;
+
+pub use cluster_state::{ClusterIntegrity, ClusterStability, ClusterState};
+pub use newton::{Newton, NewtonError, NewtonSolution};
+pub use spectrum::{Spectrum, DEFAULT_TOLERANCE};
+
+use crate::linalg::{eigenvalues, DMatrix, EigenvalueFailure};
+use crate::model::{FieldError, Model, VectorField};
+use crate::reduce::ReductionError;
+
+/// Why an equilibrium could not be found or analysed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EquilibriumError {
+    /// Newton's method failed.
+    #[error(transparent)]
+    Newton(#[from] NewtonError),
+    /// The eigenvalue computation failed.
+    #[error(transparent)]
+    Eigenvalues(#[from] EigenvalueFailure),
+    /// The field could not be evaluated.
+    #[error(transparent)]
+    Field(#[from] FieldError),
+    /// The reduction to the cluster subspace does not apply.
+    #[error(transparent)]
+    Reduction(#[from] ReductionError),
+    /// A guess of the wrong length.
+    #[error("the guess has {found} components, expected {expected}")]
+    GuessLength {
+        /// Expected length.
+        expected: usize,
+        /// Length given.
+        found: usize,
+    },
+    /// A relative equilibrium needs the phase rotation.
+    #[error("model `{0}` has no phase rotation, so it has no relative equilibria to solve for")]
+    NoPhaseRotation(String),
+}
+
+/// An equilibrium f(x; p) = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    /// The state.
+    pub state: Vec<f64>,
+    /// max |f(x)|.
+    pub residual: f64,
+}
+
+impl Equilibrium {
+    /// Newton from `guess`.
+    pub fn solve(
+        field: &dyn VectorField,
+        p: &[f64],
+        guess: &[f64],
+        newton: &Newton,
+    ) -> Result<Self, EquilibriumError> {
+        check_length(field.dimension(), guess)?;
+        let solution = newton.solve(guess, |x, g, jacobian| {
+            field.eval(x, p, g)?;
+            if let Some(j) = jacobian {
+                field.jacobian(x, p, j)?;
+            }
+            Ok(())
+        })?;
+        Ok(Self {
+            state: solution.z,
+            residual: solution.residual,
+        })
+    }
+
+    /// Eigenvalues of the Jacobian at the equilibrium.
+    pub fn spectrum(
+        &self,
+        field: &dyn VectorField,
+        p: &[f64],
+    ) -> Result<Spectrum, EquilibriumError> {
+        let n = field.dimension();
+        let mut jacobian = DMatrix::zeros(n, n);
+        field.jacobian(&self.state, p, &mut jacobian)?;
+        Ok(Spectrum::new(eigenvalues(&jacobian)?))
+    }
+}
+
+/// A relative equilibrium x(t) = e^{i omega t} x of a field with the phase rotation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RelativeEquilibrium {
+    /// The state at t = 0 (the point of the group orbit nearest the guess).
+    pub state: Vec<f64>,
+    /// Its rotation frequency omega.
+    pub frequency: f64,
+    /// max |f(x) - omega T x|.
+    pub residual: f64,
+}
+
+/// The matrix of the phase-rotation generator T on a model's state space.
+pub fn rotation_generator(model: &dyn Model) -> DMatrix<f64> {
+    let layout = model.layout();
+    let n = model.dimension();
+    let mut t = DMatrix::zeros(n, n);
+    for unit in 0..layout.units {
+        for &o in &layout.complex_offsets {
+            let i = unit * layout.unit_dimension + o;
+            t[(i, i + 1)] = -1.0;
+            t[(i + 1, i)] = 1.0;
+        }
+    }
+    t
+}
+
+impl RelativeEquilibrium {
+    /// Newton on (x, omega) from `guess`; with no frequency guess, omega starts at the
+    /// projection of f(guess) onto the group direction, <T x, f(x)> / |T x|^2.
+    pub fn solve(
+        model: &dyn Model,
+        p: &[f64],
+        guess: &[f64],
+        frequency_guess: Option<f64>,
+        newton: &Newton,
+    ) -> Result<Self, EquilibriumError> {
+        let n = model.dimension();
+        check_length(n, guess)?;
+        let tangent_at_guess = model
+            .symmetry()
+            .phase_generator(guess)
+            .ok_or_else(|| EquilibriumError::NoPhaseRotation(model.info().name.clone()))?;
+        let omega = match frequency_guess {
+            Some(omega) => omega,
+            None => {
+                let mut f = vec![0.0; n];
+                model.eval(guess, p, &mut f)?;
+                let norm: f64 = tangent_at_guess.iter().map(|v| v * v).sum();
+                if norm > 0.0 {
+                    tangent_at_guess
+                        .iter()
+                        .zip(&f)
+                        .map(|(a, b)| a * b)
+                        .sum::<f64>()
+                        / norm
+                } else {
+                    0.0
+                }
+            }
+        };
+        let generator = rotation_generator(model);
+        let mut z0 = guess.to_vec();
+        z0.push(omega);
+        let mut jacobian_x = DMatrix::zeros(n, n);
+        let solution = newton.solve(&z0, |z, g, jacobian| {
+            let (x, omega) = (&z[..n], z[n]);
+            model.eval(x, p, &mut g[..n])?;
+            let tangent = model.symmetry().phase_generator(x).expect("checked above");
+            for i in 0..n {
+                g[i] -= omega * tangent[i];
+            }
+            g[n] = tangent_at_guess
+                .iter()
+                .zip(x)
+                .zip(guess)
+                .map(|((t, a), b)| t * (a - b))
+                .sum();
+            if let Some(j) = jacobian {
+                model.jacobian(x, p, &mut jacobian_x)?;
+                for c in 0..n {
+                    for r in 0..n {
+                        j[(r, c)] = jacobian_x[(r, c)] - omega * generator[(r, c)];
+                    }
+                    j[(c, n)] = -tangent[c];
+                    j[(n, c)] = tangent_at_guess[c];
+                }
+                j[(n, n)] = 0.0;
+            }
+            Ok(())
+        })?;
+        let frequency = solution.z[n];
+        let mut state = solution.z;
+        state.truncate(n);
+        Ok(Self {
+            state,
+            frequency,
+            residual: solution.residual,
+        })
+    }
+
+    /// Eigenvalues of the co-rotating Jacobian J - omega T (including the neutral 0).
+    pub fn spectrum(&self, model: &dyn Model, p: &[f64]) -> Result<Spectrum, EquilibriumError> {
+        let n = model.dimension();
+        let mut jacobian = DMatrix::zeros(n, n);
+        model.jacobian(&self.state, p, &mut jacobian)?;
+        jacobian -= rotation_generator(model) * self.frequency;
+        Ok(Spectrum::new(eigenvalues(&jacobian)?))
+    }
+}
+
+fn check_length(expected: usize, guess: &[f64]) -> Result<(), EquilibriumError> {
+    if guess.len() == expected {
+        Ok(())
+    } else {
+        Err(EquilibriumError::GuessLength {
+            expected,
+            found: guess.len(),
+        })
+    }
+}

@@ -1,0 +1,152 @@
+//! Damped Newton iteration for square nonlinear systems G(z) = 0.
+
+use crate::linalg::{DMatrix, LuFactorization};
+use crate::model::FieldError;
+
+/// Options of the damped Newton method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Newton {
+    /// Converged when max |G_i(z)| is below this.
+    pub tolerance: f64,
+    /// Most iterations before giving up.
+    pub max_iterations: usize,
+    /// Smallest damping factor of the backtracking line search.
+    pub min_damping: f64,
+}
+
+impl Default for Newton {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-11,
+            max_iterations: 60,
+            min_damping: 1.0 / 1024.0,
+        }
+    }
+}
+
+/// Why Newton's method stopped without a solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NewtonError {
+    /// The iteration limit was reached.
+    #[error("Newton did not converge in {iterations} iterations (residual {residual:e})")]
+    NotConverged {
+        /// Iterations done.
+        iterations: usize,
+        /// max |G| at the last iterate.
+        residual: f64,
+    },
+    /// The Jacobian was singular.
+    #[error("Newton: singular Jacobian after {iterations} iterations (residual {residual:e})")]
+    Singular {
+        /// Iterations done.
+        iterations: usize,
+        /// max |G| at the last iterate.
+        residual: f64,
+    },
+    /// No damped step reduced the residual.
+    #[error(
+        "Newton stalled after {iterations} iterations: no step reduces the residual {residual:e}"
+    )]
+    Stalled {
+        /// Iterations done.
+        iterations: usize,
+        /// max |G| at the last iterate.
+        residual: f64,
+    },
+    /// The system could not be evaluated.
+    #[error("Newton: {0}")]
+    Field(#[from] FieldError),
+}
+
+/// A converged Newton iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NewtonSolution {
+    /// The solution z.
+    pub z: Vec<f64>,
+    /// max |G(z)|.
+    pub residual: f64,
+    /// Iterations used.
+    pub iterations: usize,
+}
+
+fn max_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+impl Newton {
+    /// Solves G(z) = 0 from `z0`. `system(z, g, jacobian)` writes G(z) into `g` and, when
+    /// `jacobian` is `Some`, dG/dz into it.
+    pub fn solve<S>(&self, z0: &[f64], mut system: S) -> Result<NewtonSolution, NewtonError>
+    where
+        S: FnMut(&[f64], &mut [f64], Option<&mut DMatrix<f64>>) -> Result<(), FieldError>,
+    {
+        let n = z0.len();
+        let mut z = z0.to_vec();
+        let mut g = vec![0.0; n];
+        let mut trial = vec![0.0; n];
+        let mut g_trial = vec![0.0; n];
+        let mut step = vec![0.0; n];
+        let mut lu = LuFactorization::new(n);
+        system(&z, &mut g, None)?;
+        let mut residual = max_norm(&g);
+        for iteration in 0..self.max_iterations {
+            if residual.is_finite() && residual <= self.tolerance {
+                return Ok(NewtonSolution {
+                    z,
+                    residual,
+                    iterations: iteration,
+                });
+            }
+            system(&z, &mut g, Some(lu.matrix_mut()))?;
+            if lu.factor().is_err() {
+                return Err(NewtonError::Singular {
+                    iterations: iteration,
+                    residual,
+                });
+            }
+            step.copy_from_slice(&g);
+            lu.solve_in_place(&mut step);
+            let mut damping = 1.0;
+            loop {
+                for i in 0..n {
+                    trial[i] = z[i] - damping * step[i];
+                }
+                let evaluated = system(&trial, &mut g_trial, None);
+                let trial_residual = match evaluated {
+                    Ok(()) => max_norm(&g_trial),
+                    Err(FieldError::Domain(_)) => f64::INFINITY,
+                    Err(e) => return Err(e.into()),
+                };
+                // Accept full steps freely near convergence (quadratic phase); otherwise
+                // require a decrease.
+                if trial_residual.is_finite()
+                    && (trial_residual < residual
+                        || (damping == 1.0 && trial_residual < 10.0 * self.tolerance))
+                {
+                    std::mem::swap(&mut z, &mut trial);
+                    std::mem::swap(&mut g, &mut g_trial);
+                    residual = trial_residual;
+                    break;
+                }
+                damping *= 0.5;
+                if damping < self.min_damping {
+                    return Err(NewtonError::Stalled {
+                        iterations: iteration,
+                        residual,
+                    });
+                }
+            }
+        }
+        if residual <= self.tolerance {
+            return Ok(NewtonSolution {
+                z,
+                residual,
+                iterations: self.max_iterations,
+            });
+        }
+        Err(NewtonError::NotConverged {
+            iterations: self.max_iterations,
+            residual,
+        })
+    }
+}

@@ -1,0 +1,99 @@
+//! The integrity matrix A_j of one cluster.
+
+use crate::linalg::DMatrix;
+use crate::model::{FieldError, Model};
+use crate::symmetry::{FixedSubspace, Partition};
+
+/// How an integrity matrix was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegrityRoute {
+    /// Mean-coupled model: A_j = dg/dy (y_j, m) at fixed mean field m (a transverse
+    /// perturbation leaves the mean unchanged), by central differences of one unit.
+    MeanField,
+    /// Analytic full Jacobian: A_j = J_aa - J_ab read off two units of the cluster.
+    JacobianBlocks,
+    /// Central differences of the full field along v = e_a (x) u - e_b (x) u.
+    Directional,
+}
+
+/// Largest full state dimension for which the analytic full Jacobian is formed.
+const MAX_FULL_JACOBIAN: usize = 2048;
+
+fn step(value: f64) -> f64 {
+    f64::EPSILON.cbrt() * value.abs().max(1.0)
+}
+
+/// A_j of `cluster` for the cluster state with cluster coordinates `clusters` (k units of
+/// dimension d) and weights `weights` (n_i / N, or a continuous cluster fraction; used only on
+/// the mean-field route, the others need the integer partition and a cluster of size >= 2).
+pub fn integrity_matrix(
+    model: &dyn Model,
+    partition: &Partition,
+    weights: &[f64],
+    clusters: &[f64],
+    p: &[f64],
+    cluster: usize,
+) -> Result<(DMatrix<f64>, IntegrityRoute), FieldError> {
+    let d = model.layout().unit_dimension;
+    let mut a = DMatrix::zeros(d, d);
+    let y = &clusters[cluster * d..(cluster + 1) * d];
+    if let Some(mean_field) = model.mean_field() {
+        let c = mean_field.coupling_dimension();
+        let mut mean = vec![0.0; c];
+        let mut single = vec![0.0; c];
+        for (unit, &w) in clusters.chunks_exact(d).zip(weights) {
+            single.fill(0.0);
+            mean_field.add_coupling(unit, &mut single)?;
+            for (m, s) in mean.iter_mut().zip(&single) {
+                *m += w * s;
+            }
+        }
+        let (mut shifted, mut plus, mut minus) = (y.to_vec(), vec![0.0; d], vec![0.0; d]);
+        for col in 0..d {
+            let h = step(y[col]);
+            shifted[col] = y[col] + h;
+            mean_field.eval_units(&shifted, &mean, p, &mut plus)?;
+            shifted[col] = y[col] - h;
+            mean_field.eval_units(&shifted, &mean, p, &mut minus)?;
+            shifted[col] = y[col];
+            for row in 0..d {
+                a[(row, col)] = (plus[row] - minus[row]) / (2.0 * h);
+            }
+        }
+        return Ok((a, IntegrityRoute::MeanField));
+    }
+    let first = partition.first_units()[cluster];
+    let (ua, ub) = (first, first + 1);
+    let fixed = FixedSubspace::new(partition.clone(), d);
+    let mut x = vec![0.0; fixed.ambient_dimension()];
+    fixed.embed(clusters, &mut x);
+    let n = x.len();
+    if model.has_analytic_jacobian() && n <= MAX_FULL_JACOBIAN {
+        let mut jacobian = DMatrix::zeros(n, n);
+        model.jacobian(&x, p, &mut jacobian)?;
+        for row in 0..d {
+            for col in 0..d {
+                a[(row, col)] =
+                    jacobian[(ua * d + row, ua * d + col)] - jacobian[(ua * d + row, ub * d + col)];
+            }
+        }
+        return Ok((a, IntegrityRoute::JacobianBlocks));
+    }
+    let (mut plus, mut minus) = (vec![0.0; n], vec![0.0; n]);
+    let mut shifted = x.clone();
+    for col in 0..d {
+        let h = step(x[ua * d + col]);
+        for (sign, out) in [(1.0, &mut plus), (-1.0, &mut minus)] {
+            shifted[ua * d + col] = x[ua * d + col] + sign * h;
+            shifted[ub * d + col] = x[ub * d + col] - sign * h;
+            model.eval(&shifted, p, out)?;
+        }
+        shifted[ua * d + col] = x[ua * d + col];
+        shifted[ub * d + col] = x[ub * d + col];
+        for row in 0..d {
+            a[(row, col)] = (plus[ua * d + row] - minus[ua * d + row]) / (2.0 * h);
+        }
+    }
+    Ok((a, IntegrityRoute::Directional))
+}

@@ -1,0 +1,19 @@
+//! Cluster integrity exponents: stability transverse to a cluster subspace.
+//!
+//! At a state in Fix(S_n1 x ... x S_nk) of an S_N-equivariant field, the Jacobian commutes
+//! with every permutation inside a cluster. Perturbations that move the units of cluster j
+//! apart while keeping its mean (v on cluster j with sum_a v_a = 0) therefore form an invariant
+//! subspace of dimension (n_j - 1) d, on which J acts as n_j - 1 copies of one d x d matrix,
+//!
+//! ```text
+//! A_j = J_aa - J_ab      (a != b two units of cluster j),
+//! ```
+//!
+//! whose eigenvalues are the cluster's integrity exponents, each of multiplicity n_j - 1. The
+//! remaining k d eigenvalues of J are those of the reduced field on Fix(Sigma) (the
+//! system-orbit exponents). Nothing here is model-specific: A_j comes from the declared
+//! symmetry and the Jacobian, by whichever of three routes the model allows.
+
+mod integrity;
+
+pub use integrity::{integrity_matrix, IntegrityRoute};
