@@ -69,3 +69,38 @@ pub fn scratch(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// Builds the custom-plugin kit (`examples/custom-plugin`, a crate outside the workspace) with
+/// the same cargo and profile as the tests, once; returns the path of its shared library.
+///
+/// It goes to `target/custom-plugin`, its own target directory beside the tests'.
+pub fn custom_plugin_library() -> &'static Path {
+    static BUILT: OnceLock<PathBuf> = OnceLock::new();
+    BUILT.get_or_init(|| {
+        let profile = profile_directory();
+        let target = profile
+            .parent()
+            .expect("target directory")
+            .join("custom-plugin");
+        let manifest =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/custom-plugin/Cargo.toml");
+        let mut command = Command::new(env!("CARGO"));
+        command
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["build", "--quiet", "--manifest-path"])
+            .arg(&manifest)
+            .arg("--target-dir")
+            .arg(&target);
+        if profile.file_name().is_some_and(|n| n == "release") {
+            command.arg("--release");
+        }
+        let status = command
+            .status()
+            .expect("running cargo build for the custom-plugin kit");
+        assert!(status.success(), "building the custom-plugin kit failed");
+        let (prefix, suffix) = (std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX);
+        target
+            .join(profile.file_name().expect("profile name"))
+            .join(format!("{prefix}clusterfold_fitzhugh_nagumo{suffix}"))
+    })
+}

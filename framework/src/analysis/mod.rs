@@ -9,8 +9,11 @@ mod initial_state;
 mod interrupt;
 mod progress;
 pub mod record;
+pub mod scan;
 mod setup;
 pub mod simulate;
+pub mod stability;
+mod start;
 
 use std::path::{Path, PathBuf};
 
@@ -18,7 +21,8 @@ pub use initial_state::initial_state;
 pub use interrupt::Interrupt;
 pub use progress::RangeProgress;
 pub use record::RunStatus;
-pub use setup::build_model;
+pub use setup::{build_model, build_model_with_units};
+pub use start::cluster_guess;
 
 use crate::config::{AnalysisSection, Config, ConfigError};
 use crate::integrate::IntegrationError;
@@ -104,6 +108,14 @@ pub enum AnalysisError {
         /// What went wrong.
         source: IntegrationError,
     },
+    /// A numerical method failed (Newton did not converge, ...).
+    #[error("analysis `{analysis}`: {message}")]
+    Numerics {
+        /// The analysis name.
+        analysis: String,
+        /// What failed, and where.
+        message: String,
+    },
     /// A result file could not be written.
     #[error("analysis `{analysis}`: writing results: {source}")]
     Output {
@@ -117,29 +129,85 @@ pub enum AnalysisError {
 /// An analysis checked against the model, ready to run.
 enum Plan<'a> {
     Simulate(simulate::Plan<'a>),
+    Stability(stability::Plan),
+    Scan(scan::Plan<'a>),
 }
 
-fn prepare<'a>(config: &'a Config, model: &dyn Model) -> Result<Vec<Plan<'a>>, AnalysisError> {
-    config
-        .analyses
-        .iter()
-        .enumerate()
-        .map(|(index, section)| {
-            let key = format!("analysis[{index}]");
-            Ok(match section {
-                AnalysisSection::Simulate(s) => {
-                    Plan::Simulate(simulate::prepare(s, &key, model.layout(), config)?)
-                }
-            })
-        })
-        .collect()
+/// A model built for one or more analyses (they differ only by `units`).
+struct Built {
+    units: Option<usize>,
+    model: Box<dyn Model>,
+    parameters: Parameters,
 }
 
-/// Checks `config` as far as possible without running it: the model is built and every
-/// analysis prepared (initial states read, dimensions matched).
+/// One analysis with its model and parameter values, checked and ready to run.
+struct Prepared<'a> {
+    model: usize,
+    parameters: Parameters,
+    plan: Plan<'a>,
+}
+
+/// Builds the models the analyses need and prepares every analysis.
+fn prepare<'a>(
+    config: &'a Config,
+    registry: &Registry,
+) -> Result<(Vec<Built>, Vec<Prepared<'a>>), AnalysisError> {
+    let (model, parameters) = build_model(config, registry)?;
+    let mut models = vec![Built {
+        units: config.model.units,
+        model,
+        parameters,
+    }];
+    let mut prepared = Vec::new();
+    for (index, section) in config.analyses.iter().enumerate() {
+        let key = format!("analysis[{index}]");
+        let units = section.units().or(config.model.units);
+        let m = match models.iter().position(|b| b.units == units) {
+            Some(m) => m,
+            None => {
+                let (model, parameters) =
+                    build_model_with_units(config, registry, units, &format!("{key}.units"))?;
+                models.push(Built {
+                    units,
+                    model,
+                    parameters,
+                });
+                models.len() - 1
+            }
+        };
+        let mut parameters = models[m].parameters.clone();
+        for (name, &value) in section.parameters().into_iter().flatten() {
+            parameters.set(name, value).map_err(|e| {
+                config
+                    .source
+                    .invalid(&format!("{key}.parameters.{name}"), value, e.to_string())
+            })?;
+        }
+        let model = models[m].model.as_ref();
+        let plan = match section {
+            AnalysisSection::Simulate(s) => {
+                Plan::Simulate(simulate::prepare(s, &key, model.layout(), config)?)
+            }
+            AnalysisSection::Stability(s) => {
+                Plan::Stability(stability::prepare(s, &key, model, &parameters, config)?)
+            }
+            AnalysisSection::Scan(s) => {
+                Plan::Scan(scan::prepare(s, &key, model, &parameters, config)?)
+            }
+        };
+        prepared.push(Prepared {
+            model: m,
+            parameters,
+            plan,
+        });
+    }
+    Ok((models, prepared))
+}
+
+/// Checks `config` as far as possible without running it: models are built and every
+/// analysis prepared (initial states read, start states resolved, dimensions matched).
 pub fn check(config: &Config, registry: &Registry) -> Result<(), AnalysisError> {
-    let (model, _) = build_model(config, registry)?;
-    prepare(config, model.as_ref()).map(|_| ())
+    prepare(config, registry).map(|_| ())
 }
 
 /// Runs every analysis of `config`, in order, handing each report to `on_report` as soon as
@@ -151,10 +219,9 @@ pub fn run(
     interrupt: &Interrupt,
     on_report: &mut dyn FnMut(&AnalysisReport),
 ) -> Result<Vec<AnalysisReport>, AnalysisError> {
-    let (model, parameters) = build_model(config, registry)?;
-    let plans = prepare(config, model.as_ref())?;
+    let (models, prepared) = prepare(config, registry)?;
     let mut reports = Vec::new();
-    for ((index, section), plan) in config.analyses.iter().enumerate().zip(plans) {
+    for ((index, section), prepared) in config.analyses.iter().enumerate().zip(prepared) {
         if interrupt.is_requested() {
             break;
         }
@@ -163,16 +230,18 @@ pub fn run(
         create_directory(&directory, name)?;
         let context = Context {
             config,
-            model: model.as_ref(),
-            parameters: &parameters,
+            model: models[prepared.model].model.as_ref(),
+            parameters: &prepared.parameters,
             index,
             name,
             directory,
             options,
             interrupt,
         };
-        let report = match plan {
+        let report = match prepared.plan {
             Plan::Simulate(plan) => simulate::run(plan, &context)?,
+            Plan::Stability(plan) => stability::run(plan, &context)?,
+            Plan::Scan(plan) => scan::run(plan, &context)?,
         };
         on_report(&report);
         reports.push(report);

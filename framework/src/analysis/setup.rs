@@ -9,6 +9,17 @@ pub fn build_model(
     config: &Config,
     registry: &Registry,
 ) -> Result<(Box<dyn Model>, Parameters), ConfigError> {
+    build_model_with_units(config, registry, config.model.units, "model.units")
+}
+
+/// The model of `[model]` with `units` in place of `[model] units` (an analysis' own
+/// `units`, whose key path `units_key` names it in errors).
+pub fn build_model_with_units(
+    config: &Config,
+    registry: &Registry,
+    units: Option<usize>,
+    units_key: &str,
+) -> Result<(Box<dyn Model>, Parameters), ConfigError> {
     let section = &config.model;
     let located = |error: ModelError| -> ConfigError {
         let source = &config.source;
@@ -23,11 +34,13 @@ pub fn build_model(
                 source.invalid(&key, value, error.to_string())
             }
             ModelError::InvalidOption { key, message } => {
-                let path = format!("model.{key}");
+                let path = if key == "units" {
+                    units_key.to_string()
+                } else {
+                    format!("model.{key}")
+                };
                 let value = if key == "units" {
-                    section
-                        .units
-                        .map_or("(missing)".to_string(), |n| n.to_string())
+                    units.map_or("(missing)".to_string(), |n| n.to_string())
                 } else {
                     key.strip_prefix("options.")
                         .and_then(|k| section.options.get(k))
@@ -58,7 +71,7 @@ pub fn build_model(
         }
     };
     let spec = ModelSpec {
-        units: section.units,
+        units,
         options: section.options.clone(),
     };
     let model = match (&section.plugin, &section.path) {

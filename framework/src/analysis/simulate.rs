@@ -155,10 +155,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         // Keep the state reached as the last sample, so every output ends at the same time.
         watch.trajectory.sample(final_time, &final_state);
     }
-    if status == RunStatus::Interrupted && watch.trajectory.times.last() != Some(&final_time) {
-        // Keep the state reached as the last sample, so every output ends at the same time.
-        watch.trajectory.sample(final_time, &final_state);
-    }
     watch.progress.finish(match status {
         RunStatus::Completed => "done",
         RunStatus::Interrupted => "interrupted",

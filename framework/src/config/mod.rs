@@ -25,8 +25,8 @@ use std::path::{Path, PathBuf};
 
 pub use error::ConfigError;
 pub use schema::{
-    InitialKind, InitialSection, Method, ModelSection, OutputSection, SimulateSection,
-    ANALYSIS_KINDS,
+    AxisSection, InitialKind, InitialSection, Method, ModelSection, OutputSection, ScanSection,
+    SimulateSection, StabilitySection, StartSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 
@@ -41,6 +41,10 @@ use toml::Spanned;
 pub enum AnalysisSection {
     /// `kind = "simulate"`.
     Simulate(SimulateSection),
+    /// `kind = "stability"`.
+    Stability(StabilitySection),
+    /// `kind = "scan"`.
+    Scan(ScanSection),
 }
 
 impl AnalysisSection {
@@ -48,13 +52,36 @@ impl AnalysisSection {
     pub fn kind(&self) -> &'static str {
         match self {
             Self::Simulate(_) => "simulate",
+            Self::Stability(_) => "stability",
+            Self::Scan(_) => "scan",
         }
     }
 
     /// The output name: `name`, or the kind when no name was given.
     pub fn name(&self) -> &str {
+        let name = match self {
+            Self::Simulate(s) => &s.name,
+            Self::Stability(s) => &s.name,
+            Self::Scan(s) => &s.name,
+        };
+        name.as_deref().unwrap_or(self.kind())
+    }
+
+    /// The ensemble size this analysis asks for instead of `[model] units`, if any.
+    pub fn units(&self) -> Option<usize> {
         match self {
-            Self::Simulate(s) => s.name.as_deref().unwrap_or("simulate"),
+            Self::Simulate(_) => None,
+            Self::Stability(s) => s.units,
+            Self::Scan(s) => s.units,
+        }
+    }
+
+    /// Parameter values this analysis sets on top of `[model] parameters`.
+    pub fn parameters(&self) -> Option<&std::collections::BTreeMap<String, f64>> {
+        match self {
+            Self::Simulate(_) => None,
+            Self::Stability(s) => Some(&s.parameters),
+            Self::Scan(s) => Some(&s.parameters),
         }
     }
 }
@@ -234,6 +261,8 @@ fn analysis(
         })?;
     match kind {
         "simulate" => Ok(AnalysisSection::Simulate(deserialize(entry, source)?)),
+        "stability" => Ok(AnalysisSection::Stability(deserialize(entry, source)?)),
+        "scan" => Ok(AnalysisSection::Scan(deserialize(entry, source)?)),
         other => Err(source.invalid(
             &format!("{path}.kind"),
             format!("\"{other}\""),

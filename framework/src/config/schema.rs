@@ -116,5 +116,79 @@ pub struct SimulateSection {
     pub initial: InitialSection,
 }
 
+/// `start = { ... }`: which cluster state an analysis starts from.
+///
+/// Either `state`, a state the model knows by name (for Stuart-Landau `sync`, `anti-phase`,
+/// `balanced`, `balanced-other`), or `partition` with `guess`, one unit state per cluster.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartSection {
+    /// A named state.
+    pub state: Option<String>,
+    /// Cluster sizes, summing to the number of units.
+    pub partition: Option<Vec<usize>>,
+    /// One unit state per cluster.
+    pub guess: Option<Vec<Vec<f64>>>,
+    /// A guess of the rotation frequency (default: estimated from the guess).
+    pub frequency: Option<f64>,
+}
+
+/// One axis of a parameter grid.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSection {
+    /// The parameter varied along this axis.
+    pub parameter: String,
+    /// First and last value.
+    pub range: [f64; 2],
+    /// Number of grid points, both ends included (at least 2).
+    pub points: usize,
+}
+
+/// `[[analysis]]` with `kind = "stability"`: one cluster state at one parameter point.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StabilitySection {
+    /// Always `"stability"`.
+    pub kind: String,
+    /// Output name (default `stability`).
+    pub name: Option<String>,
+    /// Ensemble size for this analysis, replacing `[model] units`.
+    pub units: Option<usize>,
+    /// Parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The state.
+    pub start: StartSection,
+}
+
+/// `[[analysis]]` with `kind = "scan"`: a cluster state followed over a 2D parameter grid.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScanSection {
+    /// Always `"scan"`.
+    pub kind: String,
+    /// Output name (default `scan`).
+    pub name: Option<String>,
+    /// Ensemble size for this analysis, replacing `[model] units`.
+    pub units: Option<usize>,
+    /// Fixed parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The state followed.
+    pub start: StartSection,
+    /// Horizontal axis (varied within a row, carrying the solution along).
+    pub x: AxisSection,
+    /// Vertical axis (one row per value; rows run in parallel).
+    pub y: AxisSection,
+    /// Additional random starting guesses per grid point where carrying fails (default 0).
+    pub multistart: Option<usize>,
+    /// Seed of the multistart guesses (default 0).
+    pub seed: Option<u64>,
+    /// Closed-form conditions of the model to draw as curves (their zero sets).
+    #[serde(default)]
+    pub curves: Vec<String>,
+}
+
 /// The analysis kinds this version knows.
-pub const ANALYSIS_KINDS: &[&str] = &["simulate"];
+pub const ANALYSIS_KINDS: &[&str] = &["simulate", "stability", "scan"];

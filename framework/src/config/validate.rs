@@ -3,7 +3,8 @@
 use std::collections::BTreeSet;
 
 use super::{
-    AnalysisSection, Config, ConfigError, InitialKind, InitialSection, Method, SimulateSection,
+    AnalysisSection, AxisSection, Config, ConfigError, InitialKind, InitialSection, Method,
+    ScanSection, SimulateSection, StartSection,
 };
 
 pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
@@ -62,8 +63,26 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                 "names become directory names: use letters, digits, '-', '_' and '.'",
             ));
         }
+        if analysis.units() == Some(0) {
+            return Err(source.invalid(
+                &format!("{path}.units"),
+                0,
+                "an ensemble needs units >= 1",
+            ));
+        }
+        for (name, value) in analysis.parameters().into_iter().flatten() {
+            if !value.is_finite() {
+                return Err(source.invalid(
+                    &format!("{path}.parameters.{name}"),
+                    value,
+                    "parameters must be finite",
+                ));
+            }
+        }
         match analysis {
             AnalysisSection::Simulate(s) => simulate(s, &path, config)?,
+            AnalysisSection::Stability(s) => start(&s.start, &format!("{path}.start"), config)?,
+            AnalysisSection::Scan(s) => scan(s, &path, config)?,
         }
     }
     Ok(())
@@ -241,6 +260,110 @@ fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), Config
             }
         }
         InitialKind::Random => {}
+    }
+    Ok(())
+}
+
+fn start(start: &StartSection, path: &str, config: &Config) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    match (&start.state, &start.partition, &start.guess) {
+        (Some(_), None, None) => {}
+        (Some(_), _, _) => {
+            return Err(source.invalid(
+                &key("state"),
+                "(set)",
+                "give either `state` (a named state) or `partition` with `guess`, not both",
+            ))
+        }
+        (None, None, _) => {
+            return Err(source.invalid(
+                path,
+                "(missing)",
+                "name a `state` (e.g. \"sync\") or give `partition` and `guess`",
+            ))
+        }
+        (None, Some(_), None) => {
+            return Err(source.invalid(
+                &key("guess"),
+                "(missing)",
+                "a partition needs `guess`: one unit state per cluster",
+            ))
+        }
+        (None, Some(partition), Some(guess)) => {
+            if let Some(j) = partition.iter().position(|&n| n == 0) {
+                return Err(source.invalid(
+                    &format!("{}[{j}]", key("partition")),
+                    0,
+                    "clusters must not be empty",
+                ));
+            }
+            if partition.len() != guess.len() {
+                return Err(source.invalid(
+                    &key("guess"),
+                    format!("({} entries)", guess.len()),
+                    format!(
+                        "need one unit state per cluster: `partition` has {} clusters",
+                        partition.len()
+                    ),
+                ));
+            }
+            for (j, g) in guess.iter().enumerate() {
+                if let Some(c) = g.iter().position(|v| !v.is_finite()) {
+                    return Err(source.invalid(
+                        &format!("{}[{j}][{c}]", key("guess")),
+                        g[c],
+                        "must be finite",
+                    ));
+                }
+            }
+        }
+    }
+    if let Some(omega) = start.frequency {
+        if !omega.is_finite() {
+            return Err(source.invalid(&key("frequency"), omega, "must be finite"));
+        }
+    }
+    Ok(())
+}
+
+fn axis(axis: &AxisSection, path: &str, config: &Config) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let [low, high] = axis.range;
+    if !(low.is_finite() && high.is_finite() && low != high) {
+        return Err(source.invalid(
+            &format!("{path}.range"),
+            format!("[{low}, {high}]"),
+            "needs two distinct finite values",
+        ));
+    }
+    if axis.points < 2 {
+        return Err(source.invalid(
+            &format!("{path}.points"),
+            axis.points,
+            "need at least 2 points",
+        ));
+    }
+    if axis.points > 100_000 {
+        return Err(source.invalid(
+            &format!("{path}.points"),
+            axis.points,
+            "more than 100000 points per axis",
+        ));
+    }
+    Ok(())
+}
+
+fn scan(s: &ScanSection, path: &str, config: &Config) -> Result<(), ConfigError> {
+    start(&s.start, &format!("{path}.start"), config)?;
+    axis(&s.x, &format!("{path}.x"), config)?;
+    axis(&s.y, &format!("{path}.y"), config)?;
+    if s.x.parameter == s.y.parameter {
+        return Err(config.source.invalid(
+            &format!("{path}.y.parameter"),
+            format!("\"{}\"", s.y.parameter),
+            "the two axes must vary different parameters",
+        ));
     }
     Ok(())
 }

@@ -131,6 +131,49 @@ impl ClusterState {
         smallest
     }
 
+    /// Pairs of equal-size clusters whose unit states are related by a symmetry of the unit
+    /// (equal, or, with the phase rotation, equal up to a common rotation of the complex
+    /// coordinates). Such a pair means the state is also fixed by a swap of the two clusters
+    /// (combined with a rotation): a larger, spatio-temporal isotropy, like the anti-phase state
+    /// W_2 = -W_1 compared with the asymmetric states of the same partition.
+    pub fn related_clusters(&self, model: &dyn Model, tolerance: f64) -> Vec<(usize, usize)> {
+        let layout = model.layout();
+        let d = layout.unit_dimension;
+        let rotate = model.symmetry().has_phase_rotation();
+        let units: Vec<&[f64]> = self.clusters.chunks_exact(d).collect();
+        let sizes = self.partition.sizes();
+        let mut pairs = Vec::new();
+        for i in 0..units.len() {
+            for j in i + 1..units.len() {
+                if sizes[i] != sizes[j] {
+                    continue;
+                }
+                let (a, b) = (units[i], units[j]);
+                let mut rotated = a.to_vec();
+                if rotate {
+                    // The angle taking a's first complex coordinate onto b's.
+                    if let Some(&o) = layout.complex_offsets.first() {
+                        let angle = b[o + 1].atan2(b[o]) - a[o + 1].atan2(a[o]);
+                        let (sin, cos) = angle.sin_cos();
+                        for &o in &layout.complex_offsets {
+                            rotated[o] = cos * a[o] - sin * a[o + 1];
+                            rotated[o + 1] = sin * a[o] + cos * a[o + 1];
+                        }
+                    }
+                }
+                let scale = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if rotated
+                    .iter()
+                    .zip(b)
+                    .all(|(x, y)| (x - y).abs() <= tolerance * scale)
+                {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        pairs
+    }
+
     /// System-orbit and integrity exponents at parameters `p` (model parameters, plus `eps`
     /// last when `field` has the cluster fraction).
     pub fn stability(

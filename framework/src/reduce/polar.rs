@@ -107,7 +107,7 @@ impl<F: Model> VectorField for PolarField<F> {
 
     fn eval(&self, y: &[f64], p: &[f64], dy: &mut [f64]) -> Result<(), FieldError> {
         let k = self.units;
-        if let Some(j) = y[..k].iter().position(|&r| !(r > 0.0)) {
+        if let Some(j) = y[..k].iter().position(|&r| r.is_nan() || r <= 0.0) {
             return Err(FieldError::Domain(format!(
                 "amplitude R{} = {} is not positive",
                 j + 1,

@@ -320,7 +320,7 @@ impl Model for StuartLandau {
             reason,
         };
         let halves = || {
-            if n % 2 == 0 {
+            if n.is_multiple_of(2) {
                 Partition::new(&[n / 2, n / 2]).map_err(|e| missing(e.to_string()))
             } else {
                 Err(missing(format!(

@@ -1,7 +1,12 @@
 //! PNG plots drawn with plotters and a bundled font (no system packages needed).
 
+pub mod contour;
+mod heatmap;
+mod spectrum;
 mod trajectory;
 
+pub use heatmap::{heatmap, Curve};
+pub use spectrum::spectrum;
 pub use trajectory::trajectory;
 
 use std::path::Path;

@@ -1,0 +1,464 @@
+//! `kind = "scan"`: a cluster state followed over a 2D parameter grid.
+//!
+//! Each row (one value of the `y` parameter) is swept along `x`, carrying the solution from
+//! one grid point to the next; rows are independent and run in parallel, so the result is the
+//! same for any number of threads. At every point the state is solved for and its full
+//! stability computed. Guesses, in order: for a named state the model's guess at this point,
+//! then the carried solution; for an explicit partition and guess the carried solution, then
+//! the start guess; finally, where both fail, `multistart` seeded random guesses. A solution
+//! is accepted only if its clusters stay apart, it did not jump away from its guess, and it
+//! keeps the symmetry type of the guess (see `ClusterState::related_clusters`). Writes `grid.csv`, `map.png` (unstable directions, grey where the state
+//! does not exist, closed-form curves on top) and `record.json`.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use serde_json::json;
+
+use super::progress::RangeProgress;
+use super::record::{RecordBuilder, RunStatus};
+use super::start::cluster_guess;
+use super::{AnalysisError, AnalysisReport, Context};
+use crate::config::{AxisSection, Config, ScanSection};
+use crate::equilibria::{ClusterState, Newton, DEFAULT_TOLERANCE};
+use crate::model::{ClusterGuess, Model, Parameters};
+use crate::output::csv::Cell;
+use crate::output::plot::{self, contour, Curve};
+use crate::output::{csv, record};
+use crate::random::Random;
+use crate::reduce::ClusterField;
+
+/// Clusters closer than this count as merged: the solution has a larger isotropy subgroup.
+const MERGED: f64 = 1e-6;
+/// Tolerance for two clusters to count as related by a symmetry.
+const RELATED: f64 = 1e-6;
+/// A solution carried from the neighbouring point may move at most this far (relative to its
+/// size) in one grid step; further means Newton jumped to another branch.
+const LARGEST_JUMP: f64 = 0.25;
+
+/// A scan ready to run.
+pub struct Plan<'a> {
+    section: &'a ScanSection,
+    key: String,
+    x_index: usize,
+    y_index: usize,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    curves: Vec<String>,
+    /// The start guess at the base parameters, to check the start section early.
+    _start: ClusterGuess,
+}
+
+fn axis_values(axis: &AxisSection) -> Vec<f64> {
+    let [a, b] = axis.range;
+    (0..axis.points)
+        .map(|i| {
+            if i + 1 == axis.points {
+                b
+            } else {
+                a + (b - a) * i as f64 / (axis.points - 1) as f64
+            }
+        })
+        .collect()
+}
+
+/// Checks the axes' parameter names, the curves and the start state.
+pub fn prepare<'a>(
+    section: &'a ScanSection,
+    key: &str,
+    model: &dyn Model,
+    parameters: &Parameters,
+    config: &Config,
+) -> Result<Plan<'a>, AnalysisError> {
+    let source = &config.source;
+    let index = |axis: &str, name: &str| {
+        parameters.index_of(name).map_err(|e| {
+            source.invalid(
+                &format!("{key}.{axis}.parameter"),
+                format!("\"{name}\""),
+                e.to_string(),
+            )
+        })
+    };
+    let x_index = index("x", &section.x.parameter)?;
+    let y_index = index("y", &section.y.parameter)?;
+    let known: Vec<String> = model
+        .analytic_conditions()
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    for (k, curve) in section.curves.iter().enumerate() {
+        if !known.contains(curve) {
+            return Err(source
+                .invalid(
+                    &format!("{key}.curves[{k}]"),
+                    format!("\"{curve}\""),
+                    format!(
+                        "this model knows no such curve; it knows: {}",
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    ),
+                )
+                .into());
+        }
+    }
+    let start = cluster_guess(
+        &section.start,
+        &format!("{key}.start"),
+        model,
+        parameters.values(),
+        config,
+    );
+    // A named state may not exist at the base parameters yet exist elsewhere on the grid; only
+    // a malformed start (wrong partition or guess) is an error here.
+    let start = match (start, &section.start.state) {
+        (Ok(guess), _) => guess,
+        (Err(_), Some(_)) => ClusterGuess {
+            partition: crate::symmetry::Partition::synchronized(model.layout().units),
+            clusters: Vec::new(),
+            frequency: None,
+        },
+        (Err(e), None) => return Err(e),
+    };
+    Ok(Plan {
+        section,
+        key: key.to_string(),
+        x_index,
+        y_index,
+        xs: axis_values(&section.x),
+        ys: axis_values(&section.y),
+        curves: section.curves.clone(),
+        _start: start,
+    })
+}
+
+/// What the scan found at one grid point.
+#[derive(Debug, Clone, PartialEq)]
+struct GridPoint {
+    state: Option<ClusterState>,
+    unstable_reduced: usize,
+    unstable_integrity: usize,
+    unstable: usize,
+}
+
+struct Solver<'a> {
+    model: &'a dyn Model,
+    section: &'a ScanSection,
+    config: &'a Config,
+    key: &'a str,
+    newton: Newton,
+}
+
+impl Solver<'_> {
+    fn distance(a: &[f64], b: &[f64]) -> f64 {
+        let scale = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+            / scale
+    }
+
+    /// The state at `p`, from the carried solution, the start guess or random guesses.
+    fn point(&self, p: &[f64], carried: Option<&ClusterState>, rng: &mut Random) -> GridPoint {
+        let d = self.model.layout().unit_dimension;
+        let missing = GridPoint {
+            state: None,
+            unstable_reduced: 0,
+            unstable_integrity: 0,
+            unstable: 0,
+        };
+        let start = cluster_guess(
+            &self.section.start,
+            &format!("{}.start", self.key),
+            self.model,
+            p,
+            self.config,
+        )
+        .ok();
+        let Some(partition) = carried
+            .map(|c| c.partition.clone())
+            .or_else(|| start.as_ref().map(|s| s.partition.clone()))
+        else {
+            return missing;
+        };
+        let Ok(field) = ClusterField::new(self.model, partition) else {
+            return missing;
+        };
+        // The solution must keep the symmetry type of the state it starts from: an asymmetric
+        // branch that runs into a pitchfork with a more symmetric state would otherwise be
+        // followed onto that state.
+        let symmetry_type = |clusters: &[f64], partition: &crate::symmetry::Partition| {
+            ClusterState {
+                partition: partition.clone(),
+                clusters: clusters.to_vec(),
+                frequency: None,
+                residual: 0.0,
+            }
+            .related_clusters(self.model, RELATED)
+        };
+        let accept = |state: &ClusterState, from: &[f64]| {
+            state.cluster_separation(d) > MERGED
+                && Self::distance(&state.clusters, from) < LARGEST_JUMP
+                && state.related_clusters(self.model, RELATED)
+                    == symmetry_type(from, &state.partition)
+        };
+        // A named state comes from the model's own (closed-form) guess at every point, so the map
+        // shows that branch whichever way the rows are swept; an explicit guess is carried along
+        // the row from the previous grid point.
+        let named = self.section.start.state.is_some();
+        let mut candidates: Vec<(&[f64], Option<f64>)> = Vec::with_capacity(2);
+        let start_candidate = start.as_ref().map(|s| (s.clusters.as_slice(), s.frequency));
+        let carried_candidate = carried.map(|c| (c.clusters.as_slice(), c.frequency));
+        if named {
+            candidates.extend(start_candidate);
+            candidates.extend(carried_candidate);
+        } else {
+            candidates.extend(carried_candidate);
+            candidates.extend(start_candidate);
+        }
+        let mut found = None;
+        for (guess, frequency) in candidates {
+            if let Ok(state) =
+                ClusterState::solve_reduced(&field, guess, frequency, p, &self.newton)
+            {
+                if accept(&state, guess) {
+                    found = Some(state);
+                    break;
+                }
+            }
+        }
+        for _ in 0..self.section.multistart.unwrap_or(0) {
+            if found.is_some() {
+                break;
+            }
+            let guess: Vec<f64> = (0..field.dimension())
+                .map(|_| rng.uniform_in(-1.5, 1.5))
+                .collect();
+            if let Ok(state) = ClusterState::solve_reduced(&field, &guess, None, p, &self.newton) {
+                if state.cluster_separation(d) > MERGED {
+                    found = Some(state);
+                }
+            }
+        }
+        let Some(state) = found else { return missing };
+        match state.stability(&field, p, DEFAULT_TOLERANCE) {
+            Ok(stability) => GridPoint {
+                unstable_reduced: stability.unstable_reduced,
+                unstable_integrity: stability.unstable_integrity,
+                unstable: stability.unstable,
+                state: Some(state),
+            },
+            Err(_) => missing,
+        }
+    }
+}
+
+use crate::model::VectorField as _;
+
+/// Runs the scan.
+pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+    let mut record = RecordBuilder::start(context, "scan");
+    let section = plan.section;
+    let seed = section.seed.unwrap_or(0);
+    record.seed(section.multistart.filter(|&m| m > 0).map(|_| seed));
+    let model = context.model;
+    let solver = Solver {
+        model,
+        section,
+        config: context.config,
+        key: &plan.key,
+        newton: Newton::default(),
+    };
+    let base = context.parameters.values().to_vec();
+    let (xs, ys) = (&plan.xs, &plan.ys);
+    let progress = RangeProgress::new(
+        context.options.show_progress,
+        context.name,
+        0.0,
+        ys.len() as f64,
+    );
+    let done = AtomicUsize::new(0);
+    let rows: Vec<Option<Vec<GridPoint>>> = ys
+        .par_iter()
+        .enumerate()
+        .map(|(j, &y)| {
+            if context.interrupt.is_requested() {
+                return None;
+            }
+            let mut rng = Random::seeded(seed ^ (j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let mut p = base.clone();
+            p[plan.y_index] = y;
+            let mut carried: Option<ClusterState> = None;
+            let row: Vec<GridPoint> = xs
+                .iter()
+                .map(|&x| {
+                    p[plan.x_index] = x;
+                    let point = solver.point(&p, carried.as_ref(), &mut rng);
+                    if point.state.is_some() {
+                        carried = point.state.clone();
+                    }
+                    point
+                })
+                .collect();
+            let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.update(finished as f64, || format!("row {finished}/{}", ys.len()));
+            Some(row)
+        })
+        .collect();
+    let complete = rows.iter().all(Option::is_some);
+    let status = if complete {
+        RunStatus::Completed
+    } else {
+        RunStatus::Interrupted
+    };
+    progress.finish(if complete { "done" } else { "interrupted" });
+
+    let layout = model.layout();
+    let d = layout.unit_dimension;
+    let clusters = rows
+        .iter()
+        .flatten()
+        .flatten()
+        .find_map(|point| point.state.as_ref().map(|s| s.partition.clusters()))
+        .unwrap_or(0);
+    let mut header = vec![
+        section.x.parameter.clone(),
+        section.y.parameter.clone(),
+        "exists".into(),
+        "unstable_reduced".into(),
+        "unstable_integrity".into(),
+        "unstable".into(),
+        "frequency".into(),
+    ];
+    for c in 0..clusters {
+        for name in &layout.component_names {
+            header.push(format!("{name} (cluster {})", c + 1));
+        }
+    }
+    let mut table = Vec::new();
+    let mut counts = vec![None; xs.len() * ys.len()];
+    let mut exists = 0;
+    for (j, row) in rows.iter().enumerate() {
+        let Some(row) = row else { continue };
+        for (i, point) in row.iter().enumerate() {
+            let mut cells = vec![Cell::Number(xs[i]), Cell::Number(ys[j])];
+            match &point.state {
+                Some(state) => {
+                    exists += 1;
+                    counts[j * xs.len() + i] = Some(point.unstable);
+                    cells.extend([
+                        Cell::Integer(1),
+                        Cell::Integer(point.unstable_reduced as i64),
+                        Cell::Integer(point.unstable_integrity as i64),
+                        Cell::Integer(point.unstable as i64),
+                        state.frequency.map_or(Cell::Empty, Cell::Number),
+                    ]);
+                    cells.extend(
+                        state
+                            .clusters
+                            .iter()
+                            .take(clusters * d)
+                            .map(|&v| Cell::Number(v)),
+                    );
+                }
+                None => {
+                    cells.extend([
+                        Cell::Integer(0),
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                    ]);
+                    cells.extend((0..clusters * d).map(|_| Cell::Empty));
+                }
+            }
+            table.push(cells);
+        }
+    }
+    let write = |source| AnalysisError::Output {
+        analysis: context.name.to_string(),
+        source,
+    };
+    let directory = &context.directory;
+    csv::write(&directory.join("grid.csv"), &header, &table).map_err(write)?;
+    record.file("grid.csv");
+    if context.options.plots {
+        let x_range = (xs[0], xs[xs.len() - 1]);
+        let y_range = (ys[0], ys[ys.len() - 1]);
+        let curves: Vec<Curve> = plan
+            .curves
+            .iter()
+            .map(|name| {
+                let segments = contour::zero_set(
+                    |x, y| {
+                        let mut p = base.clone();
+                        p[plan.x_index] = x;
+                        p[plan.y_index] = y;
+                        model.analytic_condition(name, &p).unwrap_or(f64::NAN)
+                    },
+                    x_range,
+                    y_range,
+                    400,
+                );
+                Curve {
+                    label: name.clone(),
+                    segments,
+                }
+            })
+            .collect();
+        let fixed: Vec<String> = context
+            .parameters
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != plan.x_index && *k != plan.y_index)
+            .map(|(_, (name, v))| format!("{name} = {v}"))
+            .collect();
+        let what = section.start.state.clone().unwrap_or_else(|| {
+            section
+                .start
+                .partition
+                .as_ref()
+                .map(|p| format!("{p:?}"))
+                .unwrap_or_default()
+        });
+        plot::heatmap(
+            &directory.join("map.png"),
+            &format!(
+                "{} ({} units) {what}: unstable directions, {}",
+                model.info().name,
+                layout.units,
+                fixed.join(", ")
+            ),
+            (&section.x.parameter, xs),
+            (&section.y.parameter, ys),
+            &counts,
+            &curves,
+        )
+        .map_err(write)?;
+        record.file("map.png");
+    }
+    record.details(json!({
+        "x": { "parameter": section.x.parameter, "range": section.x.range, "points": section.x.points },
+        "y": { "parameter": section.y.parameter, "range": section.y.range, "points": section.y.points },
+        "points_with_state": exists,
+        "rows_completed": rows.iter().filter(|r| r.is_some()).count(),
+        "curves": plan.curves,
+        "threads": rayon::current_num_threads(),
+    }));
+    record.file("record.json");
+    record::write(&directory.join("record.json"), &record.finish(status, None)).map_err(write)?;
+    Ok(AnalysisReport {
+        name: context.name.to_string(),
+        kind: "scan",
+        directory: directory.clone(),
+        status,
+        summary: format!(
+            "{exists} of {} grid points have the state",
+            xs.len() * ys.len()
+        ),
+    })
+}

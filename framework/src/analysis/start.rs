@@ -1,0 +1,63 @@
+//! Resolving `start = { ... }` into a cluster state guess for a model.
+
+use super::AnalysisError;
+use crate::config::{Config, StartSection};
+use crate::model::{ClusterGuess, Model};
+use crate::symmetry::Partition;
+
+/// The partition, per-cluster guess and frequency guess that `start` (at key path `key`)
+/// describes for `model` at parameters `p`.
+pub fn cluster_guess(
+    start: &StartSection,
+    key: &str,
+    model: &dyn Model,
+    p: &[f64],
+    config: &Config,
+) -> Result<ClusterGuess, AnalysisError> {
+    let source = &config.source;
+    let layout = model.layout();
+    let mut guess = match (&start.state, &start.partition, &start.guess) {
+        (Some(name), _, _) => model.named_state(name, p).map_err(|e| {
+            source.invalid(
+                &format!("{key}.state"),
+                format!("\"{name}\""),
+                e.to_string(),
+            )
+        })?,
+        (None, Some(sizes), Some(values)) => {
+            let partition = Partition::of(layout.units, sizes).map_err(|e| {
+                source.invalid(
+                    &format!("{key}.partition"),
+                    format!("{sizes:?}"),
+                    e.to_string(),
+                )
+            })?;
+            for (j, value) in values.iter().enumerate() {
+                if value.len() != layout.unit_dimension {
+                    return Err(source
+                        .invalid(
+                            &format!("{key}.guess[{j}]"),
+                            format!("{value:?}"),
+                            format!(
+                                "a unit of this model has {} coordinates ({}), got {}",
+                                layout.unit_dimension,
+                                layout.component_names.join(", "),
+                                value.len()
+                            ),
+                        )
+                        .into());
+                }
+            }
+            ClusterGuess {
+                partition,
+                clusters: values.iter().flatten().copied().collect(),
+                frequency: None,
+            }
+        }
+        _ => unreachable!("validated: a start names a state or gives partition and guess"),
+    };
+    if let Some(omega) = start.frequency {
+        guess.frequency = Some(omega);
+    }
+    Ok(guess)
+}
