@@ -72,6 +72,34 @@ fn the_kits_simulate_config_runs_through_the_cli() {
     assert_eq!(record["model"]["name"], "fitzhugh-nagumo");
     assert_eq!(record["model"]["units"], units);
     assert_eq!(record["model"]["analytic_jacobian"], true);
+
+    // The stability analysis of the synchronized equilibrium: no phase rotation, so no
+    // frequency and no neutral mode; one unit's complex pair is unstable (the units oscillate)
+    // and the integrity exponents, 19 copies, are that pair shifted by -K/2 = -0.05.
+    let stability: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(dir.join("sync-equilibrium/stability.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(stability["state"]["frequency"], serde_json::Value::Null);
+    assert_eq!(
+        stability["eigenvalues"]["neutral"]
+            .as_array()
+            .unwrap()
+            .len(),
+        0
+    );
+    assert_eq!(stability["unstable"]["reduced"], 2);
+    assert_eq!(stability["unstable"]["integrity"], 38);
+    let reduced = stability["eigenvalues"]["system_orbit"][0][0]
+        .as_f64()
+        .unwrap();
+    let integrity = stability["eigenvalues"]["integrity"][0]["exponents"][0][0]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (reduced - integrity - 0.05).abs() < 1e-8,
+        "{reduced} {integrity}"
+    );
 }
 
 #[test]

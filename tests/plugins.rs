@@ -316,3 +316,56 @@ fn simulate_reports_a_plugin_panic_with_its_time() {
         "{message}"
     );
 }
+
+#[test]
+fn stability_and_scan_are_byte_identical_through_the_loaded_plugin() {
+    let dir = scratch("plugin-analyses");
+    let body = "units = 4\nparameters = { c2 = 2.0, alpha = 1.12 }\n\
+                [[analysis]]\nkind = \"stability\"\nname = \"s\"\nparameters = { beta = -1.5 }\n\
+                start = { partition = [2, 2], guess = [[1.04, 0.0], [0.70, 0.37]] }\n\
+                [[analysis]]\nkind = \"scan\"\nname = \"g\"\nstart = { partition = [2, 2], guess = [[1.04, 0.0], [0.70, 0.37]] }\n\
+                x = { parameter = \"beta\", range = [-1.6, -1.4], points = 5 }\n\
+                y = { parameter = \"alpha\", range = [1.10, 1.14], points = 3 }\n";
+    let library = library("clusterfold_stuart_landau");
+    std::fs::write(
+        dir.join("static.toml"),
+        format!("[model]\nplugin = \"stuart-landau\"\n{body}"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("dynamic.toml"),
+        format!(
+            "[model]\npath = {:?}\n{body}",
+            library.display().to_string()
+        ),
+    )
+    .unwrap();
+    for name in ["static", "dynamic"] {
+        let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+            .args(["run", "--quiet", "--out"])
+            .arg(dir.join(name))
+            .arg(dir.join(format!("{name}.toml")))
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    for file in ["s/stability.json", "g/grid.csv"] {
+        let a = std::fs::read(dir.join("static").join(file)).unwrap();
+        let b = std::fs::read(dir.join("dynamic").join(file)).unwrap();
+        assert!(
+            a == b,
+            "{file} differs between the static and the loaded plugin"
+        );
+    }
+    let grid = std::fs::read_to_string(dir.join("static/g/grid.csv")).unwrap();
+    assert_eq!(
+        grid.lines()
+            .filter(|l| l.split(',').nth(2) == Some("1"))
+            .count(),
+        15
+    );
+}

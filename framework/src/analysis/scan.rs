@@ -39,14 +39,14 @@ const LARGEST_JUMP: f64 = 0.25;
 /// A scan ready to run.
 pub struct Plan<'a> {
     section: &'a ScanSection,
-    key: String,
     x_index: usize,
     y_index: usize,
     xs: Vec<f64>,
     ys: Vec<f64>,
     curves: Vec<String>,
-    /// The start guess at the base parameters, to check the start section early.
-    _start: ClusterGuess,
+    /// The start guess at the base parameters (for a named state that does not exist there,
+    /// a placeholder: the state is asked for again at every grid point).
+    start: ClusterGuess,
 }
 
 fn axis_values(axis: &AxisSection) -> Vec<f64> {
@@ -125,13 +125,12 @@ pub fn prepare<'a>(
     };
     Ok(Plan {
         section,
-        key: key.to_string(),
         x_index,
         y_index,
         xs: axis_values(&section.x),
         ys: axis_values(&section.y),
         curves: section.curves.clone(),
-        _start: start,
+        start,
     })
 }
 
@@ -147,8 +146,8 @@ struct GridPoint {
 struct Solver<'a> {
     model: &'a dyn Model,
     section: &'a ScanSection,
-    config: &'a Config,
-    key: &'a str,
+    /// The start guess when it is given explicitly (partition and guess).
+    explicit: Option<ClusterGuess>,
     newton: Newton,
 }
 
@@ -163,7 +162,13 @@ impl Solver<'_> {
     }
 
     /// The state at `p`, from the carried solution, the start guess or random guesses.
-    fn point(&self, p: &[f64], carried: Option<&ClusterState>, rng: &mut Random) -> GridPoint {
+    fn point<'f>(
+        &'f self,
+        p: &[f64],
+        carried: Option<&ClusterState>,
+        rng: &mut Random,
+        field_cache: &mut Option<ClusterField<'f>>,
+    ) -> GridPoint {
         let d = self.model.layout().unit_dimension;
         let missing = GridPoint {
             state: None,
@@ -171,23 +176,31 @@ impl Solver<'_> {
             unstable_integrity: 0,
             unstable: 0,
         };
-        let start = cluster_guess(
-            &self.section.start,
-            &format!("{}.start", self.key),
-            self.model,
-            p,
-            self.config,
-        )
-        .ok();
+        // The start at this point: the model's guess for a named state, else the fixed guess.
+        let start = match &self.section.start.state {
+            Some(name) => self.model.named_state(name, p).ok().map(|mut guess| {
+                guess.frequency = self.section.start.frequency.or(guess.frequency);
+                guess
+            }),
+            None => self.explicit.clone(),
+        };
         let Some(partition) = carried
             .map(|c| c.partition.clone())
             .or_else(|| start.as_ref().map(|s| s.partition.clone()))
         else {
             return missing;
         };
-        let Ok(field) = ClusterField::new(self.model, partition) else {
-            return missing;
-        };
+        // One reduction per row, rebuilt only if the partition changes.
+        if field_cache
+            .as_ref()
+            .is_none_or(|f| *f.partition() != partition)
+        {
+            match ClusterField::new(self.model, partition) {
+                Ok(field) => *field_cache = Some(field),
+                Err(_) => return missing,
+            }
+        }
+        let field = field_cache.as_ref().expect("just filled");
         // The solution must keep the symmetry type of the state it starts from: an asymmetric
         // branch that runs into a pitchfork with a more symmetric state would otherwise be
         // followed onto that state.
@@ -269,9 +282,13 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let solver = Solver {
         model,
         section,
-        config: context.config,
-        key: &plan.key,
-        newton: Newton::default(),
+        explicit: section.start.state.is_none().then(|| plan.start.clone()),
+        // Grid points are close together: a good guess converges in a few iterations, and a
+        // point where the state does not exist should not cost sixty.
+        newton: Newton {
+            max_iterations: 20,
+            ..Newton::default()
+        },
     };
     let base = context.parameters.values().to_vec();
     let (xs, ys) = (&plan.xs, &plan.ys);
@@ -293,11 +310,12 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             let mut p = base.clone();
             p[plan.y_index] = y;
             let mut carried: Option<ClusterState> = None;
+            let mut field = None;
             let row: Vec<GridPoint> = xs
                 .iter()
                 .map(|&x| {
                     p[plan.x_index] = x;
-                    let point = solver.point(&p, carried.as_ref(), &mut rng);
+                    let point = solver.point(&p, carried.as_ref(), &mut rng, &mut field);
                     if point.state.is_some() {
                         carried = point.state.clone();
                     }

@@ -26,6 +26,7 @@ pub use spectrum::{Spectrum, DEFAULT_TOLERANCE};
 use crate::linalg::{eigenvalues, DMatrix, EigenvalueFailure};
 use crate::model::{FieldError, Model, VectorField};
 use crate::reduce::ReductionError;
+use crate::symmetry::phase_rotation;
 
 /// Why an equilibrium could not be found or analysed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -160,13 +161,15 @@ impl RelativeEquilibrium {
             }
         };
         let generator = rotation_generator(model);
+        let layout = model.layout();
         let mut z0 = guess.to_vec();
         z0.push(omega);
         let mut jacobian_x = DMatrix::zeros(n, n);
+        let mut tangent = vec![0.0; n];
         let solution = newton.solve(&z0, |z, g, jacobian| {
             let (x, omega) = (&z[..n], z[n]);
             model.eval(x, p, &mut g[..n])?;
-            let tangent = model.symmetry().phase_generator(x).expect("checked above");
+            phase_rotation::generator(layout, x, &mut tangent);
             for i in 0..n {
                 g[i] -= omega * tangent[i];
             }

@@ -21,7 +21,7 @@ pub enum IntegrityRoute {
 const MAX_FULL_JACOBIAN: usize = 2048;
 
 fn step(value: f64) -> f64 {
-    f64::EPSILON.cbrt() * value.abs().max(1.0)
+    6.055_454_452_393_339_5e-6 * value.abs().max(1.0)
 }
 
 /// A_j of `cluster` for the cluster state with cluster coordinates `clusters` (k units of

@@ -10,22 +10,53 @@ pub struct EigenvalueFailure {
     pub dimension: usize,
 }
 
+/// The eigenvalues of an N x N matrix through nalgebra's statically sized Schur decomposition.
+macro_rules! fixed {
+    ($matrix:expr, $n:literal) => {{
+        let m = nalgebra::SMatrix::<f64, $n, $n>::from_fn(|i, j| $matrix[(i, j)]);
+        let schur = m
+            .try_schur(TOLERANCE, iterations($n))
+            .ok_or(EigenvalueFailure { dimension: $n })?;
+        schur.complex_eigenvalues().iter().copied().collect()
+    }};
+}
+
 /// All eigenvalues of `matrix`, sorted by decreasing real part (then decreasing imaginary part).
 ///
 /// nalgebra's real Schur decomposition; measured faster than faer up to 64 x 64, which covers
 /// every reduced system and integrity block the framework forms.
 pub fn eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenvalueFailure> {
     let n = matrix.nrows();
-    if n == 0 {
-        return Ok(Vec::new());
-    }
-    let schur = matrix
-        .clone()
-        .try_schur(1e-14, 10_000 * n.max(10))
-        .ok_or(EigenvalueFailure { dimension: n })?;
-    let mut values: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let mut values = match n {
+        0 => Vec::new(),
+        // Fixed sizes keep the small matrices of reduced systems and integrity blocks on the
+        // stack: scans compute millions of them.
+        1 => vec![Complex::new(matrix[(0, 0)], 0.0)],
+        2 => fixed!(matrix, 2),
+        3 => fixed!(matrix, 3),
+        4 => fixed!(matrix, 4),
+        5 => fixed!(matrix, 5),
+        6 => fixed!(matrix, 6),
+        7 => fixed!(matrix, 7),
+        8 => fixed!(matrix, 8),
+        _ => {
+            let schur = matrix
+                .clone()
+                .try_schur(TOLERANCE, iterations(n))
+                .ok_or(EigenvalueFailure { dimension: n })?;
+            schur.complex_eigenvalues().iter().copied().collect()
+        }
+    };
     values.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
     Ok(values)
+}
+
+/// Deflation tolerance of the Schur iteration (f64::EPSILON fails to converge on matrices with
+/// many repeated eigenvalues, such as full Jacobians at cluster states).
+const TOLERANCE: f64 = 1e-14;
+
+fn iterations(n: usize) -> usize {
+    10_000 * n.max(10)
 }
 
 #[cfg(test)]

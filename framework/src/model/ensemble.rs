@@ -49,15 +49,24 @@ pub trait MeanField: Send + Sync {
     ) -> Result<(), FieldError> {
         let c = self.coupling_dimension();
         let d = x.len() / weights.len().max(1);
-        let mut mean = vec![0.0; c];
-        let mut single = vec![0.0; c];
+        // Coupling quantities are small: keep them on the stack (this runs inside Newton and
+        // scans, millions of times).
+        let mut stack = [0.0; 32];
+        let mut heap = Vec::new();
+        let buffers: &mut [f64] = if 2 * c <= stack.len() {
+            &mut stack[..2 * c]
+        } else {
+            heap.resize(2 * c, 0.0);
+            &mut heap
+        };
+        let (mean, single) = buffers.split_at_mut(c);
         for (unit, &w) in x.chunks_exact(d).zip(weights) {
             single.fill(0.0);
-            self.add_coupling(unit, &mut single)?;
-            for (m, s) in mean.iter_mut().zip(&single) {
+            self.add_coupling(unit, single)?;
+            for (m, s) in mean.iter_mut().zip(single.iter()) {
                 *m += w * s;
             }
         }
-        self.eval_units(x, &mean, p, dx)
+        self.eval_units(x, mean, p, dx)
     }
 }

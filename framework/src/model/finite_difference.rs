@@ -7,8 +7,14 @@ use nalgebra::DMatrix;
 
 use super::{FieldError, VectorField};
 
+/// Dimensions up to this use stack buffers.
+const SMALL: usize = 32;
+
+/// eps^(1/3) for f64.
+const CUBE_ROOT_EPSILON: f64 = 6.055_454_452_393_339_5e-6;
+
 fn step(value: f64) -> f64 {
-    f64::EPSILON.cbrt() * value.abs().max(1.0)
+    CUBE_ROOT_EPSILON * value.abs().max(1.0)
 }
 
 /// J_ij ~ (f_i(x + h_j e_j) - f_i(x - h_j e_j)) / (2 h_j).
@@ -19,15 +25,24 @@ pub fn jacobian<F: VectorField + ?Sized>(
     out: &mut DMatrix<f64>,
 ) -> Result<(), FieldError> {
     let n = field.dimension();
-    let mut shifted = x.to_vec();
-    let mut plus = vec![0.0; n];
-    let mut minus = vec![0.0; n];
+    // Small systems (reduced fields, scans) work on the stack.
+    let mut stack = [0.0; 3 * SMALL];
+    let mut heap = Vec::new();
+    let buffers: &mut [f64] = if n <= SMALL {
+        &mut stack[..3 * n]
+    } else {
+        heap.resize(3 * n, 0.0);
+        &mut heap
+    };
+    let (shifted, rest) = buffers.split_at_mut(n);
+    let (plus, minus) = rest.split_at_mut(n);
+    shifted.copy_from_slice(x);
     for j in 0..n {
         let h = step(x[j]);
         shifted[j] = x[j] + h;
-        field.eval(&shifted, p, &mut plus)?;
+        field.eval(shifted, p, plus)?;
         shifted[j] = x[j] - h;
-        field.eval(&shifted, p, &mut minus)?;
+        field.eval(shifted, p, minus)?;
         shifted[j] = x[j];
         let width = 2.0 * h;
         for i in 0..n {

@@ -21,6 +21,7 @@ pub enum Cell {
 impl std::fmt::Display for Cell {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            Cell::Number(x) if x.is_finite() => f.write_str(ryu::Buffer::new().format_finite(*x)),
             Cell::Number(x) => write!(f, "{x:?}"),
             Cell::Integer(i) => write!(f, "{i}"),
             Cell::Text(s) if s.contains([',', '"', '\n']) => {

@@ -348,7 +348,9 @@ impl Model for StuartLandau {
                 let state = analytic::balanced_states(c2, alpha, beta)
                     .into_iter()
                     .nth(usize::from(name == "balanced-other"))
-                    .ok_or_else(|| missing(format!("Appendix A has no real solution at c2 = {c2}, alpha = {alpha}, beta = {beta}")))?;
+                    .ok_or_else(|| {
+                        missing("Appendix A has no real solution at these parameters".into())
+                    })?;
                 let (s, c) = state.phase_difference.sin_cos();
                 Ok(ClusterGuess {
                     partition,
