@@ -236,7 +236,7 @@ impl Solver<'_> {
         let mut found = None;
         for (guess, frequency) in candidates {
             if let Ok(state) =
-                ClusterState::solve_reduced(&field, guess, frequency, p, &self.newton)
+                ClusterState::solve_reduced(field, guess, frequency, p, &self.newton)
             {
                 if accept(&state, guess) {
                     found = Some(state);
@@ -251,14 +251,14 @@ impl Solver<'_> {
             let guess: Vec<f64> = (0..field.dimension())
                 .map(|_| rng.uniform_in(-1.5, 1.5))
                 .collect();
-            if let Ok(state) = ClusterState::solve_reduced(&field, &guess, None, p, &self.newton) {
+            if let Ok(state) = ClusterState::solve_reduced(field, &guess, None, p, &self.newton) {
                 if state.cluster_separation(d) > MERGED {
                     found = Some(state);
                 }
             }
         }
         let Some(state) = found else { return missing };
-        match state.stability(&field, p, DEFAULT_TOLERANCE) {
+        match state.stability(field, p, DEFAULT_TOLERANCE) {
             Ok(stability) => GridPoint {
                 unstable_reduced: stability.unstable_reduced,
                 unstable_integrity: stability.unstable_integrity,
