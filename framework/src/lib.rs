@@ -17,6 +17,7 @@
 
 pub mod analysis;
 pub mod config;
+pub mod continuation;
 pub mod equilibria;
 pub mod exponents;
 pub mod integrate;

@@ -5,6 +5,9 @@
 //! after an interrupt (Ctrl-C) the running analysis writes what it has, marked
 //! `interrupted` in its `record.json`, and the remaining ones are skipped.
 
+pub mod atlas;
+mod branches;
+pub mod continuation;
 mod initial_state;
 mod interrupt;
 mod progress;
@@ -131,6 +134,8 @@ enum Plan<'a> {
     Simulate(simulate::Plan<'a>),
     Stability(stability::Plan),
     Scan(scan::Plan<'a>),
+    Continuation(continuation::Plan<'a>),
+    Atlas(atlas::Plan<'a>),
 }
 
 /// A model built for one or more analyses (they differ only by `units`).
@@ -194,6 +199,12 @@ fn prepare<'a>(
             AnalysisSection::Scan(s) => {
                 Plan::Scan(scan::prepare(s, &key, model, &parameters, config)?)
             }
+            AnalysisSection::Continuation(s) => {
+                Plan::Continuation(continuation::prepare(s, &key, model, &parameters, config)?)
+            }
+            AnalysisSection::Atlas(s) => {
+                Plan::Atlas(atlas::prepare(s, &key, model, &parameters, config)?)
+            }
         };
         prepared.push(Prepared {
             model: m,
@@ -242,6 +253,8 @@ pub fn run(
             Plan::Simulate(plan) => simulate::run(plan, &context)?,
             Plan::Stability(plan) => stability::run(plan, &context)?,
             Plan::Scan(plan) => scan::run(plan, &context)?,
+            Plan::Continuation(plan) => continuation::run(plan, &context)?,
+            Plan::Atlas(plan) => atlas::run(plan, &context)?,
         };
         on_report(&report);
         reports.push(report);

@@ -235,8 +235,7 @@ impl Solver<'_> {
         }
         let mut found = None;
         for (guess, frequency) in candidates {
-            if let Ok(state) =
-                ClusterState::solve_reduced(field, guess, frequency, p, &self.newton)
+            if let Ok(state) = ClusterState::solve_reduced(field, guess, frequency, p, &self.newton)
             {
                 if accept(&state, guess) {
                     found = Some(state);

@@ -25,8 +25,9 @@ use std::path::{Path, PathBuf};
 
 pub use error::ConfigError;
 pub use schema::{
-    AxisSection, InitialKind, InitialSection, Method, ModelSection, OutputSection, ScanSection,
-    SimulateSection, StabilitySection, StartSection, ANALYSIS_KINDS,
+    AtlasSection, AxisSection, ContinuationSection, InitialKind, InitialSection, Method,
+    ModelSection, OutputSection, ScanSection, SimulateSection, StabilitySection, StartSection,
+    ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 
@@ -45,6 +46,10 @@ pub enum AnalysisSection {
     Stability(StabilitySection),
     /// `kind = "scan"`.
     Scan(ScanSection),
+    /// `kind = "continuation"`.
+    Continuation(ContinuationSection),
+    /// `kind = "atlas"`.
+    Atlas(AtlasSection),
 }
 
 impl AnalysisSection {
@@ -54,6 +59,8 @@ impl AnalysisSection {
             Self::Simulate(_) => "simulate",
             Self::Stability(_) => "stability",
             Self::Scan(_) => "scan",
+            Self::Continuation(_) => "continuation",
+            Self::Atlas(_) => "atlas",
         }
     }
 
@@ -63,6 +70,8 @@ impl AnalysisSection {
             Self::Simulate(s) => &s.name,
             Self::Stability(s) => &s.name,
             Self::Scan(s) => &s.name,
+            Self::Continuation(s) => &s.name,
+            Self::Atlas(s) => &s.name,
         };
         name.as_deref().unwrap_or(self.kind())
     }
@@ -73,6 +82,8 @@ impl AnalysisSection {
             Self::Simulate(_) => None,
             Self::Stability(s) => s.units,
             Self::Scan(s) => s.units,
+            Self::Continuation(s) => s.units,
+            Self::Atlas(s) => s.units,
         }
     }
 
@@ -82,6 +93,8 @@ impl AnalysisSection {
             Self::Simulate(_) => None,
             Self::Stability(s) => Some(&s.parameters),
             Self::Scan(s) => Some(&s.parameters),
+            Self::Continuation(s) => Some(&s.parameters),
+            Self::Atlas(s) => Some(&s.parameters),
         }
     }
 }
@@ -263,6 +276,8 @@ fn analysis(
         "simulate" => Ok(AnalysisSection::Simulate(deserialize(entry, source)?)),
         "stability" => Ok(AnalysisSection::Stability(deserialize(entry, source)?)),
         "scan" => Ok(AnalysisSection::Scan(deserialize(entry, source)?)),
+        "continuation" => Ok(AnalysisSection::Continuation(deserialize(entry, source)?)),
+        "atlas" => Ok(AnalysisSection::Atlas(deserialize(entry, source)?)),
         other => Err(source.invalid(
             &format!("{path}.kind"),
             format!("\"{other}\""),

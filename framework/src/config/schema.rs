@@ -190,5 +190,61 @@ pub struct ScanSection {
     pub curves: Vec<String>,
 }
 
+/// `[[analysis]]` with `kind = "continuation"`: one branch of cluster states in one parameter.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuationSection {
+    /// Always `"continuation"`.
+    pub kind: String,
+    /// Output name (default `continuation`).
+    pub name: Option<String>,
+    /// Ensemble size for this analysis, replacing `[model] units`.
+    pub units: Option<usize>,
+    /// Parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The continued parameter.
+    pub parameter: String,
+    /// Its bounds; the branch starts at the value in `parameters` (or `[model]`).
+    pub range: [f64; 2],
+    /// The starting state (solved at the start value).
+    pub start: StartSection,
+    /// `both` (default), `up` or `down` from the start.
+    pub direction: Option<String>,
+    /// First step (default 0.01).
+    pub step: Option<f64>,
+    /// Largest step (default 0.05).
+    pub max_step: Option<f64>,
+    /// Most points per direction (default 5000).
+    pub max_points: Option<usize>,
+}
+
+/// `[[analysis]]` with `kind = "atlas"`: every cluster branch born at the synchronized state.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AtlasSection {
+    /// Always `"atlas"`.
+    pub kind: String,
+    /// Output name (default `atlas`).
+    pub name: Option<String>,
+    /// Ensemble size for this analysis, replacing `[model] units`.
+    pub units: Option<usize>,
+    /// Parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The continued parameter.
+    pub parameter: String,
+    /// The parameter path; the synchronized state is continued from its first value.
+    pub range: [f64; 2],
+    /// The synchronized state (default `{ state = "sync" }`).
+    pub start: Option<StartSection>,
+    /// 2: two-cluster branches (default); 3: also the three-cluster branches born on them.
+    pub clusters: Option<usize>,
+    /// First step (default 0.01).
+    pub step: Option<f64>,
+    /// Largest step (default 0.05).
+    pub max_step: Option<f64>,
+}
+
 /// The analysis kinds this version knows.
-pub const ANALYSIS_KINDS: &[&str] = &["simulate", "stability", "scan"];
+pub const ANALYSIS_KINDS: &[&str] = &["simulate", "stability", "scan", "continuation", "atlas"];

@@ -83,6 +83,36 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             AnalysisSection::Simulate(s) => simulate(s, &path, config)?,
             AnalysisSection::Stability(s) => start(&s.start, &format!("{path}.start"), config)?,
             AnalysisSection::Scan(s) => scan(s, &path, config)?,
+            AnalysisSection::Continuation(s) => {
+                start(&s.start, &format!("{path}.start"), config)?;
+                range(s.range, &format!("{path}.range"), config)?;
+                steps(s.step, s.max_step, &path, config)?;
+                if let Some(direction) = &s.direction {
+                    if !["both", "up", "down"].contains(&direction.as_str()) {
+                        return Err(source.invalid(
+                            &format!("{path}.direction"),
+                            format!("\"{direction}\""),
+                            "expected \"both\", \"up\" or \"down\"",
+                        ));
+                    }
+                }
+            }
+            AnalysisSection::Atlas(s) => {
+                if let Some(st) = &s.start {
+                    start(st, &format!("{path}.start"), config)?;
+                }
+                range(s.range, &format!("{path}.range"), config)?;
+                steps(s.step, s.max_step, &path, config)?;
+                if let Some(k) = s.clusters {
+                    if !(2..=3).contains(&k) {
+                        return Err(source.invalid(
+                            &format!("{path}.clusters"),
+                            k,
+                            "the atlas follows 2 or 3 clusters",
+                        ));
+                    }
+                }
+            }
         }
     }
     Ok(())
@@ -364,6 +394,38 @@ fn scan(s: &ScanSection, path: &str, config: &Config) -> Result<(), ConfigError>
             format!("\"{}\"", s.y.parameter),
             "the two axes must vary different parameters",
         ));
+    }
+    Ok(())
+}
+
+fn range(range: [f64; 2], path: &str, config: &Config) -> Result<(), ConfigError> {
+    let [low, high] = range;
+    if !(low.is_finite() && high.is_finite() && low < high) {
+        return Err(config.source.invalid(
+            path,
+            format!("[{low}, {high}]"),
+            "needs two finite values, the smaller first",
+        ));
+    }
+    Ok(())
+}
+
+fn steps(
+    step: Option<f64>,
+    max_step: Option<f64>,
+    path: &str,
+    config: &Config,
+) -> Result<(), ConfigError> {
+    positive(config, &format!("{path}.step"), step)?;
+    positive(config, &format!("{path}.max_step"), max_step)?;
+    if let (Some(step), Some(max)) = (step, max_step) {
+        if step > max {
+            return Err(config.source.invalid(
+                &format!("{path}.step"),
+                step,
+                format!("exceeds max_step = {max}"),
+            ));
+        }
     }
     Ok(())
 }

@@ -69,6 +69,20 @@ impl LuFactorization {
         Ok(())
     }
 
+    /// The determinant of the last factored matrix: the product of U's diagonal, with the sign
+    /// of the row permutation.
+    pub fn determinant(&self) -> f64 {
+        let n = self.factors.nrows();
+        let mut det = 1.0;
+        for k in 0..n {
+            det *= self.factors[(k, k)];
+            if self.pivots[k] != k {
+                det = -det;
+            }
+        }
+        det
+    }
+
     /// Solves A y = b in place (b is overwritten with y), using the last factorization.
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.factors.nrows();

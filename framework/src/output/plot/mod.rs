@@ -1,10 +1,12 @@
 //! PNG plots drawn with plotters and a bundled font (no system packages needed).
 
+mod bifurcation;
 pub mod contour;
 mod heatmap;
 mod spectrum;
 mod trajectory;
 
+pub use bifurcation::{bifurcation, DiagramBranch, DiagramMark};
 pub use heatmap::{heatmap, Curve};
 pub use spectrum::spectrum;
 pub use trajectory::trajectory;

@@ -1,0 +1,148 @@
+//! `kind = "atlas"`: from the synchronized state, every two-cluster branch (and optionally the
+//! three-cluster branches born on them), with full stability and all special points.
+//!
+//! Writes `branches.csv`, `special_points.csv`, `bifurcation.png` and `record.json`.
+
+use serde_json::json;
+
+use super::continuation::options;
+use super::record::{RecordBuilder, RunStatus};
+use super::start::cluster_guess;
+use super::{branches, AnalysisError, AnalysisReport, Context};
+use crate::config::{AtlasSection, Config, StartSection};
+use crate::continuation::{atlas, AtlasOptions};
+use crate::equilibria::{ClusterState, Newton};
+use crate::model::{ClusterGuess, Model, Parameters};
+
+/// An atlas ready to run.
+pub struct Plan<'a> {
+    section: &'a AtlasSection,
+    parameter: usize,
+    guess: ClusterGuess,
+}
+
+/// Resolves the parameter and the synchronized start (at the first value of the range).
+pub fn prepare<'a>(
+    section: &'a AtlasSection,
+    key: &str,
+    model: &dyn Model,
+    parameters: &Parameters,
+    config: &Config,
+) -> Result<Plan<'a>, AnalysisError> {
+    let parameter = parameters.index_of(&section.parameter).map_err(|e| {
+        config.source.invalid(
+            &format!("{key}.parameter"),
+            format!("\"{}\"", section.parameter),
+            e.to_string(),
+        )
+    })?;
+    let default = StartSection {
+        state: Some("sync".into()),
+        partition: None,
+        guess: None,
+        frequency: None,
+    };
+    let start = section.start.as_ref().unwrap_or(&default);
+    let mut p = parameters.values().to_vec();
+    p[parameter] = section.range[0];
+    let guess = cluster_guess(start, &format!("{key}.start"), model, &p, config)?;
+    if guess.partition.clusters() != 1 {
+        return Err(config
+            .source
+            .invalid(
+                &format!("{key}.start"),
+                guess.partition.label(),
+                "the atlas starts from the synchronized state: a single cluster of all units",
+            )
+            .into());
+    }
+    Ok(Plan {
+        section,
+        parameter,
+        guess,
+    })
+}
+
+/// Runs the atlas.
+pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+    let mut record = RecordBuilder::start(context, "atlas");
+    let section = plan.section;
+    let model = context.model;
+    let mut p = context.parameters.values().to_vec();
+    p[plan.parameter] = section.range[0];
+    let sync = ClusterState::solve(
+        model,
+        plan.guess.partition.clone(),
+        &plan.guess.clusters,
+        plan.guess.frequency,
+        &p,
+        &Newton::default(),
+    )
+    .map_err(|e| AnalysisError::Numerics {
+        analysis: context.name.to_string(),
+        message: format!(
+            "no synchronized state at {} = {}: {e}",
+            section.parameter, section.range[0]
+        ),
+    })?;
+    let atlas_options = AtlasOptions {
+        continuation: options(section.range, section.step, section.max_step, None),
+        perturbation: 1e-3,
+        max_clusters: section.clusters.unwrap_or(2),
+    };
+    let result = atlas(model, plan.parameter, &p, &sync, &atlas_options);
+    let refs: Vec<_> = result.branches.iter().map(|b| &b.branch).collect();
+    let title = format!(
+        "{} ({} units): cluster branches in {}",
+        model.info().name,
+        model.layout().units,
+        section.parameter
+    );
+    let written = branches::write(
+        &context.directory,
+        context.name,
+        model,
+        &section.parameter,
+        &refs,
+        context.options.plots,
+        &title,
+    )?;
+    for file in &written.files {
+        record.file(file);
+    }
+    record.details(json!({
+        "parameter": section.parameter,
+        "range": section.range,
+        "max_clusters": atlas_options.max_clusters,
+        "branches": result.branches.iter().map(|b| json!({
+            "partition": b.branch.points.first().map(|p| p.state.partition.label()),
+            "parent": b.parent,
+            "origin": b.origin,
+            "points": b.branch.points.len(),
+            "special_points": b.branch.special.len(),
+            "stop": b.branch.stop,
+        })).collect::<Vec<_>>(),
+    }));
+    record.file("record.json");
+    let write = |source| AnalysisError::Output {
+        analysis: context.name.to_string(),
+        source,
+    };
+    crate::output::record::write(
+        &context.directory.join("record.json"),
+        &record.finish(RunStatus::Completed, None),
+    )
+    .map_err(write)?;
+    Ok(AnalysisReport {
+        name: context.name.to_string(),
+        kind: "atlas",
+        directory: context.directory.clone(),
+        status: RunStatus::Completed,
+        summary: format!(
+            "{} branches, {} points, {} special points",
+            result.branches.len(),
+            written.counts.0,
+            written.counts.1
+        ),
+    })
+}

@@ -1,0 +1,188 @@
+//! Writing branches and special points: the outputs shared by `continuation` and `atlas`.
+
+use std::path::Path;
+
+use super::AnalysisError;
+use crate::continuation::{Branch, SpecialKind};
+use crate::model::Model;
+use crate::output::csv::{self, Cell};
+use crate::output::plot::{self, DiagramBranch, DiagramMark};
+
+/// Files written, relative to the analysis directory.
+pub struct Written {
+    /// File names.
+    pub files: Vec<&'static str>,
+    /// Points and special points written.
+    pub counts: (usize, usize),
+}
+
+/// The plotted coordinate of a cluster state: |W| of the first complex coordinate of the
+/// first cluster (the largest, for partitions in non-increasing order), or its first real
+/// coordinate for models without complex coordinates.
+fn plotted(model: &dyn Model, clusters: &[f64]) -> f64 {
+    match model.layout().complex_offsets.first() {
+        Some(&o) => clusters[o].hypot(clusters[o + 1]),
+        None => clusters[0],
+    }
+}
+
+/// Writes `branches.csv`, `special_points.csv` and `bifurcation.png` for `branches`.
+pub fn write(
+    directory: &Path,
+    analysis: &str,
+    model: &dyn Model,
+    parameter: &str,
+    branches: &[&Branch],
+    plots: bool,
+    title: &str,
+) -> Result<Written, AnalysisError> {
+    let write_error = |source| AnalysisError::Output {
+        analysis: analysis.to_string(),
+        source,
+    };
+    let layout = model.layout();
+    let d = layout.unit_dimension;
+    let clusters = branches
+        .iter()
+        .flat_map(|b| b.points.first())
+        .map(|p| p.state.partition.clusters())
+        .max()
+        .unwrap_or(1);
+    let state_columns = |header: &mut Vec<String>| {
+        for c in 0..clusters {
+            for name in &layout.component_names {
+                header.push(format!("{name} (cluster {})", c + 1));
+            }
+        }
+    };
+    let state_cells = |row: &mut Vec<Cell>, values: &[f64]| {
+        for i in 0..clusters * d {
+            row.push(values.get(i).map_or(Cell::Empty, |&v| Cell::Number(v)));
+        }
+    };
+    let mut header: Vec<String> = [
+        "branch",
+        "partition",
+        "point",
+        parameter,
+        "stable",
+        "unstable",
+        "unstable_reduced",
+        "unstable_integrity",
+        "frequency",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    state_columns(&mut header);
+    let mut rows = Vec::new();
+    for (b, branch) in branches.iter().enumerate() {
+        for (i, point) in branch.points.iter().enumerate() {
+            let mut row = vec![
+                Cell::Integer(b as i64),
+                Cell::Text(point.state.partition.label()),
+                Cell::Integer(i as i64),
+                Cell::Number(point.parameter),
+                Cell::Integer(i64::from(point.unstable == 0)),
+                Cell::Integer(point.unstable as i64),
+                Cell::Integer(point.unstable_reduced as i64),
+                Cell::Integer(point.unstable_integrity as i64),
+                point.state.frequency.map_or(Cell::Empty, Cell::Number),
+            ];
+            state_cells(&mut row, &point.state.clusters);
+            rows.push(row);
+        }
+    }
+    csv::write(&directory.join("branches.csv"), &header, &rows).map_err(write_error)?;
+
+    let mut header: Vec<String> = [
+        "branch",
+        "partition",
+        "kind",
+        parameter,
+        "unstable_before",
+        "unstable_after",
+        "frequency",
+        "cluster",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    state_columns(&mut header);
+    let mut special_rows = Vec::new();
+    let mut marks = Vec::new();
+    for (b, branch) in branches.iter().enumerate() {
+        for special in &branch.special {
+            let (frequency, cluster) = match special.kind {
+                SpecialKind::Hopf { frequency } => (Cell::Number(frequency), Cell::Empty),
+                SpecialKind::Transverse { cluster, frequency } => {
+                    (Cell::Number(frequency), Cell::Integer(cluster as i64 + 1))
+                }
+                _ => (Cell::Empty, Cell::Empty),
+            };
+            let mut row = vec![
+                Cell::Integer(b as i64),
+                Cell::Text(special.state.partition.label()),
+                Cell::Text(special.kind.label().to_string()),
+                Cell::Number(special.parameter),
+                Cell::Integer(special.unstable_before as i64),
+                Cell::Integer(special.unstable_after as i64),
+                frequency,
+                cluster,
+            ];
+            state_cells(&mut row, &special.state.clusters);
+            special_rows.push(row);
+            marks.push(DiagramMark {
+                label: special.kind.label().to_string(),
+                at: (special.parameter, plotted(model, &special.state.clusters)),
+            });
+        }
+    }
+    csv::write(
+        &directory.join("special_points.csv"),
+        &header,
+        &special_rows,
+    )
+    .map_err(write_error)?;
+    let mut files = vec!["branches.csv", "special_points.csv"];
+    if plots {
+        let diagram: Vec<DiagramBranch> = branches
+            .iter()
+            .filter(|b| !b.points.is_empty())
+            .map(|b| DiagramBranch {
+                label: b.points[0].state.partition.label(),
+                points: b
+                    .points
+                    .iter()
+                    .map(|p| {
+                        (
+                            p.parameter,
+                            plotted(model, &p.state.clusters),
+                            p.unstable == 0,
+                        )
+                    })
+                    .collect(),
+            })
+            .collect();
+        let y_label = match layout.complex_offsets.first() {
+            Some(&o) => format!(
+                "|{}| of cluster 1",
+                layout.component_names[o].trim_start_matches("Re ")
+            ),
+            None => format!("{} of cluster 1", layout.component_names[0]),
+        };
+        plot::bifurcation(
+            &directory.join("bifurcation.png"),
+            title,
+            (parameter, &y_label),
+            &diagram,
+            &marks,
+        )
+        .map_err(write_error)?;
+        files.push("bifurcation.png");
+    }
+    Ok(Written {
+        files,
+        counts: (rows.len(), special_rows.len()),
+    })
+}

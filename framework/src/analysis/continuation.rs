@@ -1,0 +1,184 @@
+//! `kind = "continuation"`: one branch of cluster states followed in one parameter.
+//!
+//! Writes `branches.csv`, `special_points.csv`, `bifurcation.png` and `record.json`.
+
+use serde_json::json;
+
+use super::record::{RecordBuilder, RunStatus};
+use super::start::cluster_guess;
+use super::{branches, AnalysisError, AnalysisReport, Context};
+use crate::config::{Config, ContinuationSection};
+use crate::continuation::{continue_branch, ClusterBranchProblem, Continuation};
+use crate::equilibria::{ClusterState, Newton};
+use crate::model::{ClusterGuess, Model, Parameters};
+use crate::reduce::ClusterField;
+
+/// A continuation ready to run.
+pub struct Plan<'a> {
+    section: &'a ContinuationSection,
+    parameter: usize,
+    guess: ClusterGuess,
+}
+
+/// Resolves the parameter and the start state.
+pub fn prepare<'a>(
+    section: &'a ContinuationSection,
+    key: &str,
+    model: &dyn Model,
+    parameters: &Parameters,
+    config: &Config,
+) -> Result<Plan<'a>, AnalysisError> {
+    let parameter = parameters.index_of(&section.parameter).map_err(|e| {
+        config.source.invalid(
+            &format!("{key}.parameter"),
+            format!("\"{}\"", section.parameter),
+            e.to_string(),
+        )
+    })?;
+    let guess = cluster_guess(
+        &section.start,
+        &format!("{key}.start"),
+        model,
+        parameters.values(),
+        config,
+    )?;
+    Ok(Plan {
+        section,
+        parameter,
+        guess,
+    })
+}
+
+/// The continuation options of a section.
+pub(super) fn options(
+    range: [f64; 2],
+    step: Option<f64>,
+    max_step: Option<f64>,
+    max_points: Option<usize>,
+) -> Continuation {
+    let mut options = Continuation::within(range[0], range[1]);
+    if let Some(step) = step {
+        options.step = step;
+    }
+    if let Some(max) = max_step {
+        options.max_step = max;
+    }
+    options.step = options.step.min(options.max_step);
+    if let Some(points) = max_points {
+        options.max_points = points;
+    }
+    options
+}
+
+/// Runs the continuation.
+pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+    let mut record = RecordBuilder::start(context, "continuation");
+    let section = plan.section;
+    let model = context.model;
+    let p = context.parameters.values();
+    let failed = |message: String| AnalysisError::Numerics {
+        analysis: context.name.to_string(),
+        message,
+    };
+    let start = ClusterState::solve(
+        model,
+        plan.guess.partition.clone(),
+        &plan.guess.clusters,
+        plan.guess.frequency,
+        p,
+        &Newton::default(),
+    )
+    .map_err(|e| {
+        failed(format!(
+            "no {} state at the start: {e}",
+            plan.guess.partition
+        ))
+    })?;
+    let options = options(
+        section.range,
+        section.step,
+        section.max_step,
+        section.max_points,
+    );
+    let lambda = p[plan.parameter];
+    if lambda < options.bounds.0 || lambda > options.bounds.1 {
+        return Err(context
+            .config
+            .source
+            .invalid(
+                &context.key("range"),
+                format!("{:?}", section.range),
+                format!(
+                    "the start value {} = {lambda} lies outside the range",
+                    section.parameter
+                ),
+            )
+            .into());
+    }
+    let directions: &[f64] = match section.direction.as_deref().unwrap_or("both") {
+        "up" => &[1.0],
+        "down" => &[-1.0],
+        _ => &[1.0, -1.0],
+    };
+    let mut computed = Vec::new();
+    for &sign in directions {
+        let field =
+            ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
+        let mut problem =
+            ClusterBranchProblem::new(field, plan.parameter, p.to_vec(), &start.clusters);
+        let z = problem.pack(&start, lambda);
+        let mut direction = vec![0.0; z.len()];
+        direction[z.len() - 1] = sign;
+        computed.push(continue_branch(&mut problem, &z, &direction, &options));
+    }
+    let refs: Vec<_> = computed.iter().collect();
+    let title = format!(
+        "{} ({} units): {} branch in {}",
+        model.info().name,
+        model.layout().units,
+        start.partition,
+        section.parameter
+    );
+    let written = branches::write(
+        &context.directory,
+        context.name,
+        model,
+        &section.parameter,
+        &refs,
+        context.options.plots,
+        &title,
+    )?;
+    for file in &written.files {
+        record.file(file);
+    }
+    record.details(json!({
+        "parameter": section.parameter,
+        "range": section.range,
+        "partition": start.partition.label(),
+        "branches": computed.iter().map(|b| json!({
+            "points": b.points.len(),
+            "special_points": b.special.len(),
+            "stop": b.stop,
+        })).collect::<Vec<_>>(),
+    }));
+    record.file("record.json");
+    let write = |source| AnalysisError::Output {
+        analysis: context.name.to_string(),
+        source,
+    };
+    crate::output::record::write(
+        &context.directory.join("record.json"),
+        &record.finish(RunStatus::Completed, None),
+    )
+    .map_err(write)?;
+    Ok(AnalysisReport {
+        name: context.name.to_string(),
+        kind: "continuation",
+        directory: context.directory.clone(),
+        status: RunStatus::Completed,
+        summary: format!(
+            "{} points, {} special points",
+            written.counts.0, written.counts.1
+        ),
+    })
+}

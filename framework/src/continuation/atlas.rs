@@ -1,0 +1,151 @@
+//! The atlas of cluster branches: from the synchronized state, every branch that bifurcates
+//! at its transverse points, without guesses.
+
+use super::switching::splits;
+use super::{
+    continue_branch, step_onto_branch, Branch, ClusterBranchProblem, Continuation, SpecialKind,
+};
+use crate::equilibria::ClusterState;
+use crate::model::Model;
+use crate::reduce::ClusterField;
+
+/// Clusters closer than this at a transverse point: the point is a merger, not a splitting.
+const DEGENERATE: f64 = 1e-3;
+
+/// Options of an atlas computation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AtlasOptions {
+    /// Continuation options of every branch.
+    pub continuation: Continuation,
+    /// Distance of the first point of a switched branch from the branch point.
+    pub perturbation: f64,
+    /// Most clusters: 2 follows the two-cluster branches from sync; 3 also the three-cluster
+    /// branches born at transverse points of the two-cluster branches.
+    pub max_clusters: usize,
+}
+
+/// One branch of the atlas and where it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtlasBranch {
+    /// The branch.
+    pub branch: Branch,
+    /// Index of the branch it bifurcated from (`None` for sync).
+    pub parent: Option<usize>,
+    /// Parameter value of the branch point it started from.
+    pub origin: Option<f64>,
+}
+
+/// Every branch found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Atlas {
+    /// Branch 0 is the synchronized state; the rest in the order found.
+    pub branches: Vec<AtlasBranch>,
+}
+
+/// Computes the atlas of `model` along parameter `parameter` over `options.continuation.bounds`,
+/// from the synchronized state `sync` (one cluster) at the lower bound, other parameters at `p`.
+pub fn atlas(
+    model: &dyn Model,
+    parameter: usize,
+    p: &[f64],
+    sync: &ClusterState,
+    options: &AtlasOptions,
+) -> Atlas {
+    let mut branches = Vec::new();
+    let (low, _) = options.continuation.bounds;
+    let mut base = p.to_vec();
+    base[parameter] = low;
+    let Ok(field) = ClusterField::new(model, sync.partition.clone()) else {
+        return Atlas { branches };
+    };
+    let mut problem = ClusterBranchProblem::new(field, parameter, base.clone(), &sync.clusters);
+    let z = problem.pack(sync, low);
+    let mut up = vec![0.0; z.len()];
+    up[z.len() - 1] = 1.0;
+    let branch = continue_branch(&mut problem, &z, &up, &options.continuation);
+    branches.push(AtlasBranch {
+        branch,
+        parent: None,
+        origin: None,
+    });
+    let mut next = 0;
+    while next < branches.len() {
+        let parent = next;
+        next += 1;
+        let clusters = branches[parent]
+            .branch
+            .points
+            .first()
+            .map_or(0, |p| p.state.partition.clusters());
+        if clusters >= options.max_clusters {
+            continue;
+        }
+        // Switch at the first transverse point of each cluster: the branches born at the
+        // second one of sync are the same branches arriving from the first.
+        let mut seen_clusters = Vec::new();
+        let specials = branches[parent].branch.special.clone();
+        for special in specials {
+            let SpecialKind::Transverse { cluster, frequency } = special.kind else {
+                continue;
+            };
+            if frequency != 0.0 || (parent == 0 && seen_clusters.contains(&cluster)) {
+                continue;
+            }
+            // A transverse point where two clusters coincide is where the branch meets a state
+            // of larger isotropy (it ends there); the branches born there belong to that state.
+            let d = model.layout().unit_dimension;
+            if parent != 0 && special.state.cluster_separation(d) < DEGENERATE {
+                continue;
+            }
+            seen_clusters.push(cluster);
+            let mut point_parameters = base.clone();
+            point_parameters[parameter] = special.parameter;
+            for split in splits(model, &special.state, &point_parameters, cluster) {
+                let Ok(field) = ClusterField::new(model, split.partition.clone()) else {
+                    continue;
+                };
+                let balanced =
+                    split.partition.sizes()[cluster] == split.partition.sizes()[cluster + 1];
+                let signs: &[f64] = if balanced { &[1.0] } else { &[1.0, -1.0] };
+                for &sign in signs {
+                    let state = ClusterState {
+                        partition: split.partition.clone(),
+                        clusters: split.clusters.clone(),
+                        frequency: special.state.frequency,
+                        residual: 0.0,
+                    };
+                    let mut problem = ClusterBranchProblem::new(
+                        ClusterField::new(model, split.partition.clone()).expect("built above"),
+                        parameter,
+                        base.clone(),
+                        &split.clusters,
+                    );
+                    let _ = &field;
+                    let z0 = problem.pack(&state, special.parameter);
+                    let mut direction = vec![0.0; z0.len()];
+                    for (d, v) in direction.iter_mut().zip(&split.direction) {
+                        *d = sign * v;
+                    }
+                    let Some(start) = step_onto_branch(
+                        &problem,
+                        &z0,
+                        &direction,
+                        options.perturbation,
+                        &options.continuation,
+                    ) else {
+                        continue;
+                    };
+                    problem.set_reference(&start);
+                    let branch =
+                        continue_branch(&mut problem, &start, &direction, &options.continuation);
+                    branches.push(AtlasBranch {
+                        branch,
+                        parent: Some(parent),
+                        origin: Some(special.parameter),
+                    });
+                }
+            }
+        }
+    }
+    Atlas { branches }
+}

@@ -1,0 +1,159 @@
+//! The equations continued: cluster states of a reduction, as functions of one parameter.
+
+use crate::equilibria::{ClusterStability, ClusterState, EquilibriumError, DEFAULT_TOLERANCE};
+use crate::linalg::DMatrix;
+use crate::model::{FieldError, Model, VectorField};
+use crate::reduce::ClusterField;
+use crate::symmetry::phase_rotation;
+
+/// Cluster states of `field` as zeros of G(z) = 0 with z = (y, omega, lambda):
+///
+/// ```text
+/// f(y; p(lambda)) - omega T y = 0      (k d equations; omega only with the phase rotation)
+/// <T y_ref, y - y_ref> = 0              (phase condition, with the phase rotation)
+/// ```
+///
+/// where lambda is the value of the continued parameter. The phase condition pins the point
+/// of the group orbit; its reference y_ref is moved to the last point of the branch.
+pub struct ClusterBranchProblem<'a> {
+    field: ClusterField<'a>,
+    parameter: usize,
+    base: Vec<f64>,
+    rotating: bool,
+    reference: Vec<f64>,
+}
+
+impl<'a> ClusterBranchProblem<'a> {
+    /// Continuation of `field`'s cluster states in parameter number `parameter`, the other
+    /// parameters at `base`; `reference` is the first state.
+    pub fn new(
+        field: ClusterField<'a>,
+        parameter: usize,
+        base: Vec<f64>,
+        reference: &[f64],
+    ) -> Self {
+        let rotating = field.symmetry().has_phase_rotation();
+        Self {
+            field,
+            parameter,
+            base,
+            rotating,
+            reference: reference.to_vec(),
+        }
+    }
+
+    /// The reduction.
+    pub fn field(&self) -> &ClusterField<'a> {
+        &self.field
+    }
+
+    /// Index of the continued parameter.
+    pub fn parameter(&self) -> usize {
+        self.parameter
+    }
+
+    /// Number of unknowns m of G (without lambda).
+    pub fn unknowns(&self) -> usize {
+        self.field.dimension() + usize::from(self.rotating)
+    }
+
+    /// z = (y, omega, lambda) from a cluster state and a parameter value.
+    pub fn pack(&self, state: &ClusterState, lambda: f64) -> Vec<f64> {
+        let mut z = state.clusters.clone();
+        if self.rotating {
+            z.push(state.frequency.unwrap_or(0.0));
+        }
+        z.push(lambda);
+        z
+    }
+
+    /// The parameter vector at z.
+    pub fn parameters_at(&self, z: &[f64]) -> Vec<f64> {
+        let mut p = self.base.clone();
+        p[self.parameter] = z[z.len() - 1];
+        p
+    }
+
+    /// The cluster state at z.
+    pub fn state(&self, z: &[f64]) -> ClusterState {
+        let n = self.field.dimension();
+        ClusterState {
+            partition: self.field.partition().clone(),
+            clusters: z[..n].to_vec(),
+            frequency: self.rotating.then(|| z[n]),
+            residual: 0.0,
+        }
+    }
+
+    /// Moves the phase-condition reference to the state part of z.
+    pub fn set_reference(&mut self, z: &[f64]) {
+        let n = self.field.dimension();
+        self.reference.copy_from_slice(&z[..n]);
+    }
+
+    /// G(z), m values.
+    pub fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
+        let n = self.field.dimension();
+        let p = self.parameters_at(z);
+        self.field.eval(&z[..n], &p, &mut g[..n])?;
+        if self.rotating {
+            let omega = z[n];
+            let layout = self.field.layout();
+            let mut tangent = vec![0.0; n];
+            phase_rotation::generator(layout, &z[..n], &mut tangent);
+            for i in 0..n {
+                g[i] -= omega * tangent[i];
+            }
+            let mut reference_tangent = vec![0.0; n];
+            phase_rotation::generator(layout, &self.reference, &mut reference_tangent);
+            g[n] = reference_tangent
+                .iter()
+                .zip(&z[..n])
+                .zip(&self.reference)
+                .map(|((t, a), b)| t * (a - b))
+                .sum();
+        }
+        Ok(())
+    }
+
+    /// dG/dz, an m x (m + 1) matrix: analytic in omega, central differences in y and lambda.
+    pub fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        let m = self.unknowns();
+        let n = self.field.dimension();
+        let mut shifted = z.to_vec();
+        let (mut plus, mut minus) = (vec![0.0; m], vec![0.0; m]);
+        for j in 0..=m {
+            if self.rotating && j == n {
+                // dG/d omega = -T y; the phase condition does not depend on omega.
+                let mut tangent = vec![0.0; n];
+                phase_rotation::generator(self.field.layout(), &z[..n], &mut tangent);
+                for i in 0..n {
+                    out[(i, j)] = -tangent[i];
+                }
+                out[(n, j)] = 0.0;
+                continue;
+            }
+            let h = 6.055_454_452_393_339_5e-6 * z[j].abs().max(1.0);
+            shifted[j] = z[j] + h;
+            self.residual(&shifted, &mut plus)?;
+            shifted[j] = z[j] - h;
+            self.residual(&shifted, &mut minus)?;
+            shifted[j] = z[j];
+            for i in 0..m {
+                out[(i, j)] = (plus[i] - minus[i]) / (2.0 * h);
+            }
+        }
+        Ok(())
+    }
+
+    /// Full stability of the state at z.
+    pub fn stability(&self, z: &[f64]) -> Result<ClusterStability, EquilibriumError> {
+        self.state(z)
+            .stability(&self.field, &self.parameters_at(z), DEFAULT_TOLERANCE)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'a dyn Model {
+        self.field.model()
+    }
+}

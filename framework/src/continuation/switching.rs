@@ -1,0 +1,108 @@
+//! Branch switching at transverse points: the finer cluster states born where a cluster's
+//! integrity exponent crosses zero.
+//!
+//! At a transverse point of cluster j (size n), the integrity matrix A_j has a real zero
+//! eigenvalue with eigenvector v. The partition with cluster j split into pieces of sizes
+//! n_a + n_b = n has a fixed subspace in which this point is a simple branch point: the new
+//! branch leaves along y_a = y_j + (n_b / n) delta v, y_b = y_j - (n_a / n) delta v (the mean
+//! field is unchanged to first order). One split per unordered pair (n_a >= n_b), every one
+//! from the same eigenvector: the equivariant branch point of the coarse partition unfolds
+//! into simple ones in the fixed subspaces of all the finer isotropy subgroups.
+
+use crate::equilibria::{ClusterState, DEFAULT_TOLERANCE};
+use crate::exponents::integrity_matrix;
+use crate::linalg::{eigenvalues, DMatrix};
+use crate::model::Model;
+use crate::symmetry::Partition;
+
+/// A starting point of a branch in a finer partition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Split {
+    /// The finer partition (cluster j replaced by its two pieces, in place).
+    pub partition: Partition,
+    /// The bifurcating state (still equal to the coarse one) in the finer partition's
+    /// coordinates.
+    pub clusters: Vec<f64>,
+    /// The direction of the new branch in those coordinates (unit norm).
+    pub direction: Vec<f64>,
+}
+
+/// The real null vector of the co-rotating integrity matrix of `cluster` at `state`.
+fn null_vector(
+    model: &dyn Model,
+    state: &ClusterState,
+    p: &[f64],
+    cluster: usize,
+) -> Option<Vec<f64>> {
+    let d = model.layout().unit_dimension;
+    let weights = state.partition.weights();
+    let (mut a, _) = integrity_matrix(
+        model,
+        &state.partition,
+        &weights,
+        &state.clusters,
+        p,
+        cluster,
+    )
+    .ok()?;
+    if let Some(omega) = state.frequency {
+        for &o in &model.layout().complex_offsets {
+            a[(o, o + 1)] += omega;
+            a[(o + 1, o)] -= omega;
+        }
+    }
+    // The eigenvalue closest to zero must be real.
+    let values = eigenvalues(&a).ok()?;
+    let lambda = values.iter().min_by(|x, y| x.norm().total_cmp(&y.norm()))?;
+    if lambda.im.abs() > 1e-6 || lambda.re.abs() > 1e3 * DEFAULT_TOLERANCE.max(1e-6) {
+        return None;
+    }
+    // The right singular vector of the smallest singular value of A - lambda I.
+    let shifted = a - DMatrix::identity(d, d) * lambda.re;
+    let svd = shifted.svd(true, true);
+    let v_t = svd.v_t?;
+    let (index, _) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(y.1))?;
+    Some(v_t.row(index).iter().copied().collect())
+}
+
+/// Every split of `cluster` at the transverse point `state`, with parameters `p`.
+pub fn splits(model: &dyn Model, state: &ClusterState, p: &[f64], cluster: usize) -> Vec<Split> {
+    let d = model.layout().unit_dimension;
+    let sizes = state.partition.sizes();
+    let n = sizes[cluster];
+    let Some(v) = null_vector(model, state, p, cluster) else {
+        return Vec::new();
+    };
+    let y = &state.clusters[cluster * d..(cluster + 1) * d];
+    let mut out = Vec::new();
+    for small in 1..=n / 2 {
+        let large = n - small;
+        let mut new_sizes = sizes.to_vec();
+        new_sizes.splice(cluster..=cluster, [large, small]);
+        let Ok(partition) = Partition::new(&new_sizes) else {
+            continue;
+        };
+        let mut clusters = state.clusters.clone();
+        clusters.splice(
+            cluster * d..(cluster + 1) * d,
+            y.iter().chain(y.iter()).copied(),
+        );
+        let mut direction = vec![0.0; clusters.len()];
+        for c in 0..d {
+            direction[cluster * d + c] = small as f64 / n as f64 * v[c];
+            direction[(cluster + 1) * d + c] = -(large as f64) / n as f64 * v[c];
+        }
+        let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
+        direction.iter_mut().for_each(|x| *x /= norm);
+        out.push(Split {
+            partition,
+            clusters,
+            direction,
+        });
+    }
+    out
+}
