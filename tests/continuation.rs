@@ -1,0 +1,330 @@
+//! Continuation and the atlas against the paper's analytic results and direct simulation.
+
+use clusterfold::framework::continuation::{
+    atlas, Atlas, AtlasOptions, Continuation, SpecialKind, StopReason,
+};
+use clusterfold::framework::equilibria::{
+    rotation_generator, ClusterState, Newton, DEFAULT_TOLERANCE,
+};
+use clusterfold::framework::integrate::{solve, DormandPrince, Sampling, Trajectory};
+use clusterfold::framework::linalg::{eigenvalues, DMatrix};
+use clusterfold::framework::model::{Model, Parameters, VectorField};
+use clusterfold::framework::random::Random;
+use clusterfold::framework::reduce::{ClusterField, PolarField};
+use clusterfold::stuart_landau::StuartLandau;
+
+const ALPHA: f64 = 1.12;
+const C2: f64 = 2.0;
+
+fn parameters(model: &StuartLandau, beta: f64) -> Vec<f64> {
+    Parameters::defaults(model.parameters())
+        .with("c2", C2)
+        .and_then(|p| p.with("alpha", ALPHA))
+        .and_then(|p| p.with("beta", beta))
+        .unwrap()
+        .values()
+        .to_vec()
+}
+
+fn compute(model: &StuartLandau, low: f64, high: f64, clusters: usize) -> Atlas {
+    let p = parameters(model, low);
+    let guess = model.named_state("sync", &p).unwrap();
+    let sync = ClusterState::solve(
+        model,
+        guess.partition,
+        &guess.clusters,
+        guess.frequency,
+        &p,
+        &Newton::default(),
+    )
+    .unwrap();
+    let options = AtlasOptions {
+        continuation: Continuation::within(low, high),
+        perturbation: 1e-3,
+        max_clusters: clusters,
+    };
+    atlas(model, 2, &p, &sync, &options)
+}
+
+/// The roots beta_1 < beta_2 of Eq. (6) at alpha = 1.12, c2 = 2.
+fn sync_roots() -> (f64, f64) {
+    let root = (C2 * C2 - ALPHA * ALPHA - 2.0 * ALPHA).sqrt();
+    (-C2 - root, -C2 + root)
+}
+
+#[test]
+fn sync_transverse_points_are_the_roots_of_equation_six() {
+    let model = StuartLandau::new(16);
+    let result = compute(&model, -4.0, -0.8, 2);
+    let sync = &result.branches[0].branch;
+    let found: Vec<f64> = sync
+        .special
+        .iter()
+        .filter(|s| matches!(s.kind, SpecialKind::Transverse { cluster: 0, .. }))
+        .map(|s| s.parameter)
+        .collect();
+    let (beta1, beta2) = sync_roots();
+    assert_eq!(found.len(), 2, "{found:?}");
+    assert!((found[0] - beta1).abs() < 1e-8, "{} vs {beta1}", found[0]);
+    assert!((found[1] - beta2).abs() < 1e-8, "{} vs {beta2}", found[1]);
+    // N - 1 = 15 directions become unstable at once: the equivariant branch point.
+    assert_eq!(
+        sync.special[0].unstable_after - sync.special[0].unstable_before,
+        15
+    );
+}
+
+#[test]
+fn every_two_cluster_branch_comes_out_of_sync_and_returns_to_it() {
+    let model = StuartLandau::new(16);
+    let result = compute(&model, -4.0, -0.8, 2);
+    let (beta1, beta2) = sync_roots();
+    let mut partitions: Vec<String> = Vec::new();
+    for branch in result.branches.iter().skip(1) {
+        let first = &branch.branch.points[0];
+        let last = branch.branch.points.last().unwrap();
+        partitions.push(first.state.partition.label());
+        assert!(
+            (first.parameter - beta1).abs() < 0.01,
+            "{} starts at {}",
+            first.state.partition,
+            first.parameter
+        );
+        assert_eq!(
+            branch.branch.stop,
+            StopReason::ClustersMerged,
+            "{}",
+            first.state.partition
+        );
+        // It ends where it meets sync again: at beta_2, within one step.
+        assert!(
+            (last.parameter - beta2).abs() < 0.05,
+            "{} ends at {}",
+            first.state.partition,
+            last.parameter
+        );
+        let gap = last
+            .state
+            .clusters
+            .chunks(2)
+            .map(|w| (w[0].hypot(w[1]) - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            gap < 0.02,
+            "{} ends {gap} away from |W| = 1",
+            first.state.partition
+        );
+    }
+    partitions.sort();
+    partitions.dedup();
+    let expected: Vec<String> = (1..=8)
+        .map(|x| format!("{}-{x}", 16 - x))
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    assert_eq!(partitions, expected);
+}
+
+#[test]
+fn special_points_satisfy_their_defining_conditions() {
+    let mut checked = [0usize; 3];
+    for units in [4, 16] {
+        let model = StuartLandau::new(units);
+        let result = compute(&model, -4.0, -0.8, if units == 4 { 3 } else { 2 });
+        for branch in &result.branches {
+            for special in &branch.branch.special {
+                let p = parameters(&model, special.parameter);
+                let field = ClusterField::new(&model, special.state.partition.clone()).unwrap();
+                // F = 0 in the co-rotating frame.
+                let n = field.dimension();
+                let mut f = vec![0.0; n];
+                field.eval(&special.state.clusters, &p, &mut f).unwrap();
+                let omega = special.state.frequency.unwrap();
+                let t = rotation_generator(&field);
+                let residual = (0..n)
+                    .map(|i| {
+                        (f[i]
+                            - omega
+                                * (0..n)
+                                    .map(|j| t[(i, j)] * special.state.clusters[j])
+                                    .sum::<f64>())
+                        .abs()
+                    })
+                    .fold(0.0, f64::max);
+                assert!(residual < 1e-9, "{:?} residual {residual:e}", special.kind);
+                let stability = special
+                    .state
+                    .stability(&field, &p, DEFAULT_TOLERANCE)
+                    .unwrap();
+                match special.kind {
+                    SpecialKind::Fold => {
+                        // The reduced Jacobian: the polar (S^1-reduced) system, whose zero
+                        // eigenvalue at a fold is simple. (In Cartesian co-rotating coordinates
+                        // it sits in a Jordan block with the neutral mode.)
+                        let polar = PolarField::new(
+                            ClusterField::new(&model, special.state.partition.clone()).unwrap(),
+                        )
+                        .unwrap();
+                        let y = polar.from_cartesian(&special.state.clusters);
+                        let m = polar.dimension();
+                        let mut jacobian = DMatrix::zeros(m, m);
+                        polar.jacobian(&y, &p, &mut jacobian).unwrap();
+                        let smallest = eigenvalues(&jacobian)
+                            .unwrap()
+                            .iter()
+                            .map(|z| z.norm())
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(
+                            smallest < 1e-8,
+                            "LP of {}: smallest eigenvalue {smallest:e}",
+                            special.state.partition
+                        );
+                        checked[0] += 1;
+                    }
+                    SpecialKind::Hopf { frequency } => {
+                        let crossing = stability
+                            .system_orbit
+                            .eigenvalues
+                            .iter()
+                            .min_by(|a, b| a.re.abs().total_cmp(&b.re.abs()))
+                            .unwrap();
+                        assert!(
+                            crossing.re.abs() < 1e-8
+                                && (crossing.im.abs() - frequency).abs() < 1e-6
+                        );
+                        checked[1] += 1;
+                    }
+                    SpecialKind::Transverse { cluster, .. } => {
+                        let integrity = stability
+                            .integrity
+                            .iter()
+                            .find(|c| c.cluster == cluster)
+                            .unwrap();
+                        let closest = integrity
+                            .exponents
+                            .eigenvalues
+                            .iter()
+                            .map(|z| z.re.abs())
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(
+                            closest < 1e-8,
+                            "T of {}: integrity exponent {closest:e}",
+                            special.state.partition
+                        );
+                        checked[2] += 1;
+                    }
+                    SpecialKind::BranchPoint => {}
+                }
+            }
+        }
+    }
+    assert!(
+        checked[0] >= 10 && checked[2] >= 20,
+        "checked LP, HB, T: {checked:?}"
+    );
+}
+
+#[test]
+fn four_oscillators_show_the_paper_fig5_scenario() {
+    let model = StuartLandau::new(4);
+    let result = compute(&model, -3.2, -0.8, 3);
+    let labels: Vec<String> = result
+        .branches
+        .iter()
+        .map(|b| b.branch.points[0].state.partition.label())
+        .collect();
+    for expected in ["4", "3-1", "2-2", "2-1-1"] {
+        assert!(
+            labels.iter().any(|l| l == expected),
+            "{expected} missing from {labels:?}"
+        );
+    }
+    // The 3-1 branches fold at the ends of their stable ranges and are stabilised by transverse
+    // points in between: stable for -1.6 <~ beta <~ -1.2 and -2.9 <~ beta <~ -1.7 (the paper's
+    // Fig. 5(a) description).
+    let folds: Vec<f64> = result
+        .branches
+        .iter()
+        .filter(|b| b.branch.points[0].state.partition.label() == "3-1")
+        .flat_map(|b| b.branch.special.iter())
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .map(|s| s.parameter)
+        .collect();
+    assert!(
+        folds.iter().any(|&b| (b + 2.9206).abs() < 1e-3),
+        "{folds:?}"
+    );
+    assert!(
+        folds.iter().any(|&b| (b + 1.1280).abs() < 1e-3),
+        "{folds:?}"
+    );
+}
+
+/// Distance between two states modulo the phase rotation.
+fn distance_modulo_rotation(a: &[f64], b: &[f64]) -> f64 {
+    // Rotate b so that its unit 0 has a's phase.
+    let angle = a[1].atan2(a[0]) - b[1].atan2(b[0]);
+    let (s, c) = angle.sin_cos();
+    a.chunks(2)
+        .zip(b.chunks(2))
+        .map(|(x, y)| {
+            ((x[0] - (c * y[0] - s * y[1])).powi(2) + (x[1] - (s * y[0] + c * y[1])).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn stable_branch_points_persist_in_direct_simulation_and_unstable_ones_leave() {
+    let model = StuartLandau::new(16);
+    let result = compute(&model, -4.0, -0.8, 2);
+    let eight_eight = result
+        .branches
+        .iter()
+        .find(|b| b.branch.points[0].state.partition.label() == "8-8")
+        .unwrap();
+    let stable = eight_eight
+        .branch
+        .points
+        .iter()
+        .find(|p| p.unstable == 0 && (p.parameter + 1.6).abs() < 0.1)
+        .unwrap();
+    let unstable = eight_eight
+        .branch
+        .points
+        .iter()
+        .find(|p| p.unstable > 0 && p.parameter < -2.2 && p.state.cluster_separation(2) > 0.05)
+        .unwrap();
+    let mut rng = Random::seeded(3);
+    for (point, should_stay) in [(stable, true), (unstable, false)] {
+        let p = parameters(&model, point.parameter);
+        let x = point.state.full_state(2);
+        let x0: Vec<f64> = x.iter().map(|v| v + 1e-8 * rng.normal()).collect();
+        let mut trajectory = Trajectory::default();
+        let end = solve(
+            &model,
+            &p,
+            &DormandPrince::new(1e-11, 1e-12),
+            0.0,
+            300.0,
+            &x0,
+            &Sampling::Final,
+            &mut trajectory,
+        )
+        .unwrap()
+        .state;
+        let distance = distance_modulo_rotation(&x, &end);
+        if should_stay {
+            assert!(
+                distance < 1e-6,
+                "stable point at beta = {} moved {distance:e}",
+                point.parameter
+            );
+        } else {
+            assert!(
+                distance > 1e-3,
+                "unstable point at beta = {} stayed within {distance:e}",
+                point.parameter
+            );
+        }
+    }
+}
