@@ -193,7 +193,15 @@ pub fn continue_branch(
             t,
             probe: probe_next,
         };
-        locate(problem, &current, &step, ds, options, &mut branch.special);
+        locate(
+            problem,
+            &current,
+            &step,
+            ds,
+            options,
+            !merged_at_start,
+            &mut branch.special,
+        );
         let lambda = step.z[step.z.len() - 1];
         branch.points.push(point(problem, &step));
         if lambda < options.bounds.0 || lambda > options.bounds.1 {
@@ -228,6 +236,7 @@ fn locate(
     b: &Step,
     ds: f64,
     options: &Continuation,
+    skip_junctions: bool,
     found: &mut Vec<SpecialPoint>,
 ) {
     let mut located = Vec::new();
@@ -259,7 +268,7 @@ fn locate(
         // Where two clusters coincide the branch joins a state of larger isotropy: that junction
         // is the other branch's transverse point, not a bifurcation of this one.
         let d = problem.model().layout().unit_dimension;
-        if problem.state(&z).cluster_separation(d) < JUNCTION {
+        if skip_junctions && problem.state(&z).cluster_separation(d) < JUNCTION {
             continue;
         }
         if let (Test::Hopf(_), crate::continuation::SpecialKind::Hopf { frequency }) = (test, &kind)

@@ -19,11 +19,13 @@ mod arclength;
 mod atlas;
 mod detection;
 mod problem;
+mod singularity;
 pub mod switching;
 
 pub use arclength::{continue_branch, step_onto_branch};
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
 pub use problem::ClusterBranchProblem;
+pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
 
 use serde::Serialize;
 

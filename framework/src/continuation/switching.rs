@@ -28,7 +28,7 @@ pub struct Split {
 }
 
 /// The real null vector of the co-rotating integrity matrix of `cluster` at `state`.
-fn null_vector(
+pub(super) fn null_vector(
     model: &dyn Model,
     state: &ClusterState,
     p: &[f64],
