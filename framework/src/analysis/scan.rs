@@ -3,8 +3,8 @@
 //! Each row (one value of the `y` parameter) is swept along `x`, carrying the solution from
 //! one grid point to the next; rows are independent and run in parallel, so the result is the
 //! same for any number of threads. At every point the state is solved for and its full
-//! stability computed. Guesses, in order: for a named state the model's guess at this point,
-//! then the carried solution; for an explicit partition and guess the carried solution, then
+//! stability computed. Guesses, in order: for a named state the model's guess at this point
+//! (where the model has none, the state is taken not to exist), then the carried solution; for an explicit partition and guess the carried solution, then
 //! the start guess; finally, where both fail, `multistart` seeded random guesses. A solution
 //! is accepted only if its clusters stay apart, it did not jump away from its guess, and it
 //! keeps the symmetry type of the guess (see `ClusterState::related_clusters`). Writes `grid.csv`, `map.png` (unstable directions, grey where the state
@@ -227,6 +227,11 @@ impl Solver<'_> {
         let start_candidate = start.as_ref().map(|s| (s.clusters.as_slice(), s.frequency));
         let carried_candidate = carried.map(|c| (c.clusters.as_slice(), c.frequency));
         if named {
+            // The model says where its named state exists: where it has no guess, carrying a
+            // neighbour's solution would only find some other state (another root, say).
+            if start_candidate.is_none() {
+                return missing;
+            }
             candidates.extend(start_candidate);
             candidates.extend(carried_candidate);
         } else {

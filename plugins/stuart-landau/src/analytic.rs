@@ -57,9 +57,12 @@ pub struct BalancedState {
     pub gamma: f64,
 }
 
-/// The balanced asymmetric states of Appendix A, from the two roots of Eq. (A13), largest
-/// gamma = R1^2 + R2^2 first (the paper's u_1, then u_2 where it exists); for each, the member
-/// of its group orbit with R1 > R2 (the other is R1 <-> R2 with the opposite phase difference).
+/// The balanced asymmetric states of Appendix A, from the two roots of its final equation for
+/// gamma = R1^2 + R2^2 (tex label eqn:cluster_2), smallest gamma first: where only one root
+/// gives a state it is the paper's u_1; where both do, the larger-gamma one is u_2 (it is born at
+/// sync and dies at the anti-phase state along the cut beta = 0.4 of Fig. 2(a), as the paper
+/// describes u_2). For each, the member of its group orbit with R1 > R2 (the other is
+/// R1 <-> R2 with the opposite phase difference).
 ///
 /// Two corrections make the printed formulas exact (see docs/paper.md): (i) Appendix A's
 /// two-oscillator equations drop the factor 1/2 = 1 - eps of the coupling, so Eqs. (A9-A13)
@@ -94,7 +97,7 @@ pub fn balanced_states(c2: f64, alpha: f64, beta: f64) -> Vec<BalancedState> {
             gamma,
         });
     }
-    states.sort_by(|x, y| y.gamma.total_cmp(&x.gamma));
+    states.sort_by(|x, y| x.gamma.total_cmp(&y.gamma));
     states
 }
 

@@ -304,8 +304,8 @@ impl Model for StuartLandau {
         [
             ("sync", "all oscillators at W = e^{-i c2 t}"),
             ("anti-phase", "two equal clusters at W and -W, |W|^2 = 1 - alpha (N even, alpha < 1)"),
-            ("balanced", "balanced asymmetric two-cluster state u_1 of Appendix A, the root of larger R1^2 + R2^2 (N even)"),
-            ("balanced-other", "the other balanced asymmetric state u_2 of Appendix A, where it exists (N even)"),
+            ("balanced", "balanced asymmetric two-cluster state u_1 of Appendix A: the root of smaller R1^2 + R2^2 (N even)"),
+            ("balanced-other", "the other balanced asymmetric state u_2 of Appendix A, where both roots exist (N even)"),
         ]
         .into_iter()
         .map(|(a, b)| (a.to_string(), b.to_string()))
@@ -345,7 +345,10 @@ impl Model for StuartLandau {
             }
             "balanced" | "balanced-other" => {
                 let partition = halves()?;
-                let state = analytic::balanced_states(c2, alpha, beta)
+                // The closed form divides by alpha and beta; on those lines its value an
+                // infinitesimal step away is the guess (Newton then solves at the point itself).
+                let nudge = |v: f64| if v == 0.0 { 1e-6 } else { v };
+                let state = analytic::balanced_states(c2, nudge(alpha), nudge(beta))
                     .into_iter()
                     .nth(usize::from(name == "balanced-other"))
                     .ok_or_else(|| {
