@@ -19,7 +19,8 @@
 ! (R_j > 0). The rotation frequency of the state is phi_1' (= phi_2').
 !
 ! U(1) = R_1, U(2) = R_2, U(3) = psi
-! PAR(1) = beta, PAR(2) = w2, PAR(3) = alpha, PAR(4) = c2
+! PAR(1) = beta, PAR(2) = w2, PAR(3) = alpha, PAR(4) = c2,
+! PAR(5) = dR = R_1 - R_2 (computed in PVLS, only monitored)
 !----------------------------------------------------------------------
 
 SUBROUTINE FUNC(NDIM,U,ICP,PAR,IJAC,F,DFDU,DFDP)
@@ -107,5 +108,16 @@ END SUBROUTINE ICND
 SUBROUTINE FOPT
 END SUBROUTINE FOPT
 
-SUBROUTINE PVLS
+SUBROUTINE PVLS(NDIM,U,PAR)
+  ! PAR(5) = dR = R_1 - R_2, the amplitude difference of the clusters. It vanishes
+  ! on the synchronized state and has one sign along each half of a two-cluster
+  ! branch between its two branch points, so the driver stops a half-branch
+  ! with UZSTOP on dR = +-1e-4, just before it returns to the synchronized
+  ! state, instead of by locating that (singular) branch point.
+  IMPLICIT NONE
+  INTEGER, INTENT(IN) :: NDIM
+  DOUBLE PRECISION, INTENT(IN) :: U(NDIM)
+  DOUBLE PRECISION, INTENT(INOUT) :: PAR(*)
+
+  PAR(5) = U(1) - U(2)
 END SUBROUTINE PVLS

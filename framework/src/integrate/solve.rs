@@ -3,7 +3,7 @@
 use std::ops::ControlFlow;
 
 use super::{Counters, IntegrationError, Integrator};
-use crate::model::VectorField;
+use crate::model::{first_non_finite, VectorField};
 
 /// When the observer receives samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,15 +101,6 @@ impl Observer for Trajectory {
         self.times.push(t);
         self.states.extend_from_slice(x);
     }
-}
-
-/// Index and value of the first non-finite component, if any.
-fn first_non_finite(x: &[f64]) -> Option<(usize, f64)> {
-    // A branch-free pass first (it vectorises); the search runs only on failure.
-    if !x.iter().fold(false, |bad, v| bad | !v.is_finite()) {
-        return None;
-    }
-    x.iter().copied().enumerate().find(|(_, v)| !v.is_finite())
 }
 
 /// Integrates x' = f(x; p) from (t_start, x0) to t_end with `integrator`, feeding `observer`.

@@ -8,6 +8,7 @@
 //! A [`System`] is a model at one point in parameter space, the form most callers hold.
 
 mod ensemble;
+mod finite;
 pub mod finite_difference;
 mod layout;
 mod parameters;
@@ -16,6 +17,7 @@ mod system;
 mod vector_field;
 
 pub use ensemble::MeanField;
+pub use finite::first_non_finite;
 pub use layout::StateLayout;
 pub use parameters::{ParameterSpec, Parameters};
 pub use semilinear::SemilinearField;

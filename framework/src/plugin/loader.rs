@@ -10,8 +10,8 @@ use super::abi::{ErrorBuffer, ModelDeclaration, PluginTable, Status, ABI_VERSION
 use super::{ModelFactory, ModelSpec};
 use crate::linalg::DMatrix;
 use crate::model::{
-    finite_difference, FieldError, MeanField, Model, ModelError, ModelInfo, ParameterSpec,
-    StateLayout, VectorField,
+    finite_difference, first_non_finite, FieldError, MeanField, Model, ModelError, ModelInfo,
+    ParameterSpec, StateLayout, VectorField,
 };
 use crate::symmetry::{GroupFactor, SymmetryGroup};
 
@@ -366,8 +366,7 @@ impl DynamicModel {
     }
 
     fn check_finite(&self, call: &'static str, values: &[f64]) -> Result<(), FieldError> {
-        if values.iter().fold(false, |bad, v| bad | !v.is_finite()) {
-            let component = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
+        if let Some((component, _)) = first_non_finite(values) {
             return Err(FieldError::NonFiniteOutput {
                 plugin: self.info.name.clone(),
                 call,

@@ -152,12 +152,19 @@ fn update_portable(x: &[f64], p: &[f64], mean: (f64, f64), dx: &mut [f64]) {
     let (pairs, rest) = x.as_chunks::<4>();
     let (out, out_rest) = dx.as_chunks_mut::<4>();
     for (q, d) in pairs.iter().zip(out.iter_mut()) {
-        let sq = [q[0] * q[0], q[1] * q[1], q[2] * q[2], q[3] * q[3]];
-        let r2 = [sq[0] + sq[1], sq[0] + sq[1], sq[2] + sq[3], sq[2] + sq[3]];
-        let a = [0, 1, 2, 3].map(|i| one_minus_alpha - r2[i]);
-        let b = [0, 1, 2, 3].map(|i| beta + c2 * r2[i]);
-        let swapped = [q[1], -q[0], q[3], -q[2]];
-        *d = [0, 1, 2, 3].map(|i| q[i] * a[i] + swapped[i] * b[i] + c[i % 2]);
+        // Written out without closures: inside the AVX2 copy of this loop nothing may stay an
+        // out-of-line call (array `map` closures did, in the shared-library build).
+        let (u0, v0, u1, v1) = (q[0], q[1], q[2], q[3]);
+        let r0 = u0 * u0 + v0 * v0;
+        let r1 = u1 * u1 + v1 * v1;
+        let (a0, a1) = (one_minus_alpha - r0, one_minus_alpha - r1);
+        let (b0, b1) = (beta + c2 * r0, beta + c2 * r1);
+        *d = [
+            u0 * a0 + v0 * b0 + c[0],
+            v0 * a0 + -u0 * b0 + c[1],
+            u1 * a1 + v1 * b1 + c[0],
+            v1 * a1 + -u1 * b1 + c[1],
+        ];
     }
     if let [u, v] = rest {
         out_rest.copy_from_slice(&unit(*u, *v));
