@@ -12,7 +12,7 @@
 use std::time::Instant;
 
 use clusterfold::framework::integrate::{solve, Rk4, Sampling, Trajectory};
-use clusterfold::framework::model::{Model, Parameters, VectorField};
+use clusterfold::framework::model::{Model, Parameters};
 use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory, ModelSpec};
 use clusterfold::framework::random::Random;
 use clusterfold::stuart_landau::StuartLandau;
