@@ -23,7 +23,7 @@ ALPHA = np.linspace(0.9, 1.5, 400)
 
 
 def balanced(c2, alpha, beta):
-    """Appendix A with the coupling halved; the root of larger gamma (u_1)."""
+    """Appendix A with the coupling halved; the valid root of smaller gamma (u_1)."""
     a, b = alpha / 2.0, beta / 2.0
     one = 1.0 - a
     disc = one**2 * (1 + c2**2) ** 2 - 8 * b**2 * (1 - c2**2) + 8 * a * c2 * (3 * b - 2 * a * c2 - b * c2**2)
@@ -35,7 +35,7 @@ def balanced(c2, alpha, beta):
         rho2 = 2 * (a**2 + b**2) / (b**2 - c2 * a * b) * (one - gamma) * gamma + gamma**2
         ok = (gamma > 0) & (rho2 > 0) & (rho2 < gamma**2)
         gamma = np.where(ok, gamma, np.nan)
-        best = gamma if best is None else np.where(np.isnan(best) | (gamma > best), gamma, best)
+        best = gamma if best is None else np.where(np.isnan(best) | (gamma < best), gamma, best)
     gamma = best
     rho2 = 2 * (a**2 + b**2) / (b**2 - c2 * a * b) * (one - gamma) * gamma + gamma**2
     rho = np.sqrt(rho2)
