@@ -4,7 +4,7 @@
 
 use serde_json::json;
 
-use super::record::{RecordBuilder, RunStatus};
+use super::record::RecordBuilder;
 use super::start::cluster_guess;
 use super::{branches, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
@@ -161,24 +161,13 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             "stop": b.stop,
         })).collect::<Vec<_>>(),
     }));
-    record.file("record.json");
-    let write = |source| AnalysisError::Output {
-        analysis: context.name.to_string(),
-        source,
-    };
-    crate::output::record::write(
-        &context.directory.join("record.json"),
-        &record.finish(RunStatus::Completed, None),
-    )
-    .map_err(write)?;
-    Ok(AnalysisReport {
-        name: context.name.to_string(),
-        kind: "continuation",
-        directory: context.directory.clone(),
-        status: RunStatus::Completed,
-        summary: format!(
+    branches::complete(
+        record,
+        context,
+        "continuation",
+        format!(
             "{} points, {} special points",
             written.counts.0, written.counts.1
         ),
-    })
+    )
 }

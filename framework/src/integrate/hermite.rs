@@ -32,3 +32,78 @@ pub(crate) fn interpolate(
         out[i] = h00 * x0[i] + h10 * f0[i] + h01 * x1[i] + h11 * f1[i];
     }
 }
+
+/// The state of a fixed-step, single-step method with Hermite dense output: the current and
+/// previous time, state and derivative, and the step clock t_n = t0 + n dt. RK4 and ROS2 share
+/// it; each only computes x_{n+1} and f(x_{n+1}).
+#[derive(Debug, Clone)]
+pub(crate) struct HermiteTrack {
+    dt: f64,
+    t0: f64,
+    index: u64,
+    /// Current time.
+    pub t: f64,
+    /// Time at the start of the last step.
+    pub t_previous: f64,
+    /// Current state.
+    pub x: Vec<f64>,
+    /// State at the start of the last step.
+    pub x_previous: Vec<f64>,
+    /// f at the current state.
+    pub f: Vec<f64>,
+    /// f at the start of the last step.
+    pub f_previous: Vec<f64>,
+}
+
+impl HermiteTrack {
+    /// A track at (t0, x0) with f(x0) = f0.
+    pub(crate) fn new(dt: f64, t0: f64, x0: &[f64], f0: Vec<f64>) -> Self {
+        Self {
+            dt,
+            t0,
+            index: 0,
+            t: t0,
+            t_previous: t0,
+            x: x0.to_vec(),
+            x_previous: x0.to_vec(),
+            f_previous: f0.clone(),
+            f: f0,
+        }
+    }
+
+    /// The end of the next step: t_{n+1}, shortened to land on `t_max`. Moves the current
+    /// state and derivative into the "previous" slots, ready to be overwritten.
+    pub(crate) fn begin_step(&mut self, t_max: f64) -> f64 {
+        std::mem::swap(&mut self.x, &mut self.x_previous);
+        std::mem::swap(&mut self.f, &mut self.f_previous);
+        let regular = super::fixed_time(self.t0, self.index + 1, self.dt);
+        if regular > t_max {
+            t_max
+        } else {
+            regular
+        }
+    }
+
+    /// Records that the step ended at `t_next`.
+    pub(crate) fn finish_step(&mut self, t_next: f64) {
+        if t_next == super::fixed_time(self.t0, self.index + 1, self.dt) {
+            self.index += 1;
+        }
+        self.t_previous = self.t;
+        self.t = t_next;
+    }
+
+    /// Dense output within the last step.
+    pub(crate) fn interpolate_at(&self, t: f64, out: &mut [f64]) {
+        interpolate(
+            self.t_previous,
+            &self.x_previous,
+            &self.f_previous,
+            self.t,
+            &self.x,
+            &self.f,
+            t,
+            out,
+        );
+    }
+}

@@ -12,9 +12,9 @@
 //! One Jacobian, one LU factorization and two solves per step; no Newton iteration, so the
 //! step never fails to converge. Dense linear algebra limits it to moderate dimensions.
 
+use super::hermite::HermiteTrack;
 use super::{
-    check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError,
-    Integrator, Stepper,
+    check_dimension, check_step, evaluate, Counters, IntegrationError, Integrator, Stepper,
 };
 use crate::linalg::{DMatrix, LuFactorization};
 use crate::model::VectorField;
@@ -39,15 +39,7 @@ impl Rosenbrock {
 const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
 
 struct RosenbrockStepper {
-    dt: f64,
-    t0: f64,
-    step_index: u64,
-    t: f64,
-    t_previous: f64,
-    x: Vec<f64>,
-    x_previous: Vec<f64>,
-    f: Vec<f64>,
-    f_previous: Vec<f64>,
+    track: HermiteTrack,
     k1: Vec<f64>,
     k2: Vec<f64>,
     stage: Vec<f64>,
@@ -81,15 +73,7 @@ impl Integrator for Rosenbrock {
         let mut f = vec![0.0; n];
         evaluate(field, x0, p, t0, &mut f)?;
         Ok(Box::new(RosenbrockStepper {
-            dt: self.dt,
-            t0,
-            step_index: 0,
-            t: t0,
-            t_previous: t0,
-            x: x0.to_vec(),
-            x_previous: x0.to_vec(),
-            f_previous: f.clone(),
-            f,
+            track: HermiteTrack::new(self.dt, t0, x0, f),
             k1: vec![0.0; n],
             k2: vec![0.0; n],
             stage: vec![0.0; n],
@@ -110,16 +94,13 @@ impl Stepper for RosenbrockStepper {
         p: &[f64],
         t_max: f64,
     ) -> Result<(), IntegrationError> {
-        let regular = fixed_time(self.t0, self.step_index + 1, self.dt);
-        let t_next = if regular > t_max { t_max } else { regular };
-        let h = t_next - self.t;
-        let n = self.x.len();
+        let track = &mut self.track;
+        let t_next = track.begin_step(t_max);
+        let (t, h) = (track.t, t_next - track.t);
+        let n = track.x.len();
         field
-            .jacobian(&self.x, p, &mut self.jacobian)
-            .map_err(|source| IntegrationError::Field {
-                time: self.t,
-                source,
-            })?;
+            .jacobian(&track.x_previous, p, &mut self.jacobian)
+            .map_err(|source| IntegrationError::Field { time: t, source })?;
         let matrix = self.lu.matrix_mut();
         for j in 0..n {
             for i in 0..n {
@@ -129,31 +110,22 @@ impl Stepper for RosenbrockStepper {
         }
         self.lu
             .factor()
-            .map_err(|source| IntegrationError::Singular {
-                time: self.t,
-                source,
-            })?;
-        self.k1.copy_from_slice(&self.f);
+            .map_err(|source| IntegrationError::Singular { time: t, source })?;
+        self.k1.copy_from_slice(&track.f_previous);
         self.lu.solve_in_place(&mut self.k1);
         for i in 0..n {
-            self.stage[i] = self.x[i] + h * self.k1[i];
+            self.stage[i] = track.x_previous[i] + h * self.k1[i];
         }
         evaluate(field, &self.stage, p, t_next, &mut self.k2)?;
         for i in 0..n {
             self.k2[i] -= 2.0 * self.k1[i];
         }
         self.lu.solve_in_place(&mut self.k2);
-        std::mem::swap(&mut self.x, &mut self.x_previous);
-        std::mem::swap(&mut self.f, &mut self.f_previous);
         for i in 0..n {
-            self.x[i] = self.x_previous[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
+            track.x[i] = track.x_previous[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
         }
-        evaluate(field, &self.x, p, t_next, &mut self.f)?;
-        self.t_previous = self.t;
-        self.t = t_next;
-        if t_next == regular {
-            self.step_index += 1;
-        }
+        evaluate(field, &track.x, p, t_next, &mut track.f)?;
+        track.finish_step(t_next);
         self.counters.steps += 1;
         self.counters.evaluations += 2;
         self.counters.jacobians += 1;
@@ -161,15 +133,15 @@ impl Stepper for RosenbrockStepper {
     }
 
     fn time(&self) -> f64 {
-        self.t
+        self.track.t
     }
 
     fn state(&self) -> &[f64] {
-        &self.x
+        &self.track.x
     }
 
     fn previous_time(&self) -> f64 {
-        self.t_previous
+        self.track.t_previous
     }
 
     fn interpolate(
@@ -179,16 +151,7 @@ impl Stepper for RosenbrockStepper {
         t: f64,
         out: &mut [f64],
     ) -> Result<(), IntegrationError> {
-        hermite::interpolate(
-            self.t_previous,
-            &self.x_previous,
-            &self.f_previous,
-            self.t,
-            &self.x,
-            &self.f,
-            t,
-            out,
-        );
+        self.track.interpolate_at(t, out);
         Ok(())
     }
 

@@ -5,9 +5,9 @@
 
 mod fused;
 
+use super::hermite::HermiteTrack;
 use super::{
-    check_dimension, check_step, evaluate, fixed_time, hermite, Counters, IntegrationError,
-    Integrator, Stepper,
+    check_dimension, check_step, evaluate, Counters, IntegrationError, Integrator, Stepper,
 };
 use crate::model::VectorField;
 
@@ -96,15 +96,7 @@ fn units_of(field: &dyn VectorField, mean_field: &dyn crate::model::MeanField) -
 }
 
 struct Rk4Stepper {
-    dt: f64,
-    t0: f64,
-    step_index: u64,
-    t: f64,
-    t_previous: f64,
-    x: Vec<f64>,
-    x_previous: Vec<f64>,
-    f: Vec<f64>,
-    f_previous: Vec<f64>,
+    track: HermiteTrack,
     stages: Rk4Stages,
     counters: Counters,
 }
@@ -134,15 +126,7 @@ impl Integrator for Rk4 {
         let mut f = vec![0.0; n];
         evaluate(field, x0, p, t0, &mut f)?;
         Ok(Box::new(Rk4Stepper {
-            dt: self.dt,
-            t0,
-            step_index: 0,
-            t: t0,
-            t_previous: t0,
-            x: x0.to_vec(),
-            x_previous: x0.to_vec(),
-            f_previous: f.clone(),
-            f,
+            track: HermiteTrack::new(self.dt, t0, x0, f),
             stages: Rk4Stages::new(n),
             counters: Counters {
                 evaluations: 1,
@@ -159,42 +143,35 @@ impl Stepper for Rk4Stepper {
         p: &[f64],
         t_max: f64,
     ) -> Result<(), IntegrationError> {
-        let regular = fixed_time(self.t0, self.step_index + 1, self.dt);
-        // The last step is shortened to land on t_max exactly.
-        let t_next = if regular > t_max { t_max } else { regular };
-        let h = t_next - self.t;
-        std::mem::swap(&mut self.x, &mut self.x_previous);
-        std::mem::swap(&mut self.f, &mut self.f_previous);
+        let track = &mut self.track;
+        let t_next = track.begin_step(t_max);
+        let h = t_next - track.t;
         self.stages.step(
             field,
             p,
-            self.t,
+            track.t,
             h,
-            &self.x_previous,
-            &self.f_previous,
-            &mut self.x,
+            &track.x_previous,
+            &track.f_previous,
+            &mut track.x,
         )?;
-        evaluate(field, &self.x, p, t_next, &mut self.f)?;
-        self.t_previous = self.t;
-        self.t = t_next;
-        if t_next == regular {
-            self.step_index += 1;
-        }
+        evaluate(field, &track.x, p, t_next, &mut track.f)?;
+        track.finish_step(t_next);
         self.counters.steps += 1;
         self.counters.evaluations += 4;
         Ok(())
     }
 
     fn time(&self) -> f64 {
-        self.t
+        self.track.t
     }
 
     fn state(&self) -> &[f64] {
-        &self.x
+        &self.track.x
     }
 
     fn previous_time(&self) -> f64 {
-        self.t_previous
+        self.track.t_previous
     }
 
     fn interpolate(
@@ -204,16 +181,7 @@ impl Stepper for Rk4Stepper {
         t: f64,
         out: &mut [f64],
     ) -> Result<(), IntegrationError> {
-        hermite::interpolate(
-            self.t_previous,
-            &self.x_previous,
-            &self.f_previous,
-            self.t,
-            &self.x,
-            &self.f,
-            t,
-            out,
-        );
+        self.track.interpolate_at(t, out);
         Ok(())
     }
 
