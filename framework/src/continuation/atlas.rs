@@ -104,8 +104,7 @@ pub fn atlas(
                 let Ok(field) = ClusterField::new(model, split.partition.clone()) else {
                     continue;
                 };
-                let balanced =
-                    split.partition.sizes()[cluster] == split.partition.sizes()[cluster + 1];
+                let balanced = split.equal_pieces;
                 let signs: &[f64] = if balanced { &[1.0] } else { &[1.0, -1.0] };
                 for &sign in signs {
                     let state = ClusterState {

@@ -18,13 +18,16 @@ use crate::symmetry::Partition;
 /// A starting point of a branch in a finer partition.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Split {
-    /// The finer partition (cluster j replaced by its two pieces, in place).
+    /// The finer partition (cluster j replaced by its two pieces), clusters largest first.
     pub partition: Partition,
     /// The bifurcating state (still equal to the coarse one) in the finer partition's
     /// coordinates.
     pub clusters: Vec<f64>,
     /// The direction of the new branch in those coordinates (unit norm).
     pub direction: Vec<f64>,
+    /// True when the two pieces have equal size: then +direction and -direction give the same
+    /// branch up to the swap of the pieces.
+    pub equal_pieces: bool,
 }
 
 /// The real null vector of the co-rotating integrity matrix of `cluster` at `state`.
@@ -83,9 +86,6 @@ pub fn splits(model: &dyn Model, state: &ClusterState, p: &[f64], cluster: usize
         let large = n - small;
         let mut new_sizes = sizes.to_vec();
         new_sizes.splice(cluster..=cluster, [large, small]);
-        let Ok(partition) = Partition::new(&new_sizes) else {
-            continue;
-        };
         let mut clusters = state.clusters.clone();
         clusters.splice(
             cluster * d..(cluster + 1) * d,
@@ -98,10 +98,24 @@ pub fn splits(model: &dyn Model, state: &ClusterState, p: &[f64], cluster: usize
         }
         let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
         direction.iter_mut().for_each(|x| *x /= norm);
+        // List clusters largest first (stable), so a partition has one label: 2-1-1, not 1-1-2.
+        let mut order: Vec<usize> = (0..new_sizes.len()).collect();
+        order.sort_by(|&a, &b| new_sizes[b].cmp(&new_sizes[a]));
+        let reorder = |values: &[f64]| -> Vec<f64> {
+            order
+                .iter()
+                .flat_map(|&c| values[c * d..(c + 1) * d].iter().copied())
+                .collect()
+        };
+        let sorted: Vec<usize> = order.iter().map(|&c| new_sizes[c]).collect();
+        let Ok(partition) = Partition::new(&sorted) else {
+            continue;
+        };
         out.push(Split {
             partition,
-            clusters,
-            direction,
+            clusters: reorder(&clusters),
+            direction: reorder(&direction),
+            equal_pieces: large == small,
         });
     }
     out
