@@ -367,3 +367,76 @@ fn numerically_located_cluster_singularity_agrees_with_appendix_b() {
         found.second, found.first
     );
 }
+
+#[test]
+fn two_parameter_curves_pass_through_the_one_parameter_points() {
+    use clusterfold::framework::continuation::{special_curve, ClusterBranchProblem};
+    let model = StuartLandau::new(16);
+    let at = |alpha: f64| {
+        let mut p = parameters(&model, -4.0);
+        p[1] = alpha;
+        let guess = model.named_state("sync", &p).unwrap();
+        let sync = ClusterState::solve(
+            &model,
+            guess.partition,
+            &guess.clusters,
+            guess.frequency,
+            &p,
+            &Newton::default(),
+        )
+        .unwrap();
+        let options = AtlasOptions {
+            continuation: Continuation::within(-4.0, -0.8),
+            perturbation: 1e-3,
+            max_clusters: 2,
+        };
+        (atlas(&model, 2, &p, &sync, &options), p)
+    };
+    let special = |atlas: &Atlas,
+                   label: &str,
+                   kind: &str|
+     -> Vec<clusterfold::framework::continuation::SpecialPoint> {
+        atlas
+            .branches
+            .iter()
+            .filter(|b| b.branch.points[0].state.partition.label() == label)
+            .flat_map(|b| b.branch.special.iter().cloned())
+            .filter(|s| s.kind.label() == kind)
+            .collect()
+    };
+    let (here, p) = at(1.12);
+    let (there, _) = at(1.10);
+    for (label, kind) in [("12-4", "LP"), ("8-8", "T")] {
+        let start = special(&here, label, kind)
+            .into_iter()
+            .min_by(|a, b| a.parameter.total_cmp(&b.parameter))
+            .unwrap();
+        let target = special(&there, label, kind)
+            .into_iter()
+            .min_by(|a, b| a.parameter.total_cmp(&b.parameter))
+            .unwrap();
+        let field = ClusterField::new(&model, start.state.partition.clone()).unwrap();
+        let problem = ClusterBranchProblem::new(field, 2, p.clone(), &start.state.clusters);
+        let curve =
+            special_curve(&problem, &start, 1, [(-4.0, -0.8), (1.0, 1.2)], 0.005, 400).unwrap();
+        // The curve passes through its own start ...
+        assert!(curve
+            .points
+            .iter()
+            .any(|&(b, a)| (b - start.parameter).abs() < 1e-9 && (a - 1.12).abs() < 1e-12));
+        // ... and, between its points on either side of alpha = 1.10, through the one-parameter
+        // point found independently there.
+        let crossing = curve
+            .points
+            .windows(2)
+            .find(|w| (w[0].1 - 1.10) * (w[1].1 - 1.10) <= 0.0)
+            .unwrap();
+        let s = (1.10 - crossing[0].1) / (crossing[1].1 - crossing[0].1);
+        let beta = crossing[0].0 + s * (crossing[1].0 - crossing[0].0);
+        assert!(
+            (beta - target.parameter).abs() < 1e-4,
+            "{label} {kind}: curve at alpha = 1.10 has beta {beta}, the branch {}",
+            target.parameter
+        );
+    }
+}

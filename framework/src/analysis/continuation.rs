@@ -8,15 +8,18 @@ use super::record::RecordBuilder;
 use super::start::cluster_guess;
 use super::{branches, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
-use crate::continuation::{continue_branch, ClusterBranchProblem, Continuation};
+use crate::continuation::{continue_branch, special_curve, ClusterBranchProblem, Continuation};
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
+use crate::output::csv::{self, Cell};
+use crate::output::plot::{self, DiagramBranch};
 use crate::reduce::ClusterField;
 
 /// A continuation ready to run.
 pub struct Plan<'a> {
     section: &'a ContinuationSection,
     parameter: usize,
+    second: Option<usize>,
     guess: ClusterGuess,
 }
 
@@ -42,9 +45,20 @@ pub fn prepare<'a>(
         parameters.values(),
         config,
     )?;
+    let second = match &section.second_parameter {
+        Some(name) => Some(parameters.index_of(name).map_err(|e| {
+            config.source.invalid(
+                &format!("{key}.second_parameter"),
+                format!("\"{name}\""),
+                e.to_string(),
+            )
+        })?),
+        None => None,
+    };
     Ok(Plan {
         section,
         parameter,
+        second,
         guess,
     })
 }
@@ -132,6 +146,86 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         computed.push(continue_branch(&mut problem, &z, &direction, &options));
     }
     let refs: Vec<_> = computed.iter().collect();
+    if let (Some(second), Some(range)) = (plan.second, section.second_range) {
+        let field =
+            ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
+        let problem = ClusterBranchProblem::new(field, plan.parameter, p.to_vec(), &start.clusters);
+        let mut curves = Vec::new();
+        for branch in &computed {
+            for point in &branch.special {
+                let problem = ClusterBranchProblem::new(
+                    problem.field().clone(),
+                    plan.parameter,
+                    p.to_vec(),
+                    &point.state.clusters,
+                );
+                if let Some(curve) = special_curve(
+                    &problem,
+                    point,
+                    second,
+                    [(options.bounds.0, options.bounds.1), (range[0], range[1])],
+                    options.step,
+                    2000,
+                ) {
+                    curves.push(curve);
+                }
+            }
+        }
+        let second_name = section.second_parameter.as_deref().unwrap_or_default();
+        let rows: Vec<Vec<Cell>> = curves
+            .iter()
+            .enumerate()
+            .flat_map(|(c, curve)| {
+                curve.points.iter().enumerate().map(move |(i, &(a, b))| {
+                    vec![
+                        Cell::Integer(c as i64),
+                        Cell::Text(curve.kind.label().to_string()),
+                        Cell::Integer(i as i64),
+                        Cell::Number(a),
+                        Cell::Number(b),
+                    ]
+                })
+            })
+            .collect();
+        let header: Vec<String> = [
+            "curve",
+            "kind",
+            "point",
+            section.parameter.as_str(),
+            second_name,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let write = |source| AnalysisError::Output {
+            analysis: context.name.to_string(),
+            source,
+        };
+        csv::write(&context.directory.join("curves.csv"), &header, &rows).map_err(write)?;
+        record.file("curves.csv");
+        if context.options.plots && !curves.is_empty() {
+            let diagram: Vec<DiagramBranch> = curves
+                .iter()
+                .map(|c| DiagramBranch {
+                    label: c.kind.label().to_string(),
+                    points: c.points.iter().map(|&(a, b)| (a, b, true)).collect(),
+                })
+                .collect();
+            plot::bifurcation(
+                &context.directory.join("curves.png"),
+                &format!(
+                    "{} state {}: special points in two parameters",
+                    model.info().name,
+                    start.partition
+                ),
+                (&section.parameter, second_name),
+                &diagram,
+                &[],
+            )
+            .map_err(write)?;
+            record.file("curves.png");
+        }
+    }
     let title = format!(
         "{} ({} units): {} branch in {}",
         model.info().name,

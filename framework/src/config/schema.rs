@@ -217,6 +217,11 @@ pub struct ContinuationSection {
     pub max_step: Option<f64>,
     /// Most points per direction (default 5000).
     pub max_points: Option<usize>,
+    /// A second parameter: continue every fold and real transverse point of the branch in the
+    /// plane of `parameter` and this one (writes `curves.csv`, `curves.png`).
+    pub second_parameter: Option<String>,
+    /// Bounds of the second parameter (required with `second_parameter`).
+    pub second_range: Option<[f64; 2]>,
 }
 
 /// `[[analysis]]` with `kind = "atlas"`: every cluster branch born at the synchronized state.

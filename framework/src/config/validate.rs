@@ -85,6 +85,24 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             AnalysisSection::Scan(s) => scan(s, &path, config)?,
             AnalysisSection::Continuation(s) => {
                 start(&s.start, &format!("{path}.start"), config)?;
+                match (&s.second_parameter, s.second_range) {
+                    (Some(_), Some(r)) => range(r, &format!("{path}.second_range"), config)?,
+                    (None, None) => {}
+                    (Some(_), None) => {
+                        return Err(source.invalid(
+                            &format!("{path}.second_range"),
+                            "(missing)",
+                            "a second parameter needs its range",
+                        ))
+                    }
+                    (None, Some(_)) => {
+                        return Err(source.invalid(
+                            &format!("{path}.second_parameter"),
+                            "(missing)",
+                            "second_range needs second_parameter",
+                        ))
+                    }
+                }
                 range(s.range, &format!("{path}.range"), config)?;
                 steps(s.step, s.max_step, &path, config)?;
                 if let Some(direction) = &s.direction {

@@ -17,6 +17,7 @@
 
 mod arclength;
 mod atlas;
+mod curve;
 mod detection;
 mod problem;
 mod singularity;
@@ -24,6 +25,7 @@ pub mod switching;
 
 pub use arclength::{continue_branch, step_onto_branch};
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
+pub use curve::{special_curve, SpecialCurve};
 pub use problem::ClusterBranchProblem;
 pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
 

@@ -15,6 +15,7 @@ use crate::symmetry::phase_rotation;
 ///
 /// where lambda is the value of the continued parameter. The phase condition pins the point
 /// of the group orbit; its reference y_ref is moved to the last point of the branch.
+#[derive(Clone)]
 pub struct ClusterBranchProblem<'a> {
     field: ClusterField<'a>,
     parameter: usize,
@@ -40,6 +41,13 @@ impl<'a> ClusterBranchProblem<'a> {
             rotating,
             reference: reference.to_vec(),
         }
+    }
+
+    /// The same problem with parameter number `index` of the base point set to `value`.
+    pub fn with_parameter(&self, index: usize, value: f64) -> Self {
+        let mut problem = self.clone();
+        problem.base[index] = value;
+        problem
     }
 
     /// The reduction.

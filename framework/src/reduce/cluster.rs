@@ -26,6 +26,7 @@ enum Path {
 /// With [`with_cluster_fraction`](Self::with_cluster_fraction) a two-cluster reduction takes
 /// the weights (eps, 1 - eps) from an extra parameter `eps`, so the cluster fraction can be
 /// varied continuously.
+#[derive(Clone)]
 pub struct ClusterField<'a> {
     model: &'a dyn Model,
     fixed: FixedSubspace,
