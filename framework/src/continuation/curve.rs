@@ -251,7 +251,7 @@ pub fn special_curve(
             let b: Vec<f64> = svd.u?.column(index).iter().copied().collect();
             Some((b, c))
         }
-        SpecialKind::Transverse { frequency, .. } if frequency == 0.0 => None,
+        SpecialKind::Transverse { frequency: 0.0, .. } => None,
         _ => return None,
     };
     let system = Extended {
