@@ -1,17 +1,19 @@
 //! Finding non-finite values fast: every integration step and every plugin call checks.
 
-/// Exponent bits of an f64; all set means infinity or NaN.
-const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-
 /// Index and value of the first NaN or infinite entry, if any.
 ///
-/// A branch-free pass over the exponent bits (integer operations, which vectorise) decides;
-/// only a failing slice is searched.
+/// v - v is exactly 0 for a finite v and NaN otherwise, so a sum of such differences decides;
+/// eight independent partial sums let it vectorise. Only a failing slice is searched.
 pub fn first_non_finite(x: &[f64]) -> Option<(usize, f64)> {
-    let bad = x.iter().fold(0u64, |acc, v| {
-        acc | u64::from(v.to_bits() & EXPONENT == EXPONENT)
-    });
-    if bad == 0 {
+    let (chunks, rest) = x.as_chunks::<8>();
+    let mut partial = [0.0f64; 8];
+    for chunk in chunks {
+        for j in 0..8 {
+            partial[j] += chunk[j] - chunk[j];
+        }
+    }
+    let total = partial.iter().sum::<f64>() + rest.iter().map(|v| v - v).sum::<f64>();
+    if total == 0.0 {
         return None;
     }
     x.iter().copied().enumerate().find(|(_, v)| !v.is_finite())
