@@ -26,8 +26,9 @@ fn parameters(model: &StuartLandau, beta: f64) -> Vec<f64> {
         .to_vec()
 }
 
-fn compute(model: &StuartLandau, low: f64, high: f64, clusters: usize) -> Atlas {
-    let p = parameters(model, low);
+/// The atlas of `model` over beta in [low, high] at parameters `p` (beta is replaced).
+fn atlas_at(model: &StuartLandau, mut p: Vec<f64>, low: f64, high: f64, clusters: usize) -> Atlas {
+    p[2] = low;
     let guess = model.named_state("sync", &p).unwrap();
     let sync = ClusterState::solve(
         model,
@@ -44,6 +45,10 @@ fn compute(model: &StuartLandau, low: f64, high: f64, clusters: usize) -> Atlas 
         max_clusters: clusters,
     };
     atlas(model, 2, &p, &sync, &options)
+}
+
+fn compute(model: &StuartLandau, low: f64, high: f64, clusters: usize) -> Atlas {
+    atlas_at(model, parameters(model, low), low, high, clusters)
 }
 
 /// The roots beta_1 < beta_2 of Eq. (6) at alpha = 1.12, c2 = 2.
@@ -375,22 +380,7 @@ fn two_parameter_curves_pass_through_the_one_parameter_points() {
     let at = |alpha: f64| {
         let mut p = parameters(&model, -4.0);
         p[1] = alpha;
-        let guess = model.named_state("sync", &p).unwrap();
-        let sync = ClusterState::solve(
-            &model,
-            guess.partition,
-            &guess.clusters,
-            guess.frequency,
-            &p,
-            &Newton::default(),
-        )
-        .unwrap();
-        let options = AtlasOptions {
-            continuation: Continuation::within(-4.0, -0.8),
-            perturbation: 1e-3,
-            max_clusters: 2,
-        };
-        (atlas(&model, 2, &p, &sync, &options), p)
+        (atlas_at(&model, p.clone(), -4.0, -0.8, 2), p)
     };
     let special = |atlas: &Atlas,
                    label: &str,
