@@ -2,17 +2,17 @@
 
 /// Index and value of the first NaN or infinite entry, if any.
 ///
-/// v - v is exactly 0 for a finite v and NaN otherwise, so a sum of such differences decides;
+/// v * 0 is (plus or minus) 0 for a finite v and NaN otherwise, so a sum of such products decides;
 /// eight independent partial sums let it vectorise. Only a failing slice is searched.
 pub fn first_non_finite(x: &[f64]) -> Option<(usize, f64)> {
     let (chunks, rest) = x.as_chunks::<8>();
     let mut partial = [0.0f64; 8];
     for chunk in chunks {
         for j in 0..8 {
-            partial[j] += chunk[j] - chunk[j];
+            partial[j] += chunk[j] * 0.0;
         }
     }
-    let total = partial.iter().sum::<f64>() + rest.iter().map(|v| v - v).sum::<f64>();
+    let total = partial.iter().sum::<f64>() + rest.iter().map(|v| v * 0.0).sum::<f64>();
     if total == 0.0 {
         return None;
     }
