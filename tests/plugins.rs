@@ -109,10 +109,20 @@ fn simulations_are_bit_identical_through_the_generic_and_fused_paths() {
 
 #[test]
 fn cli_run_with_a_plugin_path_matches_the_built_in_model_byte_for_byte() {
-    let dir = scratch("plugin-cli");
     let body = "units = 16\nparameters = { c2 = 2.0, alpha = 1.12, beta = -2.0 }\n\
                 [[analysis]]\nkind = \"simulate\"\nname = \"run\"\nt_end = 20\nsamples = 101\n\
                 initial = { kind = \"random\", seed = 4 }\n";
+    static_and_dynamic_agree(
+        "plugin-cli",
+        body,
+        &["run/trajectory.npy", "run/times.npy", "run/final_state.csv"],
+    );
+}
+
+/// Runs the config `body` (everything after the model's name) once with the built-in model and
+/// once with the loaded library, and asserts that the given output files are byte-identical.
+fn static_and_dynamic_agree(scratch_name: &str, body: &str, files: &[&str]) -> std::path::PathBuf {
+    let dir = scratch(scratch_name);
     let library = library("clusterfold_stuart_landau");
     std::fs::write(
         dir.join("static.toml"),
@@ -140,14 +150,15 @@ fn cli_run_with_a_plugin_path_matches_the_built_in_model_byte_for_byte() {
             String::from_utf8_lossy(&output.stderr)
         );
     }
-    for file in ["trajectory.npy", "times.npy", "final_state.csv"] {
-        let a = std::fs::read(dir.join("static/run").join(file)).unwrap();
-        let b = std::fs::read(dir.join("dynamic/run").join(file)).unwrap();
+    for file in files {
+        let a = std::fs::read(dir.join("static").join(file)).unwrap();
+        let b = std::fs::read(dir.join("dynamic").join(file)).unwrap();
         assert!(
             a == b,
             "{file} differs between the static and the loaded plugin"
         );
     }
+    dir
 }
 
 #[test]
@@ -319,48 +330,14 @@ fn simulate_reports_a_plugin_panic_with_its_time() {
 
 #[test]
 fn stability_and_scan_are_byte_identical_through_the_loaded_plugin() {
-    let dir = scratch("plugin-analyses");
     let body = "units = 4\nparameters = { c2 = 2.0, alpha = 1.12 }\n\
                 [[analysis]]\nkind = \"stability\"\nname = \"s\"\nparameters = { beta = -1.5 }\n\
                 start = { partition = [2, 2], guess = [[1.04, 0.0], [0.70, 0.37]] }\n\
                 [[analysis]]\nkind = \"scan\"\nname = \"g\"\nstart = { partition = [2, 2], guess = [[1.04, 0.0], [0.70, 0.37]] }\n\
                 x = { parameter = \"beta\", range = [-1.6, -1.4], points = 5 }\n\
                 y = { parameter = \"alpha\", range = [1.10, 1.14], points = 3 }\n";
-    let library = library("clusterfold_stuart_landau");
-    std::fs::write(
-        dir.join("static.toml"),
-        format!("[model]\nplugin = \"stuart-landau\"\n{body}"),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("dynamic.toml"),
-        format!(
-            "[model]\npath = {:?}\n{body}",
-            library.display().to_string()
-        ),
-    )
-    .unwrap();
-    for name in ["static", "dynamic"] {
-        let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
-            .args(["run", "--quiet", "--out"])
-            .arg(dir.join(name))
-            .arg(dir.join(format!("{name}.toml")))
-            .output()
-            .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-    }
-    for file in ["s/stability.json", "g/grid.csv"] {
-        let a = std::fs::read(dir.join("static").join(file)).unwrap();
-        let b = std::fs::read(dir.join("dynamic").join(file)).unwrap();
-        assert!(
-            a == b,
-            "{file} differs between the static and the loaded plugin"
-        );
-    }
+    let dir =
+        static_and_dynamic_agree("plugin-analyses", body, &["s/stability.json", "g/grid.csv"]);
     let grid = std::fs::read_to_string(dir.join("static/g/grid.csv")).unwrap();
     assert_eq!(
         grid.lines()
