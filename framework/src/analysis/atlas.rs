@@ -99,6 +99,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         section.parameter
     );
     let written = branches::write(
+        &mut record,
         &context.directory,
         context.name,
         model,
@@ -107,9 +108,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         context.options.plots,
         &title,
     )?;
-    for file in &written.files {
-        record.file(file);
-    }
     record.details(json!({
         "parameter": section.parameter,
         "range": section.range,

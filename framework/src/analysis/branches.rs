@@ -8,10 +8,8 @@ use crate::model::Model;
 use crate::output::csv::{self, Cell};
 use crate::output::plot::{self, DiagramBranch, DiagramMark};
 
-/// Files written, relative to the analysis directory.
+/// What was written.
 pub struct Written {
-    /// File names.
-    pub files: Vec<&'static str>,
     /// Points and special points written.
     pub counts: (usize, usize),
 }
@@ -26,8 +24,11 @@ fn plotted(model: &dyn Model, clusters: &[f64]) -> f64 {
     }
 }
 
-/// Writes `branches.csv`, `special_points.csv` and `bifurcation.png` for `branches`.
+/// Writes `branches.csv`, `special_points.csv` and `bifurcation.png` for `branches`, noting
+/// each file in `record`.
+#[allow(clippy::too_many_arguments)]
 pub fn write(
+    record: &mut super::record::RecordBuilder,
     directory: &Path,
     analysis: &str,
     model: &dyn Model,
@@ -181,8 +182,10 @@ pub fn write(
         .map_err(write_error)?;
         files.push("bifurcation.png");
     }
+    for file in &files {
+        record.file(file);
+    }
     Ok(Written {
-        files,
         counts: (rows.len(), special_rows.len()),
     })
 }
