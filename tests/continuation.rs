@@ -339,38 +339,45 @@ fn numerically_located_cluster_singularity_agrees_with_appendix_b() {
     use clusterfold::framework::continuation::cluster_singularity;
     use clusterfold::stuart_landau::analytic;
     let model = StuartLandau::new(2);
-    let p = parameters(&model, -1.9);
-    let guess = model.named_state("sync", &p).unwrap();
-    let sync = ClusterState::solve(
-        &model,
-        guess.partition,
-        &guess.clusters,
-        guess.frequency,
-        &p,
-        &Newton::default(),
-    )
-    .unwrap();
-    let (alpha, beta) = analytic::cluster_singularities(C2)[1];
-    // Start the secant search 0.005 away from the analytic value; eps = 1e-9 stands for eps -> 0.
-    let found =
-        cluster_singularity(&model, 2, 1, &p, &sync, alpha - 0.005, (-2.0, -1.4), 1e-9).unwrap();
-    // The eps -> 0 fold meets the branch point of sync tangentially (|b_F - b_T| grows like
-    // (alpha - alpha_CS)^2), which limits the precision to a few 1e-5 in alpha, not the 1e-6
-    // aimed for; beta follows the sync boundary, whose slope there is about 17, hence 1e-3.
-    assert!(
-        (found.second - alpha).abs() < 1e-4,
-        "alpha {} vs {alpha}",
-        found.second
-    );
-    assert!(
-        (found.first - beta).abs() < 1e-3,
-        "beta {} vs {beta}",
-        found.first
-    );
-    eprintln!(
-        "cluster singularity: alpha {} (Appendix B {alpha}), beta {} ({beta})",
-        found.second, found.first
-    );
+    // c2 = 2 is the case; the others check that the agreement is not a coincidence of
+    // one parameter point.
+    for c2 in [2.0, 1.0, 3.0] {
+        let (alpha, beta) = analytic::cluster_singularities(c2)[1];
+        let p = Parameters::defaults(model.parameters())
+            .with("c2", c2)
+            .and_then(|p| p.with("alpha", alpha - 0.01))
+            .and_then(|p| p.with("beta", beta + 0.05))
+            .unwrap()
+            .values()
+            .to_vec();
+        let guess = model.named_state("sync", &p).unwrap();
+        let sync = ClusterState::solve(
+            &model,
+            guess.partition,
+            &guess.clusters,
+            guess.frequency,
+            &p,
+            &Newton::default(),
+        )
+        .unwrap();
+        // Newton's method in (beta, alpha) from a guess 0.01 away in alpha and 0.05 in beta.
+        let found =
+            cluster_singularity(&model, 2, 1, &p, &sync, (beta + 0.05, alpha - 0.01)).unwrap();
+        eprintln!(
+            "c2 = {c2}: alpha {} (Appendix B {alpha}), beta {} ({beta}), {} iterations",
+            found.second, found.first, found.iterations
+        );
+        assert!(
+            (found.second - alpha).abs() < 1e-6,
+            "c2 = {c2}: alpha {} vs {alpha}",
+            found.second
+        );
+        assert!(
+            (found.first - beta).abs() < 1e-6,
+            "c2 = {c2}: beta {} vs {beta}",
+            found.first
+        );
+    }
 }
 
 #[test]

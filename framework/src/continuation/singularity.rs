@@ -2,28 +2,47 @@
 //! state, in the limit of a vanishing cluster fraction eps, meets the transverse bifurcation of
 //! the synchronized state (the paper's Appendix B).
 //!
-//! For a value a of the second parameter, the two-cluster reduction with weights (eps, 1 - eps)
-//! is continued along the synchronized state in the first parameter; its branch point b_T(a) is
-//! the transverse bifurcation of sync. There the unbalanced branch is started along the
-//! integrity null vector of sync and followed to its fold b_F(a). At the singularity the fold
-//! passes through the branch point from one half of the unbalanced branch to the other, so the
-//! fold's distance from the branch point, signed by its half, changes sign there; its zero is
-//! found by the secant method.
+//! Take the two-cluster reduction with weights (eps, 1 - eps) at eps = 0: the small cluster is
+//! a single unit driven by the mean field of the large one, which does not feel it. Sync is a
+//! solution z_s(a, b) for all parameters, and where the small cluster's integrity exponent
+//! vanishes (the transverse bifurcation) the Jacobian A = dG/dz of the branch equations has a
+//! simple zero singular value with right and left null vectors v and w. The unbalanced branch
+//! leaves there transcritically: writing z = z_s + s v + O(s^2), b = b_T + mu,
+//!
+//! ```text
+//! mu(s) = -s <w, G_zz(v, v)> / (2 <w, A_b v>) + O(s^2),
+//! ```
+//!
+//! so its fold sits at the branch point exactly where the quadratic coefficient
+//! q = <w, G_zz(v, v)> vanishes; away from there the fold lies at a distance of order q^2 from
+//! the branch point (they meet tangentially, which is why following the fold itself cannot
+//! locate the meeting precisely). The singularity is therefore the regular root of
+//!
+//! ```text
+//! det A(z_s(a, b); a, b) = 0,   q(a, b) = 0,
+//! ```
+//!
+//! solved by Newton's method in (a, b). G_zz(v, v) is the central second difference
+//! (G(z + h v) + G(z - h v) - 2 G(z)) / h^2, exact up to rounding for fields that are cubic in
+//! the state (Stuart-Landau) and O(h^2) otherwise.
 
-use super::switching::null_vector;
-use super::{continue_branch, step_onto_branch, ClusterBranchProblem, Continuation, SpecialKind};
-use crate::equilibria::ClusterState;
+use crate::equilibria::{ClusterState, Newton};
+use crate::linalg::{DMatrix, LuFactorization};
 use crate::model::Model;
 use crate::reduce::ClusterField;
 use crate::symmetry::Partition;
 
-/// Distance of the first point of the unbalanced branch from the branch point. It bounds the
-/// precision: a fold closer than this to the branch point is not seen.
-const FIRST_STEP: f64 = 1e-7;
+use super::ClusterBranchProblem;
 
-/// Folds closer than this to the branch point are artefacts of starting next to a degenerate
-/// branch point, not the saddle node sought.
-const SPURIOUS: f64 = 1e-6;
+/// Step of the second difference along the null vector (unit norm).
+const SECOND_DIFFERENCE_STEP: f64 = 1e-3;
+/// Relative step of the finite-difference Jacobian of the outer Newton iteration.
+const PARAMETER_STEP: f64 = 1e-6;
+/// The outer Newton iteration stops when its step is below this (relative). The conditions
+/// carry finite-difference rounding of about 1e-10, so smaller steps are noise.
+const STEP_TOLERANCE: f64 = 1e-10;
+/// Most outer Newton iterations.
+const MAX_ITERATIONS: usize = 40;
 
 /// Why the singularity could not be located.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -31,6 +50,21 @@ pub enum SingularityError {
     /// A step of the construction failed.
     #[error("cluster singularity: {0}")]
     Failed(String),
+    /// Newton's method in the two parameters did not converge.
+    #[error(
+        "cluster singularity: no convergence after {iterations} iterations \
+         (last point first = {first}, second = {second}, residual {residual:e})"
+    )]
+    NoConvergence {
+        /// Iterations done.
+        iterations: usize,
+        /// Last value of the first parameter.
+        first: f64,
+        /// Last value of the second parameter.
+        second: f64,
+        /// Max norm of (det A, q) there.
+        residual: f64,
+    },
 }
 
 /// Where the singularity was found.
@@ -38,170 +72,192 @@ pub enum SingularityError {
 pub struct ClusterSingularity {
     /// Value of the second parameter.
     pub second: f64,
-    /// Value of the first (continued) parameter.
+    /// Value of the first parameter.
     pub first: f64,
-    /// |b_F - b_T| at the returned point.
-    pub gap: f64,
+    /// det A at the returned point: the transverse condition.
+    pub transverse_residual: f64,
+    /// q = <w, G_zz(v, v)> at the returned point: the degeneracy condition.
+    pub quadratic_coefficient: f64,
+    /// Outer Newton iterations used.
+    pub iterations: usize,
 }
 
-/// b_T(a) and the signed fold position b_T(a) + s |b_F(a) - b_T(a)|, s = +1 or -1 for the half
-/// of the unbalanced branch (along +v or -v) that holds the fold.
-#[allow(clippy::too_many_arguments)]
-fn transverse_and_fold(
-    model: &dyn Model,
+/// The two conditions at one parameter point, with what is carried to the next evaluation.
+struct Conditions<'m> {
+    model: &'m dyn Model,
     first: usize,
     second: usize,
-    p: &[f64],
-    sync: &[f64],
-    frequency: Option<f64>,
-    a: f64,
-    window: (f64, f64),
-    eps: f64,
-) -> Result<(f64, f64), SingularityError> {
-    let fail = |m: &str| SingularityError::Failed(m.to_string());
-    let field = ClusterField::new(model, Partition::new(&[1, 1]).expect("two clusters"))
-        .and_then(|f| f.with_cluster_fraction())
-        .map_err(|e| SingularityError::Failed(e.to_string()))?;
-    let mut base = p.to_vec();
-    base.push(eps);
-    base[second] = a;
-    base[first] = window.0;
-    let d = model.layout().unit_dimension;
-    let clusters: Vec<f64> = sync.iter().chain(sync.iter()).copied().collect();
-    let options = Continuation {
-        max_points: 2000,
-        ..Continuation::within(window.0, window.1)
-    };
-    // Sync in the two-cluster reduction: its branch point is the transverse bifurcation.
-    let refined = ClusterState::solve_reduced(
-        &field,
-        &clusters,
-        frequency,
-        &base,
-        &crate::equilibria::Newton::default(),
-    )
-    .map_err(|e| SingularityError::Failed(e.to_string()))?;
-    let mut problem = ClusterBranchProblem::new(field, first, base.clone(), &refined.clusters);
-    let z = problem.pack(&refined, window.0);
-    let mut up = vec![0.0; z.len()];
-    up[z.len() - 1] = 1.0;
-    let sync_branch = continue_branch(&mut problem, &z, &up, &options);
-    let branch_point = sync_branch
-        .special
-        .iter()
-        .find(|s| s.kind == SpecialKind::BranchPoint)
-        .ok_or_else(|| fail("no transverse bifurcation of sync in the window"))?;
-    let b_t = branch_point.parameter;
-    // The unbalanced branch leaves along the integrity null vector of sync, the small cluster
-    // moving (1 - eps) of it and the large one -eps, which keeps the mean field.
-    let mut at_point = base.clone();
-    at_point[first] = b_t;
-    let sync_state = ClusterState {
-        partition: Partition::synchronized(model.layout().units),
-        clusters: branch_point.state.clusters[..d].to_vec(),
-        frequency: branch_point.state.frequency,
-        residual: 0.0,
-    };
-    let v = null_vector(model, &sync_state, &at_point[..p.len()], 0)
-        .ok_or_else(|| fail("no real null vector at the branch point"))?;
-    let mut direction = vec![0.0; branch_point.z.len()];
-    for c in 0..d {
-        direction[c] = (1.0 - eps) * v[c];
-        direction[d + c] = -eps * v[c];
-    }
-    let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
-    direction.iter_mut().for_each(|x| *x /= norm);
-    // The fold lies on one half of the unbalanced branch; which half changes at the singularity,
-    // where the fold passes through the branch point. The signed distance (sign of the half)
-    // therefore changes sign there, while |b_F - b_T| only touches zero.
-    let mut best: Option<(f64, f64)> = None;
-    for sign in [1.0, -1.0] {
-        let field = ClusterField::new(model, Partition::new(&[1, 1]).expect("two clusters"))
-            .and_then(|f| f.with_cluster_fraction())
-            .map_err(|e| SingularityError::Failed(e.to_string()))?;
-        let mut problem =
-            ClusterBranchProblem::new(field, first, base.clone(), &branch_point.state.clusters);
-        let signed: Vec<f64> = direction.iter().map(|x| sign * x).collect();
-        let Some(start) =
-            step_onto_branch(&problem, &branch_point.z, &signed, FIRST_STEP, &options)
-        else {
-            continue;
-        };
-        problem.set_reference(&start);
-        let branch = continue_branch(&mut problem, &start, &signed, &options);
-        for special in &branch.special {
-            let distance = (special.parameter - b_t).abs();
-            if special.kind == SpecialKind::Fold
-                && distance > SPURIOUS
-                && best.is_none_or(|(b, _)| distance < (b - b_t).abs())
-            {
-                best = Some((special.parameter, sign));
-            }
-        }
-    }
-    let (b_f, _) = best.ok_or_else(|| fail("the unbalanced branch has no fold in the window"))?;
-    Ok((b_t, b_f))
+    p: Vec<f64>,
+    /// Sync's unit state and frequency, updated after every solve (warm start).
+    sync: (Vec<f64>, Option<f64>),
+    /// Orientation references for the null vectors (their signs are arbitrary).
+    orientation: Option<(Vec<f64>, Vec<f64>)>,
 }
 
-/// The cluster singularity of `model` near (`second_guess`, first parameter in `window`),
-/// with cluster fraction `eps` standing for the limit eps -> 0. `sync` is the unit state of the
-/// synchronized state (with its frequency) and `p` the other parameters.
-#[allow(clippy::too_many_arguments)]
+impl Conditions<'_> {
+    fn fail(message: impl std::fmt::Display) -> SingularityError {
+        SingularityError::Failed(message.to_string())
+    }
+
+    /// (det A, q) at (first, second) = (b, a).
+    fn evaluate(&mut self, b: f64, a: f64) -> Result<[f64; 2], SingularityError> {
+        let mut p = self.p.clone();
+        p[self.first] = b;
+        p[self.second] = a;
+        let units = self.model.layout().units;
+        let sync = ClusterState::solve(
+            self.model,
+            Partition::synchronized(units),
+            &self.sync.0,
+            self.sync.1,
+            &p,
+            &Newton::default(),
+        )
+        .map_err(|e| Self::fail(format!("sync at first = {b}, second = {a}: {e}")))?;
+        self.sync = (sync.clusters.clone(), sync.frequency);
+        let field = ClusterField::new(self.model, Partition::new(&[1, 1]).map_err(Self::fail)?)
+            .and_then(|f| f.with_cluster_fraction())
+            .map_err(Self::fail)?;
+        let mut base = p.clone();
+        base.push(0.0);
+        let clusters: Vec<f64> = sync
+            .clusters
+            .iter()
+            .chain(&sync.clusters)
+            .copied()
+            .collect();
+        let problem = ClusterBranchProblem::new(field, self.first, base, &clusters);
+        let two = ClusterState {
+            partition: problem.field().partition().clone(),
+            clusters,
+            frequency: sync.frequency,
+            residual: 0.0,
+        };
+        let z = problem.pack(&two, b);
+        let m = problem.unknowns();
+        let mut jacobian = DMatrix::zeros(m, m + 1);
+        problem.jacobian(&z, &mut jacobian).map_err(Self::fail)?;
+        let a_matrix = jacobian.columns(0, m).into_owned();
+        let mut lu = LuFactorization::new(m);
+        lu.matrix_mut().copy_from(&a_matrix);
+        let determinant = match lu.factor() {
+            Ok(()) => lu.determinant(),
+            Err(_) => 0.0,
+        };
+        let svd = a_matrix.svd(true, true);
+        let (index, _) = svd
+            .singular_values
+            .iter()
+            .enumerate()
+            .min_by(|x, y| x.1.total_cmp(y.1))
+            .ok_or_else(|| Self::fail("empty Jacobian"))?;
+        let mut v: Vec<f64> = svd
+            .v_t
+            .as_ref()
+            .ok_or_else(|| Self::fail("no singular vectors"))?
+            .row(index)
+            .iter()
+            .copied()
+            .collect();
+        let mut w: Vec<f64> = svd
+            .u
+            .as_ref()
+            .ok_or_else(|| Self::fail("no singular vectors"))?
+            .column(index)
+            .iter()
+            .copied()
+            .collect();
+        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+        match &self.orientation {
+            Some((v_ref, w_ref)) => {
+                if dot(&v, v_ref) < 0.0 {
+                    v.iter_mut().for_each(|x| *x = -*x);
+                }
+                if dot(&w, w_ref) < 0.0 {
+                    w.iter_mut().for_each(|x| *x = -*x);
+                }
+            }
+            None => self.orientation = Some((v.clone(), w.clone())),
+        }
+        // G_zz(v, v) by the central second difference along v (lambda not moved).
+        let h = SECOND_DIFFERENCE_STEP;
+        let mut shifted = z.clone();
+        let (mut plus, mut minus, mut centre) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        for (s, out) in [(h, &mut plus), (-h, &mut minus)] {
+            for i in 0..m {
+                shifted[i] = z[i] + s * v[i];
+            }
+            problem.residual(&shifted, out).map_err(Self::fail)?;
+        }
+        problem.residual(&z, &mut centre).map_err(Self::fail)?;
+        let second_difference: Vec<f64> = (0..m)
+            .map(|i| (plus[i] + minus[i] - 2.0 * centre[i]) / (h * h))
+            .collect();
+        Ok([determinant, dot(&w, &second_difference)])
+    }
+}
+
+/// The cluster singularity of `model` in the plane of parameters number `first` and `second`,
+/// by Newton's method from `guess` = (first, second). `sync` is the synchronized state (its
+/// unit state and frequency, used as the first guess of sync at every point) and `p` the other
+/// parameters. See the module documentation for the equations solved.
 pub fn cluster_singularity(
     model: &dyn Model,
     first: usize,
     second: usize,
     p: &[f64],
     sync: &ClusterState,
-    second_guess: f64,
-    window: (f64, f64),
-    eps: f64,
+    guess: (f64, f64),
 ) -> Result<ClusterSingularity, SingularityError> {
-    // The fold meets the branch point tangentially: |b_F - b_T| ~ c (a - a_CS)^2. Its square root
-    // is linear near the singularity, so the secant method on it converges.
-    let h = |a: f64| {
-        transverse_and_fold(
-            model,
-            first,
-            second,
-            p,
-            &sync.clusters,
-            sync.frequency,
-            a,
-            window,
-            eps,
-        )
-        .map(|(t, f)| ((f - t).abs().sqrt(), t))
+    let mut conditions = Conditions {
+        model,
+        first,
+        second,
+        p: p.to_vec(),
+        sync: (sync.clusters.clone(), sync.frequency),
+        orientation: None,
     };
-    let (mut a0, mut a1) = (second_guess - 0.004, second_guess);
-    let (mut h0, _) = h(a0)?;
-    let (mut h1, mut b) = h(a1)?;
-    for _ in 0..60 {
-        if h1 < 1e-9 || (a1 - a0).abs() < 1e-12 || h1 == h0 {
-            break;
-        }
-        let mut a2 = a1 - h1 * (a1 - a0) / (h1 - h0);
-        // Past the singularity the fold (or the branch point itself) may be gone: shorten the
-        // step until it is found again; a step below 1e-9 means converged.
-        let found = loop {
-            match h(a2) {
-                Ok(value) => break Some(value),
-                Err(_) if (a2 - a1).abs() > 1e-9 => a2 = 0.5 * (a1 + a2),
-                Err(_) => break None,
-            }
+    let (mut b, mut a) = guess;
+    let mut value = conditions.evaluate(b, a)?;
+    for iteration in 0..MAX_ITERATIONS {
+        let hb = PARAMETER_STEP * b.abs().max(1.0);
+        let ha = PARAMETER_STEP * a.abs().max(1.0);
+        let column = |conditions: &mut Conditions<'_>, db: f64, da: f64, h: f64| {
+            let plus = conditions.evaluate(b + db, a + da)?;
+            let minus = conditions.evaluate(b - db, a - da)?;
+            Ok::<_, SingularityError>([
+                (plus[0] - minus[0]) / (2.0 * h),
+                (plus[1] - minus[1]) / (2.0 * h),
+            ])
         };
-        match found {
-            Some((h2, b2)) => (a0, h0, a1, h1, b) = (a1, h1, a2, h2, b2),
-            None => {
-                h1 = 0.0;
-                break;
-            }
+        let by_b = column(&mut conditions, hb, 0.0, hb)?;
+        let by_a = column(&mut conditions, 0.0, ha, ha)?;
+        let det = by_b[0] * by_a[1] - by_a[0] * by_b[1];
+        if det == 0.0 || !det.is_finite() {
+            return Err(SingularityError::Failed(format!(
+                "singular Newton matrix at first = {b}, second = {a}: the two conditions are \
+                 not independent there"
+            )));
+        }
+        let step_b = (value[0] * by_a[1] - by_a[0] * value[1]) / det;
+        let step_a = (by_b[0] * value[1] - value[0] * by_b[1]) / det;
+        b -= step_b;
+        a -= step_a;
+        value = conditions.evaluate(b, a)?;
+        if step_b.abs().max(step_a.abs()) < STEP_TOLERANCE * b.abs().max(a.abs()).max(1.0) {
+            return Ok(ClusterSingularity {
+                second: a,
+                first: b,
+                transverse_residual: value[0],
+                quadratic_coefficient: value[1],
+                iterations: iteration + 1,
+            });
         }
     }
-    let g1 = h1 * h1;
-    Ok(ClusterSingularity {
-        second: a1,
+    Err(SingularityError::NoConvergence {
+        iterations: MAX_ITERATIONS,
         first: b,
-        gap: g1.abs(),
+        second: a,
+        residual: value[0].abs().max(value[1].abs()),
     })
 }
