@@ -200,6 +200,41 @@ fn a_nan_returning_rhs_is_reported_with_its_component() {
 }
 
 #[test]
+fn a_nan_appearing_during_rk4_names_the_plugin_call_and_the_time() {
+    // RK4 evaluates its stages unchecked and scans the new state; when that fails it replays
+    // the step checked, so the error still names the plugin call rather than just the state.
+    use clusterfold::framework::integrate::{solve, IntegrationError, Rk4, Sampling, Trajectory};
+    let model = broken("nan-late").unwrap();
+    let mut trajectory = Trajectory::default();
+    let error = solve(
+        model.as_ref(),
+        &[1.0],
+        &Rk4::new(0.01),
+        0.0,
+        2.0,
+        &[1.0, 1.0, 1.0],
+        &Sampling::EverySteps(1),
+        &mut trajectory,
+    )
+    .unwrap_err();
+    let IntegrationError::Field { time, source } = &error else {
+        panic!("expected the plugin's error, got {error}");
+    };
+    assert_eq!(
+        source,
+        &FieldError::NonFiniteOutput {
+            plugin: "broken".into(),
+            call: "rhs",
+            component: 2
+        }
+    );
+    // x_0 = exp(-t) falls below 0.5 at t = ln 2; the failing step starts within one step of it.
+    assert!((time - std::f64::consts::LN_2).abs() < 0.011, "time {time}");
+    // Every sample delivered before the failure is finite.
+    assert!(trajectory.states.iter().all(|v| v.is_finite()));
+}
+
+#[test]
 fn an_error_in_rhs_carries_the_plugins_message() {
     let model = broken("error-rhs").unwrap();
     let error = model

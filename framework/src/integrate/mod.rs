@@ -88,6 +88,18 @@ pub trait Stepper: Send {
     fn known_finite(&self) -> bool {
         false
     }
+
+    /// Called by the solve loop when the last step left a non-finite value behind: a stepper
+    /// that evaluated the field unchecked ([`VectorField::eval_unchecked`]) replays the step
+    /// with checked evaluations and returns the error of the call that produced it. `Ok` when
+    /// every call was finite (the state itself overflowed, say).
+    fn attribute_failure(
+        &self,
+        _field: &dyn VectorField,
+        _p: &[f64],
+    ) -> Result<(), IntegrationError> {
+        Ok(())
+    }
 }
 
 /// Why an integration failed.
@@ -158,6 +170,21 @@ pub(crate) fn evaluate(
 ) -> Result<(), IntegrationError> {
     field
         .eval(x, p, dx)
+        .map_err(|source| IntegrationError::Field { time: t, source })
+}
+
+/// [`evaluate`] through [`VectorField::eval_unchecked`]: for stages whose finiteness the solve
+/// loop verifies in the state, with [`Stepper::attribute_failure`] naming the call if not.
+#[inline]
+pub(crate) fn evaluate_unchecked(
+    field: &dyn VectorField,
+    x: &[f64],
+    p: &[f64],
+    t: f64,
+    dx: &mut [f64],
+) -> Result<(), IntegrationError> {
+    field
+        .eval_unchecked(x, p, dx)
         .map_err(|source| IntegrationError::Field { time: t, source })
 }
 

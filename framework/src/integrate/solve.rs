@@ -162,6 +162,7 @@ pub fn solve(
             first_non_finite(stepper.state())
         };
         if let Some((component, value)) = scan {
+            stepper.attribute_failure(field, p)?;
             return Err(IntegrationError::NonFinite {
                 time: t,
                 component,
@@ -174,6 +175,14 @@ pub fn solve(
                 observer.sample(times[next_sample], stepper.state());
             } else {
                 stepper.interpolate(field, p, ts, &mut buffer)?;
+                if let Some((component, value)) = first_non_finite(&buffer) {
+                    stepper.attribute_failure(field, p)?;
+                    return Err(IntegrationError::NonFinite {
+                        time: ts,
+                        component,
+                        value,
+                    });
+                }
                 observer.sample(times[next_sample], &buffer);
             }
             next_sample += 1;

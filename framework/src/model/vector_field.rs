@@ -21,6 +21,16 @@ pub trait VectorField: Send + Sync {
     /// `p.len() == self.parameters().len()`.
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError>;
 
+    /// The same as [`eval`](Self::eval), for a caller that validates what it computes from
+    /// `dx` itself. A field whose `eval` checks its own outputs (a loaded plugin rejecting NaN
+    /// and infinite values) may skip that check here. RK4 uses it for its stages: every stage
+    /// enters the new state with a positive weight, so a non-finite stage always shows in the
+    /// state the solve loop scans, and the step is then replayed with `eval` to name the
+    /// failing call. The default is `eval`.
+    fn eval_unchecked(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        self.eval(x, p, dx)
+    }
+
     /// Writes the Jacobian J_ij = d f_i / d x_j at (x; p) into the n x n matrix `jacobian`.
     fn jacobian(
         &self,
@@ -69,6 +79,9 @@ impl<F: VectorField + ?Sized> VectorField for &F {
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
         (**self).eval(x, p, dx)
     }
+    fn eval_unchecked(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        (**self).eval_unchecked(x, p, dx)
+    }
     fn jacobian(
         &self,
         x: &[f64],
@@ -106,6 +119,9 @@ impl<F: VectorField + ?Sized> VectorField for Box<F> {
     }
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
         (**self).eval(x, p, dx)
+    }
+    fn eval_unchecked(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        (**self).eval_unchecked(x, p, dx)
     }
     fn jacobian(
         &self,

@@ -395,6 +395,11 @@ impl VectorField for DynamicModel {
     }
 
     fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        self.eval_unchecked(x, p, dx)?;
+        self.check_finite("rhs", dx)
+    }
+
+    fn eval_unchecked(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
         call!(self, "rhs", |buffer| (self.table.rhs)(
             self.handle,
             x.as_ptr(),
@@ -402,7 +407,7 @@ impl VectorField for DynamicModel {
             dx.as_mut_ptr(),
             buffer
         ));
-        self.check_finite("rhs", dx)
+        Ok(())
     }
 
     fn jacobian(

@@ -7,7 +7,8 @@ mod fused;
 
 use super::hermite::HermiteTrack;
 use super::{
-    check_dimension, check_step, evaluate, Counters, IntegrationError, Integrator, Stepper,
+    check_dimension, check_step, evaluate, evaluate_unchecked, Counters, IntegrationError,
+    Integrator, Stepper,
 };
 use crate::model::VectorField;
 
@@ -43,15 +44,28 @@ pub(crate) struct Rk4Stages {
     k3: Vec<f64>,
     k4: Vec<f64>,
     stage: Vec<f64>,
+    /// Evaluate the stages with `eval_unchecked` (the caller scans the new state).
+    unchecked: bool,
 }
 
 impl Rk4Stages {
+    /// Stage buffers for n components, evaluating through `eval`.
     pub(crate) fn new(n: usize) -> Self {
         Self {
             k2: vec![0.0; n],
             k3: vec![0.0; n],
             k4: vec![0.0; n],
             stage: vec![0.0; n],
+            unchecked: false,
+        }
+    }
+
+    /// The same, evaluating through `eval_unchecked`: the caller must scan the state written by
+    /// [`step`](Self::step) and replay the step checked when it is not finite.
+    pub(crate) fn unchecked(n: usize) -> Self {
+        Self {
+            unchecked: true,
+            ..Self::new(n)
         }
     }
 
@@ -71,6 +85,11 @@ impl Rk4Stages {
         for i in 0..x.len() {
             self.stage[i] = x[i] + half * k1[i];
         }
+        let evaluate = if self.unchecked {
+            evaluate_unchecked
+        } else {
+            evaluate
+        };
         evaluate(field, &self.stage, p, t + half, &mut self.k2)?;
         for i in 0..x.len() {
             self.stage[i] = x[i] + half * self.k2[i];
@@ -127,7 +146,7 @@ impl Integrator for Rk4 {
         evaluate(field, x0, p, t0, &mut f)?;
         Ok(Box::new(Rk4Stepper {
             track: HermiteTrack::new(self.dt, t0, x0, f),
-            stages: Rk4Stages::new(n),
+            stages: Rk4Stages::unchecked(n),
             counters: Counters {
                 evaluations: 1,
                 ..Counters::default()
@@ -155,7 +174,9 @@ impl Stepper for Rk4Stepper {
             &track.f_previous,
             &mut track.x,
         )?;
-        evaluate(field, &track.x, p, t_next, &mut track.f)?;
+        // f(x_{n+1}) is the next step's k1: its finiteness shows in the next state, and the
+        // solve loop scans interpolated samples (which use it) too.
+        evaluate_unchecked(field, &track.x, p, t_next, &mut track.f)?;
         track.finish_step(t_next);
         self.counters.steps += 1;
         self.counters.evaluations += 4;
@@ -187,5 +208,33 @@ impl Stepper for Rk4Stepper {
 
     fn counters(&self) -> Counters {
         self.counters
+    }
+
+    fn attribute_failure(
+        &self,
+        field: &dyn VectorField,
+        p: &[f64],
+    ) -> Result<(), IntegrationError> {
+        // Replays the last step from its start with checked evaluations: k1 = f(x_n) (evaluated
+        // unchecked at the end of the previous step), the three stages, and f(x_{n+1}).
+        let track = &self.track;
+        let n = track.x.len();
+        let mut k1 = vec![0.0; n];
+        evaluate(field, &track.x_previous, p, track.t_previous, &mut k1)?;
+        let mut out = vec![0.0; n];
+        Rk4Stages::new(n).step(
+            field,
+            p,
+            track.t_previous,
+            track.t - track.t_previous,
+            &track.x_previous,
+            &k1,
+            &mut out,
+        )?;
+        if out.iter().all(|v| v.is_finite()) {
+            let mut f = vec![0.0; n];
+            evaluate(field, &out, p, track.t, &mut f)?;
+        }
+        Ok(())
     }
 }

@@ -1,7 +1,8 @@
 //! A model plugin that fails on purpose, for the host's robustness tests.
 //!
 //! The field is x_k' = -x_k on N one-dimensional units; `[model.options] fault` picks how it
-//! misbehaves: `"none"`, `"panic-rhs"`, `"nan-rhs"`, `"error-rhs"`, `"panic-create"` or
+//! misbehaves: `"none"`, `"panic-rhs"`, `"nan-rhs"`, `"nan-late"` (NaN in the last component
+//! once x_0 < 0.5, at t = ln 2 from x_0 = 1), `"error-rhs"`, `"panic-create"` or
 //! `"error-create"`.
 
 use clusterfold_framework::model::{
@@ -15,6 +16,7 @@ enum Fault {
     None,
     PanicRhs,
     NanRhs,
+    NanLate,
     ErrorRhs,
 }
 
@@ -40,6 +42,7 @@ fn create(spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
         "none" => Fault::None,
         "panic-rhs" => Fault::PanicRhs,
         "nan-rhs" => Fault::NanRhs,
+        "nan-late" => Fault::NanLate,
         "error-rhs" => Fault::ErrorRhs,
         "panic-create" => panic!("deliberate panic in create"),
         "error-create" => {
@@ -82,12 +85,12 @@ impl VectorField for Broken {
         match self.fault {
             Fault::PanicRhs => panic!("deliberate panic in rhs"),
             Fault::ErrorRhs => return Err(FieldError::Domain("deliberate error in rhs".into())),
-            Fault::NanRhs | Fault::None => {}
+            Fault::NanRhs | Fault::NanLate | Fault::None => {}
         }
         for (d, v) in dx.iter_mut().zip(x) {
             *d = -p[0] * v;
         }
-        if self.fault == Fault::NanRhs {
+        if self.fault == Fault::NanRhs || (self.fault == Fault::NanLate && x[0] < 0.5) {
             dx[dx.len() - 1] = f64::NAN;
         }
         Ok(())
