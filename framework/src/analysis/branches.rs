@@ -94,7 +94,7 @@ pub fn write(
             rows.push(row);
         }
     }
-    csv::write(&directory.join("branches.csv"), &header, &rows).map_err(write_error)?;
+    let branches_header = header;
 
     let mut header: Vec<String> = [
         "branch",
@@ -139,14 +139,23 @@ pub fn write(
             });
         }
     }
-    csv::write(
-        &directory.join("special_points.csv"),
-        &header,
-        &special_rows,
-    )
-    .map_err(write_error)?;
     let mut files = vec!["branches.csv", "special_points.csv"];
-    if plots {
+    // The tables and the diagram are independent: write them side by side (the diagram takes
+    // as long as the tables and the computation of a small atlas together).
+    let tables = || -> Result<(), AnalysisError> {
+        csv::write(&directory.join("branches.csv"), &branches_header, &rows)
+            .map_err(write_error)?;
+        csv::write(
+            &directory.join("special_points.csv"),
+            &header,
+            &special_rows,
+        )
+        .map_err(write_error)
+    };
+    let diagram = || -> Result<(), AnalysisError> {
+        if !plots {
+            return Ok(());
+        }
         let diagram: Vec<DiagramBranch> = branches
             .iter()
             .filter(|b| !b.points.is_empty())
@@ -179,7 +188,12 @@ pub fn write(
             &diagram,
             &marks,
         )
-        .map_err(write_error)?;
+        .map_err(write_error)
+    };
+    let (tables, diagram) = rayon::join(tables, diagram);
+    tables?;
+    diagram?;
+    if plots {
         files.push("bifurcation.png");
     }
     for file in &files {

@@ -1,7 +1,7 @@
 //! Pseudo-arclength continuation: tangent predictor, Newton corrector on the arclength
 //! hyperplane, adaptive steps, and detection of special points between steps.
 
-use super::detection::{bisect, events, Probe, Test};
+use super::detection::{bracketed_zero, events, Probe, Test};
 use super::{Branch, BranchPoint, ClusterBranchProblem, Continuation, SpecialPoint, StopReason};
 use crate::equilibria::Newton;
 use crate::linalg::{DMatrix, LuFactorization};
@@ -56,9 +56,12 @@ fn correct(
 ) -> Option<(Vec<f64>, usize)> {
     let m = problem.unknowns();
     let mut jacobian = DMatrix::zeros(m, m + 1);
+    // The chord method: from the tangent predictor the Jacobian hardly changes over the
+    // correction, and each one costs 2 (m + 1) residuals.
     let newton = Newton {
         tolerance: options.tolerance,
         max_iterations: 12,
+        reuse_jacobian: true,
         ..Newton::default()
     };
     let solution = newton
@@ -217,9 +220,11 @@ pub fn continue_branch(
         }
         problem.set_reference(&step.z);
         current = step;
-        ds = if iterations <= 3 {
+        // Thresholds for the chord corrector, which converges linearly: 4 iterations or
+        // fewer is an easy step.
+        ds = if iterations <= 4 {
             (ds * 1.4).min(options.max_step)
-        } else if iterations >= 8 {
+        } else if iterations >= 9 {
             (ds * 0.6).max(options.min_step)
         } else {
             ds
@@ -228,8 +233,8 @@ pub fn continue_branch(
     branch
 }
 
-/// Locates every event between two consecutive points by bisection along the secant
-/// arclength from `a`.
+/// Locates every event between two consecutive points by a bracketed zero search along the
+/// secant arclength from `a`.
 fn locate(
     problem: &ClusterBranchProblem<'_>,
     a: &Step,
@@ -245,6 +250,10 @@ fn locate(
             if theta == 0.0 {
                 return Some((a.z.clone(), a.probe.clone()));
             }
+            if theta == ds {
+                // The corrector from the same prediction on the same hyperplane gave b.
+                return Some((b.z.clone(), b.probe.clone()));
+            }
             let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
             let (z, _) = correct(problem, &predicted, &a.t, options)?;
             let (t, det) = tangent(problem, &z, &a.t).ok()?;
@@ -256,7 +265,7 @@ fn locate(
                 .map(|(_, probe)| test.value(&probe))
                 .filter(|v| v.is_finite())
         };
-        let Some(theta) = bisect(ds, options.location_tolerance, value_at) else {
+        let Some(theta) = bracketed_zero(ds, options.location_tolerance, value_at) else {
             continue;
         };
         let Some((z, probe)) = evaluate(theta) else {

@@ -1,9 +1,12 @@
 //! The atlas of cluster branches: from the synchronized state, every branch that bifurcates
 //! at its transverse points, without guesses.
 
-use super::switching::splits;
+use rayon::prelude::*;
+
+use super::switching::{splits, Split};
 use super::{
     continue_branch, step_onto_branch, Branch, ClusterBranchProblem, Continuation, SpecialKind,
+    SpecialPoint,
 };
 use crate::equilibria::ClusterState;
 use crate::model::Model;
@@ -100,51 +103,72 @@ pub fn atlas(
             seen_clusters.push(cluster);
             let mut point_parameters = base.clone();
             point_parameters[parameter] = special.parameter;
-            for split in splits(model, &special.state, &point_parameters, cluster) {
-                let Ok(field) = ClusterField::new(model, split.partition.clone()) else {
-                    continue;
-                };
-                let balanced = split.equal_pieces;
-                let signs: &[f64] = if balanced { &[1.0] } else { &[1.0, -1.0] };
-                for &sign in signs {
-                    let state = ClusterState {
-                        partition: split.partition.clone(),
-                        clusters: split.clusters.clone(),
-                        frequency: special.state.frequency,
-                        residual: 0.0,
-                    };
-                    let mut problem = ClusterBranchProblem::new(
-                        ClusterField::new(model, split.partition.clone()).expect("built above"),
-                        parameter,
-                        base.clone(),
-                        &split.clusters,
-                    );
-                    let _ = &field;
-                    let z0 = problem.pack(&state, special.parameter);
-                    let mut direction = vec![0.0; z0.len()];
-                    for (d, v) in direction.iter_mut().zip(&split.direction) {
-                        *d = sign * v;
-                    }
-                    let Some(start) = step_onto_branch(
-                        &problem,
-                        &z0,
-                        &direction,
-                        options.perturbation,
-                        &options.continuation,
-                    ) else {
-                        continue;
-                    };
-                    problem.set_reference(&start);
-                    let branch =
-                        continue_branch(&mut problem, &start, &direction, &options.continuation);
-                    branches.push(AtlasBranch {
-                        branch,
-                        parent: Some(parent),
-                        origin: Some(special.parameter),
-                    });
-                }
-            }
+            // Every split and direction is an independent branch: follow them in parallel,
+            // keeping the order (and so the output) independent of the thread count.
+            let starts: Vec<(Split, f64)> =
+                splits(model, &special.state, &point_parameters, cluster)
+                    .into_iter()
+                    .flat_map(|split| {
+                        let signs: &[f64] = if split.equal_pieces {
+                            &[1.0]
+                        } else {
+                            &[1.0, -1.0]
+                        };
+                        signs.iter().map(move |&sign| (split.clone(), sign))
+                    })
+                    .collect();
+            let born: Vec<Option<Branch>> = starts
+                .par_iter()
+                .map(|(split, sign)| {
+                    follow_split(model, parameter, &base, &special, split, *sign, options)
+                })
+                .collect();
+            branches.extend(born.into_iter().flatten().map(|branch| AtlasBranch {
+                branch,
+                parent: Some(parent),
+                origin: Some(special.parameter),
+            }));
         }
     }
     Atlas { branches }
+}
+
+/// The branch of `split` leaving the transverse point `special` along `sign` times the split's
+/// direction; `None` when no point next to the branch point converges.
+fn follow_split(
+    model: &dyn Model,
+    parameter: usize,
+    base: &[f64],
+    special: &SpecialPoint,
+    split: &Split,
+    sign: f64,
+    options: &AtlasOptions,
+) -> Option<Branch> {
+    let field = ClusterField::new(model, split.partition.clone()).ok()?;
+    let state = ClusterState {
+        partition: split.partition.clone(),
+        clusters: split.clusters.clone(),
+        frequency: special.state.frequency,
+        residual: 0.0,
+    };
+    let mut problem = ClusterBranchProblem::new(field, parameter, base.to_vec(), &split.clusters);
+    let z0 = problem.pack(&state, special.parameter);
+    let mut direction = vec![0.0; z0.len()];
+    for (d, v) in direction.iter_mut().zip(&split.direction) {
+        *d = sign * v;
+    }
+    let start = step_onto_branch(
+        &problem,
+        &z0,
+        &direction,
+        options.perturbation,
+        &options.continuation,
+    )?;
+    problem.set_reference(&start);
+    Some(continue_branch(
+        &mut problem,
+        &start,
+        &direction,
+        &options.continuation,
+    ))
 }

@@ -192,26 +192,104 @@ pub(super) fn events(a: &Probe, b: &Probe) -> Vec<Test> {
     tests
 }
 
-/// Bisection for a sign change of `f` on (0, width), to `tolerance`; `None` when `f` cannot
-/// be evaluated somewhere on the way.
-pub(super) fn bisect(
+/// A zero of `f` on (0, width), where f(0) and f(width) differ in sign, to `tolerance` in the
+/// argument; `None` when `f` cannot be evaluated somewhere on the way.
+///
+/// The Illinois variant of false position: each step takes the secant root of the bracket, and
+/// when the same end survives twice its stored value is halved, which keeps the convergence
+/// superlinear (order about 1.44) where plain false position would stall on one side. Every
+/// evaluation here is a Newton correction plus a stability computation, so the 35 or so steps
+/// of bisection from a step of 0.05 to 1e-11 become 6 to 10. A step that fails to halve the
+/// bracket twice in a row is followed by a bisection step, which bounds the worst case.
+pub(super) fn bracketed_zero(
     width: f64,
     tolerance: f64,
     mut f: impl FnMut(f64) -> Option<f64>,
 ) -> Option<f64> {
     let (mut low, mut high) = (0.0, width);
-    let sign_low = f(low)?.signum();
+    let (mut f_low, mut f_high) = (f(low)?, f(high)?);
+    if f_low == 0.0 {
+        return Some(low);
+    }
+    if f_high == 0.0 {
+        return Some(high);
+    }
+    // The end kept by the previous step (-1 low, +1 high), and how many slow steps in a row.
+    let mut kept = 0i8;
+    let mut slow = 0;
     for _ in 0..200 {
-        if high - low <= tolerance {
+        let bracket = high - low;
+        if bracket <= tolerance {
             break;
         }
-        let middle = 0.5 * (low + high);
-        let value = f(middle)?;
-        if value.signum() == sign_low {
-            low = middle;
+        let secant = (low * f_high - high * f_low) / (f_high - f_low);
+        let x = if slow >= 2 || !(secant > low && secant < high) {
+            slow = 0;
+            0.5 * (low + high)
         } else {
-            high = middle;
+            secant
+        };
+        let value = f(x)?;
+        if value == 0.0 {
+            return Some(x);
+        }
+        if value.signum() == f_low.signum() {
+            low = x;
+            f_low = value;
+            if kept == 1 {
+                f_high *= 0.5;
+            }
+            kept = 1;
+        } else {
+            high = x;
+            f_high = value;
+            if kept == -1 {
+                f_low *= 0.5;
+            }
+            kept = -1;
+        }
+        slow = if high - low > 0.5 * bracket {
+            slow + 1
+        } else {
+            0
+        };
+    }
+    Some(if f_low.abs() < f_high.abs() {
+        low
+    } else {
+        high
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bracketed_zero;
+
+    #[test]
+    fn finds_simple_zeros_to_the_tolerance_in_few_evaluations() {
+        let cases: [(&dyn Fn(f64) -> f64, f64); 4] = [
+            (&|x| x - 0.0123, 0.0123),
+            (&|x| (x - 0.03).powi(3) + 1e-3 * (x - 0.03), 0.03),
+            (&|x| (40.0 * (x - 0.049)).tanh(), 0.049),
+            (&|x| (x / 0.02).exp() - 2.0, 0.02 * std::f64::consts::LN_2),
+        ];
+        for (k, (f, root)) in cases.iter().enumerate() {
+            let mut count = 0;
+            let x = bracketed_zero(0.05, 1e-12, |x| {
+                count += 1;
+                Some(f(x))
+            })
+            .unwrap();
+            assert!((x - root).abs() < 2e-12, "case {k}: {x} vs {root}");
+            assert!(count <= 30, "case {k}: {count} evaluations");
         }
     }
-    Some(0.5 * (low + high))
+
+    #[test]
+    fn a_failing_evaluation_gives_none() {
+        assert_eq!(
+            bracketed_zero(1.0, 1e-9, |x| (x < 0.7).then_some(x - 0.8)),
+            None
+        );
+    }
 }

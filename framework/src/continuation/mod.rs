@@ -5,7 +5,7 @@
 //! adaptive steps, computing the full stability (system-orbit and integrity exponents) at every
 //! point, so a branch computed in a reduction still knows whether it is stable in the full
 //! ensemble. Changes of the unstable counts between two points are classified and located by
-//! bisection along the branch:
+//! a bracketed zero search (Illinois false position) along the branch:
 //!
 //! - [`SpecialKind::Fold`] (LP): the parameter turns, d lambda / ds changes sign;
 //! - [`SpecialKind::BranchPoint`] (BP): the bordered Jacobian's determinant changes sign while

@@ -1,7 +1,7 @@
 //! The equations continued: cluster states of a reduction, as functions of one parameter.
 
 use crate::equilibria::{ClusterStability, ClusterState, EquilibriumError, DEFAULT_TOLERANCE};
-use crate::linalg::DMatrix;
+use crate::linalg::{DMatrix, SmallVector};
 use crate::model::{FieldError, Model, VectorField};
 use crate::reduce::ClusterField;
 use crate::symmetry::phase_rotation;
@@ -22,7 +22,12 @@ pub struct ClusterBranchProblem<'a> {
     base: Vec<f64>,
     rotating: bool,
     reference: Vec<f64>,
+    /// T y_ref, the phase condition's normal.
+    reference_tangent: Vec<f64>,
 }
+
+/// Inline size of the temporaries of `residual` and `jacobian` (cluster reductions are small).
+const INLINE: usize = 16;
 
 impl<'a> ClusterBranchProblem<'a> {
     /// Continuation of `field`'s cluster states in parameter number `parameter`, the other
@@ -34,13 +39,16 @@ impl<'a> ClusterBranchProblem<'a> {
         reference: &[f64],
     ) -> Self {
         let rotating = field.symmetry().has_phase_rotation();
-        Self {
+        let mut problem = Self {
             field,
             parameter,
             base,
             rotating,
             reference: reference.to_vec(),
-        }
+            reference_tangent: vec![0.0; reference.len()],
+        };
+        problem.set_reference(reference);
+        problem
     }
 
     /// The same problem with parameter number `index` of the base point set to `value`.
@@ -97,24 +105,28 @@ impl<'a> ClusterBranchProblem<'a> {
     pub fn set_reference(&mut self, z: &[f64]) {
         let n = self.field.dimension();
         self.reference.copy_from_slice(&z[..n]);
+        phase_rotation::generator(
+            self.field.layout(),
+            &self.reference,
+            &mut self.reference_tangent,
+        );
     }
 
     /// G(z), m values.
     pub fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
         let n = self.field.dimension();
-        let p = self.parameters_at(z);
+        let mut p = SmallVector::<INLINE>::from_slice(&self.base);
+        p[self.parameter] = z[z.len() - 1];
         self.field.eval(&z[..n], &p, &mut g[..n])?;
         if self.rotating {
             let omega = z[n];
-            let layout = self.field.layout();
-            let mut tangent = vec![0.0; n];
-            phase_rotation::generator(layout, &z[..n], &mut tangent);
+            let mut tangent = SmallVector::<INLINE>::zeros(n);
+            phase_rotation::generator(self.field.layout(), &z[..n], &mut tangent);
             for i in 0..n {
                 g[i] -= omega * tangent[i];
             }
-            let mut reference_tangent = vec![0.0; n];
-            phase_rotation::generator(layout, &self.reference, &mut reference_tangent);
-            g[n] = reference_tangent
+            g[n] = self
+                .reference_tangent
                 .iter()
                 .zip(&z[..n])
                 .zip(&self.reference)
@@ -128,12 +140,13 @@ impl<'a> ClusterBranchProblem<'a> {
     pub fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
         let m = self.unknowns();
         let n = self.field.dimension();
-        let mut shifted = z.to_vec();
-        let (mut plus, mut minus) = (vec![0.0; m], vec![0.0; m]);
+        let mut shifted = SmallVector::<INLINE>::from_slice(z);
+        let mut plus = SmallVector::<INLINE>::zeros(m);
+        let mut minus = SmallVector::<INLINE>::zeros(m);
         for j in 0..=m {
             if self.rotating && j == n {
                 // dG/d omega = -T y; the phase condition does not depend on omega.
-                let mut tangent = vec![0.0; n];
+                let mut tangent = SmallVector::<INLINE>::zeros(n);
                 phase_rotation::generator(self.field.layout(), &z[..n], &mut tangent);
                 for i in 0..n {
                     out[(i, j)] = -tangent[i];

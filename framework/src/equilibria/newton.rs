@@ -12,6 +12,11 @@ pub struct Newton {
     pub max_iterations: usize,
     /// Smallest damping factor of the backtracking line search.
     pub min_damping: f64,
+    /// Keep the factored Jacobian from one iteration to the next while the residual at least
+    /// halves per step (the chord method), refreshing it when convergence slows. For correctors
+    /// started from a good prediction, where the Jacobian hardly changes over the iteration,
+    /// this saves most Jacobian evaluations; off by default.
+    pub reuse_jacobian: bool,
 }
 
 impl Default for Newton {
@@ -20,6 +25,7 @@ impl Default for Newton {
             tolerance: 1e-11,
             max_iterations: 60,
             min_damping: 1.0 / 1024.0,
+            reuse_jacobian: false,
         }
     }
 }
@@ -89,6 +95,8 @@ impl Newton {
         let mut lu = LuFactorization::new(n);
         system(&z, &mut g, None)?;
         let mut residual = max_norm(&g);
+        // Whether `lu` holds a factored Jacobian that may be used again.
+        let mut factored = false;
         for iteration in 0..self.max_iterations {
             if residual.is_finite() && residual <= self.tolerance {
                 return Ok(NewtonSolution {
@@ -97,12 +105,16 @@ impl Newton {
                     iterations: iteration,
                 });
             }
-            system(&z, &mut g, Some(lu.matrix_mut()))?;
-            if lu.factor().is_err() {
-                return Err(NewtonError::Singular {
-                    iterations: iteration,
-                    residual,
-                });
+            let fresh = !factored;
+            if fresh {
+                system(&z, &mut g, Some(lu.matrix_mut()))?;
+                if lu.factor().is_err() {
+                    return Err(NewtonError::Singular {
+                        iterations: iteration,
+                        residual,
+                    });
+                }
+                factored = self.reuse_jacobian;
             }
             step.copy_from_slice(&g);
             lu.solve_in_place(&mut step);
@@ -117,6 +129,12 @@ impl Newton {
                     Err(FieldError::Domain(_)) => f64::INFINITY,
                     Err(e) => return Err(e.into()),
                 };
+                if !fresh && !(trial_residual <= 0.5 * residual || trial_residual <= self.tolerance)
+                {
+                    // The reused Jacobian no longer contracts well: refresh it and retry.
+                    factored = false;
+                    break;
+                }
                 // Accept full steps freely near convergence (quadratic phase); otherwise
                 // require a decrease.
                 if trial_residual.is_finite()

@@ -6,7 +6,9 @@
 
 mod eigen;
 mod lu;
+mod small_vector;
 
 pub use eigen::{eigenvalues, EigenvalueFailure};
 pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
+pub use small_vector::SmallVector;

@@ -1,6 +1,7 @@
 //! Mean-coupled ensembles, written unit by unit.
 
 use super::FieldError;
+use crate::linalg::SmallVector;
 
 /// An ensemble of N identical units coupled only through a mean field:
 ///
@@ -51,14 +52,7 @@ pub trait MeanField: Send + Sync {
         let d = x.len() / weights.len().max(1);
         // Coupling quantities are small: keep them on the stack (this runs inside Newton and
         // scans, millions of times).
-        let mut stack = [0.0; 32];
-        let mut heap = Vec::new();
-        let buffers: &mut [f64] = if 2 * c <= stack.len() {
-            &mut stack[..2 * c]
-        } else {
-            heap.resize(2 * c, 0.0);
-            &mut heap
-        };
+        let mut buffers = SmallVector::<32>::zeros(2 * c);
         let (mean, single) = buffers.split_at_mut(c);
         for (unit, &w) in x.chunks_exact(d).zip(weights) {
             single.fill(0.0);

@@ -64,6 +64,9 @@ pub fn bifurcation(
             .map_err(e)?;
         chart
             .configure_mesh()
+            // Major grid lines only: minor ones clutter a diagram of many branches (and cost a
+            // large part of drawing it).
+            .max_light_lines(0)
             .x_desc(x_label)
             .y_desc(y_label)
             .label_style((FAMILY, 16))

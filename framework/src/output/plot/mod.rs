@@ -72,12 +72,14 @@ where
 
 fn image_png(pixels: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, image::ImageError> {
     let mut bytes = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut bytes).write_image(
-        pixels,
-        width,
-        height,
-        image::ColorType::Rgb8,
-    )?;
+    // Fast deflate: a diagram of flat colours compresses well anyway, and the default level
+    // made encoding a large part of a short run (a quarter of the N = 16 atlas).
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut bytes,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Sub,
+    )
+    .write_image(pixels, width, height, image::ColorType::Rgb8)?;
     Ok(bytes)
 }
 
