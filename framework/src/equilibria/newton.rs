@@ -129,8 +129,9 @@ impl Newton {
                     Err(FieldError::Domain(_)) => f64::INFINITY,
                     Err(e) => return Err(e.into()),
                 };
-                if !fresh && !(trial_residual <= 0.5 * residual || trial_residual <= self.tolerance)
-                {
+                let contracting =
+                    trial_residual <= 0.5 * residual || trial_residual <= self.tolerance;
+                if !fresh && !contracting {
                     // The reused Jacobian no longer contracts well: refresh it and retry.
                     factored = false;
                     break;
