@@ -437,3 +437,118 @@ fn two_parameter_curves_pass_through_the_one_parameter_points() {
         );
     }
 }
+
+#[test]
+fn hopf_curves_hold_the_one_parameter_hopf_points_and_end_at_bogdanov_takens() {
+    use clusterfold::framework::continuation::{special_curve, ClusterBranchProblem, MeetingKind};
+    use clusterfold::framework::continuation::{Continuation, SpecialKind};
+    // Paper Fig. 3 (c2 = 1): the balanced state of two oscillators turns unstable through a
+    // Hopf bifurcation near beta = 1.72 at alpha = -0.25.
+    let model = StuartLandau::new(2);
+    let base = |alpha: f64, beta: f64| {
+        Parameters::defaults(model.parameters())
+            .with("c2", 1.0)
+            .and_then(|p| p.with("alpha", alpha))
+            .and_then(|p| p.with("beta", beta))
+            .unwrap()
+            .values()
+            .to_vec()
+    };
+    // The Hopf point of the branch at fixed alpha through a state near beta_start.
+    let hopf = |alpha: f64, beta_start: f64, guess: &ClusterState| {
+        let p = base(alpha, beta_start);
+        let state = ClusterState::solve(
+            &model,
+            guess.partition.clone(),
+            &guess.clusters,
+            guess.frequency,
+            &p,
+            &Newton::default(),
+        )
+        .unwrap();
+        let field = ClusterField::new(&model, state.partition.clone()).unwrap();
+        let mut problem = ClusterBranchProblem::new(field, 2, p.clone(), &state.clusters);
+        let z = problem.pack(&state, beta_start);
+        let mut down = vec![0.0; z.len()];
+        down[z.len() - 1] = -1.0;
+        let options = Continuation::within(beta_start - 0.5, beta_start + 0.01);
+        let branch = clusterfold::framework::continuation::continue_branch(
+            &mut problem,
+            &z,
+            &down,
+            &options,
+        );
+        let point = branch
+            .special
+            .into_iter()
+            .find(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
+            .expect("a Hopf point on the branch");
+        (point, p)
+    };
+    let guess = model.named_state("balanced", &base(-0.25, 2.0)).unwrap();
+    let guess = ClusterState {
+        partition: guess.partition,
+        clusters: guess.clusters,
+        frequency: guess.frequency,
+        residual: 0.0,
+    };
+    let (start, p) = hopf(-0.25, 2.0, &guess);
+    assert!(
+        (start.parameter - 1.7181).abs() < 1e-3,
+        "{}",
+        start.parameter
+    );
+    let field = ClusterField::new(&model, start.state.partition.clone()).unwrap();
+    let problem = ClusterBranchProblem::new(field, 2, p, &start.state.clusters);
+    let curve = special_curve(&problem, &start, 1, [(1.0, 2.4), (-1.5, 0.8)], 0.01, 400).unwrap();
+    assert!(curve.points.len() > 50, "{} points", curve.points.len());
+    // Independent check: at three values of alpha along the curve, one-parameter continuation
+    // from the curve's state (moved 0.05 up in beta) finds a Hopf point where the curve is.
+    for &i in &[
+        curve.points.len() / 5,
+        curve.points.len() / 2,
+        4 * curve.points.len() / 5,
+    ] {
+        let (beta, alpha) = curve.points[i];
+        let (found, _) = hopf(alpha, beta + 0.05, &curve.states[i]);
+        assert!(
+            (found.parameter - beta).abs() < 1e-6,
+            "alpha {alpha}: the curve has beta {beta}, continuation {}",
+            found.parameter
+        );
+    }
+    // The curve ends in a Bogdanov-Takens point: a double zero of the system-orbit exponents.
+    let bt = curve
+        .meetings
+        .iter()
+        .find(|m| m.kind == MeetingKind::BogdanovTakens)
+        .expect("a Bogdanov-Takens point");
+    let stability = bt
+        .state
+        .stability(
+            &ClusterField::new(&model, bt.state.partition.clone()).unwrap(),
+            &base(bt.second, bt.first),
+            DEFAULT_TOLERANCE,
+        )
+        .unwrap();
+    let mut sizes: Vec<f64> = stability
+        .system_orbit
+        .eigenvalues
+        .iter()
+        .map(|z| z.norm())
+        .collect();
+    sizes.sort_by(f64::total_cmp);
+    // A double zero moves like the square root of a perturbation: 1e-3 in the eigenvalues is
+    // about 1e-6 in the parameters (the curve's test function carries a difference error of
+    // about 1e-9).
+    assert!(
+        sizes[0] < 1e-3 && sizes[1] < 1e-3,
+        "{:?}",
+        stability.system_orbit
+    );
+    assert!(sizes[2] > 0.1, "{:?}", stability.system_orbit);
+    eprintln!(
+        "BT at beta {}, alpha {}; |exponents| {sizes:?}",
+        bt.first, bt.second
+    );
+}

@@ -12,7 +12,7 @@ use crate::continuation::{continue_branch, special_curve, ClusterBranchProblem, 
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv::{self, Cell};
-use crate::output::plot::{self, DiagramBranch};
+use crate::output::plot::{self, DiagramBranch, DiagramMark};
 use crate::reduce::ClusterField;
 
 /// A continuation ready to run.
@@ -151,8 +151,18 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
         let problem = ClusterBranchProblem::new(field, plan.parameter, p.to_vec(), &start.clusters);
         let mut curves = Vec::new();
+        // Both directions of a branch may reach the same point: continue each point once.
+        let mut continued: Vec<(&'static str, f64)> = Vec::new();
         for branch in &computed {
             for point in &branch.special {
+                let label = point.kind.label();
+                if continued
+                    .iter()
+                    .any(|&(l, at)| l == label && (at - point.parameter).abs() < 1e-8)
+                {
+                    continue;
+                }
+                continued.push((label, point.parameter));
                 let problem = ClusterBranchProblem::new(
                     problem.field().clone(),
                     plan.parameter,
@@ -172,22 +182,47 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             }
         }
         let second_name = section.second_parameter.as_deref().unwrap_or_default();
+        let d = model.layout().unit_dimension;
+        let clusters = start.partition.clusters();
+        let mut state_header = Vec::new();
+        for c in 0..clusters {
+            for name in &model.layout().component_names {
+                state_header.push(format!("{name} (cluster {})", c + 1));
+            }
+        }
+        state_header.push("frequency".to_string());
+        let state_cells = |state: &ClusterState| {
+            let mut cells: Vec<Cell> = (0..clusters * d)
+                .map(|i| {
+                    state
+                        .clusters
+                        .get(i)
+                        .map_or(Cell::Empty, |&v| Cell::Number(v))
+                })
+                .collect();
+            cells.push(state.frequency.map_or(Cell::Empty, Cell::Number));
+            cells
+        };
         let rows: Vec<Vec<Cell>> = curves
             .iter()
             .enumerate()
             .flat_map(|(c, curve)| {
-                curve.points.iter().enumerate().map(move |(i, &(a, b))| {
-                    vec![
-                        Cell::Integer(c as i64),
-                        Cell::Text(curve.kind.label().to_string()),
-                        Cell::Integer(i as i64),
-                        Cell::Number(a),
-                        Cell::Number(b),
-                    ]
-                })
+                curve.points.iter().zip(&curve.states).enumerate().map(
+                    move |(i, (&(a, b), state))| {
+                        let mut row = vec![
+                            Cell::Integer(c as i64),
+                            Cell::Text(curve.kind.label().to_string()),
+                            Cell::Integer(i as i64),
+                            Cell::Number(a),
+                            Cell::Number(b),
+                        ];
+                        row.extend(state_cells(state));
+                        row
+                    },
+                )
             })
             .collect();
-        let header: Vec<String> = [
+        let mut header: Vec<String> = [
             "curve",
             "kind",
             "point",
@@ -197,13 +232,57 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         .iter()
         .map(|s| s.to_string())
         .collect();
+        header.extend(state_header.iter().cloned());
         let write = |source| AnalysisError::Output {
             analysis: context.name.to_string(),
             source,
         };
         csv::write(&context.directory.join("curves.csv"), &header, &rows).map_err(write)?;
         record.file("curves.csv");
+        let mut header: Vec<String> = [
+            "curve",
+            "kind",
+            "meeting",
+            section.parameter.as_str(),
+            second_name,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        header.extend(state_header.iter().cloned());
+        let meeting_rows: Vec<Vec<Cell>> = curves
+            .iter()
+            .enumerate()
+            .flat_map(|(c, curve)| {
+                curve.meetings.iter().map(move |meeting| {
+                    let mut row = vec![
+                        Cell::Integer(c as i64),
+                        Cell::Text(curve.kind.label().to_string()),
+                        Cell::Text(meeting.kind.label().to_string()),
+                        Cell::Number(meeting.first),
+                        Cell::Number(meeting.second),
+                    ];
+                    row.extend(state_cells(&meeting.state));
+                    row
+                })
+            })
+            .collect();
+        csv::write(
+            &context.directory.join("codimension_two.csv"),
+            &header,
+            &meeting_rows,
+        )
+        .map_err(write)?;
+        record.file("codimension_two.csv");
         if context.options.plots && !curves.is_empty() {
+            let marks: Vec<DiagramMark> = curves
+                .iter()
+                .flat_map(|c| &c.meetings)
+                .map(|m| DiagramMark {
+                    label: m.kind.label().to_string(),
+                    at: (m.first, m.second),
+                })
+                .collect();
             let diagram: Vec<DiagramBranch> = curves
                 .iter()
                 .map(|c| DiagramBranch {
@@ -220,7 +299,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 ),
                 (&section.parameter, second_name),
                 &diagram,
-                &[],
+                &marks,
             )
             .map_err(write)?;
             record.file("curves.png");

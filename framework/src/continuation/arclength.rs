@@ -245,7 +245,7 @@ fn locate(
     found: &mut Vec<SpecialPoint>,
 ) {
     let mut located = Vec::new();
-    for test in events(&a.probe, &b.probe) {
+    for test in events(&a.probe, &b.probe, false) {
         let evaluate = |theta: f64| -> Option<(Vec<f64>, Probe)> {
             if theta == 0.0 {
                 return Some((a.z.clone(), a.probe.clone()));

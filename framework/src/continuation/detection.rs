@@ -76,6 +76,9 @@ pub(super) enum Test {
     BranchPoint,
     /// Real part of the k-th complex pair of system-orbit exponents.
     Hopf(usize),
+    /// The k-th real system-orbit exponent. Along branches folds and branch points are told
+    /// by the tangent instead; curves of special points use it.
+    RealSystemOrbit(usize),
     /// Real part of the k-th real (or complex) integrity exponent of a cluster.
     Transverse {
         cluster: usize,
@@ -91,6 +94,10 @@ impl Test {
             Test::Fold => probe.fold,
             Test::BranchPoint => probe.bordered,
             Test::Hopf(k) => real_parts(&probe.system_orbit, true)
+                .get(k)
+                .copied()
+                .unwrap_or(f64::NAN),
+            Test::RealSystemOrbit(k) => real_parts(&probe.system_orbit, false)
                 .get(k)
                 .copied()
                 .unwrap_or(f64::NAN),
@@ -110,7 +117,7 @@ impl Test {
     /// The special point this test's zero is, given the probe there.
     pub(super) fn kind(&self, probe: &Probe) -> Option<SpecialKind> {
         match *self {
-            Test::Fold => Some(SpecialKind::Fold),
+            Test::Fold | Test::RealSystemOrbit(_) => Some(SpecialKind::Fold),
             Test::BranchPoint => Some(SpecialKind::BranchPoint),
             Test::Hopf(k) => {
                 // The crossing pair must still be complex where it crosses: a pair that turned
@@ -155,9 +162,17 @@ impl Test {
     }
 }
 
-/// The tests whose sign changes between two consecutive probes.
-pub(super) fn events(a: &Probe, b: &Probe) -> Vec<Test> {
+/// The tests whose sign changes between two consecutive probes; with `real_system_orbit`
+/// also crossings of real system-orbit exponents.
+pub(super) fn events(a: &Probe, b: &Probe, real_system_orbit: bool) -> Vec<Test> {
     let mut tests = Vec::new();
+    if real_system_orbit {
+        let (ra, rb) = (
+            unstable(&real_parts(&a.system_orbit, false)),
+            unstable(&real_parts(&b.system_orbit, false)),
+        );
+        tests.extend((ra.min(rb)..ra.max(rb)).map(Test::RealSystemOrbit));
+    }
     let fold = a.fold.signum() != b.fold.signum();
     if fold {
         tests.push(Test::Fold);

@@ -25,7 +25,7 @@ pub mod switching;
 
 pub use arclength::{continue_branch, step_onto_branch};
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
-pub use curve::{special_curve, SpecialCurve};
+pub use curve::{special_curve, CurveMeeting, MeetingKind, SpecialCurve};
 pub use problem::ClusterBranchProblem;
 pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
 

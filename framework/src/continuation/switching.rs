@@ -13,7 +13,7 @@ use crate::equilibria::{ClusterState, DEFAULT_TOLERANCE};
 use crate::exponents::integrity_matrix;
 use crate::linalg::{eigenvalues, DMatrix};
 use crate::model::Model;
-use crate::symmetry::Partition;
+use crate::symmetry::{phase_rotation, Partition};
 
 /// A starting point of a branch in a finer partition.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,10 +49,7 @@ pub(super) fn null_vector(
     )
     .ok()?;
     if let Some(omega) = state.frequency {
-        for &o in &model.layout().complex_offsets {
-            a[(o, o + 1)] += omega;
-            a[(o + 1, o)] -= omega;
-        }
+        phase_rotation::co_rotate(model.layout(), omega, &mut a);
     }
     // The eigenvalue closest to zero must be real.
     let values = eigenvalues(&a).ok()?;

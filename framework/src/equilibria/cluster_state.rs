@@ -2,14 +2,12 @@
 
 use serde::Serialize;
 
-use super::{
-    rotation_generator, Equilibrium, EquilibriumError, Newton, RelativeEquilibrium, Spectrum,
-};
+use super::{Equilibrium, EquilibriumError, Newton, RelativeEquilibrium, Spectrum};
 use crate::exponents::{integrity_matrix, IntegrityRoute};
 use crate::linalg::{eigenvalues, DMatrix};
 use crate::model::Model;
 use crate::reduce::ClusterField;
-use crate::symmetry::Partition;
+use crate::symmetry::{phase_rotation, Partition};
 
 /// A cluster state: units in each cluster of `partition` share one value; for models with the
 /// phase rotation a relative equilibrium rotating at `frequency`, otherwise an equilibrium.
@@ -188,24 +186,15 @@ impl ClusterState {
         field.jacobian(&self.clusters, p, &mut jacobian)?;
         let omega = self.frequency.unwrap_or(0.0);
         if self.frequency.is_some() {
-            jacobian -= rotation_generator(field) * omega;
+            phase_rotation::co_rotate(field.layout(), omega, &mut jacobian);
         }
         let mut system_orbit = Spectrum::new(eigenvalues(&jacobian)?);
         let neutral =
             Spectrum::new(system_orbit.remove_neutral(field.symmetry().continuous_dimension()));
         let unstable_reduced = system_orbit.unstable(tolerance);
 
-        let d = model.layout().unit_dimension;
         let weights = field.weights(p);
         let q = field.model_parameters(p);
-        let unit_rotation = {
-            let mut t = DMatrix::zeros(d, d);
-            for &o in &model.layout().complex_offsets {
-                t[(o, o + 1)] = -1.0;
-                t[(o + 1, o)] = 1.0;
-            }
-            t
-        };
         let mut integrity = Vec::new();
         for (cluster, &size) in self.partition.sizes().iter().enumerate() {
             if size < 2 {
@@ -214,7 +203,7 @@ impl ClusterState {
             let (mut a, route) =
                 integrity_matrix(model, &self.partition, &weights, &self.clusters, q, cluster)?;
             if self.frequency.is_some() {
-                a -= &unit_rotation * omega;
+                phase_rotation::co_rotate(model.layout(), omega, &mut a);
             }
             let exponents = Spectrum::new(eigenvalues(&a)?);
             let multiplicity = size - 1;

@@ -4,11 +4,15 @@
 //! work (nalgebra for small matrices, faer for large ones) is decided here, by size, and can
 //! change without touching any caller.
 
+mod bialternate;
 mod eigen;
 mod lu;
+mod quotient;
 mod small_vector;
 
+pub use bialternate::bialternate_sum;
 pub use eigen::{eigenvalues, EigenvalueFailure};
 pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
+pub use quotient::quotient_by_null_direction;
 pub use small_vector::SmallVector;

@@ -6,6 +6,7 @@
 use nalgebra::DMatrix;
 
 use super::{FieldError, VectorField};
+use crate::linalg::SmallVector;
 
 /// Dimensions up to this use stack buffers.
 const SMALL: usize = 32;
@@ -24,16 +25,24 @@ pub fn jacobian<F: VectorField + ?Sized>(
     p: &[f64],
     out: &mut DMatrix<f64>,
 ) -> Result<(), FieldError> {
+    jacobian_with_step(field, x, p, CUBE_ROOT_EPSILON, out)
+}
+
+/// The same with h_j = `relative_step` * max(1, |x_j|). A Jacobian that is differentiated
+/// once more (inside a test function continued by Newton's method) wants a larger step than
+/// eps^(1/3): its rounding error eps/h is noise to the outer iteration, while the truncation
+/// error h^2 f'''/6 varies smoothly (and vanishes for fields quadratic in the state).
+pub fn jacobian_with_step<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    relative_step: f64,
+    out: &mut DMatrix<f64>,
+) -> Result<(), FieldError> {
     let n = field.dimension();
+    let step = |value: f64| relative_step * value.abs().max(1.0);
     // Small systems (reduced fields, scans) work on the stack.
-    let mut stack = [0.0; 3 * SMALL];
-    let mut heap = Vec::new();
-    let buffers: &mut [f64] = if n <= SMALL {
-        &mut stack[..3 * n]
-    } else {
-        heap.resize(3 * n, 0.0);
-        &mut heap
-    };
+    let mut buffers = SmallVector::<{ 3 * SMALL }>::zeros(3 * n);
     let (shifted, rest) = buffers.split_at_mut(n);
     let (plus, minus) = rest.split_at_mut(n);
     shifted.copy_from_slice(x);

@@ -1,5 +1,6 @@
 //! The phase rotation S^1 acting on complex coordinates: W -> e^{i phi} W.
 
+use crate::linalg::DMatrix;
 use crate::model::StateLayout;
 
 /// Rotates every complex coordinate of the layout by the angle `phi`, in place.
@@ -10,6 +11,21 @@ pub fn rotate(layout: &StateLayout, phi: f64, x: &mut [f64]) {
             let (re, im) = (unit[o], unit[o + 1]);
             unit[o] = c * re - s * im;
             unit[o + 1] = s * re + c * im;
+        }
+    }
+}
+
+/// Subtracts omega T from `matrix`, a linear map on states of `layout`'s units (any number of
+/// them: `matrix` is (units d) x (units d)). A Jacobian J becomes J - omega T, the
+/// linearisation in the frame rotating with frequency omega, where a relative equilibrium is
+/// an equilibrium.
+pub fn co_rotate(layout: &StateLayout, omega: f64, matrix: &mut DMatrix<f64>) {
+    let d = layout.unit_dimension;
+    for unit in 0..matrix.nrows() / d {
+        for &o in &layout.complex_offsets {
+            let i = unit * d + o;
+            matrix[(i, i + 1)] += omega;
+            matrix[(i + 1, i)] -= omega;
         }
     }
 }
