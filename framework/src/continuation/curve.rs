@@ -529,11 +529,13 @@ fn follow(
             let dot = previous.0 * this.0 + previous.1 * this.1;
             dot < -0.5 * previous.0.hypot(previous.1) * this.0.hypot(this.1)
         };
-        if retraced {
+        // Past a Bogdanov-Takens point the test function holds on a neutral-saddle curve, not
+        // a Hopf curve: end at the last Hopf point.
+        if retraced || ended {
             break;
         }
         points.push(next.z.clone());
-        if !inside || ended {
+        if !inside {
             break;
         }
         current = next;
