@@ -190,15 +190,17 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     csv::write(
         &directory.join("final_state.csv"),
         &header,
-        (0..layout.units).map(|k| {
-            let mut row = vec![Cell::Integer(k as i64)];
-            row.extend(
-                final_state[k * d..(k + 1) * d]
-                    .iter()
-                    .map(|&v| Cell::Number(v)),
-            );
-            row
-        }),
+        &(0..layout.units)
+            .map(|k| {
+                let mut row = vec![Cell::Integer(k as i64)];
+                row.extend(
+                    final_state[k * d..(k + 1) * d]
+                        .iter()
+                        .map(|&v| Cell::Number(v)),
+                );
+                row
+            })
+            .collect::<Vec<_>>(),
     )
     .map_err(write)?;
     record.file("final_state.csv");

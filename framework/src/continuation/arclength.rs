@@ -47,21 +47,23 @@ fn tangent(
     Ok((t, determinant))
 }
 
-/// Newton on G(w) = 0, t . (w - predicted) = 0 from the predicted point.
+/// Newton on G(w) = 0, t . (w - predicted) = 0 from the predicted point (the chord method
+/// with `chord`).
 fn correct(
     problem: &ClusterBranchProblem<'_>,
     predicted: &[f64],
     t: &[f64],
     options: &Continuation,
+    chord: bool,
 ) -> Option<(Vec<f64>, usize)> {
     let m = problem.unknowns();
     let mut jacobian = DMatrix::zeros(m, m + 1);
-    // The chord method: from the tangent predictor the Jacobian hardly changes over the
-    // correction, and each one costs 2 (m + 1) residuals.
+    // With `chord`, the chord method: from the tangent predictor the Jacobian hardly changes
+    // over the correction, and each one costs 2 (m + 1) residuals.
     let newton = Newton {
         tolerance: options.tolerance,
         max_iterations: 12,
-        reuse_jacobian: true,
+        reuse_jacobian: chord,
         ..Newton::default()
     };
     let solution = newton
@@ -173,7 +175,7 @@ pub fn continue_branch(
             .zip(&current.t)
             .map(|(z, t)| z + ds * t)
             .collect();
-        let Some((z, iterations)) = correct(problem, &predicted, &current.t, options) else {
+        let Some((z, iterations)) = correct(problem, &predicted, &current.t, options, true) else {
             ds *= 0.5;
             if ds < options.min_step {
                 branch.stop = StopReason::StepTooSmall;
@@ -255,7 +257,7 @@ fn locate(
                 return Some((b.z.clone(), b.probe.clone()));
             }
             let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-            let (z, _) = correct(problem, &predicted, &a.t, options)?;
+            let (z, _) = correct(problem, &predicted, &a.t, options, true)?;
             let (t, det) = tangent(problem, &z, &a.t).ok()?;
             let probe = probe(problem, &z, &t, det).ok()?;
             Some((z, probe))
@@ -312,5 +314,5 @@ pub fn step_onto_branch(
     options: &Continuation,
 ) -> Option<Vec<f64>> {
     let predicted: Vec<f64> = z0.iter().zip(direction).map(|(z, t)| z + h * t).collect();
-    correct(problem, &predicted, direction, options).map(|(z, _)| z)
+    correct(problem, &predicted, direction, options, false).map(|(z, _)| z)
 }

@@ -3,6 +3,8 @@
 use std::io::Write;
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use super::{atomic, OutputError};
 
 /// One cell of a table.
@@ -18,39 +20,62 @@ pub enum Cell {
     Empty,
 }
 
-impl std::fmt::Display for Cell {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl Cell {
+    /// Appends the cell's text to `out`.
+    pub fn write_to(&self, out: &mut Vec<u8>) {
         match self {
-            Cell::Number(x) if x.is_finite() => f.write_str(ryu::Buffer::new().format_finite(*x)),
-            Cell::Number(x) => write!(f, "{x:?}"),
-            Cell::Integer(i) => write!(f, "{i}"),
-            Cell::Text(s) if s.contains([',', '"', '\n']) => {
-                write!(f, "\"{}\"", s.replace('"', "\"\""))
+            Cell::Number(x) if x.is_finite() => {
+                out.extend_from_slice(ryu::Buffer::new().format_finite(*x).as_bytes())
             }
-            Cell::Text(s) => f.write_str(s),
-            Cell::Empty => Ok(()),
+            Cell::Number(x) => out.extend_from_slice(format!("{x:?}").as_bytes()),
+            Cell::Integer(i) => out.extend_from_slice(itoa::Buffer::new().format(*i).as_bytes()),
+            Cell::Text(s) if s.contains([',', '"', '\n']) => {
+                out.push(b'"');
+                out.extend_from_slice(s.replace('"', "\"\"").as_bytes());
+                out.push(b'"');
+            }
+            Cell::Text(s) => out.extend_from_slice(s.as_bytes()),
+            Cell::Empty => {}
         }
     }
 }
 
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut bytes = Vec::new();
+        self.write_to(&mut bytes);
+        f.write_str(std::str::from_utf8(&bytes).expect("cells are written as UTF-8"))
+    }
+}
+
+/// Rows formatted per block, in parallel: a scan's table has 10^5 rows and more.
+const BLOCK: usize = 4096;
+
 /// Writes `header` and `rows` to `path` atomically.
-pub fn write<I, R>(path: &Path, header: &[String], rows: I) -> Result<(), OutputError>
+pub fn write<R>(path: &Path, header: &[String], rows: &[R]) -> Result<(), OutputError>
 where
-    I: IntoIterator<Item = R>,
-    R: AsRef<[Cell]>,
+    R: AsRef<[Cell]> + Sync,
 {
+    let blocks: Vec<Vec<u8>> = rows
+        .par_chunks(BLOCK)
+        .map(|block| {
+            let mut out = Vec::with_capacity(block.len() * 64);
+            for row in block {
+                for (i, cell) in row.as_ref().iter().enumerate() {
+                    if i > 0 {
+                        out.push(b',');
+                    }
+                    cell.write_to(&mut out);
+                }
+                out.push(b'\n');
+            }
+            out
+        })
+        .collect();
     atomic::write(path, |w| {
         writeln!(w, "{}", header.join(","))?;
-        for row in rows {
-            let mut first = true;
-            for cell in row.as_ref() {
-                if !first {
-                    w.write_all(b",")?;
-                }
-                first = false;
-                write!(w, "{cell}")?;
-            }
-            w.write_all(b"\n")?;
+        for block in &blocks {
+            w.write_all(block)?;
         }
         Ok(())
     })
