@@ -552,3 +552,21 @@ fn hopf_curves_hold_the_one_parameter_hopf_points_and_end_at_bogdanov_takens() {
         bt.first, bt.second
     );
 }
+
+#[test]
+fn the_atlas_of_sixty_four_units_has_every_two_cluster_partition_in_both_directions() {
+    // The most unbalanced branches (63-1, 62-2) start closest to a degenerate branch point;
+    // a corrector change once lost them while N = 16 still came out whole.
+    let model = StuartLandau::new(64);
+    let atlas = compute(&model, -4.0, -0.8, 2);
+    for small in 1..=32usize {
+        let label = format!("{}-{small}", 64 - small);
+        let count = atlas
+            .branches
+            .iter()
+            .filter(|b| b.branch.points[0].state.partition.label() == label)
+            .count();
+        let expected = if small == 32 { 1 } else { 2 };
+        assert_eq!(count, expected, "branches of {label}");
+    }
+}
