@@ -12,16 +12,40 @@ const MERGED: f64 = 1e-4;
 /// Special points with clusters closer than this are junctions with a more symmetric branch.
 const JUNCTION: f64 = 1e-3;
 
+/// m equations G(z) = 0 in m + 1 unknowns, whose solutions form a curve: a branch of cluster
+/// states (z = (y, omega, lambda)), or a curve of special points in two parameters. The
+/// tangent predictor and the corrector below serve both.
+pub(super) trait CurveEquations {
+    /// m, the number of equations.
+    fn equations(&self) -> usize;
+    /// G(z), m values.
+    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError>;
+    /// dG/dz, an m x (m + 1) matrix.
+    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError>;
+}
+
+impl CurveEquations for ClusterBranchProblem<'_> {
+    fn equations(&self) -> usize {
+        self.unknowns()
+    }
+    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
+        ClusterBranchProblem::residual(self, z, g)
+    }
+    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        ClusterBranchProblem::jacobian(self, z, out)
+    }
+}
+
 /// The unit tangent t with [dG; previous^T] t = [0; 1] at z, and the determinant of that
 /// bordered matrix.
-fn tangent(
-    problem: &ClusterBranchProblem<'_>,
+pub(super) fn tangent<S: CurveEquations + ?Sized>(
+    system: &S,
     z: &[f64],
     previous: &[f64],
 ) -> Result<(Vec<f64>, f64), FieldError> {
-    let m = problem.unknowns();
+    let m = system.equations();
     let mut jacobian = DMatrix::zeros(m, m + 1);
-    problem.jacobian(z, &mut jacobian)?;
+    system.jacobian(z, &mut jacobian)?;
     let mut lu = LuFactorization::new(m + 1);
     {
         let a = lu.matrix_mut();
@@ -47,28 +71,27 @@ fn tangent(
     Ok((t, determinant))
 }
 
-/// Newton on G(w) = 0, t . (w - predicted) = 0 from the predicted point (the chord method
-/// with `chord`).
-fn correct(
-    problem: &ClusterBranchProblem<'_>,
+/// Newton on G(w) = 0, t . (w - predicted) = 0 from the predicted point, to `tolerance` (the
+/// chord method with `chord`: from the tangent predictor the Jacobian hardly changes over the
+/// correction, and each one costs 2 (m + 1) residuals).
+pub(super) fn correct<S: CurveEquations + ?Sized>(
+    system: &S,
     predicted: &[f64],
     t: &[f64],
-    options: &Continuation,
+    tolerance: f64,
     chord: bool,
 ) -> Option<(Vec<f64>, usize)> {
-    let m = problem.unknowns();
+    let m = system.equations();
     let mut jacobian = DMatrix::zeros(m, m + 1);
-    // With `chord`, the chord method: from the tangent predictor the Jacobian hardly changes
-    // over the correction, and each one costs 2 (m + 1) residuals.
     let newton = Newton {
-        tolerance: options.tolerance,
+        tolerance,
         max_iterations: 12,
         reuse_jacobian: chord,
         ..Newton::default()
     };
     let solution = newton
         .solve(predicted, |w, g, full| {
-            problem.residual(w, &mut g[..m])?;
+            system.residual(w, &mut g[..m])?;
             g[m] = t
                 .iter()
                 .zip(w)
@@ -76,7 +99,7 @@ fn correct(
                 .map(|((a, b), c)| a * (b - c))
                 .sum();
             if let Some(full) = full {
-                problem.jacobian(w, &mut jacobian)?;
+                system.jacobian(w, &mut jacobian)?;
                 for j in 0..=m {
                     for i in 0..m {
                         full[(i, j)] = jacobian[(i, j)];
@@ -175,7 +198,9 @@ pub fn continue_branch(
             .zip(&current.t)
             .map(|(z, t)| z + ds * t)
             .collect();
-        let Some((z, iterations)) = correct(problem, &predicted, &current.t, options, true) else {
+        let Some((z, iterations)) =
+            correct(problem, &predicted, &current.t, options.tolerance, true)
+        else {
             ds *= 0.5;
             if ds < options.min_step {
                 branch.stop = StopReason::StepTooSmall;
@@ -257,7 +282,7 @@ fn locate(
                 return Some((b.z.clone(), b.probe.clone()));
             }
             let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-            let (z, _) = correct(problem, &predicted, &a.t, options, true)?;
+            let (z, _) = correct(problem, &predicted, &a.t, options.tolerance, true)?;
             let (t, det) = tangent(problem, &z, &a.t).ok()?;
             let probe = probe(problem, &z, &t, det).ok()?;
             Some((z, probe))
@@ -314,5 +339,5 @@ pub fn step_onto_branch(
     options: &Continuation,
 ) -> Option<Vec<f64>> {
     let predicted: Vec<f64> = z0.iter().zip(direction).map(|(z, t)| z + h * t).collect();
-    correct(problem, &predicted, direction, options, false).map(|(z, _)| z)
+    correct(problem, &predicted, direction, options.tolerance, false).map(|(z, _)| z)
 }

@@ -31,11 +31,14 @@
 
 use serde::Serialize;
 
+use super::arclength::{correct, tangent, CurveEquations};
 use super::detection::{bracketed_zero, events, Probe, Test};
 use super::{ClusterBranchProblem, SpecialKind, SpecialPoint};
-use crate::equilibria::{ClusterStability, ClusterState, Newton};
+use crate::equilibria::{ClusterStability, ClusterState};
 use crate::exponents::integrity_matrix;
-use crate::linalg::{bialternate_sum, quotient_by_null_direction, DMatrix, LuFactorization};
+use crate::linalg::{
+    bialternate_sum, null_vectors, quotient_by_null_direction, DMatrix, LuFactorization,
+};
 use crate::model::{finite_difference, FieldError, Model as _};
 use crate::symmetry::phase_rotation;
 
@@ -257,69 +260,6 @@ impl Extended<'_, '_> {
         Ok(())
     }
 
-    /// The unit tangent of the curve at Z, oriented along `previous`.
-    fn tangent(&self, big: &[f64], previous: &[f64]) -> Option<Vec<f64>> {
-        let n = big.len();
-        let rows = n - 1;
-        let mut jacobian = DMatrix::zeros(rows, n);
-        self.jacobian(big, &mut jacobian).ok()?;
-        let mut lu = LuFactorization::new(n);
-        {
-            let a = lu.matrix_mut();
-            for j in 0..n {
-                for i in 0..rows {
-                    a[(i, j)] = jacobian[(i, j)];
-                }
-                a[(rows, j)] = previous[j];
-            }
-        }
-        lu.factor().ok()?;
-        let mut t = vec![0.0; n];
-        t[rows] = 1.0;
-        lu.solve_in_place(&mut t);
-        let norm = t.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let sign = if t.iter().zip(previous).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        Some(t.iter().map(|v| sign * v / norm).collect())
-    }
-
-    /// Newton on the extended system and t . (W - predicted) = 0.
-    fn correct(&self, predicted: &[f64], t: &[f64]) -> Option<(Vec<f64>, usize)> {
-        let n = predicted.len();
-        let rows = n - 1;
-        let newton = Newton {
-            tolerance: 1e-10,
-            max_iterations: 12,
-            ..Newton::default()
-        };
-        let mut inner = DMatrix::zeros(rows, n);
-        let solution = newton
-            .solve(predicted, |w, g, full| {
-                self.residual(w, &mut g[..rows])?;
-                g[rows] = t
-                    .iter()
-                    .zip(w)
-                    .zip(predicted)
-                    .map(|((a, b), c)| a * (b - c))
-                    .sum();
-                if let Some(full) = full {
-                    self.jacobian(w, &mut inner)?;
-                    for j in 0..n {
-                        for i in 0..rows {
-                            full[(i, j)] = inner[(i, j)];
-                        }
-                        full[(rows, j)] = t[j];
-                    }
-                }
-                Ok(())
-            })
-            .ok()?;
-        Some((solution.z, solution.iterations))
-    }
-
     /// The stability at Z with the curve's own exponent set aside, as a probe for the
     /// detectors, and for a Hopf curve the product of its own pair (kappa^2 > 0 for an
     /// imaginary pair +- i kappa, -mu^2 < 0 for a real pair +- mu past a Bogdanov-Takens point).
@@ -330,6 +270,21 @@ impl Extended<'_, '_> {
         Some((Probe::new(1.0, 1.0, &stability), own_product))
     }
 }
+
+impl CurveEquations for Extended<'_, '_> {
+    fn equations(&self) -> usize {
+        self.problem.unknowns() + 1
+    }
+    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
+        Extended::residual(self, z, g)
+    }
+    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        Extended::jacobian(self, z, out)
+    }
+}
+
+/// Newton tolerance of points on a curve.
+const CURVE_TOLERANCE: f64 = 1e-10;
 
 /// Removes the exponent (or pair) that defines a curve of `kind` from `stability`; returns the
 /// product of a Hopf curve's own pair (1 for other curves).
@@ -436,7 +391,7 @@ fn meetings_between(
             return Some((b.z.clone(), (probe_b.clone(), *own_b)));
         }
         let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-        let (z, _) = system.correct(&predicted, &a.t)?;
+        let (z, _) = correct(system, &predicted, &a.t, CURVE_TOLERANCE, false)?;
         let probe = system.probe(&z)?;
         Some((z, probe))
     };
@@ -485,7 +440,7 @@ fn follow(
     let mut meetings = Vec::new();
     let mut hint = vec![0.0; n];
     hint[n - 1] = sign;
-    let Some(t) = system.tangent(start, &hint) else {
+    let Ok((t, _)) = tangent(system, start, &hint) else {
         return (points, meetings);
     };
     let mut current = CurvePoint {
@@ -501,14 +456,15 @@ fn follow(
             .zip(&current.t)
             .map(|(a, b)| a + ds * b)
             .collect();
-        let Some((w, iterations)) = system.correct(&predicted, &current.t) else {
+        let Some((w, iterations)) = correct(system, &predicted, &current.t, CURVE_TOLERANCE, false)
+        else {
             ds *= 0.5;
             if ds < 1e-6 {
                 break;
             }
             continue;
         };
-        let Some(next_t) = system.tangent(&w, &current.t) else {
+        let Ok((next_t, _)) = tangent(system, &w, &current.t) else {
             break;
         };
         let next = CurvePoint {
@@ -565,14 +521,7 @@ pub fn special_curve(
             let mut jacobian = DMatrix::zeros(m, m + 1);
             problem.jacobian(&point.z, &mut jacobian).ok()?;
             let a = jacobian.columns(0, m).into_owned();
-            let svd = a.svd(true, true);
-            let (index, _) = svd
-                .singular_values
-                .iter()
-                .enumerate()
-                .min_by(|x, y| x.1.total_cmp(y.1))?;
-            let c: Vec<f64> = svd.v_t?.row(index).iter().copied().collect();
-            let b: Vec<f64> = svd.u?.column(index).iter().copied().collect();
+            let (c, b) = null_vectors(&a)?;
             Some((b, c))
         }
         SpecialKind::Transverse { .. } | SpecialKind::Hopf { .. } => None,

@@ -27,7 +27,7 @@
 //! the state (Stuart-Landau) and O(h^2) otherwise.
 
 use crate::equilibria::{ClusterState, Newton};
-use crate::linalg::{DMatrix, LuFactorization};
+use crate::linalg::{null_vectors, DMatrix, LuFactorization};
 use crate::model::Model;
 use crate::reduce::ClusterField;
 use crate::symmetry::Partition;
@@ -144,29 +144,8 @@ impl Conditions<'_> {
             Ok(()) => lu.determinant(),
             Err(_) => 0.0,
         };
-        let svd = a_matrix.svd(true, true);
-        let (index, _) = svd
-            .singular_values
-            .iter()
-            .enumerate()
-            .min_by(|x, y| x.1.total_cmp(y.1))
-            .ok_or_else(|| Self::fail("empty Jacobian"))?;
-        let mut v: Vec<f64> = svd
-            .v_t
-            .as_ref()
-            .ok_or_else(|| Self::fail("no singular vectors"))?
-            .row(index)
-            .iter()
-            .copied()
-            .collect();
-        let mut w: Vec<f64> = svd
-            .u
-            .as_ref()
-            .ok_or_else(|| Self::fail("no singular vectors"))?
-            .column(index)
-            .iter()
-            .copied()
-            .collect();
+        let (mut v, mut w) =
+            null_vectors(&a_matrix).ok_or_else(|| Self::fail("no singular value decomposition"))?;
         let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
         match &self.orientation {
             Some((v_ref, w_ref)) => {

@@ -11,7 +11,7 @@
 
 use crate::equilibria::{ClusterState, DEFAULT_TOLERANCE};
 use crate::exponents::integrity_matrix;
-use crate::linalg::{eigenvalues, DMatrix};
+use crate::linalg::{eigenvalues, null_vectors, DMatrix};
 use crate::model::Model;
 use crate::symmetry::{phase_rotation, Partition};
 
@@ -59,14 +59,7 @@ pub(super) fn null_vector(
     }
     // The right singular vector of the smallest singular value of A - lambda I.
     let shifted = a - DMatrix::identity(d, d) * lambda.re;
-    let svd = shifted.svd(true, true);
-    let v_t = svd.v_t?;
-    let (index, _) = svd
-        .singular_values
-        .iter()
-        .enumerate()
-        .min_by(|x, y| x.1.total_cmp(y.1))?;
-    Some(v_t.row(index).iter().copied().collect())
+    null_vectors(&shifted).map(|(right, _)| right)
 }
 
 /// Every split of `cluster` at the transverse point `state`, with parameters `p`.

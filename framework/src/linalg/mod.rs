@@ -7,6 +7,7 @@
 mod bialternate;
 mod eigen;
 mod lu;
+mod null_space;
 mod quotient;
 mod small_vector;
 
@@ -14,5 +15,6 @@ pub use bialternate::bialternate_sum;
 pub use eigen::{eigenvalues, EigenvalueFailure};
 pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
+pub use null_space::null_vectors;
 pub use quotient::quotient_by_null_direction;
 pub use small_vector::SmallVector;
