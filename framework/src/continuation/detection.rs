@@ -214,8 +214,9 @@ pub(super) fn events(a: &Probe, b: &Probe, real_system_orbit: bool) -> Vec<Test>
 /// when the same end survives twice its stored value is halved, which keeps the convergence
 /// superlinear (order about 1.44) where plain false position would stall on one side. Every
 /// evaluation here is a Newton correction plus a stability computation, so the 35 or so steps
-/// of bisection from a step of 0.05 to 1e-11 become 6 to 10. A step that fails to halve the
-/// bracket twice in a row is followed by a bisection step, which bounds the worst case.
+/// of bisection from a step of 0.05 to 1e-11 become 4 to 27, median 9, in the N = 16 atlas.
+/// A step that fails to halve the bracket twice in a row is followed by a bisection step, which
+/// bounds the worst case.
 pub(super) fn bracketed_zero(
     width: f64,
     tolerance: f64,
