@@ -198,3 +198,49 @@ fn analysis_errors_are_located() {
         "{message}"
     );
 }
+
+#[test]
+fn the_singularity_example_reproduces_appendix_b_and_bad_keys_are_located() {
+    use clusterfold::stuart_landau::analytic;
+    let dir = scratch("singularity");
+    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/paper/cluster_singularity.toml");
+    let output = run_cli(&example, &dir);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for (c2, name) in [(2.0, "c2-2"), (1.0, "c2-1"), (3.0, "c2-3")] {
+        let found = json(dir.join(format!("singularity-{name}/singularity.json")));
+        let (alpha, beta) = analytic::cluster_singularities(c2)[1];
+        let (a, b) = (
+            found["alpha"].as_f64().unwrap(),
+            found["beta"].as_f64().unwrap(),
+        );
+        assert!(
+            (a - alpha).abs() < 1e-6 && (b - beta).abs() < 1e-6,
+            "c2 = {c2}: ({b}, {a}) vs Appendix B ({beta}, {alpha})"
+        );
+    }
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 2\n[[analysis]]\nkind = \"singularity\"\n\
+         first = \"beta\"\nsecond = \"gamma\"\nguess = [-1.8, 1.2]\n",
+    )
+    .unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+        .arg("check")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        message.contains(
+            "`analysis[0].second` = \"gamma\": unknown parameter `gamma` (this model has: c2, alpha, beta)"
+        ),
+        "{message}"
+    );
+}

@@ -7,9 +7,9 @@ use serde_json::json;
 
 use super::continuation::options;
 use super::record::RecordBuilder;
-use super::start::cluster_guess;
+use super::start::synchronized_guess;
 use super::{branches, AnalysisError, AnalysisReport, Context};
-use crate::config::{AtlasSection, Config, StartSection};
+use crate::config::{AtlasSection, Config};
 use crate::continuation::{atlas, AtlasOptions};
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
@@ -36,26 +36,15 @@ pub fn prepare<'a>(
             e.to_string(),
         )
     })?;
-    let default = StartSection {
-        state: Some("sync".into()),
-        partition: None,
-        guess: None,
-        frequency: None,
-    };
-    let start = section.start.as_ref().unwrap_or(&default);
     let mut p = parameters.values().to_vec();
     p[parameter] = section.range[0];
-    let guess = cluster_guess(start, &format!("{key}.start"), model, &p, config)?;
-    if guess.partition.clusters() != 1 {
-        return Err(config
-            .source
-            .invalid(
-                &format!("{key}.start"),
-                guess.partition.label(),
-                "the atlas starts from the synchronized state: a single cluster of all units",
-            )
-            .into());
-    }
+    let guess = synchronized_guess(
+        section.start.as_ref(),
+        &format!("{key}.start"),
+        model,
+        &p,
+        config,
+    )?;
     Ok(Plan {
         section,
         parameter,

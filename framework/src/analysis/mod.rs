@@ -15,6 +15,7 @@ pub mod record;
 pub mod scan;
 mod setup;
 pub mod simulate;
+pub mod singularity;
 pub mod stability;
 mod start;
 
@@ -136,6 +137,7 @@ enum Plan<'a> {
     Scan(scan::Plan<'a>),
     Continuation(continuation::Plan<'a>),
     Atlas(atlas::Plan<'a>),
+    Singularity(singularity::Plan<'a>),
 }
 
 /// A model built for one or more analyses (they differ only by `units`).
@@ -205,6 +207,9 @@ fn prepare<'a>(
             AnalysisSection::Atlas(s) => {
                 Plan::Atlas(atlas::prepare(s, &key, model, &parameters, config)?)
             }
+            AnalysisSection::Singularity(s) => {
+                Plan::Singularity(singularity::prepare(s, &key, model, &parameters, config)?)
+            }
         };
         prepared.push(Prepared {
             model: m,
@@ -255,6 +260,7 @@ pub fn run(
             Plan::Scan(plan) => scan::run(plan, &context)?,
             Plan::Continuation(plan) => continuation::run(plan, &context)?,
             Plan::Atlas(plan) => atlas::run(plan, &context)?,
+            Plan::Singularity(plan) => singularity::run(plan, &context)?,
         };
         on_report(&report);
         reports.push(report);

@@ -61,3 +61,33 @@ pub fn cluster_guess(
     }
     Ok(guess)
 }
+
+/// The guess of the synchronized state from an optional `start` (default `{ state = "sync" }`),
+/// checked to be a single cluster of all units: the analyses that start from sync (`atlas`,
+/// `singularity`) share it.
+pub fn synchronized_guess(
+    start: Option<&StartSection>,
+    key: &str,
+    model: &dyn Model,
+    p: &[f64],
+    config: &Config,
+) -> Result<ClusterGuess, AnalysisError> {
+    let default = StartSection {
+        state: Some("sync".into()),
+        partition: None,
+        guess: None,
+        frequency: None,
+    };
+    let guess = cluster_guess(start.unwrap_or(&default), key, model, p, config)?;
+    if guess.partition.clusters() != 1 {
+        return Err(config
+            .source
+            .invalid(
+                key,
+                guess.partition.label(),
+                "this analysis starts from the synchronized state: a single cluster of all units",
+            )
+            .into());
+    }
+    Ok(guess)
+}

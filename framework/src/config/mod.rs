@@ -26,8 +26,8 @@ use std::path::{Path, PathBuf};
 pub use error::ConfigError;
 pub use schema::{
     AtlasSection, AxisSection, ContinuationSection, InitialKind, InitialSection, Method,
-    ModelSection, OutputSection, ScanSection, SimulateSection, StabilitySection, StartSection,
-    ANALYSIS_KINDS,
+    ModelSection, OutputSection, ScanSection, SimulateSection, SingularitySection,
+    StabilitySection, StartSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 
@@ -50,6 +50,8 @@ pub enum AnalysisSection {
     Continuation(ContinuationSection),
     /// `kind = "atlas"`.
     Atlas(AtlasSection),
+    /// `kind = "singularity"`.
+    Singularity(SingularitySection),
 }
 
 impl AnalysisSection {
@@ -61,6 +63,7 @@ impl AnalysisSection {
             Self::Scan(_) => "scan",
             Self::Continuation(_) => "continuation",
             Self::Atlas(_) => "atlas",
+            Self::Singularity(_) => "singularity",
         }
     }
 
@@ -72,6 +75,7 @@ impl AnalysisSection {
             Self::Scan(s) => &s.name,
             Self::Continuation(s) => &s.name,
             Self::Atlas(s) => &s.name,
+            Self::Singularity(s) => &s.name,
         };
         name.as_deref().unwrap_or(self.kind())
     }
@@ -84,6 +88,7 @@ impl AnalysisSection {
             Self::Scan(s) => s.units,
             Self::Continuation(s) => s.units,
             Self::Atlas(s) => s.units,
+            Self::Singularity(s) => s.units,
         }
     }
 
@@ -95,6 +100,7 @@ impl AnalysisSection {
             Self::Scan(s) => Some(&s.parameters),
             Self::Continuation(s) => Some(&s.parameters),
             Self::Atlas(s) => Some(&s.parameters),
+            Self::Singularity(s) => Some(&s.parameters),
         }
     }
 }
@@ -278,6 +284,7 @@ fn analysis(
         "scan" => Ok(AnalysisSection::Scan(deserialize(entry, source)?)),
         "continuation" => Ok(AnalysisSection::Continuation(deserialize(entry, source)?)),
         "atlas" => Ok(AnalysisSection::Atlas(deserialize(entry, source)?)),
+        "singularity" => Ok(AnalysisSection::Singularity(deserialize(entry, source)?)),
         other => Err(source.invalid(
             &format!("{path}.kind"),
             format!("\"{other}\""),

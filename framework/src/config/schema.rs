@@ -251,5 +251,37 @@ pub struct AtlasSection {
     pub max_step: Option<f64>,
 }
 
+/// `[[analysis]]` with `kind = "singularity"`: the cluster singularity of a mean-coupled model
+/// in the plane of two parameters (where the eps -> 0 saddle node of the most unbalanced
+/// two-cluster state meets the transverse bifurcation of sync).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SingularitySection {
+    /// Always `"singularity"`.
+    pub kind: String,
+    /// Output name (default `singularity`).
+    pub name: Option<String>,
+    /// Ensemble size for this analysis, replacing `[model] units`.
+    pub units: Option<usize>,
+    /// Parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The first parameter (the one along which sync meets its transverse bifurcation).
+    pub first: String,
+    /// The second parameter.
+    pub second: String,
+    /// Where Newton's method starts, as [first, second].
+    pub guess: [f64; 2],
+    /// The synchronized state (default `{ state = "sync" }`), solved at the guess.
+    pub start: Option<StartSection>,
+}
+
 /// The analysis kinds this version knows.
-pub const ANALYSIS_KINDS: &[&str] = &["simulate", "stability", "scan", "continuation", "atlas"];
+pub const ANALYSIS_KINDS: &[&str] = &[
+    "simulate",
+    "stability",
+    "scan",
+    "continuation",
+    "atlas",
+    "singularity",
+];

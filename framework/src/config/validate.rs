@@ -131,6 +131,25 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                     }
                 }
             }
+            AnalysisSection::Singularity(s) => {
+                if let Some(st) = &s.start {
+                    start(st, &format!("{path}.start"), config)?;
+                }
+                if s.first == s.second {
+                    return Err(source.invalid(
+                        &format!("{path}.second"),
+                        format!("\"{}\"", s.second),
+                        "the two parameters must differ",
+                    ));
+                }
+                if !s.guess.iter().all(|v| v.is_finite()) {
+                    return Err(source.invalid(
+                        &format!("{path}.guess"),
+                        format!("{:?}", s.guess),
+                        "the guess must be finite",
+                    ));
+                }
+            }
         }
     }
     Ok(())
