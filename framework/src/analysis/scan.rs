@@ -262,11 +262,11 @@ impl Solver<'_> {
             }
         }
         let Some(state) = found else { return missing };
-        match state.stability(field, p, DEFAULT_TOLERANCE) {
-            Ok(stability) => GridPoint {
-                unstable_reduced: stability.unstable_reduced,
-                unstable_integrity: stability.unstable_integrity,
-                unstable: stability.unstable,
+        match state.unstable_counts(field, p, DEFAULT_TOLERANCE) {
+            Ok((reduced, integrity)) => GridPoint {
+                unstable_reduced: reduced,
+                unstable_integrity: integrity,
+                unstable: reduced + integrity,
                 state: Some(state),
             },
             Err(_) => missing,
@@ -367,7 +367,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     for (j, row) in rows.iter().enumerate() {
         let Some(row) = row else { continue };
         for (i, point) in row.iter().enumerate() {
-            let mut cells = vec![Cell::Number(xs[i]), Cell::Number(ys[j])];
+            let mut cells = Vec::with_capacity(header.len());
+            cells.extend([Cell::Number(xs[i]), Cell::Number(ys[j])]);
             match &point.state {
                 Some(state) => {
                     exists += 1;

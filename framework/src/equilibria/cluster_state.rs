@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use super::{Equilibrium, EquilibriumError, Newton, RelativeEquilibrium, Spectrum};
 use crate::exponents::{integrity_matrix, IntegrityRoute};
-use crate::linalg::{eigenvalues, DMatrix};
+use crate::linalg::{eigenvalues, quotient_by_null_direction, unstable_count, DMatrix};
 use crate::model::Model;
 use crate::reduce::ClusterField;
 use crate::symmetry::{phase_rotation, Partition};
@@ -172,6 +172,45 @@ impl ClusterState {
         pairs
     }
 
+    /// The co-rotating system-orbit Jacobian D_y f - omega T of the reduction at this state.
+    fn system_orbit_matrix(
+        &self,
+        field: &ClusterField<'_>,
+        p: &[f64],
+    ) -> Result<DMatrix<f64>, EquilibriumError> {
+        let n = field.dimension();
+        let mut jacobian = DMatrix::zeros(n, n);
+        field.jacobian(&self.clusters, p, &mut jacobian)?;
+        if let Some(omega) = self.frequency {
+            phase_rotation::co_rotate(field.layout(), omega, &mut jacobian);
+        }
+        Ok(jacobian)
+    }
+
+    /// The co-rotating integrity matrix A_j - omega T of every cluster of size >= 2.
+    fn integrity_matrices(
+        &self,
+        field: &ClusterField<'_>,
+        p: &[f64],
+    ) -> Result<Vec<IntegrityMatrix>, EquilibriumError> {
+        let model = field.model();
+        let weights = field.weights(p);
+        let q = field.model_parameters(p);
+        let mut matrices = Vec::new();
+        for (cluster, &size) in self.partition.sizes().iter().enumerate() {
+            if size < 2 {
+                continue;
+            }
+            let (mut a, route) =
+                integrity_matrix(model, &self.partition, &weights, &self.clusters, q, cluster)?;
+            if let Some(omega) = self.frequency {
+                phase_rotation::co_rotate(model.layout(), omega, &mut a);
+            }
+            matrices.push((cluster, size, a, route));
+        }
+        Ok(matrices)
+    }
+
     /// System-orbit and integrity exponents at parameters `p` (model parameters, plus `eps`
     /// last when `field` has the cluster fraction).
     pub fn stability(
@@ -180,31 +219,13 @@ impl ClusterState {
         p: &[f64],
         tolerance: f64,
     ) -> Result<ClusterStability, EquilibriumError> {
-        let model = field.model();
-        let n = field.dimension();
-        let mut jacobian = DMatrix::zeros(n, n);
-        field.jacobian(&self.clusters, p, &mut jacobian)?;
-        let omega = self.frequency.unwrap_or(0.0);
-        if self.frequency.is_some() {
-            phase_rotation::co_rotate(field.layout(), omega, &mut jacobian);
-        }
+        let jacobian = self.system_orbit_matrix(field, p)?;
         let mut system_orbit = Spectrum::new(eigenvalues(&jacobian)?);
         let neutral =
             Spectrum::new(system_orbit.remove_neutral(field.symmetry().continuous_dimension()));
         let unstable_reduced = system_orbit.unstable(tolerance);
-
-        let weights = field.weights(p);
-        let q = field.model_parameters(p);
         let mut integrity = Vec::new();
-        for (cluster, &size) in self.partition.sizes().iter().enumerate() {
-            if size < 2 {
-                continue;
-            }
-            let (mut a, route) =
-                integrity_matrix(model, &self.partition, &weights, &self.clusters, q, cluster)?;
-            if self.frequency.is_some() {
-                phase_rotation::co_rotate(model.layout(), omega, &mut a);
-            }
+        for (cluster, size, a, route) in self.integrity_matrices(field, p)? {
             let exponents = Spectrum::new(eigenvalues(&a)?);
             let multiplicity = size - 1;
             integrity.push(ClusterIntegrity {
@@ -227,6 +248,34 @@ impl ClusterState {
             orbit_size: self.partition.orbit_size(),
         })
     }
+
+    /// Only the unstable counts of [`stability`](Self::stability): (system orbit, integrity with
+    /// multiplicity), the exponents with real part above `tolerance`. Counted by the
+    /// Routh-Hurwitz criterion (`linalg::unstable_count`) instead of computed, and with the
+    /// neutral mode of the phase rotation removed exactly (the quotient by T y) rather than as
+    /// the eigenvalue closest to zero: for stability maps, where only the counts are kept.
+    pub fn unstable_counts(
+        &self,
+        field: &ClusterField<'_>,
+        p: &[f64],
+        tolerance: f64,
+    ) -> Result<(usize, usize), EquilibriumError> {
+        let mut jacobian = self.system_orbit_matrix(field, p)?;
+        if self.frequency.is_some() {
+            let mut tangent = vec![0.0; self.clusters.len()];
+            phase_rotation::generator(field.layout(), &self.clusters, &mut tangent);
+            jacobian = quotient_by_null_direction(&jacobian, &tangent);
+        }
+        let reduced = unstable_count(&jacobian, tolerance)?;
+        let mut integrity = 0;
+        for (_, size, a, _) in self.integrity_matrices(field, p)? {
+            integrity += unstable_count(&a, tolerance)? * (size - 1);
+        }
+        Ok((reduced, integrity))
+    }
 }
+
+/// (cluster index, cluster size, co-rotating integrity matrix, how it was computed).
+type IntegrityMatrix = (usize, usize, DMatrix<f64>, IntegrityRoute);
 
 use crate::model::VectorField as _;

@@ -160,7 +160,6 @@ impl RelativeEquilibrium {
                 }
             }
         };
-        let generator = rotation_generator(model);
         let layout = model.layout();
         let mut z0 = guess.to_vec();
         z0.push(omega);
@@ -181,9 +180,10 @@ impl RelativeEquilibrium {
                 .sum();
             if let Some(j) = jacobian {
                 model.jacobian(x, p, &mut jacobian_x)?;
+                phase_rotation::co_rotate(layout, omega, &mut jacobian_x);
                 for c in 0..n {
                     for r in 0..n {
-                        j[(r, c)] = jacobian_x[(r, c)] - omega * generator[(r, c)];
+                        j[(r, c)] = jacobian_x[(r, c)];
                     }
                     j[(c, n)] = -tangent[c];
                     j[(n, c)] = tangent_at_guess[c];
@@ -207,7 +207,7 @@ impl RelativeEquilibrium {
         let n = model.dimension();
         let mut jacobian = DMatrix::zeros(n, n);
         model.jacobian(&self.state, p, &mut jacobian)?;
-        jacobian -= rotation_generator(model) * self.frequency;
+        phase_rotation::co_rotate(model.layout(), self.frequency, &mut jacobian);
         Ok(Spectrum::new(eigenvalues(&jacobian)?))
     }
 }

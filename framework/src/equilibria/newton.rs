@@ -1,6 +1,9 @@
 //! Damped Newton iteration for square nonlinear systems G(z) = 0.
 
-use crate::linalg::{DMatrix, LuFactorization};
+use crate::linalg::{DMatrix, LuFactorization, SmallVector};
+
+/// Systems up to this size keep Newton's vectors on the stack (reduced fields, scans).
+const INLINE: usize = 16;
 use crate::model::FieldError;
 
 /// Options of the damped Newton method.
@@ -87,11 +90,11 @@ impl Newton {
         S: FnMut(&[f64], &mut [f64], Option<&mut DMatrix<f64>>) -> Result<(), FieldError>,
     {
         let n = z0.len();
-        let mut z = z0.to_vec();
-        let mut g = vec![0.0; n];
-        let mut trial = vec![0.0; n];
-        let mut g_trial = vec![0.0; n];
-        let mut step = vec![0.0; n];
+        let mut z = SmallVector::<INLINE>::from_slice(z0);
+        let mut g = SmallVector::<INLINE>::zeros(n);
+        let mut trial = SmallVector::<INLINE>::zeros(n);
+        let mut g_trial = SmallVector::<INLINE>::zeros(n);
+        let mut step = SmallVector::<INLINE>::zeros(n);
         let mut lu = LuFactorization::new(n);
         system(&z, &mut g, None)?;
         let mut residual = max_norm(&g);
@@ -100,7 +103,7 @@ impl Newton {
         for iteration in 0..self.max_iterations {
             if residual.is_finite() && residual <= self.tolerance {
                 return Ok(NewtonSolution {
-                    z,
+                    z: z.to_vec(),
                     residual,
                     iterations: iteration,
                 });
@@ -158,7 +161,7 @@ impl Newton {
         }
         if residual <= self.tolerance {
             return Ok(NewtonSolution {
-                z,
+                z: z.to_vec(),
                 residual,
                 iterations: self.max_iterations,
             });

@@ -9,6 +9,7 @@ mod eigen;
 mod lu;
 mod null_space;
 mod quotient;
+mod routh;
 mod small_vector;
 
 pub use bialternate::bialternate_sum;
@@ -17,4 +18,5 @@ pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
 pub use null_space::null_vectors;
 pub use quotient::quotient_by_null_direction;
+pub use routh::unstable_count;
 pub use small_vector::SmallVector;

@@ -10,23 +10,31 @@ use nalgebra::DMatrix;
 /// For a relative equilibrium this removes the neutral mode T y of the co-rotating Jacobian
 /// exactly, without deciding which computed eigenvalue is the neutral one. Q is taken from
 /// the Householder reflector H that maps v to a multiple of e_1: Q^T M Q is H M H without its
-/// first row and column.
+/// first row and column (H itself is never formed).
 pub fn quotient_by_null_direction(m: &DMatrix<f64>, v: &[f64]) -> DMatrix<f64> {
     let n = m.nrows();
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let mut w: Vec<f64> = v.to_vec();
     w[0] += if v[0] >= 0.0 { norm } else { -norm };
     let w_norm2: f64 = w.iter().map(|x| x * x).sum();
-    let reflector = DMatrix::from_fn(n, n, |i, j| {
-        let identity = if i == j { 1.0 } else { 0.0 };
-        if w_norm2 == 0.0 {
-            identity
-        } else {
-            identity - 2.0 * w[i] * w[j] / w_norm2
-        }
-    });
-    let full = &reflector * m * &reflector;
-    full.view((1, 1), (n - 1, n - 1)).into_owned()
+    if w_norm2 == 0.0 {
+        return m.view((1, 1), (n - 1, n - 1)).into_owned();
+    }
+    // H M H with H = I - beta w w^T, beta = 2 / |w|^2, without forming H:
+    // (H M H)_ij = m_ij - beta w_i (w^T M)_j - beta (M w)_i w_j + beta^2 (w^T M w) w_i w_j.
+    let beta = 2.0 / w_norm2;
+    let row: Vec<f64> = (0..n)
+        .map(|j| (0..n).map(|i| w[i] * m[(i, j)]).sum())
+        .collect();
+    let column: Vec<f64> = (0..n)
+        .map(|i| (0..n).map(|j| m[(i, j)] * w[j]).sum())
+        .collect();
+    let quadratic: f64 = (0..n).map(|i| w[i] * column[i]).sum();
+    DMatrix::from_fn(n - 1, n - 1, |a, b| {
+        let (i, j) = (a + 1, b + 1);
+        m[(i, j)] - beta * w[i] * row[j] - beta * column[i] * w[j]
+            + beta * beta * quadratic * w[i] * w[j]
+    })
 }
 
 #[cfg(test)]
