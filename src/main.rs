@@ -10,6 +10,12 @@ use clusterfold::framework::config::Config;
 use clusterfold::framework::plugin::abi::ABI_VERSION;
 use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory};
 
+/// The CLI's runs allocate many small, short-lived vectors on two threads (a 400 x 400 scan
+/// builds one cluster state per grid point); mimalloc serves them several times faster than
+/// the system allocator. The library leaves the choice to whoever embeds it.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// Dynamical systems with symmetry: cluster states of coupled oscillators from a TOML file.
 ///
 /// With no command, runs the built-in quick start (16 Stuart-Landau oscillators) into

@@ -20,7 +20,7 @@ use super::record::{RecordBuilder, RunStatus};
 use super::start::cluster_guess;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{AxisSection, Config, ScanSection};
-use crate::equilibria::{ClusterState, Newton, DEFAULT_TOLERANCE};
+use crate::equilibria::{related_clusters, ClusterState, Newton, DEFAULT_TOLERANCE};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv::Cell;
 use crate::output::plot::{self, contour, Curve};
@@ -204,20 +204,11 @@ impl Solver<'_> {
         // The solution must keep the symmetry type of the state it starts from: an asymmetric
         // branch that runs into a pitchfork with a more symmetric state would otherwise be
         // followed onto that state.
-        let symmetry_type = |clusters: &[f64], partition: &crate::symmetry::Partition| {
-            ClusterState {
-                partition: partition.clone(),
-                clusters: clusters.to_vec(),
-                frequency: None,
-                residual: 0.0,
-            }
-            .related_clusters(self.model, RELATED)
-        };
         let accept = |state: &ClusterState, from: &[f64]| {
             state.cluster_separation(d) > MERGED
                 && Self::distance(&state.clusters, from) < LARGEST_JUMP
                 && state.related_clusters(self.model, RELATED)
-                    == symmetry_type(from, &state.partition)
+                    == related_clusters(self.model, state.partition.sizes(), from, RELATED)
         };
         // A named state comes from the model's own (closed-form) guess at every point, so the map
         // shows that branch whichever way the rows are swept; an explicit guess is carried along
@@ -361,53 +352,80 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             header.push(format!("{name} (cluster {})", c + 1));
         }
     }
-    let mut table = Vec::new();
     let mut counts = vec![None; xs.len() * ys.len()];
     let mut exists = 0;
     for (j, row) in rows.iter().enumerate() {
         let Some(row) = row else { continue };
         for (i, point) in row.iter().enumerate() {
-            let mut cells = Vec::with_capacity(header.len());
-            cells.extend([Cell::Number(xs[i]), Cell::Number(ys[j])]);
-            match &point.state {
-                Some(state) => {
-                    exists += 1;
-                    counts[j * xs.len() + i] = Some(point.unstable);
-                    cells.extend([
-                        Cell::Integer(1),
-                        Cell::Integer(point.unstable_reduced as i64),
-                        Cell::Integer(point.unstable_integrity as i64),
-                        Cell::Integer(point.unstable as i64),
-                        state.frequency.map_or(Cell::Empty, Cell::Number),
-                    ]);
-                    cells.extend(
-                        state
-                            .clusters
-                            .iter()
-                            .take(clusters * d)
-                            .map(|&v| Cell::Number(v)),
-                    );
-                }
-                None => {
-                    cells.extend([
-                        Cell::Integer(0),
-                        Cell::Empty,
-                        Cell::Empty,
-                        Cell::Empty,
-                        Cell::Empty,
-                    ]);
-                    cells.extend((0..clusters * d).map(|_| Cell::Empty));
-                }
+            if point.state.is_some() {
+                exists += 1;
+                counts[j * xs.len() + i] = Some(point.unstable);
             }
-            table.push(cells);
         }
     }
+    // The grid values repeat along rows and columns: format each once. The rows of the table
+    // are formatted in parallel, one block per grid row.
+    let text = |v: f64| {
+        let mut out = Vec::new();
+        Cell::Number(v).write_to(&mut out);
+        out
+    };
+    let (x_text, y_text): (Vec<Vec<u8>>, Vec<Vec<u8>>) = (
+        xs.iter().map(|&x| text(x)).collect(),
+        ys.iter().map(|&y| text(y)).collect(),
+    );
+    let blocks: Vec<Vec<u8>> = rows
+        .par_iter()
+        .enumerate()
+        .filter_map(|(j, row)| row.as_ref().map(|row| (j, row)))
+        .map(|(j, row)| {
+            let mut out = Vec::with_capacity(row.len() * 128);
+            let mut cells = Vec::with_capacity(header.len());
+            for (i, point) in row.iter().enumerate() {
+                cells.clear();
+                match &point.state {
+                    Some(state) => {
+                        cells.extend([
+                            Cell::Integer(1),
+                            Cell::Integer(point.unstable_reduced as i64),
+                            Cell::Integer(point.unstable_integrity as i64),
+                            Cell::Integer(point.unstable as i64),
+                            state.frequency.map_or(Cell::Empty, Cell::Number),
+                        ]);
+                        cells.extend(
+                            state
+                                .clusters
+                                .iter()
+                                .take(clusters * d)
+                                .map(|&v| Cell::Number(v)),
+                        );
+                    }
+                    None => {
+                        cells.extend([
+                            Cell::Integer(0),
+                            Cell::Empty,
+                            Cell::Empty,
+                            Cell::Empty,
+                            Cell::Empty,
+                        ]);
+                        cells.extend((0..clusters * d).map(|_| Cell::Empty));
+                    }
+                }
+                out.extend_from_slice(&x_text[i]);
+                out.push(b',');
+                out.extend_from_slice(&y_text[j]);
+                out.push(b',');
+                csv::write_row(&mut out, &cells);
+            }
+            out
+        })
+        .collect();
     let write = |source| AnalysisError::Output {
         analysis: context.name.to_string(),
         source,
     };
     let directory = &context.directory;
-    csv::write(&directory.join("grid.csv"), &header, &table).map_err(write)?;
+    csv::write_blocks(&directory.join("grid.csv"), &header, &blocks).map_err(write)?;
     record.file("grid.csv");
     if context.options.plots {
         let x_range = (xs[0], xs[xs.len() - 1]);

@@ -4,7 +4,9 @@ use serde::Serialize;
 
 use super::{Equilibrium, EquilibriumError, Newton, RelativeEquilibrium, Spectrum};
 use crate::exponents::{integrity_matrix, IntegrityRoute};
-use crate::linalg::{eigenvalues, quotient_by_null_direction, unstable_count, DMatrix};
+use crate::linalg::{
+    eigenvalues, quotient_by_null_direction, unstable_count, DMatrix, SmallVector,
+};
 use crate::model::Model;
 use crate::reduce::ClusterField;
 use crate::symmetry::{phase_rotation, Partition};
@@ -135,41 +137,7 @@ impl ClusterState {
     /// (combined with a rotation): a larger, spatio-temporal isotropy, like the anti-phase state
     /// W_2 = -W_1 compared with the asymmetric states of the same partition.
     pub fn related_clusters(&self, model: &dyn Model, tolerance: f64) -> Vec<(usize, usize)> {
-        let layout = model.layout();
-        let d = layout.unit_dimension;
-        let rotate = model.symmetry().has_phase_rotation();
-        let units: Vec<&[f64]> = self.clusters.chunks_exact(d).collect();
-        let sizes = self.partition.sizes();
-        let mut pairs = Vec::new();
-        for i in 0..units.len() {
-            for j in i + 1..units.len() {
-                if sizes[i] != sizes[j] {
-                    continue;
-                }
-                let (a, b) = (units[i], units[j]);
-                let mut rotated = a.to_vec();
-                if rotate {
-                    // The angle taking a's first complex coordinate onto b's.
-                    if let Some(&o) = layout.complex_offsets.first() {
-                        let angle = b[o + 1].atan2(b[o]) - a[o + 1].atan2(a[o]);
-                        let (sin, cos) = angle.sin_cos();
-                        for &o in &layout.complex_offsets {
-                            rotated[o] = cos * a[o] - sin * a[o + 1];
-                            rotated[o + 1] = sin * a[o] + cos * a[o + 1];
-                        }
-                    }
-                }
-                let scale = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                if rotated
-                    .iter()
-                    .zip(b)
-                    .all(|(x, y)| (x - y).abs() <= tolerance * scale)
-                {
-                    pairs.push((i, j));
-                }
-            }
-        }
-        pairs
+        related_clusters(model, self.partition.sizes(), &self.clusters, tolerance)
     }
 
     /// The co-rotating system-orbit Jacobian D_y f - omega T of the reduction at this state.
@@ -273,6 +241,60 @@ impl ClusterState {
         }
         Ok((reduced, integrity))
     }
+}
+
+/// [`ClusterState::related_clusters`] for unit states `clusters` of clusters of `sizes`,
+/// without building a state (a scan asks this of every guess).
+pub fn related_clusters(
+    model: &dyn Model,
+    sizes: &[usize],
+    clusters: &[f64],
+    tolerance: f64,
+) -> Vec<(usize, usize)> {
+    let layout = model.layout();
+    let d = layout.unit_dimension;
+    let rotate = model.symmetry().has_phase_rotation();
+    let unit = |k: usize| &clusters[k * d..(k + 1) * d];
+    let mut pairs = Vec::new();
+    let mut rotated = SmallVector::<16>::zeros(d);
+    for i in 0..sizes.len() {
+        for j in i + 1..sizes.len() {
+            if sizes[i] != sizes[j] {
+                continue;
+            }
+            let (a, b) = (unit(i), unit(j));
+            rotated.copy_from_slice(a);
+            if rotate {
+                // The rotation taking a's first complex coordinate onto b's.
+                if let Some(&o) = layout.complex_offsets.first() {
+                    // e^{i angle} = b_o conj(a_o) / (|a_o| |b_o|), no trigonometry.
+                    let (re, im) = (
+                        b[o] * a[o] + b[o + 1] * a[o + 1],
+                        b[o + 1] * a[o] - b[o] * a[o + 1],
+                    );
+                    let norm = re.hypot(im);
+                    let (cos, sin) = if norm > 0.0 {
+                        (re / norm, im / norm)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    for &o in &layout.complex_offsets {
+                        rotated[o] = cos * a[o] - sin * a[o + 1];
+                        rotated[o + 1] = sin * a[o] + cos * a[o + 1];
+                    }
+                }
+            }
+            let scale = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if rotated
+                .iter()
+                .zip(b)
+                .all(|(x, y)| (x - y).abs() <= tolerance * scale)
+            {
+                pairs.push((i, j));
+            }
+        }
+    }
+    pairs
 }
 
 /// (cluster index, cluster size, co-rotating integrity matrix, how it was computed).

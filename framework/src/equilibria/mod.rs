@@ -19,7 +19,7 @@ mod cluster_state;
 mod newton;
 mod spectrum;
 
-pub use cluster_state::{ClusterIntegrity, ClusterStability, ClusterState};
+pub use cluster_state::{related_clusters, ClusterIntegrity, ClusterStability, ClusterState};
 pub use newton::{Newton, NewtonError, NewtonSolution};
 pub use spectrum::{Spectrum, DEFAULT_TOLERANCE};
 

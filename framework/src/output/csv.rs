@@ -51,6 +51,17 @@ impl std::fmt::Display for Cell {
 /// Rows formatted per block, in parallel: a scan's table has 10^5 rows and more.
 const BLOCK: usize = 4096;
 
+/// Appends one row (cells separated by commas, then a newline) to `out`.
+pub fn write_row(out: &mut Vec<u8>, cells: &[Cell]) {
+    for (i, cell) in cells.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        cell.write_to(out);
+    }
+    out.push(b'\n');
+}
+
 /// Writes `header` and `rows` to `path` atomically.
 pub fn write<R>(path: &Path, header: &[String], rows: &[R]) -> Result<(), OutputError>
 where
@@ -61,20 +72,20 @@ where
         .map(|block| {
             let mut out = Vec::with_capacity(block.len() * 64);
             for row in block {
-                for (i, cell) in row.as_ref().iter().enumerate() {
-                    if i > 0 {
-                        out.push(b',');
-                    }
-                    cell.write_to(&mut out);
-                }
-                out.push(b'\n');
+                write_row(&mut out, row.as_ref());
             }
             out
         })
         .collect();
+    write_blocks(path, header, &blocks)
+}
+
+/// Writes `header` and rows already formatted (with [`write_row`]) as consecutive blocks of
+/// bytes to `path` atomically: for callers that format their rows in parallel themselves.
+pub fn write_blocks(path: &Path, header: &[String], blocks: &[Vec<u8>]) -> Result<(), OutputError> {
     atomic::write(path, |w| {
         writeln!(w, "{}", header.join(","))?;
-        for block in &blocks {
+        for block in blocks {
             w.write_all(block)?;
         }
         Ok(())
