@@ -165,3 +165,76 @@ fn inspect_describes_the_kit() {
     assert!(text.contains("fitzhugh-nagumo"), "{text}");
     assert!(text.contains("eps      default 0.08"), "{text}");
 }
+
+#[test]
+fn fold_curves_of_the_loaded_model_meet_in_the_analytic_cusp() {
+    // Sync of the FitzHugh-Nagumo ensemble: v = (u + a)/b and u - u^3/3 - (u + a)/b + I = 0.
+    // Its folds lie at u^2 = 1 - 1/b (for b > 1) and the two fold curves meet in a cusp at
+    // u = 0, b = 1, I = a/b = a. A test of the continuation on a model without the phase
+    // rotation, through the dynamic library.
+    use clusterfold::framework::continuation::{
+        continue_branch, special_curve, ClusterBranchProblem, Continuation, MeetingKind,
+        SpecialKind,
+    };
+    use clusterfold::framework::equilibria::{ClusterState, Newton};
+    use clusterfold::framework::reduce::ClusterField;
+    use clusterfold::framework::symmetry::Partition;
+    let model = loaded_model(3);
+    let p = Parameters::defaults(model.parameters())
+        .with("a", 0.7)
+        .and_then(|p| p.with("b", 1.5))
+        .and_then(|p| p.with("I", 0.0))
+        .unwrap()
+        .values()
+        .to_vec();
+    let (b, current) = (
+        model
+            .parameters()
+            .iter()
+            .position(|s| s.name == "b")
+            .unwrap(),
+        model
+            .parameters()
+            .iter()
+            .position(|s| s.name == "I")
+            .unwrap(),
+    );
+    let sync = ClusterState::solve(
+        model.as_ref(),
+        Partition::synchronized(3),
+        &[-1.4, -1.4],
+        None,
+        &p,
+        &Newton::default(),
+    )
+    .unwrap();
+    let field = ClusterField::new(model.as_ref(), sync.partition.clone()).unwrap();
+    let mut problem = ClusterBranchProblem::new(field, current, p.clone(), &sync.clusters);
+    let z = problem.pack(&sync, 0.0);
+    let mut up = vec![0.0; z.len()];
+    up[z.len() - 1] = 1.0;
+    let branch = continue_branch(&mut problem, &z, &up, &Continuation::within(0.0, 1.2));
+    let fold = branch
+        .special
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold)
+        .expect("a fold of sync");
+    // u^2 = 1 - 1/b at the fold.
+    assert!((fold.state.clusters[0].powi(2) - (1.0 - 1.0 / 1.5)).abs() < 1e-8);
+    let field = ClusterField::new(model.as_ref(), sync.partition.clone()).unwrap();
+    let problem = ClusterBranchProblem::new(field, current, p, &fold.state.clusters);
+    let curve = special_curve(&problem, fold, b, [(0.0, 1.2), (0.5, 2.0)], 0.01, 600).unwrap();
+    let cusp = curve
+        .meetings
+        .iter()
+        .find(|m| m.kind == MeetingKind::Cusp)
+        .expect("a cusp on the fold curve");
+    assert!(
+        (cusp.second - 1.0).abs() < 1e-6 && (cusp.first - 0.7).abs() < 1e-6,
+        "cusp at I = {}, b = {}",
+        cusp.first,
+        cusp.second
+    );
+    assert!(cusp.state.clusters[0].abs() < 1e-4, "{:?}", cusp.state);
+    eprintln!("cusp at I = {}, b = {}", cusp.first, cusp.second);
+}

@@ -22,8 +22,10 @@
 //! Along every curve the full stability is computed at each point, with the eigenvalue that
 //! defines the curve set aside. When another exponent crosses, two codimension-one conditions
 //! hold at once: a codimension-two point, located by the same bracketed zero search as the
-//! special points of branches. What crosses names it: on a fold curve a second real
-//! system-orbit exponent (Bogdanov-Takens, BT) or a complex pair (zero-Hopf, ZH); on a Hopf
+//! special points of branches. A fold curve also carries its quadratic coefficient
+//! q = <w, G_zz(v, v)>, whose zero is a cusp (CP). What crosses names the rest: on a fold
+//! curve a second real system-orbit exponent (Bogdanov-Takens, BT) or a complex pair
+//! (zero-Hopf, ZH); on a Hopf
 //! curve a real exponent (ZH), a second pair (double Hopf, HH), or its own pair turning real
 //! (BT: the Hopf curve ends there); an integrity exponent on a fold or Hopf curve (LP+T, HB+T),
 //! and on a transverse curve a system-orbit exponent (LP+T, HB+T) or a second integrity
@@ -41,6 +43,9 @@ use crate::linalg::{
 };
 use crate::model::{finite_difference, FieldError, Model as _};
 use crate::symmetry::phase_rotation;
+
+/// Step of the second difference along a fold's null vector (normalised by c^T v = 1).
+const SECOND_DIFFERENCE_STEP: f64 = 1e-3;
 
 /// Relative difference step of the system-orbit Jacobian in the Hopf test function.
 const HOPF_JACOBIAN_STEP: f64 = 1e-4;
@@ -68,6 +73,9 @@ pub enum MeetingKind {
     /// Hopf curve).
     #[serde(rename = "BT")]
     BogdanovTakens,
+    /// Cusp: the quadratic coefficient of a fold vanishes (two fold curves meet in a cusp).
+    #[serde(rename = "CP")]
+    Cusp,
     /// Zero-Hopf: a zero exponent and an imaginary pair (fold and Hopf curves cross).
     #[serde(rename = "ZH")]
     ZeroHopf,
@@ -90,6 +98,7 @@ impl MeetingKind {
     pub fn label(&self) -> &'static str {
         match self {
             Self::BogdanovTakens => "BT",
+            Self::Cusp => "CP",
             Self::ZeroHopf => "ZH",
             Self::DoubleHopf => "HH",
             Self::FoldTransverse => "LP+T",
@@ -216,30 +225,67 @@ impl Extended<'_, '_> {
                 Ok(pair_sum_determinant(&jacobian))
             }
             SpecialKind::Fold | SpecialKind::BranchPoint => {
-                let (b, c) = self.border.as_ref().expect("folds carry bordering vectors");
-                let mut jacobian = DMatrix::zeros(m, m + 1);
-                problem.jacobian(z, &mut jacobian)?;
-                let mut lu = LuFactorization::new(m + 1);
-                {
-                    let a = lu.matrix_mut();
-                    for j in 0..m {
-                        for i in 0..m {
-                            a[(i, j)] = jacobian[(i, j)];
-                        }
-                        a[(m, j)] = c[j];
-                    }
-                    for i in 0..m {
-                        a[(i, m)] = b[i];
-                    }
-                    a[(m, m)] = 0.0;
-                }
-                lu.factor().map_err(|e| FieldError::Domain(e.to_string()))?;
+                let lu = self.fold_bordered(problem, z, false)?;
                 let mut rhs = vec![0.0; m + 1];
                 rhs[m] = 1.0;
                 lu.solve_in_place(&mut rhs);
                 Ok(rhs[m])
             }
         }
+    }
+
+    /// The factored bordered matrix B = [[A, b], [c^T, 0]] of the fold test at z, or with
+    /// `transposed` its transpose B^T (whose solve gives the left null vector of A).
+    fn fold_bordered(
+        &self,
+        problem: &ClusterBranchProblem<'_>,
+        z: &[f64],
+        transposed: bool,
+    ) -> Result<LuFactorization, FieldError> {
+        let m = problem.unknowns();
+        let (b, c) = self.border.as_ref().expect("folds carry bordering vectors");
+        let mut jacobian = DMatrix::zeros(m, m + 1);
+        problem.jacobian(z, &mut jacobian)?;
+        let mut lu = LuFactorization::new(m + 1);
+        {
+            let a = lu.matrix_mut();
+            for j in 0..m {
+                for i in 0..m {
+                    a[(i, j)] = jacobian[(i, j)];
+                }
+                a[(m, j)] = c[j];
+                a[(j, m)] = b[j];
+            }
+            a[(m, m)] = 0.0;
+            if transposed {
+                a.transpose_mut();
+            }
+        }
+        lu.factor().map_err(|e| FieldError::Domain(e.to_string()))?;
+        Ok(lu)
+    }
+
+    /// The quadratic coefficient q = <w, G_zz(v, v)> of a fold at Z, with v and w the right
+    /// and left null vectors of the bordered systems (normalised by c^T v = 1, b^T w = 1, so
+    /// that q varies smoothly along the curve and its sign means something): a cusp where it
+    /// vanishes.
+    fn quadratic_coefficient(&self, big: &[f64]) -> Result<f64, FieldError> {
+        let (problem, z) = self.at(big);
+        let m = problem.unknowns();
+        let (lu, transposed) = (
+            self.fold_bordered(&problem, z, false)?,
+            self.fold_bordered(&problem, z, true)?,
+        );
+        let unit = |lu: &LuFactorization| {
+            let mut x = vec![0.0; m + 1];
+            x[m] = 1.0;
+            lu.solve_in_place(&mut x);
+            x.truncate(m);
+            x
+        };
+        let (v, w) = (unit(&lu), unit(&transposed));
+        let quadratic = problem.second_difference(z, &v, SECOND_DIFFERENCE_STEP)?;
+        Ok(w.iter().zip(&quadratic).map(|(a, b)| a * b).sum())
     }
 
     fn jacobian(&self, big: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
@@ -261,13 +307,19 @@ impl Extended<'_, '_> {
     }
 
     /// The stability at Z with the curve's own exponent set aside, as a probe for the
-    /// detectors, and for a Hopf curve the product of its own pair (kappa^2 > 0 for an
-    /// imaginary pair +- i kappa, -mu^2 < 0 for a real pair +- mu past a Bogdanov-Takens point).
+    /// detectors, and the curve's degeneracy test: for a Hopf curve the product of its own
+    /// pair (kappa^2 > 0 for an imaginary pair +- i kappa, -mu^2 < 0 for a real pair +- mu
+    /// past a Bogdanov-Takens point), for a fold curve its quadratic coefficient (zero at a
+    /// cusp), 1 otherwise.
     fn probe(&self, big: &[f64]) -> Option<(Probe, f64)> {
         let (problem, z) = self.at(big);
         let mut stability = problem.stability(z).ok()?;
         let own_product = set_aside(&self.kind, &mut stability);
-        Some((Probe::new(1.0, 1.0, &stability), own_product))
+        let degeneracy = match self.kind {
+            SpecialKind::Fold => self.quadratic_coefficient(big).ok()?,
+            _ => own_product,
+        };
+        Some((Probe::new(1.0, 1.0, &stability), degeneracy))
     }
 }
 
@@ -416,11 +468,18 @@ fn meetings_between(
             test.value(probe)
         });
     }
-    let ends = matches!(system.kind, SpecialKind::Hopf { .. }) && own_a.signum() != own_b.signum();
-    if ends {
-        let _ = record(MeetingKind::BogdanovTakens, &|(_, own)| *own);
+    let degenerate = own_a.signum() != own_b.signum();
+    match system.kind {
+        SpecialKind::Hopf { .. } if degenerate => {
+            let _ = record(MeetingKind::BogdanovTakens, &|(_, own)| *own);
+            true
+        }
+        SpecialKind::Fold if degenerate => {
+            let _ = record(MeetingKind::Cusp, &|(_, own)| *own);
+            false
+        }
+        _ => false,
     }
-    ends
 }
 
 /// Follows the curve through the solution `start` of the extended system, leaving towards

@@ -167,6 +167,25 @@ impl<'a> ClusterBranchProblem<'a> {
         Ok(())
     }
 
+    /// The quadratic term G_zz(v, v) at z along v (over (y, omega); lambda is not moved), by
+    /// the central second difference (G(z + h v) + G(z - h v) - 2 G(z)) / h^2: exact up to
+    /// rounding for fields cubic in the state (Stuart-Landau), O(h^2) otherwise.
+    pub fn second_difference(&self, z: &[f64], v: &[f64], h: f64) -> Result<Vec<f64>, FieldError> {
+        let m = self.unknowns();
+        let mut shifted = z.to_vec();
+        let (mut plus, mut minus, mut centre) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        for (s, out) in [(h, &mut plus), (-h, &mut minus)] {
+            for i in 0..m {
+                shifted[i] = z[i] + s * v[i];
+            }
+            self.residual(&shifted, out)?;
+        }
+        self.residual(z, &mut centre)?;
+        Ok((0..m)
+            .map(|i| (plus[i] + minus[i] - 2.0 * centre[i]) / (h * h))
+            .collect())
+    }
+
     /// Full stability of the state at z.
     pub fn stability(&self, z: &[f64]) -> Result<ClusterStability, EquilibriumError> {
         self.state(z)

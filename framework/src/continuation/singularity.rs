@@ -158,20 +158,9 @@ impl Conditions<'_> {
             }
             None => self.orientation = Some((v.clone(), w.clone())),
         }
-        // G_zz(v, v) by the central second difference along v (lambda not moved).
-        let h = SECOND_DIFFERENCE_STEP;
-        let mut shifted = z.clone();
-        let (mut plus, mut minus, mut centre) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        for (s, out) in [(h, &mut plus), (-h, &mut minus)] {
-            for i in 0..m {
-                shifted[i] = z[i] + s * v[i];
-            }
-            problem.residual(&shifted, out).map_err(Self::fail)?;
-        }
-        problem.residual(&z, &mut centre).map_err(Self::fail)?;
-        let second_difference: Vec<f64> = (0..m)
-            .map(|i| (plus[i] + minus[i] - 2.0 * centre[i]) / (h * h))
-            .collect();
+        let second_difference = problem
+            .second_difference(&z, &v, SECOND_DIFFERENCE_STEP)
+            .map_err(Self::fail)?;
         Ok([determinant, dot(&w, &second_difference)])
     }
 }
