@@ -44,9 +44,6 @@ use crate::linalg::{
 use crate::model::{finite_difference, FieldError, Model as _};
 use crate::symmetry::phase_rotation;
 
-/// Step of the second difference along a fold's null vector (normalised by c^T v = 1).
-const SECOND_DIFFERENCE_STEP: f64 = 1e-3;
-
 /// Relative difference step of the system-orbit Jacobian in the Hopf test function.
 const HOPF_JACOBIAN_STEP: f64 = 1e-4;
 
@@ -284,7 +281,7 @@ impl Extended<'_, '_> {
             x
         };
         let (v, w) = (unit(&lu), unit(&transposed));
-        let quadratic = problem.second_difference(z, &v, SECOND_DIFFERENCE_STEP)?;
+        let quadratic = problem.second_difference(z, &v)?;
         Ok(w.iter().zip(&quadratic).map(|(a, b)| a * b).sum())
     }
 

@@ -168,9 +168,11 @@ impl<'a> ClusterBranchProblem<'a> {
     }
 
     /// The quadratic term G_zz(v, v) at z along v (over (y, omega); lambda is not moved), by
-    /// the central second difference (G(z + h v) + G(z - h v) - 2 G(z)) / h^2: exact up to
-    /// rounding for fields cubic in the state (Stuart-Landau), O(h^2) otherwise.
-    pub fn second_difference(&self, z: &[f64], v: &[f64], h: f64) -> Result<Vec<f64>, FieldError> {
+    /// the central second difference (G(z + h v) + G(z - h v) - 2 G(z)) / h^2 with
+    /// h = 1e-3 (v of order one): exact up to rounding for fields cubic in the state
+    /// (Stuart-Landau), O(h^2) otherwise, with a rounding error of about eps / h^2 = 2e-10.
+    pub fn second_difference(&self, z: &[f64], v: &[f64]) -> Result<Vec<f64>, FieldError> {
+        let h = 1e-3;
         let m = self.unknowns();
         let mut shifted = z.to_vec();
         let (mut plus, mut minus, mut centre) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);

@@ -34,8 +34,6 @@ use crate::symmetry::Partition;
 
 use super::ClusterBranchProblem;
 
-/// Step of the second difference along the null vector (unit norm).
-const SECOND_DIFFERENCE_STEP: f64 = 1e-3;
 /// Relative step of the finite-difference Jacobian of the outer Newton iteration.
 const PARAMETER_STEP: f64 = 1e-6;
 /// The outer Newton iteration stops when its step is below this (relative). The conditions
@@ -158,9 +156,7 @@ impl Conditions<'_> {
             }
             None => self.orientation = Some((v.clone(), w.clone())),
         }
-        let second_difference = problem
-            .second_difference(&z, &v, SECOND_DIFFERENCE_STEP)
-            .map_err(Self::fail)?;
+        let second_difference = problem.second_difference(&z, &v).map_err(Self::fail)?;
         Ok([determinant, dot(&w, &second_difference)])
     }
 }
