@@ -134,13 +134,34 @@ pub fn prepare<'a>(
     })
 }
 
-/// What the scan found at one grid point.
-#[derive(Debug, Clone, PartialEq)]
+impl Plan<'_> {
+    /// The number of clusters of the scanned state, which fixes the table's columns: the
+    /// partition of an explicit start, or for a named state the partition of the model's guess
+    /// at the first grid point (row by row) where it has one: a named state is only ever
+    /// solved for from that guess. Zero if the named state exists nowhere on the grid.
+    fn clusters(&self, model: &dyn Model, base: &[f64]) -> usize {
+        let Some(name) = &self.section.start.state else {
+            return self.start.partition.clusters();
+        };
+        let mut p = base.to_vec();
+        for &y in &self.ys {
+            p[self.y_index] = y;
+            for &x in &self.xs {
+                p[self.x_index] = x;
+                if let Ok(guess) = model.named_state(name, &p) {
+                    return guess.partition.clusters();
+                }
+            }
+        }
+        0
+    }
+}
+
+/// What the scan found at one grid point where the state exists.
 struct GridPoint {
-    state: Option<ClusterState>,
+    state: ClusterState,
     unstable_reduced: usize,
     unstable_integrity: usize,
-    unstable: usize,
 }
 
 struct Solver<'a> {
@@ -168,14 +189,9 @@ impl Solver<'_> {
         carried: Option<&ClusterState>,
         rng: &mut Random,
         field_cache: &mut Option<ClusterField<'f>>,
-    ) -> GridPoint {
+    ) -> Option<GridPoint> {
         let d = self.model.layout().unit_dimension;
-        let missing = GridPoint {
-            state: None,
-            unstable_reduced: 0,
-            unstable_integrity: 0,
-            unstable: 0,
-        };
+        let missing = None;
         // The start at this point: the model's guess for a named state, else the fixed guess.
         let start = match &self.section.start.state {
             Some(name) => self.model.named_state(name, p).ok().map(|mut guess| {
@@ -185,17 +201,17 @@ impl Solver<'_> {
             None => self.explicit.clone(),
         };
         let Some(partition) = carried
-            .map(|c| c.partition.clone())
-            .or_else(|| start.as_ref().map(|s| s.partition.clone()))
+            .map(|c| &c.partition)
+            .or(start.as_ref().map(|s| &s.partition))
         else {
             return missing;
         };
         // One reduction per row, rebuilt only if the partition changes.
         if field_cache
             .as_ref()
-            .is_none_or(|f| *f.partition() != partition)
+            .is_none_or(|f| f.partition() != partition)
         {
-            match ClusterField::new(self.model, partition) {
+            match ClusterField::new(self.model, partition.clone()) {
                 Ok(field) => *field_cache = Some(field),
                 Err(_) => return missing,
             }
@@ -254,12 +270,11 @@ impl Solver<'_> {
         }
         let Some(state) = found else { return missing };
         match state.unstable_counts(field, p, DEFAULT_TOLERANCE) {
-            Ok((reduced, integrity)) => GridPoint {
+            Ok((reduced, integrity)) => Some(GridPoint {
                 unstable_reduced: reduced,
                 unstable_integrity: integrity,
-                unstable: reduced + integrity,
-                state: Some(state),
-            },
+                state,
+            }),
             Err(_) => missing,
         }
     }
@@ -294,50 +309,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         ys.len() as f64,
     );
     let done = AtomicUsize::new(0);
-    let rows: Vec<Option<Vec<GridPoint>>> = ys
-        .par_iter()
-        .enumerate()
-        .map(|(j, &y)| {
-            if context.interrupt.is_requested() {
-                return None;
-            }
-            let mut rng = Random::seeded(seed ^ (j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            let mut p = base.clone();
-            p[plan.y_index] = y;
-            let mut carried: Option<ClusterState> = None;
-            let mut field = None;
-            let row: Vec<GridPoint> = xs
-                .iter()
-                .map(|&x| {
-                    p[plan.x_index] = x;
-                    let point = solver.point(&p, carried.as_ref(), &mut rng, &mut field);
-                    if point.state.is_some() {
-                        carried = point.state.clone();
-                    }
-                    point
-                })
-                .collect();
-            let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
-            progress.update(finished as f64, || format!("row {finished}/{}", ys.len()));
-            Some(row)
-        })
-        .collect();
-    let complete = rows.iter().all(Option::is_some);
-    let status = if complete {
-        RunStatus::Completed
-    } else {
-        RunStatus::Interrupted
-    };
-    progress.finish(if complete { "done" } else { "interrupted" });
-
     let layout = model.layout();
     let d = layout.unit_dimension;
-    let clusters = rows
-        .iter()
-        .flatten()
-        .flatten()
-        .find_map(|point| point.state.as_ref().map(|s| s.partition.clusters()))
-        .unwrap_or(0);
+    let clusters = plan.clusters(model, &base);
     let mut header = vec![
         section.x.parameter.clone(),
         section.y.parameter.clone(),
@@ -352,80 +326,128 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             header.push(format!("{name} (cluster {})", c + 1));
         }
     }
-    let mut counts = vec![None; xs.len() * ys.len()];
-    let mut exists = 0;
-    for (j, row) in rows.iter().enumerate() {
-        let Some(row) = row else { continue };
-        for (i, point) in row.iter().enumerate() {
-            if point.state.is_some() {
-                exists += 1;
-                counts[j * xs.len() + i] = Some(point.unstable);
-            }
-        }
-    }
-    // The grid values repeat along rows and columns: format each once. The rows of the table
-    // are formatted in parallel, one block per grid row.
+    // The grid values repeat along rows and columns: format each once.
     let text = |v: f64| {
         let mut out = Vec::new();
         Cell::Number(v).write_to(&mut out);
         out
     };
-    let (x_text, y_text): (Vec<Vec<u8>>, Vec<Vec<u8>>) = (
-        xs.iter().map(|&x| text(x)).collect(),
-        ys.iter().map(|&y| text(y)).collect(),
-    );
-    let blocks: Vec<Vec<u8>> = rows
-        .par_iter()
-        .enumerate()
-        .filter_map(|(j, row)| row.as_ref().map(|row| (j, row)))
-        .map(|(j, row)| {
-            let mut out = Vec::with_capacity(row.len() * 128);
-            let mut cells = Vec::with_capacity(header.len());
-            for (i, point) in row.iter().enumerate() {
-                cells.clear();
-                match &point.state {
-                    Some(state) => {
-                        cells.extend([
-                            Cell::Integer(1),
-                            Cell::Integer(point.unstable_reduced as i64),
-                            Cell::Integer(point.unstable_integrity as i64),
-                            Cell::Integer(point.unstable as i64),
-                            state.frequency.map_or(Cell::Empty, Cell::Number),
-                        ]);
-                        cells.extend(
-                            state
-                                .clusters
-                                .iter()
-                                .take(clusters * d)
-                                .map(|&v| Cell::Number(v)),
-                        );
-                    }
-                    None => {
-                        cells.extend([
-                            Cell::Integer(0),
-                            Cell::Empty,
-                            Cell::Empty,
-                            Cell::Empty,
-                            Cell::Empty,
-                        ]);
-                        cells.extend((0..clusters * d).map(|_| Cell::Empty));
-                    }
+    let x_text: Vec<Vec<u8>> = xs.iter().map(|&x| text(x)).collect();
+    // One grid row: swept along x carrying the solution, each point formatted as its table row
+    // as soon as it is solved (the states are not kept: a 400 x 400 grid's would take tens of
+    // megabytes). Returns the row's text and unstable counts (None where the state does not
+    // exist), or None if the run was interrupted before the row started.
+    let solve_row = |j: usize, y: f64| -> Option<(Vec<u8>, Vec<Option<usize>>)> {
+        if context.interrupt.is_requested() {
+            return None;
+        }
+        let mut rng = Random::seeded(seed ^ (j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut p = base.clone();
+        p[plan.y_index] = y;
+        let y_text = text(y);
+        let mut carried: Option<ClusterState> = None;
+        let mut field = None;
+        // About 150 bytes per point where the state exists and 30 where it does not.
+        let mut out = Vec::with_capacity(xs.len() * 160);
+        let mut counts = Vec::with_capacity(xs.len());
+        let mut cells = Vec::with_capacity(header.len());
+        for (i, &x) in xs.iter().enumerate() {
+            p[plan.x_index] = x;
+            cells.clear();
+            match solver.point(&p, carried.as_ref(), &mut rng, &mut field) {
+                Some(point) => {
+                    let unstable = point.unstable_reduced + point.unstable_integrity;
+                    cells.extend([
+                        Cell::Integer(1),
+                        Cell::Integer(point.unstable_reduced as i64),
+                        Cell::Integer(point.unstable_integrity as i64),
+                        Cell::Integer(unstable as i64),
+                        point.state.frequency.map_or(Cell::Empty, Cell::Number),
+                    ]);
+                    cells.extend(
+                        point
+                            .state
+                            .clusters
+                            .iter()
+                            .take(clusters * d)
+                            .map(|&v| Cell::Number(v)),
+                    );
+                    counts.push(Some(unstable));
+                    carried = Some(point.state);
                 }
-                out.extend_from_slice(&x_text[i]);
-                out.push(b',');
-                out.extend_from_slice(&y_text[j]);
-                out.push(b',');
-                csv::write_row(&mut out, &cells);
+                None => {
+                    cells.extend([
+                        Cell::Integer(0),
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                    ]);
+                    cells.extend((0..clusters * d).map(|_| Cell::Empty));
+                    counts.push(None);
+                }
             }
-            out
-        })
-        .collect();
+            out.extend_from_slice(&x_text[i]);
+            out.push(b',');
+            out.extend_from_slice(&y_text);
+            out.push(b',');
+            csv::write_row(&mut out, &cells);
+        }
+        let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress.update(finished as f64, || format!("row {finished}/{}", ys.len()));
+        Some((out, counts))
+    };
+    // Rows are solved in parallel a chunk at a time and each chunk is written before the next
+    // starts, so memory stays bounded and an interrupted run keeps every finished row.
+    let chunk = 8 * rayon::current_num_threads().max(1);
+    let mut counts: Vec<Option<usize>> = vec![None; xs.len() * ys.len()];
+    let mut rows_completed = 0;
     let write = |source| AnalysisError::Output {
         analysis: context.name.to_string(),
         source,
     };
     let directory = &context.directory;
-    csv::write_blocks(&directory.join("grid.csv"), &header, &blocks).map_err(write)?;
+    // A producer thread solves the chunks (on the rayon pool) and hands each to this thread,
+    // which writes it while the next chunk is being solved.
+    csv::write_streamed(&directory.join("grid.csv"), &header, |w| {
+        std::thread::scope(|scope| {
+            let (sender, receiver) = std::sync::mpsc::sync_channel(2);
+            let solve_row = &solve_row;
+            scope.spawn(move || {
+                for first in (0..ys.len()).step_by(chunk) {
+                    let last = (first + chunk).min(ys.len());
+                    let rows: Vec<_> = (first..last)
+                        .into_par_iter()
+                        .map(|j| (j, solve_row(j, ys[j])))
+                        .collect();
+                    // The writer stops receiving only when writing failed.
+                    if sender.send(rows).is_err() || context.interrupt.is_requested() {
+                        break;
+                    }
+                }
+            });
+            for rows in receiver {
+                for (j, row) in rows {
+                    let Some((text, row_counts)) = row else {
+                        continue;
+                    };
+                    w.write_all(&text)?;
+                    counts[j * xs.len()..(j + 1) * xs.len()].copy_from_slice(&row_counts);
+                    rows_completed += 1;
+                }
+            }
+            Ok(())
+        })
+    })
+    .map_err(write)?;
+    let complete = rows_completed == ys.len();
+    let status = if complete {
+        RunStatus::Completed
+    } else {
+        RunStatus::Interrupted
+    };
+    progress.finish(if complete { "done" } else { "interrupted" });
+    let exists = counts.iter().filter(|c| c.is_some()).count();
     record.file("grid.csv");
     if context.options.plots {
         let x_range = (xs[0], xs[xs.len() - 1]);
@@ -486,7 +508,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "x": { "parameter": section.x.parameter, "range": section.x.range, "points": section.x.points },
         "y": { "parameter": section.y.parameter, "range": section.y.range, "points": section.y.points },
         "points_with_state": exists,
-        "rows_completed": rows.iter().filter(|r| r.is_some()).count(),
+        "rows_completed": rows_completed,
         "curves": plan.curves,
         "threads": rayon::current_num_threads(),
     }));

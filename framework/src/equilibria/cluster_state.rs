@@ -230,7 +230,7 @@ impl ClusterState {
     ) -> Result<(usize, usize), EquilibriumError> {
         let mut jacobian = self.system_orbit_matrix(field, p)?;
         if self.frequency.is_some() {
-            let mut tangent = vec![0.0; self.clusters.len()];
+            let mut tangent = SmallVector::<32>::zeros(self.clusters.len());
             phase_rotation::generator(field.layout(), &self.clusters, &mut tangent);
             jacobian = quotient_by_null_direction(&jacobian, &tangent);
         }

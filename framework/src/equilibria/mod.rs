@@ -23,7 +23,7 @@ pub use cluster_state::{related_clusters, ClusterIntegrity, ClusterStability, Cl
 pub use newton::{Newton, NewtonError, NewtonSolution};
 pub use spectrum::{Spectrum, DEFAULT_TOLERANCE};
 
-use crate::linalg::{eigenvalues, DMatrix, EigenvalueFailure};
+use crate::linalg::{eigenvalues, DMatrix, EigenvalueFailure, SmallVector};
 use crate::model::{FieldError, Model, VectorField};
 use crate::reduce::ReductionError;
 use crate::symmetry::phase_rotation;
@@ -138,20 +138,23 @@ impl RelativeEquilibrium {
     ) -> Result<Self, EquilibriumError> {
         let n = model.dimension();
         check_length(n, guess)?;
-        let tangent_at_guess = model
-            .symmetry()
-            .phase_generator(guess)
-            .ok_or_else(|| EquilibriumError::NoPhaseRotation(model.info().name.clone()))?;
+        if !model.symmetry().has_phase_rotation() {
+            return Err(EquilibriumError::NoPhaseRotation(model.info().name.clone()));
+        }
+        let layout = model.layout();
+        // Cluster reductions are solved at every point of a scan: no heap temporaries.
+        let mut tangent_at_guess = SmallVector::<16>::zeros(n);
+        phase_rotation::generator(layout, guess, &mut tangent_at_guess);
         let omega = match frequency_guess {
             Some(omega) => omega,
             None => {
-                let mut f = vec![0.0; n];
+                let mut f = SmallVector::<16>::zeros(n);
                 model.eval(guess, p, &mut f)?;
                 let norm: f64 = tangent_at_guess.iter().map(|v| v * v).sum();
                 if norm > 0.0 {
                     tangent_at_guess
                         .iter()
-                        .zip(&f)
+                        .zip(f.iter())
                         .map(|(a, b)| a * b)
                         .sum::<f64>()
                         / norm
@@ -160,11 +163,11 @@ impl RelativeEquilibrium {
                 }
             }
         };
-        let layout = model.layout();
-        let mut z0 = guess.to_vec();
-        z0.push(omega);
-        let mut jacobian_x = DMatrix::zeros(n, n);
-        let mut tangent = vec![0.0; n];
+        let mut z0 = SmallVector::<17>::zeros(n + 1);
+        z0[..n].copy_from_slice(guess);
+        z0[n] = omega;
+        let mut jacobian_x: Option<DMatrix<f64>> = None;
+        let mut tangent = SmallVector::<16>::zeros(n);
         let solution = newton.solve(&z0, |z, g, jacobian| {
             let (x, omega) = (&z[..n], z[n]);
             model.eval(x, p, &mut g[..n])?;
@@ -179,8 +182,9 @@ impl RelativeEquilibrium {
                 .map(|((t, a), b)| t * (a - b))
                 .sum();
             if let Some(j) = jacobian {
-                model.jacobian(x, p, &mut jacobian_x)?;
-                phase_rotation::co_rotate(layout, omega, &mut jacobian_x);
+                let jacobian_x = jacobian_x.get_or_insert_with(|| DMatrix::zeros(n, n));
+                model.jacobian(x, p, jacobian_x)?;
+                phase_rotation::co_rotate(layout, omega, jacobian_x);
                 for c in 0..n {
                     for r in 0..n {
                         j[(r, c)] = jacobian_x[(r, c)];

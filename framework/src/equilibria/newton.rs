@@ -95,7 +95,8 @@ impl Newton {
         let mut trial = SmallVector::<INLINE>::zeros(n);
         let mut g_trial = SmallVector::<INLINE>::zeros(n);
         let mut step = SmallVector::<INLINE>::zeros(n);
-        let mut lu = LuFactorization::new(n);
+        // Allocated at the first Jacobian: a guess that already solves the system needs none.
+        let mut lu: Option<LuFactorization> = None;
         system(&z, &mut g, None)?;
         let mut residual = max_norm(&g);
         // Whether `lu` holds a factored Jacobian that may be used again.
@@ -110,6 +111,7 @@ impl Newton {
             }
             let fresh = !factored;
             if fresh {
+                let lu = lu.get_or_insert_with(|| LuFactorization::new(n));
                 system(&z, &mut g, Some(lu.matrix_mut()))?;
                 if lu.factor().is_err() {
                     return Err(NewtonError::Singular {
@@ -120,7 +122,9 @@ impl Newton {
                 factored = self.reuse_jacobian;
             }
             step.copy_from_slice(&g);
-            lu.solve_in_place(&mut step);
+            lu.as_ref()
+                .expect("factored above or kept from before")
+                .solve_in_place(&mut step);
             let mut damping = 1.0;
             loop {
                 for i in 0..n {

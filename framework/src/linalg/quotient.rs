@@ -2,6 +2,8 @@
 
 use nalgebra::DMatrix;
 
+use super::SmallVector;
+
 /// Q^T M Q, where the columns of Q are an orthonormal basis of the complement of `v`: for
 /// M v = 0 this is the matrix of the map M induces on R^n / span(v), whose eigenvalues are
 /// those of M with the zero belonging to v removed (the characteristic polynomial of M is
@@ -14,7 +16,7 @@ use nalgebra::DMatrix;
 pub fn quotient_by_null_direction(m: &DMatrix<f64>, v: &[f64]) -> DMatrix<f64> {
     let n = m.nrows();
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let mut w: Vec<f64> = v.to_vec();
+    let mut w = SmallVector::<32>::from_slice(v);
     w[0] += if v[0] >= 0.0 { norm } else { -norm };
     let w_norm2: f64 = w.iter().map(|x| x * x).sum();
     if w_norm2 == 0.0 {
@@ -23,12 +25,13 @@ pub fn quotient_by_null_direction(m: &DMatrix<f64>, v: &[f64]) -> DMatrix<f64> {
     // H M H with H = I - beta w w^T, beta = 2 / |w|^2, without forming H:
     // (H M H)_ij = m_ij - beta w_i (w^T M)_j - beta (M w)_i w_j + beta^2 (w^T M w) w_i w_j.
     let beta = 2.0 / w_norm2;
-    let row: Vec<f64> = (0..n)
-        .map(|j| (0..n).map(|i| w[i] * m[(i, j)]).sum())
-        .collect();
-    let column: Vec<f64> = (0..n)
-        .map(|i| (0..n).map(|j| m[(i, j)] * w[j]).sum())
-        .collect();
+    let (mut row, mut column) = (SmallVector::<32>::zeros(n), SmallVector::<32>::zeros(n));
+    for j in 0..n {
+        for i in 0..n {
+            row[j] += w[i] * m[(i, j)];
+            column[i] += m[(i, j)] * w[j];
+        }
+    }
     let quadratic: f64 = (0..n).map(|i| w[i] * column[i]).sum();
     DMatrix::from_fn(n - 1, n - 1, |a, b| {
         let (i, j) = (a + 1, b + 1);

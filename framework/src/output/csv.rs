@@ -92,6 +92,18 @@ pub fn write_blocks(path: &Path, header: &[String], blocks: &[Vec<u8>]) -> Resul
     })
 }
 
+/// Writes `header`, then whatever `rows` writes (rows already formatted with [`write_row`]),
+/// to `path` atomically: for tables produced piece by piece, too large to hold at once.
+pub fn write_streamed<F>(path: &Path, header: &[String], rows: F) -> Result<(), OutputError>
+where
+    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+{
+    atomic::write(path, |w| {
+        writeln!(w, "{}", header.join(","))?;
+        rows(w)
+    })
+}
+
 /// Reads a table of numbers: every row of `path` that parses as comma-separated floats
 /// (a header row, if any, is skipped). Returns the rows.
 pub fn read_numbers(path: &Path) -> Result<Vec<Vec<f64>>, OutputError> {
