@@ -161,7 +161,11 @@ fn inspect_describes_the_kit() {
         String::from_utf8_lossy(&output.stderr)
     );
     let text = String::from_utf8_lossy(&output.stdout);
-    assert!(text.contains("(ABI version 1)"), "{text}");
+    let version = format!(
+        "(ABI version {})",
+        clusterfold::framework::plugin::abi::ABI_VERSION
+    );
+    assert!(text.contains(&version), "{text}");
     assert!(text.contains("fitzhugh-nagumo"), "{text}");
     assert!(text.contains("eps      default 0.08"), "{text}");
 }

@@ -71,6 +71,25 @@ fn field_and_jacobian_are_bit_identical() {
         native.jacobian(&x, p.values(), &mut jb).unwrap();
         assert_eq!(ja, jb);
     }
+    // The mean-field unit derivatives cross the ABI too (ABI version 2), so reduced Jacobians
+    // are analytic and identical either way.
+    let (dynamic_mean_field, native_mean_field) =
+        (dynamic.mean_field().unwrap(), native.mean_field().unwrap());
+    assert!(dynamic_mean_field.has_analytic_unit_derivatives());
+    for _ in 0..5 {
+        let y = [rng.uniform_in(-2.0, 2.0), rng.uniform_in(-2.0, 2.0)];
+        let mean = [rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0)];
+        let mut a = [[0.0; 4]; 3];
+        let mut b = [[0.0; 4]; 3];
+        for (model, out) in [(dynamic_mean_field, &mut a), (native_mean_field, &mut b)] {
+            let [by_state, by_mean, coupling] = out;
+            model
+                .unit_derivatives(&y, &mean, p.values(), by_state, by_mean)
+                .unwrap();
+            model.coupling_derivative(&y, coupling).unwrap();
+        }
+        assert_eq!(a, b);
+    }
 }
 
 #[test]
@@ -269,7 +288,7 @@ fn wrong_abi_version_is_refused() {
         PluginError::AbiVersion {
             path: path.clone(),
             found: 999,
-            expected: 1
+            expected: clusterfold::framework::plugin::abi::ABI_VERSION
         }
     );
 }
@@ -320,7 +339,11 @@ fn inspect_prints_metadata_and_refuses_a_non_library() {
         String::from_utf8_lossy(&output.stderr)
     );
     let text = String::from_utf8_lossy(&output.stdout);
-    assert!(text.contains("(ABI version 1)"), "{text}");
+    let version = format!(
+        "(ABI version {})",
+        clusterfold::framework::plugin::abi::ABI_VERSION
+    );
+    assert!(text.contains(&version), "{text}");
     assert!(text.contains("stuart-landau"), "{text}");
     assert!(text.contains("alpha    default 1.12"), "{text}");
 

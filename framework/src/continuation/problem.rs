@@ -136,14 +136,37 @@ impl<'a> ClusterBranchProblem<'a> {
         Ok(())
     }
 
-    /// dG/dz, an m x (m + 1) matrix: analytic in omega, central differences in y and lambda.
+    /// dG/dz, an m x (m + 1) matrix: analytic in omega; in y analytic when the reduction's
+    /// Jacobian is (D_y f - omega T, and the phase condition's normal), central differences
+    /// otherwise; central differences in lambda.
     pub fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
         let m = self.unknowns();
         let n = self.field.dimension();
         let mut shifted = SmallVector::<INLINE>::from_slice(z);
         let mut plus = SmallVector::<INLINE>::zeros(m);
         let mut minus = SmallVector::<INLINE>::zeros(m);
+        let analytic = self.field.has_analytic_jacobian();
+        if analytic {
+            let mut p = SmallVector::<INLINE>::from_slice(&self.base);
+            p[self.parameter] = z[z.len() - 1];
+            let mut jacobian = DMatrix::zeros(n, n);
+            self.field.jacobian(&z[..n], &p, &mut jacobian)?;
+            if self.rotating {
+                phase_rotation::co_rotate(self.field.layout(), z[n], &mut jacobian);
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    out[(i, j)] = jacobian[(i, j)];
+                }
+                if self.rotating {
+                    out[(n, j)] = self.reference_tangent[j];
+                }
+            }
+        }
         for j in 0..=m {
+            if analytic && j < n {
+                continue;
+            }
             if self.rotating && j == n {
                 // dG/d omega = -T y; the phase condition does not depend on omega.
                 let mut tangent = SmallVector::<INLINE>::zeros(n);

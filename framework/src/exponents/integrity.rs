@@ -9,7 +9,8 @@ use crate::symmetry::{FixedSubspace, Partition};
 #[serde(rename_all = "kebab-case")]
 pub enum IntegrityRoute {
     /// Mean-coupled model: A_j = dg/dy (y_j, m) at fixed mean field m (a transverse
-    /// perturbation leaves the mean unchanged), by central differences of one unit.
+    /// perturbation leaves the mean unchanged), from the model's unit derivatives (analytic,
+    /// or central differences of one unit).
     MeanField,
     /// Analytic full Jacobian: A_j = J_aa - J_ab read off two units of the cluster.
     JacobianBlocks,
@@ -49,18 +50,8 @@ pub fn integrity_matrix(
                 *m += w * s;
             }
         }
-        let (mut shifted, mut plus, mut minus) = (y.to_vec(), vec![0.0; d], vec![0.0; d]);
-        for col in 0..d {
-            let h = step(y[col]);
-            shifted[col] = y[col] + h;
-            mean_field.eval_units(&shifted, &mean, p, &mut plus)?;
-            shifted[col] = y[col] - h;
-            mean_field.eval_units(&shifted, &mean, p, &mut minus)?;
-            shifted[col] = y[col];
-            for row in 0..d {
-                a[(row, col)] = (plus[row] - minus[row]) / (2.0 * h);
-            }
-        }
+        let mut by_mean = vec![0.0; d * c];
+        mean_field.unit_derivatives(y, &mean, p, a.as_mut_slice(), &mut by_mean)?;
         return Ok((a, IntegrityRoute::MeanField));
     }
     let first = partition.first_units()[cluster];

@@ -1,6 +1,8 @@
 //! Mean-coupled ensembles, written unit by unit.
 
-use super::FieldError;
+use nalgebra::DMatrix;
+
+use super::{finite_difference, FieldError};
 use crate::linalg::SmallVector;
 
 /// An ensemble of N identical units coupled only through a mean field:
@@ -62,5 +64,96 @@ pub trait MeanField: Send + Sync {
             }
         }
         self.eval_units(x, mean, p, dx)
+    }
+
+    /// Whether [`unit_derivatives`](Self::unit_derivatives) and
+    /// [`coupling_derivative`](Self::coupling_derivative) are analytic (true) or the
+    /// central-difference defaults (false).
+    fn has_analytic_unit_derivatives(&self) -> bool {
+        false
+    }
+
+    /// The derivatives of the unit law g(y, m; p) at one unit `y` (d numbers) against the mean
+    /// field `mean` (c numbers): D_y g (d x d) into `by_state` and D_m g (d x c) into
+    /// `by_mean`, both column-major. Default: central differences of
+    /// [`eval_units`](Self::eval_units).
+    fn unit_derivatives(
+        &self,
+        y: &[f64],
+        mean: &[f64],
+        p: &[f64],
+        by_state: &mut [f64],
+        by_mean: &mut [f64],
+    ) -> Result<(), FieldError> {
+        finite_difference::unit_derivatives(self, y, mean, p, by_state, by_mean)
+    }
+
+    /// D phi (c x d, column-major) at one unit `y` into `out`. Default: central differences
+    /// of [`add_coupling`](Self::add_coupling).
+    fn coupling_derivative(&self, y: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        finite_difference::coupling_derivative(self, y, out)
+    }
+
+    /// The Jacobian of [`eval_weighted`](Self::eval_weighted) from the unit derivatives:
+    ///
+    /// ```text
+    /// d g(y_i, m) / d y_j = delta_ij D_y g(y_i, m) + w_j D_m g(y_i, m) D phi(y_j),
+    /// m = sum_l w_l phi(y_l).
+    /// ```
+    ///
+    /// k weighted units cost k unit-derivative calls instead of the 2 k d field evaluations of
+    /// central differences.
+    fn jacobian_weighted(
+        &self,
+        weights: &[f64],
+        x: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        let k = weights.len();
+        let d = x.len() / k.max(1);
+        let c = self.coupling_dimension();
+        // The mean field, then D phi of every unit (c x d each), then one unit's D_y g and D_m g.
+        let mut buffers = SmallVector::<48>::zeros(2 * c + k * c * d + d * d + d * c);
+        let (mean, rest) = buffers.split_at_mut(c);
+        let (single, rest) = rest.split_at_mut(c);
+        let (coupling, rest) = rest.split_at_mut(k * c * d);
+        let (by_state, by_mean) = rest.split_at_mut(d * d);
+        for ((unit, &w), derivative) in x
+            .chunks_exact(d)
+            .zip(weights)
+            .zip(coupling.chunks_exact_mut(c * d))
+        {
+            single.fill(0.0);
+            self.add_coupling(unit, single)?;
+            for (m, s) in mean.iter_mut().zip(single.iter()) {
+                *m += w * s;
+            }
+            self.coupling_derivative(unit, derivative)?;
+        }
+        let n = x.len();
+        let entries = jacobian.as_mut_slice();
+        for (i, unit) in x.chunks_exact(d).enumerate() {
+            self.unit_derivatives(unit, mean, p, by_state, by_mean)?;
+            for (j, (&w, derivative)) in
+                weights.iter().zip(coupling.chunks_exact(c * d)).enumerate()
+            {
+                for col in 0..d {
+                    for row in 0..d {
+                        // (D_m g D phi)(row, col) = sum_s D_m g(row, s) D phi(s, col).
+                        let mut entry = 0.0;
+                        for s in 0..c {
+                            entry += by_mean[s * d + row] * derivative[col * c + s];
+                        }
+                        entry *= w;
+                        if i == j {
+                            entry += by_state[col * d + row];
+                        }
+                        entries[(j * d + col) * n + i * d + row] = entry;
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 }

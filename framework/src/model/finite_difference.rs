@@ -5,7 +5,7 @@
 
 use nalgebra::DMatrix;
 
-use super::{FieldError, VectorField};
+use super::{FieldError, MeanField, VectorField};
 use crate::linalg::SmallVector;
 
 /// Dimensions up to this use stack buffers.
@@ -100,4 +100,74 @@ pub fn jacobian_mismatch<F: VectorField + ?Sized>(
         .zip(numeric.iter())
         .map(|(a, b)| (a - b).abs() / b.abs().max(1.0))
         .fold(0.0, f64::max))
+}
+
+/// [`MeanField::unit_derivatives`] by central differences of `eval_units`: D_y g (d x d) into
+/// `by_state` and D_m g (d x c) into `by_mean`, column-major.
+pub fn unit_derivatives<M: MeanField + ?Sized>(
+    model: &M,
+    y: &[f64],
+    mean: &[f64],
+    p: &[f64],
+    by_state: &mut [f64],
+    by_mean: &mut [f64],
+) -> Result<(), FieldError> {
+    let d = y.len();
+    let mut buffers = SmallVector::<64>::zeros(3 * d + mean.len());
+    let (shifted, rest) = buffers.split_at_mut(d);
+    let (plus, rest) = rest.split_at_mut(d);
+    let (minus, shifted_mean) = rest.split_at_mut(d);
+    shifted.copy_from_slice(y);
+    shifted_mean.copy_from_slice(mean);
+    for col in 0..d {
+        let h = step(y[col]);
+        shifted[col] = y[col] + h;
+        model.eval_units(shifted, mean, p, plus)?;
+        shifted[col] = y[col] - h;
+        model.eval_units(shifted, mean, p, minus)?;
+        shifted[col] = y[col];
+        for row in 0..d {
+            by_state[col * d + row] = (plus[row] - minus[row]) / (2.0 * h);
+        }
+    }
+    for col in 0..mean.len() {
+        let h = step(mean[col]);
+        shifted_mean[col] = mean[col] + h;
+        model.eval_units(y, shifted_mean, p, plus)?;
+        shifted_mean[col] = mean[col] - h;
+        model.eval_units(y, shifted_mean, p, minus)?;
+        shifted_mean[col] = mean[col];
+        for row in 0..d {
+            by_mean[col * d + row] = (plus[row] - minus[row]) / (2.0 * h);
+        }
+    }
+    Ok(())
+}
+
+/// [`MeanField::coupling_derivative`] by central differences of `add_coupling`: D phi (c x d,
+/// column-major) into `out`.
+pub fn coupling_derivative<M: MeanField + ?Sized>(
+    model: &M,
+    y: &[f64],
+    out: &mut [f64],
+) -> Result<(), FieldError> {
+    let (d, c) = (y.len(), model.coupling_dimension());
+    let mut buffers = SmallVector::<64>::zeros(d + 2 * c);
+    let (shifted, rest) = buffers.split_at_mut(d);
+    let (plus, minus) = rest.split_at_mut(c);
+    shifted.copy_from_slice(y);
+    for col in 0..d {
+        let h = step(y[col]);
+        plus.fill(0.0);
+        minus.fill(0.0);
+        shifted[col] = y[col] + h;
+        model.add_coupling(shifted, plus)?;
+        shifted[col] = y[col] - h;
+        model.add_coupling(shifted, minus)?;
+        shifted[col] = y[col];
+        for row in 0..c {
+            out[col * c + row] = (plus[row] - minus[row]) / (2.0 * h);
+        }
+    }
+    Ok(())
 }

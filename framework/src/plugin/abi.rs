@@ -14,7 +14,7 @@
 use std::ffi::{c_char, c_void};
 
 /// Version of this ABI; a plugin's table must carry exactly this number.
-pub const ABI_VERSION: u32 = 1;
+pub const ABI_VERSION: u32 = 2;
 
 /// Name of the entry symbol, NUL-terminated.
 pub const ENTRY_SYMBOL: &[u8] = b"clusterfold_plugin_entry\0";
@@ -72,6 +72,9 @@ pub struct ModelDeclaration {
     pub mean_field: u8,
     /// Length of the coupling quantity phi, when `mean_field` is 1.
     pub coupling_dimension: usize,
+    /// 1 if the mean-field unit derivatives (`unit_derivatives`, `coupling_derivative`) are
+    /// analytic; 0 to let the host difference `eval_units` and `add_coupling` itself.
+    pub analytic_unit_derivatives: u8,
 }
 
 /// `create(config, config_len, handle_out, error)`: a model from the `[model]` table, passed as
@@ -113,6 +116,21 @@ pub type EvalUnitsFn = unsafe extern "C" fn(
 pub type AddCouplingFn =
     unsafe extern "C" fn(*const c_void, usize, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
 
+/// `unit_derivatives(handle, y, mean, p, by_state, by_mean, error)`: D_y g (d x d) and D_m g
+/// (d x c) of the unit law at one unit, column-major.
+pub type UnitDerivativesFn = unsafe extern "C" fn(
+    *const c_void,
+    *const f64,
+    *const f64,
+    *const f64,
+    *mut f64,
+    *mut f64,
+    *mut ErrorBuffer,
+) -> Status;
+/// `coupling_derivative(handle, y, out, error)`: D phi (c x d, column-major) at one unit.
+pub type CouplingDerivativeFn =
+    unsafe extern "C" fn(*const c_void, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
+
 /// What the entry symbol returns.
 #[repr(C)]
 #[derive(Debug)]
@@ -149,6 +167,10 @@ pub struct PluginTable {
     pub eval_units: Option<EvalUnitsFn>,
     /// Mean-field coupling accumulation, if any.
     pub add_coupling: Option<AddCouplingFn>,
+    /// Derivatives of the unit law, if any.
+    pub unit_derivatives: Option<UnitDerivativesFn>,
+    /// Derivative of the coupling quantity, if any.
+    pub coupling_derivative: Option<CouplingDerivativeFn>,
 }
 
 impl ErrorBuffer {

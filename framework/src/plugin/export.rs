@@ -81,6 +81,8 @@ pub fn table(factory: &BuiltinModel, create: super::abi::CreateFn) -> ExportedTa
         jacobian: Some(jacobian),
         eval_units: Some(eval_units),
         add_coupling: Some(add_coupling),
+        unit_derivatives: Some(unit_derivatives),
+        coupling_derivative: Some(coupling_derivative),
     };
     strings.extend(names);
     strings.extend(descriptions);
@@ -212,6 +214,9 @@ unsafe extern "C" fn declare(
             analytic_jacobian: u8::from(model.has_analytic_jacobian()),
             mean_field: u8::from(mean_field.is_some()),
             coupling_dimension: mean_field.map_or(0, |m| m.coupling_dimension()),
+            analytic_unit_derivatives: u8::from(
+                mean_field.is_some_and(|m| m.has_analytic_unit_derivatives()),
+            ),
         };
         let _ = &h.component_names;
         Ok(())
@@ -296,6 +301,52 @@ unsafe extern "C" fn add_coupling(
         let x = std::slice::from_raw_parts(x, units * mean_field.unit_dimension());
         let sum = std::slice::from_raw_parts_mut(sum, mean_field.coupling_dimension());
         mean_field.add_coupling(x, sum).map_err(|e| e.to_string())
+    })
+}
+
+unsafe extern "C" fn unit_derivatives(
+    raw: *const c_void,
+    y: *const f64,
+    mean: *const f64,
+    p: *const f64,
+    by_state: *mut f64,
+    by_mean: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let mean_field = model
+            .mean_field()
+            .ok_or("this model has no mean-field structure")?;
+        let (d, c) = (mean_field.unit_dimension(), mean_field.coupling_dimension());
+        let y = std::slice::from_raw_parts(y, d);
+        let mean = std::slice::from_raw_parts(mean, c);
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let by_state = std::slice::from_raw_parts_mut(by_state, d * d);
+        let by_mean = std::slice::from_raw_parts_mut(by_mean, d * c);
+        mean_field
+            .unit_derivatives(y, mean, p, by_state, by_mean)
+            .map_err(|e| e.to_string())
+    })
+}
+
+unsafe extern "C" fn coupling_derivative(
+    raw: *const c_void,
+    y: *const f64,
+    out: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let mean_field = model
+            .mean_field()
+            .ok_or("this model has no mean-field structure")?;
+        let (d, c) = (mean_field.unit_dimension(), mean_field.coupling_dimension());
+        let y = std::slice::from_raw_parts(y, d);
+        let out = std::slice::from_raw_parts_mut(out, c * d);
+        mean_field
+            .coupling_derivative(y, out)
+            .map_err(|e| e.to_string())
     })
 }
 

@@ -246,6 +246,7 @@ impl ModelFactory for DynamicPlugin {
             dimension: 0,
             analytic_jacobian: false,
             mean_field: None,
+            analytic_unit_derivatives: false,
         };
         let model = model.declared().map_err(|e| self.error(e))?;
         Ok(Box::new(model))
@@ -272,6 +273,8 @@ pub struct DynamicModel {
     analytic_jacobian: bool,
     /// (unit dimension, coupling dimension) when the plugin offers the mean-field calls.
     mean_field: Option<(usize, usize)>,
+    /// Whether the plugin differentiates its unit law analytically.
+    analytic_unit_derivatives: bool,
 }
 
 // SAFETY: plugin models implement `Send + Sync` on their side; the handle is only passed to
@@ -346,6 +349,10 @@ impl DynamicModel {
             && self.table.eval_units.is_some()
             && self.table.add_coupling.is_some())
         .then_some((d.unit_dimension, d.coupling_dimension));
+        self.analytic_unit_derivatives = self.mean_field.is_some()
+            && d.analytic_unit_derivatives == 1
+            && self.table.unit_derivatives.is_some()
+            && self.table.coupling_derivative.is_some();
         Ok(self)
     }
 
@@ -481,6 +488,55 @@ impl MeanField for DynamicModel {
             buffer
         ));
         self.check_finite("eval_units", dx)
+    }
+
+    fn has_analytic_unit_derivatives(&self) -> bool {
+        self.analytic_unit_derivatives
+    }
+
+    fn unit_derivatives(
+        &self,
+        y: &[f64],
+        mean: &[f64],
+        p: &[f64],
+        by_state: &mut [f64],
+        by_mean: &mut [f64],
+    ) -> Result<(), FieldError> {
+        let Some(f) = self
+            .table
+            .unit_derivatives
+            .filter(|_| self.analytic_unit_derivatives)
+        else {
+            return finite_difference::unit_derivatives(self, y, mean, p, by_state, by_mean);
+        };
+        call!(self, "unit_derivatives", |buffer| f(
+            self.handle,
+            y.as_ptr(),
+            mean.as_ptr(),
+            p.as_ptr(),
+            by_state.as_mut_ptr(),
+            by_mean.as_mut_ptr(),
+            buffer
+        ));
+        self.check_finite("unit_derivatives", by_state)?;
+        self.check_finite("unit_derivatives", by_mean)
+    }
+
+    fn coupling_derivative(&self, y: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        let Some(f) = self
+            .table
+            .coupling_derivative
+            .filter(|_| self.analytic_unit_derivatives)
+        else {
+            return finite_difference::coupling_derivative(self, y, out);
+        };
+        call!(self, "coupling_derivative", |buffer| f(
+            self.handle,
+            y.as_ptr(),
+            out.as_mut_ptr(),
+            buffer
+        ));
+        self.check_finite("coupling_derivative", out)
     }
 }
 

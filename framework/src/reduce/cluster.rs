@@ -3,7 +3,11 @@
 use std::borrow::Cow;
 
 use super::ReductionError;
-use crate::model::{FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField};
+use crate::linalg::DMatrix;
+use crate::model::{
+    finite_difference, FieldError, MeanField, Model, ModelInfo, ParameterSpec, StateLayout,
+    VectorField,
+};
 use crate::symmetry::{FixedSubspace, GroupFactor, Partition, SymmetryGroup};
 
 /// Name of the extra parameter of a two-cluster reduction with a continuous cluster fraction.
@@ -139,6 +143,16 @@ impl<'a> ClusterField<'a> {
     }
 }
 
+impl ClusterField<'_> {
+    /// The model's mean-field structure, when the reduction evaluates through it and the
+    /// model differentiates its unit law analytically.
+    fn analytic_mean_field(&self) -> Option<&dyn MeanField> {
+        self.model
+            .mean_field()
+            .filter(|m| self.path == Path::Weighted && m.has_analytic_unit_derivatives())
+    }
+}
+
 impl VectorField for ClusterField<'_> {
     fn dimension(&self) -> usize {
         self.fixed.dimension()
@@ -170,6 +184,29 @@ impl VectorField for ClusterField<'_> {
                 Ok(())
             }
         }
+    }
+
+    /// Analytic when the model's mean-field unit derivatives are (the weighted Jacobian of
+    /// [`MeanField::jacobian_weighted`]); central differences of the reduced field otherwise.
+    fn jacobian(
+        &self,
+        y: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        match self.analytic_mean_field() {
+            Some(mean_field) => mean_field.jacobian_weighted(
+                &self.weights(p),
+                y,
+                self.model_parameters(p),
+                jacobian,
+            ),
+            None => finite_difference::jacobian(self, y, p, jacobian),
+        }
+    }
+
+    fn has_analytic_jacobian(&self) -> bool {
+        self.analytic_mean_field().is_some()
     }
 }
 

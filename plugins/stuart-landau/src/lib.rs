@@ -292,6 +292,38 @@ impl MeanField for StuartLandau {
         update(x, p, (mean[0], mean[1]), dx);
         Ok(())
     }
+
+    fn has_analytic_unit_derivatives(&self) -> bool {
+        true
+    }
+
+    /// g(W, m) = W (1 - |W|^2) - i c2 |W|^2 W + kappa (m - W): D_W g = local - kappa and
+    /// D_m g = kappa, with kappa = alpha + i beta acting as [[alpha, -beta], [beta, alpha]].
+    fn unit_derivatives(
+        &self,
+        y: &[f64],
+        _mean: &[f64],
+        p: &[f64],
+        by_state: &mut [f64],
+        by_mean: &mut [f64],
+    ) -> Result<(), FieldError> {
+        let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
+        let coupling = [[alpha, -beta], [beta, alpha]];
+        let local = local_jacobian(y[0], y[1], c2);
+        for row in 0..2 {
+            for col in 0..2 {
+                by_state[col * 2 + row] = local[row][col] - coupling[row][col];
+                by_mean[col * 2 + row] = coupling[row][col];
+            }
+        }
+        Ok(())
+    }
+
+    /// phi(W) = W: the identity.
+    fn coupling_derivative(&self, _y: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        out.copy_from_slice(&[1.0, 0.0, 0.0, 1.0]);
+        Ok(())
+    }
 }
 
 impl Model for StuartLandau {

@@ -3,7 +3,9 @@
 use clusterfold_framework::integrate::{solve, DormandPrince, Rk4, Sampling, Trajectory};
 use clusterfold_framework::model::{finite_difference, MeanField, Model, Parameters, VectorField};
 use clusterfold_framework::random::Random;
+use clusterfold_framework::reduce::ClusterField;
 use clusterfold_framework::symmetry::check_equivariance;
+use clusterfold_framework::symmetry::Partition;
 use clusterfold_stuart_landau::StuartLandau;
 use proptest::prelude::*;
 
@@ -137,6 +139,82 @@ fn weighted_units_reproduce_the_full_field_on_a_cluster_state() {
             assert!((full[2 * first + c] - reduced[2 * j + c]).abs() < 1e-14);
         }
         first += size;
+    }
+}
+
+#[test]
+fn analytic_unit_derivatives_match_central_differences() {
+    let model = StuartLandau::new(4);
+    let mut rng = Random::seeded(11);
+    for _ in 0..20 {
+        let p = parameters(
+            &model,
+            rng.uniform_in(-3.0, 3.0),
+            rng.uniform_in(-2.0, 2.0),
+            rng.uniform_in(-3.0, 3.0),
+        );
+        let y = [rng.uniform_in(-1.5, 1.5), rng.uniform_in(-1.5, 1.5)];
+        let mean = [rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0)];
+        let (mut by_state, mut by_mean) = ([0.0; 4], [0.0; 4]);
+        model
+            .unit_derivatives(&y, &mean, p.values(), &mut by_state, &mut by_mean)
+            .unwrap();
+        let (mut fd_state, mut fd_mean) = ([0.0; 4], [0.0; 4]);
+        finite_difference::unit_derivatives(
+            &model,
+            &y,
+            &mean,
+            p.values(),
+            &mut fd_state,
+            &mut fd_mean,
+        )
+        .unwrap();
+        let (mut coupling, mut fd_coupling) = ([0.0; 4], [0.0; 4]);
+        model.coupling_derivative(&y, &mut coupling).unwrap();
+        finite_difference::coupling_derivative(&model, &y, &mut fd_coupling).unwrap();
+        // Central differences with h ~ 6e-6: truncation h^2 |g'''| / 6 ~ 1e-10 for |y| < 1.5.
+        for (a, b) in by_state
+            .iter()
+            .chain(&by_mean)
+            .chain(&coupling)
+            .zip(fd_state.iter().chain(&fd_mean).chain(&fd_coupling))
+        {
+            assert!((a - b).abs() < 1e-8, "{a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn reduced_jacobians_are_analytic_and_match_differences_of_the_reduced_field() {
+    // Uneven clusters 3-1-2 (weights 1/2, 1/6, 1/3), and a two-cluster reduction whose cluster
+    // fraction is a parameter: D (eval_weighted) from the unit derivatives against central
+    // differences of the reduced field itself.
+    let model = StuartLandau::new(6);
+    let mut rng = Random::seeded(12);
+    let three = ClusterField::new(&model, Partition::new(&[3, 1, 2]).unwrap()).unwrap();
+    let fraction = ClusterField::new(&model, Partition::new(&[4, 2]).unwrap())
+        .unwrap()
+        .with_cluster_fraction()
+        .unwrap();
+    assert!(three.has_analytic_jacobian() && fraction.has_analytic_jacobian());
+    for _ in 0..10 {
+        let p = parameters(
+            &model,
+            2.0,
+            rng.uniform_in(-2.0, 2.0),
+            rng.uniform_in(-3.0, 3.0),
+        );
+        let y: Vec<f64> = (0..6).map(|_| rng.uniform_in(-1.5, 1.5)).collect();
+        let mismatch = finite_difference::jacobian_mismatch(&three, &y, p.values()).unwrap();
+        assert!(mismatch < 1e-8, "3-1-2: Jacobian mismatch {mismatch:e}");
+        let mut q = p.values().to_vec();
+        q.push(rng.uniform_in(0.05, 0.95));
+        let mismatch = finite_difference::jacobian_mismatch(&fraction, &y[..4], &q).unwrap();
+        assert!(
+            mismatch < 1e-8,
+            "eps = {}: Jacobian mismatch {mismatch:e}",
+            q[3]
+        );
     }
 }
 
