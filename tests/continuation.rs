@@ -570,3 +570,171 @@ fn the_atlas_of_sixty_four_units_has_every_two_cluster_partition_in_both_directi
         assert_eq!(count, expected, "branches of {label}");
     }
 }
+
+/// The branch at parameter `beta_start` of the named `state` of two oscillators (c2 = 2,
+/// alpha = `alpha`), continued in beta over `range` both ways, with junctions recorded.
+fn two_oscillator_branches(
+    state: &str,
+    alpha: f64,
+    beta_start: f64,
+    range: (f64, f64),
+) -> (
+    clusterfold::framework::continuation::ClusterBranchProblem<'static>,
+    Vec<clusterfold::framework::continuation::Branch>,
+) {
+    use clusterfold::framework::continuation::{continue_branch, ClusterBranchProblem};
+    let model: &'static StuartLandau = Box::leak(Box::new(StuartLandau::new(2)));
+    let mut p = parameters(model, beta_start);
+    p[1] = alpha;
+    let guess = model.named_state(state, &p).unwrap();
+    let start = ClusterState::solve(
+        model,
+        guess.partition,
+        &guess.clusters,
+        guess.frequency,
+        &p,
+        &Newton::default(),
+    )
+    .unwrap();
+    let field = ClusterField::new(model, start.partition.clone()).unwrap();
+    let problem = ClusterBranchProblem::new(field, 2, p, &start.clusters);
+    let options = Continuation {
+        record_junctions: true,
+        ..Continuation::within(range.0, range.1)
+    };
+    let branches = [1.0, -1.0]
+        .iter()
+        .map(|&sign| {
+            let mut problem = problem.clone();
+            let z = problem.pack(&start, beta_start);
+            let mut direction = vec![0.0; z.len()];
+            direction[z.len() - 1] = sign;
+            continue_branch(&mut problem, &z, &direction, &options)
+        })
+        .collect();
+    (problem, branches)
+}
+
+#[test]
+fn branch_point_curves_of_the_anti_phase_state_are_the_papers_eq_7() {
+    use clusterfold::framework::continuation::{special_curve, ClusterBranchProblem, MeetingKind};
+    // The balanced states branch off the anti-phase state u_a = (W, -W) in pitchforks that
+    // break its symmetry (swap the oscillators and turn by pi). On u_a the antisymmetric block
+    // of the Jacobian is [[3 alpha - 2, -beta], [beta - 2 c2 (1 - alpha), alpha]]: its
+    // determinant is the paper's Eq. (7), alpha^2 + beta^2 - 2 (1 - alpha)(alpha + beta c2),
+    // and its trace 4 alpha - 2 vanishes with it at alpha = 1/2 (a double zero: BT).
+    let eq7 = |alpha: f64, beta: f64| {
+        alpha * alpha + beta * beta - 2.0 * (1.0 - alpha) * (alpha + beta * C2)
+    };
+    let alpha = 0.3;
+    let (problem, branches) = two_oscillator_branches("anti-phase", alpha, 0.5, (-1.0, 3.0));
+    let points: Vec<_> = branches
+        .iter()
+        .flat_map(|b| b.special.iter())
+        .filter(|s| s.kind == SpecialKind::BranchPoint)
+        .collect();
+    // Eq. (7) at alpha = 0.3, c2 = 2: beta^2 - 2.8 beta - 0.33 = 0.
+    let roots = [1.4 - (1.96f64 + 0.33).sqrt(), 1.4 + (1.96f64 + 0.33).sqrt()];
+    assert_eq!(points.len(), 2, "{points:?}");
+    for root in roots {
+        assert!(
+            points.iter().any(|s| (s.parameter - root).abs() < 1e-8),
+            "no branch point at {root}: {:?}",
+            points.iter().map(|s| s.parameter).collect::<Vec<_>>()
+        );
+    }
+    let start = points[0];
+    let problem = ClusterBranchProblem::new(
+        problem.field().clone(),
+        2,
+        problem.parameters_at(&start.z),
+        &start.state.clusters,
+    );
+    let curve = special_curve(&problem, start, 1, [(-1.0, 3.0), (-0.5, 0.95)], 0.02, 2000)
+        .expect("the branch point is continued");
+    assert!(curve.points.len() > 100, "{} points", curve.points.len());
+    for ((beta, alpha), state) in curve.points.iter().zip(&curve.states) {
+        assert!(
+            eq7(*alpha, *beta).abs() < 1e-8,
+            "Eq. (7) = {:e} at ({beta}, {alpha})",
+            eq7(*alpha, *beta)
+        );
+        // The curve stays on the anti-phase state: W_2 = -W_1, |W|^2 = 1 - alpha.
+        let w = &state.clusters;
+        assert!(
+            (w[2] + w[0]).abs() < 1e-9 && (w[3] + w[1]).abs() < 1e-9,
+            "{w:?}"
+        );
+        assert!((w[0] * w[0] + w[1] * w[1] - (1.0 - alpha)).abs() < 1e-9);
+    }
+    // The curve passes alpha = 1/2 twice within the window, at beta = 1 -+ sqrt(5)/2.
+    let bt: Vec<_> = curve
+        .meetings
+        .iter()
+        .filter(|m| m.kind == MeetingKind::BogdanovTakens)
+        .collect();
+    assert_eq!(bt.len(), 2, "{:?}", curve.meetings);
+    for m in bt {
+        assert!((m.second - 0.5).abs() < 1e-8, "{m:?}");
+        assert!(
+            ((m.first - 1.0).abs() - 5f64.sqrt() / 2.0).abs() < 1e-8,
+            "{m:?}"
+        );
+    }
+}
+
+#[test]
+fn the_balanced_branch_ends_in_a_junction_with_sync_continued_along_eq_6() {
+    use clusterfold::framework::continuation::{special_curve, ClusterBranchProblem};
+    // At alpha = 1.12 the balanced two-oscillator state grows out of sync where sync's
+    // transverse exponent vanishes, Eq. (6): alpha^2 + beta^2 + 2 alpha + 2 beta c2 = 0. The
+    // branch stops where its clusters merge; the junction is located there and continued.
+    let eq6 = |alpha: f64, beta: f64| alpha * alpha + beta * beta + 2.0 * alpha + 2.0 * beta * C2;
+    let (problem, branches) = two_oscillator_branches("balanced", ALPHA, -1.6, (-2.6, -1.0));
+    let junctions: Vec<_> = branches
+        .iter()
+        .filter(|b| b.stop == StopReason::ClustersMerged)
+        .flat_map(|b| b.special.iter())
+        .filter(|s| s.kind == SpecialKind::BranchPoint)
+        .collect();
+    assert_eq!(junctions.len(), 1, "{branches:?}");
+    let junction = junctions[0];
+    // Eq. (6) at alpha = 1.12: beta = -2 + sqrt(4 - 3.4944).
+    let root = -2.0 + (4.0f64 - 3.4944).sqrt();
+    assert!(
+        (junction.parameter - root).abs() < 1e-8,
+        "{}",
+        junction.parameter
+    );
+    let w = &junction.state.clusters;
+    assert!((w[0] - w[2]).abs() < 1e-12 && (w[1] - w[3]).abs() < 1e-12);
+    let problem = ClusterBranchProblem::new(
+        problem.field().clone(),
+        2,
+        problem.parameters_at(&junction.z),
+        w,
+    );
+    let curve = special_curve(
+        &problem,
+        junction,
+        1,
+        [(-2.6, -1.0), (0.9, 1.5)],
+        0.02,
+        2000,
+    )
+    .expect("the junction is continued");
+    assert_eq!(curve.kind, SpecialKind::BranchPoint);
+    // An arc of length about 2 at steps of at most 4 x 0.02.
+    assert!(curve.points.len() > 20, "{} points", curve.points.len());
+    for ((beta, alpha), state) in curve.points.iter().zip(&curve.states) {
+        assert!(
+            eq6(*alpha, *beta).abs() < 1e-8,
+            "Eq. (6) = {:e}",
+            eq6(*alpha, *beta)
+        );
+        assert_eq!(state.partition.label(), "1-1");
+    }
+    // The curve crosses the whole window, through the top of the circle Eq. (6) (beta = -2).
+    let top = curve.points.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+    assert!((top - (-1.0 + 5f64.sqrt())).abs() < 1e-3, "{top}");
+}

@@ -8,7 +8,9 @@ use super::record::RecordBuilder;
 use super::start::cluster_guess;
 use super::{branches, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
-use crate::continuation::{continue_branch, special_curve, ClusterBranchProblem, Continuation};
+use crate::continuation::{
+    continue_branch, special_curve, ClusterBranchProblem, Continuation, SpecialCurve, SpecialKind,
+};
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv::{self, Cell};
@@ -108,12 +110,16 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             plan.guess.partition
         ))
     })?;
-    let options = options(
-        section.range,
-        section.step,
-        section.max_step,
-        section.max_points,
-    );
+    let options = Continuation {
+        // One branch, studied on its own: where it ends on a more symmetric state, say where.
+        record_junctions: true,
+        ..options(
+            section.range,
+            section.step,
+            section.max_step,
+            section.max_points,
+        )
+    };
     let lambda = p[plan.parameter];
     if lambda < options.bounds.0 || lambda > options.bounds.1 {
         return Err(context
@@ -163,6 +169,23 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     continue;
                 }
                 continued.push((label, point.parameter));
+                // Two special points of one branch may lie on one curve (the two branch points
+                // of the anti-phase branch on its pitchfork curve): continue it once. The
+                // polyline's chords stray from the curve by ~ step^2 curvature / 8, hence the
+                // tolerance; the kinds (and a transverse point's cluster) must agree as well.
+                let in_plane = (point.parameter, p[second]);
+                let same_kind = |a: &SpecialKind, b: &SpecialKind| match (a, b) {
+                    (
+                        SpecialKind::Transverse { cluster: i, .. },
+                        SpecialKind::Transverse { cluster: j, .. },
+                    ) => i == j,
+                    _ => a.label() == b.label(),
+                };
+                if curves.iter().any(|c: &SpecialCurve| {
+                    same_kind(&c.kind, &point.kind) && c.passes_through(in_plane, 1e-3)
+                }) {
+                    continue;
+                }
                 let problem = ClusterBranchProblem::new(
                     problem.field().clone(),
                     plan.parameter,

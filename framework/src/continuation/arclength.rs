@@ -2,6 +2,7 @@
 //! hyperplane, adaptive steps, and detection of special points between steps.
 
 use super::detection::{bracketed_zero, events, Probe, Test};
+use super::junction::junction_point;
 use super::{Branch, BranchPoint, ClusterBranchProblem, Continuation, SpecialPoint, StopReason};
 use crate::equilibria::Newton;
 use crate::linalg::{DMatrix, LuFactorization};
@@ -243,6 +244,17 @@ pub fn continue_branch(
             && (separation < MERGED || crossed_merger(&current.z, &step.z, d, problem.unknowns()))
         {
             branch.stop = StopReason::ClustersMerged;
+            if options.record_junctions {
+                // The last point before the merger, or this one if it is closer to it.
+                let closer = if separation < problem.state(&current.z).cluster_separation(d) {
+                    &step
+                } else {
+                    &current
+                };
+                branch
+                    .special
+                    .extend(junction_point(problem, &closer.z, current.probe.unstable()));
+            }
             break;
         }
         problem.set_reference(&step.z);

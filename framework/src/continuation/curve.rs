@@ -17,7 +17,15 @@
 //! - Hopf (HB): det(2 M (.) I), the bialternate sum of the co-rotating system-orbit Jacobian
 //!   M = D_y f - omega T, which vanishes where two eigenvalues of M sum to zero;
 //! - real transverse point (T): det(A_j - omega T), the co-rotating integrity matrix of the
-//!   cluster (d x d); complex transverse point: the bialternate sum of that matrix.
+//!   cluster (d x d); complex transverse point: the bialternate sum of that matrix;
+//! - branch point (BP): the branch points of cluster branches are junctions with a state of
+//!   larger symmetry, where the branch equations themselves are singular (the minimally
+//!   augmented fold system degenerates there). The curve follows the symmetric state with its
+//!   symmetry imposed instead. When two clusters coincide there, it is the transverse point of
+//!   the merged cluster in the coarser reduction (its states are written back in the branch's
+//!   own clusters); when two clusters of equal size are half a turn apart (a [`TwistedPair`],
+//!   the anti-phase state of two clusters), the equations are restricted to y_j = R_pi y_i and
+//!   the test is det(A_-), the co-rotating Jacobian on the antisymmetric eigenspace.
 //!
 //! Along every curve the full stability is computed at each point, with the eigenvalue that
 //! defines the curve set aside. When another exponent crosses, two codimension-one conditions
@@ -35,14 +43,15 @@ use serde::Serialize;
 
 use super::arclength::{correct, tangent, CurveEquations};
 use super::detection::{bracketed_zero, events, Probe, Test};
+use super::junction::{closest_pair, co_rotating_integrity, Junction, JUNCTION};
 use super::{ClusterBranchProblem, SpecialKind, SpecialPoint};
 use crate::equilibria::{ClusterStability, ClusterState};
-use crate::exponents::integrity_matrix;
 use crate::linalg::{
-    bialternate_sum, null_vectors, quotient_by_null_direction, DMatrix, LuFactorization,
+    bialternate_sum, eigenvalues, null_vectors, quotient_by_null_direction, DMatrix,
+    LuFactorization,
 };
-use crate::model::{finite_difference, FieldError, Model as _};
-use crate::symmetry::phase_rotation;
+use crate::model::{finite_difference, FieldError, Model as _, VectorField as _};
+use crate::symmetry::{phase_rotation, TwistedPair};
 
 /// Relative difference step of the system-orbit Jacobian in the Hopf test function.
 const HOPF_JACOBIAN_STEP: f64 = 1e-4;
@@ -61,6 +70,26 @@ pub struct SpecialCurve {
     pub states: Vec<ClusterState>,
     /// Codimension-two points found on the curve, in the order of the points.
     pub meetings: Vec<CurveMeeting>,
+}
+
+impl SpecialCurve {
+    /// Whether the polyline of the curve passes within `tolerance` of the point (a, b) of the
+    /// parameter plane (distances relative to 1 + |coordinate|).
+    pub fn passes_through(&self, (a, b): (f64, f64), tolerance: f64) -> bool {
+        let scale = (1.0 + a.abs(), 1.0 + b.abs());
+        self.points.windows(2).any(|segment| {
+            let ((a0, b0), (a1, b1)) = (segment[0], segment[1]);
+            let (u0, v0) = ((a0 - a) / scale.0, (b0 - b) / scale.1);
+            let (du, dv) = ((a1 - a0) / scale.0, (b1 - b0) / scale.1);
+            let length = du * du + dv * dv;
+            let t = if length > 0.0 {
+                (-(u0 * du + v0 * dv) / length).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (u0 + t * du).hypot(v0 + t * dv) <= tolerance
+        })
+    }
 }
 
 /// What two conditions hold at a codimension-two point.
@@ -88,6 +117,16 @@ pub enum MeetingKind {
     /// Two integrity exponents vanish (of one cluster, or of two).
     #[serde(rename = "T+T")]
     DoubleTransverse,
+    /// On a branch-point curve, a second real system-orbit exponent vanishes: a fold of the
+    /// symmetric state, or a second branch point.
+    #[serde(rename = "BP+LP")]
+    BranchPointFold,
+    /// On a branch-point curve, a pair of system-orbit exponents crosses the imaginary axis.
+    #[serde(rename = "BP+HB")]
+    BranchPointHopf,
+    /// On a branch-point curve, an integrity exponent vanishes.
+    #[serde(rename = "BP+T")]
+    BranchPointTransverse,
 }
 
 impl MeetingKind {
@@ -101,6 +140,9 @@ impl MeetingKind {
             Self::FoldTransverse => "LP+T",
             Self::HopfTransverse => "HB+T",
             Self::DoubleTransverse => "T+T",
+            Self::BranchPointFold => "BP+LP",
+            Self::BranchPointHopf => "BP+HB",
+            Self::BranchPointTransverse => "BP+T",
         }
     }
 }
@@ -125,6 +167,22 @@ struct Extended<'p, 'a> {
     kind: SpecialKind,
     /// Bordering vectors of the fold test function.
     border: Option<(Vec<f64>, Vec<f64>)>,
+    /// For a branch point at a twisted pair: the symmetry imposed on the curve.
+    twist: Option<TwistedPair>,
+}
+
+/// tr adj(A), the sum of the principal minors of order d - 1: where det A = 0 it is the
+/// product of the other d - 1 eigenvalues, so its zero is a second zero eigenvalue. A smooth
+/// function of A, unlike the eigenvalues near that double zero (which split into a complex
+/// pair at the square root of the rounding).
+fn adjugate_trace(a: &DMatrix<f64>) -> f64 {
+    let d = a.nrows();
+    if d < 2 {
+        return 1.0;
+    }
+    (0..d)
+        .map(|k| a.clone().remove_row(k).remove_column(k).determinant())
+        .sum()
 }
 
 /// det(2 M (.) I), the Hopf test function of a matrix (1 x 1 matrices have no pairs: their
@@ -152,40 +210,49 @@ impl Extended<'_, '_> {
         let m = self.problem.unknowns();
         let (problem, z) = self.at(big);
         problem.residual(z, &mut out[..m])?;
+        if let Some(twist) = &self.twist {
+            let n = problem.field().dimension();
+            twist.restrict_equations(&z[..n], &mut out[..n]);
+        }
         out[m] = self.test(&problem, z)?;
         Ok(())
     }
 
-    /// The co-rotating integrity matrix of `cluster` at z.
-    fn integrity(
+    /// The co-rotating system-orbit Jacobian M = D_y f - omega T at z: analytic when the
+    /// reduction's Jacobian is; otherwise central differences with a larger step, since a test
+    /// function built from M is differentiated again by the curve's Newton iteration and its
+    /// rounding noise must stay below the iteration's tolerance.
+    fn system_orbit_jacobian(
         problem: &ClusterBranchProblem<'_>,
         z: &[f64],
-        cluster: usize,
     ) -> Result<DMatrix<f64>, FieldError> {
         let state = problem.state(z);
-        let model = problem.model();
+        let field = problem.field();
+        let n = state.clusters.len();
         let p = problem.parameters_at(z);
-        let q = problem.field().model_parameters(&p);
-        let weights = problem.field().weights(&p);
-        let (mut a, _) = integrity_matrix(
-            model,
-            &state.partition,
-            &weights,
-            &state.clusters,
-            q,
-            cluster,
-        )?;
-        if let Some(omega) = state.frequency {
-            phase_rotation::co_rotate(model.layout(), omega, &mut a);
+        let mut jacobian = DMatrix::zeros(n, n);
+        if field.has_analytic_jacobian() {
+            field.jacobian(&state.clusters, &p, &mut jacobian)?;
+        } else {
+            finite_difference::jacobian_with_step(
+                field,
+                &state.clusters,
+                &p,
+                HOPF_JACOBIAN_STEP,
+                &mut jacobian,
+            )?;
         }
-        Ok(a)
+        if let Some(omega) = state.frequency {
+            phase_rotation::co_rotate(field.layout(), omega, &mut jacobian);
+        }
+        Ok(jacobian)
     }
 
     fn test(&self, problem: &ClusterBranchProblem<'_>, z: &[f64]) -> Result<f64, FieldError> {
         let m = problem.unknowns();
         match &self.kind {
             SpecialKind::Transverse { cluster, frequency } => {
-                let a = Self::integrity(problem, z, *cluster)?;
+                let a = co_rotating_integrity(problem, z, *cluster)?;
                 Ok(if *frequency == 0.0 {
                     a.determinant()
                 } else {
@@ -196,19 +263,7 @@ impl Extended<'_, '_> {
                 let state = problem.state(z);
                 let field = problem.field();
                 let n = state.clusters.len();
-                let mut jacobian = DMatrix::zeros(n, n);
-                // The test is differentiated again by the curve's Newton iteration: a larger
-                // difference step keeps its rounding noise below the iteration's tolerance.
-                finite_difference::jacobian_with_step(
-                    field,
-                    &state.clusters,
-                    &problem.parameters_at(z),
-                    HOPF_JACOBIAN_STEP,
-                    &mut jacobian,
-                )?;
-                if let Some(omega) = state.frequency {
-                    phase_rotation::co_rotate(field.layout(), omega, &mut jacobian);
-                }
+                let mut jacobian = Self::system_orbit_jacobian(problem, z)?;
                 // With the phase rotation M has the neutral zero eigenvalue of T y, and the pair
                 // sums lambda_0 + lambda_j = lambda_j would put the product of all other
                 // eigenvalues into det(2 M (.) I): near a Bogdanov-Takens point it vanishes with
@@ -221,7 +276,15 @@ impl Extended<'_, '_> {
                 }
                 Ok(pair_sum_determinant(&jacobian))
             }
-            SpecialKind::Fold | SpecialKind::BranchPoint => {
+            SpecialKind::BranchPoint => {
+                let twist = self
+                    .twist
+                    .as_ref()
+                    .expect("branch-point curves are continued at twisted pairs");
+                let jacobian = Self::system_orbit_jacobian(problem, z)?;
+                Ok(twist.antisymmetric_block(&jacobian).determinant())
+            }
+            SpecialKind::Fold => {
                 let lu = self.fold_bordered(problem, z, false)?;
                 let mut rhs = vec![0.0; m + 1];
                 rhs[m] = 1.0;
@@ -311,10 +374,30 @@ impl Extended<'_, '_> {
     fn probe(&self, big: &[f64]) -> Option<(Probe, f64)> {
         let (problem, z) = self.at(big);
         let mut stability = problem.stability(z).ok()?;
-        let own_product = set_aside(&self.kind, &mut stability);
-        let degeneracy = match self.kind {
-            SpecialKind::Fold => self.quadratic_coefficient(big).ok()?,
-            _ => own_product,
+        let degeneracy = match (&self.kind, &self.twist) {
+            (SpecialKind::Fold, _) => {
+                set_aside(&self.kind, &mut stability);
+                self.quadratic_coefficient(big).ok()?
+            }
+            (SpecialKind::BranchPoint, Some(twist)) => {
+                // The whole antisymmetric block is set aside (its exponents are tracked by the
+                // block itself): what remains are the exponents along Fix(s), whose crossings
+                // are folds and Hopf points of the symmetric state.
+                let jacobian = Self::system_orbit_jacobian(&problem, z).ok()?;
+                let block = twist.antisymmetric_block(&jacobian);
+                for value in eigenvalues(&block).ok()? {
+                    let values = &mut stability.system_orbit.eigenvalues;
+                    if let Some((i, _)) = values
+                        .iter()
+                        .enumerate()
+                        .min_by(|a, b| (a.1 - value).norm().total_cmp(&(b.1 - value).norm()))
+                    {
+                        values.remove(i);
+                    }
+                }
+                adjugate_trace(&block)
+            }
+            _ => set_aside(&self.kind, &mut stability),
         };
         Some((Probe::new(1.0, 1.0, &stability), degeneracy))
     }
@@ -331,6 +414,9 @@ impl CurveEquations for Extended<'_, '_> {
         Extended::jacobian(self, z, out)
     }
 }
+
+/// Largest |test| at a located codimension-two point.
+const MEETING_RESIDUAL: f64 = 1e-6;
 
 /// Newton tolerance of points on a curve.
 const CURVE_TOLERANCE: f64 = 1e-10;
@@ -399,6 +485,8 @@ fn meeting_kind(kind: &SpecialKind, test: &Test) -> MeetingKind {
         (SpecialKind::Hopf { .. }, false) => MeetingKind::DoubleHopf,
         (SpecialKind::Transverse { .. }, true) => MeetingKind::FoldTransverse,
         (SpecialKind::Transverse { .. }, false) => MeetingKind::HopfTransverse,
+        (SpecialKind::BranchPoint, true) => MeetingKind::BranchPointFold,
+        (SpecialKind::BranchPoint, false) => MeetingKind::BranchPointHopf,
         (_, true) => MeetingKind::BogdanovTakens,
         (_, false) => MeetingKind::ZeroHopf,
     };
@@ -408,6 +496,7 @@ fn meeting_kind(kind: &SpecialKind, test: &Test) -> MeetingKind {
         Test::Transverse { .. } => match kind {
             SpecialKind::Hopf { .. } => MeetingKind::HopfTransverse,
             SpecialKind::Transverse { .. } => MeetingKind::DoubleTransverse,
+            SpecialKind::BranchPoint => MeetingKind::BranchPointTransverse,
             _ => MeetingKind::FoldTransverse,
         },
     }
@@ -450,7 +539,12 @@ fn meetings_between(
                 .map(|(_, probe)| value(&probe))
                 .filter(|v| v.is_finite())
         })?;
-        let (z, _) = evaluate(theta)?;
+        let (z, probe) = evaluate(theta)?;
+        // A sign change without a zero (the exponents of the test exchanged order, as at a
+        // start that is itself degenerate) is not a meeting.
+        if value(&probe).abs() > MEETING_RESIDUAL {
+            return None;
+        }
         let (problem, inner) = system.at(&z);
         found.push(CurveMeeting {
             kind,
@@ -473,6 +567,10 @@ fn meetings_between(
         }
         SpecialKind::Fold if degenerate => {
             let _ = record(MeetingKind::Cusp, &|(_, own)| *own);
+            false
+        }
+        SpecialKind::BranchPoint if degenerate => {
+            let _ = record(MeetingKind::BogdanovTakens, &|(_, own)| *own);
             false
         }
         _ => false,
@@ -560,9 +658,11 @@ fn follow(
     (points, meetings)
 }
 
-/// The curve through the special point `point` of a branch of `problem` (an LP, HB or T), in
-/// the plane of the branch's parameter and parameter number `second`, both directions,
-/// within `bounds` (first, second). `None` for a branch point, which is not continued.
+/// The curve through the special point `point` of a branch of `problem`, in the plane of the
+/// branch's parameter and parameter number `second`, both directions, within `bounds`
+/// (first, second). `None` when the curve cannot be started: a branch point that is not at a
+/// merged or twisted pair of clusters (or is at a merged pair of a reduction with the cluster
+/// fraction as a parameter), or a start whose extended system is singular.
 pub fn special_curve(
     problem: &ClusterBranchProblem<'_>,
     point: &SpecialPoint,
@@ -572,40 +672,116 @@ pub fn special_curve(
     max_points: usize,
 ) -> Option<SpecialCurve> {
     let m = problem.unknowns();
-    let border = match point.kind {
+    let mut start = point.z.clone();
+    start.push(problem.parameters_at(&point.z)[second]);
+    let (border, twist) = match point.kind {
         SpecialKind::Fold => {
             let mut jacobian = DMatrix::zeros(m, m + 1);
             problem.jacobian(&point.z, &mut jacobian).ok()?;
             let a = jacobian.columns(0, m).into_owned();
             let (c, b) = null_vectors(&a)?;
-            Some((b, c))
+            (Some((b, c)), None)
         }
-        SpecialKind::Transverse { .. } | SpecialKind::Hopf { .. } => None,
-        SpecialKind::BranchPoint => return None,
+        SpecialKind::Transverse { .. } | SpecialKind::Hopf { .. } => (None, None),
+        SpecialKind::BranchPoint => {
+            let state = &point.state;
+            let layout = problem.field().layout();
+            let sizes = state.partition.sizes();
+            // A branch point is located to 1e-8 in the parameter; on the asymmetric branch of
+            // a pitchfork the state there is still ~1e-4 from the symmetric one.
+            if let Some(twist) = TwistedPair::find(layout, sizes, &state.clusters, JUNCTION) {
+                let n = problem.field().dimension();
+                twist.symmetrize(&mut start[..n]);
+                (None, Some(twist))
+            } else {
+                let (first, other, distance) =
+                    closest_pair(layout.unit_dimension, &state.clusters)?;
+                if distance > JUNCTION {
+                    return None;
+                }
+                return merged_branch_point_curve(
+                    problem, point, first, other, second, bounds, step, max_points,
+                );
+            }
+        }
     };
     let system = Extended {
         problem,
         second,
         kind: point.kind.clone(),
         border,
+        twist,
     };
-    let mut start = point.z.clone();
-    start.push(problem.parameters_at(&point.z)[second]);
-    let (up, mut meetings) = follow(&system, &start, 1.0, bounds, step, max_points);
-    let (down, down_meetings) = follow(&system, &start, -1.0, bounds, step, max_points);
+    if system.twist.is_some() {
+        // The symmetrised start solves the restricted equations only to the accuracy of the
+        // located point: correct it at fixed second parameter.
+        let mut along_second = vec![0.0; start.len()];
+        along_second[start.len() - 1] = 1.0;
+        start = correct(&system, &start, &along_second, CURVE_TOLERANCE, false)?.0;
+    }
+    Some(trace(&system, &start, bounds, step, max_points, &|z| {
+        problem.state(z)
+    }))
+}
+
+/// Follows the curve through `start` (a solution of `system`) both ways and assembles it;
+/// `state` turns a point's branch unknowns into the cluster state reported.
+fn trace(
+    system: &Extended<'_, '_>,
+    start: &[f64],
+    bounds: [(f64, f64); 2],
+    step: f64,
+    max_points: usize,
+    state: &dyn Fn(&[f64]) -> ClusterState,
+) -> SpecialCurve {
+    let (up, mut meetings) = follow(system, start, 1.0, bounds, step, max_points);
+    let (down, down_meetings) = follow(system, start, -1.0, bounds, step, max_points);
     let first = start.len() - 2;
     let ordered: Vec<&Vec<f64>> = down.iter().rev().chain(up.iter().skip(1)).collect();
     let points = ordered.iter().map(|z| (z[first], z[z.len() - 1])).collect();
-    let states = ordered
-        .iter()
-        .map(|z| problem.state(&z[..z.len() - 1]))
-        .collect();
+    let states = ordered.iter().map(|z| state(&z[..z.len() - 1])).collect();
     let mut all: Vec<CurveMeeting> = down_meetings.into_iter().rev().collect();
     all.append(&mut meetings);
-    Some(SpecialCurve {
-        kind: point.kind.clone(),
+    SpecialCurve {
+        kind: system.kind.clone(),
         points,
         states,
         meetings: all,
-    })
+    }
+}
+
+/// The curve of a branch point where clusters `first` and `other` of the branch merge: the
+/// transverse point of the merged cluster, continued in the coarser reduction, with every state
+/// written back in the branch's clusters (the merged cluster's state in both places).
+#[allow(clippy::too_many_arguments)]
+fn merged_branch_point_curve(
+    problem: &ClusterBranchProblem<'_>,
+    point: &SpecialPoint,
+    first: usize,
+    other: usize,
+    second: usize,
+    bounds: [(f64, f64); 2],
+    step: f64,
+    max_points: usize,
+) -> Option<SpecialCurve> {
+    let (junction, mut start) = Junction::near(problem, &point.z, first, other)?;
+    start.push(problem.parameters_at(&point.z)[second]);
+    let system = Extended {
+        problem: &junction.problem,
+        second,
+        kind: junction.transverse_kind(),
+        border: None,
+        twist: None,
+    };
+    let mut along_second = vec![0.0; start.len()];
+    along_second[start.len() - 1] = 1.0;
+    let start = correct(&system, &start, &along_second, CURVE_TOLERANCE, false)?.0;
+    let mut curve = trace(&system, &start, bounds, step, max_points, &|z| {
+        junction.split(junction.problem.state(z))
+    });
+    for meeting in &mut curve.meetings {
+        meeting.state = junction.split(meeting.state.clone());
+    }
+    curve.kind = SpecialKind::BranchPoint;
+    Some(curve)
 }

@@ -19,6 +19,7 @@ mod arclength;
 mod atlas;
 mod curve;
 mod detection;
+mod junction;
 mod problem;
 mod singularity;
 pub mod switching;
@@ -50,6 +51,11 @@ pub struct Continuation {
     pub tolerance: f64,
     /// Locate special points to this precision in the arclength.
     pub location_tolerance: f64,
+    /// Where the branch ends because two clusters merge, locate that junction (as the
+    /// transverse point of the merged cluster in the coarser reduction) and record it as a
+    /// branch point of the branch. Off for atlases, whose branches all end at the symmetric
+    /// state's own branch points.
+    pub record_junctions: bool,
 }
 
 impl Continuation {
@@ -63,6 +69,7 @@ impl Continuation {
             bounds: (low.min(high), low.max(high)),
             tolerance: 1e-11,
             location_tolerance: 1e-11,
+            record_junctions: false,
         }
     }
 }

@@ -105,6 +105,12 @@ impl<'a> ClusterField<'a> {
         Ok(self)
     }
 
+    /// Whether the weights come from the parameter `eps` (see
+    /// [`with_cluster_fraction`](Self::with_cluster_fraction)).
+    pub fn has_cluster_fraction(&self) -> bool {
+        self.fraction
+    }
+
     /// The partition.
     pub fn partition(&self) -> &Partition {
         self.fixed.partition()

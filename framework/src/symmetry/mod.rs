@@ -9,10 +9,12 @@ mod equivariance;
 mod partition;
 pub mod permutation;
 pub mod phase_rotation;
+mod twisted;
 
 pub use equivariance::{check_equivariance, EquivarianceViolation};
 pub use partition::{FixedSubspace, Partition, PartitionError};
 pub use permutation::Permutation;
+pub use twisted::TwistedPair;
 
 use crate::model::StateLayout;
 use crate::random::Random;
