@@ -129,6 +129,30 @@ fn check_reports_a_located_error_and_fails() {
 }
 
 #[test]
+fn every_example_configuration_passes_check() {
+    // Every figure is reproduced from a file in examples/: each must at least validate and
+    // build its model (the runs themselves are the gallery, docs/paper.md).
+    let mut checked = 0;
+    for directory in ["examples", "examples/paper", "benches/peers"] {
+        for entry in std::fs::read_dir(repository(directory)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|e| e != "toml") {
+                continue;
+            }
+            let output = binary().arg("check").arg(&path).output().unwrap();
+            assert!(
+                output.status.success(),
+                "{}: {}",
+                path.display(),
+                stderr(&output)
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 12, "only {checked} example files");
+}
+
+#[test]
 fn wrong_initial_value_length_is_located() {
     let dir = scratch("length");
     let file = dir.join("run.toml");

@@ -577,9 +577,16 @@ fn meetings_between(
     }
 }
 
+/// A followed curve: its points, the codimension-two points on the way, and whether it
+/// closed (came back to its start).
+struct Followed {
+    points: Vec<Vec<f64>>,
+    meetings: Vec<CurveMeeting>,
+    closed: bool,
+}
+
 /// Follows the curve through the solution `start` of the extended system, leaving towards
-/// increasing (`sign` = 1) or decreasing (-1) second parameter; returns its points and the
-/// codimension-two points on the way.
+/// increasing (`sign` = 1) or decreasing (-1) second parameter.
 fn follow(
     system: &Extended<'_, '_>,
     start: &[f64],
@@ -587,7 +594,7 @@ fn follow(
     bounds: [(f64, f64); 2],
     step: f64,
     max_points: usize,
-) -> (Vec<Vec<f64>>, Vec<CurveMeeting>) {
+) -> Followed {
     let n = start.len();
     let first = n - 2;
     let mut points = vec![start.to_vec()];
@@ -595,8 +602,13 @@ fn follow(
     let mut hint = vec![0.0; n];
     hint[n - 1] = sign;
     let Ok((t, _)) = tangent(system, start, &hint) else {
-        return (points, meetings);
+        return Followed {
+            points,
+            meetings,
+            closed: false,
+        };
     };
+    let mut closed = false;
     let mut current = CurvePoint {
         z: start.to_vec(),
         t,
@@ -644,6 +656,20 @@ fn follow(
         if retraced || ended {
             break;
         }
+        // A closed curve (the pitchfork ellipse of the anti-phase state) comes back to its
+        // start: close it there instead of going round again. The start must lie within this
+        // step's reach, ahead of the current point (not behind it).
+        let back_home = points.len() > 4 && {
+            let to_start: Vec<f64> = start.iter().zip(&current.z).map(|(a, b)| a - b).collect();
+            let distance = to_start.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let ahead: f64 = to_start.iter().zip(&current.t).map(|(a, b)| a * b).sum();
+            distance <= 1.5 * ds && ahead > 0.0
+        };
+        if back_home {
+            points.push(start.to_vec());
+            closed = true;
+            break;
+        }
         points.push(next.z.clone());
         if !inside {
             break;
@@ -655,7 +681,11 @@ fn follow(
             ds
         };
     }
-    (points, meetings)
+    Followed {
+        points,
+        meetings,
+        closed,
+    }
 }
 
 /// The curve through the special point `point` of a branch of `problem`, in the plane of the
@@ -734,14 +764,28 @@ fn trace(
     max_points: usize,
     state: &dyn Fn(&[f64]) -> ClusterState,
 ) -> SpecialCurve {
-    let (up, mut meetings) = follow(system, start, 1.0, bounds, step, max_points);
-    let (down, down_meetings) = follow(system, start, -1.0, bounds, step, max_points);
+    let up = follow(system, start, 1.0, bounds, step, max_points);
+    // A closed curve is complete after one way round.
+    let down = if up.closed {
+        Followed {
+            points: vec![start.to_vec()],
+            meetings: Vec::new(),
+            closed: true,
+        }
+    } else {
+        follow(system, start, -1.0, bounds, step, max_points)
+    };
     let first = start.len() - 2;
-    let ordered: Vec<&Vec<f64>> = down.iter().rev().chain(up.iter().skip(1)).collect();
+    let ordered: Vec<&Vec<f64>> = down
+        .points
+        .iter()
+        .rev()
+        .chain(up.points.iter().skip(1))
+        .collect();
     let points = ordered.iter().map(|z| (z[first], z[z.len() - 1])).collect();
     let states = ordered.iter().map(|z| state(&z[..z.len() - 1])).collect();
-    let mut all: Vec<CurveMeeting> = down_meetings.into_iter().rev().collect();
-    all.append(&mut meetings);
+    let mut all: Vec<CurveMeeting> = down.meetings.into_iter().rev().collect();
+    all.extend(up.meetings);
     SpecialCurve {
         kind: system.kind.clone(),
         points,
