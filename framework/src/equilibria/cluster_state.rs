@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::{Equilibrium, EquilibriumError, Newton, RelativeEquilibrium, Spectrum};
 use crate::exponents::{integrity_matrix, IntegrityRoute};
 use crate::linalg::{
-    eigenvalues, quotient_by_null_direction, unstable_count, DMatrix, SmallVector,
+    eigenvalues, unstable_count, unstable_count_without_null, DMatrix, SmallVector,
 };
 use crate::model::Model;
 use crate::reduce::ClusterField;
@@ -228,13 +228,14 @@ impl ClusterState {
         p: &[f64],
         tolerance: f64,
     ) -> Result<(usize, usize), EquilibriumError> {
-        let mut jacobian = self.system_orbit_matrix(field, p)?;
-        if self.frequency.is_some() {
+        let jacobian = self.system_orbit_matrix(field, p)?;
+        let reduced = if self.frequency.is_some() {
             let mut tangent = SmallVector::<32>::zeros(self.clusters.len());
             phase_rotation::generator(field.layout(), &self.clusters, &mut tangent);
-            jacobian = quotient_by_null_direction(&jacobian, &tangent);
-        }
-        let reduced = unstable_count(&jacobian, tolerance)?;
+            unstable_count_without_null(&jacobian, &tangent, tolerance)?
+        } else {
+            unstable_count(&jacobian, tolerance)?
+        };
         let mut integrity = 0;
         for (_, size, a, _) in self.integrity_matrices(field, p)? {
             integrity += unstable_count(&a, tolerance)? * (size - 1);

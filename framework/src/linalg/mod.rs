@@ -18,5 +18,5 @@ pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
 pub use null_space::null_vectors;
 pub use quotient::quotient_by_null_direction;
-pub use routh::unstable_count;
+pub use routh::{unstable_count, unstable_count_without_null};
 pub use small_vector::SmallVector;

@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use super::{eigenvalues, EigenvalueFailure};
+use super::{eigenvalues, quotient_by_null_direction, EigenvalueFailure};
 
 /// Largest matrix handled through the characteristic polynomial; larger ones are counted from
 /// their eigenvalues (Faddeev-LeVerrier loses accuracy as n grows).
@@ -31,43 +31,97 @@ pub fn unstable_count(a: &DMatrix<f64>, shift: f64) -> Result<usize, EigenvalueF
     Ok(values.iter().filter(|z| z.re > shift).count())
 }
 
-/// Coefficients c_0 = 1, c_1, ..., c_n of det(s I - B) = s^n + c_1 s^(n-1) + ... + c_n with
-/// B = a - shift I, by Faddeev-LeVerrier on the stack (n <= LARGEST): M_1 = I,
-/// c_k = -tr(B M_k) / k, M_(k+1) = B M_k + c_k I.
-fn characteristic_polynomial(a: &DMatrix<f64>, shift: f64) -> [f64; LARGEST + 1] {
+/// Coefficients c_0 = 1, c_1, ..., c_degree of det(s I - B) = s^n + c_1 s^(n-1) + ... + c_n
+/// with B = a - shift I (degree <= n <= LARGEST), by Faddeev-LeVerrier on the stack:
+/// M_1 = I, c_k = -tr(B M_k) / k, M_(k+1) = B M_k + c_k I. B M_1 = B needs no product, and for
+/// the last coefficient only the diagonal of B M_k is formed.
+fn characteristic_polynomial(a: &DMatrix<f64>, shift: f64, degree: usize) -> [f64; LARGEST + 1] {
     let n = a.nrows();
-    let at = |i: usize, j: usize| a[(i, j)] - if i == j { shift } else { 0.0 };
+    let mut b = [[0.0; LARGEST]; LARGEST];
+    for (i, row) in b.iter_mut().enumerate().take(n) {
+        for (j, entry) in row.iter_mut().enumerate().take(n) {
+            *entry = a[(i, j)];
+        }
+        row[i] -= shift;
+    }
     let mut c = [0.0; LARGEST + 1];
     c[0] = 1.0;
-    let mut m = [[0.0; LARGEST]; LARGEST];
-    for (i, row) in m.iter_mut().enumerate().take(n) {
-        row[i] = 1.0;
-    }
-    for k in 1..=n {
-        let mut bm = [[0.0; LARGEST]; LARGEST];
-        for i in 0..n {
-            for j in 0..n {
-                bm[i][j] = (0..n).map(|l| at(i, l) * m[l][j]).sum();
+    // B M_k, starting from B M_1 = B.
+    let mut product = b;
+    for k in 1..=degree {
+        let trace: f64 = (0..n).map(|i| product[i][i]).sum();
+        c[k] = -trace / k as f64;
+        if k == degree {
+            break;
+        }
+        let mut m = product;
+        for (i, row) in m.iter_mut().enumerate().take(n) {
+            row[i] += c[k];
+        }
+        if k + 1 == degree {
+            for i in 0..n {
+                product[i][i] = (0..n).map(|l| b[i][l] * m[l][i]).sum();
+            }
+        } else {
+            product = [[0.0; LARGEST]; LARGEST];
+            for i in 0..n {
+                for l in 0..n {
+                    let factor = b[i][l];
+                    for j in 0..n {
+                        product[i][j] += factor * m[l][j];
+                    }
+                }
             }
         }
-        c[k] = -(0..n).map(|i| bm[i][i]).sum::<f64>() / k as f64;
-        for i in 0..n {
-            bm[i][i] += c[k];
-        }
-        m = bm;
     }
     c
 }
 
 fn routh_count(a: &DMatrix<f64>, shift: f64) -> Option<usize> {
-    const WIDTH: usize = LARGEST / 2 + 1;
     let n = a.nrows();
-    let c = characteristic_polynomial(a, shift);
+    roots_in_right_half_plane(&characteristic_polynomial(a, shift, n)[..=n])
+}
+
+/// The number of eigenvalues of `a` with real part greater than `shift`, the zero eigenvalue
+/// of the null direction `v` (a v = 0) not counted: the count for the map `a` induces on
+/// R^n / span(v) (see [`quotient_by_null_direction`]).
+///
+/// For n <= 6 without forming the quotient: the characteristic polynomial of a - shift I is
+/// (s + shift) times that of the quotient map minus shift, so one synthetic division by
+/// (s + shift) gives the polynomial the Routh array is built from. Where the criterion cannot
+/// decide, and for larger matrices, the quotient's eigenvalues are counted.
+pub fn unstable_count_without_null(
+    a: &DMatrix<f64>,
+    v: &[f64],
+    shift: f64,
+) -> Result<usize, EigenvalueFailure> {
+    let n = a.nrows();
+    if (2..=LARGEST).contains(&n) {
+        // c_n belongs to the null direction (it is the remainder of the division): not needed.
+        let c = characteristic_polynomial(a, shift, n - 1);
+        let mut reduced = [0.0; LARGEST];
+        reduced[0] = c[0];
+        for k in 1..n {
+            reduced[k] = c[k] - shift * reduced[k - 1];
+        }
+        if let Some(count) = roots_in_right_half_plane(&reduced[..n]) {
+            return Ok(count);
+        }
+    }
+    unstable_count(&quotient_by_null_direction(a, v), shift)
+}
+
+/// Roots with positive real part of c_0 s^m + c_1 s^(m-1) + ... + c_m (c_0 = 1, m <= 6): the
+/// sign changes in the first column of the Routh array; `None` where a leading entry vanishes
+/// to rounding and the criterion cannot decide.
+fn roots_in_right_half_plane(c: &[f64]) -> Option<usize> {
+    const WIDTH: usize = LARGEST / 2 + 1;
+    let n = c.len() - 1;
     let coefficient = |k: usize| if k <= n { c[k] } else { 0.0 };
     let row =
         |start: usize| -> [f64; WIDTH] { std::array::from_fn(|j| coefficient(start + 2 * j)) };
     let (mut previous, mut current) = (row(0), row(1));
-    let scale = c[..=n].iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let scale = c.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     let mut changes = 0;
     let mut sign = previous[0].signum();
     for _ in 0..n {
@@ -91,8 +145,9 @@ fn routh_count(a: &DMatrix<f64>, shift: f64) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{routh_count, unstable_count};
+    use super::{routh_count, unstable_count, unstable_count_without_null};
     use crate::linalg::eigenvalues;
+    use crate::linalg::quotient_by_null_direction;
     use nalgebra::DMatrix;
 
     #[test]
@@ -124,5 +179,34 @@ mod tests {
         }
         // The polynomial path must decide almost everywhere, or it saves nothing.
         assert!(decided * 10 >= total * 9, "{decided} of {total}");
+    }
+
+    #[test]
+    fn the_null_direction_is_left_out_exactly() {
+        // a = B - B v w^T / (w^T v) has a v = 0; the count without the null direction must
+        // equal the count of the quotient map's eigenvalues, for shifts on both sides of 0.
+        for n in 2..=6 {
+            for seed in 0..10u64 {
+                let b = DMatrix::from_fn(n, n, |i, j| {
+                    let k = (seed * 29 + (i * 5 + j * 11) as u64) % 19;
+                    k as f64 / 5.0 - 1.8 + if i == j { 0.3 } else { 0.0 }
+                });
+                let v: Vec<f64> = (0..n).map(|i| 1.0 + 0.3 * i as f64).collect();
+                let w: Vec<f64> = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
+                let bv = &b * nalgebra::DVector::from_column_slice(&v);
+                let wv: f64 = w.iter().zip(&v).map(|(a, b)| a * b).sum();
+                let a = DMatrix::from_fn(n, n, |i, j| b[(i, j)] - bv[i] * w[j] / wv);
+                let quotient = quotient_by_null_direction(&a, &v);
+                let values = eigenvalues(&quotient).unwrap();
+                for shift in [-1.3, -0.2, 1e-8, 0.6] {
+                    let expected = values.iter().filter(|z| z.re > shift).count();
+                    assert_eq!(
+                        unstable_count_without_null(&a, &v, shift).unwrap(),
+                        expected,
+                        "n {n} seed {seed} shift {shift}"
+                    );
+                }
+            }
+        }
     }
 }

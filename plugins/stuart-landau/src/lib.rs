@@ -383,7 +383,6 @@ impl Model for StuartLandau {
                 })
             }
             "balanced" | "balanced-other" => {
-                let partition = halves()?;
                 // The closed form divides by alpha and beta; on those lines its value an
                 // infinitesimal step away is the guess (Newton then solves at the point itself).
                 let nudge = |v: f64| if v == 0.0 { 1e-6 } else { v };
@@ -393,6 +392,7 @@ impl Model for StuartLandau {
                     .ok_or_else(|| {
                         missing("Appendix A has no real solution at these parameters".into())
                     })?;
+                let partition = halves()?;
                 let (s, c) = state.phase_difference.sin_cos();
                 Ok(ClusterGuess {
                     partition,
