@@ -738,3 +738,127 @@ fn the_balanced_branch_ends_in_a_junction_with_sync_continued_along_eq_6() {
     let top = curve.points.iter().map(|p| p.1).fold(f64::MIN, f64::max);
     assert!((top - (-1.0 + 5f64.sqrt())).abs() < 1e-3, "{top}");
 }
+
+/// The Bautin normal form with a quadratic term, one "unit" of two real coordinates:
+///
+/// ```text
+/// x' = mu x - y + a x^2 + b x y + (nu - r^2) r^2 x,   y' = x + mu y + (nu - r^2) r^2 y.
+/// ```
+///
+/// The origin is an equilibrium with eigenvalues mu +- i: a Hopf curve mu = 0 in the (mu, nu)
+/// plane. The planar formula (Guckenheimer-Holmes) gives the cubic coefficient
+/// a_GH = nu + a b / 8, and Kuznetsov's first Lyapunov coefficient with <q, q> = 1 is twice
+/// that: l_1 = 2 nu + a b / 4, zero at nu = -a b / 8 (the generalized Hopf point).
+struct Bautin {
+    parameters: Vec<clusterfold::framework::model::ParameterSpec>,
+    info: clusterfold::framework::model::ModelInfo,
+    symmetry: clusterfold::framework::symmetry::SymmetryGroup,
+}
+
+const BAUTIN_A: f64 = 0.5;
+const BAUTIN_B: f64 = 0.8;
+
+impl Bautin {
+    fn new() -> Self {
+        use clusterfold::framework::model::{ModelInfo, ParameterSpec, StateLayout};
+        use clusterfold::framework::symmetry::{GroupFactor, SymmetryGroup};
+        let spec = |name: &str, default: f64| ParameterSpec {
+            name: name.to_string(),
+            default,
+            description: String::new(),
+        };
+        Self {
+            parameters: vec![spec("mu", -0.3), spec("nu", 0.3)],
+            info: ModelInfo {
+                name: "bautin".into(),
+                version: "0".into(),
+                description: "Bautin normal form".into(),
+            },
+            symmetry: SymmetryGroup::new(
+                StateLayout::real_units(1, &["x", "y"]),
+                vec![GroupFactor::SymmetricGroup],
+            ),
+        }
+    }
+}
+
+impl VectorField for Bautin {
+    fn dimension(&self) -> usize {
+        2
+    }
+    fn parameters(&self) -> &[clusterfold::framework::model::ParameterSpec] {
+        &self.parameters
+    }
+    fn eval(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), clusterfold::framework::model::FieldError> {
+        let (mu, nu) = (p[0], p[1]);
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let radial = (nu - r2) * r2;
+        dx[0] = mu * x[0] - x[1] + BAUTIN_A * x[0] * x[0] + BAUTIN_B * x[0] * x[1] + radial * x[0];
+        dx[1] = x[0] + mu * x[1] + radial * x[1];
+        Ok(())
+    }
+}
+
+impl Model for Bautin {
+    fn info(&self) -> &clusterfold::framework::model::ModelInfo {
+        &self.info
+    }
+    fn layout(&self) -> &clusterfold::framework::model::StateLayout {
+        self.symmetry.layout()
+    }
+    fn symmetry(&self) -> &clusterfold::framework::symmetry::SymmetryGroup {
+        &self.symmetry
+    }
+}
+
+#[test]
+fn hopf_curves_find_the_generalized_hopf_point_of_the_bautin_normal_form() {
+    use clusterfold::framework::continuation::{
+        continue_branch, special_curve, ClusterBranchProblem, MeetingKind,
+    };
+    use clusterfold::framework::symmetry::Partition;
+    let model = Bautin::new();
+    let field = ClusterField::new(&model, Partition::synchronized(1)).unwrap();
+    let origin = ClusterState {
+        partition: Partition::synchronized(1),
+        clusters: vec![0.0, 0.0],
+        frequency: None,
+        residual: 0.0,
+    };
+    let mut problem = ClusterBranchProblem::new(field, 0, vec![-0.3, 0.3], &origin.clusters);
+    let z = problem.pack(&origin, -0.3);
+    let branch = continue_branch(
+        &mut problem,
+        &z,
+        &[0.0, 0.0, 1.0],
+        &Continuation::within(-0.3, 0.3),
+    );
+    let hopf = branch
+        .special
+        .iter()
+        .find(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
+        .expect("the Hopf point at mu = 0");
+    assert!(hopf.parameter.abs() < 1e-8, "{}", hopf.parameter);
+    let curve = special_curve(&problem, hopf, 1, [(-0.3, 0.3), (-1.0, 1.0)], 0.05, 200).unwrap();
+    let gh: Vec<_> = curve
+        .meetings
+        .iter()
+        .filter(|m| m.kind == MeetingKind::GeneralizedHopf)
+        .collect();
+    assert_eq!(gh.len(), 1, "{:?}", curve.meetings);
+    // l_1 = 2 nu + a b / 4 vanishes at nu = -a b / 8 = -0.05. The coefficient comes from
+    // difference quotients of third derivatives (error ~1e-6), so the zero is located to about
+    // that over |d l_1 / d nu| = 2.
+    let expected = -BAUTIN_A * BAUTIN_B / 8.0;
+    assert!(
+        (gh[0].second - expected).abs() < 1e-5,
+        "GH at nu = {}",
+        gh[0].second
+    );
+    assert!(gh[0].first.abs() < 1e-8, "GH at mu = {}", gh[0].first);
+}

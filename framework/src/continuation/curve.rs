@@ -31,7 +31,9 @@
 //! defines the curve set aside. When another exponent crosses, two codimension-one conditions
 //! hold at once: a codimension-two point, located by the same bracketed zero search as the
 //! special points of branches. A fold curve also carries its quadratic coefficient
-//! q = <w, G_zz(v, v)>, whose zero is a cusp (CP). What crosses names the rest: on a fold
+//! q = <w, G_zz(v, v)>, whose zero is a cusp (CP), and a Hopf curve its first Lyapunov
+//! coefficient (`lyapunov.rs`), whose zero is a generalized Hopf point (GH). What crosses names
+//! the rest: on a fold
 //! curve a second real system-orbit exponent (Bogdanov-Takens, BT) or a complex pair
 //! (zero-Hopf, ZH); on a Hopf
 //! curve a real exponent (ZH), a second pair (double Hopf, HH), or its own pair turning real
@@ -44,6 +46,7 @@ use serde::Serialize;
 use super::arclength::{correct, tangent, CurveEquations};
 use super::detection::{bracketed_zero, events, Probe, Test};
 use super::junction::{closest_pair, co_rotating_integrity, Junction, JUNCTION};
+use super::lyapunov::first_lyapunov_coefficient;
 use super::{ClusterBranchProblem, SpecialKind, SpecialPoint};
 use crate::equilibria::{ClusterStability, ClusterState};
 use crate::linalg::{
@@ -102,6 +105,10 @@ pub enum MeetingKind {
     /// Cusp: the quadratic coefficient of a fold vanishes (two fold curves meet in a cusp).
     #[serde(rename = "CP")]
     Cusp,
+    /// Generalized Hopf (Bautin): the first Lyapunov coefficient of a Hopf point vanishes, the
+    /// Hopf bifurcation turns from super- to subcritical (a fold curve of cycles starts there).
+    #[serde(rename = "GH")]
+    GeneralizedHopf,
     /// Zero-Hopf: a zero exponent and an imaginary pair (fold and Hopf curves cross).
     #[serde(rename = "ZH")]
     ZeroHopf,
@@ -135,6 +142,7 @@ impl MeetingKind {
         match self {
             Self::BogdanovTakens => "BT",
             Self::Cusp => "CP",
+            Self::GeneralizedHopf => "GH",
             Self::ZeroHopf => "ZH",
             Self::DoubleHopf => "HH",
             Self::FoldTransverse => "LP+T",
@@ -367,14 +375,16 @@ impl Extended<'_, '_> {
     }
 
     /// The stability at Z with the curve's own exponent set aside, as a probe for the
-    /// detectors, and the curve's degeneracy test: for a Hopf curve the product of its own
+    /// detectors, and the curve's degeneracy tests: for a Hopf curve the product of its own
     /// pair (kappa^2 > 0 for an imaginary pair +- i kappa, -mu^2 < 0 for a real pair +- mu
-    /// past a Bogdanov-Takens point), for a fold curve its quadratic coefficient (zero at a
-    /// cusp), 1 otherwise.
-    fn probe(&self, big: &[f64]) -> Option<(Probe, f64)> {
+    /// past a Bogdanov-Takens point) and its first Lyapunov coefficient (zero at a generalized
+    /// Hopf point), for a fold curve its quadratic coefficient (zero at a cusp), for a
+    /// branch-point curve at a twisted pair tr adj of the antisymmetric block (zero at BT).
+    fn probe(&self, big: &[f64]) -> Option<(Probe, Degeneracy)> {
         let (problem, z) = self.at(big);
         let mut stability = problem.stability(z).ok()?;
-        let degeneracy = match (&self.kind, &self.twist) {
+        let mut criticality = 1.0;
+        let own = match (&self.kind, &self.twist) {
             (SpecialKind::Fold, _) => {
                 set_aside(&self.kind, &mut stability);
                 self.quadratic_coefficient(big).ok()?
@@ -397,9 +407,20 @@ impl Extended<'_, '_> {
                 }
                 adjugate_trace(&block)
             }
+            (SpecialKind::Hopf { .. }, _) => {
+                let own = set_aside(&self.kind, &mut stability);
+                // Past a Bogdanov-Takens point the pair is real and has no Lyapunov coefficient.
+                if own > 0.0 {
+                    criticality = first_lyapunov_coefficient(&problem, z).map_or(f64::NAN, |c| c.0);
+                }
+                own
+            }
             _ => set_aside(&self.kind, &mut stability),
         };
-        Some((Probe::new(1.0, 1.0, &stability), degeneracy))
+        Some((
+            Probe::new(1.0, 1.0, &stability),
+            Degeneracy { own, criticality },
+        ))
     }
 }
 
@@ -506,7 +527,7 @@ fn meeting_kind(kind: &SpecialKind, test: &Test) -> MeetingKind {
 struct CurvePoint {
     z: Vec<f64>,
     t: Vec<f64>,
-    probe: Option<(Probe, f64)>,
+    probe: Option<(Probe, Degeneracy)>,
 }
 
 /// The codimension-two points between two consecutive curve points, located along the secant
@@ -518,22 +539,23 @@ fn meetings_between(
     ds: f64,
     found: &mut Vec<CurveMeeting>,
 ) -> bool {
-    let (Some((probe_a, own_a)), Some((probe_b, own_b))) = (&a.probe, &b.probe) else {
+    let (Some((probe_a, degeneracy_a)), Some((probe_b, degeneracy_b))) = (&a.probe, &b.probe)
+    else {
         return false;
     };
-    let evaluate = |theta: f64| -> Option<(Vec<f64>, (Probe, f64))> {
+    let evaluate = |theta: f64| -> Option<(Vec<f64>, (Probe, Degeneracy))> {
         if theta == 0.0 {
-            return Some((a.z.clone(), (probe_a.clone(), *own_a)));
+            return Some((a.z.clone(), (probe_a.clone(), *degeneracy_a)));
         }
         if theta == ds {
-            return Some((b.z.clone(), (probe_b.clone(), *own_b)));
+            return Some((b.z.clone(), (probe_b.clone(), *degeneracy_b)));
         }
         let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
         let (z, _) = correct(system, &predicted, &a.t, CURVE_TOLERANCE, false)?;
         let probe = system.probe(&z)?;
         Some((z, probe))
     };
-    let mut record = |kind: MeetingKind, value: &dyn Fn(&(Probe, f64)) -> f64| {
+    let mut record = |kind: MeetingKind, value: &dyn Fn(&(Probe, Degeneracy)) -> f64| {
         let theta = bracketed_zero(ds, 1e-10, |theta| {
             evaluate(theta)
                 .map(|(_, probe)| value(&probe))
@@ -559,22 +581,39 @@ fn meetings_between(
             test.value(probe)
         });
     }
-    let degenerate = own_a.signum() != own_b.signum();
+    let degenerate = degeneracy_a.own.signum() != degeneracy_b.own.signum();
+    let own = |(_, d): &(Probe, Degeneracy)| d.own;
     match system.kind {
         SpecialKind::Hopf { .. } if degenerate => {
-            let _ = record(MeetingKind::BogdanovTakens, &|(_, own)| *own);
+            let _ = record(MeetingKind::BogdanovTakens, &own);
             true
         }
+        SpecialKind::Hopf { .. } => {
+            let (ca, cb) = (degeneracy_a.criticality, degeneracy_b.criticality);
+            if ca.is_finite() && cb.is_finite() && ca.signum() != cb.signum() {
+                let _ = record(MeetingKind::GeneralizedHopf, &|(_, d)| d.criticality);
+            }
+            false
+        }
         SpecialKind::Fold if degenerate => {
-            let _ = record(MeetingKind::Cusp, &|(_, own)| *own);
+            let _ = record(MeetingKind::Cusp, &own);
             false
         }
         SpecialKind::BranchPoint if degenerate => {
-            let _ = record(MeetingKind::BogdanovTakens, &|(_, own)| *own);
+            let _ = record(MeetingKind::BogdanovTakens, &own);
             false
         }
         _ => false,
     }
+}
+
+/// The degeneracy tests of a curve point (see `Extended::probe`): `own` for BT and cusps,
+/// `criticality` the first Lyapunov coefficient of a Hopf point (1 on other curves, NaN where
+/// it could not be computed).
+#[derive(Debug, Clone, Copy)]
+struct Degeneracy {
+    own: f64,
+    criticality: f64,
 }
 
 /// A followed curve: its points, the codimension-two points on the way, and whether it

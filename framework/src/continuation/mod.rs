@@ -20,6 +20,7 @@ mod atlas;
 mod curve;
 mod detection;
 mod junction;
+mod lyapunov;
 mod problem;
 mod singularity;
 pub mod switching;
