@@ -144,12 +144,15 @@ impl Plan<'_> {
             return self.start.partition.clusters();
         };
         let mut p = base.to_vec();
-        for &y in &self.ys {
-            p[self.y_index] = y;
-            for &x in &self.xs {
-                p[self.x_index] = x;
-                if let Ok(guess) = model.named_state(name, &p) {
-                    return guess.partition.clusters();
+        // Any point where the state exists will do: look on a coarse subgrid first.
+        for stride in [16, 1] {
+            for &y in self.ys.iter().step_by(stride) {
+                p[self.y_index] = y;
+                for &x in self.xs.iter().step_by(stride) {
+                    p[self.x_index] = x;
+                    if let Ok(guess) = model.named_state(name, &p) {
+                        return guess.partition.clusters();
+                    }
                 }
             }
         }

@@ -96,13 +96,62 @@ pub fn write_blocks(path: &Path, header: &[String], blocks: &[Vec<u8>]) -> Resul
 /// to `path` atomically: for tables produced piece by piece, too large to hold at once.
 pub fn write_streamed<F>(path: &Path, header: &[String], rows: F) -> Result<(), OutputError>
 where
-    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    F: FnOnce(&mut StreamedTable<'_>) -> std::io::Result<()>,
 {
     atomic::write(path, |w| {
         writeln!(w, "{}", header.join(","))?;
-        rows(w)
+        rows(&mut StreamedTable {
+            writer: w,
+            written: 0,
+            handed_over: 0,
+        })
     })
 }
+
+/// Written bytes are handed to the disk in pieces of at least this size.
+const HAND_OVER: u64 = 1 << 20;
+
+/// The file a streamed table is written to. Every megabyte or so it asks the kernel to start
+/// writing what it has to disk, without waiting (Linux `sync_file_range`), so the sync that
+/// completes the atomic write at the end finds most of a large table already written.
+pub struct StreamedTable<'w> {
+    writer: &'w mut std::io::BufWriter<std::fs::File>,
+    written: u64,
+    handed_over: u64,
+}
+
+impl StreamedTable<'_> {
+    /// Appends formatted rows.
+    pub fn write_all(&mut self, rows: &[u8]) -> std::io::Result<()> {
+        self.writer.write_all(rows)?;
+        self.written += rows.len() as u64;
+        if self.written - self.handed_over >= HAND_OVER {
+            self.writer.flush()?;
+            start_writeback(self.writer.get_ref(), self.handed_over, self.written);
+            self.handed_over = self.written;
+        }
+        Ok(())
+    }
+}
+
+/// Starts writing bytes `from..to` of the table (after its header) to disk. Only a hint: the
+/// final sync still guarantees the file, so failures are ignored.
+#[cfg(target_os = "linux")]
+fn start_writeback(file: &std::fs::File, from: u64, to: u64) {
+    use std::os::fd::AsRawFd;
+    // SAFETY: a plain system call on an open descriptor; it reads no memory of ours.
+    unsafe {
+        libc::sync_file_range(
+            file.as_raw_fd(),
+            from as libc::off64_t,
+            (to - from) as libc::off64_t,
+            libc::SYNC_FILE_RANGE_WRITE,
+        );
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn start_writeback(_file: &std::fs::File, _from: u64, _to: u64) {}
 
 /// Reads a table of numbers: every row of `path` that parses as comma-separated floats
 /// (a header row, if any, is skipped). Returns the rows.
