@@ -131,29 +131,59 @@ pub trait MeanField: Send + Sync {
             }
             self.coupling_derivative(unit, derivative)?;
         }
+        // Scale each D phi(y_j) by its weight once.
+        for (derivative, &w) in coupling.chunks_exact_mut(c * d).zip(weights) {
+            for v in derivative {
+                *v *= w;
+            }
+        }
         let n = x.len();
         let entries = jacobian.as_mut_slice();
         for (i, unit) in x.chunks_exact(d).enumerate() {
             self.unit_derivatives(unit, mean, p, by_state, by_mean)?;
-            for (j, (&w, derivative)) in
-                weights.iter().zip(coupling.chunks_exact(c * d)).enumerate()
-            {
-                for col in 0..d {
-                    for row in 0..d {
-                        // (D_m g D phi)(row, col) = sum_s D_m g(row, s) D phi(s, col).
-                        let mut entry = 0.0;
-                        for s in 0..c {
-                            entry += by_mean[s * d + row] * derivative[col * c + s];
+            for (j, derivative) in coupling.chunks_exact(c * d).enumerate() {
+                let diagonal = (i == j).then_some(&*by_state);
+                // Block (i, j) of the column-major Jacobian starts at row i d of column j d.
+                let block = &mut entries[j * d * n + i * d..];
+                if (d, c) == (2, 2) {
+                    // Complex units coupled through a complex mean field (Stuart-Landau, Ginzburg-Landau):
+                    // the same sums with the sizes known to the compiler.
+                    weighted_block::<2, 2>(block, n, by_mean, derivative, diagonal);
+                } else {
+                    for col in 0..d {
+                        for row in 0..d {
+                            let mut entry = diagonal.map_or(0.0, |a| a[col * d + row]);
+                            for s in 0..c {
+                                entry += by_mean[s * d + row] * derivative[col * c + s];
+                            }
+                            block[col * n + row] = entry;
                         }
-                        entry *= w;
-                        if i == j {
-                            entry += by_state[col * d + row];
-                        }
-                        entries[(j * d + col) * n + i * d + row] = entry;
                     }
                 }
             }
         }
         Ok(())
+    }
+}
+
+/// One d x d block of [`MeanField::jacobian_weighted`] for sizes known at compile time:
+/// block = D_m g (D x C) times the weighted D phi (C x D), plus D_y g on the diagonal; written
+/// column-major into `block` with leading dimension `n`.
+fn weighted_block<const D: usize, const C: usize>(
+    block: &mut [f64],
+    n: usize,
+    by_mean: &[f64],
+    derivative: &[f64],
+    diagonal: Option<&[f64]>,
+) {
+    let (by_mean, derivative) = (&by_mean[..D * C], &derivative[..C * D]);
+    for col in 0..D {
+        for row in 0..D {
+            let mut entry = diagonal.map_or(0.0, |a| a[col * D + row]);
+            for s in 0..C {
+                entry += by_mean[s * D + row] * derivative[col * C + s];
+            }
+            block[col * n + row] = entry;
+        }
     }
 }

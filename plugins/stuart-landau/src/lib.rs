@@ -394,10 +394,18 @@ impl Model for StuartLandau {
                     })?;
                 let partition = halves()?;
                 let (s, c) = state.phase_difference.sin_cos();
+                let clusters = vec![state.r1, 0.0, state.r2 * c, state.r2 * s];
+                // The rotation frequency of the first cluster, W_1 = R_1 real:
+                // omega = Im(dW_1) / R_1 with mean field (W_1 + W_2) / 2.
+                let (m_re, m_im) = (0.5 * (clusters[0] + clusters[2]), 0.5 * clusters[3]);
+                let frequency = (-c2 * state.r1 * state.r1 * state.r1
+                    + beta * (m_re - state.r1)
+                    + alpha * m_im)
+                    / state.r1;
                 Ok(ClusterGuess {
                     partition,
-                    clusters: vec![state.r1, 0.0, state.r2 * c, state.r2 * s],
-                    frequency: None,
+                    clusters,
+                    frequency: Some(frequency),
                 })
             }
             _ => Err(ModelError::UnknownState {
