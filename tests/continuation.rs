@@ -29,16 +29,7 @@ fn parameters(model: &StuartLandau, beta: f64) -> Vec<f64> {
 /// The atlas of `model` over beta in [low, high] at parameters `p` (beta is replaced).
 fn atlas_at(model: &StuartLandau, mut p: Vec<f64>, low: f64, high: f64, clusters: usize) -> Atlas {
     p[2] = low;
-    let guess = model.named_state("sync", &p).unwrap();
-    let sync = ClusterState::solve(
-        model,
-        guess.partition,
-        &guess.clusters,
-        guess.frequency,
-        &p,
-        &Newton::default(),
-    )
-    .unwrap();
+    let sync = ClusterState::solve_named(model, "sync", &p, &Newton::default()).unwrap();
     let options = AtlasOptions {
         continuation: Continuation::within(low, high),
         perturbation: 1e-3,
@@ -350,16 +341,7 @@ fn numerically_located_cluster_singularity_agrees_with_appendix_b() {
             .unwrap()
             .values()
             .to_vec();
-        let guess = model.named_state("sync", &p).unwrap();
-        let sync = ClusterState::solve(
-            &model,
-            guess.partition,
-            &guess.clusters,
-            guess.frequency,
-            &p,
-            &Newton::default(),
-        )
-        .unwrap();
+        let sync = ClusterState::solve_named(&model, "sync", &p, &Newton::default()).unwrap();
         // Newton's method in (beta, alpha) from a guess 0.01 away in alpha and 0.05 in beta.
         let found =
             cluster_singularity(&model, 2, 1, &p, &sync, (beta + 0.05, alpha - 0.01)).unwrap();
@@ -586,16 +568,7 @@ fn two_oscillator_branches(
     let model: &'static StuartLandau = Box::leak(Box::new(StuartLandau::new(2)));
     let mut p = parameters(model, beta_start);
     p[1] = alpha;
-    let guess = model.named_state(state, &p).unwrap();
-    let start = ClusterState::solve(
-        model,
-        guess.partition,
-        &guess.clusters,
-        guess.frequency,
-        &p,
-        &Newton::default(),
-    )
-    .unwrap();
+    let start = ClusterState::solve_named(model, state, &p, &Newton::default()).unwrap();
     let field = ClusterField::new(model, start.partition.clone()).unwrap();
     let problem = ClusterBranchProblem::new(field, 2, p, &start.clusters);
     let options = Continuation {

@@ -102,16 +102,7 @@ fn full_spectrum_is_neutral_plus_system_orbit_plus_repeated_integrity_exponents(
 /// The largest real part of the sync state's integrity exponents at beta.
 fn sync_integrity(model: &StuartLandau, alpha: f64, c2: f64, beta: f64) -> f64 {
     let p = point(model, c2, alpha, beta);
-    let guess = model.named_state("sync", &p).unwrap();
-    let state = ClusterState::solve(
-        model,
-        guess.partition,
-        &guess.clusters,
-        guess.frequency,
-        &p,
-        &Newton::default(),
-    )
-    .unwrap();
+    let state = ClusterState::solve_named(model, "sync", &p, &Newton::default()).unwrap();
     let field = ClusterField::new(model, state.partition.clone()).unwrap();
     state
         .stability(&field, &p, DEFAULT_TOLERANCE)
@@ -208,16 +199,8 @@ fn anti_phase_stability_boundary_is_equation_seven() {
     let model = StuartLandau::new(2);
     let leading = |alpha: f64, beta: f64| {
         let p = point(&model, 0.0, alpha, beta);
-        let guess = model.named_state("anti-phase", &p).unwrap();
-        let state = ClusterState::solve(
-            &model,
-            guess.partition,
-            &guess.clusters,
-            guess.frequency,
-            &p,
-            &Newton::default(),
-        )
-        .unwrap();
+        let state =
+            ClusterState::solve_named(&model, "anti-phase", &p, &Newton::default()).unwrap();
         let field = ClusterField::new(&model, state.partition.clone()).unwrap();
         state
             .stability(&field, &p, DEFAULT_TOLERANCE)

@@ -16,11 +16,10 @@
 
 use super::{ClusterBranchProblem, SpecialKind, SpecialPoint};
 use crate::equilibria::{ClusterState, Newton};
-use crate::exponents::integrity_matrix;
 use crate::linalg::DMatrix;
 use crate::model::{FieldError, Model as _, VectorField as _};
 use crate::reduce::ClusterField;
-use crate::symmetry::{phase_rotation, Partition};
+use crate::symmetry::Partition;
 
 /// Clusters closer than this (relative to 1 + max |y|) meet at a junction. A branch point is
 /// located to 1e-8 in the parameter; on the asymmetric branch of a pitchfork the state there is
@@ -51,22 +50,14 @@ pub(super) fn co_rotating_integrity(
     z: &[f64],
     cluster: usize,
 ) -> Result<DMatrix<f64>, FieldError> {
-    let state = problem.state(z);
-    let model = problem.model();
     let p = problem.parameters_at(z);
-    let q = problem.field().model_parameters(&p);
-    let weights = problem.field().weights(&p);
-    let (mut a, _) = integrity_matrix(
-        model,
-        &state.partition,
-        &weights,
-        &state.clusters,
-        q,
+    let field = problem.field();
+    let (a, _) = problem.state(z).co_rotating_integrity(
+        problem.model(),
+        &field.weights(&p),
+        field.model_parameters(&p),
         cluster,
     )?;
-    if let Some(omega) = state.frequency {
-        phase_rotation::co_rotate(model.layout(), omega, &mut a);
-    }
     Ok(a)
 }
 

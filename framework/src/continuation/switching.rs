@@ -10,10 +10,9 @@
 //! into simple ones in the fixed subspaces of all the finer isotropy subgroups.
 
 use crate::equilibria::{ClusterState, DEFAULT_TOLERANCE};
-use crate::exponents::integrity_matrix;
 use crate::linalg::{eigenvalues, null_vectors, DMatrix};
 use crate::model::Model;
-use crate::symmetry::{phase_rotation, Partition};
+use crate::symmetry::Partition;
 
 /// A starting point of a branch in a finer partition.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,18 +38,9 @@ pub(super) fn null_vector(
 ) -> Option<Vec<f64>> {
     let d = model.layout().unit_dimension;
     let weights = state.partition.weights();
-    let (mut a, _) = integrity_matrix(
-        model,
-        &state.partition,
-        &weights,
-        &state.clusters,
-        p,
-        cluster,
-    )
-    .ok()?;
-    if let Some(omega) = state.frequency {
-        phase_rotation::co_rotate(model.layout(), omega, &mut a);
-    }
+    let (a, _) = state
+        .co_rotating_integrity(model, &weights, p, cluster)
+        .ok()?;
     // The eigenvalue closest to zero must be real.
     let values = eigenvalues(&a).ok()?;
     let lambda = values.iter().min_by(|x, y| x.norm().total_cmp(&y.norm()))?;

@@ -76,6 +76,25 @@ impl ClusterState {
         Self::solve_reduced(&field, guess, frequency_guess, p, newton)
     }
 
+    /// The model's named state (`sync`, `balanced`, ...) at parameters `p`: Newton from the
+    /// model's own guess for it.
+    pub fn solve_named(
+        model: &dyn Model,
+        name: &str,
+        p: &[f64],
+        newton: &Newton,
+    ) -> Result<Self, EquilibriumError> {
+        let guess = model.named_state(name, p)?;
+        Self::solve(
+            model,
+            guess.partition,
+            &guess.clusters,
+            guess.frequency,
+            p,
+            newton,
+        )
+    }
+
     /// The same on an existing reduction (which may carry the cluster fraction `eps` in `p`).
     pub fn solve_reduced(
         field: &ClusterField<'_>,
@@ -155,6 +174,24 @@ impl ClusterState {
         Ok(jacobian)
     }
 
+    /// The co-rotating integrity matrix A_j - omega T of `cluster`, for cluster weights
+    /// `weights` (n_i / N, or a continuous fraction) and model parameters `q`, and how A_j was
+    /// computed.
+    pub fn co_rotating_integrity(
+        &self,
+        model: &dyn Model,
+        weights: &[f64],
+        q: &[f64],
+        cluster: usize,
+    ) -> Result<(DMatrix<f64>, IntegrityRoute), crate::model::FieldError> {
+        let (mut a, route) =
+            integrity_matrix(model, &self.partition, weights, &self.clusters, q, cluster)?;
+        if let Some(omega) = self.frequency {
+            phase_rotation::co_rotate(model.layout(), omega, &mut a);
+        }
+        Ok((a, route))
+    }
+
     /// The co-rotating integrity matrix A_j - omega T of every cluster of size >= 2.
     fn integrity_matrices(
         &self,
@@ -169,11 +206,7 @@ impl ClusterState {
             if size < 2 {
                 continue;
             }
-            let (mut a, route) =
-                integrity_matrix(model, &self.partition, &weights, &self.clusters, q, cluster)?;
-            if let Some(omega) = self.frequency {
-                phase_rotation::co_rotate(model.layout(), omega, &mut a);
-            }
+            let (a, route) = self.co_rotating_integrity(model, &weights, q, cluster)?;
             matrices.push((cluster, size, a, route));
         }
         Ok(matrices)

@@ -43,6 +43,9 @@ pub enum EquilibriumError {
     /// The reduction to the cluster subspace does not apply.
     #[error(transparent)]
     Reduction(#[from] ReductionError),
+    /// The model has no such named state, or it does not exist at these parameters.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
     /// A guess of the wrong length.
     #[error("the guess has {found} components, expected {expected}")]
     GuessLength {

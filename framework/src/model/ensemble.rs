@@ -145,20 +145,18 @@ pub trait MeanField: Send + Sync {
                 let diagonal = (i == j).then_some(&*by_state);
                 // Block (i, j) of the column-major Jacobian starts at row i d of column j d.
                 let block = &mut entries[j * d * n + i * d..];
+                let sums = WeightedBlock {
+                    n,
+                    by_mean,
+                    derivative,
+                    diagonal,
+                };
                 if (d, c) == (2, 2) {
-                    // Complex units coupled through a complex mean field (Stuart-Landau, Ginzburg-Landau):
-                    // the same sums with the sizes known to the compiler.
-                    weighted_block::<2, 2>(block, n, by_mean, derivative, diagonal);
+                    // Complex units coupled through a complex mean field (Stuart-Landau,
+                    // Ginzburg-Landau): the same sums with the sizes known to the compiler.
+                    sums.write(block, 2, 2);
                 } else {
-                    for col in 0..d {
-                        for row in 0..d {
-                            let mut entry = diagonal.map_or(0.0, |a| a[col * d + row]);
-                            for s in 0..c {
-                                entry += by_mean[s * d + row] * derivative[col * c + s];
-                            }
-                            block[col * n + row] = entry;
-                        }
-                    }
+                    sums.write(block, d, c);
                 }
             }
         }
@@ -166,24 +164,30 @@ pub trait MeanField: Send + Sync {
     }
 }
 
-/// One d x d block of [`MeanField::jacobian_weighted`] for sizes known at compile time:
-/// block = D_m g (D x C) times the weighted D phi (C x D), plus D_y g on the diagonal; written
-/// column-major into `block` with leading dimension `n`.
-fn weighted_block<const D: usize, const C: usize>(
-    block: &mut [f64],
+/// The pieces of one d x d block (i, j) of [`MeanField::jacobian_weighted`]:
+/// D_m g(y_i) (d x c), w_j D phi(y_j) (c x d), and D_y g(y_i) when i = j.
+struct WeightedBlock<'a> {
+    /// Leading dimension of the Jacobian.
     n: usize,
-    by_mean: &[f64],
-    derivative: &[f64],
-    diagonal: Option<&[f64]>,
-) {
-    let (by_mean, derivative) = (&by_mean[..D * C], &derivative[..C * D]);
-    for col in 0..D {
-        for row in 0..D {
-            let mut entry = diagonal.map_or(0.0, |a| a[col * D + row]);
-            for s in 0..C {
-                entry += by_mean[s * D + row] * derivative[col * C + s];
+    by_mean: &'a [f64],
+    derivative: &'a [f64],
+    diagonal: Option<&'a [f64]>,
+}
+
+impl WeightedBlock<'_> {
+    /// Writes block = D_m g w_j D phi (+ D_y g) column-major into `block`. Always inlined, so
+    /// that a call with literal sizes compiles to straight-line code.
+    #[inline(always)]
+    fn write(&self, block: &mut [f64], d: usize, c: usize) {
+        let (by_mean, derivative) = (&self.by_mean[..d * c], &self.derivative[..c * d]);
+        for col in 0..d {
+            for row in 0..d {
+                let mut entry = self.diagonal.map_or(0.0, |a| a[col * d + row]);
+                for s in 0..c {
+                    entry += by_mean[s * d + row] * derivative[col * c + s];
+                }
+                block[col * self.n + row] = entry;
             }
-            block[col * n + row] = entry;
         }
     }
 }

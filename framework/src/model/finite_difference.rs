@@ -112,33 +112,29 @@ pub fn unit_derivatives<M: MeanField + ?Sized>(
     by_state: &mut [f64],
     by_mean: &mut [f64],
 ) -> Result<(), FieldError> {
-    let d = y.len();
-    let mut buffers = SmallVector::<64>::zeros(3 * d + mean.len());
-    let (shifted, rest) = buffers.split_at_mut(d);
-    let (plus, rest) = rest.split_at_mut(d);
-    let (minus, shifted_mean) = rest.split_at_mut(d);
-    shifted.copy_from_slice(y);
-    shifted_mean.copy_from_slice(mean);
-    for col in 0..d {
-        let h = step(y[col]);
-        shifted[col] = y[col] + h;
-        model.eval_units(shifted, mean, p, plus)?;
-        shifted[col] = y[col] - h;
-        model.eval_units(shifted, mean, p, minus)?;
-        shifted[col] = y[col];
-        for row in 0..d {
-            by_state[col * d + row] = (plus[row] - minus[row]) / (2.0 * h);
+    let (d, c) = (y.len(), mean.len());
+    // (y, mean) side by side: column k of the combined derivative moves entry k.
+    let mut buffers = SmallVector::<64>::zeros(2 * (d + c) + 2 * d);
+    let (point, rest) = buffers.split_at_mut(d + c);
+    let (shifted, rest) = rest.split_at_mut(d + c);
+    let (plus, minus) = rest.split_at_mut(d);
+    point[..d].copy_from_slice(y);
+    point[d..].copy_from_slice(mean);
+    shifted.copy_from_slice(point);
+    for k in 0..d + c {
+        let h = step(point[k]);
+        for (sign, out) in [(1.0, &mut *plus), (-1.0, &mut *minus)] {
+            shifted[k] = point[k] + sign * h;
+            model.eval_units(&shifted[..d], &shifted[d..], p, out)?;
         }
-    }
-    for col in 0..mean.len() {
-        let h = step(mean[col]);
-        shifted_mean[col] = mean[col] + h;
-        model.eval_units(y, shifted_mean, p, plus)?;
-        shifted_mean[col] = mean[col] - h;
-        model.eval_units(y, shifted_mean, p, minus)?;
-        shifted_mean[col] = mean[col];
+        shifted[k] = point[k];
+        let column = if k < d {
+            &mut by_state[k * d..(k + 1) * d]
+        } else {
+            &mut by_mean[(k - d) * d..(k - d + 1) * d]
+        };
         for row in 0..d {
-            by_mean[col * d + row] = (plus[row] - minus[row]) / (2.0 * h);
+            column[row] = (plus[row] - minus[row]) / (2.0 * h);
         }
     }
     Ok(())

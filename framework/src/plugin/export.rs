@@ -13,7 +13,7 @@ use super::abi::{
 };
 use super::{BuiltinModel, ModelSpec};
 use crate::linalg::DMatrix;
-use crate::model::Model;
+use crate::model::{MeanField, Model};
 use crate::symmetry::GroupFactor;
 
 /// A model owned by the plugin, behind the opaque handle the host holds.
@@ -120,6 +120,20 @@ fn guard(error: *mut ErrorBuffer, body: impl FnOnce() -> Result<(), String>) -> 
 /// `handle` must come from this plugin's `create` and not be destroyed.
 unsafe fn handle<'a>(handle: *const c_void) -> &'a Handle {
     &*(handle as *const Handle)
+}
+
+/// The model behind a handle and its mean-field structure, for the mean-field shims.
+///
+/// # Safety
+/// As for [`handle`].
+unsafe fn mean_field_of<'a>(
+    raw: *const c_void,
+) -> Result<(&'a dyn Model, &'a dyn MeanField), String> {
+    let model = handle(raw).model.as_ref();
+    let mean_field = model
+        .mean_field()
+        .ok_or("this model has no mean-field structure")?;
+    Ok((model, mean_field))
 }
 
 /// The `create` shim: parses the TOML text `units = N` / `[options]` and builds the model.
@@ -271,10 +285,7 @@ unsafe extern "C" fn eval_units(
     error: *mut ErrorBuffer,
 ) -> Status {
     guard(error, || {
-        let model = handle(raw).model.as_ref();
-        let mean_field = model
-            .mean_field()
-            .ok_or("this model has no mean-field structure")?;
+        let (model, mean_field) = mean_field_of(raw)?;
         let len = units * mean_field.unit_dimension();
         let x = std::slice::from_raw_parts(x, len);
         let mean = std::slice::from_raw_parts(mean, mean_field.coupling_dimension());
@@ -294,10 +305,7 @@ unsafe extern "C" fn add_coupling(
     error: *mut ErrorBuffer,
 ) -> Status {
     guard(error, || {
-        let model = handle(raw).model.as_ref();
-        let mean_field = model
-            .mean_field()
-            .ok_or("this model has no mean-field structure")?;
+        let (_, mean_field) = mean_field_of(raw)?;
         let x = std::slice::from_raw_parts(x, units * mean_field.unit_dimension());
         let sum = std::slice::from_raw_parts_mut(sum, mean_field.coupling_dimension());
         mean_field.add_coupling(x, sum).map_err(|e| e.to_string())
@@ -314,10 +322,7 @@ unsafe extern "C" fn unit_derivatives(
     error: *mut ErrorBuffer,
 ) -> Status {
     guard(error, || {
-        let model = handle(raw).model.as_ref();
-        let mean_field = model
-            .mean_field()
-            .ok_or("this model has no mean-field structure")?;
+        let (model, mean_field) = mean_field_of(raw)?;
         let (d, c) = (mean_field.unit_dimension(), mean_field.coupling_dimension());
         let y = std::slice::from_raw_parts(y, d);
         let mean = std::slice::from_raw_parts(mean, c);
@@ -337,10 +342,7 @@ unsafe extern "C" fn coupling_derivative(
     error: *mut ErrorBuffer,
 ) -> Status {
     guard(error, || {
-        let model = handle(raw).model.as_ref();
-        let mean_field = model
-            .mean_field()
-            .ok_or("this model has no mean-field structure")?;
+        let (_, mean_field) = mean_field_of(raw)?;
         let (d, c) = (mean_field.unit_dimension(), mean_field.coupling_dimension());
         let y = std::slice::from_raw_parts(y, d);
         let out = std::slice::from_raw_parts_mut(out, c * d);
