@@ -206,19 +206,17 @@ pub fn write(
 
 /// Writes `record.json` for a completed branch analysis and its report.
 pub fn complete(
-    mut record: super::record::RecordBuilder,
+    record: super::record::RecordBuilder,
     context: &super::Context<'_>,
     kind: &'static str,
     summary: String,
 ) -> Result<super::AnalysisReport, AnalysisError> {
-    record.file("record.json");
-    let record = record.finish(super::RunStatus::Completed, None);
-    crate::output::record::write(&context.directory.join("record.json"), &record).map_err(
-        |source| AnalysisError::Output {
+    record
+        .write(&context.directory, super::RunStatus::Completed, None)
+        .map_err(|source| AnalysisError::Output {
             analysis: context.name.to_string(),
             source,
-        },
-    )?;
+        })?;
     Ok(super::AnalysisReport {
         name: context.name.to_string(),
         kind,

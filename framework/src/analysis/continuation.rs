@@ -245,34 +245,32 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 )
             })
             .collect();
-        let mut header: Vec<String> = [
-            "curve",
-            "kind",
-            "point",
-            section.parameter.as_str(),
-            second_name,
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        header.extend(state_header.iter().cloned());
+        // curves.csv and codimension_two.csv: curve, kind, what the row is, both parameters,
+        // the state.
+        let header = |third: &str| -> Vec<String> {
+            [
+                "curve",
+                "kind",
+                third,
+                section.parameter.as_str(),
+                second_name,
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .chain(state_header.iter().cloned())
+            .collect()
+        };
         let write = |source| AnalysisError::Output {
             analysis: context.name.to_string(),
             source,
         };
-        csv::write(&context.directory.join("curves.csv"), &header, &rows).map_err(write)?;
+        csv::write(
+            &context.directory.join("curves.csv"),
+            &header("point"),
+            &rows,
+        )
+        .map_err(write)?;
         record.file("curves.csv");
-        let mut header: Vec<String> = [
-            "curve",
-            "kind",
-            "meeting",
-            section.parameter.as_str(),
-            second_name,
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        header.extend(state_header.iter().cloned());
         let meeting_rows: Vec<Vec<Cell>> = curves
             .iter()
             .enumerate()
@@ -292,7 +290,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             .collect();
         csv::write(
             &context.directory.join("codimension_two.csv"),
-            &header,
+            &header("meeting"),
             &meeting_rows,
         )
         .map_err(write)?;

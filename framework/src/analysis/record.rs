@@ -134,4 +134,16 @@ impl RecordBuilder {
         self.record.error = error;
         self.record
     }
+
+    /// The last step of every analysis: lists `record.json` among its files, finishes the
+    /// record and writes it (atomically) into `directory`.
+    pub fn write(
+        mut self,
+        directory: &std::path::Path,
+        status: RunStatus,
+        error: Option<String>,
+    ) -> Result<(), crate::output::OutputError> {
+        self.file("record.json");
+        crate::output::record::write(&directory.join("record.json"), &self.finish(status, error))
+    }
 }

@@ -22,9 +22,9 @@ use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{AxisSection, Config, ScanSection};
 use crate::equilibria::{related_clusters, ClusterState, Newton, DEFAULT_TOLERANCE};
 use crate::model::{ClusterGuess, Model, Parameters};
+use crate::output::csv;
 use crate::output::csv::Cell;
 use crate::output::plot::{self, contour, Curve};
-use crate::output::{csv, record};
 use crate::random::Random;
 use crate::reduce::ClusterField;
 
@@ -515,8 +515,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "curves": plan.curves,
         "threads": rayon::current_num_threads(),
     }));
-    record.file("record.json");
-    record::write(&directory.join("record.json"), &record.finish(status, None)).map_err(write)?;
+    record.write(directory, status, None).map_err(write)?;
     Ok(AnalysisReport {
         name: context.name.to_string(),
         kind: "scan",

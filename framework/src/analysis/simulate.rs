@@ -17,7 +17,7 @@ use crate::integrate::{
     Status, Trajectory,
 };
 use crate::output::csv::Cell;
-use crate::output::{csv, npy, plot, record};
+use crate::output::{csv, npy, plot};
 
 /// The integrator a section asks for, with defaults applied.
 pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
@@ -235,9 +235,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "samples": trajectory.times.len(),
         "counters": counters,
     }));
-    record.file("record.json");
-    let record = record.finish(status, error);
-    record::write(&directory.join("record.json"), &record).map_err(write)?;
+    record.write(directory, status, error).map_err(write)?;
 
     match outcome {
         Err(source) => Err(AnalysisError::Integration {

@@ -107,12 +107,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     record::write(&directory.join("singularity.json"), &result).map_err(write)?;
     record.file("singularity.json");
     record.details(result);
-    record.file("record.json");
-    record::write(
-        &directory.join("record.json"),
-        &record.finish(RunStatus::Completed, None),
-    )
-    .map_err(write)?;
+    record
+        .write(directory, RunStatus::Completed, None)
+        .map_err(write)?;
     Ok(AnalysisReport {
         name: context.name.to_string(),
         kind: "singularity",

@@ -136,12 +136,9 @@ pub fn run(plan: Plan, context: &Context<'_>) -> Result<AnalysisReport, Analysis
         record.file("spectrum.png");
     }
     record.details(result);
-    record.file("record.json");
-    record::write(
-        &directory.join("record.json"),
-        &record.finish(RunStatus::Completed, None),
-    )
-    .map_err(write)?;
+    record
+        .write(directory, RunStatus::Completed, None)
+        .map_err(write)?;
     if separation < 1e-6 {
         eprintln!(
             "warning: analysis `{}`: two clusters of the {} state coincide (separation {separation:e}); the state has a larger isotropy subgroup",
