@@ -35,11 +35,30 @@ pub fn unstable_count(a: &DMatrix<f64>, shift: f64) -> Result<usize, EigenvalueF
 /// with B = a - shift I (degree <= n <= LARGEST), by Faddeev-LeVerrier on the stack:
 /// M_1 = I, c_k = -tr(B M_k) / k, M_(k+1) = B M_k + c_k I. B M_1 = B needs no product, and for
 /// the last coefficient only the diagonal of B M_k is formed.
+///
+/// Dispatched to a copy compiled for each size, whose loops the compiler unrolls: a stability
+/// map calls this once per grid point.
 fn characteristic_polynomial(a: &DMatrix<f64>, shift: f64, degree: usize) -> [f64; LARGEST + 1] {
-    let n = a.nrows();
-    let mut b = [[0.0; LARGEST]; LARGEST];
-    for (i, row) in b.iter_mut().enumerate().take(n) {
-        for (j, entry) in row.iter_mut().enumerate().take(n) {
+    match a.nrows() {
+        1 => faddeev_leverrier::<1>(a, shift, degree),
+        2 => faddeev_leverrier::<2>(a, shift, degree),
+        3 => faddeev_leverrier::<3>(a, shift, degree),
+        4 => faddeev_leverrier::<4>(a, shift, degree),
+        5 => faddeev_leverrier::<5>(a, shift, degree),
+        6 => faddeev_leverrier::<6>(a, shift, degree),
+        n => unreachable!("characteristic polynomials are formed for n <= {LARGEST}, not {n}"),
+    }
+}
+
+/// [`characteristic_polynomial`] for an N x N matrix.
+fn faddeev_leverrier<const N: usize>(
+    a: &DMatrix<f64>,
+    shift: f64,
+    degree: usize,
+) -> [f64; LARGEST + 1] {
+    let mut b = [[0.0; N]; N];
+    for (i, row) in b.iter_mut().enumerate() {
+        for (j, entry) in row.iter_mut().enumerate() {
             *entry = a[(i, j)];
         }
         row[i] -= shift;
@@ -49,25 +68,25 @@ fn characteristic_polynomial(a: &DMatrix<f64>, shift: f64, degree: usize) -> [f6
     // B M_k, starting from B M_1 = B.
     let mut product = b;
     for k in 1..=degree {
-        let trace: f64 = (0..n).map(|i| product[i][i]).sum();
+        let trace: f64 = (0..N).map(|i| product[i][i]).sum();
         c[k] = -trace / k as f64;
         if k == degree {
             break;
         }
         let mut m = product;
-        for (i, row) in m.iter_mut().enumerate().take(n) {
+        for (i, row) in m.iter_mut().enumerate() {
             row[i] += c[k];
         }
         if k + 1 == degree {
-            for i in 0..n {
-                product[i][i] = (0..n).map(|l| b[i][l] * m[l][i]).sum();
+            for i in 0..N {
+                product[i][i] = (0..N).map(|l| b[i][l] * m[l][i]).sum();
             }
         } else {
-            product = [[0.0; LARGEST]; LARGEST];
-            for i in 0..n {
-                for l in 0..n {
+            product = [[0.0; N]; N];
+            for i in 0..N {
+                for l in 0..N {
                     let factor = b[i][l];
-                    for j in 0..n {
+                    for j in 0..N {
                         product[i][j] += factor * m[l][j];
                     }
                 }
