@@ -24,6 +24,8 @@ pub use semilinear::SemilinearField;
 pub use system::System;
 pub use vector_field::VectorField;
 
+use std::borrow::Cow;
+
 use crate::symmetry::SymmetryGroup;
 
 /// Descriptive metadata of a model.
@@ -192,9 +194,9 @@ pub enum ModelError {
     #[error("state `{name}` does not exist here: {reason}")]
     StateDoesNotExist {
         /// The state.
-        name: String,
+        name: Cow<'static, str>,
         /// Why not.
-        reason: String,
+        reason: Cow<'static, str>,
     },
     /// A dynamically loaded plugin could not create its model.
     #[error("plugin `{plugin}`: {message}")]

@@ -44,17 +44,27 @@ pub fn balanced_discriminant(c2: f64, alpha: f64, beta: f64) -> f64 {
 }
 
 /// A balanced asymmetric state of two equal clusters (Appendix A): amplitudes and the phase
-/// difference theta_2 - theta_1.
+/// difference theta_2 - theta_1, kept as its cosine and sine (what a Cartesian state needs;
+/// the closed form gives them without an angle).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BalancedState {
     /// Amplitude of the first cluster (the larger one).
     pub r1: f64,
     /// Amplitude of the second cluster.
     pub r2: f64,
-    /// Phase of the second cluster relative to the first, theta_2 - theta_1, in (-pi, pi].
-    pub phase_difference: f64,
+    /// cos(theta_2 - theta_1).
+    pub phase_cos: f64,
+    /// sin(theta_2 - theta_1).
+    pub phase_sin: f64,
     /// gamma = R1^2 + R2^2.
     pub gamma: f64,
+}
+
+impl BalancedState {
+    /// Phase of the second cluster relative to the first, theta_2 - theta_1, in (-pi, pi].
+    pub fn phase_difference(&self) -> f64 {
+        self.phase_sin.atan2(self.phase_cos)
+    }
 }
 
 /// The balanced asymmetric states of Appendix A, from the two roots of its final equation for
@@ -62,21 +72,23 @@ pub struct BalancedState {
 /// gives a state it is the paper's u_1; where both do, the larger-gamma one is u_2 (it is born at
 /// sync and dies at the anti-phase state along the cut beta = 0.4 of Fig. 2(a), as the paper
 /// describes u_2). For each, the member of its group orbit with R1 > R2 (the other is
-/// R1 <-> R2 with the opposite phase difference).
+/// R1 <-> R2 with the opposite phase difference). Found states come first (no allocation: the
+/// scan asks at every grid point).
 ///
 /// Two corrections make the printed formulas exact (see docs/paper.md): (i) Appendix A's
 /// two-oscillator equations drop the factor 1/2 = 1 - eps of the coupling, so Eqs. (A9-A13)
 /// hold with alpha/2 and beta/2 in place of alpha and beta; (ii) their angle is
 /// theta_1 - theta_2, the opposite of the stated Delta phi = phi_2 - phi_1.
-pub fn balanced_states(c2: f64, alpha: f64, beta: f64) -> Vec<BalancedState> {
+pub fn balanced_states(c2: f64, alpha: f64, beta: f64) -> [Option<BalancedState>; 2] {
+    let mut states = [None, None];
     let discriminant = balanced_discriminant(c2, alpha, beta);
     let (a, b) = (alpha / 2.0, beta / 2.0);
     let denominator = 2.0 * b - 4.0 * a * c2 - 2.0 * b * c2 * c2;
     if discriminant < 0.0 || denominator == 0.0 || a == 0.0 || b == 0.0 || b * b == c2 * a * b {
-        return Vec::new();
+        return states;
     }
     let one = 1.0 - a;
-    let mut states = Vec::new();
+    let mut found = 0;
     for sign in [1.0, -1.0] {
         let gamma = (one * (3.0 * b - 4.0 * a * c2 - b * c2 * c2) + sign * b * discriminant.sqrt())
             / denominator;
@@ -89,15 +101,23 @@ pub fn balanced_states(c2: f64, alpha: f64, beta: f64) -> Vec<BalancedState> {
         let product = (gamma * gamma - rho2).sqrt(); // 2 R1 R2
         let cos = (-(one - gamma) * gamma / a - (gamma * gamma - rho2) / (2.0 * a)) / product;
         let sin = -(one - gamma) * rho / b / product;
-        states.push(BalancedState {
+        // On the circle exactly: rounding in the quotients above moves (cos, sin) off it.
+        let norm = (cos * cos + sin * sin).sqrt();
+        states[found] = Some(BalancedState {
             r1: ((gamma + rho) / 2.0).sqrt(),
             r2: ((gamma - rho) / 2.0).sqrt(),
             // Eqs. (A9, A10) give theta_1 - theta_2.
-            phase_difference: -sin.atan2(cos),
+            phase_cos: cos / norm,
+            phase_sin: -sin / norm,
             gamma,
         });
+        found += 1;
     }
-    states.sort_by(|x, y| x.gamma.total_cmp(&y.gamma));
+    if let [Some(first), Some(second)] = states {
+        if second.gamma < first.gamma {
+            states = [Some(second), Some(first)];
+        }
+    }
     states
 }
 

@@ -16,6 +16,8 @@
 
 pub mod analytic;
 
+use std::borrow::Cow;
+
 use clusterfold_framework::model::{
     ClusterGuess, FieldError, MeanField, Model, ModelError, ModelInfo, ParameterSpec, StateLayout,
     VectorField,
@@ -23,6 +25,14 @@ use clusterfold_framework::model::{
 use clusterfold_framework::nalgebra::DMatrix;
 use clusterfold_framework::symmetry::Partition;
 use clusterfold_framework::symmetry::SymmetryGroup;
+
+/// The states `named_state` knows, with their descriptions.
+const NAMED_STATES: [(&str, &str); 4] = [
+    ("sync", "all oscillators at W = e^{-i c2 t}"),
+    ("anti-phase", "two equal clusters at W and -W, |W|^2 = 1 - alpha (N even, alpha < 1)"),
+    ("balanced", "balanced asymmetric two-cluster state u_1 of Appendix A: the root of smaller R1^2 + R2^2 (N even)"),
+    ("balanced-other", "the other balanced asymmetric state u_2 of Appendix A, where both roots exist (N even)"),
+];
 
 /// What `clusterfold models` says about this model.
 pub const DESCRIPTION: &str =
@@ -340,31 +350,34 @@ impl Model for StuartLandau {
     }
 
     fn named_states(&self) -> Vec<(String, String)> {
-        [
-            ("sync", "all oscillators at W = e^{-i c2 t}"),
-            ("anti-phase", "two equal clusters at W and -W, |W|^2 = 1 - alpha (N even, alpha < 1)"),
-            ("balanced", "balanced asymmetric two-cluster state u_1 of Appendix A: the root of smaller R1^2 + R2^2 (N even)"),
-            ("balanced-other", "the other balanced asymmetric state u_2 of Appendix A, where both roots exist (N even)"),
-        ]
-        .into_iter()
-        .map(|(a, b)| (a.to_string(), b.to_string()))
-        .collect()
+        NAMED_STATES
+            .into_iter()
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+            .collect()
     }
 
     fn named_state(&self, name: &str, p: &[f64]) -> Result<ClusterGuess, ModelError> {
         let n = self.units();
         let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
-        let missing = |reason: String| ModelError::StateDoesNotExist {
-            name: name.to_string(),
+        // Where a state does not exist is asked at every point of a scan: no allocation for
+        // the names and fixed reasons.
+        let missing = |reason: Cow<'static, str>| ModelError::StateDoesNotExist {
+            name: NAMED_STATES
+                .iter()
+                .find(|(known, _)| *known == name)
+                .map_or_else(
+                    || Cow::Owned(name.to_string()),
+                    |(known, _)| Cow::Borrowed(*known),
+                ),
             reason,
         };
         let halves = || {
             if n.is_multiple_of(2) {
-                Partition::new(&[n / 2, n / 2]).map_err(|e| missing(e.to_string()))
+                Partition::new(&[n / 2, n / 2]).map_err(|e| missing(e.to_string().into()))
             } else {
-                Err(missing(format!(
-                    "two equal clusters need an even number of units, N = {n}"
-                )))
+                Err(missing(
+                    format!("two equal clusters need an even number of units, N = {n}").into(),
+                ))
             }
         };
         match name {
@@ -374,8 +387,9 @@ impl Model for StuartLandau {
                 frequency: Some(-c2),
             }),
             "anti-phase" => {
-                let r = analytic::anti_phase_amplitude(alpha)
-                    .ok_or_else(|| missing(format!("it needs alpha < 1, alpha = {alpha}")))?;
+                let r = analytic::anti_phase_amplitude(alpha).ok_or_else(|| {
+                    missing(format!("it needs alpha < 1, alpha = {alpha}").into())
+                })?;
                 Ok(ClusterGuess {
                     partition: halves()?,
                     clusters: vec![r, 0.0, -r, 0.0],
@@ -387,13 +401,12 @@ impl Model for StuartLandau {
                 // infinitesimal step away is the guess (Newton then solves at the point itself).
                 let nudge = |v: f64| if v == 0.0 { 1e-6 } else { v };
                 let state = analytic::balanced_states(c2, nudge(alpha), nudge(beta))
-                    .into_iter()
-                    .nth(usize::from(name == "balanced-other"))
-                    .ok_or_else(|| {
-                        missing("Appendix A has no real solution at these parameters".into())
-                    })?;
+                    [usize::from(name == "balanced-other")]
+                .ok_or_else(|| {
+                    missing("Appendix A has no real solution at these parameters".into())
+                })?;
                 let partition = halves()?;
-                let (s, c) = state.phase_difference.sin_cos();
+                let (c, s) = (state.phase_cos, state.phase_sin);
                 let clusters = vec![state.r1, 0.0, state.r2 * c, state.r2 * s];
                 // The rotation frequency of the first cluster, W_1 = R_1 real:
                 // omega = Im(dW_1) / R_1 with mean field (W_1 + W_2) / 2.
