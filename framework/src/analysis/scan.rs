@@ -12,7 +12,6 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rayon::prelude::*;
 use serde_json::json;
 
 use super::progress::RangeProgress;
@@ -23,7 +22,7 @@ use crate::config::{AxisSection, Config, ScanSection};
 use crate::equilibria::{related_clusters, ClusterState, Newton, DEFAULT_TOLERANCE};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv;
-use crate::output::csv::Cell;
+use crate::output::csv::RowWriter;
 use crate::output::plot::{self, contour, Curve};
 use crate::random::Random;
 use crate::reduce::ClusterField;
@@ -223,33 +222,34 @@ impl Solver<'_> {
         // The solution must keep the symmetry type of the state it starts from: an asymmetric
         // branch that runs into a pitchfork with a more symmetric state would otherwise be
         // followed onto that state.
+        // A guess that already solves the equations comes back unchanged (Newton takes no step,
+        // as at every point of a named state's closed form): it cannot have jumped or changed
+        // its symmetry type.
         let accept = |state: &ClusterState, from: &[f64]| {
             state.cluster_separation(d) > MERGED
-                && Self::distance(&state.clusters, from) < LARGEST_JUMP
-                && state.related_clusters(self.model, RELATED)
-                    == related_clusters(self.model, state.partition.sizes(), from, RELATED)
+                && (state.clusters == from
+                    || Self::distance(&state.clusters, from) < LARGEST_JUMP
+                        && state.related_clusters(self.model, RELATED)
+                            == related_clusters(self.model, state.partition.sizes(), from, RELATED))
         };
         // A named state comes from the model's own (closed-form) guess at every point, so the map
         // shows that branch whichever way the rows are swept; an explicit guess is carried along
         // the row from the previous grid point.
         let named = self.section.start.state.is_some();
-        let mut candidates: Vec<(&[f64], Option<f64>)> = Vec::with_capacity(2);
         let start_candidate = start.as_ref().map(|s| (s.clusters.as_slice(), s.frequency));
         let carried_candidate = carried.map(|c| (c.clusters.as_slice(), c.frequency));
-        if named {
+        let candidates = if named {
             // The model says where its named state exists: where it has no guess, carrying a
             // neighbour's solution would only find some other state (another root, say).
             if start_candidate.is_none() {
                 return missing;
             }
-            candidates.extend(start_candidate);
-            candidates.extend(carried_candidate);
+            [start_candidate, carried_candidate]
         } else {
-            candidates.extend(carried_candidate);
-            candidates.extend(start_candidate);
-        }
+            [carried_candidate, start_candidate]
+        };
         let mut found = None;
-        for (guess, frequency) in candidates {
+        for (guess, frequency) in candidates.into_iter().flatten() {
             if let Ok(state) = ClusterState::solve_reduced(field, guess, frequency, p, &self.newton)
             {
                 if accept(&state, guess) {
@@ -332,18 +332,15 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     // The grid values repeat along rows and columns: format each once.
     let text = |v: f64| {
         let mut out = Vec::new();
-        Cell::Number(v).write_to(&mut out);
+        RowWriter::new(&mut out).number(v);
         out
     };
     let x_text: Vec<Vec<u8>> = xs.iter().map(|&x| text(x)).collect();
     // One grid row: swept along x carrying the solution, each point formatted as its table row
     // as soon as it is solved (the states are not kept: a 400 x 400 grid's would take tens of
     // megabytes). Returns the row's text and unstable counts (None where the state does not
-    // exist), or None if the run was interrupted before the row started.
-    let solve_row = |j: usize, y: f64| -> Option<(Vec<u8>, Vec<Option<usize>>)> {
-        if context.interrupt.is_requested() {
-            return None;
-        }
+    // exist).
+    let solve_row = |j: usize, y: f64| -> (Vec<u8>, Vec<Option<usize>>) {
         let mut rng = Random::seeded(seed ^ (j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut p = base.clone();
         p[plan.y_index] = y;
@@ -353,56 +350,41 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         // About 150 bytes per point where the state exists and 30 where it does not.
         let mut out = Vec::with_capacity(xs.len() * 160);
         let mut counts = Vec::with_capacity(xs.len());
-        let mut cells = Vec::with_capacity(header.len());
         for (i, &x) in xs.iter().enumerate() {
             p[plan.x_index] = x;
-            cells.clear();
+            let mut row = RowWriter::new(&mut out);
+            row.formatted(&x_text[i]).formatted(&y_text);
             match solver.point(&p, carried.as_ref(), &mut rng, &mut field) {
                 Some(point) => {
                     let unstable = point.unstable_reduced + point.unstable_integrity;
-                    cells.extend([
-                        Cell::Integer(1),
-                        Cell::Integer(point.unstable_reduced as i64),
-                        Cell::Integer(point.unstable_integrity as i64),
-                        Cell::Integer(unstable as i64),
-                        point.state.frequency.map_or(Cell::Empty, Cell::Number),
-                    ]);
-                    cells.extend(
-                        point
-                            .state
-                            .clusters
-                            .iter()
-                            .take(clusters * d)
-                            .map(|&v| Cell::Number(v)),
-                    );
+                    row.integer(1)
+                        .integer(point.unstable_reduced as i64)
+                        .integer(point.unstable_integrity as i64)
+                        .integer(unstable as i64);
+                    match point.state.frequency {
+                        Some(omega) => row.number(omega),
+                        None => row.empty(),
+                    };
+                    for &v in point.state.clusters.iter().take(clusters * d) {
+                        row.number(v);
+                    }
                     counts.push(Some(unstable));
                     carried = Some(point.state);
                 }
                 None => {
-                    cells.extend([
-                        Cell::Integer(0),
-                        Cell::Empty,
-                        Cell::Empty,
-                        Cell::Empty,
-                        Cell::Empty,
-                    ]);
-                    cells.extend((0..clusters * d).map(|_| Cell::Empty));
+                    row.integer(0);
+                    for _ in 0..4 + clusters * d {
+                        row.empty();
+                    }
                     counts.push(None);
                 }
             }
-            out.extend_from_slice(&x_text[i]);
-            out.push(b',');
-            out.extend_from_slice(&y_text);
-            out.push(b',');
-            csv::write_row(&mut out, &cells);
+            row.finish();
         }
         let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
         progress.update(finished as f64, || format!("row {finished}/{}", ys.len()));
-        Some((out, counts))
+        (out, counts)
     };
-    // Rows are solved in parallel a chunk at a time and each chunk is written before the next
-    // starts, so memory stays bounded and an interrupted run keeps every finished row.
-    let chunk = 8 * rayon::current_num_threads().max(1);
     let mut counts: Vec<Option<usize>> = vec![None; xs.len() * ys.len()];
     let mut rows_completed = 0;
     let write = |source| AnalysisError::Output {
@@ -410,31 +392,38 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         source,
     };
     let directory = &context.directory;
-    // A producer thread solves the chunks (on the rayon pool) and hands each to this thread,
-    // which writes it while the next chunk is being solved.
+    // Rows are dealt out in order, one at a time, to every thread of the pool; this thread
+    // writes them in order as they arrive, holding back the few that finish ahead of a slower
+    // one. No thread waits for the others between rows, and an interrupted run stops dealing
+    // and keeps every row dealt so far: the table is always a complete first part of the grid.
     csv::write_streamed(&directory.join("grid.csv"), &header, |w| {
+        let threads = rayon::current_num_threads().max(1);
+        let (sender, receiver) = std::sync::mpsc::sync_channel(2 * threads);
+        let next_row = AtomicUsize::new(0);
         std::thread::scope(|scope| {
-            let (sender, receiver) = std::sync::mpsc::sync_channel(2);
-            let solve_row = &solve_row;
+            let (solve_row, next_row) = (&solve_row, &next_row);
             scope.spawn(move || {
-                for first in (0..ys.len()).step_by(chunk) {
-                    let last = (first + chunk).min(ys.len());
-                    let rows: Vec<_> = (first..last)
-                        .into_par_iter()
-                        .map(|j| (j, solve_row(j, ys[j])))
-                        .collect();
-                    // The writer stops receiving only when writing failed.
-                    if sender.send(rows).is_err() || context.interrupt.is_requested() {
-                        break;
+                rayon::scope(|pool| {
+                    for _ in 0..threads {
+                        let sender = sender.clone();
+                        pool.spawn(move |_| {
+                            while !context.interrupt.is_requested() {
+                                let j = next_row.fetch_add(1, Ordering::Relaxed);
+                                // The writer stops receiving only when writing failed.
+                                if j >= ys.len() || sender.send((j, solve_row(j, ys[j]))).is_err() {
+                                    break;
+                                }
+                            }
+                        });
                     }
-                }
+                });
             });
-            for rows in receiver {
-                for (j, row) in rows {
-                    let Some((text, row_counts)) = row else {
-                        continue;
-                    };
+            let mut waiting = std::collections::BTreeMap::new();
+            for (j, row) in receiver {
+                waiting.insert(j, row);
+                while let Some((text, row_counts)) = waiting.remove(&rows_completed) {
                     w.write_all(&text)?;
+                    let j = rows_completed;
                     counts[j * xs.len()..(j + 1) * xs.len()].copy_from_slice(&row_counts);
                     rows_completed += 1;
                 }

@@ -134,13 +134,14 @@ impl ClusterState {
     /// The smallest distance between two clusters' unit states: near zero when the state has
     /// collapsed onto a state of larger isotropy (for example two clusters merged into sync).
     pub fn cluster_separation(&self, unit_dimension: usize) -> f64 {
-        let units: Vec<&[f64]> = self.clusters.chunks_exact(unit_dimension).collect();
+        let unit = |k: usize| &self.clusters[k * unit_dimension..(k + 1) * unit_dimension];
+        let clusters = self.clusters.len() / unit_dimension;
         let mut smallest = f64::INFINITY;
-        for i in 0..units.len() {
-            for j in i + 1..units.len() {
-                let distance = units[i]
+        for i in 0..clusters {
+            for j in i + 1..clusters {
+                let distance = unit(i)
                     .iter()
-                    .zip(units[j])
+                    .zip(unit(j))
                     .map(|(a, b)| (a - b).powi(2))
                     .sum::<f64>()
                     .sqrt();

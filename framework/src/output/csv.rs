@@ -24,11 +24,8 @@ impl Cell {
     /// Appends the cell's text to `out`.
     pub fn write_to(&self, out: &mut Vec<u8>) {
         match self {
-            Cell::Number(x) if x.is_finite() => {
-                out.extend_from_slice(ryu::Buffer::new().format_finite(*x).as_bytes())
-            }
-            Cell::Number(x) => out.extend_from_slice(format!("{x:?}").as_bytes()),
-            Cell::Integer(i) => out.extend_from_slice(itoa::Buffer::new().format(*i).as_bytes()),
+            Cell::Number(x) => write_number(out, *x),
+            Cell::Integer(i) => write_integer(out, *i),
             Cell::Text(s) if s.contains([',', '"', '\n']) => {
                 out.push(b'"');
                 out.extend_from_slice(s.replace('"', "\"\"").as_bytes());
@@ -37,6 +34,82 @@ impl Cell {
             Cell::Text(s) => out.extend_from_slice(s.as_bytes()),
             Cell::Empty => {}
         }
+    }
+}
+
+/// The text of a number cell: shortest round-trip form, `NaN` and `inf` as Rust writes them.
+fn write_number(out: &mut Vec<u8>, x: f64) {
+    if x.is_finite() {
+        out.extend_from_slice(zmij::Buffer::new().format_finite(x).as_bytes())
+    } else {
+        out.extend_from_slice(format!("{x:?}").as_bytes())
+    }
+}
+
+/// The text of an integer cell.
+fn write_integer(out: &mut Vec<u8>, i: i64) {
+    match i {
+        // Flags and counts, most of a scan's integers, are one digit.
+        0..=9 => out.push(b'0' + i as u8),
+        _ => out.extend_from_slice(itoa::Buffer::new().format(i).as_bytes()),
+    }
+}
+
+/// Appends one row to a buffer cell by cell, commas between, without building [`Cell`]s
+/// first: for tables written a row at a time in a hot loop (a scan writes one per grid point).
+/// [`finish`](Self::finish) ends the row.
+pub struct RowWriter<'a> {
+    out: &'a mut Vec<u8>,
+    cells: usize,
+}
+
+impl<'a> RowWriter<'a> {
+    /// Starts a row at the end of `out`.
+    pub fn new(out: &'a mut Vec<u8>) -> Self {
+        Self { out, cells: 0 }
+    }
+
+    fn next_cell(&mut self) -> &mut Vec<u8> {
+        if self.cells > 0 {
+            self.out.push(b',');
+        }
+        self.cells += 1;
+        self.out
+    }
+
+    /// A number cell, as [`Cell::Number`].
+    pub fn number(&mut self, x: f64) -> &mut Self {
+        write_number(self.next_cell(), x);
+        self
+    }
+
+    /// An integer cell, as [`Cell::Integer`].
+    pub fn integer(&mut self, i: i64) -> &mut Self {
+        write_integer(self.next_cell(), i);
+        self
+    }
+
+    /// An empty cell.
+    pub fn empty(&mut self) -> &mut Self {
+        self.next_cell();
+        self
+    }
+
+    /// A cell whose text is already formatted (a value repeated down a column, say).
+    pub fn formatted(&mut self, text: &[u8]) -> &mut Self {
+        self.next_cell().extend_from_slice(text);
+        self
+    }
+
+    /// Any cell.
+    pub fn cell(&mut self, cell: &Cell) -> &mut Self {
+        cell.write_to(self.next_cell());
+        self
+    }
+
+    /// Ends the row with a newline.
+    pub fn finish(self) {
+        self.out.push(b'\n');
     }
 }
 
@@ -53,13 +126,11 @@ const BLOCK: usize = 4096;
 
 /// Appends one row (cells separated by commas, then a newline) to `out`.
 pub fn write_row(out: &mut Vec<u8>, cells: &[Cell]) {
-    for (i, cell) in cells.iter().enumerate() {
-        if i > 0 {
-            out.push(b',');
-        }
-        cell.write_to(out);
+    let mut row = RowWriter::new(out);
+    for cell in cells {
+        row.cell(cell);
     }
-    out.push(b'\n');
+    row.finish();
 }
 
 /// Writes `header` and `rows` to `path` atomically.
