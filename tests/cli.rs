@@ -221,6 +221,24 @@ fn models_lists_parameters_with_defaults() {
     }
 }
 
+/// `clusterfold run --quiet --out dir file`, sent SIGINT after `milliseconds`.
+#[cfg(unix)]
+fn interrupted_run(dir: &Path, file: &Path, milliseconds: u64) -> Output {
+    let child = binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(dir)
+        .arg(file)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(milliseconds));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    child.wait_with_output().unwrap()
+}
+
 #[cfg(unix)]
 #[test]
 fn interrupt_stops_cleanly_and_keeps_what_was_computed() {
@@ -232,19 +250,7 @@ fn interrupt_stops_cleanly_and_keeps_what_was_computed() {
          t_end = 1e7\nsample_every = 1000\ninitial = { kind = \"random\", seed = 9 }\n",
     )
     .unwrap();
-    let child = binary()
-        .args(["run", "--quiet", "--out"])
-        .arg(&dir)
-        .arg(&file)
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let output = child.wait_with_output().unwrap();
+    let output = interrupted_run(&dir, &file, 1500);
     assert_eq!(output.status.code(), Some(130));
     let out = dir.join("long");
     let record = record(&out);
@@ -253,4 +259,52 @@ fn interrupt_stops_cleanly_and_keeps_what_was_computed() {
     assert!(shape[0] >= 2 && shape[1] == 128, "{shape:?}");
     let final_time = record["details"]["final_time"].as_f64().unwrap();
     assert!(final_time > 0.0 && final_time < 1e7);
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_scan_keeps_a_complete_first_part_of_the_grid() {
+    // A state that exists nowhere on the grid, searched for with 100 random starts per point:
+    // about 30 ms per row of 100 points and 6 s in all with two threads (release build).
+    let dir = scratch("interrupt-scan");
+    let file = dir.join("slow.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 2\nparameters = { c2 = 0.0 }\n\
+         [output]\nplots = false\n[[analysis]]\nkind = \"scan\"\nname = \"slow\"\n\
+         start = { partition = [1, 1], guess = [[1.0, 0.0], [0.3, 0.4]] }\nmultistart = 100\n\
+         x = { parameter = \"beta\", range = [2.0, 3.0], points = 100 }\n\
+         y = { parameter = \"alpha\", range = [2.0, 3.0], points = 400 }\n",
+    )
+    .unwrap();
+    let output = interrupted_run(&dir, &file, 1000);
+    assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
+    let out = dir.join("slow");
+    let record = record(&out);
+    assert_eq!(record["status"], "interrupted");
+    let rows = record["details"]["rows_completed"].as_u64().unwrap() as usize;
+    assert!(
+        rows < 400,
+        "the scan finished before the interrupt: {rows} rows"
+    );
+    // Exactly the first `rows` grid rows, whole and in order.
+    let text = std::fs::read_to_string(out.join("grid.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(lines.len(), rows * 100);
+    for (k, line) in lines.iter().enumerate() {
+        let cells: Vec<f64> = line
+            .split(',')
+            .take(2)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let (i, j) = (k % 100, k / 100);
+        assert!(
+            (cells[0] - (2.0 + i as f64 / 99.0)).abs() < 1e-12,
+            "line {k}: {line}"
+        );
+        assert!(
+            (cells[1] - (2.0 + j as f64 / 399.0)).abs() < 1e-12,
+            "line {k}: {line}"
+        );
+    }
 }

@@ -4,12 +4,16 @@
 numpy evaluates the (corrected) closed form of Appendix A on the grid, builds the
 co-rotating Jacobian of the two-oscillator system at every point and takes batched
 eigenvalues; clusterfold runs `benches/peers/scan_400.toml` (generic Newton from the model's
-guess, finite-difference Jacobians, eigenvalues, grid.csv) in the same run. Prints medians and
-the ratio, and checks that both find the state at the same grid points.
+guess, the reduction's Jacobian, unstable counts, grid.csv) as a whole CLI run. The machine is
+noisy, so the three are timed in turn, one of each per round: numpy; clusterfold into a new
+output directory; clusterfold into the same directory every time, replacing the previous
+grid.csv (13.5 MB). Prints medians and ratios, and checks that both find the state at the
+same grid points with the same unstable counts.
 
     python3 benches/peers/scan_numpy.py [REPEATS]
 """
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -87,41 +91,51 @@ def stability_counts(alpha, beta):
     return counts
 
 
-def median_time(repeats, f):
-    f()
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        f()
-        samples.append(time.perf_counter() - start)
-    return float(np.median(samples)), f()
-
-
 def main():
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 7
     beta, alpha = np.meshgrid(BETA, ALPHA)
-    numpy_time, counts = median_time(repeats, lambda: stability_counts(alpha.ravel(), beta.ravel()))
+    alpha, beta = alpha.ravel(), beta.ravel()
 
     here = os.path.dirname(os.path.abspath(__file__))
     config = os.path.join(here, "scan_400.toml")
     subprocess.run(["cargo", "build", "--release", "--quiet"], check=True)
     binary = os.path.join(here, "..", "..", "target", "release", "clusterfold")
-    ours = []
+
+    def scan(directory):
+        start = time.perf_counter()
+        subprocess.run([binary, "run", "--quiet", "--out", directory, config], check=True, capture_output=True)
+        return time.perf_counter() - start
+
+    times = {"numpy": [], "fresh": [], "rerun": []}
     with tempfile.TemporaryDirectory() as out:
-        for _ in range(repeats + 1):
+        rerun = os.path.join(out, "rerun")
+        counts = stability_counts(alpha, beta)  # warm-up
+        scan(rerun)  # warm-up, and the table the first rerun replaces
+        for k in range(repeats):
+            # Untimed first: the first numpy call after a subprocess runs slower (measured 0.35 s
+            # against 0.25 s; the fork touches the interpreter's memory), and numpy's own speed is
+            # that of repeated calls.
+            stability_counts(alpha, beta)
             start = time.perf_counter()
-            subprocess.run([binary, "run", "--quiet", "--out", out, config], check=True, capture_output=True)
-            ours.append(time.perf_counter() - start)
-        grid = np.genfromtxt(os.path.join(out, "balanced-400", "grid.csv"), delimiter=",", skip_header=1)
-    ours_time = float(np.median(ours[1:]))
+            stability_counts(alpha, beta)
+            times["numpy"].append(time.perf_counter() - start)
+            fresh = os.path.join(out, f"fresh-{k}")
+            times["fresh"].append(scan(fresh))
+            shutil.rmtree(fresh)
+            times["rerun"].append(scan(rerun))
+        grid = np.genfromtxt(os.path.join(rerun, "balanced-400", "grid.csv"), delimiter=",", skip_header=1)
+    median = {name: float(np.median(samples)) for name, samples in times.items()}
     exists_ours = grid[:, 2] == 1
     exists_numpy = counts >= 0
     agree = np.mean(exists_ours == exists_numpy)
     same_count = np.mean(grid[exists_ours & exists_numpy, 5] == counts[exists_ours & exists_numpy])
-    print(f"numpy {np.__version__}; median of {repeats} runs; 400 x 400 grid, c2 = 2")
-    print(f"numpy closed form + batched eigvals: {numpy_time:.3f} s")
-    print(f"clusterfold scan (whole CLI run, 2 threads, writes grid.csv): {ours_time:.3f} s")
-    print(f"ratio: {numpy_time / ours_time:.2f}x")
+    print(f"numpy {np.__version__}; median of {repeats} rounds; 400 x 400 grid, c2 = 2")
+    print(f"numpy closed form + batched eigvals:                  {median['numpy']:.3f} s")
+    print(f"clusterfold scan into a new directory:                {median['fresh']:.3f} s"
+          f"  ratio {median['numpy'] / median['fresh']:.2f}x")
+    print(f"clusterfold scan replacing the previous grid.csv:     {median['rerun']:.3f} s"
+          f"  ratio {median['numpy'] / median['rerun']:.2f}x")
+    print("(whole CLI runs, 2 threads, each writing grid.csv)")
     print(f"existence agrees at {agree * 100:.3f}% of points; unstable counts agree at {same_count * 100:.3f}% of common points")
 
 

@@ -90,24 +90,29 @@ impl Newton {
         S: FnMut(&[f64], &mut [f64], Option<&mut DMatrix<f64>>) -> Result<(), FieldError>,
     {
         let n = z0.len();
+        let converged = |residual: f64| residual.is_finite() && residual <= self.tolerance;
+        let solution = |z: &[f64], residual, iterations| NewtonSolution {
+            z: z.to_vec(),
+            residual,
+            iterations,
+        };
         let mut z = SmallVector::<INLINE>::from_slice(z0);
         let mut g = SmallVector::<INLINE>::zeros(n);
+        system(&z, &mut g, None)?;
+        let mut residual = max_norm(&g);
+        if converged(residual) {
+            // The guess solves the system (a closed form, say): no step, nothing to set up.
+            return Ok(solution(&z, residual, 0));
+        }
         let mut trial = SmallVector::<INLINE>::zeros(n);
         let mut g_trial = SmallVector::<INLINE>::zeros(n);
         let mut step = SmallVector::<INLINE>::zeros(n);
-        // Allocated at the first Jacobian: a guess that already solves the system needs none.
         let mut lu: Option<LuFactorization> = None;
-        system(&z, &mut g, None)?;
-        let mut residual = max_norm(&g);
         // Whether `lu` holds a factored Jacobian that may be used again.
         let mut factored = false;
         for iteration in 0..self.max_iterations {
-            if residual.is_finite() && residual <= self.tolerance {
-                return Ok(NewtonSolution {
-                    z: z.to_vec(),
-                    residual,
-                    iterations: iteration,
-                });
+            if converged(residual) {
+                return Ok(solution(&z, residual, iteration));
             }
             let fresh = !factored;
             if fresh {
@@ -163,12 +168,8 @@ impl Newton {
                 }
             }
         }
-        if residual <= self.tolerance {
-            return Ok(NewtonSolution {
-                z: z.to_vec(),
-                residual,
-                iterations: self.max_iterations,
-            });
+        if converged(residual) {
+            return Ok(solution(&z, residual, self.max_iterations));
         }
         Err(NewtonError::NotConverged {
             iterations: self.max_iterations,

@@ -43,11 +43,54 @@ fn characteristic_polynomial(a: &DMatrix<f64>, shift: f64, degree: usize) -> [f6
         1 => faddeev_leverrier::<1>(a, shift, degree),
         2 => faddeev_leverrier::<2>(a, shift, degree),
         3 => faddeev_leverrier::<3>(a, shift, degree),
-        4 => faddeev_leverrier::<4>(a, shift, degree),
+        4 => principal_minors_4(a, shift, degree),
         5 => faddeev_leverrier::<5>(a, shift, degree),
         6 => faddeev_leverrier::<6>(a, shift, degree),
         n => unreachable!("characteristic polynomials are formed for n <= {LARGEST}, not {n}"),
     }
+}
+
+/// [`characteristic_polynomial`] for a 4 x 4 matrix (the Cartesian two-cluster reduction of
+/// a stability map), from sums of principal minors: c_k = (-1)^k E_k(B), E_k the sum of the
+/// k x k principal minors of B. About half the products of Faddeev-LeVerrier at this size.
+fn principal_minors_4(a: &DMatrix<f64>, shift: f64, degree: usize) -> [f64; LARGEST + 1] {
+    let b: [[f64; 4]; 4] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| a[(i, j)] - if i == j { shift } else { 0.0 })
+    });
+    let mut c = [0.0; LARGEST + 1];
+    c[0] = 1.0;
+    c[1] = -(b[0][0] + b[1][1] + b[2][2] + b[3][3]);
+    // 2 x 2 minors of rows (0, 1) and of rows (2, 3), by column pair: they give the principal
+    // 2 x 2 minors and, by Laplace expansion along rows 0 and 1, the determinant.
+    let minor = |r: usize, p: usize, q: usize| b[r][p] * b[r + 1][q] - b[r][q] * b[r + 1][p];
+    let principal = |i: usize, j: usize| b[i][i] * b[j][j] - b[i][j] * b[j][i];
+    if degree >= 2 {
+        c[2] = principal(0, 1)
+            + principal(0, 2)
+            + principal(0, 3)
+            + principal(1, 2)
+            + principal(1, 3)
+            + principal(2, 3);
+    }
+    if degree >= 3 {
+        let principal_3 = |i: usize, j: usize, k: usize| {
+            b[i][i] * (b[j][j] * b[k][k] - b[j][k] * b[k][j])
+                - b[i][j] * (b[j][i] * b[k][k] - b[j][k] * b[k][i])
+                + b[i][k] * (b[j][i] * b[k][j] - b[j][j] * b[k][i])
+        };
+        c[3] = -(principal_3(0, 1, 2)
+            + principal_3(0, 1, 3)
+            + principal_3(0, 2, 3)
+            + principal_3(1, 2, 3));
+    }
+    if degree >= 4 {
+        c[4] = minor(0, 0, 1) * minor(2, 2, 3) - minor(0, 0, 2) * minor(2, 1, 3)
+            + minor(0, 0, 3) * minor(2, 1, 2)
+            + minor(0, 1, 2) * minor(2, 0, 3)
+            - minor(0, 1, 3) * minor(2, 0, 2)
+            + minor(0, 2, 3) * minor(2, 0, 1);
+    }
+    c
 }
 
 /// [`characteristic_polynomial`] for an N x N matrix.
@@ -164,7 +207,10 @@ fn roots_in_right_half_plane(c: &[f64]) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{routh_count, unstable_count, unstable_count_without_null};
+    use super::{
+        faddeev_leverrier, principal_minors_4, routh_count, unstable_count,
+        unstable_count_without_null,
+    };
     use crate::linalg::eigenvalues;
     use crate::linalg::quotient_by_null_direction;
     use nalgebra::DMatrix;
@@ -198,6 +244,32 @@ mod tests {
         }
         // The polynomial path must decide almost everywhere, or it saves nothing.
         assert!(decided * 10 >= total * 9, "{decided} of {total}");
+    }
+
+    #[test]
+    fn principal_minors_give_the_faddeev_leverrier_coefficients() {
+        // The 4 x 4 shortcut against the general recursion, every degree, several shifts.
+        for seed in 0..40u64 {
+            let a = DMatrix::from_fn(4, 4, |i, j| {
+                let k = (seed * 37 + (i * 11 + j * 5) as u64) % 23;
+                k as f64 / 3.0 - 3.5 + if i == j { 0.7 } else { 0.0 }
+            });
+            for shift in [0.0, 1e-8, -0.6, 2.25] {
+                for degree in 1..=4 {
+                    let general = faddeev_leverrier::<4>(&a, shift, degree);
+                    let shortcut = principal_minors_4(&a, shift, degree);
+                    let scale = general.iter().fold(1.0f64, |m, c| m.max(c.abs()));
+                    for k in 0..=degree {
+                        assert!(
+                            (general[k] - shortcut[k]).abs() <= 1e-13 * scale,
+                            "seed {seed} shift {shift} c_{k}: {} vs {}",
+                            general[k],
+                            shortcut[k]
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

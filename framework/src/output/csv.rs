@@ -252,3 +252,61 @@ pub fn read_numbers(path: &Path) -> Result<Vec<Vec<f64>>, OutputError> {
     }
     Ok(rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{write_row, Cell, RowWriter};
+
+    #[test]
+    fn a_row_written_cell_by_cell_equals_the_row_of_cells() {
+        let cells = [
+            Cell::Number(-2.583838383838384),
+            Cell::Integer(7),
+            Cell::Integer(-12),
+            Cell::Integer(12345),
+            Cell::Empty,
+            Cell::Number(1e16),
+            Cell::Number(f64::NAN),
+            Cell::Number(f64::NEG_INFINITY),
+            Cell::Text("a, \"b\"".into()),
+        ];
+        let mut expected = Vec::new();
+        write_row(&mut expected, &cells);
+        assert_eq!(
+            String::from_utf8(expected.clone()).unwrap(),
+            "-2.583838383838384,7,-12,12345,,1e+16,NaN,-inf,\"a, \"\"b\"\"\"\n"
+        );
+        let mut written = Vec::new();
+        let mut row = RowWriter::new(&mut written);
+        row.number(-2.583838383838384)
+            .integer(7)
+            .integer(-12)
+            .integer(12345)
+            .empty()
+            .formatted(b"1e+16")
+            .number(f64::NAN)
+            .number(f64::NEG_INFINITY)
+            .cell(&Cell::Text("a, \"b\"".into()));
+        row.finish();
+        assert_eq!(written, expected);
+    }
+
+    #[test]
+    fn numbers_read_back_as_the_same_f64() {
+        // Every magnitude, both signs, subnormals: the text parses to the very same bits.
+        let mut bits: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..100_000 {
+            bits ^= bits << 13;
+            bits ^= bits >> 7;
+            bits ^= bits << 17;
+            let x = f64::from_bits(bits);
+            if !x.is_finite() {
+                continue;
+            }
+            let mut text = Vec::new();
+            RowWriter::new(&mut text).number(x);
+            let parsed: f64 = std::str::from_utf8(&text).unwrap().parse().unwrap();
+            assert_eq!(parsed.to_bits(), x.to_bits(), "{x:e}");
+        }
+    }
+}

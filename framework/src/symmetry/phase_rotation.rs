@@ -34,7 +34,10 @@ pub fn co_rotate(layout: &StateLayout, omega: f64, matrix: &mut DMatrix<f64>) {
 /// coordinate W; real coordinates are left at zero. T x spans the neutral direction of a
 /// relative equilibrium along its group orbit.
 pub fn generator(layout: &StateLayout, x: &[f64], out: &mut [f64]) {
-    out.fill(0.0);
+    if 2 * layout.complex_offsets.len() != layout.unit_dimension {
+        // Only units with real coordinates have entries the loop below leaves alone.
+        out.fill(0.0);
+    }
     for (unit, tangent) in x
         .chunks_exact(layout.unit_dimension)
         .zip(out.chunks_exact_mut(layout.unit_dimension))

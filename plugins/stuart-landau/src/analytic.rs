@@ -140,6 +140,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn balanced_states_come_smallest_gamma_first_with_their_phase_on_the_circle() {
+        let mut found = [0; 2];
+        for i in 0..60 {
+            for j in 0..60 {
+                let (alpha, beta) = (-1.0 + 3.0 * i as f64 / 59.0, -3.0 + 4.0 * j as f64 / 59.0);
+                let states = balanced_states(2.0, alpha, beta);
+                // Found states first.
+                assert!(states[0].is_some() || states[1].is_none());
+                if let [Some(first), Some(second)] = states {
+                    assert!(first.gamma <= second.gamma);
+                }
+                for (k, state) in states.iter().enumerate() {
+                    let Some(state) = state else { continue };
+                    found[k] += 1;
+                    let radius = state.phase_cos.hypot(state.phase_sin);
+                    assert!((radius - 1.0).abs() < 1e-15, "{radius}");
+                    let angle = state.phase_difference();
+                    assert!((angle.cos() - state.phase_cos).abs() < 1e-15);
+                    assert!((angle.sin() - state.phase_sin).abs() < 1e-15);
+                    assert!(state.r1 >= state.r2 && state.r2 > 0.0);
+                }
+            }
+        }
+        // The window holds both kinds of points.
+        assert!(found[0] > 100 && found[1] > 10, "{found:?}");
+    }
+
+    #[test]
     fn cluster_singularity_lies_on_both_curves() {
         for c2 in [0.0, 0.5, 2.0, -1.3] {
             for (alpha, beta) in cluster_singularities(c2) {
