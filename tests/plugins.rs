@@ -90,6 +90,28 @@ fn field_and_jacobian_are_bit_identical() {
         }
         assert_eq!(a, b);
     }
+    // The built-in model writes the weighted (cluster-reduced) Jacobian out by hand; the
+    // loaded one assembles it with the framework's default from the unit derivatives. Same
+    // bits, for unequal weights and more than two clusters.
+    for clusters in [1, 2, 3] {
+        let weights: Vec<f64> = match clusters {
+            1 => vec![1.0],
+            2 => vec![0.3, 0.7],
+            _ => vec![0.5, 0.125, 0.375],
+        };
+        let y: Vec<f64> = (0..2 * clusters)
+            .map(|_| rng.uniform_in(-2.0, 2.0))
+            .collect();
+        let n = y.len();
+        let (mut ja, mut jb) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        dynamic_mean_field
+            .jacobian_weighted(&weights, &y, p.values(), &mut ja)
+            .unwrap();
+        native_mean_field
+            .jacobian_weighted(&weights, &y, p.values(), &mut jb)
+            .unwrap();
+        assert_eq!(ja, jb, "{clusters} clusters");
+    }
 }
 
 #[test]

@@ -37,7 +37,80 @@ pub enum PartitionError {
 /// subgroup S_n1 x ... x S_nk of S_N.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Partition {
-    sizes: Vec<usize>,
+    sizes: ClusterSizes,
+}
+
+/// Partitions with at most this many clusters keep their sizes inline.
+const INLINE_CLUSTERS: usize = 6;
+
+/// The cluster sizes of a [`Partition`]: inline up to [`INLINE_CLUSTERS`] clusters, on the
+/// heap beyond. Cluster states have few clusters, and a scan names one partition per grid
+/// point; compared, ordered, hashed and printed as the slice of sizes.
+#[derive(Clone)]
+enum ClusterSizes {
+    Inline {
+        len: usize,
+        sizes: [usize; INLINE_CLUSTERS],
+    },
+    Heap(Vec<usize>),
+}
+
+impl ClusterSizes {
+    fn from_slice(sizes: &[usize]) -> Self {
+        if sizes.len() <= INLINE_CLUSTERS {
+            let mut inline = [0; INLINE_CLUSTERS];
+            inline[..sizes.len()].copy_from_slice(sizes);
+            Self::Inline {
+                len: sizes.len(),
+                sizes: inline,
+            }
+        } else {
+            Self::Heap(sizes.to_vec())
+        }
+    }
+}
+
+impl std::ops::Deref for ClusterSizes {
+    type Target = [usize];
+
+    fn deref(&self) -> &[usize] {
+        match self {
+            Self::Inline { len, sizes } => &sizes[..*len],
+            Self::Heap(sizes) => sizes,
+        }
+    }
+}
+
+impl PartialEq for ClusterSizes {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
+
+impl Eq for ClusterSizes {}
+
+impl std::hash::Hash for ClusterSizes {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        (**self).hash(state)
+    }
+}
+
+impl PartialOrd for ClusterSizes {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for ClusterSizes {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        (**self).cmp(&**other)
+    }
+}
+
+impl fmt::Debug for ClusterSizes {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        (**self).fmt(f)
+    }
 }
 
 impl Partition {
@@ -50,7 +123,7 @@ impl Partition {
             return Err(PartitionError::EmptyCluster { index });
         }
         Ok(Self {
-            sizes: sizes.to_vec(),
+            sizes: ClusterSizes::from_slice(sizes),
         })
     }
 
@@ -70,7 +143,9 @@ impl Partition {
 
     /// The synchronised state's partition: one cluster of all N units.
     pub fn synchronized(units: usize) -> Self {
-        Self { sizes: vec![units] }
+        Self {
+            sizes: ClusterSizes::from_slice(&[units]),
+        }
     }
 
     /// Cluster sizes n_1..n_k.
@@ -127,7 +202,7 @@ impl Partition {
         // Multiply binomials to stay in range: N! / prod n_j! = prod_j C(n_1 + .. + n_j, n_j).
         let mut total = 0;
         let mut size = 1.0;
-        for &n in &self.sizes {
+        for &n in self.sizes.iter() {
             total += n;
             size *= binomial(total, n);
         }
@@ -150,7 +225,7 @@ impl Partition {
             if parts == 0 {
                 if remaining == 0 {
                     out.push(Partition {
-                        sizes: current.clone(),
+                        sizes: ClusterSizes::from_slice(current),
                     });
                 }
                 return;

@@ -275,6 +275,12 @@ fn local_jacobian(u: f64, v: f64, c2: f64) -> [[f64; 2]; 2] {
     ]
 }
 
+/// kappa = alpha + i beta as the real matrix [[alpha, -beta], [beta, alpha]].
+fn coupling_matrix(p: &[f64]) -> [[f64; 2]; 2] {
+    let (alpha, beta) = (p[ALPHA], p[BETA]);
+    [[alpha, -beta], [beta, alpha]]
+}
+
 /// phi(W) = W: the ensemble couples through the plain mean <W>.
 impl MeanField for StuartLandau {
     fn unit_dimension(&self) -> usize {
@@ -285,6 +291,7 @@ impl MeanField for StuartLandau {
         2
     }
 
+    #[inline]
     fn add_coupling(&self, x: &[f64], sum: &mut [f64]) -> Result<(), FieldError> {
         let (re, im) = sum_units(x);
         sum[0] += re;
@@ -309,6 +316,7 @@ impl MeanField for StuartLandau {
 
     /// g(W, m) = W (1 - |W|^2) - i c2 |W|^2 W + kappa (m - W): D_W g = local - kappa and
     /// D_m g = kappa, with kappa = alpha + i beta acting as [[alpha, -beta], [beta, alpha]].
+    #[inline]
     fn unit_derivatives(
         &self,
         y: &[f64],
@@ -317,9 +325,8 @@ impl MeanField for StuartLandau {
         by_state: &mut [f64],
         by_mean: &mut [f64],
     ) -> Result<(), FieldError> {
-        let (c2, alpha, beta) = (p[C2], p[ALPHA], p[BETA]);
-        let coupling = [[alpha, -beta], [beta, alpha]];
-        let local = local_jacobian(y[0], y[1], c2);
+        let coupling = coupling_matrix(p);
+        let local = local_jacobian(y[0], y[1], p[C2]);
         for row in 0..2 {
             for col in 0..2 {
                 by_state[col * 2 + row] = local[row][col] - coupling[row][col];
@@ -329,7 +336,45 @@ impl MeanField for StuartLandau {
         Ok(())
     }
 
+    /// The default's sums written out for phi = identity (D_m g = kappa, D phi = I): block
+    /// (i, j) = delta_ij (local(W_i) - kappa) + w_j kappa, with the same operations in the same
+    /// order, so the result is bit-identical to the default (which a loaded plugin uses; tested)
+    /// at a fraction of its bookkeeping: a stability map asks for one per grid point.
+    fn jacobian_weighted(
+        &self,
+        weights: &[f64],
+        x: &[f64],
+        p: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        let coupling = coupling_matrix(p);
+        let n = x.len();
+        let entries = jacobian.as_mut_slice();
+        for (i, unit) in x.chunks_exact(2).enumerate() {
+            let local = local_jacobian(unit[0], unit[1], p[C2]);
+            for (j, &w) in weights.iter().enumerate() {
+                // w_j D phi(W_j), scaled entry by entry as the default does.
+                let derivative = [[1.0 * w, 0.0 * w], [0.0 * w, 1.0 * w]];
+                for col in 0..2 {
+                    for row in 0..2 {
+                        let mut entry = if i == j {
+                            local[row][col] - coupling[row][col]
+                        } else {
+                            0.0
+                        };
+                        for s in 0..2 {
+                            entry += coupling[row][s] * derivative[col][s];
+                        }
+                        entries[(2 * j + col) * n + 2 * i + row] = entry;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// phi(W) = W: the identity.
+    #[inline]
     fn coupling_derivative(&self, _y: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
         out.copy_from_slice(&[1.0, 0.0, 0.0, 1.0]);
         Ok(())
