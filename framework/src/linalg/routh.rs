@@ -179,26 +179,33 @@ pub fn unstable_count_without_null(
 fn roots_in_right_half_plane(c: &[f64]) -> Option<usize> {
     const WIDTH: usize = LARGEST / 2 + 1;
     let n = c.len() - 1;
-    let coefficient = |k: usize| if k <= n { c[k] } else { 0.0 };
-    let row =
-        |start: usize| -> [f64; WIDTH] { std::array::from_fn(|j| coefficient(start + 2 * j)) };
-    let (mut previous, mut current) = (row(0), row(1));
+    // The first two rows hold the even- and odd-numbered coefficients.
+    let (mut previous, mut current) = ([0.0; WIDTH], [0.0; WIDTH]);
+    for (k, &coefficient) in c.iter().enumerate() {
+        if k % 2 == 0 {
+            previous[k / 2] = coefficient;
+        } else {
+            current[k / 2] = coefficient;
+        }
+    }
     let scale = c.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     let mut changes = 0;
-    let mut sign = previous[0].signum();
+    let mut positive = previous[0] > 0.0;
     for _ in 0..n {
-        if current[0].abs() <= 1e-9 * scale {
+        let lead = current[0];
+        if lead.abs() <= 1e-9 * scale {
             return None;
         }
-        if current[0].signum() != sign {
+        if (lead > 0.0) != positive {
             changes += 1;
-            sign = current[0].signum();
+            positive = !positive;
         }
-        let next: [f64; WIDTH] = std::array::from_fn(|j| {
-            let p = previous.get(j + 1).copied().unwrap_or(0.0);
-            let q = current.get(j + 1).copied().unwrap_or(0.0);
-            (current[0] * p - previous[0] * q) / current[0]
-        });
+        // Next row: r_j = previous_(j+1) - (previous_0 / lead) current_(j+1).
+        let factor = previous[0] / lead;
+        let mut next = [0.0; WIDTH];
+        for j in 0..WIDTH - 1 {
+            next[j] = previous[j + 1] - factor * current[j + 1];
+        }
         previous = current;
         current = next;
     }

@@ -28,6 +28,18 @@ impl StateLayout {
         }
     }
 
+    /// Whether every coordinate belongs to a complex one, stored as consecutive (re, im)
+    /// pairs (offsets 0, 2, 4, ...): then a whole state vector is a sequence of complex
+    /// numbers, and the phase rotation acts on it pair by pair.
+    pub fn is_all_complex(&self) -> bool {
+        2 * self.complex_offsets.len() == self.unit_dimension
+            && self
+                .complex_offsets
+                .iter()
+                .enumerate()
+                .all(|(k, &offset)| offset == 2 * k)
+    }
+
     /// N units of `component_names.len()` real coordinates, no complex structure.
     pub fn real_units(units: usize, component_names: &[&str]) -> Self {
         Self {
