@@ -53,6 +53,8 @@ pub struct StuartLandau {
     info: ModelInfo,
     parameters: Vec<ParameterSpec>,
     symmetry: SymmetryGroup,
+    /// The partition into two equal clusters (N even), of the anti-phase and balanced states.
+    halves: Option<Partition>,
 }
 
 impl StuartLandau {
@@ -70,6 +72,9 @@ impl StuartLandau {
             },
             parameters: parameter_specs(),
             symmetry: SymmetryGroup::permutations_and_phase(StateLayout::complex_units(units, "W")),
+            halves: units
+                .is_multiple_of(2)
+                .then(|| Partition::new(&[units / 2, units / 2]).expect("two non-empty clusters")),
         }
     }
 
@@ -417,13 +422,9 @@ impl Model for StuartLandau {
             reason,
         };
         let halves = || {
-            if n.is_multiple_of(2) {
-                Partition::new(&[n / 2, n / 2]).map_err(|e| missing(e.to_string().into()))
-            } else {
-                Err(missing(
-                    format!("two equal clusters need an even number of units, N = {n}").into(),
-                ))
-            }
+            self.halves.clone().ok_or_else(|| {
+                missing(format!("two equal clusters need an even number of units, N = {n}").into())
+            })
         };
         match name {
             "sync" => Ok(ClusterGuess {
