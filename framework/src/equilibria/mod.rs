@@ -116,17 +116,7 @@ pub struct RelativeEquilibrium {
 
 /// The matrix of the phase-rotation generator T on a model's state space.
 pub fn rotation_generator(model: &dyn Model) -> DMatrix<f64> {
-    let layout = model.layout();
-    let n = model.dimension();
-    let mut t = DMatrix::zeros(n, n);
-    for unit in 0..layout.units {
-        for &o in &layout.complex_offsets {
-            let i = unit * layout.unit_dimension + o;
-            t[(i, i + 1)] = -1.0;
-            t[(i + 1, i)] = 1.0;
-        }
-    }
-    t
+    phase_rotation::generator_matrix(model.layout())
 }
 
 impl RelativeEquilibrium {

@@ -61,25 +61,26 @@ pub fn generator(layout: &StateLayout, x: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The matrix of the generator T on states of `layout`, entry by entry from the offsets:
+/// T (re, im) = (-im, re) on each complex coordinate, zero on real ones.
+pub fn generator_matrix(layout: &StateLayout) -> DMatrix<f64> {
+    let n = layout.dimension();
+    let mut t = DMatrix::zeros(n, n);
+    for unit in 0..layout.units {
+        for &o in &layout.complex_offsets {
+            let i = unit * layout.unit_dimension + o;
+            t[(i, i + 1)] = -1.0;
+            t[(i + 1, i)] = 1.0;
+        }
+    }
+    t
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{co_rotate, generator};
+    use super::{co_rotate, generator, generator_matrix};
     use crate::linalg::DMatrix;
     use crate::model::StateLayout;
-
-    /// T built entry by entry from the offsets: +1 at (re, im) -> im, -1 at im -> re.
-    fn generator_matrix(layout: &StateLayout) -> DMatrix<f64> {
-        let n = layout.dimension();
-        let mut t = DMatrix::zeros(n, n);
-        for unit in 0..layout.units {
-            for &o in &layout.complex_offsets {
-                let i = unit * layout.unit_dimension + o;
-                t[(i, i + 1)] = -1.0;
-                t[(i + 1, i)] = 1.0;
-            }
-        }
-        t
-    }
 
     #[test]
     fn generator_and_co_rotation_are_t_for_every_layout() {
