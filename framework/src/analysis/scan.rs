@@ -336,6 +336,13 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         out
     };
     let x_text: Vec<Vec<u8>> = xs.iter().map(|&x| text(x)).collect();
+    // Where the state does not exist the rest of the row is always the same: `0` and empties.
+    let mut absent = Vec::new();
+    let mut absent_row = RowWriter::new(&mut absent);
+    absent_row.integer(0);
+    for _ in 0..4 + clusters * d {
+        absent_row.empty();
+    }
     // One grid row: swept along x carrying the solution, each point formatted as its table row
     // as soon as it is solved (the states are not kept: a 400 x 400 grid's would take tens of
     // megabytes). Returns the row's text and unstable counts (None where the state does not
@@ -372,10 +379,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     carried = Some(point.state);
                 }
                 None => {
-                    row.integer(0);
-                    for _ in 0..4 + clusters * d {
-                        row.empty();
-                    }
+                    row.formatted(&absent);
                     counts.push(None);
                 }
             }
