@@ -28,5 +28,6 @@ pub mod plugin;
 pub mod random;
 pub mod reduce;
 pub mod symmetry;
+pub mod testing;
 
 pub use nalgebra;

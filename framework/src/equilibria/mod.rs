@@ -5,6 +5,9 @@
 //!   x(t) = e^{i omega t} x_0, found as f(x) - omega T x = 0 with the frequency omega unknown
 //!   and the phase condition <T x_guess, x - x_guess> = 0 fixing the point on the group orbit
 //!   (T x is the generator of the rotation, i W for each complex coordinate).
+//! - [`NewtonKrylov`]: relative equilibria of large fields with any number of frozen
+//!   generators, matrix-free, and [`LeadingSpectrum`]: their rightmost eigenvalues by
+//!   shift-invert Krylov-Schur with the neutral modes deflated.
 //! - [`ClusterState`]: a (relative) equilibrium inside the fixed subspace of a partition, with
 //!   its full stability: system-orbit exponents (within the cluster subspace) and cluster
 //!   integrity exponents (transverse to it), see [`crate::exponents`].
@@ -16,11 +19,15 @@
 //! Permutations are discrete and force no neutral modes.
 
 mod cluster_state;
+mod leading_spectrum;
 mod newton;
+mod newton_krylov;
 mod spectrum;
 
 pub use cluster_state::{related_clusters, ClusterIntegrity, ClusterStability, ClusterState};
+pub use leading_spectrum::{LeadingEigenvalues, LeadingSpectrum};
 pub use newton::{Newton, NewtonError, NewtonSolution};
+pub use newton_krylov::{NewtonKrylov, NewtonKrylovError, RelativeEquilibriumSolution};
 pub use spectrum::{Spectrum, DEFAULT_TOLERANCE};
 
 use crate::linalg::{eigenvalues, DMatrix, EigenvalueFailure, SmallVector};

@@ -1,22 +1,33 @@
-//! The one internal interface to dense linear algebra.
+//! The one interface to linear algebra.
 //!
-//! Algorithms in the framework ask this module for factorizations; which library does the
-//! work (nalgebra for small matrices, faer for large ones) is decided here, by size, and can
-//! change without touching any caller.
+//! Algorithms in the framework ask this module for factorizations, solves and spectra; which
+//! method does the work is decided here and can change without touching any caller:
+//! nalgebra for small matrices (static sizes up to 8), and matrix-free Krylov methods
+//! ([`Gmres`], [`KrylovSchur`] with the [`ShiftInvert`] transform and [`Deflated`] neutral
+//! modes) for operators too large to form, which see a Jacobian only as v -> J v
+//! ([`JacobianOperator`]).
 
 mod bialternate;
 mod eigen;
+mod krylov;
 mod lu;
 mod null_space;
+mod operator;
 mod quotient;
 mod routh;
 mod small_vector;
 
 pub use bialternate::bialternate_sum;
 pub use eigen::{eigenvalues, EigenvalueFailure};
+pub use krylov::{
+    Deflated, Eigenpairs, Gmres, GmresSolution, KrylovError, KrylovSchur, ShiftInvert, Target,
+};
 pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
 pub use null_space::null_vectors;
+pub use operator::{
+    axpy, dot, norm, Identity, JacobianOperator, LinearOperator, Preconditioner, TangentMap,
+};
 pub use quotient::quotient_by_null_direction;
 pub use routh::{unstable_count, unstable_count_without_null};
 pub use small_vector::SmallVector;

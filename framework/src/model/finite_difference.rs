@@ -61,6 +61,34 @@ pub fn jacobian_with_step<F: VectorField + ?Sized>(
     Ok(())
 }
 
+/// J(x) v ~ (f(x + h v) - f(x - h v)) / (2 h), h = eps^(1/3) (1 + |x|) / |v|: the default
+/// Jacobian-vector product, O(h^2) accurate at two evaluations.
+pub fn jacobian_vector_product<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    v: &[f64],
+    out: &mut [f64],
+) -> Result<(), FieldError> {
+    let v_norm = crate::linalg::norm(v);
+    if v_norm == 0.0 {
+        out.fill(0.0);
+        return Ok(());
+    }
+    let h = CUBE_ROOT_EPSILON * (1.0 + crate::linalg::norm(x)) / v_norm;
+    let mut shifted: Vec<f64> = x.iter().zip(v).map(|(x, v)| x + h * v).collect();
+    field.eval(&shifted, p, out)?;
+    let mut minus = vec![0.0; x.len()];
+    for ((s, x), v) in shifted.iter_mut().zip(x).zip(v) {
+        *s = x - h * v;
+    }
+    field.eval(&shifted, p, &mut minus)?;
+    for (o, m) in out.iter_mut().zip(&minus) {
+        *o = (*o - m) / (2.0 * h);
+    }
+    Ok(())
+}
+
 /// d f / d p_k ~ (f(x; p + h e_k) - f(x; p - h e_k)) / (2 h).
 pub fn parameter_derivative<F: VectorField + ?Sized>(
     field: &F,

@@ -1,8 +1,9 @@
 //! The vector field trait: x' = f(x; p) on R^n.
 
-use nalgebra::DMatrix;
+use nalgebra::{Complex, DMatrix};
 
 use super::{finite_difference, FieldError, MeanField, ParameterSpec, SemilinearField};
+use crate::linalg::Preconditioner;
 
 /// An autonomous vector field x' = f(x; p) on R^n with named parameters p.
 ///
@@ -39,6 +40,43 @@ pub trait VectorField: Send + Sync {
         jacobian: &mut DMatrix<f64>,
     ) -> Result<(), FieldError> {
         finite_difference::jacobian(self, x, p, jacobian)
+    }
+
+    /// Writes the Jacobian-vector product J(x; p) v into `out`: the primitive derivative, all
+    /// a matrix-free solver needs. The default is the central difference
+    /// (f(x + h v) - f(x - h v)) / (2 h), two evaluations; a model with an analytic form should
+    /// override it and [`has_analytic_jacobian_vector_product`](Self::has_analytic_jacobian_vector_product).
+    fn jacobian_vector_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        finite_difference::jacobian_vector_product(self, x, p, v, out)
+    }
+
+    /// Whether `jacobian_vector_product` is analytic. When it is not, the framework's
+    /// [`JacobianOperator`](crate::linalg::JacobianOperator) forms products by a forward
+    /// difference around a value of f it keeps, one evaluation each.
+    fn has_analytic_jacobian_vector_product(&self) -> bool {
+        false
+    }
+
+    /// An approximation of (J(x; p) - shift)^-1, where the complex `shift` acts on the complex
+    /// coordinates of the layout as multiplication by shift (and on real coordinates by its
+    /// real part). A co-rotating frame with frequency omega is the shift i omega. Krylov
+    /// solvers precondition with it; a spatially extended model returns the inverse of its
+    /// stiff linear part (diffusion), which makes iteration counts independent of the grid.
+    /// `None` (the default) means no preconditioner.
+    fn preconditioner(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        shift: Complex<f64>,
+    ) -> Option<Box<dyn Preconditioner + '_>> {
+        let _ = (x, p, shift);
+        None
     }
 
     /// Writes d f / d p_k at (x; p) into `out`.
@@ -99,6 +137,26 @@ impl<F: VectorField + ?Sized> VectorField for &F {
     ) -> Result<(), FieldError> {
         (**self).parameter_derivative(x, p, k, out)
     }
+    fn jacobian_vector_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        (**self).jacobian_vector_product(x, p, v, out)
+    }
+    fn has_analytic_jacobian_vector_product(&self) -> bool {
+        (**self).has_analytic_jacobian_vector_product()
+    }
+    fn preconditioner(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        shift: Complex<f64>,
+    ) -> Option<Box<dyn Preconditioner + '_>> {
+        (**self).preconditioner(x, p, shift)
+    }
     fn has_analytic_jacobian(&self) -> bool {
         (**self).has_analytic_jacobian()
     }
@@ -139,6 +197,26 @@ impl<F: VectorField + ?Sized> VectorField for Box<F> {
         out: &mut [f64],
     ) -> Result<(), FieldError> {
         (**self).parameter_derivative(x, p, k, out)
+    }
+    fn jacobian_vector_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        (**self).jacobian_vector_product(x, p, v, out)
+    }
+    fn has_analytic_jacobian_vector_product(&self) -> bool {
+        (**self).has_analytic_jacobian_vector_product()
+    }
+    fn preconditioner(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        shift: Complex<f64>,
+    ) -> Option<Box<dyn Preconditioner + '_>> {
+        (**self).preconditioner(x, p, shift)
     }
     fn has_analytic_jacobian(&self) -> bool {
         (**self).has_analytic_jacobian()

@@ -1,17 +1,23 @@
 //! Symmetry as data: the groups a model declares and their action on states.
 //!
 //! A model declares a [`SymmetryGroup`], a direct product of [`GroupFactor`]s acting on its
-//! [`StateLayout`]: the symmetric group S_N permuting N identical units, and the phase rotation
-//! S^1 acting on every complex coordinate. Everything symmetric in the framework (equivariance
+//! [`StateLayout`]: the symmetric group S_N permuting N identical units, the translations and
+//! reflections of a periodic lattice of units ([`Lattice`]: Z_n, D_n, the torus and the
+//! square), and the phase rotation S^1 acting on every complex coordinate. Continuous factors
+//! have [`Generator`]s. Everything symmetric in the framework (equivariance
 //! checks, neutral modes, cluster subspaces) is derived from this declaration.
 
 mod equivariance;
+mod generator;
+mod lattice;
 mod partition;
 pub mod permutation;
 pub mod phase_rotation;
 mod twisted;
 
 pub use equivariance::{check_equivariance, EquivarianceViolation};
+pub use generator::Generator;
+pub use lattice::Lattice;
 pub use partition::{FixedSubspace, Partition, PartitionError};
 pub use permutation::Permutation;
 pub use twisted::TwistedPair;
@@ -26,6 +32,12 @@ pub enum GroupFactor {
     SymmetricGroup,
     /// S^1: W -> e^{i phi} W on every complex coordinate of the layout, the same phi for all.
     PhaseRotation,
+    /// The cyclic translations of the units on a periodic lattice (Z_n on a ring, Z_n x Z_m
+    /// on a torus).
+    LatticeTranslations(Lattice),
+    /// The reflections of a periodic lattice's axes (with translations: D_n per axis), and on
+    /// a square torus the exchange of its axes.
+    LatticeReflections(Lattice),
 }
 
 /// The symmetry group of a model: a direct product of factors acting on one layout.
@@ -35,11 +47,12 @@ pub struct SymmetryGroup {
     factors: Vec<GroupFactor>,
 }
 
-/// One element of a [`SymmetryGroup`]: a permutation of units (if S_N is a factor) followed by
-/// a phase rotation (if S^1 is a factor). The two commute.
+/// One element of a [`SymmetryGroup`]: a permutation of units (if a factor permutes units: S_N
+/// or a lattice group; their elements composed into one) followed by a phase rotation (if S^1
+/// is a factor). The two commute.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroupElement {
-    /// The permutation of units, `None` when the group has no S_N factor.
+    /// The permutation of units, `None` when no factor permutes units.
     pub permutation: Option<Permutation>,
     /// The rotation angle phi, zero when the group has no S^1 factor.
     pub phase: f64,
@@ -55,11 +68,20 @@ impl SymmetryGroup {
     }
 
     /// The product of the given factors acting on `layout`. A phase rotation needs complex
-    /// coordinates in the layout; S_N needs at least one unit.
+    /// coordinates in the layout; S_N needs at least one unit; a lattice must hold exactly the
+    /// layout's units.
     pub fn new(layout: StateLayout, factors: Vec<GroupFactor>) -> Self {
         debug_assert!(
             !factors.contains(&GroupFactor::PhaseRotation) || !layout.complex_offsets.is_empty(),
             "a phase rotation needs complex coordinates"
+        );
+        debug_assert!(
+            factors.iter().all(|f| match f {
+                GroupFactor::LatticeTranslations(l) | GroupFactor::LatticeReflections(l) =>
+                    l.units() == layout.units,
+                _ => true,
+            }),
+            "a lattice must hold the layout's units"
         );
         Self { layout, factors }
     }
@@ -94,25 +116,55 @@ impl SymmetryGroup {
 
     /// Number of continuous symmetry directions: neutral modes of every relative equilibrium.
     pub fn continuous_dimension(&self) -> usize {
-        usize::from(self.has_phase_rotation())
+        self.generators().len()
+    }
+
+    /// The generators of the continuous factors, in declaration order.
+    pub fn generators(&self) -> Vec<Generator> {
+        self.factors
+            .iter()
+            .filter_map(|f| match f {
+                GroupFactor::PhaseRotation => Some(Generator::PhaseRotation),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Whether some factor acts by permuting units (S_N or a lattice group).
+    fn has_unit_permutations(&self) -> bool {
+        self.factors
+            .iter()
+            .any(|f| !matches!(f, GroupFactor::PhaseRotation))
     }
 
     /// The identity element.
     pub fn identity(&self) -> GroupElement {
         GroupElement {
             permutation: self
-                .permutes_units()
+                .has_unit_permutations()
                 .then(|| Permutation::identity(self.layout.units)),
             phase: 0.0,
         }
     }
 
-    /// A random element: a uniform permutation and a uniform angle in [0, 2 pi).
+    /// A random element: uniform in every finite factor (a uniform permutation of S_N, a
+    /// uniform lattice translation and reflection) and a uniform angle in [0, 2 pi).
     pub fn random_element(&self, rng: &mut Random) -> GroupElement {
+        let mut permutation: Option<Permutation> = None;
+        for factor in &self.factors {
+            let next = match factor {
+                GroupFactor::SymmetricGroup => Permutation::random(self.layout.units, rng),
+                GroupFactor::LatticeTranslations(lattice) => lattice.random_translation(rng),
+                GroupFactor::LatticeReflections(lattice) => lattice.random_reflection(rng),
+                GroupFactor::PhaseRotation => continue,
+            };
+            permutation = Some(match permutation {
+                None => next,
+                Some(first) => first.then(&next),
+            });
+        }
         GroupElement {
-            permutation: self
-                .permutes_units()
-                .then(|| Permutation::random(self.layout.units, rng)),
+            permutation,
             phase: if self.has_phase_rotation() {
                 rng.uniform_in(0.0, std::f64::consts::TAU)
             } else {

@@ -61,6 +61,13 @@ impl Permutation {
         Self { image: inverse }
     }
 
+    /// The composition "self, then `next`": k -> next(self(k)).
+    pub fn then(&self, next: &Permutation) -> Self {
+        Self {
+            image: self.image.iter().map(|&i| next.image[i]).collect(),
+        }
+    }
+
     /// Moves each block of `block` reals: `out[sigma(k)] = x[k]` blockwise.
     pub fn act_on_blocks(&self, block: usize, x: &[f64], out: &mut [f64]) {
         for (k, &target) in self.image.iter().enumerate() {

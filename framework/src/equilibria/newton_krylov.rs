@@ -1,0 +1,310 @@
+//! Newton-Krylov for relative equilibria of large fields, with any number of frozen
+//! continuous symmetries.
+//!
+//! Unknowns z = (x, omega_1, ..., omega_k); equations
+//!
+//!     G(z) = ( f(x) - sum_j omega_j T_j x ,  <T_j x_0, x - x_0> for j = 1..k )
+//!
+//! where x_0 is the guess: one phase condition per generator fixes the point on the group
+//! orbit. Each Newton step solves G'(z) dz = -G(z) by right-preconditioned GMRES on the
+//! bordered operator
+//!
+//!     G'(z) (v, dw) = ( J v - sum_j omega_j T_j v - sum_j dw_j T_j x ,  <T_j x_0, v> ),
+//!
+//! with J v from [`JacobianOperator`] (analytic where the model has it, else one evaluation
+//! per product) and the model's preconditioner of J - sum_j omega_j T_j on the state block.
+//! The inner tolerance follows the outer residual (an inexact Newton method with forcing
+//! term eta = min(1e-2, |G|), kept above 1e-12), so convergence stays superlinear while early
+//! steps cost few products. Steps are damped by backtracking on |G|.
+
+use nalgebra::Complex;
+
+use super::Newton;
+use crate::linalg::{
+    axpy, dot, norm, Gmres, Identity, JacobianOperator, KrylovError, LinearOperator, Preconditioner,
+};
+use crate::model::{FieldError, Model};
+use crate::symmetry::Generator;
+
+/// Newton-Krylov: [`Newton`]'s options for the outer iteration, [`Gmres`] for the inner one.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NewtonKrylov {
+    /// Outer tolerance (max |G_i|), iteration limit and smallest damping.
+    pub newton: Newton,
+    /// The inner solver; its tolerance is replaced at each step by the forcing term.
+    pub linear: Gmres,
+}
+
+/// A relative equilibrium found by Newton-Krylov.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RelativeEquilibriumSolution {
+    /// The state x.
+    pub state: Vec<f64>,
+    /// omega_j per frozen generator, in the order given.
+    pub frequencies: Vec<f64>,
+    /// max |G(z)| at the solution.
+    pub residual: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Operator products of all inner solves.
+    pub products: usize,
+}
+
+/// Why Newton-Krylov stopped without a solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NewtonKrylovError {
+    /// The outer iteration limit was reached.
+    #[error("Newton-Krylov did not converge in {iterations} iterations (residual {residual:e})")]
+    NotConverged {
+        /// Iterations done.
+        iterations: usize,
+        /// max |G| at the last iterate.
+        residual: f64,
+    },
+    /// No damped step reduced the residual.
+    #[error("Newton-Krylov stalled after {iterations} iterations at residual {residual:e}")]
+    Stalled {
+        /// Iterations done.
+        iterations: usize,
+        /// max |G| at the last iterate.
+        residual: f64,
+    },
+    /// The inner linear solve failed.
+    #[error("Newton-Krylov, iteration {iteration}: {source}")]
+    Linear {
+        /// The outer iteration.
+        iteration: usize,
+        /// What GMRES reported.
+        source: KrylovError,
+    },
+    /// The field could not be evaluated.
+    #[error(transparent)]
+    Field(#[from] FieldError),
+}
+
+/// G'(z) of the relative-equilibrium system, matrix-free.
+struct Bordered<'a, M: Model + ?Sized> {
+    jacobian: JacobianOperator<'a, M>,
+    tangents: Vec<Vec<f64>>,
+    conditions: &'a [Vec<f64>],
+}
+
+impl<M: Model + ?Sized> LinearOperator for Bordered<'_, M> {
+    fn dimension(&self) -> usize {
+        self.jacobian.dimension() + self.tangents.len()
+    }
+
+    fn apply(&self, v: &[f64], out: &mut [f64]) -> Result<(), KrylovError> {
+        let n = self.jacobian.dimension();
+        let (state, rates) = v.split_at(n);
+        let (out_state, out_conditions) = out.split_at_mut(n);
+        self.jacobian.apply(state, out_state)?;
+        for ((dw, tangent), (condition, o)) in rates
+            .iter()
+            .zip(&self.tangents)
+            .zip(self.conditions.iter().zip(out_conditions))
+        {
+            axpy(-dw, tangent, out_state);
+            *o = dot(condition, state);
+        }
+        Ok(())
+    }
+}
+
+/// The model's preconditioner on the state block, the identity on the frequencies.
+struct BorderedPreconditioner<P> {
+    state: P,
+    n: usize,
+}
+
+impl<P: Preconditioner> Preconditioner for BorderedPreconditioner<P> {
+    fn apply(&self, r: &[f64], out: &mut [f64]) {
+        self.state.apply(&r[..self.n], &mut out[..self.n]);
+        out[self.n..].copy_from_slice(&r[self.n..]);
+    }
+}
+
+impl NewtonKrylov {
+    /// Solves G'(z) dz = -G(z) to the forcing tolerance; returns dz and the products spent.
+    #[allow(clippy::too_many_arguments)]
+    fn newton_step<M: Model + ?Sized>(
+        &self,
+        model: &M,
+        p: &[f64],
+        generators: &[Generator],
+        conditions: &[Vec<f64>],
+        z: &[f64],
+        g: &[f64],
+        iteration: usize,
+    ) -> Result<(Vec<f64>, usize), NewtonKrylovError> {
+        let n = model.dimension();
+        let (x, omega) = z.split_at(n);
+        let operator = Bordered {
+            jacobian: co_rotating_jacobian(model, x, p, generators, omega)?,
+            tangents: tangents(model, generators, x),
+            conditions,
+        };
+        let residual = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let inner = self
+            .linear
+            .with_tolerance(residual.clamp(1e-12, 1e-2))
+            .map_err(|source| NewtonKrylovError::Linear { iteration, source })?;
+        let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
+        let mut step = vec![0.0; z.len()];
+        let shift = frame_shift(generators, omega, 0.0);
+        let solved = match model.preconditioner(x, p, shift) {
+            Some(state) => inner.solve(
+                &operator,
+                &BorderedPreconditioner { state, n },
+                &rhs,
+                &mut step,
+            ),
+            None => inner.solve(&operator, &Identity, &rhs, &mut step),
+        }
+        .map_err(|source| NewtonKrylovError::Linear { iteration, source })?;
+        Ok((step, solved.iterations))
+    }
+
+    /// Solves f(x) - sum_j omega_j T_j x = 0 for the `generators` (usually
+    /// `model.symmetry().generators()`, or a subset of them) from the guess (x_0, omega_0).
+    pub fn solve_relative_equilibrium<M: Model + ?Sized>(
+        &self,
+        model: &M,
+        p: &[f64],
+        generators: &[Generator],
+        guess: &[f64],
+        frequencies: &[f64],
+    ) -> Result<RelativeEquilibriumSolution, NewtonKrylovError> {
+        let n = model.dimension();
+        let k = generators.len();
+        let layout = model.layout();
+        let conditions = tangents(model, generators, guess);
+        let mut z: Vec<f64> = guess.iter().chain(frequencies).copied().collect();
+        let residual_of = |z: &[f64], out: &mut [f64]| -> Result<(), FieldError> {
+            let (x, omega) = z.split_at(n);
+            let (state, phase) = out.split_at_mut(n);
+            model.eval(x, p, state)?;
+            let mut tangent = vec![0.0; n];
+            for ((g, w), (condition, o)) in generators
+                .iter()
+                .zip(omega)
+                .zip(conditions.iter().zip(phase))
+            {
+                g.apply(layout, x, &mut tangent);
+                axpy(-w, &tangent, state);
+                *o = x
+                    .iter()
+                    .zip(guess)
+                    .zip(condition)
+                    .map(|((x, x0), c)| c * (x - x0))
+                    .sum();
+            }
+            Ok(())
+        };
+        let max_norm = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let mut g = vec![0.0; n + k];
+        residual_of(&z, &mut g)?;
+        let mut residual = max_norm(&g);
+        let mut products = 0;
+        for iteration in 0..self.newton.max_iterations {
+            if residual <= self.newton.tolerance {
+                return Ok(RelativeEquilibriumSolution {
+                    state: z[..n].to_vec(),
+                    frequencies: z[n..].to_vec(),
+                    residual,
+                    iterations: iteration,
+                    products,
+                });
+            }
+            let step = self.newton_step(model, p, generators, &conditions, &z, &g, iteration)?;
+            products += step.1;
+            let step = step.0;
+            // Backtracking on the Euclidean norm of G.
+            let current = norm(&g);
+            let mut damping = 1.0;
+            let mut trial = vec![0.0; n + k];
+            let mut g_trial = vec![0.0; n + k];
+            loop {
+                for ((t, z), s) in trial.iter_mut().zip(&z).zip(&step) {
+                    *t = z + damping * s;
+                }
+                let accepted = residual_of(&trial, &mut g_trial).is_ok()
+                    && norm(&g_trial) < (1.0 - 1e-4 * damping) * current;
+                if accepted {
+                    break;
+                }
+                damping /= 2.0;
+                if damping < self.newton.min_damping {
+                    return Err(NewtonKrylovError::Stalled {
+                        iterations: iteration,
+                        residual,
+                    });
+                }
+            }
+            std::mem::swap(&mut z, &mut trial);
+            std::mem::swap(&mut g, &mut g_trial);
+            residual = max_norm(&g);
+        }
+        if residual <= self.newton.tolerance {
+            return Ok(RelativeEquilibriumSolution {
+                state: z[..n].to_vec(),
+                frequencies: z[n..].to_vec(),
+                residual,
+                iterations: self.newton.max_iterations,
+                products,
+            });
+        }
+        Err(NewtonKrylovError::NotConverged {
+            iterations: self.newton.max_iterations,
+            residual,
+        })
+    }
+}
+
+/// J - sum_j omega_j T_j at (x; p): the Jacobian in the frame moving with the generators.
+pub(super) fn co_rotating_jacobian<'a, M: Model + ?Sized>(
+    model: &'a M,
+    x: &'a [f64],
+    p: &'a [f64],
+    generators: &'a [Generator],
+    frequencies: &[f64],
+) -> Result<JacobianOperator<'a, M>, FieldError> {
+    let layout = model.layout();
+    let mut jacobian = JacobianOperator::new(model, x, p)?;
+    for (g, &omega) in generators.iter().zip(frequencies) {
+        jacobian = jacobian.co_moving(omega, move |v: &[f64], out: &mut [f64]| {
+            g.apply(layout, v, out)
+        });
+    }
+    Ok(jacobian)
+}
+
+/// T_j x for each generator: the neutral modes of a relative equilibrium at x.
+pub(super) fn tangents<M: Model + ?Sized>(
+    model: &M,
+    generators: &[Generator],
+    x: &[f64],
+) -> Vec<Vec<f64>> {
+    generators
+        .iter()
+        .map(|g| {
+            let mut t = vec![0.0; x.len()];
+            g.apply(model.layout(), x, &mut t);
+            t
+        })
+        .collect()
+}
+
+/// `base` plus the complex shifts of the generators that act as one (see
+/// [`Generator::frame_shift`]): the shift a model's preconditioner is asked for.
+pub(super) fn frame_shift(
+    generators: &[Generator],
+    frequencies: &[f64],
+    base: f64,
+) -> Complex<f64> {
+    generators
+        .iter()
+        .zip(frequencies)
+        .filter_map(|(g, &omega)| g.frame_shift(omega))
+        .fold(Complex::new(base, 0.0), |a, b| a + b)
+}

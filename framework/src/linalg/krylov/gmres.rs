@@ -1,0 +1,213 @@
+//! Restarted GMRES with right preconditioning.
+//!
+//! Solves A x = b by minimising |b - A x| over x0 + M^-1 K_m(A M^-1, r0), restarting every m
+//! iterations. The Arnoldi basis is orthogonalised by modified Gram-Schmidt with one
+//! reorthogonalisation pass where the new vector lost most of its length; the small least
+//! squares problem is kept triangular by Givens rotations, so the residual norm is known at
+//! every iteration without forming x.
+
+use super::{check_option, KrylovError};
+use crate::linalg::operator::{axpy, dot, norm};
+use crate::linalg::{LinearOperator, Preconditioner};
+
+/// Options of restarted GMRES(m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gmres {
+    restart: usize,
+    max_iterations: usize,
+    tolerance: f64,
+}
+
+impl Default for Gmres {
+    /// GMRES(40), at most 2000 iterations, relative residual 1e-10.
+    fn default() -> Self {
+        Self {
+            restart: 40,
+            max_iterations: 2000,
+            tolerance: 1e-10,
+        }
+    }
+}
+
+/// A converged GMRES solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GmresSolution {
+    /// Matrix-vector products spent (one per iteration, plus one per restart).
+    pub iterations: usize,
+    /// |b - A x| / |b| reached.
+    pub residual: f64,
+}
+
+impl Gmres {
+    /// GMRES(`restart`) stopping at relative residual `tolerance` or after `max_iterations`.
+    pub fn new(restart: usize, max_iterations: usize, tolerance: f64) -> Result<Self, KrylovError> {
+        Self::default()
+            .with_restart(restart)?
+            .with_max_iterations(max_iterations)?
+            .with_tolerance(tolerance)
+    }
+
+    /// The Krylov dimension between restarts, at least 1.
+    pub fn with_restart(mut self, restart: usize) -> Result<Self, KrylovError> {
+        check_option(
+            "restart",
+            restart as f64,
+            restart >= 1,
+            "must be at least 1",
+        )?;
+        self.restart = restart;
+        Ok(self)
+    }
+
+    /// The iteration limit, at least 1.
+    pub fn with_max_iterations(mut self, max_iterations: usize) -> Result<Self, KrylovError> {
+        check_option(
+            "max_iterations",
+            max_iterations as f64,
+            max_iterations >= 1,
+            "must be at least 1",
+        )?;
+        self.max_iterations = max_iterations;
+        Ok(self)
+    }
+
+    /// The relative residual |b - A x| / |b| to reach, in (0, 1).
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self, KrylovError> {
+        check_option(
+            "tolerance",
+            tolerance,
+            tolerance > 0.0 && tolerance < 1.0,
+            "must lie in (0, 1)",
+        )?;
+        self.tolerance = tolerance;
+        Ok(self)
+    }
+
+    /// The relative residual asked for.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Solves A x = b, starting from the `x` given (zeros are a fine start), preconditioned on
+    /// the right by `preconditioner`.
+    pub fn solve<A, P>(
+        &self,
+        operator: &A,
+        preconditioner: &P,
+        b: &[f64],
+        x: &mut [f64],
+    ) -> Result<GmresSolution, KrylovError>
+    where
+        A: LinearOperator + ?Sized,
+        P: Preconditioner + ?Sized,
+    {
+        let n = operator.dimension();
+        let m = self.restart.min(n.max(1));
+        let b_norm = norm(b);
+        if b_norm == 0.0 {
+            x.fill(0.0);
+            return Ok(GmresSolution {
+                iterations: 0,
+                residual: 0.0,
+            });
+        }
+        let target = self.tolerance * b_norm;
+        let mut basis: Vec<Vec<f64>> = (0..=m).map(|_| vec![0.0; n]).collect();
+        let mut hessenberg = vec![0.0; (m + 1) * m];
+        let h = |i: usize, j: usize| i + j * (m + 1);
+        let (mut cosines, mut sines) = (vec![0.0; m], vec![0.0; m]);
+        let mut g = vec![0.0; m + 1];
+        let (mut z, mut w) = (vec![0.0; n], vec![0.0; n]);
+        let mut iterations = 0;
+        loop {
+            // r0 = b - A x
+            operator.apply(x, &mut w)?;
+            iterations += 1;
+            for ((r, b), ax) in basis[0].iter_mut().zip(b).zip(&w) {
+                *r = b - ax;
+            }
+            let beta = norm(&basis[0]);
+            if beta <= target {
+                return Ok(GmresSolution {
+                    iterations,
+                    residual: beta / b_norm,
+                });
+            }
+            basis[0].iter_mut().for_each(|v| *v /= beta);
+            g.fill(0.0);
+            g[0] = beta;
+            let mut k = 0;
+            let mut residual = beta;
+            while k < m && iterations < self.max_iterations {
+                preconditioner.apply(&basis[k], &mut z);
+                operator.apply(&z, &mut w)?;
+                iterations += 1;
+                let before = norm(&w);
+                for pass in 0..2 {
+                    for i in 0..=k {
+                        let c = dot(&w, &basis[i]);
+                        hessenberg[h(i, k)] += c;
+                        axpy(-c, &basis[i], &mut w);
+                    }
+                    // A second pass only where cancellation took most of the vector.
+                    if pass == 0 && norm(&w) > 0.5 * before {
+                        break;
+                    }
+                }
+                let next = norm(&w);
+                hessenberg[h(k + 1, k)] = next;
+                if next > 0.0 {
+                    for (v, w) in basis[k + 1].iter_mut().zip(&w) {
+                        *v = w / next;
+                    }
+                }
+                // Earlier rotations, then a new one zeroing H[k+1, k].
+                for i in 0..k {
+                    let (a, c) = (hessenberg[h(i, k)], hessenberg[h(i + 1, k)]);
+                    hessenberg[h(i, k)] = cosines[i] * a + sines[i] * c;
+                    hessenberg[h(i + 1, k)] = -sines[i] * a + cosines[i] * c;
+                }
+                let (a, c) = (hessenberg[h(k, k)], hessenberg[h(k + 1, k)]);
+                let r = a.hypot(c);
+                (cosines[k], sines[k]) = if r == 0.0 { (1.0, 0.0) } else { (a / r, c / r) };
+                hessenberg[h(k, k)] = r;
+                hessenberg[h(k + 1, k)] = 0.0;
+                g[k + 1] = -sines[k] * g[k];
+                g[k] *= cosines[k];
+                residual = g[k + 1].abs();
+                k += 1;
+                if residual <= target || next == 0.0 {
+                    break;
+                }
+            }
+            // y = R^-1 g, then x += M^-1 (V y).
+            let mut y = g[..k].to_vec();
+            for i in (0..k).rev() {
+                for j in i + 1..k {
+                    y[i] -= hessenberg[h(i, j)] * y[j];
+                }
+                y[i] /= hessenberg[h(i, i)];
+            }
+            w.fill(0.0);
+            for (yi, v) in y.iter().zip(&basis) {
+                axpy(*yi, v, &mut w);
+            }
+            preconditioner.apply(&w, &mut z);
+            axpy(1.0, &z, x);
+            hessenberg.fill(0.0);
+            if residual <= target {
+                return Ok(GmresSolution {
+                    iterations,
+                    residual: residual / b_norm,
+                });
+            }
+            if iterations >= self.max_iterations {
+                return Err(KrylovError::NotConverged {
+                    iterations,
+                    residual: residual / b_norm,
+                    target: self.tolerance,
+                });
+            }
+        }
+    }
+}

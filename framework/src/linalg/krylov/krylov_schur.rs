@@ -1,0 +1,360 @@
+//! The Krylov-Schur method for a few eigenvalues of a large operator (Stewart 2001).
+//!
+//! An Arnoldi expansion A V_m = V_m H + f e_m^T is brought to Schur form H = Q T Q^*; the
+//! Schur vectors of the wanted Ritz values are moved to the front, the basis is cut to them
+//! (A V_p = V_p S + f b^T, still a Krylov relation) and expanded again. Everything here is in
+//! real arithmetic: the kept subspace is closed under complex conjugation, so a real
+//! orthonormal basis of it exists and is taken. A Ritz value theta_i has converged when the
+//! coupling |(b^T Q)_i| of its Schur vector to the residual is below tolerance * |theta_i|.
+
+use nalgebra::{Complex, DMatrix};
+
+use super::{check_option, KrylovError};
+use crate::linalg::operator::{axpy, dot, norm};
+use crate::linalg::LinearOperator;
+use crate::random::Random;
+
+/// Which end of the spectrum is wanted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// Largest |lambda|: the natural target of a spectral transform (shift-invert).
+    LargestMagnitude,
+    /// Largest Re(lambda): stability, for operators whose rightmost eigenvalues are also
+    /// well separated in magnitude (not stiff ones: transform those first).
+    LargestRealPart,
+}
+
+impl Target {
+    fn key(self, z: Complex<f64>) -> f64 {
+        match self {
+            Target::LargestMagnitude => z.norm(),
+            Target::LargestRealPart => z.re,
+        }
+    }
+}
+
+/// Options of the Krylov-Schur eigensolver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KrylovSchur {
+    count: usize,
+    subspace: usize,
+    tolerance: f64,
+    max_restarts: usize,
+    target: Target,
+    seed: u64,
+}
+
+/// Converged eigenvalues, best first by the [`Target`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Eigenpairs {
+    /// The eigenvalues.
+    pub values: Vec<Complex<f64>>,
+    /// |A x - theta x| / |theta| bound of each (the Schur vector's coupling to the residual).
+    pub residuals: Vec<f64>,
+    /// Restarts used.
+    pub restarts: usize,
+    /// Operator applications used.
+    pub products: usize,
+}
+
+impl KrylovSchur {
+    /// `count` eigenvalues at the `target` end, with a default subspace of
+    /// max(2 count + 10, 20) vectors, relative tolerance 1e-12 and 500 restarts.
+    pub fn new(count: usize, target: Target) -> Result<Self, KrylovError> {
+        check_option("count", count as f64, count >= 1, "must be at least 1")?;
+        Ok(Self {
+            count,
+            subspace: (2 * count + 10).max(20),
+            tolerance: 1e-12,
+            max_restarts: 500,
+            target,
+            seed: 0x5eed,
+        })
+    }
+
+    /// The number of basis vectors kept between restarts; more than count + 2.
+    pub fn with_subspace(mut self, subspace: usize) -> Result<Self, KrylovError> {
+        check_option(
+            "subspace",
+            subspace as f64,
+            subspace >= self.count + 3,
+            "must exceed the eigenvalue count by at least 3",
+        )?;
+        self.subspace = subspace;
+        Ok(self)
+    }
+
+    /// The relative residual of a converged Ritz pair, in (0, 1).
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self, KrylovError> {
+        check_option(
+            "tolerance",
+            tolerance,
+            tolerance > 0.0 && tolerance < 1.0,
+            "must lie in (0, 1)",
+        )?;
+        self.tolerance = tolerance;
+        Ok(self)
+    }
+
+    /// The restart limit, at least 1.
+    pub fn with_max_restarts(mut self, max_restarts: usize) -> Result<Self, KrylovError> {
+        check_option(
+            "max_restarts",
+            max_restarts as f64,
+            max_restarts >= 1,
+            "must be at least 1",
+        )?;
+        self.max_restarts = max_restarts;
+        Ok(self)
+    }
+
+    /// The seed of the random start vector (the run is deterministic for a given seed).
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The `count` eigenvalues of `operator` at the target end.
+    pub fn eigenvalues<A: LinearOperator + ?Sized>(
+        &self,
+        operator: &A,
+    ) -> Result<Eigenpairs, KrylovError> {
+        let n = operator.dimension();
+        let m = self.subspace.min(n);
+        let k = self.count.min(n);
+        let mut rng = Random::seeded(self.seed);
+        let mut basis: Vec<Vec<f64>> = Vec::with_capacity(m + 1);
+        basis.push(random_unit(n, &mut rng));
+        // A V_m = V_{m+1} B: B is (m + 1) x m, column-major.
+        let mut projected = DMatrix::<f64>::zeros(m + 1, m);
+        let mut kept = 0;
+        let mut products = 0;
+        let mut w = vec![0.0; n];
+        for restart in 0..=self.max_restarts {
+            for j in kept..m {
+                operator.apply(&basis[j], &mut w)?;
+                products += 1;
+                let next = orthogonalize(&basis, &mut w, |i, c| projected[(i, j)] += c);
+                projected[(j + 1, j)] = next;
+                let v = if next > f64::EPSILON * 1e3 * projected.column(j).norm().max(1.0) {
+                    w.iter().map(|w| w / next).collect()
+                } else {
+                    // An invariant subspace: go on with a fresh direction.
+                    projected[(j + 1, j)] = 0.0;
+                    let mut fresh = random_unit(n, &mut rng);
+                    let length = orthogonalize(&basis, &mut fresh, |_, _| ());
+                    fresh.iter_mut().for_each(|f| *f /= length);
+                    fresh
+                };
+                if basis.len() == j + 1 {
+                    basis.push(v);
+                } else {
+                    basis[j + 1] = v;
+                }
+            }
+            let h = projected.rows(0, m).into_owned();
+            let coupling_row: Vec<f64> = (0..m).map(|i| projected[(m, i)]).collect();
+            let schur = h
+                .map(|v| Complex::new(v, 0.0))
+                .try_schur(1e-15, 10_000 * m.max(10))
+                .ok_or(KrylovError::ProjectedProblem { dimension: m })?;
+            let (mut q, mut t) = schur.unpack();
+            // Rank the Ritz values, keep the wanted count (closed under conjugation).
+            let mut ranked: Vec<usize> = (0..m).collect();
+            ranked.sort_by(|&a, &b| {
+                self.target
+                    .key(t[(b, b)])
+                    .total_cmp(&self.target.key(t[(a, a)]))
+            });
+            let keep = (k + (m - k) / 2).min(m - 1).max(k);
+            let selected = conjugation_closed(&t, &ranked, keep);
+            reorder(&mut t, &mut q, &selected);
+            let couplings: Vec<f64> = (0..m)
+                .map(|i| {
+                    (0..m)
+                        .map(|r| q[(r, i)] * coupling_row[r])
+                        .sum::<Complex<f64>>()
+                        .norm()
+                })
+                .collect();
+            let relative = |i: usize| couplings[i] / t[(i, i)].norm().max(f64::MIN_POSITIVE.sqrt());
+            // The wanted ones are the first k of the selection, in ranked order.
+            let worst = (0..k).map(relative).fold(0.0, f64::max);
+            if worst <= self.tolerance {
+                let mut values: Vec<(Complex<f64>, f64)> =
+                    (0..k).map(|i| (t[(i, i)], relative(i))).collect();
+                values.sort_by(|a, b| self.target.key(b.0).total_cmp(&self.target.key(a.0)));
+                return Ok(Eigenpairs {
+                    values: values.iter().map(|v| v.0).collect(),
+                    residuals: values.iter().map(|v| v.1).collect(),
+                    restarts: restart,
+                    products,
+                });
+            }
+            if restart == self.max_restarts {
+                return Err(KrylovError::EigenvaluesNotConverged {
+                    converged: (0..k).filter(|&i| relative(i) <= self.tolerance).count(),
+                    wanted: k,
+                    restarts: restart,
+                    residual: worst,
+                });
+            }
+            // Cut to a real orthonormal basis U of the kept Schur vectors' span.
+            let p = selected.len();
+            let u = real_basis(&q, p);
+            let mut new_basis: Vec<Vec<f64>> = (0..p).map(|_| vec![0.0; n]).collect();
+            for (c, target) in new_basis.iter_mut().enumerate() {
+                for r in 0..m {
+                    axpy(u[(r, c)], &basis[r], target);
+                }
+            }
+            let residual_vector = std::mem::take(&mut basis[m]);
+            let s = u.transpose() * &h * &u;
+            let b = nalgebra::RowDVector::from_vec(coupling_row.clone()) * &u;
+            projected.fill(0.0);
+            projected.view_mut((0, 0), (p, p)).copy_from(&s);
+            for c in 0..p {
+                projected[(p, c)] = b[c];
+            }
+            basis.truncate(0);
+            basis.extend(new_basis);
+            basis.push(residual_vector);
+            kept = p;
+        }
+        unreachable!("the loop returns at its last restart")
+    }
+}
+
+/// Orthogonalises `w` against `basis` by classical Gram-Schmidt applied twice (CGS2), calling
+/// `record(i, c)` with each coefficient; returns the remaining length.
+fn orthogonalize(basis: &[Vec<f64>], w: &mut [f64], mut record: impl FnMut(usize, f64)) -> f64 {
+    for _ in 0..2 {
+        let coefficients: Vec<f64> = basis.iter().map(|v| dot(v, w)).collect();
+        for (i, (c, v)) in coefficients.iter().zip(basis).enumerate() {
+            axpy(-c, v, w);
+            record(i, *c);
+        }
+    }
+    norm(w)
+}
+
+fn random_unit(n: usize, rng: &mut Random) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let length = norm(&v);
+    v.iter_mut().for_each(|x| *x /= length);
+    v
+}
+
+/// The first `keep` indices of `ranked`, plus the conjugate partner of any complex Ritz value
+/// among them whose partner is left out.
+fn conjugation_closed(t: &DMatrix<Complex<f64>>, ranked: &[usize], keep: usize) -> Vec<usize> {
+    let mut selected: Vec<usize> = ranked[..keep].to_vec();
+    let scale = (0..t.nrows()).map(|i| t[(i, i)].norm()).fold(0.0, f64::max);
+    let real_threshold = 1e-10 * scale.max(f64::MIN_POSITIVE);
+    let mut i = 0;
+    while i < selected.len() {
+        let z = t[(selected[i], selected[i])];
+        if z.im.abs() > real_threshold {
+            let partner = ranked
+                .iter()
+                .copied()
+                .filter(|&j| j != selected[i])
+                .min_by(|&a, &b| {
+                    (t[(a, a)] - z.conj())
+                        .norm()
+                        .total_cmp(&(t[(b, b)] - z.conj()).norm())
+                })
+                .expect("a complex Ritz value has a partner");
+            if !selected.contains(&partner) {
+                selected.push(partner);
+            }
+        }
+        i += 1;
+    }
+    selected
+}
+
+/// Reorders the triangular Schur form T = Q^* H Q so that the diagonal entries at the
+/// original positions `selected` come first, in that order, by swaps of neighbours.
+fn reorder(t: &mut DMatrix<Complex<f64>>, q: &mut DMatrix<Complex<f64>>, selected: &[usize]) {
+    let m = t.nrows();
+    // position -> original index
+    let mut order: Vec<usize> = (0..m).collect();
+    for (target, &original) in selected.iter().enumerate() {
+        let mut at = order.iter().position(|&o| o == original).expect("index");
+        while at > target {
+            swap_neighbours(t, q, at - 1);
+            order.swap(at - 1, at);
+            at -= 1;
+        }
+    }
+}
+
+/// Exchanges the diagonal entries i and i + 1 of the upper triangular T by a unitary rotation
+/// G: T <- G^* T G, Q <- Q G, with G's first column the eigenvector (c, b - a) of the 2 x 2
+/// block [[a, c], [0, b]] for b.
+fn swap_neighbours(t: &mut DMatrix<Complex<f64>>, q: &mut DMatrix<Complex<f64>>, i: usize) {
+    let (a, b, c) = (t[(i, i)], t[(i + 1, i + 1)], t[(i, i + 1)]);
+    let x = (c, b - a);
+    let r = (x.0.norm_sqr() + x.1.norm_sqr()).sqrt();
+    if r == 0.0 {
+        return;
+    }
+    let (g1, g2) = (x.0 / r, x.1 / r);
+    let m = t.nrows();
+    for col in 0..m {
+        let (ti, tj) = (t[(i, col)], t[(i + 1, col)]);
+        t[(i, col)] = g1.conj() * ti + g2.conj() * tj;
+        t[(i + 1, col)] = -g2 * ti + g1 * tj;
+    }
+    for matrix in [&mut *t, &mut *q] {
+        for row in 0..m {
+            let (mi, mj) = (matrix[(row, i)], matrix[(row, i + 1)]);
+            matrix[(row, i)] = mi * g1 + mj * g2;
+            matrix[(row, i + 1)] = -mi * g2.conj() + mj * g1.conj();
+        }
+    }
+    t[(i + 1, i)] = Complex::new(0.0, 0.0);
+}
+
+/// A real orthonormal basis (m x p) of the span of the first p columns of the unitary Q,
+/// which is closed under conjugation: the p leading left singular vectors of [Re Q_p, Im Q_p].
+fn real_basis(q: &DMatrix<Complex<f64>>, p: usize) -> DMatrix<f64> {
+    let m = q.nrows();
+    let mut stacked = DMatrix::<f64>::zeros(m, 2 * p);
+    for c in 0..p {
+        for r in 0..m {
+            stacked[(r, c)] = q[(r, c)].re;
+            stacked[(r, p + c)] = q[(r, c)].im;
+        }
+    }
+    let svd = stacked.svd(true, false);
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+    let u = svd.u.expect("requested");
+    DMatrix::from_fn(m, p, |r, c| u[(r, order[c])])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reordering_keeps_the_schur_relation() {
+        let mut rng = Random::seeded(11);
+        let h = DMatrix::from_fn(8, 8, |_, _| Complex::new(rng.uniform_in(-1.0, 1.0), 0.0));
+        let (mut q, mut t) = h.clone().schur().unpack();
+        let moved = [t[(5, 5)], t[(2, 2)], t[(7, 7)]];
+        reorder(&mut t, &mut q, &[5, 2, 7]);
+        for (i, z) in moved.iter().enumerate() {
+            assert!((t[(i, i)] - z).norm() < 1e-12, "{i}: {} vs {z}", t[(i, i)]);
+        }
+        let back = &q * &t * q.adjoint();
+        assert!((back - &h).norm() < 1e-12);
+        for r in 1..8 {
+            for c in 0..r {
+                assert!(t[(r, c)].norm() < 1e-12, "T[{r},{c}] = {}", t[(r, c)]);
+            }
+        }
+    }
+}

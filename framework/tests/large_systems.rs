@@ -1,0 +1,409 @@
+//! Matrix-free numerics against exact answers: GMRES and Krylov-Schur against dense
+//! factorizations, Newton-Krylov and the leading spectrum of a ring of 10^4 oscillators
+//! against its plane waves and dispersion relation, and the lattice symmetries.
+
+use std::f64::consts::TAU;
+
+use clusterfold_framework::equilibria::{LeadingSpectrum, NewtonKrylov};
+use clusterfold_framework::linalg::{
+    eigenvalues, Gmres, Identity, JacobianOperator, KrylovSchur, LinearOperator, LuFactorization,
+    Target,
+};
+use clusterfold_framework::model::{
+    FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
+};
+use clusterfold_framework::nalgebra::{Complex, DMatrix};
+use clusterfold_framework::random::Random;
+use clusterfold_framework::symmetry::{
+    check_equivariance, Generator, GroupFactor, Lattice, SymmetryGroup,
+};
+use clusterfold_framework::testing::models::StuartLandauRing;
+
+/// A well-conditioned nonsymmetric matrix: identity-dominated with a random part.
+fn random_matrix(n: usize, seed: u64) -> DMatrix<f64> {
+    let mut rng = Random::seeded(seed);
+    DMatrix::from_fn(n, n, |i, j| {
+        rng.uniform_in(-1.0, 1.0) / (n as f64).sqrt() + if i == j { 3.0 } else { 0.0 }
+    })
+}
+
+#[test]
+fn gmres_solves_what_lu_solves_with_and_without_restarts() {
+    let n = 120;
+    let a = random_matrix(n, 1);
+    let mut rng = Random::seeded(2);
+    let b: Vec<f64> = (0..n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let mut exact = b.clone();
+    let mut lu = LuFactorization::new(n);
+    lu.matrix_mut().copy_from(&a);
+    lu.factor().expect("regular");
+    lu.solve_in_place(&mut exact);
+    for restart in [5, 200] {
+        let mut x = vec![0.0; n];
+        let solution = Gmres::new(restart, 10_000, 1e-12)
+            .unwrap()
+            .solve(&a, &Identity, &b, &mut x)
+            .unwrap();
+        let error = x
+            .iter()
+            .zip(&exact)
+            .map(|(x, e)| (x - e).abs())
+            .fold(0.0, f64::max);
+        assert!(error < 1e-11, "GMRES({restart}): error {error:e}");
+        assert!(solution.residual <= 1e-12);
+    }
+    // A tolerance out of range is an error naming the option.
+    let error = Gmres::default()
+        .with_tolerance(0.0)
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("tolerance"), "{error}");
+}
+
+#[test]
+fn gmres_reports_a_solve_it_cannot_finish() {
+    // A rotation by a small angle: GMRES(1) stagnates on it.
+    let n = 50;
+    let a = DMatrix::from_fn(n, n, |i, j| if (i + 1) % n == j { 1.0 } else { 0.0 });
+    let b: Vec<f64> = (0..n).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect();
+    let mut x = vec![0.0; n];
+    let error = Gmres::new(1, 200, 1e-10)
+        .unwrap()
+        .solve(&a, &Identity, &b, &mut x)
+        .unwrap_err();
+    assert!(error.to_string().contains("did not converge"), "{error}");
+}
+
+#[test]
+fn krylov_schur_finds_the_dominant_eigenvalues_of_a_dense_matrix() {
+    let n = 300;
+    let mut rng = Random::seeded(7);
+    // Random matrix with a few eigenvalues pushed out: spectrum radius ~1 plus outliers.
+    let mut a = DMatrix::from_fn(n, n, |_, _| rng.uniform_in(-1.0, 1.0) / (n as f64).sqrt());
+    for (i, shift) in [4.0, -3.5, 3.0, 2.5].iter().enumerate() {
+        a[(i, i)] += shift;
+    }
+    let dense = eigenvalues(&a).unwrap();
+    let mut by_magnitude = dense.clone();
+    by_magnitude.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+    // The four outliers; the bulk's eigenvalues have nearly equal magnitudes, and which of
+    // them a Krylov method meets first is not defined.
+    let found = KrylovSchur::new(4, Target::LargestMagnitude)
+        .unwrap()
+        .eigenvalues(&a)
+        .unwrap();
+    for (k, value) in found.values.iter().enumerate() {
+        let nearest = dense
+            .iter()
+            .map(|d| (d - value).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-10,
+            "{k}: {value} is no eigenvalue ({nearest:e})"
+        );
+        assert!(
+            (value.norm() - by_magnitude[k].norm()).abs() < 1e-10,
+            "{k}: |{value}| vs |{}|",
+            by_magnitude[k]
+        );
+    }
+    let rightmost = KrylovSchur::new(3, Target::LargestRealPart)
+        .unwrap()
+        .eigenvalues(&a)
+        .unwrap();
+    for (k, value) in rightmost.values.iter().enumerate() {
+        assert!(
+            (value - dense[k]).norm() < 1e-10,
+            "{k}: {value} vs {}",
+            dense[k]
+        );
+    }
+}
+
+/// The ring of the tests: n units on a domain of length 2 pi, so the lattice coupling is
+/// D (n / 2 pi)^2 with D = 0.5 + 0.4 i: a stiff operator whose leading modes are O(1) apart.
+fn ring_parameters(n: usize) -> Vec<f64> {
+    let scale = (n as f64 / TAU).powi(2);
+    vec![1.0, 0.5 * scale, 0.4 * scale]
+}
+
+#[test]
+fn ring_derivatives_and_symmetry() {
+    let n = 40;
+    let ring = StuartLandauRing::new(n);
+    let p = ring_parameters(n);
+    let mut rng = Random::seeded(5);
+    let x: Vec<f64> = (0..2 * n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let v: Vec<f64> = (0..2 * n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let (mut analytic, mut fd) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    ring.jacobian_vector_product(&x, &p, &v, &mut analytic)
+        .unwrap();
+    clusterfold_framework::model::finite_difference::jacobian_vector_product(
+        &ring, &x, &p, &v, &mut fd,
+    )
+    .unwrap();
+    let scale = analytic.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
+    let mismatch = analytic
+        .iter()
+        .zip(&fd)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+        / scale;
+    assert!(
+        mismatch < 1e-7,
+        "J v analytic vs central difference: {mismatch:e}"
+    );
+    let violation = check_equivariance(&ring, &p, 20, 1.0, &mut rng).unwrap();
+    assert!(violation.relative_error < 1e-13, "{violation:?}");
+}
+
+/// The ring with an extra term that breaks one symmetry.
+struct Broken {
+    ring: StuartLandauRing,
+    symmetry: SymmetryGroup,
+    kind: Breaking,
+}
+
+#[derive(Clone, Copy)]
+enum Breaking {
+    /// A site-dependent frequency: no translation symmetry.
+    Inhomogeneous,
+    /// An advection term W_{k+1} - W_{k-1}: translations stay, the reflection goes.
+    Chiral,
+}
+
+impl VectorField for Broken {
+    fn dimension(&self) -> usize {
+        self.ring.dimension()
+    }
+    fn parameters(&self) -> &[ParameterSpec] {
+        self.ring.parameters()
+    }
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        self.ring.eval(x, p, dx)?;
+        let n = x.len() / 2;
+        for k in 0..n {
+            match self.kind {
+                Breaking::Inhomogeneous => {
+                    let w = 0.1 * k as f64;
+                    dx[2 * k] -= w * x[2 * k + 1];
+                    dx[2 * k + 1] += w * x[2 * k];
+                }
+                Breaking::Chiral => {
+                    let (next, previous) = ((k + 1) % n, (k + n - 1) % n);
+                    dx[2 * k] += 0.3 * (x[2 * next] - x[2 * previous]);
+                    dx[2 * k + 1] += 0.3 * (x[2 * next + 1] - x[2 * previous + 1]);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Model for Broken {
+    fn info(&self) -> &ModelInfo {
+        self.ring.info()
+    }
+    fn layout(&self) -> &StateLayout {
+        self.ring.layout()
+    }
+    fn symmetry(&self) -> &SymmetryGroup {
+        &self.symmetry
+    }
+}
+
+#[test]
+fn equivariance_check_fails_for_a_field_that_breaks_each_lattice_symmetry() {
+    let n = 12;
+    let p = [1.0, 1.0, 0.5];
+    let lattice = Lattice::ring(n);
+    let layout = StateLayout::complex_units(n, "W");
+    let group = |factors| SymmetryGroup::new(layout.clone(), factors);
+    let cases = [
+        (
+            Breaking::Inhomogeneous,
+            GroupFactor::LatticeTranslations(lattice.clone()),
+            true,
+        ),
+        (
+            Breaking::Chiral,
+            GroupFactor::LatticeTranslations(lattice.clone()),
+            false,
+        ),
+        (
+            Breaking::Chiral,
+            GroupFactor::LatticeReflections(lattice.clone()),
+            true,
+        ),
+    ];
+    for (kind, factor, breaks) in cases {
+        let model = Broken {
+            ring: StuartLandauRing::new(n),
+            symmetry: group(vec![factor.clone()]),
+            kind,
+        };
+        let violation = check_equivariance(&model, &p, 30, 1.0, &mut Random::seeded(9)).unwrap();
+        if breaks {
+            assert!(violation.relative_error > 1e-3, "{factor:?}: {violation:?}");
+        } else {
+            assert!(
+                violation.relative_error < 1e-13,
+                "{factor:?}: {violation:?}"
+            );
+        }
+    }
+    // The square torus's axis exchange: a field coupling only along the first axis breaks it.
+    let torus = Lattice::torus(4, 4);
+    let exchange = torus.reflection(&[false, false], true);
+    assert_eq!(exchange.image(1), 4);
+}
+
+/// Newton-Krylov for the stiff ring: its coupling d ~ 1.6e6 cancels in the Laplacian, so f is
+/// evaluated with a rounding error of about 4 d eps ~ 1e-9; the residual cannot go far below.
+fn stiff_newton() -> NewtonKrylov {
+    let mut solver = NewtonKrylov::default();
+    solver.newton.tolerance = 3e-9;
+    solver
+}
+
+#[test]
+fn newton_krylov_finds_the_uniform_state_and_a_plane_wave_of_a_ring_of_ten_thousand() {
+    let n = 10_000;
+    let ring = StuartLandauRing::new(n);
+    let p = ring_parameters(n);
+    let generators = ring.symmetry().generators();
+    assert_eq!(generators, [Generator::PhaseRotation]);
+    let mut rng = Random::seeded(3);
+    for q in [0, 1] {
+        let (exact, omega) = ring.plane_wave(q, &p);
+        // Perturb every unit by a smooth long-wave disturbance of size 1e-2, plus noise.
+        let guess: Vec<f64> = exact
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                x * (1.0 + 0.01 * (TAU * (i / 2) as f64 / n as f64 * 2.0).cos())
+                    + 1e-3 * rng.uniform_in(-1.0, 1.0)
+            })
+            .collect();
+        let solution = stiff_newton()
+            .solve_relative_equilibrium(&ring, &p, &generators, &guess, &[omega + 0.05])
+            .unwrap();
+        assert!(
+            (solution.frequencies[0] - omega).abs() < 1e-9,
+            "q = {q}: omega {} vs {omega}",
+            solution.frequencies[0]
+        );
+        let amplitude = (1.0 + p[1] * ring.laplacian_eigenvalue(q)).sqrt();
+        let worst = solution
+            .state
+            .chunks_exact(2)
+            .map(|w| (w[0].hypot(w[1]) - amplitude).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-9, "q = {q}: |W| off by {worst:e}");
+        assert!(
+            solution.iterations <= 12,
+            "q = {q}: {} iterations",
+            solution.iterations
+        );
+    }
+}
+
+#[test]
+fn leading_eigenvalues_of_the_uniform_ring_match_the_dispersion_relation() {
+    let n = 10_000;
+    let ring = StuartLandauRing::new(n);
+    let p = ring_parameters(n);
+    let generators = ring.symmetry().generators();
+    let (x, omega) = ring.plane_wave(0, &p);
+    let solution = stiff_newton()
+        .solve_relative_equilibrium(&ring, &p, &generators, &x, &[omega])
+        .unwrap();
+    let found = LeadingSpectrum {
+        count: 6,
+        ..LeadingSpectrum::default()
+    }
+    .compute(&ring, &p, &generators, &solution)
+    .unwrap();
+    assert_eq!(found.deflated, 1);
+    // The analytic spectrum without the neutral mode (q = 0, eigenvalue 0), rightmost first.
+    let mut analytic = ring.uniform_state_spectrum(&p);
+    let neutral = analytic
+        .iter()
+        .position(|z| z.norm() < 1e-12)
+        .expect("the phase mode");
+    analytic.remove(neutral);
+    analytic.sort_by(|a, b| b.re.total_cmp(&a.re));
+    // Modes q and n - q share their eigenvalues: a single-vector Krylov method meets a double
+    // eigenvalue once. Every eigenvalue found is an analytic one to 1e-8, and the distinct
+    // values found are the leading distinct analytic ones.
+    let mut distinct: Vec<Complex<f64>> = Vec::new();
+    for z in &analytic {
+        if distinct.iter().all(|d| (d - z).norm() > 1e-6) {
+            distinct.push(*z);
+        }
+    }
+    let mut found_distinct: Vec<Complex<f64>> = Vec::new();
+    for z in &found.values {
+        let error = analytic
+            .iter()
+            .map(|a| (a - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            error < 1e-8,
+            "{z} is off the dispersion relation by {error:e}"
+        );
+        if found_distinct.iter().all(|d| (d - z).norm() > 1e-6) {
+            found_distinct.push(*z);
+        }
+    }
+    assert!(found_distinct.len() >= 3, "{:?}", found.values);
+    for (k, z) in found_distinct.iter().enumerate() {
+        assert!(
+            (z - distinct[k]).norm() < 1e-8,
+            "distinct eigenvalue {k}: {z} vs {}",
+            distinct[k]
+        );
+    }
+}
+
+#[test]
+fn the_jacobian_operator_differences_fields_without_an_analytic_product() {
+    // The ring seen through a wrapper that hides its analytic J v.
+    struct Plain(StuartLandauRing);
+    impl VectorField for Plain {
+        fn dimension(&self) -> usize {
+            self.0.dimension()
+        }
+        fn parameters(&self) -> &[ParameterSpec] {
+            self.0.parameters()
+        }
+        fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+            self.0.eval(x, p, dx)
+        }
+    }
+    let n = 30;
+    let ring = StuartLandauRing::new(n);
+    let p = [2.0, 1.0, 0.5];
+    let mut rng = Random::seeded(4);
+    let x: Vec<f64> = (0..2 * n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let v: Vec<f64> = (0..2 * n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let plain = Plain(StuartLandauRing::new(n));
+    let (mut exact, mut forward) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    JacobianOperator::new(&ring, &x, &p)
+        .unwrap()
+        .apply(&v, &mut exact)
+        .unwrap();
+    let operator = JacobianOperator::new(&plain, &x, &p).unwrap();
+    assert!(operator.value().is_some());
+    operator.apply(&v, &mut forward).unwrap();
+    let error = exact
+        .iter()
+        .zip(&forward)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    // Forward difference: O(sqrt(eps)) relative to |x| |J| |v| ~ 10.
+    assert!(
+        error < 1e-5 && error > 0.0,
+        "forward difference error {error:e}"
+    );
+}
