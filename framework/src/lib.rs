@@ -1,11 +1,15 @@
 //! clusterfold-framework: dynamical systems with symmetry.
 //!
-//! Data flows top to bottom through these modules (see `DESIGN.md`):
+//! Data flows top to bottom through these modules (the map with every module is
+//! `docs/architecture.md` in the repository):
 //!
 //! - [`model`]: vector fields with named parameters, their layout and symmetry;
 //! - [`symmetry`]: the groups a model declares and their action on states;
 //! - [`integrate`]: integrators behind one trait and one solve loop;
-//! - [`linalg`]: the one interface to dense linear algebra;
+//! - [`linalg`]: the one interface to linear algebra, dense and matrix-free (Krylov);
+//! - [`equilibria`], [`exponents`], [`continuation`]: (relative) equilibria, their stability,
+//!   and their branches;
+//! - [`testing`]: models with exact answers shared by tests and benchmarks;
 //! - [`config`]: the TOML schema and its validation;
 //! - [`analysis`]: the runner turning each `[[analysis]]` into calls of the modules above;
 //! - [`output`]: writers (NPY, CSV, JSON) and plots.

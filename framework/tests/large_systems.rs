@@ -6,8 +6,8 @@ use std::f64::consts::TAU;
 
 use clusterfold_framework::equilibria::{LeadingSpectrum, NewtonKrylov};
 use clusterfold_framework::linalg::{
-    eigenvalues, Gmres, Identity, JacobianOperator, KrylovSchur, LinearOperator, LuFactorization,
-    Target,
+    dense_eigenvalues, eigenvalues, DenseLu, Gmres, Identity, JacobianOperator, KrylovSchur,
+    LinearOperator, LuFactorization, Target,
 };
 use clusterfold_framework::model::{
     FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
@@ -18,6 +18,7 @@ use clusterfold_framework::symmetry::{
     check_equivariance, Generator, GroupFactor, Lattice, SymmetryGroup,
 };
 use clusterfold_framework::testing::models::StuartLandauRing;
+use clusterfold_framework::testing::{Conformance, ConformanceFailure};
 
 /// A well-conditioned nonsymmetric matrix: identity-dominated with a random part.
 fn random_matrix(n: usize, seed: u64) -> DMatrix<f64> {
@@ -405,5 +406,159 @@ fn the_jacobian_operator_differences_fields_without_an_analytic_product() {
     assert!(
         error < 1e-5 && error > 0.0,
         "forward difference error {error:e}"
+    );
+}
+
+#[test]
+fn faer_and_nalgebra_eigenvalues_agree_and_krylov_schur_matches_faer_at_512() {
+    let a = random_matrix(64, 21);
+    let faer = dense_eigenvalues(&a).unwrap();
+    let nalgebra = eigenvalues(&a).unwrap();
+    assert_eq!(faer.len(), 64);
+    for z in &faer {
+        let nearest = nalgebra
+            .iter()
+            .map(|w| (w - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-10,
+            "{z}: nearest nalgebra eigenvalue {nearest:e} away"
+        );
+    }
+    // n = 512 with six outliers on both sides of the bulk (radius ~1).
+    let n = 512;
+    let mut rng = Random::seeded(22);
+    let mut b = DMatrix::from_fn(n, n, |_, _| rng.uniform_in(-1.0, 1.0) / (n as f64).sqrt());
+    for (i, shift) in [5.0, -4.5, 4.0, 3.5, -3.0, 2.5].iter().enumerate() {
+        b[(i, i)] += shift;
+    }
+    let mut dense = dense_eigenvalues(&b).unwrap();
+    dense.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+    let found = KrylovSchur::new(6, Target::LargestMagnitude)
+        .unwrap()
+        .eigenvalues(&b)
+        .unwrap();
+    for (k, z) in found.values.iter().enumerate() {
+        assert!(
+            (z - dense[k]).norm() < 1e-10,
+            "{k}: {z} vs faer {}",
+            dense[k]
+        );
+    }
+}
+
+#[test]
+fn a_dense_lu_preconditioner_makes_gmres_a_direct_solve() {
+    let n = 200;
+    let a = random_matrix(n, 31);
+    let lu = DenseLu::new(&a);
+    let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+    let mut x = vec![0.0; n];
+    let solution = Gmres::default().solve(&a, &lu, &b, &mut x).unwrap();
+    // One product for the initial residual, one Krylov step, one for the restart check.
+    assert!(solution.iterations <= 3, "{solution:?}");
+    let mut ax = vec![0.0; n];
+    a.apply(&x, &mut ax).unwrap();
+    let error = ax
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    assert!(error < 1e-12, "{error:e}");
+}
+
+/// The ring with a sign error in its analytic J(x)v (the cubic term's conjugate part).
+struct WrongDerivative(StuartLandauRing);
+
+impl VectorField for WrongDerivative {
+    fn dimension(&self) -> usize {
+        self.0.dimension()
+    }
+    fn parameters(&self) -> &[ParameterSpec] {
+        self.0.parameters()
+    }
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        self.0.eval(x, p, dx)
+    }
+    fn jacobian_vector_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        self.0.jacobian_vector_product(x, p, v, out)?;
+        for (k, w) in out.chunks_exact_mut(2).enumerate() {
+            // add 2 Re(W^2 conj(dW)) (1 + i c2): the term with the wrong sign
+            let (a, b) = (x[2 * k], x[2 * k + 1]);
+            let (c, d) = (v[2 * k], -v[2 * k + 1]);
+            let (re, im) = (a * a - b * b, 2.0 * a * b);
+            let (pr, pi) = (re * c - im * d, re * d + im * c);
+            w[0] += 2.0 * (pr - p[0] * pi);
+            w[1] += 2.0 * (pi + p[0] * pr);
+        }
+        Ok(())
+    }
+    fn has_analytic_jacobian_vector_product(&self) -> bool {
+        true
+    }
+}
+
+impl Model for WrongDerivative {
+    fn info(&self) -> &ModelInfo {
+        self.0.info()
+    }
+    fn layout(&self) -> &StateLayout {
+        self.0.layout()
+    }
+    fn symmetry(&self) -> &SymmetryGroup {
+        self.0.symmetry()
+    }
+}
+
+#[test]
+fn the_conformance_check_passes_the_ring_and_names_what_a_broken_model_gets_wrong() {
+    let n = 24;
+    let p = [1.5, 2.0, 0.7];
+    let report = Conformance::default()
+        .check(&StuartLandauRing::new(n), &p)
+        .unwrap();
+    assert!(report.equivariance < 1e-13, "{report:?}");
+    assert!(report.jacobian_vector_product < 1e-8, "{report:?}");
+    let wrong = Conformance::default()
+        .check(&WrongDerivative(StuartLandauRing::new(n)), &p)
+        .unwrap_err();
+    assert!(
+        matches!(wrong, ConformanceFailure::Derivative { error, .. } if error > 0.1),
+        "{wrong}"
+    );
+    let broken = Broken {
+        ring: StuartLandauRing::new(n),
+        symmetry: SymmetryGroup::new(
+            StateLayout::complex_units(n, "W"),
+            vec![GroupFactor::LatticeTranslations(Lattice::ring(n))],
+        ),
+        kind: Breaking::Inhomogeneous,
+    };
+    let failure = Conformance::default().check(&broken, &p).unwrap_err();
+    assert!(
+        matches!(failure, ConformanceFailure::Equivariance { .. }),
+        "{failure}"
+    );
+    // Bit-identity: the ring against itself holds; against its finite-difference J v it fails.
+    let conformance = Conformance::default();
+    conformance
+        .check_bit_identical(&StuartLandauRing::new(n), &StuartLandauRing::new(n), &p)
+        .unwrap();
+    let differs = conformance
+        .check_bit_identical(
+            &StuartLandauRing::new(n),
+            &WrongDerivative(StuartLandauRing::new(n)),
+            &p,
+        )
+        .unwrap_err();
+    assert!(
+        matches!(differs, ConformanceFailure::NotBitIdentical { .. }),
+        "{differs}"
     );
 }

@@ -2,12 +2,14 @@
 //!
 //! Algorithms in the framework ask this module for factorizations, solves and spectra; which
 //! method does the work is decided here and can change without touching any caller:
-//! nalgebra for small matrices (static sizes up to 8), and matrix-free Krylov methods
+//! nalgebra for small matrices (static sizes up to 8), faer for large dense ones
+//! ([`dense_eigenvalues`], [`DenseLu`]), and matrix-free Krylov methods
 //! ([`Gmres`], [`KrylovSchur`] with the [`ShiftInvert`] transform and [`Deflated`] neutral
 //! modes) for operators too large to form, which see a Jacobian only as v -> J v
 //! ([`JacobianOperator`]).
 
 mod bialternate;
+mod dense;
 mod eigen;
 mod krylov;
 mod lu;
@@ -18,6 +20,7 @@ mod routh;
 mod small_vector;
 
 pub use bialternate::bialternate_sum;
+pub use dense::{dense_eigenvalues, DenseLu};
 pub use eigen::{eigenvalues, EigenvalueFailure};
 pub use krylov::{
     Deflated, Eigenpairs, Gmres, GmresSolution, KrylovError, KrylovSchur, ShiftInvert, Target,
