@@ -5,9 +5,11 @@
 use std::f64::consts::TAU;
 
 use clusterfold_framework::equilibria::{LeadingSpectrum, NewtonKrylov};
+#[cfg(feature = "faer")]
+use clusterfold_framework::linalg::{dense_eigenvalues, DenseLu};
 use clusterfold_framework::linalg::{
-    dense_eigenvalues, eigenvalues, DenseLu, Gmres, Identity, JacobianOperator, KrylovSchur,
-    LinearOperator, LuFactorization, Target,
+    eigenvalues, Gmres, Identity, JacobianOperator, KrylovSchur, LinearOperator, LuFactorization,
+    Target,
 };
 use clusterfold_framework::model::{
     FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
@@ -409,6 +411,7 @@ fn the_jacobian_operator_differences_fields_without_an_analytic_product() {
     );
 }
 
+#[cfg(feature = "faer")]
 #[test]
 fn faer_and_nalgebra_eigenvalues_agree_and_krylov_schur_matches_faer_at_512() {
     let a = random_matrix(64, 21);
@@ -447,6 +450,7 @@ fn faer_and_nalgebra_eigenvalues_agree_and_krylov_schur_matches_faer_at_512() {
     }
 }
 
+#[cfg(feature = "faer")]
 #[test]
 fn a_dense_lu_preconditioner_makes_gmres_a_direct_solve() {
     let n = 200;

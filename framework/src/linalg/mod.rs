@@ -3,12 +3,14 @@
 //! Algorithms in the framework ask this module for factorizations, solves and spectra; which
 //! method does the work is decided here and can change without touching any caller:
 //! nalgebra for small matrices (static sizes up to 8), faer for large dense ones
-//! ([`dense_eigenvalues`], [`DenseLu`]), and matrix-free Krylov methods
+//! (`dense_eigenvalues`, `DenseLu`; cargo feature `faer`, which the `clusterfold` package
+//! enables), and matrix-free Krylov methods
 //! ([`Gmres`], [`KrylovSchur`] with the [`ShiftInvert`] transform and [`Deflated`] neutral
 //! modes) for operators too large to form, which see a Jacobian only as v -> J v
 //! ([`JacobianOperator`]).
 
 mod bialternate;
+#[cfg(feature = "faer")]
 mod dense;
 mod eigen;
 mod krylov;
@@ -20,6 +22,7 @@ mod routh;
 mod small_vector;
 
 pub use bialternate::bialternate_sum;
+#[cfg(feature = "faer")]
 pub use dense::{dense_eigenvalues, DenseLu};
 pub use eigen::{eigenvalues, EigenvalueFailure};
 pub use krylov::{
