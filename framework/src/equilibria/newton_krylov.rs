@@ -21,7 +21,8 @@ use nalgebra::Complex;
 
 use super::Newton;
 use crate::linalg::{
-    axpy, dot, norm, Gmres, Identity, JacobianOperator, KrylovError, LinearOperator, Preconditioner,
+    axpy, dot, max_norm, norm, Gmres, Identity, JacobianOperator, KrylovError, LinearOperator,
+    Preconditioner,
 };
 use crate::model::{FieldError, Model};
 use crate::symmetry::Generator;
@@ -69,6 +70,9 @@ pub enum NewtonKrylovError {
         /// max |G| at the last iterate.
         residual: f64,
     },
+    /// G is NaN or infinite at the guess: the field cannot be evaluated there.
+    #[error("Newton-Krylov: the residual at the guess is not finite")]
+    NonFiniteGuess,
     /// The inner linear solve failed.
     #[error("Newton-Krylov, iteration {iteration}: {source}")]
     Linear {
@@ -144,7 +148,7 @@ impl NewtonKrylov {
             tangents: tangents(model, generators, x),
             conditions,
         };
-        let residual = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let residual = max_norm(g);
         let inner = self
             .linear
             .with_tolerance(residual.clamp(1e-12, 1e-2))
@@ -201,10 +205,12 @@ impl NewtonKrylov {
             }
             Ok(())
         };
-        let max_norm = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         let mut g = vec![0.0; n + k];
         residual_of(&z, &mut g)?;
         let mut residual = max_norm(&g);
+        if !residual.is_finite() {
+            return Err(NewtonKrylovError::NonFiniteGuess);
+        }
         let mut products = 0;
         for iteration in 0..self.newton.max_iterations {
             if residual <= self.newton.tolerance {

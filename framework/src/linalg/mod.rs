@@ -20,6 +20,7 @@ mod operator;
 mod quotient;
 mod routh;
 mod small_vector;
+mod vector;
 
 pub use bialternate::bialternate_sum;
 #[cfg(feature = "faer")]
@@ -31,9 +32,8 @@ pub use krylov::{
 pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
 pub use null_space::null_vectors;
-pub use operator::{
-    axpy, dot, norm, Identity, JacobianOperator, LinearOperator, Preconditioner, TangentMap,
-};
+pub use operator::{Identity, JacobianOperator, LinearOperator, Preconditioner, TangentMap};
 pub use quotient::quotient_by_null_direction;
 pub use routh::{unstable_count, unstable_count_without_null};
 pub use small_vector::SmallVector;
+pub use vector::{axpy, dot, max_difference, max_norm, norm};

@@ -10,6 +10,7 @@
 
 use nalgebra::DMatrix;
 
+use super::vector::norm;
 use super::KrylovError;
 use crate::model::VectorField;
 
@@ -170,30 +171,3 @@ impl<F: VectorField + ?Sized> LinearOperator for JacobianOperator<'_, F> {
 
 /// sqrt(eps) for f64: the forward-difference step that balances truncation against rounding.
 pub(crate) const SQRT_EPSILON: f64 = 1.490_116_119_384_765_6e-8;
-
-/// The Euclidean norm.
-pub fn norm(v: &[f64]) -> f64 {
-    dot(v, v).sqrt()
-}
-
-/// The Euclidean inner product, summed in four lanes (vectorises, and rounds no worse than a
-/// sequential sum).
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut lanes = [0.0; 4];
-    let (a4, a_rest) = a.split_at(a.len() - a.len() % 4);
-    let (b4, b_rest) = b.split_at(a4.len());
-    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
-        for l in 0..4 {
-            lanes[l] += x[l] * y[l];
-        }
-    }
-    let tail: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
-}
-
-/// y += a x.
-pub fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    for (y, x) in y.iter_mut().zip(x) {
-        *y += a * x;
-    }
-}

@@ -1,5 +1,6 @@
 //! The reusable check f(g x) = g f(x) for random group elements and random states.
 
+use crate::linalg::{max_difference, max_norm};
 use crate::model::{FieldError, Model};
 use crate::random::Random;
 
@@ -15,7 +16,8 @@ pub struct EquivarianceViolation {
 /// Evaluates max |f(g x) - g f(x)| / max(1, |f(x)|_inf) over `samples` random pairs of states
 /// (components uniform in [-scale, scale]) and group elements, at parameters `p`.
 ///
-/// Returns the worst sample; an equivariant field gives rounding-level values (~1e-15).
+/// Returns the worst sample; an equivariant field gives rounding-level values (~1e-15). A
+/// non-finite evaluation gives a NaN error at the first sample where it occurs.
 pub fn check_equivariance<M: Model + ?Sized>(
     model: &M,
     p: &[f64],
@@ -44,13 +46,13 @@ pub fn check_equivariance<M: Model + ?Sized>(
         group.act(&g, &fx, &mut gfx);
         group.act(&g, &x, &mut gx);
         model.eval(&gx, p, &mut fgx)?;
-        let norm = fx.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-        let error = fgx
-            .iter()
-            .zip(&gfx)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
-            / norm;
+        let error = max_difference(&fgx, &gfx) / max_norm(&fx).max(1.0);
+        if error.is_nan() {
+            return Ok(EquivarianceViolation {
+                relative_error: f64::NAN,
+                sample,
+            });
+        }
         if error > worst.relative_error {
             worst = EquivarianceViolation {
                 relative_error: error,

@@ -7,6 +7,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::linalg::{max_difference, max_norm};
 use crate::model::{finite_difference, FieldError, Model, VectorField};
 use crate::random::Random;
 use crate::symmetry::check_equivariance;
@@ -126,14 +127,13 @@ impl Conformance {
             let v = self.random_state(n, &mut rng);
             model.jacobian_vector_product(&x, p, &v, &mut product)?;
             finite_difference::jacobian_vector_product(model, &x, p, &v, &mut reference)?;
-            let scale = reference.iter().fold(1.0_f64, |m, r| m.max(r.abs()));
-            let error = product
-                .iter()
-                .zip(&reference)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max)
-                / scale;
-            jacobian_vector_product = jacobian_vector_product.max(error);
+            let error = max_difference(&product, &reference) / max_norm(&reference).max(1.0);
+            // NaN stays NaN (f64::max would drop it) and fails the check below.
+            jacobian_vector_product = if error.is_nan() {
+                f64::NAN
+            } else {
+                jacobian_vector_product.max(error)
+            };
         }
         if jacobian_vector_product.is_nan() || jacobian_vector_product > self.derivative_tolerance {
             return Err(ConformanceFailure::Derivative {

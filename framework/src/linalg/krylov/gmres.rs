@@ -6,8 +6,8 @@
 //! squares problem is kept triangular by Givens rotations, so the residual norm is known at
 //! every iteration without forming x.
 
-use super::{check_option, KrylovError};
-use crate::linalg::operator::{axpy, dot, norm};
+use super::{check_count, check_tolerance, KrylovError};
+use crate::linalg::{axpy, dot, norm};
 use crate::linalg::{LinearOperator, Preconditioner};
 
 /// Options of restarted GMRES(m).
@@ -49,36 +49,21 @@ impl Gmres {
 
     /// The Krylov dimension between restarts, at least 1.
     pub fn with_restart(mut self, restart: usize) -> Result<Self, KrylovError> {
-        check_option(
-            "restart",
-            restart as f64,
-            restart >= 1,
-            "must be at least 1",
-        )?;
+        check_count("restart", restart)?;
         self.restart = restart;
         Ok(self)
     }
 
     /// The iteration limit, at least 1.
     pub fn with_max_iterations(mut self, max_iterations: usize) -> Result<Self, KrylovError> {
-        check_option(
-            "max_iterations",
-            max_iterations as f64,
-            max_iterations >= 1,
-            "must be at least 1",
-        )?;
+        check_count("max_iterations", max_iterations)?;
         self.max_iterations = max_iterations;
         Ok(self)
     }
 
     /// The relative residual |b - A x| / |b| to reach, in (0, 1).
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self, KrylovError> {
-        check_option(
-            "tolerance",
-            tolerance,
-            tolerance > 0.0 && tolerance < 1.0,
-            "must lie in (0, 1)",
-        )?;
+        check_tolerance("tolerance", tolerance)?;
         self.tolerance = tolerance;
         Ok(self)
     }

@@ -9,9 +9,9 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use super::{check_option, KrylovError};
-use crate::linalg::operator::{axpy, dot, norm};
+use super::{check_count, check_option, check_tolerance, KrylovError};
 use crate::linalg::LinearOperator;
+use crate::linalg::{axpy, dot, norm};
 use crate::random::Random;
 
 /// Which end of the spectrum is wanted.
@@ -61,7 +61,7 @@ impl KrylovSchur {
     /// `count` eigenvalues at the `target` end, with a default subspace of
     /// max(2 count + 10, 20) vectors, relative tolerance 1e-12 and 500 restarts.
     pub fn new(count: usize, target: Target) -> Result<Self, KrylovError> {
-        check_option("count", count as f64, count >= 1, "must be at least 1")?;
+        check_count("count", count)?;
         Ok(Self {
             count,
             subspace: (2 * count + 10).max(20),
@@ -86,24 +86,14 @@ impl KrylovSchur {
 
     /// The relative residual of a converged Ritz pair, in (0, 1).
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self, KrylovError> {
-        check_option(
-            "tolerance",
-            tolerance,
-            tolerance > 0.0 && tolerance < 1.0,
-            "must lie in (0, 1)",
-        )?;
+        check_tolerance("tolerance", tolerance)?;
         self.tolerance = tolerance;
         Ok(self)
     }
 
     /// The restart limit, at least 1.
     pub fn with_max_restarts(mut self, max_restarts: usize) -> Result<Self, KrylovError> {
-        check_option(
-            "max_restarts",
-            max_restarts as f64,
-            max_restarts >= 1,
-            "must be at least 1",
-        )?;
+        check_count("max_restarts", max_restarts)?;
         self.max_restarts = max_restarts;
         Ok(self)
     }

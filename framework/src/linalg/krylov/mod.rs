@@ -68,7 +68,22 @@ pub enum KrylovError {
     Field(#[from] FieldError),
 }
 
-/// Checks `value` in (low, high], the shape of every positive tolerance or size option.
+/// A relative tolerance must lie in (0, 1).
+pub(crate) fn check_tolerance(option: &'static str, value: f64) -> Result<(), KrylovError> {
+    check_option(
+        option,
+        value,
+        value > 0.0 && value < 1.0,
+        "must lie in (0, 1)",
+    )
+}
+
+/// A count (iterations, restarts, vectors) must be at least 1.
+pub(crate) fn check_count(option: &'static str, value: usize) -> Result<(), KrylovError> {
+    check_option(option, value as f64, value >= 1, "must be at least 1")
+}
+
+/// `Ok` when `valid`, else the error naming `option`, its `value` and the `requirement`.
 pub(crate) fn check_option(
     option: &'static str,
     value: f64,

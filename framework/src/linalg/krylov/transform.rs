@@ -10,7 +10,7 @@
 use nalgebra::Complex;
 
 use super::{Gmres, KrylovError};
-use crate::linalg::operator::{axpy, dot, norm};
+use crate::linalg::{axpy, dot, norm};
 use crate::linalg::{LinearOperator, Preconditioner};
 
 /// (A - sigma I)^-1, applied by preconditioned GMRES.
