@@ -12,7 +12,7 @@ use clusterfold_framework::linalg::{
     Target,
 };
 use clusterfold_framework::model::{
-    FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
+    finite_difference, FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
 };
 use clusterfold_framework::nalgebra::{Complex, DMatrix};
 use clusterfold_framework::random::Random;
@@ -141,10 +141,7 @@ fn ring_derivatives_and_symmetry() {
     let (mut analytic, mut fd) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
     ring.jacobian_vector_product(&x, &p, &v, &mut analytic)
         .unwrap();
-    clusterfold_framework::model::finite_difference::jacobian_vector_product(
-        &ring, &x, &p, &v, &mut fd,
-    )
-    .unwrap();
+    finite_difference::jacobian_vector_product(&ring, &x, &p, &v, &mut fd).unwrap();
     let scale = analytic.iter().fold(1.0_f64, |m, a| m.max(a.abs()));
     let mismatch = analytic
         .iter()
@@ -160,22 +157,44 @@ fn ring_derivatives_and_symmetry() {
     assert!(violation.relative_error < 1e-13, "{violation:?}");
 }
 
-/// The ring with an extra term that breaks one symmetry.
-struct Broken {
+/// The ring with one deliberate change.
+struct Altered {
     ring: StuartLandauRing,
     symmetry: SymmetryGroup,
-    kind: Breaking,
+    alteration: Alteration,
 }
 
-#[derive(Clone, Copy)]
-enum Breaking {
+#[derive(Clone, Copy, PartialEq)]
+enum Alteration {
     /// A site-dependent frequency: no translation symmetry.
     Inhomogeneous,
     /// An advection term W_{k+1} - W_{k-1}: translations stay, the reflection goes.
     Chiral,
+    /// The analytic J(x)v with the sign of its conjugate cubic term flipped.
+    WrongDerivative,
+    /// The field alone: J(x)v by the framework's finite-difference default.
+    NoAnalyticProduct,
 }
 
-impl VectorField for Broken {
+impl Altered {
+    fn new(n: usize, alteration: Alteration) -> Self {
+        let ring = StuartLandauRing::new(n);
+        let symmetry = ring.symmetry().clone();
+        Self {
+            ring,
+            symmetry,
+            alteration,
+        }
+    }
+
+    /// The same field declaring only `factors`.
+    fn declaring(mut self, factors: Vec<GroupFactor>) -> Self {
+        self.symmetry = SymmetryGroup::new(self.ring.layout().clone(), factors);
+        self
+    }
+}
+
+impl VectorField for Altered {
     fn dimension(&self) -> usize {
         self.ring.dimension()
     }
@@ -186,24 +205,50 @@ impl VectorField for Broken {
         self.ring.eval(x, p, dx)?;
         let n = x.len() / 2;
         for k in 0..n {
-            match self.kind {
-                Breaking::Inhomogeneous => {
+            match self.alteration {
+                Alteration::Inhomogeneous => {
                     let w = 0.1 * k as f64;
                     dx[2 * k] -= w * x[2 * k + 1];
                     dx[2 * k + 1] += w * x[2 * k];
                 }
-                Breaking::Chiral => {
+                Alteration::Chiral => {
                     let (next, previous) = ((k + 1) % n, (k + n - 1) % n);
                     dx[2 * k] += 0.3 * (x[2 * next] - x[2 * previous]);
                     dx[2 * k + 1] += 0.3 * (x[2 * next + 1] - x[2 * previous + 1]);
                 }
+                Alteration::WrongDerivative | Alteration::NoAnalyticProduct => {}
             }
         }
         Ok(())
     }
+    fn jacobian_vector_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        if self.alteration != Alteration::WrongDerivative {
+            return finite_difference::jacobian_vector_product(self, x, p, v, out);
+        }
+        self.ring.jacobian_vector_product(x, p, v, out)?;
+        for (k, w) in out.chunks_exact_mut(2).enumerate() {
+            // add 2 (1 + i c2) W^2 conj(dW): the conjugate term with the wrong sign
+            let (a, b) = (x[2 * k], x[2 * k + 1]);
+            let (c, d) = (v[2 * k], -v[2 * k + 1]);
+            let (re, im) = (a * a - b * b, 2.0 * a * b);
+            let (pr, pi) = (re * c - im * d, re * d + im * c);
+            w[0] += 2.0 * (pr - p[0] * pi);
+            w[1] += 2.0 * (pi + p[0] * pr);
+        }
+        Ok(())
+    }
+    fn has_analytic_jacobian_vector_product(&self) -> bool {
+        self.alteration == Alteration::WrongDerivative
+    }
 }
 
-impl Model for Broken {
+impl Model for Altered {
     fn info(&self) -> &ModelInfo {
         self.ring.info()
     }
@@ -220,31 +265,25 @@ fn equivariance_check_fails_for_a_field_that_breaks_each_lattice_symmetry() {
     let n = 12;
     let p = [1.0, 1.0, 0.5];
     let lattice = Lattice::ring(n);
-    let layout = StateLayout::complex_units(n, "W");
-    let group = |factors| SymmetryGroup::new(layout.clone(), factors);
     let cases = [
         (
-            Breaking::Inhomogeneous,
+            Alteration::Inhomogeneous,
             GroupFactor::LatticeTranslations(lattice.clone()),
             true,
         ),
         (
-            Breaking::Chiral,
+            Alteration::Chiral,
             GroupFactor::LatticeTranslations(lattice.clone()),
             false,
         ),
         (
-            Breaking::Chiral,
+            Alteration::Chiral,
             GroupFactor::LatticeReflections(lattice.clone()),
             true,
         ),
     ];
-    for (kind, factor, breaks) in cases {
-        let model = Broken {
-            ring: StuartLandauRing::new(n),
-            symmetry: group(vec![factor.clone()]),
-            kind,
-        };
+    for (alteration, factor, breaks) in cases {
+        let model = Altered::new(n, alteration).declaring(vec![factor.clone()]);
         let violation = check_equivariance(&model, &p, 30, 1.0, &mut Random::seeded(9)).unwrap();
         if breaks {
             assert!(violation.relative_error > 1e-3, "{factor:?}: {violation:?}");
@@ -371,26 +410,14 @@ fn leading_eigenvalues_of_the_uniform_ring_match_the_dispersion_relation() {
 
 #[test]
 fn the_jacobian_operator_differences_fields_without_an_analytic_product() {
-    // The ring seen through a wrapper that hides its analytic J v.
-    struct Plain(StuartLandauRing);
-    impl VectorField for Plain {
-        fn dimension(&self) -> usize {
-            self.0.dimension()
-        }
-        fn parameters(&self) -> &[ParameterSpec] {
-            self.0.parameters()
-        }
-        fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
-            self.0.eval(x, p, dx)
-        }
-    }
+    // The ring through a wrapper that hides its analytic J v.
     let n = 30;
     let ring = StuartLandauRing::new(n);
     let p = [2.0, 1.0, 0.5];
     let mut rng = Random::seeded(4);
     let x: Vec<f64> = (0..2 * n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
     let v: Vec<f64> = (0..2 * n).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
-    let plain = Plain(StuartLandauRing::new(n));
+    let plain = Altered::new(n, Alteration::NoAnalyticProduct);
     let (mut exact, mut forward) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
     JacobianOperator::new(&ring, &x, &p)
         .unwrap()
@@ -471,55 +498,6 @@ fn a_dense_lu_preconditioner_makes_gmres_a_direct_solve() {
     assert!(error < 1e-12, "{error:e}");
 }
 
-/// The ring with a sign error in its analytic J(x)v (the cubic term's conjugate part).
-struct WrongDerivative(StuartLandauRing);
-
-impl VectorField for WrongDerivative {
-    fn dimension(&self) -> usize {
-        self.0.dimension()
-    }
-    fn parameters(&self) -> &[ParameterSpec] {
-        self.0.parameters()
-    }
-    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
-        self.0.eval(x, p, dx)
-    }
-    fn jacobian_vector_product(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), FieldError> {
-        self.0.jacobian_vector_product(x, p, v, out)?;
-        for (k, w) in out.chunks_exact_mut(2).enumerate() {
-            // add 2 Re(W^2 conj(dW)) (1 + i c2): the term with the wrong sign
-            let (a, b) = (x[2 * k], x[2 * k + 1]);
-            let (c, d) = (v[2 * k], -v[2 * k + 1]);
-            let (re, im) = (a * a - b * b, 2.0 * a * b);
-            let (pr, pi) = (re * c - im * d, re * d + im * c);
-            w[0] += 2.0 * (pr - p[0] * pi);
-            w[1] += 2.0 * (pi + p[0] * pr);
-        }
-        Ok(())
-    }
-    fn has_analytic_jacobian_vector_product(&self) -> bool {
-        true
-    }
-}
-
-impl Model for WrongDerivative {
-    fn info(&self) -> &ModelInfo {
-        self.0.info()
-    }
-    fn layout(&self) -> &StateLayout {
-        self.0.layout()
-    }
-    fn symmetry(&self) -> &SymmetryGroup {
-        self.0.symmetry()
-    }
-}
-
 #[test]
 fn the_conformance_check_passes_the_ring_and_names_what_a_broken_model_gets_wrong() {
     let n = 24;
@@ -530,20 +508,14 @@ fn the_conformance_check_passes_the_ring_and_names_what_a_broken_model_gets_wron
     assert!(report.equivariance < 1e-13, "{report:?}");
     assert!(report.jacobian_vector_product < 1e-8, "{report:?}");
     let wrong = Conformance::default()
-        .check(&WrongDerivative(StuartLandauRing::new(n)), &p)
+        .check(&Altered::new(n, Alteration::WrongDerivative), &p)
         .unwrap_err();
     assert!(
         matches!(wrong, ConformanceFailure::Derivative { error, .. } if error > 0.1),
         "{wrong}"
     );
-    let broken = Broken {
-        ring: StuartLandauRing::new(n),
-        symmetry: SymmetryGroup::new(
-            StateLayout::complex_units(n, "W"),
-            vec![GroupFactor::LatticeTranslations(Lattice::ring(n))],
-        ),
-        kind: Breaking::Inhomogeneous,
-    };
+    let broken = Altered::new(n, Alteration::Inhomogeneous)
+        .declaring(vec![GroupFactor::LatticeTranslations(Lattice::ring(n))]);
     let failure = Conformance::default().check(&broken, &p).unwrap_err();
     assert!(
         matches!(failure, ConformanceFailure::Equivariance { .. }),
@@ -557,7 +529,7 @@ fn the_conformance_check_passes_the_ring_and_names_what_a_broken_model_gets_wron
     let differs = conformance
         .check_bit_identical(
             &StuartLandauRing::new(n),
-            &WrongDerivative(StuartLandauRing::new(n)),
+            &Altered::new(n, Alteration::WrongDerivative),
             &p,
         )
         .unwrap_err();
