@@ -24,7 +24,7 @@ fn spec(units: usize) -> ModelSpec {
 }
 
 fn loaded_stuart_landau(units: usize) -> Box<dyn Model> {
-    DynamicPlugin::load(&library("clusterfold_stuart_landau"))
+    DynamicPlugin::load(&library("clusterfold_stuart_landau_plugin"))
         .unwrap()
         .create(&spec(units))
         .unwrap()
@@ -115,6 +115,20 @@ fn field_and_jacobian_are_bit_identical() {
 }
 
 #[test]
+fn the_loaded_plugin_passes_the_conformance_check_bit_for_bit_with_the_static_one() {
+    use clusterfold::framework::testing::Conformance;
+    let dynamic = loaded_stuart_landau(6);
+    let native = StuartLandau::new(6);
+    let p = Parameters::defaults(native.parameters())
+        .with("beta", -1.5)
+        .unwrap();
+    Conformance::default().check(&dynamic, p.values()).unwrap();
+    Conformance::default()
+        .check_bit_identical(&native, &dynamic, p.values())
+        .unwrap();
+}
+
+#[test]
 fn simulations_are_bit_identical_through_the_generic_and_fused_paths() {
     for (units, integrator, t_end) in [
         (
@@ -164,7 +178,7 @@ fn cli_run_with_a_plugin_path_matches_the_built_in_model_byte_for_byte() {
 /// once with the loaded library, and asserts that the given output files are byte-identical.
 fn static_and_dynamic_agree(scratch_name: &str, body: &str, files: &[&str]) -> std::path::PathBuf {
     let dir = scratch(scratch_name);
-    let library = library("clusterfold_stuart_landau");
+    let library = library("clusterfold_stuart_landau_plugin");
     std::fs::write(
         dir.join("static.toml"),
         format!("[model]\nplugin = \"stuart-landau\"\n{body}"),
@@ -352,7 +366,7 @@ fn missing_file_non_library_and_missing_symbol_are_told_apart() {
 fn inspect_prints_metadata_and_refuses_a_non_library() {
     let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
         .arg("inspect")
-        .arg(library("clusterfold_stuart_landau"))
+        .arg(library("clusterfold_stuart_landau_plugin"))
         .output()
         .unwrap();
     assert!(

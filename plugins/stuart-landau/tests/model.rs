@@ -299,3 +299,19 @@ fn equivariance_check_detects_a_broken_symmetry() {
     let worst = check_equivariance(&model, p.values(), 16, 1.0, &mut Random::seeded(2)).unwrap();
     assert!(worst.relative_error > 1e-3, "{worst:?}");
 }
+
+#[test]
+fn the_model_passes_the_framework_conformance_check() {
+    use clusterfold_framework::testing::Conformance;
+    for n in [1, 2, 7] {
+        let model = StuartLandau::new(n);
+        let p = parameters(&model, 2.0, 1.12, -2.0);
+        let report = Conformance::default()
+            .check(&model, p.values())
+            .unwrap_or_else(|failure| panic!("N = {n}: {failure}"));
+        assert!(report.equivariance < 1e-13, "N = {n}: {report:?}");
+        // The analytic Jacobian is compared: the model declares one.
+        let jacobian = report.jacobian.expect("an analytic Jacobian");
+        assert!(jacobian < 1e-7, "N = {n}: {report:?}");
+    }
+}
