@@ -2,8 +2,8 @@
 //! statically linked model and through the same model loaded from its shared library.
 //!
 //! ```text
-//! cargo build --release -p clusterfold-stuart-landau --features dynamic --target-dir target/plugins
-//! cargo run --release --example plugin_boundary -- target/plugins/release/libclusterfold_stuart_landau.so
+//! cargo build --release -p clusterfold-stuart-landau-library
+//! cargo run --release --example plugin_boundary -- target/release/libclusterfold_stuart_landau_plugin.so
 //! ```
 //!
 //! Prints the median time of each and their ratio; the two runs are also checked to agree bit
@@ -49,7 +49,7 @@ fn median_seconds(repeats: usize, mut f: impl FnMut()) -> f64 {
 fn main() {
     let path = std::env::args()
         .nth(1)
-        .expect("give the path of libclusterfold_stuart_landau.so");
+        .expect("give the path of libclusterfold_stuart_landau_plugin.so");
     let repeats: usize = std::env::args()
         .nth(2)
         .and_then(|s| s.parse().ok())

@@ -16,7 +16,7 @@ fn profile_directory() -> PathBuf {
         .to_path_buf()
 }
 
-/// Builds the Stuart-Landau plugin (with its `dynamic` export) and the two deliberately broken
+/// Builds the Stuart-Landau plugin library and the two deliberately broken
 /// test plugins with the same cargo and profile as the tests, once; returns their directory.
 ///
 /// They go to their own target directory (`target/plugins`): building a crate with another
@@ -31,12 +31,7 @@ pub fn plugin_directory() -> &'static Path {
         command
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .args(["build", "--quiet", "--lib"])
-            .args([
-                "-p",
-                "clusterfold-stuart-landau",
-                "--features",
-                "clusterfold-stuart-landau/dynamic",
-            ])
+            .args(["-p", "clusterfold-stuart-landau-library"])
             .args([
                 "-p",
                 "clusterfold-broken-plugin",
@@ -56,7 +51,7 @@ pub fn plugin_directory() -> &'static Path {
     })
 }
 
-/// The shared library of a plugin crate, e.g. `library("clusterfold_stuart_landau")`.
+/// The shared library of a plugin crate, e.g. `library("clusterfold_stuart_landau_plugin")`.
 pub fn library(crate_name: &str) -> PathBuf {
     let (prefix, suffix) = (std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX);
     plugin_directory().join(format!("{prefix}{crate_name}{suffix}"))

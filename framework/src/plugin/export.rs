@@ -357,7 +357,7 @@ unsafe extern "C" fn coupling_derivative(
 /// The argument is an expression of type [`BuiltinModel`]. The macro defines the entry symbol
 /// `clusterfold_plugin_entry` and the `create` shim; the library must be built as a `cdylib`.
 /// Call it once per library: two plugins linked into one binary would define the symbol twice
-/// (in-tree plugins therefore export only with their `dynamic` feature).
+/// (in-tree plugins therefore export from a separate thin `cdylib` crate, see docs/plugins.md).
 #[macro_export]
 macro_rules! export_plugin {
     ($factory:expr) => {

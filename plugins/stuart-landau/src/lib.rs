@@ -533,6 +533,3 @@ pub fn factory() -> clusterfold_framework::plugin::BuiltinModel {
         },
     }
 }
-
-#[cfg(feature = "dynamic")]
-clusterfold_framework::export_plugin!(factory());
