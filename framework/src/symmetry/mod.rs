@@ -10,6 +10,7 @@
 mod equivariance;
 mod generator;
 mod lattice;
+mod membership;
 mod partition;
 pub mod permutation;
 pub mod phase_rotation;
@@ -18,6 +19,7 @@ mod twisted;
 pub use equivariance::{check_equivariance, EquivarianceViolation};
 pub use generator::Generator;
 pub use lattice::Lattice;
+pub use membership::Membership;
 pub use partition::{FixedSubspace, Partition, PartitionError};
 pub use permutation::Permutation;
 pub use twisted::TwistedPair;

@@ -315,3 +315,43 @@ fn the_model_passes_the_framework_conformance_check() {
         assert!(jacobian < 1e-7, "N = {n}: {report:?}");
     }
 }
+
+#[test]
+fn a_state_with_scattered_membership_is_the_short_form_permuted() {
+    use clusterfold_framework::symmetry::{FixedSubspace, Membership};
+    // Five oscillators in clusters {1, 3}, {0, 2, 4}: sigma moves them to [2, 3] contiguous,
+    // and f(sigma x) = sigma f(x) because the field is S_N-equivariant.
+    let model = StuartLandau::new(5);
+    let p = parameters(&model, 2.0, 1.12, -2.0);
+    let membership = Membership::new(vec![1, 0, 1, 0, 1]).unwrap();
+    let clusters = [0.3, -0.7, 1.1, 0.4];
+    let mut x = vec![0.0; 10];
+    membership.embed(&clusters, 2, &mut x);
+    let sigma = membership.to_contiguous();
+    let mut short = vec![0.0; 10];
+    FixedSubspace::new(membership.partition().clone(), 2).embed(&clusters, &mut short);
+    let mut sorted = vec![0.0; 10];
+    sigma.act_on_blocks(2, &x, &mut sorted);
+    assert_eq!(sorted, short);
+    let (mut fx, mut f_short, mut sigma_fx) = (vec![0.0; 10], vec![0.0; 10], vec![0.0; 10]);
+    model.eval(&x, p.values(), &mut fx).unwrap();
+    model.eval(&short, p.values(), &mut f_short).unwrap();
+    sigma.act_on_blocks(2, &fx, &mut sigma_fx);
+    let error = sigma_fx
+        .iter()
+        .zip(&f_short)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(error < 1e-15, "{error:e}");
+    // The field keeps the membership's clusters synchronized: f(x) has it too.
+    let mut means = [0.0; 4];
+    membership.project(&fx, 2, &mut means);
+    let mut again = vec![0.0; 10];
+    membership.embed(&means, 2, &mut again);
+    let spread = again
+        .iter()
+        .zip(&fx)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(spread < 1e-14, "{spread:e}");
+}
