@@ -107,124 +107,76 @@ pub trait VectorField: Send + Sync {
     }
 }
 
-impl<F: VectorField + ?Sized> VectorField for &F {
-    fn dimension(&self) -> usize {
-        (**self).dimension()
-    }
-    fn parameters(&self) -> &[ParameterSpec] {
-        (**self).parameters()
-    }
-    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
-        (**self).eval(x, p, dx)
-    }
-    fn eval_unchecked(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
-        (**self).eval_unchecked(x, p, dx)
-    }
-    fn jacobian(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        jacobian: &mut DMatrix<f64>,
-    ) -> Result<(), FieldError> {
-        (**self).jacobian(x, p, jacobian)
-    }
-    fn parameter_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        k: usize,
-        out: &mut [f64],
-    ) -> Result<(), FieldError> {
-        (**self).parameter_derivative(x, p, k, out)
-    }
-    fn jacobian_vector_product(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), FieldError> {
-        (**self).jacobian_vector_product(x, p, v, out)
-    }
-    fn has_analytic_jacobian_vector_product(&self) -> bool {
-        (**self).has_analytic_jacobian_vector_product()
-    }
-    fn preconditioner(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        shift: Complex<f64>,
-    ) -> Option<Box<dyn Preconditioner + '_>> {
-        (**self).preconditioner(x, p, shift)
-    }
-    fn has_analytic_jacobian(&self) -> bool {
-        (**self).has_analytic_jacobian()
-    }
-    fn mean_field(&self) -> Option<&dyn MeanField> {
-        (**self).mean_field()
-    }
-    fn semilinear(&self) -> Option<&dyn SemilinearField> {
-        (**self).semilinear()
-    }
+/// Forwards every method of [`VectorField`] through a pointer type.
+macro_rules! forward_vector_field {
+    ($pointer:ty) => {
+        impl<F: VectorField + ?Sized> VectorField for $pointer {
+            fn dimension(&self) -> usize {
+                (**self).dimension()
+            }
+            fn parameters(&self) -> &[ParameterSpec] {
+                (**self).parameters()
+            }
+            fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+                (**self).eval(x, p, dx)
+            }
+            fn eval_unchecked(
+                &self,
+                x: &[f64],
+                p: &[f64],
+                dx: &mut [f64],
+            ) -> Result<(), FieldError> {
+                (**self).eval_unchecked(x, p, dx)
+            }
+            fn jacobian(
+                &self,
+                x: &[f64],
+                p: &[f64],
+                jacobian: &mut DMatrix<f64>,
+            ) -> Result<(), FieldError> {
+                (**self).jacobian(x, p, jacobian)
+            }
+            fn parameter_derivative(
+                &self,
+                x: &[f64],
+                p: &[f64],
+                k: usize,
+                out: &mut [f64],
+            ) -> Result<(), FieldError> {
+                (**self).parameter_derivative(x, p, k, out)
+            }
+            fn jacobian_vector_product(
+                &self,
+                x: &[f64],
+                p: &[f64],
+                v: &[f64],
+                out: &mut [f64],
+            ) -> Result<(), FieldError> {
+                (**self).jacobian_vector_product(x, p, v, out)
+            }
+            fn has_analytic_jacobian_vector_product(&self) -> bool {
+                (**self).has_analytic_jacobian_vector_product()
+            }
+            fn preconditioner(
+                &self,
+                x: &[f64],
+                p: &[f64],
+                shift: Complex<f64>,
+            ) -> Option<Box<dyn Preconditioner + '_>> {
+                (**self).preconditioner(x, p, shift)
+            }
+            fn has_analytic_jacobian(&self) -> bool {
+                (**self).has_analytic_jacobian()
+            }
+            fn mean_field(&self) -> Option<&dyn MeanField> {
+                (**self).mean_field()
+            }
+            fn semilinear(&self) -> Option<&dyn SemilinearField> {
+                (**self).semilinear()
+            }
+        }
+    };
 }
 
-impl<F: VectorField + ?Sized> VectorField for Box<F> {
-    fn dimension(&self) -> usize {
-        (**self).dimension()
-    }
-    fn parameters(&self) -> &[ParameterSpec] {
-        (**self).parameters()
-    }
-    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
-        (**self).eval(x, p, dx)
-    }
-    fn eval_unchecked(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
-        (**self).eval_unchecked(x, p, dx)
-    }
-    fn jacobian(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        jacobian: &mut DMatrix<f64>,
-    ) -> Result<(), FieldError> {
-        (**self).jacobian(x, p, jacobian)
-    }
-    fn parameter_derivative(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        k: usize,
-        out: &mut [f64],
-    ) -> Result<(), FieldError> {
-        (**self).parameter_derivative(x, p, k, out)
-    }
-    fn jacobian_vector_product(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), FieldError> {
-        (**self).jacobian_vector_product(x, p, v, out)
-    }
-    fn has_analytic_jacobian_vector_product(&self) -> bool {
-        (**self).has_analytic_jacobian_vector_product()
-    }
-    fn preconditioner(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        shift: Complex<f64>,
-    ) -> Option<Box<dyn Preconditioner + '_>> {
-        (**self).preconditioner(x, p, shift)
-    }
-    fn has_analytic_jacobian(&self) -> bool {
-        (**self).has_analytic_jacobian()
-    }
-    fn mean_field(&self) -> Option<&dyn MeanField> {
-        (**self).mean_field()
-    }
-    fn semilinear(&self) -> Option<&dyn SemilinearField> {
-        (**self).semilinear()
-    }
-}
+forward_vector_field!(&F);
+forward_vector_field!(Box<F>);
