@@ -43,13 +43,22 @@ fn main() {
         .iter()
         .map(|&n| {
             let a = benchmark_matrix(n);
-            let nalgebra = median(repeats, || {
-                eigenvalues(&a).expect("converges");
-            });
+            // nalgebra's Schur iteration does not always converge on large matrices (it
+            // fails on this one at n = 1024): reported as null.
+            let nalgebra = if eigenvalues(&a).is_ok() {
+                format!(
+                    "{:e}",
+                    median(repeats, || {
+                        let _ = eigenvalues(&a);
+                    })
+                )
+            } else {
+                "null".to_string()
+            };
             let faer = median(repeats, || {
                 dense_eigenvalues(&a).expect("converges");
             });
-            format!("{{\"n\": {n}, \"nalgebra\": {nalgebra:e}, \"faer\": {faer:e}}}")
+            format!("{{\"n\": {n}, \"nalgebra\": {nalgebra}, \"faer\": {faer:e}}}")
         })
         .collect();
     println!("[{}]", rows.join(", "));

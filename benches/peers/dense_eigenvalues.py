@@ -42,8 +42,15 @@ def main():
         n = row["n"]
         a = matrix(n)
         numpy_t = median_time(repeats, lambda: np.linalg.eigvals(a))
-        print(f"{n:>6} {row['nalgebra']:>12.3e} {row['faer']:>12.3e} {numpy_t:>12.3e} "
-              f"{row['nalgebra'] / row['faer']:>14.2f} {numpy_t / row['faer']:>11.2f}")
+        nalgebra = row["nalgebra"]
+        if nalgebra is None:
+            nalgebra_cells = f"{'failed':>12}"
+            ratio = f"{'-':>14}"
+        else:
+            nalgebra_cells = f"{nalgebra:>12.3e}"
+            ratio = f"{nalgebra / row['faer']:>14.2f}"
+        print(f"{n:>6} {nalgebra_cells} {row['faer']:>12.3e} {numpy_t:>12.3e} "
+              f"{ratio} {numpy_t / row['faer']:>11.2f}")
 
 
 if __name__ == "__main__":

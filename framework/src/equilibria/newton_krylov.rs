@@ -3,13 +3,17 @@
 //!
 //! Unknowns z = (x, omega_1, ..., omega_k); equations
 //!
-//!     G(z) = ( f(x) - sum_j omega_j T_j x ,  <T_j x_0, x - x_0> for j = 1..k )
+//! ```text
+//! G(z) = ( f(x) - sum_j omega_j T_j x ,  <T_j x_0, x - x_0> for j = 1..k )
+//! ```
 //!
 //! where x_0 is the guess: one phase condition per generator fixes the point on the group
 //! orbit. Each Newton step solves G'(z) dz = -G(z) by right-preconditioned GMRES on the
 //! bordered operator
 //!
-//!     G'(z) (v, dw) = ( J v - sum_j omega_j T_j v - sum_j dw_j T_j x ,  <T_j x_0, v> ),
+//! ```text
+//! G'(z) (v, dw) = ( J v - sum_j omega_j T_j v - sum_j dw_j T_j x ,  <T_j x_0, v> ),
+//! ```
 //!
 //! with J v from [`JacobianOperator`] (analytic where the model has it, else one evaluation
 //! per product) and the model's preconditioner of J - sum_j omega_j T_j on the state block.

@@ -1,6 +1,8 @@
 //! A ring of diffusively coupled Stuart-Landau oscillators: the shared large test model.
 //!
-//!     W_k' = W_k - (1 + i c2) |W_k|^2 W_k + (d_re + i d_im) (W_{k+1} - 2 W_k + W_{k-1})
+//! ```text
+//! W_k' = W_k - (1 + i c2) |W_k|^2 W_k + (d_re + i d_im) (W_{k+1} - 2 W_k + W_{k-1})
+//! ```
 //!
 //! on n units with periodic neighbours. It is a finite-difference complex Ginzburg-Landau
 //! equation, symmetric under the ring's translations Z_n, its reflection (with them D_n) and
