@@ -3,11 +3,16 @@
 use clusterfold::framework::equilibria::{
     ClusterState, Newton, RelativeEquilibrium, DEFAULT_TOLERANCE,
 };
+use clusterfold::framework::exponents::{integrity_matrix, IntegrityRoute};
 use clusterfold::framework::linalg::Complex;
-use clusterfold::framework::model::{Model, Parameters, VectorField};
+use clusterfold::framework::linalg::DMatrix;
+use clusterfold::framework::model::{
+    FieldError, MeanField, Model, ModelInfo, ParameterSpec, Parameters, StateLayout, VectorField,
+};
 use clusterfold::framework::random::Random;
 use clusterfold::framework::reduce::ClusterField;
 use clusterfold::framework::symmetry::Partition;
+use clusterfold::framework::symmetry::SymmetryGroup;
 use clusterfold::stuart_landau::{analytic, StuartLandau};
 
 fn point(model: &StuartLandau, c2: f64, alpha: f64, beta: f64) -> Vec<f64> {
@@ -60,6 +65,111 @@ fn multiset_distance(mut a: Vec<Complex<f64>>, b: &[Complex<f64>]) -> f64 {
         a.remove(index);
     }
     worst
+}
+
+/// The Stuart-Landau ensemble with its structure hidden, so the integrity matrix takes another
+/// route: without the mean field it is read off the analytic Jacobian, without that too it comes
+/// from finite differences of the full field.
+struct Masked {
+    inner: StuartLandau,
+    analytic_jacobian: bool,
+}
+
+impl VectorField for Masked {
+    fn dimension(&self) -> usize {
+        self.inner.dimension()
+    }
+    fn parameters(&self) -> &[ParameterSpec] {
+        self.inner.parameters()
+    }
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        self.inner.eval(x, p, dx)
+    }
+    fn jacobian(&self, x: &[f64], p: &[f64], j: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        if self.analytic_jacobian {
+            self.inner.jacobian(x, p, j)
+        } else {
+            clusterfold::framework::model::finite_difference::jacobian(self, x, p, j)
+        }
+    }
+    fn has_analytic_jacobian(&self) -> bool {
+        self.analytic_jacobian
+    }
+    fn mean_field(&self) -> Option<&dyn MeanField> {
+        None
+    }
+}
+
+impl Model for Masked {
+    fn info(&self) -> &ModelInfo {
+        self.inner.info()
+    }
+    fn layout(&self) -> &StateLayout {
+        self.inner.layout()
+    }
+    fn symmetry(&self) -> &SymmetryGroup {
+        self.inner.symmetry()
+    }
+}
+
+/// The three routes to A_j give the closed form at fixed mean field,
+/// A_j = Dg(W_j) - kappa, with Dg of W - (1 + i c2)|W|^2 W in (Re, Im) coordinates.
+#[test]
+fn integrity_matrix_routes_agree_with_the_closed_form() {
+    let (c2, alpha, beta) = (2.0, 1.12, -1.9);
+    let sizes = [5, 2, 4];
+    let model = StuartLandau::new(11);
+    let p = point(&model, c2, alpha, beta);
+    let state = find_cluster_state(&model, &sizes, &p, 3);
+    let weights: Vec<f64> = sizes.iter().map(|&n| n as f64 / 11.0).collect();
+    let analytic = Masked {
+        inner: StuartLandau::new(11),
+        analytic_jacobian: true,
+    };
+    let differenced = Masked {
+        inner: StuartLandau::new(11),
+        analytic_jacobian: false,
+    };
+    let routes: [(&dyn Model, IntegrityRoute, f64); 3] = [
+        (&model, IntegrityRoute::MeanField, 1e-12),
+        (&analytic, IntegrityRoute::JacobianBlocks, 1e-12),
+        // Central differences with h ~ 6e-6 on a cubic: error ~ h^2 |W|, well below 1e-8.
+        (&differenced, IntegrityRoute::Directional, 1e-8),
+    ];
+    for cluster in 0..sizes.len() {
+        let (u, v) = (state.clusters[2 * cluster], state.clusters[2 * cluster + 1]);
+        let r2 = u * u + v * v;
+        let expected = [
+            [
+                1.0 - 3.0 * u * u - v * v + 2.0 * c2 * u * v - alpha,
+                c2 * (u * u + 3.0 * v * v) - 2.0 * u * v + beta,
+            ],
+            [
+                -c2 * (3.0 * u * u + v * v) - 2.0 * u * v - beta,
+                1.0 - u * u - 3.0 * v * v - 2.0 * c2 * u * v - alpha,
+            ],
+        ];
+        assert!(
+            r2 > 1e-2,
+            "cluster {cluster} at the origin: the test would not see the cubic"
+        );
+        for (m, route, tolerance) in routes {
+            let (a, taken) =
+                integrity_matrix(m, &state.partition, &weights, &state.clusters, &p, cluster)
+                    .unwrap();
+            assert_eq!(taken, route);
+            for (row, expected_row) in expected.iter().enumerate() {
+                for (col, e) in expected_row.iter().enumerate() {
+                    let error = (a[(row, col)] - e).abs();
+                    assert!(
+                        error < tolerance,
+                        "{route:?}, cluster {cluster}: A[{row}][{col}] = {} against {e}",
+                        a[(row, col)]
+                    );
+                }
+            }
+        }
+    }
 }
 
 #[test]

@@ -68,15 +68,14 @@ pub fn scratch(name: &str) -> PathBuf {
 /// Builds the custom-plugin kit (`examples/custom-plugin`, a crate outside the workspace) with
 /// the same cargo and profile as the tests, once; returns the path of its shared library.
 ///
-/// It goes to `target/custom-plugin`, its own target directory beside the tests'.
+/// It goes to `target/plugins` with the workspace's plugin libraries: the kit locks the same
+/// dependency versions and uses the same profiles, so cargo reuses their compiled dependencies
+/// and only the framework and the kit itself are compiled again.
 pub fn custom_plugin_library() -> &'static Path {
     static BUILT: OnceLock<PathBuf> = OnceLock::new();
     BUILT.get_or_init(|| {
         let profile = profile_directory();
-        let target = profile
-            .parent()
-            .expect("target directory")
-            .join("custom-plugin");
+        let target = profile.parent().expect("target directory").join("plugins");
         let manifest =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/custom-plugin/Cargo.toml");
         let mut command = Command::new(env!("CARGO"));

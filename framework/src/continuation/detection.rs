@@ -63,6 +63,18 @@ fn real_parts(values: &[Complex<f64>], complex: bool) -> Vec<f64> {
     parts
 }
 
+/// The imaginary part (positive) of the k-th complex pair of `values`, pairs ordered by real
+/// part, descending: the order in which [`real_parts`] numbers them.
+fn pair_frequency(values: &[Complex<f64>], k: usize) -> Option<f64> {
+    let mut pairs: Vec<(f64, f64)> = values
+        .iter()
+        .filter(|z| z.im > REAL)
+        .map(|z| (z.re, z.im))
+        .collect();
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    pairs.get(k).map(|&(_, im)| im)
+}
+
 fn unstable(parts: &[f64]) -> usize {
     parts.iter().filter(|&&r| r > DEFAULT_TOLERANCE).count()
 }
@@ -119,20 +131,10 @@ impl Test {
         match *self {
             Test::Fold | Test::RealSystemOrbit(_) => Some(SpecialKind::Fold),
             Test::BranchPoint => Some(SpecialKind::BranchPoint),
-            Test::Hopf(k) => {
-                // The crossing pair must still be complex where it crosses: a pair that turned
-                // into two real eigenvalues near zero is a Bogdanov-Takens situation, not Hopf.
-                let pair = probe
-                    .system_orbit
-                    .iter()
-                    .filter(|z| z.im > REAL)
-                    .map(|z| (z.re, z.im))
-                    .collect::<Vec<_>>();
-                let mut pair = pair;
-                pair.sort_by(|a, b| b.0.total_cmp(&a.0));
-                pair.get(k)
-                    .map(|&(_, im)| SpecialKind::Hopf { frequency: im })
-            }
+            // The crossing pair must still be complex where it crosses: a pair that turned
+            // into two real eigenvalues near zero is a Bogdanov-Takens situation, not Hopf.
+            Test::Hopf(k) => pair_frequency(&probe.system_orbit, k)
+                .map(|frequency| SpecialKind::Hopf { frequency }),
             Test::Transverse {
                 cluster,
                 index,
@@ -143,15 +145,7 @@ impl Test {
                         .integrity
                         .iter()
                         .find(|(c, _)| *c == cluster)
-                        .and_then(|(_, values)| {
-                            let mut pairs: Vec<(f64, f64)> = values
-                                .iter()
-                                .filter(|z| z.im > REAL)
-                                .map(|z| (z.re, z.im))
-                                .collect();
-                            pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
-                            pairs.get(index).map(|p| p.1)
-                        })
+                        .and_then(|(_, values)| pair_frequency(values, index))
                         .unwrap_or(0.0)
                 } else {
                     0.0
@@ -279,7 +273,133 @@ pub(super) fn bracketed_zero(
 
 #[cfg(test)]
 mod tests {
-    use super::bracketed_zero;
+    use super::{bracketed_zero, events, Probe, Test};
+    use crate::continuation::SpecialKind;
+    use crate::linalg::Complex;
+
+    /// Conjugate pairs re +- i im and real values, in scrambled order.
+    fn spectrum(pairs: &[(f64, f64)], reals: &[f64]) -> Vec<Complex<f64>> {
+        let mut values: Vec<Complex<f64>> = reals.iter().map(|&r| Complex::new(r, 0.0)).collect();
+        for &(re, im) in pairs.iter().rev() {
+            values.push(Complex::new(re, -im));
+            values.insert(0, Complex::new(re, im));
+        }
+        values
+    }
+
+    fn probe(system_orbit: Vec<Complex<f64>>, integrity: Vec<(usize, Vec<Complex<f64>>)>) -> Probe {
+        Probe {
+            fold: 1.0,
+            bordered: 1.0,
+            unstable_reduced: 0,
+            unstable_integrity: 0,
+            system_orbit,
+            integrity,
+        }
+    }
+
+    #[test]
+    fn special_points_report_the_frequency_of_the_crossing_pair() {
+        let at = probe(
+            spectrum(&[(-0.5, 3.0), (1e-12, 2.0)], &[-1.0, 0.3]),
+            vec![
+                (0, spectrum(&[(0.2, 7.0)], &[-2.0])),
+                (2, spectrum(&[(-0.1, 5.0), (1e-13, 4.0)], &[0.4])),
+            ],
+        );
+        // The pairs are numbered by real part, descending: pair 0 of cluster 2 is 4i.
+        assert_eq!(
+            Test::Hopf(0).kind(&at),
+            Some(SpecialKind::Hopf { frequency: 2.0 })
+        );
+        assert_eq!(
+            Test::Hopf(1).kind(&at),
+            Some(SpecialKind::Hopf { frequency: 3.0 })
+        );
+        assert_eq!(Test::Hopf(2).kind(&at), None);
+        let transverse = |cluster, index, complex| {
+            Test::Transverse {
+                cluster,
+                index,
+                complex,
+            }
+            .kind(&at)
+        };
+        for (cluster, index, complex, frequency) in [
+            (2, 0, true, 4.0),
+            (2, 1, true, 5.0),
+            (0, 0, true, 7.0),
+            (2, 0, false, 0.0),
+            (1, 0, true, 0.0),
+        ] {
+            assert_eq!(
+                transverse(cluster, index, complex),
+                Some(SpecialKind::Transverse { cluster, frequency }),
+                "cluster {cluster}, index {index}, complex {complex}"
+            );
+        }
+        assert_eq!(
+            Test::Transverse {
+                cluster: 2,
+                index: 0,
+                complex: false
+            }
+            .value(&at),
+            0.4
+        );
+        assert_eq!(
+            Test::Transverse {
+                cluster: 2,
+                index: 1,
+                complex: true
+            }
+            .value(&at),
+            -0.1
+        );
+        assert!(Test::Transverse {
+            cluster: 1,
+            index: 0,
+            complex: true
+        }
+        .value(&at)
+        .is_nan());
+    }
+
+    #[test]
+    fn events_name_each_crossing_once() {
+        let a = probe(
+            spectrum(&[(-0.5, 3.0)], &[-1.0]),
+            vec![(1, spectrum(&[(-0.2, 7.0)], &[-2.0, 0.5]))],
+        );
+        let b = probe(
+            spectrum(&[(0.5, 3.0)], &[-1.0]),
+            vec![(1, spectrum(&[(0.2, 7.0)], &[-2.0, 0.5]))],
+        );
+        assert_eq!(
+            events(&a, &b, true),
+            vec![
+                Test::Hopf(0),
+                Test::Transverse {
+                    cluster: 1,
+                    index: 0,
+                    complex: true
+                }
+            ]
+        );
+        let mut folded = b.clone();
+        folded.fold = -1.0;
+        folded.bordered = -1.0;
+        assert_eq!(events(&b, &folded, false), vec![Test::Fold]);
+        folded.fold = 1.0;
+        assert_eq!(events(&b, &folded, false), vec![Test::BranchPoint]);
+        let mut real_crossing = b.clone();
+        real_crossing.system_orbit = spectrum(&[(0.5, 3.0)], &[1.0]);
+        assert_eq!(
+            events(&b, &real_crossing, true),
+            vec![Test::RealSystemOrbit(0)]
+        );
+        assert_eq!(events(&b, &real_crossing, false), vec![]);
+    }
 
     #[test]
     fn finds_simple_zeros_to_the_tolerance_in_few_evaluations() {

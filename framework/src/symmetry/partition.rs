@@ -392,6 +392,34 @@ mod tests {
     }
 
     #[test]
+    fn sizes_compare_hash_and_print_as_slices_inline_or_on_the_heap() {
+        let many = Partition::new(&[3, 1, 1, 1, 1, 1, 1, 2]).unwrap();
+        assert_eq!(many.sizes(), [3, 1, 1, 1, 1, 1, 1, 2]);
+        assert_eq!((many.clusters(), many.units()), (8, 11));
+        assert_eq!(many.first_units(), [0, 3, 4, 5, 6, 7, 8, 9]);
+        assert_eq!(many.to_string(), "3-1-1-1-1-1-1-2");
+        assert_eq!(format!("{many:?}"), "Partition { sizes: [3, 1, 1, 1, 1, 1, 1, 2] }");
+        let six = Partition::new(&[1; 6]).unwrap();
+        let seven = Partition::new(&[1; 7]).unwrap();
+        assert_eq!(six.to_string(), "1-1-1-1-1-1");
+        assert_ne!(six, seven);
+        assert!(six < seven && seven < many);
+        let (even, odd) = (
+            Partition::new(&[2, 2]).unwrap(),
+            Partition::new(&[3, 1]).unwrap(),
+        );
+        assert_ne!(even, odd);
+        assert!(even < odd);
+        assert_eq!(even, Partition::of(4, &[2, 2]).unwrap());
+        let distinct: std::collections::HashSet<Partition> =
+            [&even, &odd, &even, &seven, &six, &seven]
+                .into_iter()
+                .cloned()
+                .collect();
+        assert_eq!(distinct.len(), 4);
+    }
+
+    #[test]
     fn invalid_partitions_are_named() {
         assert_eq!(Partition::new(&[]), Err(PartitionError::Empty));
         assert_eq!(
