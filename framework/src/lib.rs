@@ -33,5 +33,6 @@ pub mod random;
 pub mod reduce;
 pub mod symmetry;
 pub mod testing;
+pub mod tolerance;
 
 pub use nalgebra;

@@ -27,13 +27,7 @@ use crate::output::plot::{self, contour, Curve};
 use crate::random::Random;
 use crate::reduce::ClusterField;
 
-/// Clusters closer than this count as merged: the solution has a larger isotropy subgroup.
-const MERGED: f64 = 1e-6;
-/// Tolerance for two clusters to count as related by a symmetry.
-const RELATED: f64 = 1e-6;
-/// A solution carried from the neighbouring point may move at most this far (relative to its
-/// size) in one grid step; further means Newton jumped to another branch.
-const LARGEST_JUMP: f64 = 0.25;
+use crate::tolerance::{LARGEST_JUMP, MERGED_STATE as MERGED, RELATED};
 
 /// A scan ready to run.
 pub struct Plan<'a> {

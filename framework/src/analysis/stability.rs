@@ -139,7 +139,7 @@ pub fn run(plan: Plan, context: &Context<'_>) -> Result<AnalysisReport, Analysis
     record
         .write(directory, RunStatus::Completed, None)
         .map_err(write)?;
-    if separation < 1e-6 {
+    if separation < crate::tolerance::MERGED_STATE {
         eprintln!(
             "warning: analysis `{}`: two clusters of the {} state coincide (separation {separation:e}); the state has a larger isotropy subgroup",
             context.name,

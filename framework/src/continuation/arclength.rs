@@ -3,15 +3,12 @@
 
 use super::detection::{bracketed_zero, events, Probe, Test};
 use super::junction::junction_point;
+use super::ContinuationError;
 use super::{Branch, BranchPoint, ClusterBranchProblem, Continuation, SpecialPoint, StopReason};
 use crate::equilibria::Newton;
 use crate::linalg::{DMatrix, LuFactorization};
-use crate::model::FieldError;
 
-/// Clusters closer than this have merged: the branch reached a state of larger isotropy.
-const MERGED: f64 = 1e-4;
-/// Special points with clusters closer than this are junctions with a more symmetric branch.
-const JUNCTION: f64 = 1e-3;
+use crate::tolerance::{JUNCTION, MERGED_ALONG_BRANCH as MERGED};
 
 /// m equations G(z) = 0 in m + 1 unknowns, whose solutions form a curve: a branch of cluster
 /// states (z = (y, omega, lambda)), or a curve of special points in two parameters. The
@@ -20,20 +17,20 @@ pub(super) trait CurveEquations {
     /// m, the number of equations.
     fn equations(&self) -> usize;
     /// G(z), m values.
-    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError>;
+    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), ContinuationError>;
     /// dG/dz, an m x (m + 1) matrix.
-    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError>;
+    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), ContinuationError>;
 }
 
 impl CurveEquations for ClusterBranchProblem<'_> {
     fn equations(&self) -> usize {
         self.unknowns()
     }
-    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
-        ClusterBranchProblem::residual(self, z, g)
+    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), ContinuationError> {
+        Ok(ClusterBranchProblem::residual(self, z, g)?)
     }
-    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
-        ClusterBranchProblem::jacobian(self, z, out)
+    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), ContinuationError> {
+        Ok(ClusterBranchProblem::jacobian(self, z, out)?)
     }
 }
 
@@ -43,7 +40,7 @@ pub(super) fn tangent<S: CurveEquations + ?Sized>(
     system: &S,
     z: &[f64],
     previous: &[f64],
-) -> Result<(Vec<f64>, f64), FieldError> {
+) -> Result<(Vec<f64>, f64), ContinuationError> {
     let m = system.equations();
     let mut jacobian = DMatrix::zeros(m, m + 1);
     system.jacobian(z, &mut jacobian)?;
@@ -58,7 +55,9 @@ pub(super) fn tangent<S: CurveEquations + ?Sized>(
         }
     }
     if lu.factor().is_err() {
-        return Err(FieldError::Domain("singular bordered Jacobian".into()));
+        return Err(ContinuationError::Singular {
+            matrix: "bordered Jacobian [dG; t^T]",
+        });
     }
     let determinant = lu.determinant();
     let mut t = vec![0.0; m + 1];
@@ -92,7 +91,7 @@ pub(super) fn correct<S: CurveEquations + ?Sized>(
     };
     let solution = newton
         .solve(predicted, |w, g, full| {
-            system.residual(w, &mut g[..m])?;
+            system.residual(w, &mut g[..m]).map_err(newton_view)?;
             g[m] = t
                 .iter()
                 .zip(w)
@@ -100,7 +99,7 @@ pub(super) fn correct<S: CurveEquations + ?Sized>(
                 .map(|((a, b), c)| a * (b - c))
                 .sum();
             if let Some(full) = full {
-                system.jacobian(w, &mut jacobian)?;
+                system.jacobian(w, &mut jacobian).map_err(newton_view)?;
                 for j in 0..=m {
                     for i in 0..m {
                         full[(i, j)] = jacobian[(i, j)];
@@ -112,6 +111,16 @@ pub(super) fn correct<S: CurveEquations + ?Sized>(
         })
         .ok()?;
     Some((solution.z, solution.iterations))
+}
+
+/// A failure inside the corrector as Newton sees it. Newton halves a step that lands where the
+/// equations cannot be evaluated (outside the domain of the field); a point where a test
+/// function's matrix is singular is treated the same way, so the corrector steps back from it.
+fn newton_view(error: ContinuationError) -> crate::model::FieldError {
+    match error {
+        ContinuationError::Field(e) => e,
+        other => crate::model::FieldError::Domain(other.to_string()),
+    }
 }
 
 /// True when some pair of clusters swapped sides between two points: the branch passed through
@@ -143,8 +152,8 @@ fn probe(
     z: &[f64],
     t: &[f64],
     determinant: f64,
-) -> Result<Probe, String> {
-    let stability = problem.stability(z).map_err(|e| e.to_string())?;
+) -> Result<Probe, ContinuationError> {
+    let stability = problem.stability(z)?;
     Ok(Probe::new(t[t.len() - 1], determinant, &stability))
 }
 
@@ -160,6 +169,9 @@ fn point(problem: &ClusterBranchProblem<'_>, step: &Step) -> BranchPoint {
 
 /// Follows the branch through the solution `start` of `problem`, in the direction of the
 /// tangent closest to `direction` (for example (0, ..., 0, 1): increasing parameter).
+///
+/// Options that fail [`Continuation::validate`] give an empty branch whose stop reason names
+/// the bad option.
 pub fn continue_branch(
     problem: &mut ClusterBranchProblem<'_>,
     start: &[f64],
@@ -172,16 +184,18 @@ pub fn continue_branch(
         special: Vec::new(),
         stop: StopReason::PointLimit,
     };
-    let first = tangent(problem, start, direction)
-        .map_err(|e| e.to_string())
-        .and_then(|(t, det)| {
-            let probe = probe(problem, start, &t, det)?;
-            Ok(Step {
-                z: start.to_vec(),
-                t,
-                probe,
-            })
-        });
+    if let Err(e) = options.validate() {
+        branch.stop = StopReason::Failure(e.into());
+        return branch;
+    }
+    let first = tangent(problem, start, direction).and_then(|(t, det)| {
+        let probe = probe(problem, start, &t, det)?;
+        Ok(Step {
+            z: start.to_vec(),
+            t,
+            probe,
+        })
+    });
     let mut current = match first {
         Ok(step) => step,
         Err(message) => {
@@ -210,7 +224,6 @@ pub fn continue_branch(
             continue;
         };
         let next = tangent(problem, &z, &current.t)
-            .map_err(|e| e.to_string())
             .and_then(|(t, det)| Ok((probe(problem, &z, &t, det)?, t)));
         let (probe_next, t) = match next {
             Ok(value) => value,
@@ -321,7 +334,7 @@ fn locate(
         }
         if let (Test::Hopf(_), crate::continuation::SpecialKind::Hopf { frequency }) = (test, &kind)
         {
-            if *frequency <= 1e-6 {
+            if *frequency <= crate::tolerance::REAL_EIGENVALUE {
                 continue;
             }
         }

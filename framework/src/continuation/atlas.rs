@@ -12,8 +12,7 @@ use crate::equilibria::ClusterState;
 use crate::model::Model;
 use crate::reduce::ClusterField;
 
-/// Clusters closer than this at a transverse point: the point is a merger, not a splitting.
-const DEGENERATE: f64 = 1e-3;
+use crate::tolerance::DEGENERATE_TRANSVERSE as DEGENERATE;
 
 /// Options of an atlas computation.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -47,6 +47,7 @@ use super::arclength::{correct, tangent, CurveEquations};
 use super::detection::{bracketed_zero, events, Probe, Test};
 use super::junction::{closest_pair, co_rotating_integrity, Junction, JUNCTION};
 use super::lyapunov::first_lyapunov_coefficient;
+use super::ContinuationError;
 use super::{ClusterBranchProblem, SpecialKind, SpecialPoint};
 use crate::equilibria::{ClusterStability, ClusterState};
 use crate::linalg::{
@@ -59,8 +60,7 @@ use crate::symmetry::{phase_rotation, TwistedPair};
 /// Relative difference step of the system-orbit Jacobian in the Hopf test function.
 const HOPF_JACOBIAN_STEP: f64 = 1e-4;
 
-/// Imaginary parts below this count as real eigenvalues (as along branches).
-const REAL: f64 = 1e-6;
+use crate::tolerance::{MEETING_RESIDUAL, REAL_EIGENVALUE as REAL};
 
 /// A curve of special points in the plane of two parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -214,7 +214,7 @@ impl Extended<'_, '_> {
         (self.problem.with_parameter(self.second, second), z)
     }
 
-    fn residual(&self, big: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+    fn residual(&self, big: &[f64], out: &mut [f64]) -> Result<(), ContinuationError> {
         let m = self.problem.unknowns();
         let (problem, z) = self.at(big);
         problem.residual(z, &mut out[..m])?;
@@ -256,7 +256,11 @@ impl Extended<'_, '_> {
         Ok(jacobian)
     }
 
-    fn test(&self, problem: &ClusterBranchProblem<'_>, z: &[f64]) -> Result<f64, FieldError> {
+    fn test(
+        &self,
+        problem: &ClusterBranchProblem<'_>,
+        z: &[f64],
+    ) -> Result<f64, ContinuationError> {
         let m = problem.unknowns();
         match &self.kind {
             SpecialKind::Transverse { cluster, frequency } => {
@@ -309,7 +313,7 @@ impl Extended<'_, '_> {
         problem: &ClusterBranchProblem<'_>,
         z: &[f64],
         transposed: bool,
-    ) -> Result<LuFactorization, FieldError> {
+    ) -> Result<LuFactorization, ContinuationError> {
         let m = problem.unknowns();
         let (b, c) = self.border.as_ref().expect("folds carry bordering vectors");
         let mut jacobian = DMatrix::zeros(m, m + 1);
@@ -329,7 +333,9 @@ impl Extended<'_, '_> {
                 a.transpose_mut();
             }
         }
-        lu.factor().map_err(|e| FieldError::Domain(e.to_string()))?;
+        lu.factor().map_err(|_| ContinuationError::Singular {
+            matrix: "bordered matrix of the fold test",
+        })?;
         Ok(lu)
     }
 
@@ -337,7 +343,7 @@ impl Extended<'_, '_> {
     /// and left null vectors of the bordered systems (normalised by c^T v = 1, b^T w = 1, so
     /// that q varies smoothly along the curve and its sign means something): a cusp where it
     /// vanishes.
-    fn quadratic_coefficient(&self, big: &[f64]) -> Result<f64, FieldError> {
+    fn quadratic_coefficient(&self, big: &[f64]) -> Result<f64, ContinuationError> {
         let (problem, z) = self.at(big);
         let m = problem.unknowns();
         let (lu, transposed) = (
@@ -356,7 +362,7 @@ impl Extended<'_, '_> {
         Ok(w.iter().zip(&quadratic).map(|(a, b)| a * b).sum())
     }
 
-    fn jacobian(&self, big: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(&self, big: &[f64], out: &mut DMatrix<f64>) -> Result<(), ContinuationError> {
         let rows = self.problem.unknowns() + 1;
         let mut shifted = big.to_vec();
         let (mut plus, mut minus) = (vec![0.0; rows], vec![0.0; rows]);
@@ -428,16 +434,13 @@ impl CurveEquations for Extended<'_, '_> {
     fn equations(&self) -> usize {
         self.problem.unknowns() + 1
     }
-    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
+    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), ContinuationError> {
         Extended::residual(self, z, g)
     }
-    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), ContinuationError> {
         Extended::jacobian(self, z, out)
     }
 }
-
-/// Largest |test| at a located codimension-two point.
-const MEETING_RESIDUAL: f64 = 1e-6;
 
 /// Newton tolerance of points on a curve.
 const CURVE_TOLERANCE: f64 = 1e-10;

@@ -3,9 +3,7 @@
 use super::SpecialKind;
 use crate::equilibria::{ClusterStability, DEFAULT_TOLERANCE};
 use crate::linalg::Complex;
-
-/// Imaginary parts below this count as real eigenvalues.
-const REAL: f64 = 1e-6;
+use crate::tolerance::REAL_EIGENVALUE as REAL;
 
 /// What the detectors need to know about one point.
 #[derive(Debug, Clone)]

@@ -21,10 +21,7 @@ use crate::model::{FieldError, Model as _, VectorField as _};
 use crate::reduce::ClusterField;
 use crate::symmetry::Partition;
 
-/// Clusters closer than this (relative to 1 + max |y|) meet at a junction. A branch point is
-/// located to 1e-8 in the parameter; on the asymmetric branch of a pitchfork the state there is
-/// still ~1e-4 from the symmetric one.
-pub(super) const JUNCTION: f64 = 1e-3;
+pub(super) use crate::tolerance::JUNCTION;
 
 /// The closest pair of clusters (i < j) and their distance max |y_i - y_j| relative to
 /// 1 + max |y|.

@@ -19,6 +19,7 @@ mod arclength;
 mod atlas;
 mod curve;
 mod detection;
+mod error;
 mod junction;
 mod lyapunov;
 mod problem;
@@ -28,6 +29,7 @@ pub mod switching;
 pub use arclength::{continue_branch, step_onto_branch};
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
 pub use curve::{special_curve, CurveMeeting, MeetingKind, SpecialCurve};
+pub use error::{ContinuationError, ContinuationOptionsError};
 pub use problem::ClusterBranchProblem;
 pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
 
@@ -72,6 +74,38 @@ impl Continuation {
             location_tolerance: 1e-11,
             record_junctions: false,
         }
+    }
+
+    /// Checks that the options describe a continuation that can run: positive finite steps
+    /// with min_step <= step <= max_step, positive tolerances, finite bounds with
+    /// low <= high, and room for at least one point. [`continue_branch`] checks this first.
+    pub fn validate(&self) -> Result<(), ContinuationOptionsError> {
+        for (name, value) in [
+            ("step", self.step),
+            ("min_step", self.min_step),
+            ("max_step", self.max_step),
+            ("tolerance", self.tolerance),
+            ("location_tolerance", self.location_tolerance),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ContinuationOptionsError::NotPositive { name, value });
+            }
+        }
+        if !(self.min_step <= self.step && self.step <= self.max_step) {
+            return Err(ContinuationOptionsError::StepOrder {
+                min_step: self.min_step,
+                step: self.step,
+                max_step: self.max_step,
+            });
+        }
+        let (low, high) = self.bounds;
+        if !(low.is_finite() && high.is_finite() && low <= high) {
+            return Err(ContinuationOptionsError::Bounds { low, high });
+        }
+        if self.max_points == 0 {
+            return Err(ContinuationOptionsError::NoPoints);
+        }
+        Ok(())
     }
 }
 
@@ -157,8 +191,9 @@ pub enum StopReason {
     PointLimit,
     /// Two clusters merged: the branch reached a state of larger isotropy (for example sync).
     ClustersMerged,
-    /// A state left the domain or the stability could not be computed.
-    Failure(String),
+    /// The branch could not be continued: a state left the domain, a tangent did not exist,
+    /// or the stability could not be computed.
+    Failure(ContinuationError),
 }
 
 /// A computed branch.
@@ -170,4 +205,73 @@ pub struct Branch {
     pub special: Vec<SpecialPoint>,
     /// Why it ended.
     pub stop: StopReason,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Continuation, ContinuationOptionsError};
+
+    #[test]
+    fn options_name_what_is_unusable() {
+        let defaults = Continuation::within(1.0, -2.0);
+        assert_eq!(defaults.bounds, (-2.0, 1.0));
+        assert_eq!(defaults.validate(), Ok(()));
+        let with = |change: fn(&mut Continuation)| {
+            let mut options = defaults;
+            change(&mut options);
+            options.validate()
+        };
+        assert_eq!(
+            with(|o| o.step = 0.0),
+            Err(ContinuationOptionsError::NotPositive {
+                name: "step",
+                value: 0.0
+            })
+        );
+        assert!(matches!(
+            with(|o| o.tolerance = f64::NAN),
+            Err(ContinuationOptionsError::NotPositive {
+                name: "tolerance",
+                ..
+            })
+        ));
+        assert_eq!(
+            with(|o| o.location_tolerance = -1.0),
+            Err(ContinuationOptionsError::NotPositive {
+                name: "location_tolerance",
+                value: -1.0
+            })
+        );
+        assert!(matches!(
+            with(|o| o.step = 0.1),
+            Err(ContinuationOptionsError::StepOrder { step, .. }) if step == 0.1
+        ));
+        assert!(matches!(
+            with(|o| o.min_step = 0.02),
+            Err(ContinuationOptionsError::StepOrder { .. })
+        ));
+        // The limits themselves are allowed.
+        assert_eq!(with(|o| o.step = o.max_step), Ok(()));
+        assert_eq!(with(|o| o.min_step = o.step), Ok(()));
+        assert_eq!(
+            with(|o| o.bounds = (0.5, 0.0)),
+            Err(ContinuationOptionsError::Bounds {
+                low: 0.5,
+                high: 0.0
+            })
+        );
+        assert!(matches!(
+            with(|o| o.bounds.1 = f64::INFINITY),
+            Err(ContinuationOptionsError::Bounds { .. })
+        ));
+        assert_eq!(with(|o| o.bounds = (0.5, 0.5)), Ok(()));
+        assert_eq!(
+            with(|o| o.max_points = 0),
+            Err(ContinuationOptionsError::NoPoints)
+        );
+        assert_eq!(
+            with(|o| o.step = -1.0).unwrap_err().to_string(),
+            "`step` must be a positive finite number, got -1"
+        );
+    }
 }

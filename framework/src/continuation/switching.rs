@@ -44,7 +44,9 @@ pub(super) fn null_vector(
     // The eigenvalue closest to zero must be real.
     let values = eigenvalues(&a).ok()?;
     let lambda = values.iter().min_by(|x, y| x.norm().total_cmp(&y.norm()))?;
-    if lambda.im.abs() > 1e-6 || lambda.re.abs() > 1e3 * DEFAULT_TOLERANCE.max(1e-6) {
+    if lambda.im.abs() > crate::tolerance::REAL_EIGENVALUE
+        || lambda.re.abs() > 1e3 * DEFAULT_TOLERANCE.max(1e-6)
+    {
         return None;
     }
     // The right singular vector of the smallest singular value of A - lambda I.

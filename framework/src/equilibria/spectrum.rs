@@ -2,8 +2,9 @@
 
 use crate::linalg::Complex;
 
-/// Real parts above this count as unstable (and within it of zero as neutral candidates).
-pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+/// Real parts above this count as unstable (and within it of zero as neutral candidates):
+/// [`tolerance::STABILITY`](crate::tolerance::STABILITY).
+pub const DEFAULT_TOLERANCE: f64 = crate::tolerance::STABILITY;
 
 /// Eigenvalues sorted by decreasing real part (serialised as `[[re, im], ...]`).
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -398,7 +398,10 @@ mod tests {
         assert_eq!((many.clusters(), many.units()), (8, 11));
         assert_eq!(many.first_units(), [0, 3, 4, 5, 6, 7, 8, 9]);
         assert_eq!(many.to_string(), "3-1-1-1-1-1-1-2");
-        assert_eq!(format!("{many:?}"), "Partition { sizes: [3, 1, 1, 1, 1, 1, 1, 2] }");
+        assert_eq!(
+            format!("{many:?}"),
+            "Partition { sizes: [3, 1, 1, 1, 1, 1, 1, 2] }"
+        );
         let six = Partition::new(&[1; 6]).unwrap();
         let seven = Partition::new(&[1; 7]).unwrap();
         assert_eq!(six.to_string(), "1-1-1-1-1-1");
