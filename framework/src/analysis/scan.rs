@@ -153,11 +153,11 @@ impl Plan<'_> {
     }
 }
 
-/// What the scan found at one grid point where the state exists.
+/// What the scan found at one grid point where the state exists: the state, and its unstable
+/// directions (system-orbit, integrity) or why they could not be computed.
 struct GridPoint {
     state: ClusterState,
-    unstable_reduced: usize,
-    unstable_integrity: usize,
+    unstable: Result<(usize, usize), crate::equilibria::EquilibriumError>,
 }
 
 struct Solver<'a> {
@@ -265,15 +265,11 @@ impl Solver<'_> {
                 }
             }
         }
-        let Some(state) = found else { return missing };
-        match state.unstable_counts(field, p, DEFAULT_TOLERANCE) {
-            Ok((reduced, integrity)) => Some(GridPoint {
-                unstable_reduced: reduced,
-                unstable_integrity: integrity,
-                state,
-            }),
-            Err(_) => missing,
-        }
+        let state = found?;
+        Some(GridPoint {
+            unstable: state.unstable_counts(field, p, DEFAULT_TOLERANCE),
+            state,
+        })
     }
 }
 
@@ -339,9 +335,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     }
     // One grid row: swept along x carrying the solution, each point formatted as its table row
     // as soon as it is solved (the states are not kept: a 400 x 400 grid's would take tens of
-    // megabytes). Returns the row's text and unstable counts (None where the state does not
-    // exist).
-    let solve_row = |j: usize, y: f64| -> (Vec<u8>, Vec<Option<usize>>) {
+    // megabytes). Returns the row's text, its unstable counts (None where the state does not
+    // exist or its stability failed) and the number of points whose stability failed.
+    let solve_row = |j: usize, y: f64| -> (Vec<u8>, Vec<Option<usize>>, usize) {
         let mut rng = Random::seeded(seed ^ (j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut p = base.clone();
         p[plan.y_index] = y;
@@ -351,17 +347,29 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         // About 150 bytes per point where the state exists and 30 where it does not.
         let mut out = Vec::with_capacity(xs.len() * 160);
         let mut counts = Vec::with_capacity(xs.len());
+        let mut failed = 0;
         for (i, &x) in xs.iter().enumerate() {
             p[plan.x_index] = x;
             let mut row = RowWriter::new(&mut out);
             row.formatted(&x_text[i]).formatted(&y_text);
             match solver.point(&p, carried.as_ref(), &mut rng, &mut field) {
                 Some(point) => {
-                    let unstable = point.unstable_reduced + point.unstable_integrity;
-                    row.integer(1)
-                        .integer(point.unstable_reduced as i64)
-                        .integer(point.unstable_integrity as i64)
-                        .integer(unstable as i64);
+                    row.integer(1);
+                    match point.unstable {
+                        Ok((reduced, integrity)) => {
+                            let unstable = reduced + integrity;
+                            row.integer(reduced as i64)
+                                .integer(integrity as i64)
+                                .integer(unstable as i64);
+                            counts.push(Some(unstable));
+                        }
+                        // The state was solved, its stability was not: the counts stay empty.
+                        Err(_) => {
+                            row.empty().empty().empty();
+                            counts.push(None);
+                            failed += 1;
+                        }
+                    }
                     match point.state.frequency {
                         Some(omega) => row.number(omega),
                         None => row.empty(),
@@ -369,7 +377,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     for &v in point.state.clusters.iter().take(clusters * d) {
                         row.number(v);
                     }
-                    counts.push(Some(unstable));
                     carried = Some(point.state);
                 }
                 None => {
@@ -381,10 +388,11 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         }
         let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
         progress.update(finished as f64, || format!("row {finished}/{}", ys.len()));
-        (out, counts)
+        (out, counts, failed)
     };
     let mut counts: Vec<Option<usize>> = vec![None; xs.len() * ys.len()];
     let mut rows_completed = 0;
+    let mut stability_failed = 0;
     let write = |source| AnalysisError::Output {
         analysis: context.name.to_string(),
         source,
@@ -419,7 +427,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             let mut waiting = std::collections::BTreeMap::new();
             for (j, row) in receiver {
                 waiting.insert(j, row);
-                while let Some((text, row_counts)) = waiting.remove(&rows_completed) {
+                while let Some((text, row_counts, failed)) = waiting.remove(&rows_completed) {
+                    stability_failed += failed;
                     w.write_all(&text)?;
                     let j = rows_completed;
                     counts[j * xs.len()..(j + 1) * xs.len()].copy_from_slice(&row_counts);
@@ -437,7 +446,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         RunStatus::Interrupted
     };
     progress.finish(if complete { "done" } else { "interrupted" });
-    let exists = counts.iter().filter(|c| c.is_some()).count();
+    let exists = counts.iter().filter(|c| c.is_some()).count() + stability_failed;
     record.file("grid.csv");
     if context.options.plots {
         let x_range = (xs[0], xs[xs.len() - 1]);
@@ -498,6 +507,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "x": { "parameter": section.x.parameter, "range": section.x.range, "points": section.x.points },
         "y": { "parameter": section.y.parameter, "range": section.y.range, "points": section.y.points },
         "points_with_state": exists,
+        "points_whose_stability_failed": stability_failed,
         "rows_completed": rows_completed,
         "curves": plan.curves,
         "threads": rayon::current_num_threads(),

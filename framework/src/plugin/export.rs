@@ -150,7 +150,7 @@ pub unsafe fn create(
     guard(error, || {
         let bytes = std::slice::from_raw_parts(config, length);
         let text = std::str::from_utf8(bytes).map_err(|e| format!("config is not UTF-8: {e}"))?;
-        let spec = spec_from_toml(text)?;
+        let spec = spec_from_toml(text).map_err(|e| e.to_string())?;
         let model = (factory.create)(&spec).map_err(|e| e.to_string())?;
         let layout = model.layout();
         let component_names: Vec<CString> =
@@ -166,25 +166,38 @@ pub unsafe fn create(
     })
 }
 
+/// A `[model]` text the plugin cannot read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelConfigError {
+    /// Not TOML.
+    #[error("model config: {0}")]
+    Syntax(#[from] toml::de::Error),
+    /// `units` that is not a non-negative integer (the value as written).
+    #[error("`units` must be a non-negative integer, got {0}")]
+    Units(toml::Value),
+    /// `options` that is not a table (the value as written).
+    #[error("`options` must be a table, got {0}")]
+    Options(toml::Value),
+    /// A key other than `units` and `options`.
+    #[error("unexpected key `{0}` in the model config")]
+    UnexpectedKey(String),
+}
+
 /// Reads the `[model]` text the host passes: `units` and an `options` table.
-pub fn spec_from_toml(text: &str) -> Result<ModelSpec, String> {
-    let mut table: toml::Table = text.parse().map_err(|e| format!("model config: {e}"))?;
+pub fn spec_from_toml(text: &str) -> Result<ModelSpec, ModelConfigError> {
+    let mut table: toml::Table = text.parse()?;
     let units = match table.remove("units") {
         None => None,
         Some(toml::Value::Integer(n)) if n >= 0 => Some(n as usize),
-        Some(other) => {
-            return Err(format!(
-                "`units` must be a non-negative integer, got {other}"
-            ))
-        }
+        Some(other) => return Err(ModelConfigError::Units(other)),
     };
     let options = match table.remove("options") {
         None => toml::Table::new(),
         Some(toml::Value::Table(t)) => t,
-        Some(other) => return Err(format!("`options` must be a table, got {other}")),
+        Some(other) => return Err(ModelConfigError::Options(other)),
     };
     if let Some(key) = table.keys().next() {
-        return Err(format!("unexpected key `{key}` in the model config"));
+        return Err(ModelConfigError::UnexpectedKey(key.clone()));
     }
     Ok(ModelSpec { units, options })
 }

@@ -248,7 +248,7 @@ impl ModelFactory for DynamicPlugin {
             mean_field: None,
             analytic_unit_derivatives: false,
         };
-        let model = model.declared().map_err(|e| self.error(e))?;
+        let model = model.declared().map_err(|e| self.error(e.to_string()))?;
         Ok(Box::new(model))
     }
 }
@@ -260,6 +260,30 @@ impl DynamicPlugin {
             message,
         }
     }
+}
+
+/// What is wrong with the layout and symmetry a plugin declares.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DeclarationError {
+    /// The plugin's `declare` call reported an error.
+    #[error("declare failed: {0}")]
+    Failed(String),
+    /// Units, unit dimension and state dimension do not fit together.
+    #[error("inconsistent declaration: {units} units of dimension {unit_dimension} but state dimension {dimension}")]
+    Dimensions {
+        /// Declared number of units.
+        units: usize,
+        /// Declared dimension of one unit.
+        unit_dimension: usize,
+        /// Declared state dimension.
+        dimension: usize,
+    },
+    /// A complex coordinate (re, im) that does not fit inside one unit.
+    #[error("complex coordinate offsets outside the unit")]
+    ComplexOffsets,
+    /// A phase rotation needs complex coordinates to rotate.
+    #[error("declares a phase rotation but no complex coordinates")]
+    PhaseRotationWithoutComplex,
 }
 
 /// A model living in a plugin library.
@@ -291,27 +315,28 @@ impl Drop for DynamicModel {
 
 impl DynamicModel {
     /// Reads the plugin's declaration of layout and symmetry into this model.
-    fn declared(mut self) -> Result<Self, String> {
+    fn declared(mut self) -> Result<Self, DeclarationError> {
         let mut declaration = std::mem::MaybeUninit::<ModelDeclaration>::zeroed();
         // SAFETY: valid handle and buffers.
         with_message(|buffer| unsafe {
             (self.table.declare)(self.handle, declaration.as_mut_ptr(), buffer)
         })
-        .map_err(|(_, message)| format!("declare failed: {message}"))?;
+        .map_err(|(_, message)| DeclarationError::Failed(message))?;
         // SAFETY: the plugin filled the declaration (and it was zeroed before).
         let d = unsafe { declaration.assume_init() };
         if d.units == 0 || d.unit_dimension == 0 || d.units * d.unit_dimension != d.dimension {
-            return Err(format!(
-                "inconsistent declaration: {} units of dimension {} but state dimension {}",
-                d.units, d.unit_dimension, d.dimension
-            ));
+            return Err(DeclarationError::Dimensions {
+                units: d.units,
+                unit_dimension: d.unit_dimension,
+                dimension: d.dimension,
+            });
         }
         if d.complex_count > d.complex_offsets.len()
             || d.complex_offsets[..d.complex_count]
                 .iter()
                 .any(|&o| o + 1 >= d.unit_dimension)
         {
-            return Err("complex coordinate offsets outside the unit".into());
+            return Err(DeclarationError::ComplexOffsets);
         }
         let component_names = (0..d.unit_dimension)
             .map(|i| {
@@ -338,7 +363,7 @@ impl DynamicModel {
         }
         if d.phase_rotation == 1 {
             if d.complex_count == 0 {
-                return Err("declares a phase rotation but no complex coordinates".into());
+                return Err(DeclarationError::PhaseRotationWithoutComplex);
             }
             factors.push(GroupFactor::PhaseRotation);
         }

@@ -10,5 +10,5 @@ pub mod export;
 mod loader;
 mod registry;
 
-pub use loader::{DynamicModel, DynamicPlugin, PluginError};
+pub use loader::{DeclarationError, DynamicModel, DynamicPlugin, PluginError};
 pub use registry::{BuiltinModel, ModelFactory, ModelSpec, Registry};
