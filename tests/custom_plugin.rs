@@ -103,6 +103,18 @@ fn the_kits_simulate_config_runs_through_the_cli() {
 }
 
 #[test]
+fn the_loaded_kit_passes_the_conformance_check() {
+    use clusterfold::framework::testing::Conformance;
+    let model = loaded_model(5);
+    let p = Parameters::defaults(model.parameters());
+    let report = Conformance::default()
+        .check(model.as_ref(), p.values())
+        .unwrap_or_else(|failure| panic!("{failure}"));
+    // The kit declares the mean-field structure: its weighted evaluation is checked too.
+    assert!(report.mean_field.is_some(), "{report:?}");
+}
+
+#[test]
 fn the_loaded_model_is_the_fitzhugh_nagumo_ensemble() {
     let model = loaded_model(5);
     assert_eq!(model.info().name, "fitzhugh-nagumo");

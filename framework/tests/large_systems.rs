@@ -538,3 +538,33 @@ fn the_conformance_check_passes_the_ring_and_names_what_a_broken_model_gets_wron
         "{differs}"
     );
 }
+
+#[test]
+fn the_conformance_check_compares_weighted_and_full_evaluation_of_a_mean_field_model() {
+    use clusterfold_framework::testing::models::CoupledLinear;
+    let p = [-1000.0, 999.0];
+    let model = CoupledLinear::new(7);
+    let report = Conformance::default().check(&model, &p).unwrap();
+    let (field, jacobian) = report.mean_field.expect("a mean-field model");
+    // Values of order 1e3: the weighted field differs by rounding; the weighted Jacobian comes
+    // from central differences of the unit (error ~ 1e3 eps / h ~ 1e-11 relative).
+    assert!(field < 1e-13, "{report:?}");
+    assert!(jacobian.expect("n <= dense limit") < 1e-9, "{report:?}");
+    assert!(report.named_states_solved.is_empty());
+    // The exact solution: the transverse part decays at a, the mean at a + b.
+    let x0 = [1.0, -2.0, 0.5, 0.0, 3.0, -1.0, 0.25];
+    let mean = x0.iter().sum::<f64>() / 7.0;
+    let x = model.solution(&x0, &p, 1e-3);
+    for (x, x0) in x.iter().zip(&x0) {
+        let expected = (-1.0f64).exp() * (x0 - mean) + (-1e-3f64).exp() * mean;
+        assert!((x - expected).abs() < 1e-15, "{x} vs {expected}");
+    }
+    // A weighted evaluation off by 1e-9 of a field of size ~3e3 is caught.
+    let mut broken = CoupledLinear::new(7);
+    broken.weighted_error = 1e-9;
+    let failure = Conformance::default().check(&broken, &p).unwrap_err();
+    assert!(
+        matches!(failure, ConformanceFailure::MeanField { what: "field", error, .. } if error > 1e-13),
+        "{failure}"
+    );
+}

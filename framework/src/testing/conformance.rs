@@ -1,5 +1,7 @@
 //! One conformance check for every model, built in or loaded: equivariance under random group
-//! elements, derivatives against finite differences, and bit-identity between two builds.
+//! elements, derivatives against finite differences, the weighted (cluster) evaluation of a
+//! mean-field model against its full evaluation, its named states solving, and bit-identity
+//! between two builds.
 //!
 //! ```text
 //! let report = Conformance::default().check(&model, &p)?;   // fails with the check's name
@@ -7,8 +9,9 @@
 
 use nalgebra::DMatrix;
 
+use crate::equilibria::{ClusterState, EquilibriumError, Newton};
 use crate::linalg::{max_difference, max_norm};
-use crate::model::{finite_difference, FieldError, Model, VectorField};
+use crate::model::{finite_difference, FieldError, Model, ModelError, VectorField};
 use crate::random::Random;
 use crate::symmetry::check_equivariance;
 
@@ -55,6 +58,12 @@ pub struct ConformanceReport {
     /// The worst relative error of the analytic dense Jacobian, when the model has one and its
     /// dimension is within the dense limit.
     pub jacobian: Option<f64>,
+    /// For a mean-field model, the worst relative difference between its weighted evaluation
+    /// with every unit its own cluster of weight 1/N and the full field, and between the
+    /// weighted Jacobian and the full one (within the dense limit).
+    pub mean_field: Option<(f64, Option<f64>)>,
+    /// The named states that exist at the parameters and solved from the model's guess.
+    pub named_states_solved: Vec<String>,
 }
 
 /// A check the model failed, with the number measured.
@@ -96,16 +105,39 @@ pub enum ConformanceFailure {
         /// The second build's value.
         second: f64,
     },
+    /// The weighted evaluation of a mean-field model disagrees with the full one.
+    #[error("model `{model}`: the weighted {what} with one cluster per unit differs from the full one by {error:e} (tolerance {tolerance:e})")]
+    MeanField {
+        /// The model's name.
+        model: String,
+        /// `"field"` or `"Jacobian"`.
+        what: &'static str,
+        /// The worst relative difference.
+        error: f64,
+        /// The tolerance.
+        tolerance: f64,
+    },
+    /// A named state's guess does not lead Newton to a solution, or the model cannot give it.
+    #[error("model `{model}`: named state `{name}`: {source}")]
+    NamedState {
+        /// The model's name.
+        model: String,
+        /// The state's name.
+        name: String,
+        /// What failed.
+        source: EquilibriumError,
+    },
     /// The model could not be evaluated.
     #[error(transparent)]
     Field(#[from] FieldError),
 }
 
 impl Conformance {
-    /// Runs every check on `model` at parameters `p`.
-    pub fn check<M: Model + ?Sized>(
+    /// Runs every check on `model` at parameters `p`. Named states that do not exist at `p`
+    /// are left out (the report lists those that were solved).
+    pub fn check(
         &self,
-        model: &M,
+        model: &dyn Model,
         p: &[f64],
     ) -> Result<ConformanceReport, ConformanceFailure> {
         let name = || model.info().name.clone();
@@ -161,11 +193,107 @@ impl Conformance {
         } else {
             None
         };
+        let mean_field = self.check_mean_field(model, p, &mut rng)?;
+        let named_states_solved = Self::check_named_states(model, p)?;
         Ok(ConformanceReport {
             equivariance,
             jacobian_vector_product,
             jacobian,
+            mean_field,
+            named_states_solved,
         })
+    }
+
+    /// The weighted evaluation with N clusters of one unit, weight 1/N each, is the full field
+    /// (and its weighted Jacobian the full Jacobian).
+    fn check_mean_field(
+        &self,
+        model: &dyn Model,
+        p: &[f64],
+        rng: &mut Random,
+    ) -> Result<Option<(f64, Option<f64>)>, ConformanceFailure> {
+        let Some(mean_field) = model.mean_field() else {
+            return Ok(None);
+        };
+        let name = || model.info().name.clone();
+        let n = model.dimension();
+        let units = model.layout().units;
+        let weights = vec![1.0 / units as f64; units];
+        let (mut weighted, mut full) = (vec![0.0; n], vec![0.0; n]);
+        let mut field_error: f64 = 0.0;
+        let mut jacobian_error: Option<f64> = None;
+        for sample in 0..self.samples {
+            let x = self.random_state(n, rng);
+            mean_field.eval_weighted(&weights, &x, p, &mut weighted)?;
+            model.eval(&x, p, &mut full)?;
+            let error = max_difference(&weighted, &full) / max_norm(&full).max(1.0);
+            field_error = if error.is_nan() {
+                f64::NAN
+            } else {
+                field_error.max(error)
+            };
+            if n <= self.dense_limit && sample < 5 {
+                let (mut a, mut b) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+                mean_field.jacobian_weighted(&weights, &x, p, &mut a)?;
+                model.jacobian(&x, p, &mut b)?;
+                let error =
+                    max_difference(a.as_slice(), b.as_slice()) / max_norm(b.as_slice()).max(1.0);
+                let worst = jacobian_error.unwrap_or(0.0);
+                jacobian_error = Some(if error.is_nan() {
+                    f64::NAN
+                } else {
+                    worst.max(error)
+                });
+            }
+        }
+        // The weighted sum of the coupling and the plain mean round differently: a few ulps.
+        if field_error.is_nan() || field_error > self.equivariance_tolerance {
+            return Err(ConformanceFailure::MeanField {
+                model: name(),
+                what: "field",
+                error: field_error,
+                tolerance: self.equivariance_tolerance,
+            });
+        }
+        // Either Jacobian may come from finite differences.
+        if let Some(error) = jacobian_error.filter(|e| e.is_nan() || *e > self.derivative_tolerance)
+        {
+            return Err(ConformanceFailure::MeanField {
+                model: name(),
+                what: "Jacobian",
+                error,
+                tolerance: self.derivative_tolerance,
+            });
+        }
+        Ok(Some((field_error, jacobian_error)))
+    }
+
+    /// Every named state that exists at `p` solves by Newton from the model's guess.
+    fn check_named_states(model: &dyn Model, p: &[f64]) -> Result<Vec<String>, ConformanceFailure> {
+        let mut solved = Vec::new();
+        for (name, _) in model.named_states() {
+            let failure = |source: EquilibriumError| ConformanceFailure::NamedState {
+                model: model.info().name.clone(),
+                name: name.clone(),
+                source,
+            };
+            let guess = match model.named_state(&name, p) {
+                Ok(guess) => guess,
+                Err(ModelError::StateDoesNotExist { .. }) => continue,
+                Err(e) => return Err(failure(e.into())),
+            };
+            ClusterState::solve(
+                model,
+                guess.partition,
+                &guess.clusters,
+                guess.frequency,
+                p,
+                &Newton::default(),
+            )
+            .map_err(failure)?;
+            solved.push(name);
+        }
+        Ok(solved)
     }
 
     /// Checks that two builds of one field (statically linked and loaded from a library, say)

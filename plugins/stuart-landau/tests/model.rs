@@ -313,7 +313,29 @@ fn the_model_passes_the_framework_conformance_check() {
         // The analytic Jacobian is compared: the model declares one.
         let jacobian = report.jacobian.expect("an analytic Jacobian");
         assert!(jacobian < 1e-7, "N = {n}: {report:?}");
+        // Weighted evaluation against the full field: rounding only; analytic Jacobians both.
+        let (field, weighted_jacobian) = report.mean_field.expect("a mean-field model");
+        assert!(field < 1e-14, "N = {n}: {report:?}");
+        assert!(
+            weighted_jacobian.expect("N <= dense limit") < 1e-14,
+            "N = {n}: {report:?}"
+        );
+        // alpha = 1.12 > 1: no anti-phase state; sync always.
+        assert!(report.named_states_solved.contains(&"sync".to_string()));
+        assert!(!report
+            .named_states_solved
+            .contains(&"anti-phase".to_string()));
     }
+    // Where the anti-phase state exists (alpha < 1, N even) it solves too.
+    let model = StuartLandau::new(4);
+    let p = parameters(&model, 2.0, 0.5, -2.0);
+    let report = Conformance::default().check(&model, p.values()).unwrap();
+    assert!(
+        report
+            .named_states_solved
+            .contains(&"anti-phase".to_string()),
+        "{report:?}"
+    );
 }
 
 #[test]

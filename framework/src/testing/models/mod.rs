@@ -1,6 +1,8 @@
 //! Models with known answers, shared by the framework's tests, the plugins' tests and the
 //! benchmarks.
 
+mod linear;
 mod ring;
 
+pub use linear::CoupledLinear;
 pub use ring::StuartLandauRing;
