@@ -568,3 +568,50 @@ fn the_conformance_check_compares_weighted_and_full_evaluation_of_a_mean_field_m
         "{failure}"
     );
 }
+
+#[test]
+fn a_grid_point_without_its_state_says_why() {
+    use clusterfold_framework::equilibria::{Absence, GridPointSolver, Newton, StartGuess};
+    use clusterfold_framework::model::ClusterGuess;
+    use clusterfold_framework::symmetry::Partition;
+    use clusterfold_framework::testing::models::CoupledLinear;
+    let model = CoupledLinear::new(7);
+    let p = [-1000.0, 999.0];
+    let solver = |start| GridPointSolver {
+        model: &model,
+        start,
+        newton: Newton::default(),
+        multistart: 3,
+    };
+    let mut rng = Random::seeded(1);
+    // The model knows no named states.
+    let named = solver(StartGuess::Named {
+        name: "sync".into(),
+        frequency: None,
+    });
+    assert_eq!(
+        named.solve(&p, None, &mut rng, &mut None),
+        Err(Absence::NoGuess)
+    );
+    // Its only equilibrium is x = 0, where every two clusters coincide: never the 3-4 state,
+    // from the guess or from random guesses.
+    let explicit = solver(StartGuess::Explicit(ClusterGuess {
+        partition: Partition::new(&[3, 4]).unwrap(),
+        clusters: vec![0.5, -0.5],
+        frequency: None,
+    }));
+    assert_eq!(
+        explicit.solve(&p, None, &mut rng, &mut None),
+        Err(Absence::NotFound)
+    );
+    // A partition of 5 units does not reduce a model of 7.
+    let wrong = solver(StartGuess::Explicit(ClusterGuess {
+        partition: Partition::new(&[3, 2]).unwrap(),
+        clusters: vec![0.5, -0.5],
+        frequency: None,
+    }));
+    assert!(matches!(
+        wrong.solve(&p, None, &mut rng, &mut None),
+        Err(Absence::Reduction(_))
+    ));
+}

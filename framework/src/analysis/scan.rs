@@ -2,13 +2,11 @@
 //!
 //! Each row (one value of the `y` parameter) is swept along `x`, carrying the solution from
 //! one grid point to the next; rows are independent and run in parallel, so the result is the
-//! same for any number of threads. At every point the state is solved for and its full
-//! stability computed. Guesses, in order: for a named state the model's guess at this point
-//! (where the model has none, the state is taken not to exist), then the carried solution; for an explicit partition and guess the carried solution, then
-//! the start guess; finally, where both fail, `multistart` seeded random guesses. A solution
-//! is accepted only if its clusters stay apart, it did not jump away from its guess, and it
-//! keeps the symmetry type of the guess (see `ClusterState::related_clusters`). Writes `grid.csv`, `map.png` (unstable directions, grey where the state
-//! does not exist, closed-form curves on top) and `record.json`.
+//! same for any number of threads. At every point
+//! [`GridPointSolver`](crate::equilibria::GridPointSolver) solves for the state from the start
+//! guess and the carried solution (in the order and with the acceptance rules it documents)
+//! and computes its full stability. Writes `grid.csv`, `map.png` (unstable directions, grey
+//! where the state does not exist, closed-form curves on top) and `record.json`.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -19,15 +17,12 @@ use super::record::{RecordBuilder, RunStatus};
 use super::start::cluster_guess;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{AxisSection, Config, ScanSection};
-use crate::equilibria::{related_clusters, ClusterState, Newton, DEFAULT_TOLERANCE};
+use crate::equilibria::{ClusterState, GridPointSolver, Newton, StartGuess};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv;
 use crate::output::csv::RowWriter;
 use crate::output::plot::{self, contour, Curve};
 use crate::random::Random;
-use crate::reduce::ClusterField;
-
-use crate::tolerance::{LARGEST_JUMP, MERGED_STATE as MERGED, RELATED};
 
 /// A scan ready to run.
 pub struct Plan<'a> {
@@ -153,128 +148,6 @@ impl Plan<'_> {
     }
 }
 
-/// What the scan found at one grid point where the state exists: the state, and its unstable
-/// directions (system-orbit, integrity) or why they could not be computed.
-struct GridPoint {
-    state: ClusterState,
-    unstable: Result<(usize, usize), crate::equilibria::EquilibriumError>,
-}
-
-struct Solver<'a> {
-    model: &'a dyn Model,
-    section: &'a ScanSection,
-    /// The start guess when it is given explicitly (partition and guess).
-    explicit: Option<ClusterGuess>,
-    newton: Newton,
-}
-
-impl Solver<'_> {
-    fn distance(a: &[f64], b: &[f64]) -> f64 {
-        let scale = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max)
-            / scale
-    }
-
-    /// The state at `p`, from the carried solution, the start guess or random guesses.
-    fn point<'f>(
-        &'f self,
-        p: &[f64],
-        carried: Option<&ClusterState>,
-        rng: &mut Random,
-        field_cache: &mut Option<ClusterField<'f>>,
-    ) -> Option<GridPoint> {
-        let d = self.model.layout().unit_dimension;
-        let missing = None;
-        // The start at this point: the model's guess for a named state, else the fixed guess.
-        let start = match &self.section.start.state {
-            Some(name) => self.model.named_state(name, p).ok().map(|mut guess| {
-                guess.frequency = self.section.start.frequency.or(guess.frequency);
-                guess
-            }),
-            None => self.explicit.clone(),
-        };
-        let Some(partition) = carried
-            .map(|c| &c.partition)
-            .or(start.as_ref().map(|s| &s.partition))
-        else {
-            return missing;
-        };
-        // One reduction per row, rebuilt only if the partition changes.
-        if field_cache
-            .as_ref()
-            .is_none_or(|f| f.partition() != partition)
-        {
-            match ClusterField::new(self.model, partition.clone()) {
-                Ok(field) => *field_cache = Some(field),
-                Err(_) => return missing,
-            }
-        }
-        let field = field_cache.as_ref().expect("just filled");
-        // The solution must keep the symmetry type of the state it starts from: an asymmetric
-        // branch that runs into a pitchfork with a more symmetric state would otherwise be
-        // followed onto that state.
-        // A guess that already solves the equations comes back unchanged (Newton takes no step,
-        // as at every point of a named state's closed form): it cannot have jumped or changed
-        // its symmetry type.
-        let accept = |state: &ClusterState, from: &[f64]| {
-            state.cluster_separation(d) > MERGED
-                && (state.clusters == from
-                    || Self::distance(&state.clusters, from) < LARGEST_JUMP
-                        && state.related_clusters(self.model, RELATED)
-                            == related_clusters(self.model, state.partition.sizes(), from, RELATED))
-        };
-        // A named state comes from the model's own (closed-form) guess at every point, so the map
-        // shows that branch whichever way the rows are swept; an explicit guess is carried along
-        // the row from the previous grid point.
-        let named = self.section.start.state.is_some();
-        let start_candidate = start.as_ref().map(|s| (s.clusters.as_slice(), s.frequency));
-        let carried_candidate = carried.map(|c| (c.clusters.as_slice(), c.frequency));
-        let candidates = if named {
-            // The model says where its named state exists: where it has no guess, carrying a
-            // neighbour's solution would only find some other state (another root, say).
-            if start_candidate.is_none() {
-                return missing;
-            }
-            [start_candidate, carried_candidate]
-        } else {
-            [carried_candidate, start_candidate]
-        };
-        let mut found = None;
-        for (guess, frequency) in candidates.into_iter().flatten() {
-            if let Ok(state) = ClusterState::solve_reduced(field, guess, frequency, p, &self.newton)
-            {
-                if accept(&state, guess) {
-                    found = Some(state);
-                    break;
-                }
-            }
-        }
-        for _ in 0..self.section.multistart.unwrap_or(0) {
-            if found.is_some() {
-                break;
-            }
-            let guess: Vec<f64> = (0..field.dimension())
-                .map(|_| rng.uniform_in(-1.5, 1.5))
-                .collect();
-            if let Ok(state) = ClusterState::solve_reduced(field, &guess, None, p, &self.newton) {
-                if state.cluster_separation(d) > MERGED {
-                    found = Some(state);
-                }
-            }
-        }
-        let state = found?;
-        Some(GridPoint {
-            unstable: state.unstable_counts(field, p, DEFAULT_TOLERANCE),
-            state,
-        })
-    }
-}
-
-use crate::model::VectorField as _;
-
 /// Runs the scan.
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "scan");
@@ -282,16 +155,22 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let seed = section.seed.unwrap_or(0);
     record.seed(section.multistart.filter(|&m| m > 0).map(|_| seed));
     let model = context.model;
-    let solver = Solver {
+    let solver = GridPointSolver {
         model,
-        section,
-        explicit: section.start.state.is_none().then(|| plan.start.clone()),
+        start: match &section.start.state {
+            Some(name) => StartGuess::Named {
+                name: name.clone(),
+                frequency: section.start.frequency,
+            },
+            None => StartGuess::Explicit(plan.start.clone()),
+        },
         // Grid points are close together: a good guess converges in a few iterations, and a
         // point where the state does not exist should not cost sixty.
         newton: Newton {
             max_iterations: 20,
             ..Newton::default()
         },
+        multistart: section.multistart.unwrap_or(0),
     };
     let base = context.parameters.values().to_vec();
     let (xs, ys) = (&plan.xs, &plan.ys);
@@ -352,8 +231,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             p[plan.x_index] = x;
             let mut row = RowWriter::new(&mut out);
             row.formatted(&x_text[i]).formatted(&y_text);
-            match solver.point(&p, carried.as_ref(), &mut rng, &mut field) {
-                Some(point) => {
+            match solver.solve(&p, carried.as_ref(), &mut rng, &mut field) {
+                Ok(point) => {
                     row.integer(1);
                     match point.unstable {
                         Ok((reduced, integrity)) => {
@@ -379,7 +258,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     }
                     carried = Some(point.state);
                 }
-                None => {
+                Err(_) => {
                     row.formatted(&absent);
                     counts.push(None);
                 }

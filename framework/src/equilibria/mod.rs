@@ -11,6 +11,8 @@
 //! - [`ClusterState`]: a (relative) equilibrium inside the fixed subspace of a partition, with
 //!   its full stability: system-orbit exponents (within the cluster subspace) and cluster
 //!   integrity exponents (transverse to it), see [`crate::exponents`].
+//! - [`GridPointSolver`]: a cluster state at one point of a parameter grid, from the start
+//!   guess and a neighbour's solution, accepted only if it is the state asked for.
 //!
 //! Neutral modes: a relative equilibrium of a field with S^1 symmetry has the eigenvalue 0 in
 //! the co-rotating frame, with eigenvector T x along its group orbit; moving along the orbit
@@ -19,12 +21,14 @@
 //! Permutations are discrete and force no neutral modes.
 
 mod cluster_state;
+mod grid_point;
 mod leading_spectrum;
 mod newton;
 mod newton_krylov;
 mod spectrum;
 
 pub use cluster_state::{related_clusters, ClusterIntegrity, ClusterStability, ClusterState};
+pub use grid_point::{Absence, GridPoint, GridPointSolver, StartGuess};
 pub use leading_spectrum::{LeadingEigenvalues, LeadingSpectrum};
 pub use newton::{Newton, NewtonError, NewtonSolution};
 pub use newton_krylov::{NewtonKrylov, NewtonKrylovError, RelativeEquilibriumSolution};
