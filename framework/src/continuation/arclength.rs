@@ -1,14 +1,16 @@
-//! Pseudo-arclength continuation: tangent predictor, Newton corrector on the arclength
-//! hyperplane, adaptive steps, and detection of special points between steps.
+//! The pseudo-arclength engine: tangent predictor, Newton corrector on the arclength
+//! hyperplane, step-length control and the marching loop, shared by every kind of curve.
+//!
+//! A curve kind ([`CurveKind`]: a branch of cluster states, a curve of special points in two
+//! parameters) supplies its equations G(z) = 0, what it records at each point, and what it
+//! does with each accepted step (locating events between the two points, deciding to stop);
+//! [`march`] does the rest, identically for all of them.
 
-use super::detection::{bracketed_zero, events, Probe, Test};
-use super::junction::junction_point;
+use super::detection::bracketed_zero;
+use super::ClusterBranchProblem;
 use super::ContinuationError;
-use super::{Branch, BranchPoint, ClusterBranchProblem, Continuation, SpecialPoint, StopReason};
 use crate::equilibria::Newton;
 use crate::linalg::{DMatrix, LuFactorization};
-
-use crate::tolerance::{JUNCTION, MERGED_ALONG_BRANCH as MERGED};
 
 /// m equations G(z) = 0 in m + 1 unknowns, whose solutions form a curve: a branch of cluster
 /// states (z = (y, omega, lambda)), or a curve of special points in two parameters. The
@@ -123,246 +125,192 @@ fn newton_view(error: ContinuationError) -> crate::model::FieldError {
     }
 }
 
-/// True when some pair of clusters swapped sides between two points: the branch passed through
-/// a state in which they coincide (a transcritical crossing of sync, say) within one step.
-fn crossed_merger(a: &[f64], b: &[f64], d: usize, unknowns: usize) -> bool {
-    let k = (unknowns - unknowns % d) / d;
-    let cluster = |z: &[f64], i: usize| z[i * d..(i + 1) * d].to_vec();
-    for i in 0..k {
-        for j in i + 1..k {
-            let (ai, aj, bi, bj) = (cluster(a, i), cluster(a, j), cluster(b, i), cluster(b, j));
-            let dot: f64 = (0..d).map(|c| (aj[c] - ai[c]) * (bj[c] - bi[c])).sum();
-            if dot < 0.0 {
-                return true;
-            }
+/// A point of a followed curve: z, the unit tangent there, and what the curve kind records
+/// about it (`data`).
+#[derive(Debug, Clone)]
+pub(super) struct Node<D> {
+    pub z: Vec<f64>,
+    pub t: Vec<f64>,
+    pub data: D,
+}
+
+/// Step-length control of the marching loop: after a correction of at most `easy` iterations
+/// the step grows by `grow` (up to `max_step`), after one of at least `hard` it shrinks by
+/// `shrink` (down to `min_step`); a failed correction halves it, and below `min_step` the
+/// curve ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct StepControl {
+    pub step: f64,
+    pub min_step: f64,
+    pub max_step: f64,
+    /// Newton tolerance of the corrector.
+    pub tolerance: f64,
+    /// The chord corrector (the Jacobian of the first iteration kept).
+    pub chord: bool,
+    pub easy: usize,
+    pub grow: f64,
+    pub hard: usize,
+    pub shrink: f64,
+}
+
+impl StepControl {
+    /// The step after a correction that took `iterations`.
+    fn next(&self, ds: f64, iterations: usize) -> f64 {
+        if iterations <= self.easy {
+            (ds * self.grow).min(self.max_step)
+        } else if iterations >= self.hard {
+            (ds * self.shrink).max(self.min_step)
+        } else {
+            ds
         }
     }
-    false
 }
 
-/// Everything known at one point of the branch.
-struct Step {
-    z: Vec<f64>,
-    t: Vec<f64>,
-    probe: Probe,
+/// Whether marching goes on after a step.
+pub(super) enum Flow<S> {
+    Continue,
+    Stop(S),
 }
 
-fn probe(
-    problem: &ClusterBranchProblem<'_>,
-    z: &[f64],
-    t: &[f64],
-    determinant: f64,
-) -> Result<Probe, ContinuationError> {
-    let stability = problem.stability(z)?;
-    Ok(Probe::new(t[t.len() - 1], determinant, &stability))
+/// One kind of curve followed by [`march`].
+pub(super) trait CurveKind {
+    /// What is recorded at each point.
+    type Data;
+    /// Why marching ended.
+    type Stop;
+    /// The equations G(z) = 0 of the curve.
+    fn equations(&self) -> &dyn CurveEquations;
+    /// The data at a new point z with tangent t and bordered determinant `determinant`, or why
+    /// marching cannot go on there.
+    fn data(&mut self, z: &[f64], t: &[f64], determinant: f64) -> Result<Self::Data, Self::Stop>;
+    /// The first point, before any step.
+    fn begin(&mut self, first: &Node<Self::Data>);
+    /// An accepted step of length `ds` from `current` to `next`: record it, locate what lies
+    /// between, decide whether to go on.
+    fn advance(
+        &mut self,
+        current: &Node<Self::Data>,
+        next: &Node<Self::Data>,
+        ds: f64,
+    ) -> Flow<Self::Stop>;
+    /// Whether the curve has all the points it may have.
+    fn full(&self) -> bool;
+    /// Marching ends: no tangent at a point.
+    fn no_tangent(&mut self, error: ContinuationError) -> Self::Stop;
+    /// Marching ends: the step fell below the smallest one.
+    fn step_too_small(&mut self) -> Self::Stop;
+    /// Marching ends: the curve is full.
+    fn point_limit(&mut self) -> Self::Stop;
 }
 
-fn point(problem: &ClusterBranchProblem<'_>, step: &Step) -> BranchPoint {
-    BranchPoint {
-        parameter: step.z[step.z.len() - 1],
-        state: problem.state(&step.z),
-        unstable_reduced: step.probe.unstable_reduced,
-        unstable_integrity: step.probe.unstable_integrity,
-        unstable: step.probe.unstable(),
-    }
-}
-
-/// Follows the branch through the solution `start` of `problem`, in the direction of the
-/// tangent closest to `direction` (for example (0, ..., 0, 1): increasing parameter).
-///
-/// Options that fail [`Continuation::validate`] give an empty branch whose stop reason names
-/// the bad option.
-pub fn continue_branch(
-    problem: &mut ClusterBranchProblem<'_>,
+/// Follows the curve of `kind` through its solution `start`, leaving along the tangent closest
+/// to `hint`, with steps controlled by `control`.
+pub(super) fn march<K: CurveKind>(
+    kind: &mut K,
     start: &[f64],
-    direction: &[f64],
-    options: &Continuation,
-) -> Branch {
-    let d = problem.model().layout().unit_dimension;
-    let mut branch = Branch {
-        points: Vec::new(),
-        special: Vec::new(),
-        stop: StopReason::PointLimit,
+    hint: &[f64],
+    control: &StepControl,
+) -> K::Stop {
+    let (t, determinant) = match tangent(kind.equations(), start, hint) {
+        Ok(tangent) => tangent,
+        Err(e) => return kind.no_tangent(e),
     };
-    if let Err(e) = options.validate() {
-        branch.stop = StopReason::Failure(e.into());
-        return branch;
-    }
-    let first = tangent(problem, start, direction).and_then(|(t, det)| {
-        let probe = probe(problem, start, &t, det)?;
-        Ok(Step {
-            z: start.to_vec(),
-            t,
-            probe,
-        })
-    });
-    let mut current = match first {
-        Ok(step) => step,
-        Err(message) => {
-            branch.stop = StopReason::Failure(message);
-            return branch;
-        }
+    let data = match kind.data(start, &t, determinant) {
+        Ok(data) => data,
+        Err(stop) => return stop,
     };
-    branch.points.push(point(problem, &current));
-    let mut ds = options.step;
-    let merged_at_start = problem.state(start).cluster_separation(d) < MERGED;
-    while branch.points.len() < options.max_points {
+    let mut current = Node {
+        z: start.to_vec(),
+        t,
+        data,
+    };
+    kind.begin(&current);
+    let mut ds = control.step;
+    while !kind.full() {
         let predicted: Vec<f64> = current
             .z
             .iter()
             .zip(&current.t)
             .map(|(z, t)| z + ds * t)
             .collect();
-        let Some((z, iterations)) =
-            correct(problem, &predicted, &current.t, options.tolerance, true)
-        else {
+        let Some((z, iterations)) = correct(
+            kind.equations(),
+            &predicted,
+            &current.t,
+            control.tolerance,
+            control.chord,
+        ) else {
             ds *= 0.5;
-            if ds < options.min_step {
-                branch.stop = StopReason::StepTooSmall;
-                break;
+            if ds < control.min_step {
+                return kind.step_too_small();
             }
             continue;
         };
-        let next = tangent(problem, &z, &current.t)
-            .and_then(|(t, det)| Ok((probe(problem, &z, &t, det)?, t)));
-        let (probe_next, t) = match next {
-            Ok(value) => value,
-            Err(message) => {
-                branch.stop = StopReason::Failure(message);
-                break;
-            }
+        let (t, determinant) = match tangent(kind.equations(), &z, &current.t) {
+            Ok(tangent) => tangent,
+            Err(e) => return kind.no_tangent(e),
         };
-        let step = Step {
-            z,
-            t,
-            probe: probe_next,
+        let data = match kind.data(&z, &t, determinant) {
+            Ok(data) => data,
+            Err(stop) => return stop,
         };
-        locate(
-            problem,
-            &current,
-            &step,
-            ds,
-            options,
-            !merged_at_start,
-            &mut branch.special,
-        );
-        let lambda = step.z[step.z.len() - 1];
-        branch.points.push(point(problem, &step));
-        if lambda < options.bounds.0 || lambda > options.bounds.1 {
-            branch.stop = StopReason::ParameterBound;
-            break;
+        let next = Node { z, t, data };
+        if let Flow::Stop(stop) = kind.advance(&current, &next, ds) {
+            return stop;
         }
-        let separation = problem.state(&step.z).cluster_separation(d);
-        if !merged_at_start
-            && (separation < MERGED || crossed_merger(&current.z, &step.z, d, problem.unknowns()))
-        {
-            branch.stop = StopReason::ClustersMerged;
-            if options.record_junctions {
-                // The last point before the merger, or this one if it is closer to it.
-                let closer = if separation < problem.state(&current.z).cluster_separation(d) {
-                    &step
-                } else {
-                    &current
-                };
-                branch
-                    .special
-                    .extend(junction_point(problem, &closer.z, current.probe.unstable()));
-            }
-            break;
-        }
-        problem.set_reference(&step.z);
-        current = step;
-        // Thresholds for the chord corrector, which converges linearly: 4 iterations or
-        // fewer is an easy step.
-        ds = if iterations <= 4 {
-            (ds * 1.4).min(options.max_step)
-        } else if iterations >= 9 {
-            (ds * 0.6).max(options.min_step)
-        } else {
-            ds
-        };
+        current = next;
+        ds = control.next(ds, iterations);
     }
-    branch
+    kind.point_limit()
 }
 
-/// Locates every event between two consecutive points by a bracketed zero search along the
-/// secant arclength from `a`.
-fn locate(
-    problem: &ClusterBranchProblem<'_>,
-    a: &Step,
-    b: &Step,
+/// The point at arclength `theta` along the secant from `a` (0 <= theta <= ds, the step that
+/// led from `a` to `b`), corrected onto the curve, with its data: `a` and `b` themselves at
+/// the ends (the corrector from the same prediction on the same hyperplane gave `b`).
+/// Special points are located between two steps by a zero search over theta.
+pub(super) fn along_secant<S, D, F>(
+    equations: &S,
+    (a, b): (&Node<D>, &Node<D>),
+    (theta, ds): (f64, f64),
+    control: &StepControl,
+    data: F,
+) -> Option<(Vec<f64>, D)>
+where
+    S: CurveEquations + ?Sized,
+    D: Clone,
+    F: Fn(&[f64]) -> Option<D>,
+{
+    if theta == 0.0 {
+        return Some((a.z.clone(), a.data.clone()));
+    }
+    if theta == ds {
+        return Some((b.z.clone(), b.data.clone()));
+    }
+    let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
+    let (z, _) = correct(
+        equations,
+        &predicted,
+        &a.t,
+        control.tolerance,
+        control.chord,
+    )?;
+    let data = data(&z)?;
+    Some((z, data))
+}
+
+/// The zero, within the step `ds`, of a test function `value` of the data along the secant
+/// (see [`along_secant`]), located to `tolerance` in theta; with the point there.
+pub(super) fn locate_zero<D>(
     ds: f64,
-    options: &Continuation,
-    skip_junctions: bool,
-    found: &mut Vec<SpecialPoint>,
-) {
-    let mut located = Vec::new();
-    for test in events(&a.probe, &b.probe, false) {
-        let evaluate = |theta: f64| -> Option<(Vec<f64>, Probe)> {
-            if theta == 0.0 {
-                return Some((a.z.clone(), a.probe.clone()));
-            }
-            if theta == ds {
-                // The corrector from the same prediction on the same hyperplane gave b.
-                return Some((b.z.clone(), b.probe.clone()));
-            }
-            let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-            let (z, _) = correct(problem, &predicted, &a.t, options.tolerance, true)?;
-            let (t, det) = tangent(problem, &z, &a.t).ok()?;
-            let probe = probe(problem, &z, &t, det).ok()?;
-            Some((z, probe))
-        };
-        let value_at = |theta: f64| {
-            evaluate(theta)
-                .map(|(_, probe)| test.value(&probe))
-                .filter(|v| v.is_finite())
-        };
-        let Some(theta) = bracketed_zero(ds, options.location_tolerance, value_at) else {
-            continue;
-        };
-        let Some((z, probe)) = evaluate(theta) else {
-            continue;
-        };
-        let Some(kind) = test.kind(&probe) else {
-            continue;
-        };
-        // Where two clusters coincide the branch joins a state of larger isotropy: that junction
-        // is the other branch's transverse point, not a bifurcation of this one.
-        let d = problem.model().layout().unit_dimension;
-        if skip_junctions && problem.state(&z).cluster_separation(d) < JUNCTION {
-            continue;
-        }
-        if let (Test::Hopf(_), crate::continuation::SpecialKind::Hopf { frequency }) = (test, &kind)
-        {
-            if *frequency <= crate::tolerance::REAL_EIGENVALUE {
-                continue;
-            }
-        }
-        located.push((
-            theta,
-            SpecialPoint {
-                kind,
-                parameter: z[z.len() - 1],
-                state: problem.state(&z),
-                unstable_before: a.probe.unstable(),
-                unstable_after: b.probe.unstable(),
-                z,
-            },
-        ));
-    }
-    located.sort_by(|x, y| x.0.total_cmp(&y.0));
-    found.extend(located.into_iter().map(|(_, p)| p));
-}
-
-/// A point on the branch through `z0` that leaves along `direction` (a unit vector in z):
-/// Newton from z0 + h direction on the hyperplane orthogonal to `direction`.
-pub fn step_onto_branch(
-    problem: &ClusterBranchProblem<'_>,
-    z0: &[f64],
-    direction: &[f64],
-    h: f64,
-    options: &Continuation,
-) -> Option<Vec<f64>> {
-    let predicted: Vec<f64> = z0.iter().zip(direction).map(|(z, t)| z + h * t).collect();
-    correct(problem, &predicted, direction, options.tolerance, false).map(|(z, _)| z)
+    tolerance: f64,
+    evaluate: impl Fn(f64) -> Option<(Vec<f64>, D)>,
+    value: impl Fn(&D) -> f64,
+) -> Option<(f64, Vec<f64>, D)> {
+    let theta = bracketed_zero(ds, tolerance, |theta| {
+        evaluate(theta)
+            .map(|(_, data)| value(&data))
+            .filter(|v| v.is_finite())
+    })?;
+    let (z, data) = evaluate(theta)?;
+    Some((theta, z, data))
 }

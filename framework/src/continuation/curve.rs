@@ -43,8 +43,10 @@
 
 use serde::Serialize;
 
-use super::arclength::{correct, tangent, CurveEquations};
-use super::detection::{bracketed_zero, events, Probe, Test};
+use super::arclength::{
+    along_secant, correct, locate_zero, march, CurveEquations, CurveKind, Flow, Node, StepControl,
+};
+use super::detection::{events, Probe, Test};
 use super::junction::{closest_pair, co_rotating_integrity, Junction, JUNCTION};
 use super::lyapunov::first_lyapunov_coefficient;
 use super::ContinuationError;
@@ -527,11 +529,7 @@ fn meeting_kind(kind: &SpecialKind, test: &Test) -> MeetingKind {
 }
 
 /// One computed point of a curve.
-struct CurvePoint {
-    z: Vec<f64>,
-    t: Vec<f64>,
-    probe: Option<(Probe, Degeneracy)>,
-}
+type CurvePoint = Node<Option<(Probe, Degeneracy)>>;
 
 /// The codimension-two points between two consecutive curve points, located along the secant
 /// from `a`; for a Hopf curve also whether its own pair turned real (the curve ends).
@@ -542,29 +540,19 @@ fn meetings_between(
     ds: f64,
     found: &mut Vec<CurveMeeting>,
 ) -> bool {
-    let (Some((probe_a, degeneracy_a)), Some((probe_b, degeneracy_b))) = (&a.probe, &b.probe)
-    else {
+    let (Some((probe_a, degeneracy_a)), Some((probe_b, degeneracy_b))) = (&a.data, &b.data) else {
         return false;
     };
-    let evaluate = |theta: f64| -> Option<(Vec<f64>, (Probe, Degeneracy))> {
-        if theta == 0.0 {
-            return Some((a.z.clone(), (probe_a.clone(), *degeneracy_a)));
-        }
-        if theta == ds {
-            return Some((b.z.clone(), (probe_b.clone(), *degeneracy_b)));
-        }
-        let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-        let (z, _) = correct(system, &predicted, &a.t, CURVE_TOLERANCE, false)?;
-        let probe = system.probe(&z)?;
-        Some((z, probe))
+    let control = step_control(ds);
+    // Both ends have probes: along the secant, a point without one is a failed evaluation.
+    let evaluate = |theta: f64| {
+        along_secant(system, (a, b), (theta, ds), &control, |z| {
+            system.probe(z).map(Some)
+        })
+        .and_then(|(z, probe)| probe.map(|probe| (z, probe)))
     };
     let mut record = |kind: MeetingKind, value: &dyn Fn(&(Probe, Degeneracy)) -> f64| {
-        let theta = bracketed_zero(ds, 1e-10, |theta| {
-            evaluate(theta)
-                .map(|(_, probe)| value(&probe))
-                .filter(|v| v.is_finite())
-        })?;
-        let (z, probe) = evaluate(theta)?;
+        let (_, z, probe) = locate_zero(ds, 1e-10, evaluate, value)?;
         // A sign change without a zero (the exponents of the test exchanged order, as at a
         // start that is itself degenerate) is not a meeting.
         if value(&probe).abs() > MEETING_RESIDUAL {
@@ -627,62 +615,54 @@ struct Followed {
     closed: bool,
 }
 
-/// Follows the curve through the solution `start` of the extended system, leaving towards
-/// increasing (`sign` = 1) or decreasing (-1) second parameter.
-fn follow(
-    system: &Extended<'_, '_>,
-    start: &[f64],
-    sign: f64,
+/// The step control of curves of special points: the full Newton corrector (the extended
+/// system's Jacobian changes fast near codimension-two points), steps growing by 1.3 after
+/// three iterations or fewer up to four times the first, never shrinking but halving after a
+/// failed correction, down to 1e-6.
+fn step_control(step: f64) -> StepControl {
+    StepControl {
+        step,
+        min_step: 1e-6,
+        max_step: 4.0 * step,
+        tolerance: CURVE_TOLERANCE,
+        chord: false,
+        easy: 3,
+        grow: 1.3,
+        hard: usize::MAX,
+        shrink: 1.0,
+    }
+}
+
+/// A curve of special points as a curve kind of the arclength engine.
+struct Tracing<'s, 'p, 'a> {
+    system: &'s Extended<'p, 'a>,
+    start: &'s [f64],
     bounds: [(f64, f64); 2],
-    step: f64,
     max_points: usize,
-) -> Followed {
-    let n = start.len();
-    let first = n - 2;
-    let mut points = vec![start.to_vec()];
-    let mut meetings = Vec::new();
-    let mut hint = vec![0.0; n];
-    hint[n - 1] = sign;
-    let Ok((t, _)) = tangent(system, start, &hint) else {
-        return Followed {
-            points,
-            meetings,
-            closed: false,
-        };
-    };
-    let mut closed = false;
-    let mut current = CurvePoint {
-        z: start.to_vec(),
-        t,
-        probe: system.probe(start),
-    };
-    let mut ds = step;
-    while points.len() < max_points {
-        let predicted: Vec<f64> = current
-            .z
-            .iter()
-            .zip(&current.t)
-            .map(|(a, b)| a + ds * b)
-            .collect();
-        let Some((w, iterations)) = correct(system, &predicted, &current.t, CURVE_TOLERANCE, false)
-        else {
-            ds *= 0.5;
-            if ds < 1e-6 {
-                break;
-            }
-            continue;
-        };
-        let Ok((next_t, _)) = tangent(system, &w, &current.t) else {
-            break;
-        };
-        let next = CurvePoint {
-            probe: system.probe(&w),
-            z: w,
-            t: next_t,
-        };
-        let ended = meetings_between(system, &current, &next, ds, &mut meetings);
-        let inside = (bounds[0].0..=bounds[0].1).contains(&next.z[first])
-            && (bounds[1].0..=bounds[1].1).contains(&next.z[n - 1]);
+    followed: Followed,
+}
+
+impl CurveKind for Tracing<'_, '_, '_> {
+    type Data = Option<(Probe, Degeneracy)>;
+    type Stop = ();
+
+    fn equations(&self) -> &dyn CurveEquations {
+        self.system
+    }
+
+    fn data(&mut self, z: &[f64], _t: &[f64], _determinant: f64) -> Result<Self::Data, ()> {
+        Ok(self.system.probe(z))
+    }
+
+    fn begin(&mut self, _first: &CurvePoint) {}
+
+    fn advance(&mut self, current: &CurvePoint, next: &CurvePoint, ds: f64) -> Flow<()> {
+        let (start, points) = (self.start, &mut self.followed.points);
+        let n = start.len();
+        let first = n - 2;
+        let ended = meetings_between(self.system, current, next, ds, &mut self.followed.meetings);
+        let inside = (self.bounds[0].0..=self.bounds[0].1).contains(&next.z[first])
+            && (self.bounds[1].0..=self.bounds[1].1).contains(&next.z[n - 1]);
         // A curve that turns back on itself in the parameter plane has passed through a state
         // of larger symmetry (a balanced state meeting the symmetric state it bifurcates
         // from) and continues as the mirror image of what it traced: stop there.
@@ -696,7 +676,7 @@ fn follow(
         // Past a Bogdanov-Takens point the test function holds on a neutral-saddle curve, not
         // a Hopf curve: end at the last Hopf point.
         if retraced || ended {
-            break;
+            return Flow::Stop(());
         }
         // A closed curve (the pitchfork ellipse of the anti-phase state) comes back to its
         // start: close it there instead of going round again. The start must lie within this
@@ -709,25 +689,52 @@ fn follow(
         };
         if back_home {
             points.push(start.to_vec());
-            closed = true;
-            break;
+            self.followed.closed = true;
+            return Flow::Stop(());
         }
         points.push(next.z.clone());
         if !inside {
-            break;
+            return Flow::Stop(());
         }
-        current = next;
-        ds = if iterations <= 3 {
-            (ds * 1.3).min(4.0 * step)
-        } else {
-            ds
-        };
+        Flow::Continue
     }
-    Followed {
-        points,
-        meetings,
-        closed,
+
+    fn full(&self) -> bool {
+        self.followed.points.len() >= self.max_points
     }
+
+    fn no_tangent(&mut self, _error: ContinuationError) {}
+
+    fn step_too_small(&mut self) {}
+
+    fn point_limit(&mut self) {}
+}
+
+/// Follows the curve through the solution `start` of the extended system, leaving towards
+/// increasing (`sign` = 1) or decreasing (-1) second parameter.
+fn follow(
+    system: &Extended<'_, '_>,
+    start: &[f64],
+    sign: f64,
+    bounds: [(f64, f64); 2],
+    step: f64,
+    max_points: usize,
+) -> Followed {
+    let mut hint = vec![0.0; start.len()];
+    hint[start.len() - 1] = sign;
+    let mut tracing = Tracing {
+        system,
+        start,
+        bounds,
+        max_points,
+        followed: Followed {
+            points: vec![start.to_vec()],
+            meetings: Vec::new(),
+            closed: false,
+        },
+    };
+    march(&mut tracing, start, &hint, &step_control(step));
+    tracing.followed
 }
 
 /// The curve through the special point `point` of a branch of `problem`, in the plane of the

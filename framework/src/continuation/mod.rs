@@ -17,6 +17,7 @@
 
 mod arclength;
 mod atlas;
+mod branch;
 mod curve;
 mod detection;
 mod error;
@@ -26,8 +27,8 @@ mod problem;
 mod singularity;
 pub mod switching;
 
-pub use arclength::{continue_branch, step_onto_branch};
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
+pub use branch::{continue_branch, step_onto_branch};
 pub use curve::{special_curve, CurveMeeting, MeetingKind, SpecialCurve};
 pub use error::{ContinuationError, ContinuationOptionsError};
 pub use problem::ClusterBranchProblem;
