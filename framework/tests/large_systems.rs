@@ -462,7 +462,14 @@ fn faer_and_nalgebra_eigenvalues_agree_and_krylov_schur_matches_faer_at_512() {
     for (i, shift) in [5.0, -4.5, 4.0, 3.5, -3.0, 2.5].iter().enumerate() {
         b[(i, i)] += shift;
     }
-    let mut dense = dense_eigenvalues(&b).unwrap();
+    // Above FAER_FROM the general entry point is faer's solver, bit for bit; the eigenvalues
+    // sum to the trace.
+    let all = eigenvalues(&b).unwrap();
+    assert!(n > clusterfold_framework::linalg::FAER_FROM);
+    assert_eq!(all, dense_eigenvalues(&b).unwrap());
+    let sum: Complex<f64> = all.iter().sum();
+    assert!((sum.re - b.trace()).abs() < 1e-10 && sum.im.abs() < 1e-10, "{sum}");
+    let mut dense = all;
     dense.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
     let found = KrylovSchur::new(6, Target::LargestMagnitude)
         .unwrap()

@@ -21,12 +21,22 @@ macro_rules! fixed {
     }};
 }
 
+/// Above this size (with the `faer` feature) [`eigenvalues`] hands the matrix to faer.
+pub const FAER_FROM: usize = 64;
+
 /// All eigenvalues of `matrix`, sorted by decreasing real part (then decreasing imaginary part).
 ///
-/// nalgebra's real Schur decomposition; measured faster than faer up to 64 x 64, which covers
-/// every reduced system and integrity block the framework forms.
+/// nalgebra's real Schur decomposition up to [`FAER_FROM`] x [`FAER_FROM`] (measured faster
+/// than faer there, and every reduced system and integrity block the framework forms is that
+/// small), faer's dense eigensolver above it when the `faer` feature is on: nalgebra's Schur
+/// iteration is slower there and fails to converge on some matrices of a few hundred rows
+/// (it did on a random 1024 x 1024 matrix).
 pub fn eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenvalueFailure> {
     let n = matrix.nrows();
+    #[cfg(feature = "faer")]
+    if n > FAER_FROM {
+        return super::dense::dense_eigenvalues(matrix);
+    }
     let mut values = match n {
         0 => Vec::new(),
         // Fixed sizes keep the small matrices of reduced systems and integrity blocks on the

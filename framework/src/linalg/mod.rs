@@ -25,7 +25,7 @@ mod vector;
 pub use bialternate::bialternate_sum;
 #[cfg(feature = "faer")]
 pub use dense::{dense_eigenvalues, DenseLu};
-pub use eigen::{eigenvalues, EigenvalueFailure};
+pub use eigen::{eigenvalues, EigenvalueFailure, FAER_FROM};
 pub use krylov::{
     Deflated, Eigenpairs, Gmres, GmresSolution, KrylovError, KrylovSchur, ShiftInvert, Target,
 };
