@@ -122,10 +122,70 @@ fn the_loaded_plugin_passes_the_conformance_check_bit_for_bit_with_the_static_on
     let p = Parameters::defaults(native.parameters())
         .with("beta", -1.5)
         .unwrap();
-    Conformance::default().check(&dynamic, p.values()).unwrap();
+    let report = Conformance::default()
+        .check(dynamic.as_ref(), p.values())
+        .unwrap();
+    // ABI 3 carries the named states: the loaded sync state solves.
+    assert!(
+        report.named_states_solved.contains(&"sync".to_string()),
+        "{report:?}"
+    );
     Conformance::default()
         .check_bit_identical(&native, &dynamic, p.values())
         .unwrap();
+}
+
+#[test]
+fn named_states_and_closed_form_conditions_cross_the_abi_bit_for_bit() {
+    let dynamic = loaded_stuart_landau(4);
+    let native = StuartLandau::new(4);
+    assert_eq!(dynamic.named_states(), native.named_states());
+    assert_eq!(dynamic.analytic_conditions(), native.analytic_conditions());
+    assert!(dynamic.named_states().len() >= 4);
+    let mut existing = 0;
+    for (alpha, beta) in [(0.5, -2.0), (1.12, -2.0), (-0.3, 0.4), (0.2, 1.5)] {
+        let p = Parameters::defaults(native.parameters())
+            .with("alpha", alpha)
+            .and_then(|p| p.with("beta", beta))
+            .unwrap();
+        for (name, _) in native.named_states() {
+            let (a, b) = (
+                native.named_state(&name, p.values()),
+                dynamic.named_state(&name, p.values()),
+            );
+            match (&a, &b) {
+                (Ok(a), Ok(b)) => {
+                    existing += 1;
+                    assert_eq!(a.partition, b.partition, "{name}");
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a.clusters), bits(&b.clusters), "{name}");
+                    assert_eq!(a.frequency.map(f64::to_bits), b.frequency.map(f64::to_bits));
+                }
+                (
+                    Err(ModelError::StateDoesNotExist { reason: ra, .. }),
+                    Err(ModelError::StateDoesNotExist { reason: rb, .. }),
+                ) => assert_eq!(ra, rb, "{name}"),
+                _ => panic!("{name} at alpha = {alpha}, beta = {beta}: {a:?} vs {b:?}"),
+            }
+        }
+        for (name, _) in native.analytic_conditions() {
+            assert_eq!(
+                native
+                    .analytic_condition(&name, p.values())
+                    .map(f64::to_bits),
+                dynamic
+                    .analytic_condition(&name, p.values())
+                    .map(f64::to_bits),
+                "{name}"
+            );
+        }
+    }
+    // Sync everywhere, anti-phase where alpha < 1, balanced states at some of the points.
+    assert!(existing >= 8, "{existing}");
+    assert!(matches!(
+        dynamic.named_state("no-such-state", &[2.0, 1.0, -1.0]),
+        Err(ModelError::UnknownState { .. })
+    ));
 }
 
 #[test]
@@ -429,9 +489,22 @@ fn stability_and_scan_are_byte_identical_through_the_loaded_plugin() {
                 start = { partition = [2, 2], guess = [[1.04, 0.0], [0.70, 0.37]] }\n\
                 [[analysis]]\nkind = \"scan\"\nname = \"g\"\nstart = { partition = [2, 2], guess = [[1.04, 0.0], [0.70, 0.37]] }\n\
                 x = { parameter = \"beta\", range = [-1.6, -1.4], points = 5 }\n\
-                y = { parameter = \"alpha\", range = [1.10, 1.14], points = 3 }\n";
-    let dir =
-        static_and_dynamic_agree("plugin-analyses", body, &["s/stability.json", "g/grid.csv"]);
+                y = { parameter = \"alpha\", range = [1.10, 1.14], points = 3 }\n\
+                [[analysis]]\nkind = \"scan\"\nname = \"n\"\nstart = { state = \"balanced\" }\n\
+                curves = [\"balanced-existence\", \"sync-transverse\"]\n\
+                x = { parameter = \"beta\", range = [-3.0, 3.0], points = 13 }\n\
+                y = { parameter = \"alpha\", range = [-1.5, 2.0], points = 8 }\n";
+    // The last scan needs the named state and the closed-form curves: ABI 3 carries them.
+    let dir = static_and_dynamic_agree(
+        "plugin-analyses",
+        body,
+        &["s/stability.json", "g/grid.csv", "n/grid.csv"],
+    );
+    let named = std::fs::read_to_string(dir.join("dynamic/n/grid.csv")).unwrap();
+    assert!(
+        named.lines().any(|l| l.split(',').nth(2) == Some("1")),
+        "{named}"
+    );
     let grid = std::fs::read_to_string(dir.join("static/g/grid.csv")).unwrap();
     assert_eq!(
         grid.lines()

@@ -468,7 +468,10 @@ fn faer_and_nalgebra_eigenvalues_agree_and_krylov_schur_matches_faer_at_512() {
     assert!(n > clusterfold_framework::linalg::FAER_FROM);
     assert_eq!(all, dense_eigenvalues(&b).unwrap());
     let sum: Complex<f64> = all.iter().sum();
-    assert!((sum.re - b.trace()).abs() < 1e-10 && sum.im.abs() < 1e-10, "{sum}");
+    assert!(
+        (sum.re - b.trace()).abs() < 1e-10 && sum.im.abs() < 1e-10,
+        "{sum}"
+    );
     let mut dense = all;
     dense.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
     let found = KrylovSchur::new(6, Target::LargestMagnitude)

@@ -13,8 +13,9 @@
 
 use std::ffi::{c_char, c_void};
 
-/// Version of this ABI; a plugin's table must carry exactly this number.
-pub const ABI_VERSION: u32 = 2;
+/// Version of this ABI; a plugin's table must carry exactly this number. Version 3 added the
+/// Jacobian-vector product, named states and closed-form conditions.
+pub const ABI_VERSION: u32 = 3;
 
 /// Name of the entry symbol, NUL-terminated.
 pub const ENTRY_SYMBOL: &[u8] = b"clusterfold_plugin_entry\0";
@@ -32,6 +33,9 @@ pub enum Status {
     Error = 1,
     /// The call panicked; the error buffer holds the panic message.
     Panic = 2,
+    /// What was asked for does not exist here (a named state at these parameters, a
+    /// closed-form condition outside its domain); the error buffer holds the reason.
+    Absent = 3,
 }
 
 /// A host-owned buffer the plugin writes an error message into (truncated to `capacity`).
@@ -75,6 +79,20 @@ pub struct ModelDeclaration {
     /// 1 if the mean-field unit derivatives (`unit_derivatives`, `coupling_derivative`) are
     /// analytic; 0 to let the host difference `eval_units` and `add_coupling` itself.
     pub analytic_unit_derivatives: u8,
+    /// 1 if `jacobian_vector_product` is analytic.
+    pub analytic_jacobian_vector_product: u8,
+    /// Number of named states (`state = "..."` in a config).
+    pub named_state_count: usize,
+    /// Their names, `named_state_count` strings valid until `destroy`.
+    pub named_state_names: *const *const c_char,
+    /// A line describing each.
+    pub named_state_descriptions: *const *const c_char,
+    /// Number of closed-form conditions g(p) = 0 (bifurcation curves).
+    pub condition_count: usize,
+    /// Their names, valid until `destroy`.
+    pub condition_names: *const *const c_char,
+    /// A line describing each.
+    pub condition_descriptions: *const *const c_char,
 }
 
 /// `create(config, config_len, handle_out, error)`: a model from the `[model]` table, passed as
@@ -131,6 +149,35 @@ pub type UnitDerivativesFn = unsafe extern "C" fn(
 pub type CouplingDerivativeFn =
     unsafe extern "C" fn(*const c_void, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
 
+/// `jacobian_vector_product(handle, x, p, v, out, error)`: J(x; p) v, n values.
+pub type JacobianVectorProductFn = unsafe extern "C" fn(
+    *const c_void,
+    *const f64,
+    *const f64,
+    *const f64,
+    *mut f64,
+    *mut ErrorBuffer,
+) -> Status;
+/// `named_state(handle, index, p, sizes, clusters, cluster_count, frequency, error)`: the named
+/// state number `index` at p. The host passes `sizes` with room for N cluster sizes and
+/// `clusters` with room for n values; the plugin writes k sizes, k d cluster coordinates, k to
+/// `cluster_count` and the rotation frequency to `frequency` (NaN when it has none).
+/// [`Status::Absent`] when the state does not exist at p.
+pub type NamedStateFn = unsafe extern "C" fn(
+    *const c_void,
+    usize,
+    *const f64,
+    *mut usize,
+    *mut f64,
+    *mut usize,
+    *mut f64,
+    *mut ErrorBuffer,
+) -> Status;
+/// `analytic_condition(handle, index, p, value, error)`: g(p) of condition number `index`;
+/// [`Status::Absent`] where it has no value.
+pub type AnalyticConditionFn =
+    unsafe extern "C" fn(*const c_void, usize, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
+
 /// What the entry symbol returns.
 #[repr(C)]
 #[derive(Debug)]
@@ -171,6 +218,12 @@ pub struct PluginTable {
     pub unit_derivatives: Option<UnitDerivativesFn>,
     /// Derivative of the coupling quantity, if any.
     pub coupling_derivative: Option<CouplingDerivativeFn>,
+    /// The Jacobian-vector product, if any.
+    pub jacobian_vector_product: Option<JacobianVectorProductFn>,
+    /// Named states, if any.
+    pub named_state: Option<NamedStateFn>,
+    /// Closed-form conditions, if any.
+    pub analytic_condition: Option<AnalyticConditionFn>,
 }
 
 impl ErrorBuffer {

@@ -21,6 +21,43 @@ struct Handle {
     model: Box<dyn Model>,
     component_names: Vec<CString>,
     component_pointers: Vec<*const c_char>,
+    /// Names and descriptions of the named states, then of the closed-form conditions.
+    listed: Listed,
+}
+
+/// Strings a model lists (names and descriptions), kept with the pointers the declaration
+/// hands out.
+struct Listed {
+    _strings: Vec<CString>,
+    state_names: Vec<*const c_char>,
+    state_descriptions: Vec<*const c_char>,
+    condition_names: Vec<*const c_char>,
+    condition_descriptions: Vec<*const c_char>,
+}
+
+impl Listed {
+    fn of(model: &dyn Model) -> Self {
+        let mut strings = Vec::new();
+        let mut pointers = |entries: Vec<(String, String)>| {
+            let (mut names, mut descriptions) = (Vec::new(), Vec::new());
+            for (name, description) in entries {
+                let (name, description) = (c_string(&name), c_string(&description));
+                names.push(name.as_ptr());
+                descriptions.push(description.as_ptr());
+                strings.extend([name, description]);
+            }
+            (names, descriptions)
+        };
+        let (state_names, state_descriptions) = pointers(model.named_states());
+        let (condition_names, condition_descriptions) = pointers(model.analytic_conditions());
+        Self {
+            _strings: strings,
+            state_names,
+            state_descriptions,
+            condition_names,
+            condition_descriptions,
+        }
+    }
 }
 
 /// The table of a plugin, with the strings it points to (kept alive for the process).
@@ -83,6 +120,9 @@ pub fn table(factory: &BuiltinModel, create: super::abi::CreateFn) -> ExportedTa
         add_coupling: Some(add_coupling),
         unit_derivatives: Some(unit_derivatives),
         coupling_derivative: Some(coupling_derivative),
+        jacobian_vector_product: Some(jacobian_vector_product),
+        named_state: Some(named_state),
+        analytic_condition: Some(analytic_condition),
     };
     strings.extend(names);
     strings.extend(descriptions);
@@ -94,12 +134,33 @@ pub fn table(factory: &BuiltinModel, create: super::abi::CreateFn) -> ExportedTa
     }
 }
 
-/// Runs `body`, turning an `Err` into [`Status::Error`] and a panic into [`Status::Panic`],
-/// with the message in `error`.
-fn guard(error: *mut ErrorBuffer, body: impl FnOnce() -> Result<(), String>) -> Status {
+/// Why a shim's body did not succeed: the messages crossing the ABI.
+enum Refusal {
+    /// [`Status::Error`].
+    Error(String),
+    /// [`Status::Absent`].
+    Absent(String),
+}
+
+impl From<String> for Refusal {
+    fn from(message: String) -> Self {
+        Refusal::Error(message)
+    }
+}
+
+/// Runs `body`, turning an `Err` into [`Status::Error`] (or [`Status::Absent`]) and a panic
+/// into [`Status::Panic`], with the message in `error`. Messages are the one thing that crosses
+/// the ABI as text.
+fn guard<E: Into<Refusal>>(
+    error: *mut ErrorBuffer,
+    body: impl FnOnce() -> Result<(), E>,
+) -> Status {
     let (status, message) = match catch_unwind(AssertUnwindSafe(body)) {
         Ok(Ok(())) => return Status::Ok,
-        Ok(Err(message)) => (Status::Error, message),
+        Ok(Err(refusal)) => match refusal.into() {
+            Refusal::Error(message) => (Status::Error, message),
+            Refusal::Absent(message) => (Status::Absent, message),
+        },
         Err(payload) => {
             let message = payload
                 .downcast_ref::<&str>()
@@ -156,13 +217,15 @@ pub unsafe fn create(
         let component_names: Vec<CString> =
             layout.component_names.iter().map(|n| c_string(n)).collect();
         let component_pointers = component_names.iter().map(|s| s.as_ptr()).collect();
+        let listed = Listed::of(model.as_ref());
         let boxed = Box::new(Handle {
             model,
             component_names,
             component_pointers,
+            listed,
         });
         *out = Box::into_raw(boxed) as *mut c_void;
-        Ok(())
+        Ok::<(), Refusal>(())
     })
 }
 
@@ -244,6 +307,15 @@ unsafe extern "C" fn declare(
             analytic_unit_derivatives: u8::from(
                 mean_field.is_some_and(|m| m.has_analytic_unit_derivatives()),
             ),
+            analytic_jacobian_vector_product: u8::from(
+                model.has_analytic_jacobian_vector_product(),
+            ),
+            named_state_count: h.listed.state_names.len(),
+            named_state_names: h.listed.state_names.as_ptr(),
+            named_state_descriptions: h.listed.state_descriptions.as_ptr(),
+            condition_count: h.listed.condition_names.len(),
+            condition_names: h.listed.condition_names.as_ptr(),
+            condition_descriptions: h.listed.condition_descriptions.as_ptr(),
         };
         let _ = &h.component_names;
         Ok(())
@@ -284,7 +356,91 @@ unsafe extern "C" fn jacobian(
             .jacobian(x, p, &mut matrix)
             .map_err(|e| e.to_string())?;
         std::slice::from_raw_parts_mut(out, n * n).copy_from_slice(matrix.as_slice());
+        Ok::<(), Refusal>(())
+    })
+}
+
+unsafe extern "C" fn jacobian_vector_product(
+    raw: *const c_void,
+    x: *const f64,
+    p: *const f64,
+    v: *const f64,
+    out: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let n = model.dimension();
+        let x = std::slice::from_raw_parts(x, n);
+        let v = std::slice::from_raw_parts(v, n);
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let out = std::slice::from_raw_parts_mut(out, n);
+        model
+            .jacobian_vector_product(x, p, v, out)
+            .map_err(|e| e.to_string())
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+unsafe extern "C" fn named_state(
+    raw: *const c_void,
+    index: usize,
+    p: *const f64,
+    sizes: *mut usize,
+    clusters: *mut f64,
+    cluster_count: *mut usize,
+    frequency: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let names = model.named_states();
+        let (name, _) = names
+            .get(index)
+            .ok_or_else(|| format!("no named state number {index}"))?;
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let guess = match model.named_state(name, p) {
+            Ok(guess) => guess,
+            Err(crate::model::ModelError::StateDoesNotExist { reason, .. }) => {
+                return Err(Refusal::Absent(reason.into_owned()))
+            }
+            Err(e) => return Err(Refusal::Error(e.to_string())),
+        };
+        let layout = model.layout();
+        let k = guess.partition.clusters();
+        if k > layout.units || guess.clusters.len() != k * layout.unit_dimension {
+            return Err(Refusal::Error(format!(
+                "named state `{name}`: {k} clusters with {} coordinates do not fit the layout",
+                guess.clusters.len()
+            )));
+        }
+        std::slice::from_raw_parts_mut(sizes, k).copy_from_slice(guess.partition.sizes());
+        std::slice::from_raw_parts_mut(clusters, guess.clusters.len())
+            .copy_from_slice(&guess.clusters);
+        *cluster_count = k;
+        *frequency = guess.frequency.unwrap_or(f64::NAN);
         Ok(())
+    })
+}
+
+unsafe extern "C" fn analytic_condition(
+    raw: *const c_void,
+    index: usize,
+    p: *const f64,
+    value: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let conditions = model.analytic_conditions();
+        let (name, _) = conditions
+            .get(index)
+            .ok_or_else(|| Refusal::Error(format!("no condition number {index}")))?;
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        *value = model
+            .analytic_condition(name, p)
+            .ok_or_else(|| Refusal::Absent(format!("`{name}` has no value here")))?;
+        Ok::<(), Refusal>(())
     })
 }
 

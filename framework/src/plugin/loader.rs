@@ -10,8 +10,8 @@ use super::abi::{ErrorBuffer, ModelDeclaration, PluginTable, Status, ABI_VERSION
 use super::{ModelFactory, ModelSpec};
 use crate::linalg::DMatrix;
 use crate::model::{
-    finite_difference, first_non_finite, FieldError, MeanField, Model, ModelError, ModelInfo,
-    ParameterSpec, StateLayout, VectorField,
+    finite_difference, first_non_finite, ClusterGuess, FieldError, MeanField, Model, ModelError,
+    ModelInfo, ParameterSpec, StateLayout, VectorField,
 };
 use crate::symmetry::{GroupFactor, SymmetryGroup};
 
@@ -247,6 +247,9 @@ impl ModelFactory for DynamicPlugin {
             analytic_jacobian: false,
             mean_field: None,
             analytic_unit_derivatives: false,
+            analytic_jacobian_vector_product: false,
+            named_states: Vec::new(),
+            conditions: Vec::new(),
         };
         let model = model.declared().map_err(|e| self.error(e.to_string()))?;
         Ok(Box::new(model))
@@ -284,6 +287,12 @@ pub enum DeclarationError {
     /// A phase rotation needs complex coordinates to rotate.
     #[error("declares a phase rotation but no complex coordinates")]
     PhaseRotationWithoutComplex,
+    /// A named state or condition listed without a name.
+    #[error("entry {index} of a list of named states or conditions has no name")]
+    UnnamedEntry {
+        /// Its position.
+        index: usize,
+    },
 }
 
 /// A model living in a plugin library.
@@ -299,6 +308,11 @@ pub struct DynamicModel {
     mean_field: Option<(usize, usize)>,
     /// Whether the plugin differentiates its unit law analytically.
     analytic_unit_derivatives: bool,
+    /// Whether the plugin's J(x)v is analytic.
+    analytic_jacobian_vector_product: bool,
+    /// Named states and closed-form conditions the plugin lists: (name, description).
+    named_states: Vec<(String, String)>,
+    conditions: Vec<(String, String)>,
 }
 
 // SAFETY: plugin models implement `Send + Sync` on their side; the handle is only passed to
@@ -378,6 +392,41 @@ impl DynamicModel {
             && d.analytic_unit_derivatives == 1
             && self.table.unit_derivatives.is_some()
             && self.table.coupling_derivative.is_some();
+        self.analytic_jacobian_vector_product =
+            d.analytic_jacobian_vector_product == 1 && self.table.jacobian_vector_product.is_some();
+        // SAFETY: the plugin declares `count` names and descriptions, valid until destroy.
+        let listed = |count: usize, names: *const *const c_char, about: *const *const c_char| {
+            (0..count)
+                .map(|i| unsafe {
+                    let name = if names.is_null() {
+                        None
+                    } else {
+                        text(*names.add(i))
+                    };
+                    let line = if about.is_null() {
+                        None
+                    } else {
+                        text(*about.add(i))
+                    };
+                    name.map(|name| (name, line.unwrap_or_default()))
+                        .ok_or(DeclarationError::UnnamedEntry { index: i })
+                })
+                .collect::<Result<Vec<_>, _>>()
+        };
+        if self.table.named_state.is_some() {
+            self.named_states = listed(
+                d.named_state_count,
+                d.named_state_names,
+                d.named_state_descriptions,
+            )?;
+        }
+        if self.table.analytic_condition.is_some() {
+            self.conditions = listed(
+                d.condition_count,
+                d.condition_names,
+                d.condition_descriptions,
+            )?;
+        }
         Ok(self)
     }
 
@@ -465,6 +514,33 @@ impl VectorField for DynamicModel {
 
     fn has_analytic_jacobian(&self) -> bool {
         self.analytic_jacobian
+    }
+
+    fn jacobian_vector_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        match self.table.jacobian_vector_product {
+            Some(f) if self.analytic_jacobian_vector_product => {
+                call!(self, "jacobian_vector_product", |buffer| f(
+                    self.handle,
+                    x.as_ptr(),
+                    p.as_ptr(),
+                    v.as_ptr(),
+                    out.as_mut_ptr(),
+                    buffer
+                ));
+                self.check_finite("jacobian_vector_product", out)
+            }
+            _ => finite_difference::jacobian_vector_product(self, x, p, v, out),
+        }
+    }
+
+    fn has_analytic_jacobian_vector_product(&self) -> bool {
+        self.analytic_jacobian_vector_product
     }
 
     fn mean_field(&self) -> Option<&dyn MeanField> {
@@ -576,5 +652,82 @@ impl Model for DynamicModel {
 
     fn symmetry(&self) -> &SymmetryGroup {
         &self.symmetry
+    }
+
+    fn named_states(&self) -> Vec<(String, String)> {
+        self.named_states.clone()
+    }
+
+    fn named_state(&self, name: &str, p: &[f64]) -> Result<ClusterGuess, ModelError> {
+        let (Some(f), Some(index)) = (
+            self.table.named_state,
+            self.named_states.iter().position(|(n, _)| n == name),
+        ) else {
+            return Err(ModelError::UnknownState {
+                name: name.to_string(),
+                known: self.named_states.iter().map(|(n, _)| n.clone()).collect(),
+            });
+        };
+        let layout = self.symmetry.layout();
+        let mut sizes = vec![0usize; layout.units];
+        let mut clusters = vec![0.0; self.dimension];
+        let (mut count, mut frequency) = (0usize, f64::NAN);
+        // SAFETY: the buffers have the lengths the ABI promises the plugin.
+        let called = with_message(|buffer| unsafe {
+            f(
+                self.handle,
+                index,
+                p.as_ptr(),
+                sizes.as_mut_ptr(),
+                clusters.as_mut_ptr(),
+                &mut count,
+                &mut frequency,
+                buffer,
+            )
+        });
+        let plugin_error = |message: String| ModelError::Plugin {
+            plugin: self.info.name.clone(),
+            message: format!("named state `{name}`: {message}"),
+        };
+        match called {
+            Ok(()) => {}
+            Err((Status::Absent, reason)) => {
+                return Err(ModelError::StateDoesNotExist {
+                    name: name.to_string().into(),
+                    reason: reason.into(),
+                })
+            }
+            Err((_, message)) => return Err(plugin_error(message)),
+        }
+        if count == 0 || count > layout.units {
+            return Err(plugin_error(format!("{count} clusters")));
+        }
+        let partition = crate::symmetry::Partition::of(layout.units, &sizes[..count])
+            .map_err(|e| plugin_error(e.to_string()))?;
+        clusters.truncate(count * layout.unit_dimension);
+        if let Some((component, _)) = first_non_finite(&clusters) {
+            return Err(plugin_error(format!(
+                "non-finite cluster coordinate {component}"
+            )));
+        }
+        Ok(ClusterGuess {
+            partition,
+            clusters,
+            frequency: frequency.is_finite().then_some(frequency),
+        })
+    }
+
+    fn analytic_conditions(&self) -> Vec<(String, String)> {
+        self.conditions.clone()
+    }
+
+    fn analytic_condition(&self, name: &str, p: &[f64]) -> Option<f64> {
+        let f = self.table.analytic_condition?;
+        let index = self.conditions.iter().position(|(n, _)| n == name)?;
+        let mut value = f64::NAN;
+        // SAFETY: the plugin writes one value.
+        with_message(|buffer| unsafe { f(self.handle, index, p.as_ptr(), &mut value, buffer) })
+            .ok()?;
+        Some(value)
     }
 }
