@@ -364,6 +364,34 @@ mod tests {
     }
 
     #[test]
+    fn thresholds_are_strict_and_indices_count_the_pairs_already_unstable() {
+        use crate::equilibria::DEFAULT_TOLERANCE;
+        use crate::tolerance::REAL_EIGENVALUE;
+        let mut at = probe(
+            // An imaginary part of exactly REAL_EIGENVALUE is real.
+            vec![
+                Complex::new(0.3, REAL_EIGENVALUE),
+                Complex::new(0.3, -REAL_EIGENVALUE),
+            ],
+            vec![],
+        );
+        at.unstable_reduced = 2;
+        at.unstable_integrity = 3;
+        assert_eq!(at.unstable(), 5);
+        assert_eq!(Test::RealSystemOrbit(1).value(&at), 0.3);
+        assert!(Test::Hopf(0).value(&at).is_nan());
+        assert_eq!(Test::Hopf(0).kind(&at), None);
+        // A real part of exactly the tolerance is stable: crossing from there to 0.5 is an event.
+        let a = probe(spectrum(&[(DEFAULT_TOLERANCE, 2.0)], &[]), vec![]);
+        let b = probe(spectrum(&[(0.5, 2.0)], &[]), vec![]);
+        assert_eq!(events(&a, &b, false), vec![Test::Hopf(0)]);
+        // A second pair crossing while the first is unstable is pair 1.
+        let a = probe(spectrum(&[(0.2, 1.0), (-0.5, 3.0)], &[]), vec![]);
+        let b = probe(spectrum(&[(0.2, 1.0), (0.5, 3.0)], &[]), vec![]);
+        assert_eq!(events(&a, &b, false), vec![Test::Hopf(1)]);
+    }
+
+    #[test]
     fn events_name_each_crossing_once() {
         let a = probe(
             spectrum(&[(-0.5, 3.0)], &[-1.0]),
