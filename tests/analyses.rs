@@ -244,3 +244,59 @@ fn the_singularity_example_reproduces_appendix_b_and_bad_keys_are_located() {
         "{message}"
     );
 }
+
+/// The anti-phase state of two oscillators, W_2 = -W_1 with |W_1|^2 = 1 - alpha, scanned from
+/// one explicit guess made for alpha = 0.9. Along a row the guess is accepted only near that
+/// alpha (farther it is a jump of more than a quarter of the state); every other row is
+/// reached from its neighbour row, and every point found is the closed form.
+#[test]
+fn an_explicit_scan_reaches_rows_its_guess_cannot_from_the_neighbouring_row() {
+    let dir = scratch("scan-neighbour-rows");
+    let file = dir.join("run.toml");
+    let r = 0.1f64.sqrt();
+    std::fs::write(
+        &file,
+        format!(
+            "[model]\nplugin = \"stuart-landau\"\nunits = 2\nparameters = {{ c2 = 0.5 }}\n\
+             [[analysis]]\nkind = \"scan\"\nname = \"anti\"\n\
+             start = {{ partition = [1, 1], guess = [[{r}, 0.0], [{m}, 0.0]], frequency = -0.45 }}\n\
+             x = {{ parameter = \"beta\", range = [-0.5, 0.5], points = 3 }}\n\
+             y = {{ parameter = \"alpha\", range = [-1.5, 0.9], points = 25 }}\n",
+            m = -r
+        ),
+    )
+    .unwrap();
+    let output = run_cli(&file, &dir);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let grid = std::fs::read_to_string(dir.join("anti/grid.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = grid
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 75);
+    for row in &rows {
+        let (alpha, exists) = (row[1], row[2]);
+        assert_eq!(
+            exists, 1.0,
+            "no state at alpha = {alpha}, beta = {}",
+            row[0]
+        );
+        let (w1, w2) = ((row[7], row[8]), (row[9], row[10]));
+        let amplitude = w1.0.hypot(w1.1);
+        assert!(
+            (amplitude * amplitude - (1.0 - alpha)).abs() < 1e-8,
+            "alpha = {alpha}: |W_1|^2 = {}",
+            amplitude * amplitude
+        );
+        assert!((w1.0 + w2.0).abs() < 1e-8 && (w1.1 + w2.1).abs() < 1e-8);
+    }
+}

@@ -17,7 +17,7 @@ use super::record::{RecordBuilder, RunStatus};
 use super::start::cluster_guess;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{AxisSection, Config, ScanSection};
-use crate::equilibria::{ClusterState, GridPointSolver, Newton, StartGuess};
+use crate::equilibria::{Absence, ClusterState, GridPoint, GridPointSolver, Newton, StartGuess};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv;
 use crate::output::csv::RowWriter;
@@ -212,26 +212,39 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     for _ in 0..4 + clusters * d {
         absent_row.empty();
     }
-    // One grid row: swept along x carrying the solution, each point formatted as its table row
-    // as soon as it is solved (the states are not kept: a 400 x 400 grid's would take tens of
-    // megabytes). Returns the row's text, its unstable counts (None where the state does not
-    // exist or its stability failed) and the number of points whose stability failed.
-    let solve_row = |j: usize, y: f64| -> (Vec<u8>, Vec<Option<usize>>, usize) {
+    // One grid row: swept along x carrying the solution from point to point. Returns the
+    // row's points with their states (the writer below keeps them as long as it needs them).
+    let solve_row = |j: usize, y: f64| -> Vec<Result<GridPoint, Absence>> {
         let mut rng = Random::seeded(seed ^ (j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut p = base.clone();
         p[plan.y_index] = y;
-        let y_text = text(y);
         let mut carried: Option<ClusterState> = None;
         let mut field = None;
+        let mut points = Vec::with_capacity(xs.len());
+        for &x in xs.iter() {
+            p[plan.x_index] = x;
+            let point = solver.solve(&p, carried.as_ref(), &mut rng, &mut field);
+            if let Ok(point) = &point {
+                carried = Some(point.state.clone());
+            }
+            points.push(point);
+        }
+        let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress.update(finished as f64, || format!("row {finished}/{}", ys.len()));
+        points
+    };
+    // A row as table text, with its unstable counts (None where the state does not exist or
+    // its stability failed) and the number of points whose stability failed.
+    let format_row = |j: usize, points: &[Result<GridPoint, Absence>]| {
+        let y_text = text(ys[j]);
         // About 150 bytes per point where the state exists and 30 where it does not.
         let mut out = Vec::with_capacity(xs.len() * 160);
         let mut counts = Vec::with_capacity(xs.len());
         let mut failed = 0;
-        for (i, &x) in xs.iter().enumerate() {
-            p[plan.x_index] = x;
+        for (i, point) in points.iter().enumerate() {
             let mut row = RowWriter::new(&mut out);
             row.formatted(&x_text[i]).formatted(&y_text);
-            match solver.solve(&p, carried.as_ref(), &mut rng, &mut field) {
+            match point {
                 Ok(point) => {
                     row.integer(1);
                     match point.unstable {
@@ -256,7 +269,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     for &v in point.state.clusters.iter().take(clusters * d) {
                         row.number(v);
                     }
-                    carried = Some(point.state);
                 }
                 Err(_) => {
                     row.formatted(&absent);
@@ -265,9 +277,34 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             }
             row.finish();
         }
-        let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
-        progress.update(finished as f64, || format!("row {finished}/{}", ys.len()));
         (out, counts, failed)
+    };
+    // Across rows: a point an explicit start did not reach along its row is solved again from
+    // the state at the same x in the neighbouring row, once downwards through the grid and
+    // once upwards, so a state found in one row reaches every row connected to it. (A named
+    // state exists only where the model has a guess: nothing to fill.)
+    let fill = section.start.state.is_none();
+    let filler = GridPointSolver {
+        multistart: 0,
+        start: solver.start.clone(),
+        ..solver
+    };
+    let fill_from = |j: usize,
+                     row: &mut [Result<GridPoint, Absence>],
+                     neighbour: &[Result<GridPoint, Absence>]| {
+        // Random guesses are off (multistart 0): the generator is never drawn from.
+        let mut rng = Random::seeded(seed);
+        let mut field = None;
+        let mut p = base.clone();
+        p[plan.y_index] = ys[j];
+        for (i, (point, beside)) in row.iter_mut().zip(neighbour).enumerate() {
+            if let (Err(_), Ok(beside)) = (&*point, beside) {
+                p[plan.x_index] = xs[i];
+                if let Ok(found) = filler.solve(&p, Some(&beside.state), &mut rng, &mut field) {
+                    *point = Ok(found);
+                }
+            }
+        }
     };
     let mut counts: Vec<Option<usize>> = vec![None; xs.len() * ys.len()];
     let mut rows_completed = 0;
@@ -304,15 +341,38 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 });
             });
             let mut waiting = std::collections::BTreeMap::new();
+            let mut emit = |j: usize, points: &[Result<GridPoint, Absence>]| {
+                let (text, row_counts, failed) = format_row(j, points);
+                stability_failed += failed;
+                counts[j * xs.len()..(j + 1) * xs.len()].copy_from_slice(&row_counts);
+                rows_completed += 1;
+                w.write_all(&text)
+            };
+            // Rows in order; with filling across rows they are kept until every row is in
+            // (the states of a 400 x 400 grid take tens of megabytes), else written at once.
+            let mut kept: Vec<Vec<Result<GridPoint, Absence>>> = Vec::new();
+            let mut next = 0;
             for (j, row) in receiver {
                 waiting.insert(j, row);
-                while let Some((text, row_counts, failed)) = waiting.remove(&rows_completed) {
-                    stability_failed += failed;
-                    w.write_all(&text)?;
-                    let j = rows_completed;
-                    counts[j * xs.len()..(j + 1) * xs.len()].copy_from_slice(&row_counts);
-                    rows_completed += 1;
+                while let Some(points) = waiting.remove(&next) {
+                    if fill {
+                        kept.push(points);
+                    } else {
+                        emit(next, &points)?;
+                    }
+                    next += 1;
                 }
+            }
+            for j in 1..kept.len() {
+                let (before, after) = kept.split_at_mut(j);
+                fill_from(j, &mut after[0], &before[j - 1]);
+            }
+            for j in (1..kept.len()).rev() {
+                let (before, after) = kept.split_at_mut(j);
+                fill_from(j - 1, &mut before[j - 1], &after[0]);
+            }
+            for (j, points) in kept.iter().enumerate() {
+                emit(j, points)?;
             }
             Ok(())
         })
