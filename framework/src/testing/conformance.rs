@@ -125,7 +125,7 @@ pub enum ConformanceFailure {
         /// The state's name.
         name: String,
         /// What failed.
-        source: EquilibriumError,
+        source: Box<EquilibriumError>,
     },
     /// The model could not be evaluated.
     #[error(transparent)]
@@ -275,7 +275,7 @@ impl Conformance {
             let failure = |source: EquilibriumError| ConformanceFailure::NamedState {
                 model: model.info().name.clone(),
                 name: name.clone(),
-                source,
+                source: Box::new(source),
             };
             let guess = match model.named_state(&name, p) {
                 Ok(guess) => guess,
