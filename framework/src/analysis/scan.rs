@@ -17,7 +17,7 @@ use super::record::{RecordBuilder, RunStatus};
 use super::start::cluster_guess;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{AxisSection, Config, ScanSection};
-use crate::equilibria::{Absence, ClusterState, GridPoint, GridPointSolver, Newton, StartGuess};
+use crate::equilibria::{Absence, GridPoint, GridPointSolver, Newton, StartGuess};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv;
 use crate::output::csv::RowWriter;
@@ -218,14 +218,18 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         let mut rng = Random::seeded(seed ^ (j as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut p = base.clone();
         p[plan.y_index] = y;
-        let mut carried: Option<ClusterState> = None;
+        // The carried solution is the last point of the row found so far (no copy of it).
+        let mut carried: Option<usize> = None;
         let mut field = None;
-        let mut points = Vec::with_capacity(xs.len());
+        let mut points: Vec<Result<GridPoint, Absence>> = Vec::with_capacity(xs.len());
         for &x in xs.iter() {
             p[plan.x_index] = x;
-            let point = solver.solve(&p, carried.as_ref(), &mut rng, &mut field);
-            if let Ok(point) = &point {
-                carried = Some(point.state.clone());
+            let from = carried
+                .and_then(|i| points[i].as_ref().ok())
+                .map(|c| &c.state);
+            let point = solver.solve(&p, from, &mut rng, &mut field);
+            if point.is_ok() {
+                carried = Some(points.len());
             }
             points.push(point);
         }

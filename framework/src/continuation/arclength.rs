@@ -272,7 +272,7 @@ pub(super) fn along_secant<S, D, F>(
     equations: &S,
     (a, b): (&Node<D>, &Node<D>),
     (theta, ds): (f64, f64),
-    control: &StepControl,
+    (tolerance, chord): (f64, bool),
     data: F,
 ) -> Option<(Vec<f64>, D)>
 where
@@ -287,13 +287,7 @@ where
         return Some((b.z.clone(), b.data.clone()));
     }
     let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-    let (z, _) = correct(
-        equations,
-        &predicted,
-        &a.t,
-        control.tolerance,
-        control.chord,
-    )?;
+    let (z, _) = correct(equations, &predicted, &a.t, tolerance, chord)?;
     let data = data(&z)?;
     Some((z, data))
 }

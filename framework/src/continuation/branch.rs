@@ -203,10 +203,16 @@ fn locate(
 ) {
     let mut located = Vec::new();
     let evaluate = |theta: f64| {
-        along_secant(problem, (a, b), (theta, ds), control, |z| {
-            let (t, det) = super::arclength::tangent(problem, z, &a.t).ok()?;
-            probe(problem, z, &t, det).ok()
-        })
+        along_secant(
+            problem,
+            (a, b),
+            (theta, ds),
+            (control.tolerance, control.chord),
+            |z| {
+                let (t, det) = super::arclength::tangent(problem, z, &a.t).ok()?;
+                probe(problem, z, &t, det).ok()
+            },
+        )
     };
     for test in events(&a.data, &b.data, false) {
         let Some((theta, z, probe)) =

@@ -543,10 +543,9 @@ fn meetings_between(
     let (Some((probe_a, degeneracy_a)), Some((probe_b, degeneracy_b))) = (&a.data, &b.data) else {
         return false;
     };
-    let control = step_control(ds);
     // Both ends have probes: along the secant, a point without one is a failed evaluation.
     let evaluate = |theta: f64| {
-        along_secant(system, (a, b), (theta, ds), &control, |z| {
+        along_secant(system, (a, b), (theta, ds), (CURVE_TOLERANCE, false), |z| {
             system.probe(z).map(Some)
         })
         .and_then(|(z, probe)| probe.map(|probe| (z, probe)))
