@@ -25,12 +25,13 @@
 //! ```
 
 pub use clusterfold_framework as framework;
+pub use clusterfold_ginzburg_landau as ginzburg_landau;
 pub use clusterfold_stuart_landau as stuart_landau;
 
 /// The names most programs need.
 pub mod prelude {
     pub use clusterfold_framework::integrate::{
-        solve, AdamsBashforthMoulton, DormandPrince, Integrator, Observer, Rk4, Rosenbrock,
+        solve, AdamsBashforthMoulton, DormandPrince, Etdrk4, Integrator, Observer, Rk4, Rosenbrock,
         Sampling, Solution, Trajectory,
     };
     pub use clusterfold_framework::model::{
@@ -47,5 +48,6 @@ pub const DEFAULT_CONFIG: &str = include_str!("../examples/quickstart.toml");
 pub fn builtin_registry() -> clusterfold_framework::plugin::Registry {
     let mut registry = clusterfold_framework::plugin::Registry::new();
     registry.register(clusterfold_stuart_landau::factory());
+    registry.register(clusterfold_ginzburg_landau::factory());
     registry
 }

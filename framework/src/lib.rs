@@ -7,8 +7,10 @@
 //! - [`symmetry`]: the groups a model declares and their action on states;
 //! - [`integrate`]: integrators behind one trait and one solve loop;
 //! - [`linalg`]: the one interface to linear algebra, dense and matrix-free (Krylov);
+//! - [`spectral`]: periodic grids and their FFTs for pseudo-spectral fields;
 //! - [`equilibria`], [`exponents`], [`continuation`]: (relative) equilibria, their stability,
 //!   and their branches;
+//! - [`clusters`]: cluster detection in simulated states, domain walls of fields;
 //! - [`testing`]: models with exact answers shared by tests and benchmarks;
 //! - [`config`]: the TOML schema and its validation;
 //! - [`analysis`]: the runner turning each `[[analysis]]` into calls of the modules above;
@@ -20,6 +22,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod clusters;
 pub mod config;
 pub mod continuation;
 pub mod equilibria;
@@ -31,6 +34,7 @@ pub mod output;
 pub mod plugin;
 pub mod random;
 pub mod reduce;
+pub mod spectral;
 pub mod symmetry;
 pub mod testing;
 pub mod tolerance;

@@ -13,8 +13,8 @@ use super::record::{RecordBuilder, RunStatus};
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{InitialKind, Method, SimulateSection};
 use crate::integrate::{
-    solve, AdamsBashforthMoulton, DormandPrince, Integrator, Observer, Rk4, Rosenbrock, Sampling,
-    Status, Trajectory,
+    solve, AdamsBashforthMoulton, DormandPrince, Etdrk4, Integrator, Observer, Rk4, Rosenbrock,
+    Sampling, Status, Trajectory,
 };
 use crate::output::csv::Cell;
 use crate::output::{csv, npy, plot};
@@ -26,6 +26,7 @@ pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
         Method::Rk4 => Box::new(Rk4::new(dt)),
         Method::AdamsBashforthMoulton => Box::new(AdamsBashforthMoulton::new(dt)),
         Method::Rosenbrock => Box::new(Rosenbrock::new(dt)),
+        Method::Etdrk4 => Box::new(Etdrk4::new(dt)),
         Method::DormandPrince => Box::new(DormandPrince::new(
             section.rtol.unwrap_or(1e-8),
             section.atol.unwrap_or(1e-10),

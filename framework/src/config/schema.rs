@@ -47,6 +47,8 @@ pub enum Method {
     AdamsBashforthMoulton,
     /// Rosenbrock ROS2 for stiff problems, fixed step `dt`.
     Rosenbrock,
+    /// Exponential time differencing RK4 for semilinear (pseudo-spectral) fields, fixed `dt`.
+    Etdrk4,
 }
 
 /// Kinds of initial state.

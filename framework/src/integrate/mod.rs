@@ -1,7 +1,7 @@
 //! Time integration: one [`Integrator`] trait, one [`solve`] loop, observers.
 //!
 //! An integrator is a value holding its options ([`Rk4`], [`DormandPrince`],
-//! [`AdamsBashforthMoulton`], [`Rosenbrock`]). It creates a [`Stepper`], which owns every
+//! [`AdamsBashforthMoulton`], [`Rosenbrock`], and [`Etdrk4`] for semilinear fields). It creates a [`Stepper`], which owns every
 //! buffer it needs, so stepping never allocates. [`solve`] drives a stepper from t_start to
 //! t_end, hands samples to an [`Observer`] (at given times, through each method's dense
 //! output, or every k steps), and stops with an error naming the time and component when the
@@ -9,6 +9,7 @@
 
 mod adams;
 mod dormand_prince;
+mod etdrk4;
 mod hermite;
 mod rk4;
 mod rosenbrock;
@@ -16,6 +17,7 @@ mod solve;
 
 pub use adams::AdamsBashforthMoulton;
 pub use dormand_prince::DormandPrince;
+pub use etdrk4::{Coefficients as Etdrk4Coefficients, Etdrk4, CONTOUR_POINTS};
 pub use rk4::Rk4;
 pub use rosenbrock::Rosenbrock;
 pub use solve::{solve, Observer, Sampling, Solution, Status, Trajectory};
@@ -147,6 +149,14 @@ pub enum IntegrationError {
         /// Its value.
         value: f64,
         /// Why it is invalid.
+        reason: &'static str,
+    },
+    /// The method does not apply to this field.
+    #[error("{method} cannot integrate this field: {reason}")]
+    Unsupported {
+        /// The method's name.
+        method: &'static str,
+        /// Why not.
         reason: &'static str,
     },
     /// The initial state has the wrong length.

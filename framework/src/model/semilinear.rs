@@ -1,16 +1,34 @@
-//! Semilinear fields x' = L x + N(x) with a diagonal linear part.
+//! Semilinear fields x' = L x + N(x) with L diagonal in a spectral basis.
+
+use nalgebra::Complex;
 
 use super::FieldError;
 
-/// A field split as x' = L x + N(x; p) where L is diagonal in the state's coordinates.
+/// A field split as x' = F^-1 (Lambda (F x)) + N(x; p), where F is a linear change of basis
+/// to m complex spectral coefficients (a Fourier transform) and Lambda is diagonal.
 ///
-/// Spectral discretisations of PDEs (such as the Ginzburg-Landau equation in Fourier space)
-/// have this form; exponential integrators (ETDRK4) treat L exactly. L acts on the complex
-/// coordinates of the layout: entry j multiplies the j-th complex number of the state.
+/// Spectral discretisations of PDEs have this form: for the Ginzburg-Landau equation F is the
+/// FFT of the grid values W_j = x_{2j} + i x_{2j+1}, Lambda_k = 1 - d |k|^2 - kappa [k != 0]
+/// (diffusion and the global coupling are both diagonal in Fourier space) and N is the local
+/// cubic term. Exponential integrators ([`Etdrk4`](crate::integrate::Etdrk4)) treat Lambda
+/// exactly and work on the coefficients, going back to grid values only to evaluate N.
+///
+/// The split must add up to the field: `eval(x) = from_spectral(Lambda to_spectral(x)) +
+/// nonlinear(x)`; the conformance harness checks it.
 pub trait SemilinearField: Send + Sync {
-    /// Writes the diagonal of L, one complex entry (re, im) per complex coordinate.
-    fn linear_diagonal(&self, p: &[f64], diagonal: &mut [(f64, f64)]);
+    /// m, the number of complex spectral coefficients (the state has 2 m real components).
+    fn spectral_size(&self) -> usize;
 
-    /// Writes N(x; p) into `out`.
+    /// Writes the diagonal Lambda(p), one complex entry per spectral coefficient.
+    fn linear_diagonal(&self, p: &[f64], diagonal: &mut [Complex<f64>]);
+
+    /// Writes the coefficients F x of the state `x` (length 2 m) into `spectrum` (length m).
+    fn to_spectral(&self, x: &[f64], spectrum: &mut [Complex<f64>]);
+
+    /// Writes the state F^-1 c of the coefficients c into `x`; `spectrum` holds c on entry
+    /// and may be overwritten.
+    fn from_spectral(&self, spectrum: &mut [Complex<f64>], x: &mut [f64]);
+
+    /// Writes N(x; p) into `out` (both of length 2 m).
     fn nonlinear(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError>;
 }

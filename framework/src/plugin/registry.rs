@@ -27,6 +27,67 @@ impl ModelSpec {
         }
     }
 
+    /// The integer option `key`, `default` when absent, refused below `minimum` or above
+    /// `maximum`.
+    pub fn integer_option(
+        &self,
+        key: &str,
+        default: usize,
+        minimum: usize,
+        maximum: usize,
+    ) -> Result<usize, ModelError> {
+        let invalid = |message: String| ModelError::InvalidOption {
+            key: format!("options.{key}"),
+            message,
+        };
+        let value = match self.options.get(key) {
+            None => return Ok(default),
+            Some(toml::Value::Integer(v)) => *v,
+            Some(other) => return Err(invalid(format!("expected an integer, got {other}"))),
+        };
+        usize::try_from(value)
+            .ok()
+            .filter(|v| (minimum..=maximum).contains(v))
+            .ok_or_else(|| invalid(format!("must be from {minimum} to {maximum}, got {value}")))
+    }
+
+    /// The real option `key` (an integer is accepted as a real), `default` when absent,
+    /// refused unless finite and positive.
+    pub fn positive_option(&self, key: &str, default: f64) -> Result<f64, ModelError> {
+        let invalid = |message: String| ModelError::InvalidOption {
+            key: format!("options.{key}"),
+            message,
+        };
+        let value = match self.options.get(key) {
+            None => return Ok(default),
+            Some(toml::Value::Float(v)) => *v,
+            Some(toml::Value::Integer(v)) => *v as f64,
+            Some(other) => return Err(invalid(format!("expected a number, got {other}"))),
+        };
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(invalid(format!("must be positive and finite, got {value}")))
+        }
+    }
+
+    /// The string option `key`, one of `allowed` (the first is the default).
+    pub fn choice_option<'a>(&self, key: &str, allowed: &[&'a str]) -> Result<&'a str, ModelError> {
+        let invalid = |message: String| ModelError::InvalidOption {
+            key: format!("options.{key}"),
+            message,
+        };
+        match self.options.get(key) {
+            None => Ok(allowed[0]),
+            Some(toml::Value::String(v)) => allowed
+                .iter()
+                .find(|a| **a == v.as_str())
+                .copied()
+                .ok_or_else(|| invalid(format!("`{v}` is not one of: {}", allowed.join(", ")))),
+            Some(other) => Err(invalid(format!("expected a string, got {other}"))),
+        }
+    }
+
     /// Fails on any option key the model does not take.
     pub fn reject_options_except(&self, known: &[&str]) -> Result<(), ModelError> {
         match self.options.keys().find(|k| !known.contains(&k.as_str())) {

@@ -45,13 +45,18 @@ pub struct ClusterField<'a> {
 impl<'a> ClusterField<'a> {
     /// The reduction of `model` to the cluster states of `partition`.
     pub fn new(model: &'a dyn Model, partition: Partition) -> Result<Self, ReductionError> {
-        if !model.symmetry().permutes_units() {
+        let layout = model.layout();
+        let partition = Partition::of(layout.units, partition.sizes())?;
+        // Every partition's subspace is invariant under S_N; under a group transitive on the
+        // units (a lattice's translations) the synchronized one is, as the fixed space of
+        // the whole group.
+        let symmetry = model.symmetry();
+        let synchronized = partition.clusters() == 1 && symmetry.is_transitive_on_units();
+        if !(symmetry.permutes_units() || synchronized) {
             return Err(ReductionError::NotPermutationSymmetric {
                 model: model.info().name.clone(),
             });
         }
-        let layout = model.layout();
-        let partition = Partition::of(layout.units, partition.sizes())?;
         let path = if model.mean_field().is_some() {
             Path::Weighted
         } else {

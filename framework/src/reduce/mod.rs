@@ -17,7 +17,7 @@ pub use polar::PolarField;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReductionError {
     /// The model does not declare S_N permuting its units.
-    #[error("model `{model}` does not declare the symmetric group S_N; cluster subspaces are not invariant")]
+    #[error("model `{model}` does not declare the symmetric group S_N; its cluster subspaces are not invariant (only the synchronized one is, when its group is transitive on the units)")]
     NotPermutationSymmetric {
         /// The model's name.
         model: String,

@@ -111,6 +111,17 @@ impl SymmetryGroup {
         self.factors.contains(&GroupFactor::SymmetricGroup)
     }
 
+    /// True when the group moves every unit to every other: S_N, or a lattice's translations.
+    /// The synchronized subspace (all units equal) is then the fixed space of the whole group.
+    pub fn is_transitive_on_units(&self) -> bool {
+        self.factors.iter().any(|f| {
+            matches!(
+                f,
+                GroupFactor::SymmetricGroup | GroupFactor::LatticeTranslations(_)
+            )
+        })
+    }
+
     /// True when the phase rotation S^1 is a factor.
     pub fn has_phase_rotation(&self) -> bool {
         self.factors.contains(&GroupFactor::PhaseRotation)

@@ -62,6 +62,9 @@ pub struct ConformanceReport {
     /// with every unit its own cluster of weight 1/N and the full field, and between the
     /// weighted Jacobian and the full one (within the dense limit).
     pub mean_field: Option<(f64, Option<f64>)>,
+    /// For a semilinear field, the worst relative difference between f(x) and its split
+    /// F^-1 Lambda F x + N(x), and of the round trip F^-1 F x against x.
+    pub semilinear: Option<f64>,
     /// The named states that exist at the parameters and solved from the model's guess.
     pub named_states_solved: Vec<String>,
 }
@@ -87,6 +90,18 @@ pub enum ConformanceFailure {
         /// `"J(x)v"` or `"the Jacobian"`.
         derivative: &'static str,
         /// The worst relative error.
+        error: f64,
+        /// The tolerance.
+        tolerance: f64,
+    },
+    /// The semilinear split does not add up to the field.
+    #[error("model `{model}`: {what} differs by {error:e} (tolerance {tolerance:e})")]
+    Semilinear {
+        /// The model's name.
+        model: String,
+        /// Which identity failed.
+        what: &'static str,
+        /// The worst relative difference.
         error: f64,
         /// The tolerance.
         tolerance: f64,
@@ -194,12 +209,14 @@ impl Conformance {
             None
         };
         let mean_field = self.check_mean_field(model, p, &mut rng)?;
+        let semilinear = self.check_semilinear(model, p, &mut rng)?;
         let named_states_solved = Self::check_named_states(model, p)?;
         Ok(ConformanceReport {
             equivariance,
             jacobian_vector_product,
             jacobian,
             mean_field,
+            semilinear,
             named_states_solved,
         })
     }
@@ -266,6 +283,69 @@ impl Conformance {
             });
         }
         Ok(Some((field_error, jacobian_error)))
+    }
+
+    /// A semilinear field's split adds up to the field, f(x) = F^-1 Lambda F x + N(x), and its
+    /// transforms invert each other.
+    fn check_semilinear(
+        &self,
+        model: &dyn Model,
+        p: &[f64],
+        rng: &mut Random,
+    ) -> Result<Option<f64>, ConformanceFailure> {
+        let Some(split) = model.semilinear() else {
+            return Ok(None);
+        };
+        let n = model.dimension();
+        let m = split.spectral_size();
+        if 2 * m != n {
+            return Err(ConformanceFailure::Semilinear {
+                model: model.info().name.clone(),
+                what: "twice the spectral size and the dimension",
+                error: (2 * m) as f64 - n as f64,
+                tolerance: 0.0,
+            });
+        }
+        let zero = nalgebra::Complex::new(0.0, 0.0);
+        let (mut lambda, mut spectrum) = (vec![zero; m], vec![zero; m]);
+        split.linear_diagonal(p, &mut lambda);
+        let (mut full, mut linear, mut nonlinear) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut split_error, mut round_trip): (f64, f64) = (0.0, 0.0);
+        for _ in 0..self.samples {
+            let x = self.random_state(n, rng);
+            model.eval(&x, p, &mut full)?;
+            split.to_spectral(&x, &mut spectrum);
+            split.from_spectral(&mut spectrum.clone(), &mut linear);
+            round_trip = round_trip.max(max_difference(&linear, &x) / max_norm(&x).max(1.0));
+            for (c, l) in spectrum.iter_mut().zip(&lambda) {
+                *c *= l;
+            }
+            split.from_spectral(&mut spectrum, &mut linear);
+            split.nonlinear(&x, p, &mut nonlinear)?;
+            for (l, q) in linear.iter_mut().zip(&nonlinear) {
+                *l += q;
+            }
+            let error = max_difference(&linear, &full) / max_norm(&full).max(1.0);
+            split_error = if error.is_nan() {
+                f64::NAN
+            } else {
+                split_error.max(error)
+            };
+        }
+        for (what, error) in [
+            ("the split F^-1 Lambda F x + N(x) from f(x)", split_error),
+            ("the round trip F^-1 F x from x", round_trip),
+        ] {
+            if error.is_nan() || error > self.equivariance_tolerance {
+                return Err(ConformanceFailure::Semilinear {
+                    model: model.info().name.clone(),
+                    what,
+                    error,
+                    tolerance: self.equivariance_tolerance,
+                });
+            }
+        }
+        Ok(Some(split_error.max(round_trip)))
     }
 
     /// Every named state that exists at `p` solves by Newton from the model's guess.

@@ -1,0 +1,329 @@
+//! The periodic grid of a pseudo-spectral discretisation and its Fourier transforms.
+
+use std::f64::consts::TAU;
+use std::sync::Arc;
+
+use nalgebra::Complex;
+use rayon::prelude::*;
+use rustfft::{Fft, FftPlanner};
+
+use super::pool::{Buffer, BufferPool};
+
+/// Grids of at least this many points transform their rows and columns in parallel.
+const PARALLEL_FROM: usize = 128 * 128;
+
+/// A grid that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GridError {
+    /// Only one- and two-dimensional domains are supported.
+    #[error("the domain must have dimension 1 or 2, got {0}")]
+    Dimension(usize),
+    /// Fewer than two points on an axis.
+    #[error("a periodic grid needs at least 2 points per axis, got {0}")]
+    Points(usize),
+    /// The domain length is not positive and finite.
+    #[error("the domain length must be positive and finite, got {0}")]
+    Length(f64),
+    /// More points than the address space holds.
+    #[error("{points}^{dimension} grid points do not fit in memory")]
+    TooLarge {
+        /// Points per axis.
+        points: usize,
+        /// Spatial dimension.
+        dimension: usize,
+    },
+}
+
+/// The uniform grid on the periodic domain [0, L)^D (D = 1 or 2, n points per axis), with
+/// FFT plans made once.
+///
+/// Points are stored row-major, x fastest: point (i_x, i_y) has index i_y n + i_x and
+/// coordinates (i_x L / n, i_y L / n). The spectral index of a transformed array is laid out
+/// the same way; the wavenumber of index j on an axis is k_j = 2 pi m / L with m = j for
+/// j < n/2 and m = j - n otherwise. [`forward`](Self::forward) is the unnormalised DFT,
+/// [`inverse`](Self::inverse) its exact inverse (it divides by n^D).
+#[derive(Clone)]
+pub struct PeriodicGrid {
+    points: usize,
+    dimension: usize,
+    length: f64,
+    forward: Arc<dyn Fft<f64>>,
+    inverse: Arc<dyn Fft<f64>>,
+    squared_wavenumbers: Vec<f64>,
+    scratch: BufferPool,
+    fields: BufferPool,
+}
+
+impl std::fmt::Debug for PeriodicGrid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PeriodicGrid")
+            .field("points", &self.points)
+            .field("dimension", &self.dimension)
+            .field("length", &self.length)
+            .finish()
+    }
+}
+
+impl PeriodicGrid {
+    /// The grid of `points` per axis on [0, `length`)^`dimension`.
+    pub fn new(dimension: usize, points: usize, length: f64) -> Result<Self, GridError> {
+        if !(1..=2).contains(&dimension) {
+            return Err(GridError::Dimension(dimension));
+        }
+        if points < 2 {
+            return Err(GridError::Points(points));
+        }
+        if !(length.is_finite() && length > 0.0) {
+            return Err(GridError::Length(length));
+        }
+        let total = points
+            .checked_pow(dimension as u32)
+            .filter(|&n| n.checked_mul(32).is_some())
+            .ok_or(GridError::TooLarge { points, dimension })?;
+        let mut planner = FftPlanner::new();
+        let forward = planner.plan_fft_forward(points);
+        let inverse = planner.plan_fft_inverse(points);
+        let scratch_len = forward
+            .get_inplace_scratch_len()
+            .max(inverse.get_inplace_scratch_len());
+        let axis: Vec<f64> = (0..points)
+            .map(|j| {
+                let k = Self::axis_wavenumber(points, length, j);
+                k * k
+            })
+            .collect();
+        let squared_wavenumbers = match dimension {
+            1 => axis,
+            _ => (0..total)
+                .map(|index| axis[index % points] + axis[index / points])
+                .collect(),
+        };
+        Ok(Self {
+            points,
+            dimension,
+            length,
+            forward,
+            inverse,
+            squared_wavenumbers,
+            scratch: BufferPool::new(scratch_len),
+            fields: BufferPool::new(total),
+        })
+    }
+
+    fn axis_wavenumber(points: usize, length: f64, j: usize) -> f64 {
+        let m = if 2 * j < points {
+            j as f64
+        } else {
+            j as f64 - points as f64
+        };
+        TAU * m / length
+    }
+
+    /// Points per axis, n.
+    pub fn points_per_axis(&self) -> usize {
+        self.points
+    }
+
+    /// Spatial dimension D.
+    pub fn dimension(&self) -> usize {
+        self.dimension
+    }
+
+    /// Domain length L (per axis).
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// Grid spacing L / n.
+    pub fn spacing(&self) -> f64 {
+        self.length / self.points as f64
+    }
+
+    /// Number of grid points, n^D.
+    pub fn len(&self) -> usize {
+        self.squared_wavenumbers.len()
+    }
+
+    /// Never true: a grid has at least two points.
+    pub fn is_empty(&self) -> bool {
+        self.squared_wavenumbers.is_empty()
+    }
+
+    /// The shape, n per axis.
+    pub fn shape(&self) -> Vec<usize> {
+        vec![self.points; self.dimension]
+    }
+
+    /// |k|^2 for every spectral index: the Laplacian is -|k|^2 on each Fourier mode.
+    pub fn squared_wavenumbers(&self) -> &[f64] {
+        &self.squared_wavenumbers
+    }
+
+    /// The wavenumber k_j = 2 pi m / L of spectral index `j` on one axis.
+    pub fn wavenumber(&self, j: usize) -> f64 {
+        Self::axis_wavenumber(self.points, self.length, j)
+    }
+
+    /// The coordinates of grid point `index` ((x, 0) in 1D).
+    pub fn coordinates(&self, index: usize) -> (f64, f64) {
+        let h = self.spacing();
+        let (ix, iy) = (index % self.points, index / self.points);
+        match self.dimension {
+            1 => (index as f64 * h, 0.0),
+            _ => (ix as f64 * h, iy as f64 * h),
+        }
+    }
+
+    /// A buffer of one complex value per grid point, lent from the grid's pool: a field's
+    /// evaluation uses it without allocating.
+    pub fn buffer(&self) -> Buffer<'_> {
+        self.fields.take()
+    }
+
+    /// data <- DFT(data), unnormalised: W_hat_k = sum_j W_j e^{-i k x_j}.
+    pub fn forward(&self, data: &mut [Complex<f64>]) {
+        self.transform(&self.forward, data);
+    }
+
+    /// data <- DFT^-1(data), with the factor 1 / n^D: the exact inverse of `forward`.
+    pub fn inverse(&self, data: &mut [Complex<f64>]) {
+        self.transform(&self.inverse, data);
+        let scale = 1.0 / data.len() as f64;
+        if data.len() >= PARALLEL_FROM {
+            data.par_chunks_mut(self.points)
+                .for_each(|row| row.iter_mut().for_each(|z| *z *= scale));
+        } else {
+            data.iter_mut().for_each(|z| *z *= scale);
+        }
+    }
+
+    fn transform(&self, fft: &Arc<dyn Fft<f64>>, data: &mut [Complex<f64>]) {
+        assert_eq!(data.len(), self.len(), "array and grid differ in size");
+        match self.dimension {
+            1 => fft.process_with_scratch(data, &mut self.scratch.take()),
+            _ => {
+                self.transform_rows(fft, data);
+                let mut transposed = self.fields.take();
+                transpose(self.points, data, &mut transposed);
+                self.transform_rows(fft, &mut transposed);
+                transpose(self.points, &transposed, data);
+            }
+        }
+    }
+
+    /// Transforms every row of a 2D array (length n each), in parallel on large grids.
+    fn transform_rows(&self, fft: &Arc<dyn Fft<f64>>, data: &mut [Complex<f64>]) {
+        if data.len() >= PARALLEL_FROM {
+            let rows_per_task = (data.len() / self.points / rayon::current_num_threads()).max(1);
+            data.par_chunks_mut(rows_per_task * self.points)
+                .for_each_init(
+                    || self.scratch.take(),
+                    |scratch, rows| fft.process_with_scratch(rows, scratch),
+                );
+        } else {
+            fft.process_with_scratch(data, &mut self.scratch.take());
+        }
+    }
+}
+
+/// out = transpose(data) for an n x n array, in tiles that stay in cache.
+fn transpose(n: usize, data: &[Complex<f64>], out: &mut [Complex<f64>]) {
+    const TILE: usize = 32;
+    let tile_rows = |(block, rows): (usize, &mut [Complex<f64>])| {
+        let row0 = block * TILE;
+        for col0 in (0..n).step_by(TILE) {
+            for (r, out_row) in rows.chunks_exact_mut(n).enumerate() {
+                let i = row0 + r;
+                for j in col0..(col0 + TILE).min(n) {
+                    out_row[j] = data[j * n + i];
+                }
+            }
+        }
+    };
+    if data.len() >= PARALLEL_FROM {
+        out.par_chunks_mut(TILE * n).enumerate().for_each(tile_rows);
+    } else {
+        out.chunks_mut(TILE * n).enumerate().for_each(tile_rows);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(grid: &PeriodicGrid, f: impl Fn(f64, f64) -> Complex<f64>) -> Vec<Complex<f64>> {
+        (0..grid.len())
+            .map(|i| {
+                let (x, y) = grid.coordinates(i);
+                f(x, y)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_single_mode_transforms_to_one_coefficient_at_its_index() {
+        // e^{i k x} with k = 2 pi 3 / L in x and 2 pi (-2) / L in y.
+        for (dimension, points) in [(1, 16), (2, 8), (2, 256)] {
+            let grid = PeriodicGrid::new(dimension, points, 2.5).unwrap();
+            let (kx, ky) = (TAU * 3.0 / 2.5, TAU * -2.0 / 2.5);
+            let mut data = sample(&grid, |x, y| {
+                Complex::new(0.0, kx * x + if dimension == 2 { ky * y } else { 0.0 }).exp()
+            });
+            grid.forward(&mut data);
+            let peak = if dimension == 1 {
+                3
+            } else {
+                (points - 2) * points + 3
+            };
+            for (j, z) in data.iter().enumerate() {
+                let expected = if j == peak { grid.len() as f64 } else { 0.0 };
+                assert!(
+                    (z - Complex::new(expected, 0.0)).norm() < 1e-9 * grid.len() as f64,
+                    "{dimension}D n = {points}: coefficient {j} = {z}"
+                );
+            }
+            assert!((grid.wavenumber(3) - kx).abs() < 1e-12);
+            assert!((grid.wavenumber(points - 2) - ky).abs() < 1e-12);
+            let k2 = grid.squared_wavenumbers()[peak];
+            let expected = kx * kx + if dimension == 2 { ky * ky } else { 0.0 };
+            assert!(
+                (k2 - expected).abs() < 1e-9,
+                "|k|^2 = {k2}, expected {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn inverse_undoes_forward() {
+        for (dimension, points) in [(1, 12), (2, 6), (2, 130)] {
+            let grid = PeriodicGrid::new(dimension, points, 1.0).unwrap();
+            let original = sample(&grid, |x, y| Complex::new((3.0 * x).sin() + y, x * y - 0.5));
+            let mut data = original.clone();
+            grid.forward(&mut data);
+            grid.inverse(&mut data);
+            for (a, b) in data.iter().zip(&original) {
+                assert!((a - b).norm() < 1e-13, "{dimension}D: {a} != {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_grids_are_refused_by_name() {
+        assert_eq!(
+            PeriodicGrid::new(3, 8, 1.0).unwrap_err(),
+            GridError::Dimension(3)
+        );
+        assert_eq!(
+            PeriodicGrid::new(1, 1, 1.0).unwrap_err(),
+            GridError::Points(1)
+        );
+        assert!(matches!(
+            PeriodicGrid::new(1, 8, -1.0).unwrap_err(),
+            GridError::Length(_)
+        ));
+        assert!(matches!(
+            PeriodicGrid::new(2, usize::MAX / 2, 1.0).unwrap_err(),
+            GridError::TooLarge { .. }
+        ));
+    }
+}
