@@ -7,6 +7,7 @@
 
 pub mod atlas;
 mod branches;
+mod cluster_series;
 pub mod continuation;
 mod initial_state;
 mod interrupt;

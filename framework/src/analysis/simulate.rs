@@ -2,11 +2,16 @@
 //!
 //! Writes `trajectory.npy` (samples x state), `times.npy`, `final_state.csv` (one row per unit),
 //! `record.json` and `trajectory.png` (amplitudes over time, final state in the complex plane).
+//! For a field on a grid the trajectory has the grid's shape, `(samples, [n_y,] n_x, 2)`, and
+//! the run also writes `clusters.csv` (the clusters detected in every sample, with the domain
+//! walls) and `field.png` (space-time maps in 1D, images in 2D); `clusters = { ... }` asks
+//! for `clusters.csv` on an ensemble too.
 
 use std::ops::ControlFlow;
 
 use serde_json::json;
 
+use super::cluster_series;
 use super::initial_state::initial_state;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
@@ -169,10 +174,23 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         analysis: context.name.to_string(),
         source,
     };
+    let domain = model.domain();
+    let field = domain
+        .as_ref()
+        .filter(|d| d.points() == layout.units && layout.unit_dimension == 2);
     if !trajectory.times.is_empty() {
+        // A field's samples as (samples, [n_y,] n_x, 2): the grid's shape, then (re, im).
+        let mut shape = vec![trajectory.times.len() as u64];
+        match field {
+            Some(domain) => {
+                shape.extend(domain.shape.iter().rev().map(|&k| k as u64));
+                shape.push(2);
+            }
+            None => shape.push(n as u64),
+        }
         npy::write(
             &directory.join("trajectory.npy"),
-            &[trajectory.times.len() as u64, n as u64],
+            &shape,
             &trajectory.states,
         )
         .map_err(write)?;
@@ -205,6 +223,19 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     )
     .map_err(write)?;
     record.file("final_state.csv");
+    if !trajectory.times.is_empty() && (field.is_some() || section.clusters.is_some()) {
+        let detection = cluster_series::detection(section.clusters.as_ref(), field.is_some());
+        cluster_series::write(
+            &directory.join("clusters.csv"),
+            &detection,
+            layout,
+            field,
+            &trajectory.times,
+            &trajectory.states,
+        )
+        .map_err(write)?;
+        record.file("clusters.csv");
+    }
     if context.options.plots && trajectory.times.len() >= 2 {
         let title = format!(
             "{} ({} units): {}",
@@ -226,6 +257,17 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         )
         .map_err(write)?;
         record.file("trajectory.png");
+        if let Some(domain) = field {
+            plot::field(
+                &directory.join("field.png"),
+                domain,
+                &trajectory.times,
+                &trajectory.states,
+                &title,
+            )
+            .map_err(write)?;
+            record.file("field.png");
+        }
     }
     record.details(json!({
         "method": integrator.name(),

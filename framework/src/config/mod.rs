@@ -25,8 +25,8 @@ use std::path::{Path, PathBuf};
 
 pub use error::ConfigError;
 pub use schema::{
-    AtlasSection, AxisSection, ContinuationSection, InitialKind, InitialSection, Method,
-    ModelSection, OutputSection, ScanSection, SimulateSection, SingularitySection,
+    AtlasSection, AxisSection, ClustersSection, ContinuationSection, InitialKind, InitialSection,
+    Method, ModelSection, OutputSection, ScanSection, SimulateSection, SingularitySection,
     StabilitySection, StartSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};

@@ -116,6 +116,19 @@ pub struct SimulateSection {
     pub sample_every: Option<usize>,
     /// The initial state.
     pub initial: InitialSection,
+    /// Cluster detection over time (`clusters.csv`); on by default for fields on a grid.
+    pub clusters: Option<ClustersSection>,
+}
+
+/// `clusters = { ... }` of a simulation: how clusters are detected in each sample.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClustersSection {
+    /// The resolution relative to the state's spread (default 0.01).
+    pub tolerance: Option<f64>,
+    /// Clusters with a smaller share of the units merge into the nearest one (default 0.02
+    /// on a field, whose domain walls hold a few points between the plateaus, 0 otherwise).
+    pub min_fraction: Option<f64>,
 }
 
 /// `start = { ... }`: which cluster state an analysis starts from.

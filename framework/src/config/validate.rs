@@ -223,6 +223,18 @@ fn simulate(s: &SimulateSection, path: &str, config: &Config) -> Result<(), Conf
     if s.sample_every == Some(0) {
         return Err(source.invalid(&key("sample_every"), 0, "must be at least 1"));
     }
+    if let Some(clusters) = &s.clusters {
+        positive(config, &key("clusters.tolerance"), clusters.tolerance)?;
+        if let Some(f) = clusters.min_fraction {
+            if !(0.0..1.0).contains(&f) {
+                return Err(source.invalid(
+                    &key("clusters.min_fraction"),
+                    f,
+                    "must be at least 0 and less than 1",
+                ));
+            }
+        }
+    }
     initial(&s.initial, &key("initial"), config)
 }
 

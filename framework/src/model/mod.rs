@@ -7,6 +7,7 @@
 //! integrators) and [`SemilinearField`] (a diagonal linear part: exponential integrators).
 //! A [`System`] is a model at one point in parameter space, the form most callers hold.
 
+mod domain;
 mod ensemble;
 mod finite;
 pub mod finite_difference;
@@ -16,6 +17,7 @@ mod semilinear;
 mod system;
 mod vector_field;
 
+pub use domain::Domain;
 pub use ensemble::MeanField;
 pub use finite::first_non_finite;
 pub use layout::StateLayout;
@@ -77,6 +79,12 @@ pub trait Model: VectorField {
         let _ = (name, p);
         None
     }
+
+    /// The spatial grid whose points are the units, for a discretised field; `None` (the
+    /// default) for an ensemble.
+    fn domain(&self) -> Option<Domain> {
+        None
+    }
 }
 
 /// A cluster state as a model describes it: which units cluster, one unit state per cluster,
@@ -112,6 +120,9 @@ impl<M: Model + ?Sized> Model for Box<M> {
     }
     fn analytic_condition(&self, name: &str, p: &[f64]) -> Option<f64> {
         (**self).analytic_condition(name, p)
+    }
+    fn domain(&self) -> Option<Domain> {
+        (**self).domain()
     }
 }
 

@@ -32,7 +32,7 @@ pub mod analytic;
 
 use clusterfold_framework::linalg::Preconditioner;
 use clusterfold_framework::model::{
-    ClusterGuess, FieldError, Model, ModelError, ModelInfo, ParameterSpec, SemilinearField,
+    ClusterGuess, Domain, FieldError, Model, ModelError, ModelInfo, ParameterSpec, SemilinearField,
     StateLayout, VectorField,
 };
 use clusterfold_framework::nalgebra::Complex;
@@ -342,6 +342,13 @@ impl Model for GinzburgLandau {
 
     fn symmetry(&self) -> &SymmetryGroup {
         &self.symmetry
+    }
+
+    fn domain(&self) -> Option<Domain> {
+        Some(Domain {
+            shape: self.grid.shape(),
+            length: self.grid.length(),
+        })
     }
 
     fn named_states(&self) -> Vec<(String, String)> {

@@ -2,11 +2,13 @@
 
 mod bifurcation;
 pub mod contour;
+mod field;
 mod heatmap;
 mod spectrum;
 mod trajectory;
 
 pub use bifurcation::{bifurcation, DiagramBranch, DiagramMark};
+pub use field::field;
 pub use heatmap::{heatmap, Curve};
 pub use spectrum::spectrum;
 pub use trajectory::trajectory;
