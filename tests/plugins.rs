@@ -237,11 +237,26 @@ fn cli_run_with_a_plugin_path_matches_the_built_in_model_byte_for_byte() {
 /// Runs the config `body` (everything after the model's name) once with the built-in model and
 /// once with the loaded library, and asserts that the given output files are byte-identical.
 fn static_and_dynamic_agree(scratch_name: &str, body: &str, files: &[&str]) -> std::path::PathBuf {
+    models_agree(
+        ("stuart-landau", "clusterfold_stuart_landau_plugin"),
+        scratch_name,
+        body,
+        files,
+    )
+}
+
+/// [`static_and_dynamic_agree`] for any built-in model (name, library crate name).
+fn models_agree(
+    (plugin, library_name): (&str, &str),
+    scratch_name: &str,
+    body: &str,
+    files: &[&str],
+) -> std::path::PathBuf {
     let dir = scratch(scratch_name);
-    let library = library("clusterfold_stuart_landau_plugin");
+    let library = library(library_name);
     std::fs::write(
         dir.join("static.toml"),
-        format!("[model]\nplugin = \"stuart-landau\"\n{body}"),
+        format!("[model]\nplugin = \"{plugin}\"\n{body}"),
     )
     .unwrap();
     std::fs::write(
@@ -274,6 +289,89 @@ fn static_and_dynamic_agree(scratch_name: &str, body: &str, files: &[&str]) -> s
         );
     }
     dir
+}
+
+fn loaded_ginzburg_landau(options: &str) -> Box<dyn Model> {
+    DynamicPlugin::load(&library("clusterfold_ginzburg_landau_plugin"))
+        .unwrap()
+        .create(&ModelSpec {
+            units: None,
+            options: options.parse().unwrap(),
+        })
+        .unwrap()
+}
+
+#[test]
+fn the_loaded_ginzburg_landau_plugin_is_the_static_one_bit_for_bit() {
+    use clusterfold::framework::integrate::Etdrk4;
+    use clusterfold::framework::testing::Conformance;
+    use clusterfold::ginzburg_landau::{from_spec, parameter_specs};
+    for options in ["points = 24", "dimension = 2\npoints = 8\nlength = 2.0"] {
+        let dynamic = loaded_ginzburg_landau(options);
+        let native = from_spec(&ModelSpec {
+            units: None,
+            options: options.parse().unwrap(),
+        })
+        .unwrap();
+        // ABI 4 carries the lattice symmetries, the domain and the semilinear split.
+        assert_eq!(dynamic.symmetry(), native.symmetry());
+        assert_eq!(dynamic.domain(), native.domain());
+        assert_eq!(
+            dynamic.semilinear().map(|s| s.spectral_size()),
+            native.semilinear().map(|s| s.spectral_size())
+        );
+        let p = Parameters::defaults(&parameter_specs())
+            .with("d_re", 0.01)
+            .unwrap()
+            .with("d_im", -0.004)
+            .unwrap();
+        let report = Conformance::default()
+            .check(dynamic.as_ref(), p.values())
+            .unwrap();
+        assert!(report.semilinear.is_some(), "{report:?}");
+        Conformance::default()
+            .check_bit_identical(&native, &dynamic, p.values())
+            .unwrap();
+        // ETDRK4 through the ABI's semilinear calls lands on the same bits.
+        let mut rng = Random::seeded(3);
+        let x0: Vec<f64> = (0..native.dimension())
+            .map(|_| rng.uniform_in(-1.0, 1.0))
+            .collect();
+        let run = |model: &dyn Model| {
+            solve(
+                model,
+                p.values(),
+                &Etdrk4::new(0.05),
+                0.0,
+                5.0,
+                &x0,
+                &Sampling::uniform(0.0, 5.0, 11),
+                &mut Trajectory::default(),
+            )
+            .unwrap()
+            .state
+        };
+        assert_eq!(run(dynamic.as_ref()), run(&native));
+    }
+}
+
+#[test]
+fn a_ginzburg_landau_run_through_the_library_matches_the_built_in_byte_for_byte() {
+    let body = "parameters = { c2 = 2.0, alpha = 1.12, beta = -1.6, d_re = 1e-4 }\n\
+                options = { points = 64 }\n\
+                [[analysis]]\nkind = \"simulate\"\nname = \"run\"\nt_end = 20\nsamples = 41\n\
+                method = \"etdrk4\"\ndt = 0.05\n\
+                initial = { kind = \"random\", seed = 4 }\n";
+    models_agree(
+        ("ginzburg-landau", "clusterfold_ginzburg_landau_plugin"),
+        "plugin-cli-ginzburg-landau",
+        body,
+        &[
+            "run/trajectory.npy",
+            "run/clusters.csv",
+            "run/final_state.csv",
+        ],
+    );
 }
 
 #[test]

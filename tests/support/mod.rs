@@ -16,7 +16,7 @@ fn profile_directory() -> PathBuf {
         .to_path_buf()
 }
 
-/// Builds the Stuart-Landau plugin library and the two deliberately broken
+/// Builds the Stuart-Landau and Ginzburg-Landau plugin libraries and the two deliberately broken
 /// test plugins with the same cargo and profile as the tests, once; returns their directory.
 ///
 /// They go to their own target directory (`target/plugins`): building a crate with another
@@ -32,6 +32,7 @@ pub fn plugin_directory() -> &'static Path {
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .args(["build", "--quiet", "--lib"])
             .args(["-p", "clusterfold-stuart-landau-library"])
+            .args(["-p", "clusterfold-ginzburg-landau-library"])
             .args([
                 "-p",
                 "clusterfold-broken-plugin",

@@ -152,7 +152,8 @@ impl Integrator for Etdrk4 {
         }
         let zero = Complex::new(0.0, 0.0);
         let mut diagonal = vec![zero; m];
-        split.linear_diagonal(p, &mut diagonal);
+        let at_start = |source| IntegrationError::Field { time: t0, source };
+        split.linear_diagonal(p, &mut diagonal).map_err(at_start)?;
         let coefficients = Coefficients::new(&diagonal, self.dt);
         let mut stepper = Etdrk4Stepper {
             dt: self.dt,
@@ -172,7 +173,9 @@ impl Integrator for Etdrk4 {
             interpolant: Mutex::new(vec![zero; m]),
             counters: Counters::default(),
         };
-        split.to_spectral(x0, &mut stepper.v);
+        split
+            .forward_transform(x0, &mut stepper.v)
+            .map_err(at_start)?;
         stepper.nonlinear_at_state(split, t0)?;
         stepper.v_previous.copy_from_slice(&stepper.v);
         stepper.nv_previous.copy_from_slice(&stepper.nv);
@@ -220,13 +223,11 @@ fn nonlinear_hat(
     out: &mut [Complex<f64>],
 ) -> Result<(), IntegrationError> {
     let (spectrum, grid, nonlinear) = buffers;
+    let at = |source| IntegrationError::Field { time: t, source };
     spectrum.copy_from_slice(stage);
-    split.from_spectral(spectrum, grid);
-    split
-        .nonlinear(grid, p, nonlinear)
-        .map_err(|source| IntegrationError::Field { time: t, source })?;
-    split.to_spectral(nonlinear, out);
-    Ok(())
+    split.inverse_transform(spectrum, grid).map_err(at)?;
+    split.nonlinear(grid, p, nonlinear).map_err(at)?;
+    split.forward_transform(nonlinear, out).map_err(at)
 }
 
 struct Etdrk4Stepper {
@@ -261,12 +262,17 @@ impl Etdrk4Stepper {
         t: f64,
     ) -> Result<(), IntegrationError> {
         let s = &mut self.stages;
+        let at = |source| IntegrationError::Field { time: t, source };
         s.spectrum.copy_from_slice(&self.v);
-        split.from_spectral(&mut s.spectrum, &mut self.x);
+        split
+            .inverse_transform(&mut s.spectrum, &mut self.x)
+            .map_err(at)?;
         split
             .nonlinear(&self.x, &self.p, &mut s.nonlinear)
-            .map_err(|source| IntegrationError::Field { time: t, source })?;
-        split.to_spectral(&s.nonlinear, &mut self.nv);
+            .map_err(at)?;
+        split
+            .forward_transform(&s.nonlinear, &mut self.nv)
+            .map_err(at)?;
         self.counters.evaluations += 1;
         Ok(())
     }
@@ -285,7 +291,12 @@ impl Stepper for Etdrk4Stepper {
         })?;
         if p != self.p.as_slice() {
             self.p.copy_from_slice(p);
-            split.linear_diagonal(p, &mut self.diagonal);
+            split
+                .linear_diagonal(p, &mut self.diagonal)
+                .map_err(|source| IntegrationError::Field {
+                    time: self.t,
+                    source,
+                })?;
             self.coefficients = Coefficients::new(&self.diagonal, self.dt);
             // N(v) of the new parameters.
             self.nonlinear_at_state(split, self.t)?;
@@ -392,8 +403,9 @@ impl Stepper for Etdrk4Stepper {
             let derivative1 = self.diagonal[j] * v1 + self.nv[j];
             c[j] = h00 * v0 + h10 * derivative0 + h01 * v1 + h11 * derivative1;
         }
-        split.from_spectral(&mut c, out);
-        Ok(())
+        split
+            .inverse_transform(&mut c, out)
+            .map_err(|source| IntegrationError::Field { time: t, source })
     }
 
     fn counters(&self) -> Counters {

@@ -13,21 +13,29 @@ use super::FieldError;
 /// cubic term. Exponential integrators ([`Etdrk4`](crate::integrate::Etdrk4)) treat Lambda
 /// exactly and work on the coefficients, going back to grid values only to evaluate N.
 ///
-/// The split must add up to the field: `eval(x) = from_spectral(Lambda to_spectral(x)) +
+/// Every call returns `Err` only where the field is evaluated by someone who can fail (a
+/// loaded plugin).
+///
+/// The split must add up to the field: `eval(x) = inverse_transform(Lambda forward_transform(x)) +
 /// nonlinear(x)`; the conformance harness checks it.
 pub trait SemilinearField: Send + Sync {
     /// m, the number of complex spectral coefficients (the state has 2 m real components).
     fn spectral_size(&self) -> usize;
 
     /// Writes the diagonal Lambda(p), one complex entry per spectral coefficient.
-    fn linear_diagonal(&self, p: &[f64], diagonal: &mut [Complex<f64>]);
+    fn linear_diagonal(&self, p: &[f64], diagonal: &mut [Complex<f64>]) -> Result<(), FieldError>;
 
     /// Writes the coefficients F x of the state `x` (length 2 m) into `spectrum` (length m).
-    fn to_spectral(&self, x: &[f64], spectrum: &mut [Complex<f64>]);
+    fn forward_transform(&self, x: &[f64], spectrum: &mut [Complex<f64>])
+        -> Result<(), FieldError>;
 
     /// Writes the state F^-1 c of the coefficients c into `x`; `spectrum` holds c on entry
     /// and may be overwritten.
-    fn from_spectral(&self, spectrum: &mut [Complex<f64>], x: &mut [f64]);
+    fn inverse_transform(
+        &self,
+        spectrum: &mut [Complex<f64>],
+        x: &mut [f64],
+    ) -> Result<(), FieldError>;
 
     /// Writes N(x; p) into `out` (both of length 2 m).
     fn nonlinear(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError>;

@@ -14,8 +14,9 @@
 use std::ffi::{c_char, c_void};
 
 /// Version of this ABI; a plugin's table must carry exactly this number. Version 3 added the
-/// Jacobian-vector product, named states and closed-form conditions.
-pub const ABI_VERSION: u32 = 3;
+/// Jacobian-vector product, named states and closed-form conditions; version 4 lattice
+/// symmetries, the spatial domain and the semilinear split (for ETDRK4).
+pub const ABI_VERSION: u32 = 4;
 
 /// Name of the entry symbol, NUL-terminated.
 pub const ENTRY_SYMBOL: &[u8] = b"clusterfold_plugin_entry\0";
@@ -93,6 +94,25 @@ pub struct ModelDeclaration {
     pub condition_names: *const *const c_char,
     /// A line describing each.
     pub condition_descriptions: *const *const c_char,
+    /// Axes of the periodic lattice the units sit on (0: none, 1: a ring, 2: a torus).
+    pub lattice_axes: usize,
+    /// Its points per axis (the first `lattice_axes` entries; their product is `units`).
+    pub lattice_shape: [usize; 2],
+    /// 1 if the lattice's translations are a symmetry.
+    pub lattice_translations: u8,
+    /// 1 if the lattice's reflections are a symmetry.
+    pub lattice_reflections: u8,
+    /// Axes of the spatial domain whose grid points are the units (0: not a field).
+    pub domain_axes: usize,
+    /// Grid points per axis (the first `domain_axes` entries).
+    pub domain_shape: [usize; 2],
+    /// The domain length L of every axis.
+    pub domain_length: f64,
+    /// 1 if the semilinear calls are available (`linear_diagonal`, `forward_transform`,
+    /// `inverse_transform`, `nonlinear`).
+    pub semilinear: u8,
+    /// The number m of complex spectral coefficients, when `semilinear` is 1 (n = 2 m).
+    pub spectral_size: usize,
 }
 
 /// `create(config, config_len, handle_out, error)`: a model from the `[model]` table, passed as
@@ -178,6 +198,20 @@ pub type NamedStateFn = unsafe extern "C" fn(
 pub type AnalyticConditionFn =
     unsafe extern "C" fn(*const c_void, usize, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
 
+/// `linear_diagonal(handle, p, diagonal, error)`: the diagonal Lambda(p) of the semilinear
+/// split, m complex numbers written as 2 m values (re, im).
+pub type LinearDiagonalFn =
+    unsafe extern "C" fn(*const c_void, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
+/// `forward_transform(handle, x, spectrum, error)`: the m coefficients F x (2 m values) of a state.
+pub type ForwardTransformFn =
+    unsafe extern "C" fn(*const c_void, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
+/// `inverse_transform(handle, spectrum, x, error)`: the state F^-1 c; the plugin may overwrite
+/// `spectrum` (2 m values).
+pub type InverseTransformFn =
+    unsafe extern "C" fn(*const c_void, *mut f64, *mut f64, *mut ErrorBuffer) -> Status;
+/// `nonlinear(handle, x, p, out, error)`: N(x; p) of the semilinear split, n values.
+pub type NonlinearFn = RhsFn;
+
 /// What the entry symbol returns.
 #[repr(C)]
 #[derive(Debug)]
@@ -224,6 +258,14 @@ pub struct PluginTable {
     pub named_state: Option<NamedStateFn>,
     /// Closed-form conditions, if any.
     pub analytic_condition: Option<AnalyticConditionFn>,
+    /// The semilinear split's diagonal, if any.
+    pub linear_diagonal: Option<LinearDiagonalFn>,
+    /// The semilinear split's forward transform, if any.
+    pub forward_transform: Option<ForwardTransformFn>,
+    /// The semilinear split's inverse transform, if any.
+    pub inverse_transform: Option<InverseTransformFn>,
+    /// The semilinear split's nonlinear part, if any.
+    pub nonlinear: Option<NonlinearFn>,
 }
 
 impl ErrorBuffer {

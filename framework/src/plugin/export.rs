@@ -13,8 +13,9 @@ use super::abi::{
 };
 use super::{BuiltinModel, ModelSpec};
 use crate::linalg::DMatrix;
-use crate::model::{MeanField, Model};
+use crate::model::{MeanField, Model, SemilinearField};
 use crate::symmetry::GroupFactor;
+use nalgebra::Complex;
 
 /// A model owned by the plugin, behind the opaque handle the host holds.
 struct Handle {
@@ -123,6 +124,10 @@ pub fn table(factory: &BuiltinModel, create: super::abi::CreateFn) -> ExportedTa
         jacobian_vector_product: Some(jacobian_vector_product),
         named_state: Some(named_state),
         analytic_condition: Some(analytic_condition),
+        linear_diagonal: Some(linear_diagonal),
+        forward_transform: Some(forward_transform),
+        inverse_transform: Some(inverse_transform),
+        nonlinear: Some(nonlinear),
     };
     strings.extend(names);
     strings.extend(descriptions);
@@ -292,6 +297,35 @@ unsafe extern "C" fn declare(
         offsets[..layout.complex_offsets.len()].copy_from_slice(&layout.complex_offsets);
         let factors = model.symmetry().factors();
         let mean_field = model.mean_field();
+        let lattice = factors.iter().find_map(|f| match f {
+            GroupFactor::LatticeTranslations(l) | GroupFactor::LatticeReflections(l) => Some(l),
+            _ => None,
+        });
+        let has = |wanted: fn(&GroupFactor) -> bool| u8::from(factors.iter().any(wanted));
+        let lattice_shape = match lattice.map(|l| l.shape()) {
+            None => [0, 0],
+            Some(&[n]) => [n, 0],
+            Some(&[n, m]) => [n, m],
+            Some(shape) => {
+                return Err(format!(
+                    "a lattice of {} axes; the ABI carries at most 2",
+                    shape.len()
+                ))
+            }
+        };
+        let domain = model.domain();
+        let domain_shape = match domain.as_ref().map(|d| d.shape.as_slice()) {
+            None => [0, 0],
+            Some(&[n]) => [n, 0],
+            Some(&[n, m]) => [n, m],
+            Some(shape) => {
+                return Err(format!(
+                    "a domain of {} axes; the ABI carries at most 2",
+                    shape.len()
+                ))
+            }
+        };
+        let semilinear = model.semilinear();
         *out = ModelDeclaration {
             dimension: model.dimension(),
             units: layout.units,
@@ -316,6 +350,15 @@ unsafe extern "C" fn declare(
             condition_count: h.listed.condition_names.len(),
             condition_names: h.listed.condition_names.as_ptr(),
             condition_descriptions: h.listed.condition_descriptions.as_ptr(),
+            lattice_axes: lattice.map_or(0, |l| l.shape().len()),
+            lattice_shape,
+            lattice_translations: has(|f| matches!(f, GroupFactor::LatticeTranslations(_))),
+            lattice_reflections: has(|f| matches!(f, GroupFactor::LatticeReflections(_))),
+            domain_axes: domain.as_ref().map_or(0, |d| d.shape.len()),
+            domain_shape,
+            domain_length: domain.as_ref().map_or(0.0, |d| d.length),
+            semilinear: u8::from(semilinear.is_some()),
+            spectral_size: semilinear.map_or(0, |s| s.spectral_size()),
         };
         let _ = &h.component_names;
         Ok(())
@@ -441,6 +484,93 @@ unsafe extern "C" fn analytic_condition(
             .analytic_condition(name, p)
             .ok_or_else(|| Refusal::Absent(format!("`{name}` has no value here")))?;
         Ok::<(), Refusal>(())
+    })
+}
+
+/// The model behind a handle and its semilinear split, for the semilinear shims.
+///
+/// # Safety
+/// As for [`handle`].
+unsafe fn semilinear_of<'a>(
+    raw: *const c_void,
+) -> Result<(&'a dyn Model, &'a dyn SemilinearField), String> {
+    let model = handle(raw).model.as_ref();
+    let split = model
+        .semilinear()
+        .ok_or("this model has no semilinear split")?;
+    Ok((model, split))
+}
+
+/// Views 2 m values (re, im) as m complex numbers.
+///
+/// # Safety
+/// `data` points to `2 m` valid values; `Complex<f64>` is `repr(C)` (re, im).
+unsafe fn complex_slice<'a>(data: *mut f64, m: usize) -> &'a mut [Complex<f64>] {
+    std::slice::from_raw_parts_mut(data as *mut Complex<f64>, m)
+}
+
+unsafe extern "C" fn linear_diagonal(
+    raw: *const c_void,
+    p: *const f64,
+    diagonal: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let (model, split) = semilinear_of(raw)?;
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let diagonal = complex_slice(diagonal, split.spectral_size());
+        split
+            .linear_diagonal(p, diagonal)
+            .map_err(|e| e.to_string())
+    })
+}
+
+unsafe extern "C" fn forward_transform(
+    raw: *const c_void,
+    x: *const f64,
+    spectrum: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let (model, split) = semilinear_of(raw)?;
+        let x = std::slice::from_raw_parts(x, model.dimension());
+        let spectrum = complex_slice(spectrum, split.spectral_size());
+        split
+            .forward_transform(x, spectrum)
+            .map_err(|e| e.to_string())
+    })
+}
+
+unsafe extern "C" fn inverse_transform(
+    raw: *const c_void,
+    spectrum: *mut f64,
+    x: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let (model, split) = semilinear_of(raw)?;
+        let spectrum = complex_slice(spectrum, split.spectral_size());
+        let x = std::slice::from_raw_parts_mut(x, model.dimension());
+        split
+            .inverse_transform(spectrum, x)
+            .map_err(|e| e.to_string())
+    })
+}
+
+unsafe extern "C" fn nonlinear(
+    raw: *const c_void,
+    x: *const f64,
+    p: *const f64,
+    out: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let (model, split) = semilinear_of(raw)?;
+        let n = model.dimension();
+        let x = std::slice::from_raw_parts(x, n);
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let out = std::slice::from_raw_parts_mut(out, n);
+        split.nonlinear(x, p, out).map_err(|e| e.to_string())
     })
 }
 

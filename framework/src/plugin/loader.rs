@@ -10,10 +10,11 @@ use super::abi::{ErrorBuffer, ModelDeclaration, PluginTable, Status, ABI_VERSION
 use super::{ModelFactory, ModelSpec};
 use crate::linalg::DMatrix;
 use crate::model::{
-    finite_difference, first_non_finite, ClusterGuess, FieldError, MeanField, Model, ModelError,
-    ModelInfo, ParameterSpec, StateLayout, VectorField,
+    finite_difference, first_non_finite, ClusterGuess, Domain, FieldError, MeanField, Model,
+    ModelError, ModelInfo, ParameterSpec, SemilinearField, StateLayout, VectorField,
 };
-use crate::symmetry::{GroupFactor, SymmetryGroup};
+use crate::symmetry::{GroupFactor, Lattice, SymmetryGroup};
+use nalgebra::Complex;
 
 /// A plugin library could not be loaded.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -250,6 +251,8 @@ impl ModelFactory for DynamicPlugin {
             analytic_jacobian_vector_product: false,
             named_states: Vec::new(),
             conditions: Vec::new(),
+            spectral_size: None,
+            domain: None,
         };
         let model = model.declared().map_err(|e| self.error(e.to_string()))?;
         Ok(Box::new(model))
@@ -287,6 +290,24 @@ pub enum DeclarationError {
     /// A phase rotation needs complex coordinates to rotate.
     #[error("declares a phase rotation but no complex coordinates")]
     PhaseRotationWithoutComplex,
+    /// A lattice or domain whose shape does not hold the units.
+    #[error("declares a {what} of shape {shape:?}, which does not hold its {units} units")]
+    Shape {
+        /// `"lattice"` or `"domain"`.
+        what: &'static str,
+        /// The declared points per axis.
+        shape: Vec<usize>,
+        /// The declared units.
+        units: usize,
+    },
+    /// A semilinear split whose spectral size does not match the state dimension.
+    #[error("declares a semilinear split of {spectral_size} complex coefficients for a state of dimension {dimension}")]
+    SpectralSize {
+        /// Declared m.
+        spectral_size: usize,
+        /// Declared n.
+        dimension: usize,
+    },
     /// A named state or condition listed without a name.
     #[error("entry {index} of a list of named states or conditions has no name")]
     UnnamedEntry {
@@ -313,6 +334,10 @@ pub struct DynamicModel {
     /// Named states and closed-form conditions the plugin lists: (name, description).
     named_states: Vec<(String, String)>,
     conditions: Vec<(String, String)>,
+    /// m, when the plugin offers the semilinear calls.
+    spectral_size: Option<usize>,
+    /// The spatial domain, for a field on a grid.
+    domain: Option<Domain>,
 }
 
 // SAFETY: plugin models implement `Send + Sync` on their side; the handle is only passed to
@@ -374,6 +399,59 @@ impl DynamicModel {
         let mut factors = Vec::new();
         if d.permutes_units == 1 {
             factors.push(GroupFactor::SymmetricGroup);
+        }
+        let shape_of = |what: &'static str, axes: usize, shape: [usize; 2]| {
+            let shape = shape[..axes.min(2)].to_vec();
+            if axes > 2 || shape.iter().product::<usize>() != d.units || shape.contains(&0) {
+                return Err(DeclarationError::Shape {
+                    what,
+                    shape,
+                    units: d.units,
+                });
+            }
+            Ok(shape)
+        };
+        if d.lattice_axes > 0 {
+            let lattice = match shape_of("lattice", d.lattice_axes, d.lattice_shape)?[..] {
+                [n] => Lattice::ring(n),
+                [n, m] => Lattice::torus(n, m),
+                _ => unreachable!("one or two axes"),
+            };
+            if d.lattice_translations == 1 {
+                factors.push(GroupFactor::LatticeTranslations(lattice.clone()));
+            }
+            if d.lattice_reflections == 1 {
+                factors.push(GroupFactor::LatticeReflections(lattice));
+            }
+        }
+        if d.domain_axes > 0 {
+            let shape = shape_of("domain", d.domain_axes, d.domain_shape)?;
+            if !(d.domain_length.is_finite() && d.domain_length > 0.0) {
+                return Err(DeclarationError::Shape {
+                    what: "domain (of non-positive length)",
+                    shape,
+                    units: d.units,
+                });
+            }
+            self.domain = Some(Domain {
+                shape,
+                length: d.domain_length,
+            });
+        }
+        let table = self.table;
+        if d.semilinear == 1
+            && table.linear_diagonal.is_some()
+            && table.forward_transform.is_some()
+            && table.inverse_transform.is_some()
+            && table.nonlinear.is_some()
+        {
+            if 2 * d.spectral_size != d.dimension {
+                return Err(DeclarationError::SpectralSize {
+                    spectral_size: d.spectral_size,
+                    dimension: d.dimension,
+                });
+            }
+            self.spectral_size = Some(d.spectral_size);
         }
         if d.phase_rotation == 1 {
             if d.complex_count == 0 {
@@ -443,6 +521,32 @@ impl DynamicModel {
                 call,
                 message,
             },
+        }
+    }
+
+    fn missing(&self, call: &'static str) -> FieldError {
+        FieldError::Plugin {
+            plugin: self.info.name.clone(),
+            call,
+            message: "the plugin's table has no such call".into(),
+        }
+    }
+
+    fn check_finite_complex(
+        &self,
+        call: &'static str,
+        values: &[Complex<f64>],
+    ) -> Result<(), FieldError> {
+        match values
+            .iter()
+            .position(|z| !(z.re.is_finite() && z.im.is_finite()))
+        {
+            Some(index) => Err(FieldError::NonFiniteOutput {
+                plugin: self.info.name.clone(),
+                call,
+                component: index,
+            }),
+            None => Ok(()),
         }
     }
 
@@ -545,6 +649,82 @@ impl VectorField for DynamicModel {
 
     fn mean_field(&self) -> Option<&dyn MeanField> {
         self.mean_field.map(|_| self as &dyn MeanField)
+    }
+
+    fn semilinear(&self) -> Option<&dyn SemilinearField> {
+        self.spectral_size.map(|_| self as &dyn SemilinearField)
+    }
+}
+
+/// The semilinear calls of a plugin that declared them (their presence was checked then).
+impl SemilinearField for DynamicModel {
+    fn spectral_size(&self) -> usize {
+        self.spectral_size.unwrap_or(0)
+    }
+
+    fn linear_diagonal(&self, p: &[f64], diagonal: &mut [Complex<f64>]) -> Result<(), FieldError> {
+        let f = self
+            .table
+            .linear_diagonal
+            .ok_or_else(|| self.missing("linear_diagonal"))?;
+        call!(self, "linear_diagonal", |buffer| f(
+            self.handle,
+            p.as_ptr(),
+            diagonal.as_mut_ptr() as *mut f64,
+            buffer
+        ));
+        self.check_finite_complex("linear_diagonal", diagonal)
+    }
+
+    fn forward_transform(
+        &self,
+        x: &[f64],
+        spectrum: &mut [Complex<f64>],
+    ) -> Result<(), FieldError> {
+        let f = self
+            .table
+            .forward_transform
+            .ok_or_else(|| self.missing("forward_transform"))?;
+        call!(self, "forward_transform", |buffer| f(
+            self.handle,
+            x.as_ptr(),
+            spectrum.as_mut_ptr() as *mut f64,
+            buffer
+        ));
+        Ok(())
+    }
+
+    fn inverse_transform(
+        &self,
+        spectrum: &mut [Complex<f64>],
+        x: &mut [f64],
+    ) -> Result<(), FieldError> {
+        let f = self
+            .table
+            .inverse_transform
+            .ok_or_else(|| self.missing("inverse_transform"))?;
+        call!(self, "inverse_transform", |buffer| f(
+            self.handle,
+            spectrum.as_mut_ptr() as *mut f64,
+            x.as_mut_ptr(),
+            buffer
+        ));
+        Ok(())
+    }
+
+    fn nonlinear(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        let f = self
+            .table
+            .nonlinear
+            .ok_or_else(|| self.missing("nonlinear"))?;
+        call!(self, "nonlinear", |buffer| f(
+            self.handle,
+            x.as_ptr(),
+            p.as_ptr(),
+            out.as_mut_ptr(),
+            buffer
+        ));
+        Ok(())
     }
 }
 
@@ -715,6 +895,10 @@ impl Model for DynamicModel {
             clusters,
             frequency: frequency.is_finite().then_some(frequency),
         })
+    }
+
+    fn domain(&self) -> Option<Domain> {
+        self.domain.clone()
     }
 
     fn analytic_conditions(&self) -> Vec<(String, String)> {

@@ -308,19 +308,19 @@ impl Conformance {
         }
         let zero = nalgebra::Complex::new(0.0, 0.0);
         let (mut lambda, mut spectrum) = (vec![zero; m], vec![zero; m]);
-        split.linear_diagonal(p, &mut lambda);
+        split.linear_diagonal(p, &mut lambda)?;
         let (mut full, mut linear, mut nonlinear) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let (mut split_error, mut round_trip): (f64, f64) = (0.0, 0.0);
         for _ in 0..self.samples {
             let x = self.random_state(n, rng);
             model.eval(&x, p, &mut full)?;
-            split.to_spectral(&x, &mut spectrum);
-            split.from_spectral(&mut spectrum.clone(), &mut linear);
+            split.forward_transform(&x, &mut spectrum)?;
+            split.inverse_transform(&mut spectrum.clone(), &mut linear)?;
             round_trip = round_trip.max(max_difference(&linear, &x) / max_norm(&x).max(1.0));
             for (c, l) in spectrum.iter_mut().zip(&lambda) {
                 *c *= l;
             }
-            split.from_spectral(&mut spectrum, &mut linear);
+            split.inverse_transform(&mut spectrum, &mut linear)?;
             split.nonlinear(&x, p, &mut nonlinear)?;
             for (l, q) in linear.iter_mut().zip(&nonlinear) {
                 *l += q;

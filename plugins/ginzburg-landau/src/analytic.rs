@@ -27,7 +27,7 @@ pub fn uniform_oscillator(w0: Complex<f64>, c2: f64, t: f64) -> Complex<f64> {
 /// R^2 <= 0 (no wave of that wavenumber).
 pub fn plane_wave(c2: f64, d_re: f64, d_im: f64, k: f64) -> Option<(f64, f64)> {
     let r_squared = 1.0 - d_re * k * k;
-    (r_squared > 0.0).then(|| (r_squared, c2 * r_squared + d_im * k * k))
+    (r_squared > 0.0).then_some((r_squared, c2 * r_squared + d_im * k * k))
 }
 
 /// The two exponents of a perturbation u e^{i k x} (k != 0) of the uniform state W = e^{-i c2 t}

@@ -292,18 +292,29 @@ impl SemilinearField for GinzburgLandau {
         self.grid.len()
     }
 
-    fn linear_diagonal(&self, p: &[f64], diagonal: &mut [Complex<f64>]) {
+    fn linear_diagonal(&self, p: &[f64], diagonal: &mut [Complex<f64>]) -> Result<(), FieldError> {
         self.symbol(p, diagonal);
+        Ok(())
     }
 
-    fn to_spectral(&self, x: &[f64], spectrum: &mut [Complex<f64>]) {
+    fn forward_transform(
+        &self,
+        x: &[f64],
+        spectrum: &mut [Complex<f64>],
+    ) -> Result<(), FieldError> {
         load(x, spectrum);
         self.grid.forward(spectrum);
+        Ok(())
     }
 
-    fn from_spectral(&self, spectrum: &mut [Complex<f64>], x: &mut [f64]) {
+    fn inverse_transform(
+        &self,
+        spectrum: &mut [Complex<f64>],
+        x: &mut [f64],
+    ) -> Result<(), FieldError> {
         self.grid.inverse(spectrum);
         store(spectrum, x);
+        Ok(())
     }
 
     fn nonlinear(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {

@@ -199,10 +199,12 @@ fn the_integral_coupling_scales_the_mean_by_the_domain_measure() {
     // A uniform field feels kappa (L^D - 1) W under the integral form and nothing under the
     // mean form.
     let p = parameters(2.0, 0.5, -0.7, 0.01, 0.0);
-    let mut spec = ModelSpec::default();
-    spec.options = "length = 2.0\npoints = 8\ndimension = 2\ncoupling = \"integral\""
-        .parse()
-        .unwrap();
+    let spec = ModelSpec {
+        units: None,
+        options: "length = 2.0\npoints = 8\ndimension = 2\ncoupling = \"integral\""
+            .parse()
+            .unwrap(),
+    };
     let model = from_spec(&spec).unwrap();
     let w = Complex::new(0.4, 0.3);
     let x = sample(&model, |_, _| w);
