@@ -3,7 +3,9 @@
 use serde::Serialize;
 
 use super::{Equilibrium, EquilibriumError, Newton, RelativeEquilibrium, Spectrum};
-use crate::exponents::{integrity_matrix, IntegrityRoute};
+use crate::exponents::{
+    integrity_matrix, synchronized_transverse_matrix, IntegrityRoute, TransverseError,
+};
 use crate::linalg::{
     eigenvalues, unstable_count, unstable_count_without_null, DMatrix, SmallVector,
 };
@@ -32,9 +34,10 @@ pub struct ClusterIntegrity {
     pub cluster: usize,
     /// Its size n_j.
     pub size: usize,
-    /// Multiplicity n_j - 1 of each exponent.
+    /// Multiplicity n_j - 1 of each exponent (1 on the transverse route).
     pub multiplicity: usize,
-    /// The d exponents (eigenvalues of A_j - omega T in the co-rotating frame).
+    /// The d exponents (eigenvalues of A_j - omega T in the co-rotating frame); on the
+    /// transverse route of a model without S_N, all (N - 1) d transverse exponents.
     pub exponents: Spectrum,
     /// Exponents with positive real part, times the multiplicity.
     pub unstable: usize,
@@ -202,13 +205,27 @@ impl ClusterState {
         let model = field.model();
         let weights = field.weights(p);
         let q = field.model_parameters(p);
+        if !model.symmetry().permutes_units() {
+            // Without S_N only the synchronized state reduces (ClusterField refuses the rest),
+            // and its transverse modes are not copies of one small matrix.
+            let units = self.partition.units();
+            if units < 2 {
+                return Ok(Vec::new());
+            }
+            let a = synchronized_transverse_matrix(model, &self.clusters, q, self.frequency)
+                .map_err(|e| match e {
+                    TransverseError::Field(e) => EquilibriumError::Field(e),
+                    too_large => EquilibriumError::Transverse(too_large),
+                })?;
+            return Ok(vec![(0, units, a, 1, IntegrityRoute::Transverse)]);
+        }
         let mut matrices = Vec::new();
         for (cluster, &size) in self.partition.sizes().iter().enumerate() {
             if size < 2 {
                 continue;
             }
             let (a, route) = self.co_rotating_integrity(model, &weights, q, cluster)?;
-            matrices.push((cluster, size, a, route));
+            matrices.push((cluster, size, a, size - 1, route));
         }
         Ok(matrices)
     }
@@ -227,9 +244,8 @@ impl ClusterState {
             Spectrum::new(system_orbit.remove_neutral(field.symmetry().continuous_dimension()));
         let unstable_reduced = system_orbit.unstable(tolerance);
         let mut integrity = Vec::new();
-        for (cluster, size, a, route) in self.integrity_matrices(field, p)? {
+        for (cluster, size, a, multiplicity, route) in self.integrity_matrices(field, p)? {
             let exponents = Spectrum::new(eigenvalues(&a)?);
-            let multiplicity = size - 1;
             integrity.push(ClusterIntegrity {
                 cluster,
                 size,
@@ -271,8 +287,8 @@ impl ClusterState {
             unstable_count(&jacobian, tolerance)?
         };
         let mut integrity = 0;
-        for (_, size, a, _) in self.integrity_matrices(field, p)? {
-            integrity += unstable_count(&a, tolerance)? * (size - 1);
+        for (_, _, a, multiplicity, _) in self.integrity_matrices(field, p)? {
+            integrity += unstable_count(&a, tolerance)? * multiplicity;
         }
         Ok((reduced, integrity))
     }
@@ -333,6 +349,7 @@ pub fn related_clusters(
 }
 
 /// (cluster index, cluster size, co-rotating integrity matrix, how it was computed).
-type IntegrityMatrix = (usize, usize, DMatrix<f64>, IntegrityRoute);
+/// (cluster, size, co-rotating integrity matrix, multiplicity of each of its eigenvalues, route).
+type IntegrityMatrix = (usize, usize, DMatrix<f64>, usize, IntegrityRoute);
 
 use crate::model::VectorField as _;

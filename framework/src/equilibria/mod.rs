@@ -54,6 +54,9 @@ pub enum EquilibriumError {
     /// The reduction to the cluster subspace does not apply.
     #[error(transparent)]
     Reduction(#[from] ReductionError),
+    /// The transverse exponents of a field without S_N could not be formed.
+    #[error(transparent)]
+    Transverse(crate::exponents::TransverseError),
     /// The model has no such named state, or it does not exist at these parameters.
     #[error(transparent)]
     Model(#[from] crate::model::ModelError),

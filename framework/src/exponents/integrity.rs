@@ -16,6 +16,10 @@ pub enum IntegrityRoute {
     JacobianBlocks,
     /// Central differences of the full field along v = e_a (x) u - e_b (x) u.
     Directional,
+    /// A model without S_N (a lattice field): the full co-rotating Jacobian restricted to the
+    /// perturbations of zero mean of a synchronized state, every exponent with multiplicity 1
+    /// ([`synchronized_transverse_matrix`](super::synchronized_transverse_matrix)).
+    Transverse,
 }
 
 /// Largest full state dimension for which the analytic full Jacobian is formed.
@@ -36,6 +40,14 @@ pub fn integrity_matrix(
     p: &[f64],
     cluster: usize,
 ) -> Result<(DMatrix<f64>, IntegrityRoute), FieldError> {
+    if !model.symmetry().permutes_units() {
+        // Without S_N the units of a cluster are not interchangeable and A_j does not exist.
+        return Err(FieldError::Domain(format!(
+            "model `{}` does not declare S_N, so its clusters have no integrity matrix (the \
+             synchronized state's transverse exponents come from the full Jacobian)",
+            model.info().name
+        )));
+    }
     let d = model.layout().unit_dimension;
     let mut a = DMatrix::zeros(d, d);
     let y = &clusters[cluster * d..(cluster + 1) * d];

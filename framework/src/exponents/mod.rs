@@ -14,6 +14,13 @@
 //! system-orbit exponents). Nothing here is model-specific: A_j comes from the declared
 //! symmetry and the Jacobian, by whichever of three routes the model allows.
 
+//!
+//! A model that is not S_N-symmetric but whose group is transitive on the units (a lattice)
+//! has only its synchronized subspace to reduce to; its transverse exponents are those of
+//! the full Jacobian on the perturbations of zero mean ([`synchronized_transverse_matrix`]).
+
 mod integrity;
+mod transverse;
 
 pub use integrity::{integrity_matrix, IntegrityRoute};
+pub use transverse::{synchronized_transverse_matrix, TransverseError, MAX_TRANSVERSE_DIMENSION};

@@ -234,3 +234,38 @@ fn bad_options_are_refused_by_key() {
     assert!(refuse("", Some(64)).contains("options.points"));
     assert!(refuse("dimension = 2\npoints = 100000", None).contains("options.points"));
 }
+
+#[test]
+fn the_uniform_states_transverse_spectrum_is_the_dispersion_relation() {
+    use clusterfold_framework::equilibria::{ClusterState, Newton};
+    use clusterfold_framework::reduce::ClusterField;
+    // Complex d and global coupling, an unstable band and stable modes: n = 16 on L = 1 has
+    // the modes m = -8..7, so 15 nonzero wavenumbers with two exponents each.
+    let model = GinzburgLandau::on_grid(1, 16, 1.0).unwrap();
+    let p = parameters(2.0, 0.2, -1.6, 1e-3, 5e-4);
+    let state = ClusterState::solve_named(&model, "uniform", &p, &Newton::default()).unwrap();
+    let field = ClusterField::new(&model, state.partition.clone()).unwrap();
+    let stability = state.stability(&field, &p, 1e-8).unwrap();
+    assert_eq!(stability.integrity.len(), 1);
+    let computed = &stability.integrity[0].exponents.eigenvalues;
+    let mut expected: Vec<Complex<f64>> = (1..16)
+        .flat_map(|j| {
+            let m = if j < 8 { j as f64 } else { j as f64 - 16.0 };
+            analytic::uniform_mode_exponents(&p, TAU * m)
+        })
+        .collect();
+    expected.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    assert_eq!(computed.len(), expected.len());
+    for (c, e) in computed.iter().zip(&expected) {
+        assert!(
+            (c - e).norm() < 1e-9,
+            "computed {c}, dispersion relation {e}"
+        );
+    }
+    // Modes m = +-1 to +-4 grow (rates 0.96, 0.83, 0.60, 0.29; m = 5 decays at -0.14), so
+    // eight exponents are unstable; the reduced spectrum is -2 with the phase mode removed.
+    let growing = expected.iter().filter(|e| e.re > 1e-8).count();
+    assert_eq!((growing, stability.unstable_integrity), (8, 8));
+    assert_eq!(stability.unstable_reduced, 0);
+    assert!((stability.system_orbit.eigenvalues[0].re + 2.0).abs() < 1e-9);
+}
