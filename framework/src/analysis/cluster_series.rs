@@ -8,6 +8,12 @@ use crate::model::{Domain, StateLayout};
 use crate::output::csv::{self, Cell};
 use crate::output::OutputError;
 
+/// The default resolution on a field: the density of its points is estimated on cells of
+/// this fraction of the spread (measured: at 0.01 the wide walls of a 256-point field at
+/// d = 1e-4 break into extra clusters in a third of the samples, at 0.03 in a quarter of
+/// them with one extra cluster at most).
+pub const FIELD_TOLERANCE: f64 = 0.03;
+
 /// The detection a section asks for, with the defaults of a field (clusters by amplitude,
 /// wall points dissolved) or of an ensemble (by size, every cluster kept).
 pub fn detection(section: Option<&ClustersSection>, field: bool) -> ClusterDetection {
@@ -15,7 +21,7 @@ pub fn detection(section: Option<&ClustersSection>, field: bool) -> ClusterDetec
     ClusterDetection {
         tolerance: section
             .and_then(|s| s.tolerance)
-            .unwrap_or(defaults.tolerance),
+            .unwrap_or(if field { FIELD_TOLERANCE } else { defaults.tolerance }),
         min_fraction: section.and_then(|s| s.min_fraction).unwrap_or(if field {
             0.02
         } else {

@@ -12,9 +12,11 @@ use crate::symmetry::{Membership, PartitionError};
 /// is larger, so that a synchronized state is not split by rounding), units closer than tau
 /// always share a cluster and units farther apart than 2 sqrt(d) tau share one only through
 /// a chain of closer units. (The grouping is by connected cells of side tau, linear in the
-/// number of units.) Clusters holding less than `min_fraction` of the units are then
-/// dissolved into the nearest remaining cluster: on a field, the few points inside a domain
-/// wall lie between the plateaus and belong to neither.
+/// number of units.) With a positive `min_fraction` (a field) the clusters are instead the
+/// basins of the local maxima of the number of units per cell: a domain wall is a trail of
+/// points from one plateau's value to the other's, sparse in the middle and dense near the
+/// plateaus, which connectivity would chain into one cluster. Clusters holding less than
+/// `min_fraction` of the units are then dissolved into the nearest remaining cluster.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClusterDetection {
     /// The resolution relative to the state's spread.
@@ -96,7 +98,14 @@ impl ClusterDetection {
         } else {
             f64::MIN_POSITIVE
         };
-        let mut labels = connected_cells(x, d, resolution);
+        // On a field (a minimum share given) the clusters are the density's peaks: the
+        // walls are trails of points between the plateaus that would chain them together.
+        let cells = Cells::new(x, d, resolution);
+        let mut labels = if self.min_fraction > 0.0 {
+            density_basins(&cells)
+        } else {
+            connected_cells(&cells)
+        };
         let mut clusters = summarize(x, d, &labels);
         // Dissolve clusters below the minimum share into the nearest kept one.
         let keep: Vec<bool> = clusters
@@ -157,56 +166,131 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
-/// Labels 0..k of the connected components of the occupied cells of side `resolution`
-/// (cells touching at a face, an edge or a corner are connected), numbered by first unit.
-fn connected_cells(x: &[f64], d: usize, resolution: f64) -> Vec<usize> {
-    let units = x.len() / d;
-    let cell_of = |k: usize| -> Vec<i64> {
-        x[k * d..(k + 1) * d]
-            .iter()
-            .map(|v| (v / resolution).floor() as i64)
-            .collect()
-    };
-    let mut cells: HashMap<Vec<i64>, usize> = HashMap::new();
-    let mut unit_cell = Vec::with_capacity(units);
-    for k in 0..units {
-        let next = cells.len();
-        unit_cell.push(*cells.entry(cell_of(k)).or_insert(next));
-    }
-    let mut parent: Vec<usize> = (0..cells.len()).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
+/// The cells of side `resolution` the units fall in: each unit's cell index, the cells'
+/// integer coordinates, and how many units each holds.
+struct Cells {
+    of_unit: Vec<usize>,
+    coordinates: Vec<Vec<i64>>,
+    counts: Vec<usize>,
+    index: HashMap<Vec<i64>, usize>,
+}
+
+impl Cells {
+    fn new(x: &[f64], d: usize, resolution: f64) -> Self {
+        let mut cells = Cells {
+            of_unit: Vec::with_capacity(x.len() / d),
+            coordinates: Vec::new(),
+            counts: Vec::new(),
+            index: HashMap::new(),
+        };
+        for unit in x.chunks_exact(d) {
+            let key: Vec<i64> = unit
+                .iter()
+                .map(|v| (v / resolution).floor() as i64)
+                .collect();
+            let next = cells.coordinates.len();
+            let id = *cells.index.entry(key.clone()).or_insert(next);
+            if id == next {
+                cells.coordinates.push(key);
+                cells.counts.push(0);
+            }
+            cells.counts[id] += 1;
+            cells.of_unit.push(id);
         }
-        i
+        cells
     }
-    let offsets = 3usize.pow(d as u32);
-    let mut neighbour = vec![0i64; d];
-    for (cell, &id) in &cells {
-        for code in 0..offsets {
+
+    /// The occupied cells touching `cell` at a face, an edge or a corner, and itself.
+    fn neighbourhood(&self, cell: usize) -> impl Iterator<Item = usize> + '_ {
+        self.within(cell, 1)
+    }
+
+    /// The occupied cells at most `reach` cells away from `cell` along every axis.
+    fn within(&self, cell: usize, reach: i64) -> impl Iterator<Item = usize> + '_ {
+        let d = self.coordinates[cell].len();
+        let width = (2 * reach + 1) as usize;
+        (0..width.pow(d as u32)).filter_map(move |code| {
             let mut c = code;
-            for (axis, n) in neighbour.iter_mut().enumerate() {
-                *n = cell[axis] + (c % 3) as i64 - 1;
-                c /= 3;
-            }
-            if let Some(&other) = cells.get(&neighbour) {
-                let (a, b) = (root(&mut parent, id), root(&mut parent, other));
-                if a != b {
-                    parent[a.max(b)] = a.min(b);
-                }
+            let key: Vec<i64> = self.coordinates[cell]
+                .iter()
+                .map(|&k| {
+                    let shifted = k + (c % width) as i64 - reach;
+                    c /= width;
+                    shifted
+                })
+                .collect();
+            self.index.get(&key).copied()
+        })
+    }
+
+    /// Labels per unit from a label per cell, renumbered 0..k by first unit.
+    fn label_units(&self, cell_label: &[usize]) -> Vec<usize> {
+        let mut renumber: HashMap<usize, usize> = HashMap::new();
+        self.of_unit
+            .iter()
+            .map(|&cell| {
+                let next = renumber.len();
+                *renumber.entry(cell_label[cell]).or_insert(next)
+            })
+            .collect()
+    }
+}
+
+fn root(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
+}
+
+/// Labels of the connected components of the occupied cells.
+fn connected_cells(cells: &Cells) -> Vec<usize> {
+    let mut parent: Vec<usize> = (0..cells.counts.len()).collect();
+    for cell in 0..cells.counts.len() {
+        for other in cells.neighbourhood(cell) {
+            let (a, b) = (root(&mut parent, cell), root(&mut parent, other));
+            if a != b {
+                parent[a.max(b)] = a.min(b);
             }
         }
     }
-    let mut label_of_root: HashMap<usize, usize> = HashMap::new();
-    unit_cell
-        .iter()
-        .map(|&cell| {
-            let r = root(&mut parent, cell);
-            let next = label_of_root.len();
-            *label_of_root.entry(r).or_insert(next)
+    let roots: Vec<usize> = (0..parent.len()).map(|c| root(&mut parent, c)).collect();
+    cells.label_units(&roots)
+}
+
+/// Half-width, in cells, of the box the density of a field's units is counted in.
+const SMOOTHING: i64 = 2;
+
+/// Labels of the basins of the density's local maxima: every occupied cell points to the
+/// densest cell of its neighbourhood (ties broken by coordinates, so there are no cycles), and
+/// the cells that point to themselves are the maxima. Along a smooth domain wall the density
+/// of points falls away from each plateau's value, so each plateau is one maximum and the wall
+/// points climb to the nearer one.
+fn density_basins(cells: &Cells) -> Vec<usize> {
+    // The density: units within SMOOTHING cells along every axis, which keeps the count
+    // noise of a sparse trail from making maxima of its own.
+    let density: Vec<usize> = (0..cells.counts.len())
+        .map(|cell| cells.within(cell, SMOOTHING).map(|c| cells.counts[c]).sum())
+        .collect();
+    let rank = |c: usize| (density[c], std::cmp::Reverse(&cells.coordinates[c]));
+    let uphill: Vec<usize> = (0..cells.counts.len())
+        .map(|cell| {
+            cells
+                .neighbourhood(cell)
+                .max_by(|&a, &b| rank(a).cmp(&rank(b)))
+                .unwrap_or(cell)
         })
-        .collect()
+        .collect();
+    let peaks: Vec<usize> = (0..uphill.len())
+        .map(|mut c| {
+            while uphill[c] != c {
+                c = uphill[c];
+            }
+            c
+        })
+        .collect();
+    cells.label_units(&peaks)
 }
 
 /// Size, fraction, mean, amplitude and radius of each label.
@@ -337,6 +421,39 @@ mod tests {
         assert_eq!(merged.membership.partition().sizes(), &[21, 19]);
         assert_eq!(merged.membership.cluster_of(38), 0);
         assert_eq!(merged.membership.cluster_of(39), 1);
+    }
+
+    #[test]
+    fn a_trail_of_wall_points_does_not_chain_two_plateaus() {
+        // A 1D field of 400 points: plateaus at 1 and at i, joined by two smooth walls whose
+        // points lie along the arc between them.
+        let n = 400;
+        let x: Vec<f64> = (0..n)
+            .flat_map(|j| {
+                let s = j as f64 / n as f64;
+                // tanh walls at s = 0.3 and s = 0.7, width 0.02: fraction 0.4 at angle pi/2.
+                let profile = 0.5 * (((s - 0.3) / 0.02).tanh() - ((s - 0.7) / 0.02).tanh());
+                let angle = std::f64::consts::FRAC_PI_2 * profile;
+                [angle.cos(), angle.sin()]
+            })
+            .collect();
+        let connected = ClusterDetection::default().detect(&x, 2).unwrap();
+        // By connectivity alone the trail breaks into fragments of a few points each.
+        assert!(connected.clusters.len() > 2, "{}", connected.clusters.len());
+        let field = ClusterDetection {
+            min_fraction: 0.02,
+            order: ClusterOrder::Amplitude,
+            ..ClusterDetection::default()
+        }
+        .detect(&x, 2)
+        .unwrap();
+        assert_eq!(field.clusters.len(), 2);
+        let fractions: Vec<f64> = field.clusters.iter().map(|c| c.fraction).collect();
+        let (small, large) = (fractions[0].min(fractions[1]), fractions[0].max(fractions[1]));
+        // Each wall point joins the nearer plateau: the split is at the walls' centres.
+        assert!((small - 0.4).abs() <= 0.01 && (large - 0.6).abs() <= 0.01, "{fractions:?}");
+        let walls = super::super::domain_walls(&field.membership, &[n], 1.0 / n as f64);
+        assert_eq!(walls, 2.0);
     }
 
     #[test]
