@@ -16,7 +16,10 @@ fn initial(model: &GinzburgLandau) -> Vec<f64> {
     (0..model.grid().len())
         .flat_map(|j| {
             let (x, y) = model.grid().coordinates(j);
-            [0.8 + 0.3 * (tau * x).cos(), 0.2 * (tau * (x + 2.0 * y)).sin()]
+            [
+                0.8 + 0.3 * (tau * x).cos(),
+                0.2 * (tau * (x + 2.0 * y)).sin(),
+            ]
         })
         .collect()
 }

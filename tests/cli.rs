@@ -308,3 +308,102 @@ fn an_interrupted_scan_keeps_a_complete_first_part_of_the_grid() {
         );
     }
 }
+
+/// Runs `config` (TOML text) into `dir/out`; returns the output.
+fn run_text(dir: &Path, config: &str) -> Output {
+    std::fs::write(dir.join("run.toml"), config).unwrap();
+    binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(dir.join("out"))
+        .arg(dir.join("run.toml"))
+        .output()
+        .unwrap()
+}
+
+const FIELD_MODEL: &str = "[model]\nplugin = \"ginzburg-landau\"\n\
+    parameters = { c2 = 2.0, alpha = 1.12, beta = -1.6, d_re = 1e-4 }\n";
+
+#[test]
+fn a_field_simulation_streamed_to_disk_writes_the_same_files_as_one_held_in_memory() {
+    let dir = scratch("stream");
+    for (name, stream) in [("memory", false), ("streamed", true)] {
+        let config = format!(
+            "{FIELD_MODEL}options = {{ dimension = 2, points = 16 }}\n[[analysis]]\n\
+             kind = \"simulate\"\nname = \"{name}\"\nt_end = 5.0\nmethod = \"etdrk4\"\n\
+             dt = 0.05\nsamples = 11\nstream = {stream}\n\
+             initial = {{ kind = \"random\", seed = 2 }}\n"
+        );
+        let output = run_text(&dir, &config);
+        assert!(output.status.success(), "{}", stderr(&output));
+        assert_eq!(
+            record(&dir.join("out").join(name))["details"]["streamed"],
+            stream
+        );
+    }
+    let out = dir.join("out");
+    assert_eq!(
+        npy_shape(&out.join("memory/trajectory.npy")),
+        vec![11, 16, 16, 2]
+    );
+    // The same array (the streamed header is padded for a longer row count).
+    let array = |name: &str| {
+        let bytes = std::fs::read(out.join(name).join("trajectory.npy")).unwrap();
+        let file = npyz::NpyFile::new(&bytes[..]).unwrap();
+        let shape = file.shape().to_vec();
+        (shape, file.into_vec::<f64>().unwrap())
+    };
+    assert_eq!(array("memory"), array("streamed"));
+    for file in ["times.npy", "clusters.csv", "final_state.csv"] {
+        let (a, b) = (
+            std::fs::read(out.join("memory").join(file)).unwrap(),
+            std::fs::read(out.join("streamed").join(file)).unwrap(),
+        );
+        assert!(
+            a == b,
+            "{file} differs between the streamed and the held run"
+        );
+    }
+    assert!(out.join("streamed/field.png").exists());
+}
+
+#[test]
+fn a_constructed_two_plateau_field_is_detected_with_its_fraction_and_walls() {
+    // 96 of 256 points at one value, 160 at another: two plateaus and two walls on the ring.
+    let dir = scratch("plateaus");
+    let config = format!(
+        "{FIELD_MODEL}options = {{ points = 256 }}\n[[analysis]]\nkind = \"simulate\"\n\
+         name = \"run\"\nt_end = 0.5\nmethod = \"etdrk4\"\ndt = 0.05\nsamples = 2\n\
+         initial = {{ kind = \"partition\", sizes = [96, 160], values = [[1.0, 0.0], [0.2, -0.8]] }}\n"
+    );
+    let output = run_text(&dir, &config);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let table = std::fs::read_to_string(dir.join("out/run/clusters.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let first: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    let value = |name: &str| -> f64 {
+        let column = header.iter().position(|h| *h == name).unwrap();
+        first[column].parse().unwrap()
+    };
+    // The initial sample, largest amplitude first: |1| > |0.2 - 0.8i| = 0.82.
+    assert_eq!((value("t"), value("clusters")), (0.0, 2.0));
+    assert_eq!((value("fraction_1"), value("fraction_2")), (0.375, 0.625));
+    assert_eq!(value("amplitude_1"), 1.0);
+    // The mean of 160 equal values carries the rounding of 160 additions.
+    assert!((value("amplitude_2") - 0.68f64.sqrt()).abs() < 1e-13);
+    assert_eq!(value("walls"), 2.0);
+}
+
+#[test]
+fn etdrk4_on_a_model_without_a_semilinear_split_is_refused_by_name() {
+    let dir = scratch("etdrk4-refused");
+    let config = "[model]\nplugin = \"stuart-landau\"\nunits = 4\n[[analysis]]\n\
+                  kind = \"simulate\"\nt_end = 1.0\nmethod = \"etdrk4\"\n\
+                  initial = { kind = \"random\", seed = 1 }\n";
+    let output = run_text(&dir, config);
+    assert!(!output.status.success());
+    let message = stderr(&output);
+    assert!(
+        message.contains("etdrk4 cannot integrate this field") && message.contains("semilinear"),
+        "{message}"
+    );
+}

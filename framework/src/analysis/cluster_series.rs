@@ -4,9 +4,12 @@ use std::path::Path;
 
 use crate::clusters::{domain_walls, ClusterDetection, ClusterOrder};
 use crate::config::ClustersSection;
-use crate::model::{Domain, StateLayout};
+use crate::model::Domain;
 use crate::output::csv::{self, Cell};
 use crate::output::OutputError;
+
+/// Most clusters listed per row: a disordered state (a random initial field) has hundreds.
+pub const MAX_LISTED: usize = 8;
 
 /// The default resolution on a field: the density of its points is estimated on cells of
 /// this fraction of the spread (measured: at 0.01 the wide walls of a 256-point field at
@@ -19,9 +22,11 @@ pub const FIELD_TOLERANCE: f64 = 0.03;
 pub fn detection(section: Option<&ClustersSection>, field: bool) -> ClusterDetection {
     let defaults = ClusterDetection::default();
     ClusterDetection {
-        tolerance: section
-            .and_then(|s| s.tolerance)
-            .unwrap_or(if field { FIELD_TOLERANCE } else { defaults.tolerance }),
+        tolerance: section.and_then(|s| s.tolerance).unwrap_or(if field {
+            FIELD_TOLERANCE
+        } else {
+            defaults.tolerance
+        }),
         min_fraction: section.and_then(|s| s.min_fraction).unwrap_or(if field {
             0.02
         } else {
@@ -35,65 +40,88 @@ pub fn detection(section: Option<&ClustersSection>, field: bool) -> ClusterDetec
     }
 }
 
-/// Most clusters listed per row: a disordered state (a random initial field) has hundreds.
-pub const MAX_LISTED: usize = 8;
+/// One row: time, number of clusters, (fraction, amplitude) of the first listed, walls.
+struct Row {
+    t: f64,
+    count: usize,
+    listed: Vec<(f64, f64)>,
+    walls: Option<f64>,
+}
 
-/// Writes one row per sample: `t`, `clusters` (the number found), `fraction_j` and
-/// `amplitude_j` for the first clusters j = 1..K (K the most found in any sample, at most
-/// [`MAX_LISTED`]; empty cells where a sample has fewer),
-/// and, on a field, `walls` (1D: the number of domain walls; 2D: the interface length).
-pub fn write(
-    path: &Path,
-    detection: &ClusterDetection,
-    layout: &StateLayout,
-    domain: Option<&Domain>,
-    times: &[f64],
-    states: &[f64],
-) -> Result<(), OutputError> {
-    let n = layout.dimension();
-    let rows: Vec<(f64, crate::clusters::DetectedClusters)> = times
-        .iter()
-        .enumerate()
-        .filter_map(|(s, &t)| {
-            detection
-                .detect(&states[s * n..(s + 1) * n], layout.unit_dimension)
-                .ok()
-                .map(|found| (t, found))
-        })
-        .collect();
-    let most = rows
-        .iter()
-        .map(|(_, f)| f.clusters.len())
-        .max()
-        .unwrap_or(0)
-        .min(MAX_LISTED);
-    let mut header = vec!["t".to_string(), "clusters".to_string()];
-    for j in 1..=most {
-        header.push(format!("fraction_{j}"));
-        header.push(format!("amplitude_{j}"));
+/// The clusters of samples pushed one at a time (a streamed run never holds its trajectory).
+pub struct ClusterSeries<'a> {
+    detection: ClusterDetection,
+    unit_dimension: usize,
+    domain: Option<&'a Domain>,
+    rows: Vec<Row>,
+}
+
+impl<'a> ClusterSeries<'a> {
+    /// An empty series for units of `unit_dimension` on `domain` (when a field).
+    pub fn new(
+        detection: ClusterDetection,
+        unit_dimension: usize,
+        domain: Option<&'a Domain>,
+    ) -> Self {
+        Self {
+            detection,
+            unit_dimension,
+            domain,
+            rows: Vec::new(),
+        }
     }
-    if domain.is_some() {
-        header.push("walls".to_string());
+
+    /// Detects the clusters of the sample `x` at time `t` (a state without units is skipped).
+    pub fn push(&mut self, t: f64, x: &[f64]) {
+        let Ok(found) = self.detection.detect(x, self.unit_dimension) else {
+            return;
+        };
+        self.rows.push(Row {
+            t,
+            count: found.clusters.len(),
+            listed: found
+                .clusters
+                .iter()
+                .take(MAX_LISTED)
+                .map(|c| (c.fraction, c.amplitude))
+                .collect(),
+            walls: self
+                .domain
+                .map(|d| domain_walls(&found.membership, &d.shape, d.spacing())),
+        });
     }
-    let table: Vec<Vec<Cell>> = rows
-        .iter()
-        .map(|(t, found)| {
-            let mut row = vec![Cell::Number(*t), Cell::Integer(found.clusters.len() as i64)];
-            for j in 0..most {
-                match found.clusters.get(j) {
-                    Some(c) => row.extend([Cell::Number(c.fraction), Cell::Number(c.amplitude)]),
-                    None => row.extend([Cell::Empty, Cell::Empty]),
+
+    /// Writes one row per sample: `t`, `clusters` (the number found), `fraction_j` and
+    /// `amplitude_j` for the first clusters j = 1..K (K the most found in any sample, at most
+    /// [`MAX_LISTED`]; empty cells where a sample has fewer), and, on a field, `walls` (1D: the
+    /// number of domain walls; 2D: the interface length).
+    pub fn write(&self, path: &Path) -> Result<(), OutputError> {
+        let most = self.rows.iter().map(|r| r.listed.len()).max().unwrap_or(0);
+        let mut header = vec!["t".to_string(), "clusters".to_string()];
+        for j in 1..=most {
+            header.push(format!("fraction_{j}"));
+            header.push(format!("amplitude_{j}"));
+        }
+        if self.domain.is_some() {
+            header.push("walls".to_string());
+        }
+        let table: Vec<Vec<Cell>> = self
+            .rows
+            .iter()
+            .map(|row| {
+                let mut cells = vec![Cell::Number(row.t), Cell::Integer(row.count as i64)];
+                for j in 0..most {
+                    match row.listed.get(j) {
+                        Some(&(f, a)) => cells.extend([Cell::Number(f), Cell::Number(a)]),
+                        None => cells.extend([Cell::Empty, Cell::Empty]),
+                    }
                 }
-            }
-            if let Some(domain) = domain {
-                row.push(Cell::Number(domain_walls(
-                    &found.membership,
-                    &domain.shape,
-                    domain.spacing(),
-                )));
-            }
-            row
-        })
-        .collect();
-    csv::write(path, &header, &table)
+                if let Some(w) = row.walls {
+                    cells.push(Cell::Number(w));
+                }
+                cells
+            })
+            .collect();
+        csv::write(path, &header, &table)
+    }
 }

@@ -39,9 +39,39 @@ pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
     }
 }
 
-/// Samples into a trajectory, drives the progress bar, and stops on interrupt.
+/// Trajectories of more bytes than this are streamed to disk instead of held in memory.
+pub const STREAM_FROM_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
+
+/// Most samples and units a streamed run keeps in memory for its plots.
+const KEPT_SAMPLES: usize = 300;
+const KEPT_UNITS: usize = 512;
+
+/// A streamed run: every sample goes to `trajectory.npy` as it comes; what the other outputs
+/// need is kept (the times, the cluster series, the last sample, and for the plots every
+/// k-th sample of at most [`KEPT_UNITS`] evenly spaced units).
+struct Streamed<'a> {
+    npy: Option<npy::NpyStream>,
+    failure: Option<crate::output::OutputError>,
+    times: Vec<f64>,
+    last: Vec<f64>,
+    clusters: Option<cluster_series::ClusterSeries<'a>>,
+    kept_units: Vec<usize>,
+    kept: Trajectory,
+    stride: usize,
+    unit_dimension: usize,
+}
+
+/// Where the samples go.
+enum Sink<'a> {
+    /// Everything in memory, written at the end.
+    Memory(Trajectory),
+    /// Streamed to disk.
+    Stream(Box<Streamed<'a>>),
+}
+
+/// Samples into the sink, drives the progress bar, and stops on interrupt.
 struct Watch<'a> {
-    trajectory: Trajectory,
+    sink: Sink<'a>,
     progress: RangeProgress,
     context: &'a Context<'a>,
     steps: u64,
@@ -49,7 +79,10 @@ struct Watch<'a> {
 
 impl Observer for Watch<'_> {
     fn sample(&mut self, t: f64, x: &[f64]) {
-        self.trajectory.sample(t, x);
+        match &mut self.sink {
+            Sink::Memory(trajectory) => trajectory.sample(t, x),
+            Sink::Stream(stream) => stream.sample(t, x),
+        }
     }
 
     fn step_taken(&mut self, t: f64) -> ControlFlow<()> {
@@ -62,6 +95,50 @@ impl Observer for Watch<'_> {
         } else {
             ControlFlow::Continue(())
         }
+    }
+}
+
+impl Streamed<'_> {
+    fn sample(&mut self, t: f64, x: &[f64]) {
+        if let Some(npy) = &mut self.npy {
+            if let Err(e) = npy.append(x) {
+                self.failure = Some(e);
+                self.npy = None;
+            }
+        }
+        if let Some(series) = &mut self.clusters {
+            series.push(t, x);
+        }
+        if self.times.len().is_multiple_of(self.stride) {
+            let d = self.unit_dimension;
+            let thinned: Vec<f64> = self
+                .kept_units
+                .iter()
+                .flat_map(|&k| x[k * d..(k + 1) * d].iter().copied())
+                .collect();
+            self.kept.sample(t, &thinned);
+        }
+        self.times.push(t);
+        self.last.clear();
+        self.last.extend_from_slice(x);
+    }
+}
+
+/// Writes `times.npy`.
+fn write_times(
+    directory: &std::path::Path,
+    times: &[f64],
+) -> Result<(), crate::output::OutputError> {
+    npy::write(&directory.join("times.npy"), &[times.len() as u64], times)
+}
+
+/// The number of samples a run will take, where it is known in advance.
+fn expected_samples(section: &SimulateSection) -> Option<f64> {
+    match (section.sample_every, section.samples) {
+        (Some(k), _) => section
+            .dt
+            .map(|dt| (section.t_end - section.t_start) / dt / k as f64 + 2.0),
+        (None, samples) => Some(samples.unwrap_or(1001) as f64),
     }
 }
 
@@ -114,8 +191,54 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     record.seed(seed);
     let model = context.model;
     let layout = model.layout();
+    let domain = model.domain();
+    let field = domain
+        .as_ref()
+        .filter(|d| d.points() == layout.units && layout.unit_dimension == 2);
+    let n = model.dimension();
+    let streamed = section.stream.unwrap_or_else(|| {
+        expected_samples(section).is_some_and(|s| s * n as f64 * 8.0 > STREAM_FROM_BYTES)
+    });
+    let detect = field.is_some() || section.clusters.is_some();
+    let detection = cluster_series::detection(section.clusters.as_ref(), field.is_some());
+    let directory = &context.directory;
+    let write = |source| AnalysisError::Output {
+        analysis: context.name.to_string(),
+        source,
+    };
+    // A field's samples as (samples, [n_y,] n_x, 2): the grid's shape, then (re, im).
+    let tail: Vec<u64> = match field {
+        Some(domain) => {
+            let mut tail: Vec<u64> = domain.shape.iter().rev().map(|&k| k as u64).collect();
+            tail.push(2);
+            tail
+        }
+        None => vec![n as u64],
+    };
+    let sink = if streamed {
+        let units = layout.units;
+        let unit_stride = units.div_ceil(KEPT_UNITS).max(1);
+        let samples = expected_samples(section).unwrap_or(KEPT_SAMPLES as f64);
+        Sink::Stream(Box::new(Streamed {
+            npy: Some(
+                npy::NpyStream::create(&directory.join("trajectory.npy"), &tail).map_err(write)?,
+            ),
+            failure: None,
+            times: Vec::new(),
+            last: Vec::new(),
+            clusters: detect.then(|| {
+                cluster_series::ClusterSeries::new(detection, layout.unit_dimension, field)
+            }),
+            kept_units: (0..units).step_by(unit_stride).collect(),
+            kept: Trajectory::default(),
+            stride: (samples / KEPT_SAMPLES as f64).ceil().max(1.0) as usize,
+            unit_dimension: layout.unit_dimension,
+        }))
+    } else {
+        Sink::Memory(Trajectory::default())
+    };
     let mut watch = Watch {
-        trajectory: Trajectory::default(),
+        sink,
         progress: RangeProgress::new(
             context.options.show_progress,
             context.name,
@@ -150,16 +273,24 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             )
         }
         Err(e) => {
-            let (t, x) = match (watch.trajectory.times.last(), watch.trajectory.times.len()) {
-                (Some(&t), k) if k > 0 => (t, watch.trajectory.state(k - 1).to_vec()),
-                _ => (section.t_start, x0.clone()),
+            let last = match &watch.sink {
+                Sink::Memory(trajectory) => trajectory
+                    .times
+                    .last()
+                    .map(|&t| (t, trajectory.state(trajectory.times.len() - 1).to_vec())),
+                Sink::Stream(stream) => stream.times.last().map(|&t| (t, stream.last.clone())),
             };
+            let (t, x) = last.unwrap_or_else(|| (section.t_start, x0.clone()));
             (RunStatus::Failed, Some(e.to_string()), t, x, None)
         }
     };
-    if status == RunStatus::Interrupted && watch.trajectory.times.last() != Some(&final_time) {
+    let last_sample_time = match &watch.sink {
+        Sink::Memory(trajectory) => trajectory.times.last().copied(),
+        Sink::Stream(stream) => stream.times.last().copied(),
+    };
+    if status == RunStatus::Interrupted && last_sample_time != Some(final_time) {
         // Keep the state reached as the last sample, so every output ends at the same time.
-        watch.trajectory.sample(final_time, &final_state);
+        watch.sample(final_time, &final_state);
     }
     watch.progress.finish(match status {
         RunStatus::Completed => "done",
@@ -167,42 +298,125 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         RunStatus::Failed => "failed",
     });
 
-    let directory = &context.directory;
-    let trajectory = &watch.trajectory;
-    let n = model.dimension();
-    let write = |source| AnalysisError::Output {
-        analysis: context.name.to_string(),
-        source,
-    };
-    let domain = model.domain();
-    let field = domain
-        .as_ref()
-        .filter(|d| d.points() == layout.units && layout.unit_dimension == 2);
-    if !trajectory.times.is_empty() {
-        // A field's samples as (samples, [n_y,] n_x, 2): the grid's shape, then (re, im).
-        let mut shape = vec![trajectory.times.len() as u64];
-        match field {
-            Some(domain) => {
-                shape.extend(domain.shape.iter().rev().map(|&k| k as u64));
-                shape.push(2);
+    let title = format!(
+        "{} ({} units): {}",
+        model.info().name,
+        layout.units,
+        context
+            .parameters
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let plots = context.options.plots;
+    let samples = match watch.sink {
+        Sink::Memory(trajectory) => {
+            let samples = trajectory.times.len();
+            if samples > 0 {
+                let mut shape = vec![samples as u64];
+                shape.extend_from_slice(&tail);
+                npy::write(
+                    &directory.join("trajectory.npy"),
+                    &shape,
+                    &trajectory.states,
+                )
+                .map_err(write)?;
+                record.file("trajectory.npy");
+                write_times(directory, &trajectory.times).map_err(write)?;
+                record.file("times.npy");
             }
-            None => shape.push(n as u64),
+            if samples > 0 && detect {
+                let mut series =
+                    cluster_series::ClusterSeries::new(detection, layout.unit_dimension, field);
+                for (k, &t) in trajectory.times.iter().enumerate() {
+                    series.push(t, trajectory.state(k));
+                }
+                series
+                    .write(&directory.join("clusters.csv"))
+                    .map_err(write)?;
+                record.file("clusters.csv");
+            }
+            if plots && samples >= 2 {
+                plot::trajectory(
+                    &directory.join("trajectory.png"),
+                    layout,
+                    &trajectory.times,
+                    &trajectory.states,
+                    &title,
+                )
+                .map_err(write)?;
+                record.file("trajectory.png");
+                if let Some(domain) = field {
+                    plot::field(
+                        &directory.join("field.png"),
+                        domain,
+                        &trajectory.times,
+                        &trajectory.states,
+                        &title,
+                    )
+                    .map_err(write)?;
+                    record.file("field.png");
+                }
+            }
+            samples
         }
-        npy::write(
-            &directory.join("trajectory.npy"),
-            &shape,
-            &trajectory.states,
-        )
-        .map_err(write)?;
-        record.file("trajectory.npy");
-        npy::write(
-            &directory.join("times.npy"),
-            &[trajectory.times.len() as u64],
-            &trajectory.times,
-        )
-        .map_err(write)?;
-        record.file("times.npy");
-    }
+        Sink::Stream(stream) => {
+            let Streamed {
+                npy,
+                failure,
+                times,
+                last,
+                clusters,
+                kept_units,
+                kept,
+                ..
+            } = *stream;
+            if let Some(failure) = failure {
+                return Err(write(failure));
+            }
+            if let Some(npy) = npy {
+                npy.finish().map_err(write)?;
+                record.file("trajectory.npy");
+            }
+            write_times(directory, &times).map_err(write)?;
+            record.file("times.npy");
+            if let Some(series) = clusters {
+                series
+                    .write(&directory.join("clusters.csv"))
+                    .map_err(write)?;
+                record.file("clusters.csv");
+            }
+            if plots && kept.times.len() >= 2 {
+                // The plots of a streamed run draw the kept units and samples.
+                let mut thinned = layout.clone();
+                thinned.units = kept_units.len();
+                plot::trajectory(
+                    &directory.join("trajectory.png"),
+                    &thinned,
+                    &kept.times,
+                    &kept.states,
+                    &title,
+                )
+                .map_err(write)?;
+                record.file("trajectory.png");
+                if let Some(domain) = field {
+                    let (shape, times, states) = match domain.shape[..] {
+                        [_] => (vec![kept_units.len()], &kept.times[..], &kept.states[..]),
+                        _ => (domain.shape.clone(), &times[times.len() - 1..], &last[..]),
+                    };
+                    let drawn = crate::model::Domain {
+                        shape,
+                        length: domain.length,
+                    };
+                    plot::field(&directory.join("field.png"), &drawn, times, states, &title)
+                        .map_err(write)?;
+                    record.file("field.png");
+                }
+            }
+            times.len()
+        }
+    };
     let d = layout.unit_dimension;
     let mut header = vec!["unit".to_string()];
     header.extend(layout.component_names.iter().cloned());
@@ -223,59 +437,14 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     )
     .map_err(write)?;
     record.file("final_state.csv");
-    if !trajectory.times.is_empty() && (field.is_some() || section.clusters.is_some()) {
-        let detection = cluster_series::detection(section.clusters.as_ref(), field.is_some());
-        cluster_series::write(
-            &directory.join("clusters.csv"),
-            &detection,
-            layout,
-            field,
-            &trajectory.times,
-            &trajectory.states,
-        )
-        .map_err(write)?;
-        record.file("clusters.csv");
-    }
-    if context.options.plots && trajectory.times.len() >= 2 {
-        let title = format!(
-            "{} ({} units): {}",
-            model.info().name,
-            layout.units,
-            context
-                .parameters
-                .iter()
-                .map(|(k, v)| format!("{k} = {v}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        plot::trajectory(
-            &directory.join("trajectory.png"),
-            layout,
-            &trajectory.times,
-            &trajectory.states,
-            &title,
-        )
-        .map_err(write)?;
-        record.file("trajectory.png");
-        if let Some(domain) = field {
-            plot::field(
-                &directory.join("field.png"),
-                domain,
-                &trajectory.times,
-                &trajectory.states,
-                &title,
-            )
-            .map_err(write)?;
-            record.file("field.png");
-        }
-    }
     record.details(json!({
         "method": integrator.name(),
         "integrator": format!("{integrator:?}"),
         "t_start": section.t_start,
         "t_end": section.t_end,
         "final_time": final_time,
-        "samples": trajectory.times.len(),
+        "samples": samples,
+        "streamed": streamed,
         "counters": counters,
     }));
     record.write(directory, status, error).map_err(write)?;
@@ -291,8 +460,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             directory: directory.clone(),
             status,
             summary: format!(
-                "t = {final_time} reached, {} samples, {} steps",
-                trajectory.times.len(),
+                "t = {final_time} reached, {samples} samples, {} steps",
                 counters.map_or(0, |c| c.steps)
             ),
         }),

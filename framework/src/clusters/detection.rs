@@ -449,9 +449,15 @@ mod tests {
         .unwrap();
         assert_eq!(field.clusters.len(), 2);
         let fractions: Vec<f64> = field.clusters.iter().map(|c| c.fraction).collect();
-        let (small, large) = (fractions[0].min(fractions[1]), fractions[0].max(fractions[1]));
+        let (small, large) = (
+            fractions[0].min(fractions[1]),
+            fractions[0].max(fractions[1]),
+        );
         // Each wall point joins the nearer plateau: the split is at the walls' centres.
-        assert!((small - 0.4).abs() <= 0.01 && (large - 0.6).abs() <= 0.01, "{fractions:?}");
+        assert!(
+            (small - 0.4).abs() <= 0.01 && (large - 0.6).abs() <= 0.01,
+            "{fractions:?}"
+        );
         let walls = super::super::domain_walls(&field.membership, &[n], 1.0 / n as f64);
         assert_eq!(walls, 2.0);
     }

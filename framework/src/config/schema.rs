@@ -118,6 +118,9 @@ pub struct SimulateSection {
     pub initial: InitialSection,
     /// Cluster detection over time (`clusters.csv`); on by default for fields on a grid.
     pub clusters: Option<ClustersSection>,
+    /// Stream samples to `trajectory.npy` as they come instead of holding them in memory
+    /// (default: when the trajectory would exceed 256 MiB).
+    pub stream: Option<bool>,
 }
 
 /// `clusters = { ... }` of a simulation: how clusters are detected in each sample.
