@@ -63,6 +63,26 @@ fn main() {
     let line = GinzburgLandau::on_grid(1, 4096, 1.0).unwrap();
     let (t2, x2) = time_steps(&plane, 20, repeats);
     let (t1, x1) = time_steps(&line, 200, repeats);
+    // One forward and one inverse 2D transform, for where the step's time goes.
+    let mut data: Vec<clusterfold::framework::nalgebra::Complex<f64>> = initial(&plane)
+        .chunks_exact(2)
+        .map(|w| clusterfold::framework::nalgebra::Complex::new(w[0], w[1]))
+        .collect();
+    let mut transforms: Vec<f64> = (0..repeats)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..20 {
+                plane.grid().forward(&mut data);
+                plane.grid().inverse(&mut data);
+            }
+            start.elapsed().as_secs_f64() / 20.0
+        })
+        .collect();
+    transforms.sort_by(f64::total_cmp);
+    eprintln!(
+        "2D 256 x 256: forward + inverse transform {:.3e} s",
+        transforms[transforms.len() / 2]
+    );
     // The first grid point after the checking batch: the peers must land on the same values.
     println!(
         "{{\"step_2d_256\": {t2:e}, \"step_1d_4096\": {t1:e}, \"check_2d\": [{}, {}], \"check_1d\": [{}, {}], \"dimension_2d\": {}, \"threads\": {}}}",

@@ -17,6 +17,12 @@ pub const MAX_LISTED: usize = 8;
 /// them with one extra cluster at most).
 pub const FIELD_TOLERANCE: f64 = 0.03;
 
+/// The default minimum share of a cluster on a field. Domain walls at weak diffusion are
+/// wide (about 0.1 of a unit domain at d = 1e-4), and a smaller share let a density peak
+/// inside a wall count as a cluster: measured on a settled two-plateau state (n = 512,
+/// beta = -1.7, t from 500 to 2000), 0.05 gave 2 clusters in all 151 samples.
+pub const FIELD_MIN_FRACTION: f64 = 0.05;
+
 /// The detection a section asks for, with the defaults of a field (clusters by amplitude,
 /// wall points dissolved) or of an ensemble (by size, every cluster kept).
 pub fn detection(section: Option<&ClustersSection>, field: bool) -> ClusterDetection {

@@ -129,8 +129,8 @@ pub struct SimulateSection {
 pub struct ClustersSection {
     /// The resolution relative to the state's spread (default 0.03 on a field, 0.01 otherwise).
     pub tolerance: Option<f64>,
-    /// Clusters with a smaller share of the units merge into the nearest one (default 0.02
-    /// on a field, whose domain walls hold a few points between the plateaus, 0 otherwise).
+    /// Clusters with a smaller share of the units merge into the nearest one (default 0.05
+    /// on a field, whose domain walls hold points between the plateaus, 0 otherwise).
     pub min_fraction: Option<f64>,
 }
 

@@ -213,21 +213,41 @@ impl Stages {
     }
 }
 
+/// Spectra of at least this many modes run their stage combinations in parallel.
+const PARALLEL_STAGES_FROM: usize = 16384;
+
+/// out[j] = value(j) for every mode j, in parallel chunks on large spectra (each entry is
+/// computed the same way either way, so the result does not depend on the thread count).
+fn fill(out: &mut [Complex<f64>], value: impl Fn(usize) -> Complex<f64> + Sync) {
+    const CHUNK: usize = 4096;
+    if out.len() >= PARALLEL_STAGES_FROM {
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                for (i, o) in chunk.iter_mut().enumerate() {
+                    *o = value(c * CHUNK + i);
+                }
+            });
+    } else {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = value(j);
+        }
+    }
+}
+
 /// out = N_hat(stage) = F N(F^-1 stage), through the grid buffers.
 fn nonlinear_hat(
     split: &dyn SemilinearField,
     p: &[f64],
     t: f64,
     stage: &[Complex<f64>],
-    buffers: (&mut [Complex<f64>], &mut [f64], &mut [f64]),
+    buffers: (&mut [f64], &mut [f64]),
     out: &mut [Complex<f64>],
 ) -> Result<(), IntegrationError> {
-    let (spectrum, grid, nonlinear) = buffers;
-    let at = |source| IntegrationError::Field { time: t, source };
-    spectrum.copy_from_slice(stage);
-    split.inverse_transform(spectrum, grid).map_err(at)?;
-    split.nonlinear(grid, p, nonlinear).map_err(at)?;
-    split.forward_transform(nonlinear, out).map_err(at)
+    let (grid, values) = buffers;
+    split
+        .nonlinear_transform(stage, p, out, grid, values)
+        .map_err(|source| IntegrationError::Field { time: t, source })
 }
 
 struct Etdrk4Stepper {
@@ -322,31 +342,24 @@ impl Stepper for Etdrk4Stepper {
             grid,
             nonlinear,
         } = &mut self.stages;
+        let _ = spectrum;
         let mut n_hat = |stage: &[Complex<f64>], out: &mut [Complex<f64>]| {
-            nonlinear_hat(split, p, t, stage, (spectrum, grid, nonlinear), out)
+            nonlinear_hat(split, p, t, stage, (grid, nonlinear), out)
         };
         let (v, nv) = (&self.v, &self.nv);
-        for j in 0..v.len() {
-            a[j] = k.e_half[j] * v[j] + k.q[j] * nv[j];
-        }
+        fill(a, |j| k.e_half[j] * v[j] + k.q[j] * nv[j]);
         n_hat(a, na)?;
-        for j in 0..v.len() {
-            b[j] = k.e_half[j] * v[j] + k.q[j] * na[j];
-        }
+        fill(b, |j| k.e_half[j] * v[j] + k.q[j] * na[j]);
         n_hat(b, nb)?;
-        for j in 0..v.len() {
-            c[j] = k.e_half[j] * a[j] + k.q[j] * (2.0 * nb[j] - nv[j]);
-        }
+        fill(c, |j| k.e_half[j] * a[j] + k.q[j] * (2.0 * nb[j] - nv[j]));
         n_hat(c, nc)?;
         std::mem::swap(&mut self.v, &mut self.v_previous);
         std::mem::swap(&mut self.nv, &mut self.nv_previous);
         let (v0, nv0) = (&self.v_previous, &self.nv_previous);
-        for j in 0..v0.len() {
-            self.v[j] = k.e[j] * v0[j]
-                + k.f1[j] * nv0[j]
-                + 2.0 * k.f2[j] * (na[j] + nb[j])
-                + k.f3[j] * nc[j];
-        }
+        let (na, nb, nc) = (&*na, &*nb, &*nc);
+        fill(&mut self.v, |j| {
+            k.e[j] * v0[j] + k.f1[j] * nv0[j] + 2.0 * k.f2[j] * (na[j] + nb[j]) + k.f3[j] * nc[j]
+        });
         self.counters.evaluations += 3;
         self.nonlinear_at_state(split, t_next)?;
         if t_next == regular {

@@ -39,4 +39,22 @@ pub trait SemilinearField: Send + Sync {
 
     /// Writes N(x; p) into `out` (both of length 2 m).
     fn nonlinear(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError>;
+
+    /// Writes F N(F^-1 c; p) into `out` for the coefficients c in `stage`: the nonlinear
+    /// term as an exponential integrator needs it. `grid` and `values` are scratch of 2 m
+    /// values each. The default goes through the state; a field may fuse the passes (the
+    /// result must be the same bits).
+    fn nonlinear_transform(
+        &self,
+        stage: &[Complex<f64>],
+        p: &[f64],
+        out: &mut [Complex<f64>],
+        grid: &mut [f64],
+        values: &mut [f64],
+    ) -> Result<(), FieldError> {
+        out.copy_from_slice(stage);
+        self.inverse_transform(out, grid)?;
+        self.nonlinear(grid, p, values)?;
+        self.forward_transform(values, out)
+    }
 }

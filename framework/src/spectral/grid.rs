@@ -38,9 +38,12 @@ pub enum GridError {
 /// FFT plans made once.
 ///
 /// Points are stored row-major, x fastest: point (i_x, i_y) has index i_y n + i_x and
-/// coordinates (i_x L / n, i_y L / n). The spectral index of a transformed array is laid out
-/// the same way; the wavenumber of index j on an axis is k_j = 2 pi m / L with m = j for
-/// j < n/2 and m = j - n otherwise. [`forward`](Self::forward) is the unnormalised DFT,
+/// coordinates (i_x L / n, i_y L / n). In 1D the spectral index is the wavenumber index; in
+/// 2D a transformed array is stored transposed, the coefficient of wavenumber indices
+/// (j_x, j_y) at j_x n + j_y, which saves the two transposes per transform that restoring
+/// the grid's layout would cost (the axes have the same n and L, so |k|^2 and the mean mode
+/// at index 0 read the same either way). The wavenumber of index j on an axis is
+/// k_j = 2 pi m / L with m = j for j < n/2 and m = j - n otherwise. [`forward`](Self::forward) is the unnormalised DFT,
 /// [`inverse`](Self::inverse) its exact inverse (it divides by n^D).
 #[derive(Clone)]
 pub struct PeriodicGrid {
@@ -180,34 +183,54 @@ impl PeriodicGrid {
         self.fields.take()
     }
 
-    /// data <- DFT(data), unnormalised: W_hat_k = sum_j W_j e^{-i k x_j}.
+    /// data <- DFT(data), unnormalised: W_hat_k = sum_j W_j e^{-i k x_j}. In 2D the result
+    /// is stored transposed (see the type's docs).
     pub fn forward(&self, data: &mut [Complex<f64>]) {
-        self.transform(&self.forward, data);
+        assert_eq!(data.len(), self.len(), "array and grid differ in size");
+        match self.dimension {
+            1 => self
+                .forward
+                .process_with_scratch(data, &mut self.scratch.take()),
+            _ => self.transform_2d(&self.forward, data, 1.0),
+        }
     }
 
     /// data <- DFT^-1(data), with the factor 1 / n^D: the exact inverse of `forward`.
     pub fn inverse(&self, data: &mut [Complex<f64>]) {
-        self.transform(&self.inverse, data);
+        assert_eq!(data.len(), self.len(), "array and grid differ in size");
         let scale = 1.0 / data.len() as f64;
-        if data.len() >= PARALLEL_FROM {
-            data.par_chunks_mut(self.points)
-                .for_each(|row| row.iter_mut().for_each(|z| *z *= scale));
-        } else {
-            data.iter_mut().for_each(|z| *z *= scale);
+        match self.dimension {
+            1 => {
+                self.inverse
+                    .process_with_scratch(data, &mut self.scratch.take());
+                scale_all(data, scale);
+            }
+            _ => self.transform_2d(&self.inverse, data, scale),
         }
     }
 
-    fn transform(&self, fft: &Arc<dyn Fft<f64>>, data: &mut [Complex<f64>]) {
-        assert_eq!(data.len(), self.len(), "array and grid differ in size");
-        match self.dimension {
-            1 => fft.process_with_scratch(data, &mut self.scratch.take()),
-            _ => {
-                self.transform_rows(fft, data);
-                let mut transposed = self.fields.take();
-                transpose(self.points, data, &mut transposed);
-                self.transform_rows(fft, &mut transposed);
-                transpose(self.points, &transposed, data);
+    /// Rows, transpose, rows, times `scale`: a 2D transform whose output is the transpose of
+    /// the usual layout. Applied twice (forward, then inverse) the layouts cancel, so the
+    /// transposes a standard 2D FFT needs to restore its layout are never done.
+    fn transform_2d(&self, fft: &Arc<dyn Fft<f64>>, data: &mut [Complex<f64>], scale: f64) {
+        self.transform_rows(fft, data);
+        let mut transposed = self.fields.take();
+        transpose(self.points, data, &mut transposed);
+        self.transform_rows(fft, &mut transposed);
+        let copy = |(out, from): (&mut [Complex<f64>], &[Complex<f64>])| {
+            for (o, f) in out.iter_mut().zip(from) {
+                *o = f * scale;
             }
+        };
+        let chunk = self.points * 16;
+        if data.len() >= PARALLEL_FROM {
+            data.par_chunks_mut(chunk)
+                .zip(transposed.par_chunks(chunk))
+                .for_each(copy);
+        } else {
+            data.chunks_mut(chunk)
+                .zip(transposed.chunks(chunk))
+                .for_each(copy);
         }
     }
 
@@ -223,6 +246,16 @@ impl PeriodicGrid {
         } else {
             fft.process_with_scratch(data, &mut self.scratch.take());
         }
+    }
+}
+
+/// data *= scale, in parallel on large arrays.
+fn scale_all(data: &mut [Complex<f64>], scale: f64) {
+    if data.len() >= PARALLEL_FROM {
+        data.par_chunks_mut(8192)
+            .for_each(|chunk| chunk.iter_mut().for_each(|z| *z *= scale));
+    } else {
+        data.iter_mut().for_each(|z| *z *= scale);
     }
 }
 
@@ -270,10 +303,11 @@ mod tests {
                 Complex::new(0.0, kx * x + if dimension == 2 { ky * y } else { 0.0 }).exp()
             });
             grid.forward(&mut data);
+            // In 2D the spectrum is stored transposed: (j_x, j_y) at j_x n + j_y.
             let peak = if dimension == 1 {
                 3
             } else {
-                (points - 2) * points + 3
+                3 * points + (points - 2)
             };
             for (j, z) in data.iter().enumerate() {
                 let expected = if j == peak { grid.len() as f64 } else { 0.0 };

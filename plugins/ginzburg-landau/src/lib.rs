@@ -39,6 +39,7 @@ use clusterfold_framework::nalgebra::Complex;
 use clusterfold_framework::plugin::{BuiltinModel, ModelSpec};
 use clusterfold_framework::spectral::PeriodicGrid;
 use clusterfold_framework::symmetry::{GroupFactor, Lattice, Partition, SymmetryGroup};
+use rayon::prelude::*;
 
 /// Index of c2 in the parameter slice.
 pub const C2: usize = 0;
@@ -188,34 +189,72 @@ pub fn parameter_specs() -> Vec<ParameterSpec> {
 
 /// Grid values (re, im) pairs into complex numbers.
 fn load(x: &[f64], out: &mut [Complex<f64>]) {
-    for (z, pair) in out.iter_mut().zip(x.chunks_exact(2)) {
-        *z = Complex::new(pair[0], pair[1]);
+    pointwise(out, x, |z, pair| *z = Complex::new(pair[0], pair[1]));
+}
+
+/// Grids of at least this many points run their point-wise loops in parallel.
+const PARALLEL_FROM: usize = 16384;
+
+/// f(a_j, b_j) for every grid point j, where a holds `A` per point and b two numbers per
+/// point; in parallel chunks on large grids (each point computed alike either way).
+fn pointwise<A: Send, B: Sync>(a: &mut [A], b: &[B], f: impl Fn(&mut A, &[B]) + Sync) {
+    const CHUNK: usize = 4096;
+    if a.len() >= PARALLEL_FROM {
+        a.par_chunks_mut(CHUNK)
+            .zip(b.par_chunks(2 * CHUNK))
+            .for_each(|(a, b)| {
+                a.iter_mut()
+                    .zip(b.chunks_exact(2))
+                    .for_each(|(a, b)| f(a, b))
+            });
+    } else {
+        a.iter_mut()
+            .zip(b.chunks_exact(2))
+            .for_each(|(a, b)| f(a, b));
     }
 }
 
 /// Complex numbers into (re, im) pairs.
 fn store(z: &[Complex<f64>], out: &mut [f64]) {
-    for (pair, w) in out.chunks_exact_mut(2).zip(z) {
-        pair[0] = w.re;
-        pair[1] = w.im;
+    let store_chunk = |(out, z): (&mut [f64], &[Complex<f64>])| {
+        for (pair, w) in out.chunks_exact_mut(2).zip(z) {
+            pair[0] = w.re;
+            pair[1] = w.im;
+        }
+    };
+    if z.len() >= PARALLEL_FROM {
+        out.par_chunks_mut(8192)
+            .zip(z.par_chunks(4096))
+            .for_each(store_chunk);
+    } else {
+        store_chunk((out, z));
     }
 }
 
 /// out = N(x) = -(1 + i c2)|W|^2 W per grid point, added to `out` when `add`.
 #[inline]
 fn cubic(x: &[f64], c2: f64, out: &mut [f64], add: bool) {
-    for (w, o) in x.chunks_exact(2).zip(out.chunks_exact_mut(2)) {
-        let (u, v) = (w[0], w[1]);
-        let r2 = u * u + v * v;
-        // -(1 + i c2) r2 (u + i v) = r2 (-u + c2 v) + i r2 (-v - c2 u)
-        let (re, im) = (r2 * (c2 * v - u), -r2 * (v + c2 * u));
-        if add {
-            o[0] += re;
-            o[1] += im;
-        } else {
-            o[0] = re;
-            o[1] = im;
+    let cubic_chunk = |(x, out): (&[f64], &mut [f64])| {
+        for (w, o) in x.chunks_exact(2).zip(out.chunks_exact_mut(2)) {
+            let (u, v) = (w[0], w[1]);
+            let r2 = u * u + v * v;
+            // -(1 + i c2) r2 (u + i v) = r2 (-u + c2 v) + i r2 (-v - c2 u)
+            let (re, im) = (r2 * (c2 * v - u), -r2 * (v + c2 * u));
+            if add {
+                o[0] += re;
+                o[1] += im;
+            } else {
+                o[0] = re;
+                o[1] = im;
+            }
         }
+    };
+    if x.len() >= 2 * PARALLEL_FROM {
+        x.par_chunks(8192)
+            .zip(out.par_chunks_mut(8192))
+            .for_each(cubic_chunk);
+    } else {
+        cubic_chunk((x, out));
     }
 }
 
@@ -319,6 +358,35 @@ impl SemilinearField for GinzburgLandau {
 
     fn nonlinear(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
         cubic(x, p[C2], out, false);
+        Ok(())
+    }
+
+    /// The default's passes fused: the cubic acts on the complex values in place, with the
+    /// default's arithmetic, so the bits are the same.
+    fn nonlinear_transform(
+        &self,
+        stage: &[Complex<f64>],
+        p: &[f64],
+        out: &mut [Complex<f64>],
+        _grid: &mut [f64],
+        _values: &mut [f64],
+    ) -> Result<(), FieldError> {
+        out.copy_from_slice(stage);
+        self.grid.inverse(out);
+        let c2 = p[C2];
+        let apply = |chunk: &mut [Complex<f64>]| {
+            for w in chunk {
+                let (u, v) = (w.re, w.im);
+                let r2 = u * u + v * v;
+                *w = Complex::new(r2 * (c2 * v - u), -r2 * (v + c2 * u));
+            }
+        };
+        if out.len() >= PARALLEL_FROM {
+            out.par_chunks_mut(4096).for_each(apply);
+        } else {
+            apply(out);
+        }
+        self.grid.forward(out);
         Ok(())
     }
 }
