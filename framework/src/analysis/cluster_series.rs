@@ -34,7 +34,7 @@ pub fn detection(section: Option<&ClustersSection>, field: bool) -> ClusterDetec
             defaults.tolerance
         }),
         min_fraction: section.and_then(|s| s.min_fraction).unwrap_or(if field {
-            0.02
+            FIELD_MIN_FRACTION
         } else {
             0.0
         }),
@@ -60,6 +60,8 @@ pub struct ClusterSeries<'a> {
     unit_dimension: usize,
     domain: Option<&'a Domain>,
     rows: Vec<Row>,
+    /// The sample turned into the co-rotating frame of its mean field.
+    frame: Vec<f64>,
 }
 
 impl<'a> ClusterSeries<'a> {
@@ -74,11 +76,36 @@ impl<'a> ClusterSeries<'a> {
             unit_dimension,
             domain,
             rows: Vec::new(),
+            frame: Vec::new(),
         }
     }
 
     /// Detects the clusters of the sample `x` at time `t` (a state without units is skipped).
+    /// Units of one complex coordinate are first turned so that their mean lies on the
+    /// positive real axis: the detection then sees every rotated copy of a state alike (its
+    /// cells are fixed in the plane, so without this the phase a state happens to have
+    /// reached would move points across cell boundaries).
     pub fn push(&mut self, t: f64, x: &[f64]) {
+        let x = if self.unit_dimension == 2 {
+            let units = (x.len() / 2) as f64;
+            let (re, im) = x
+                .chunks_exact(2)
+                .fold((0.0, 0.0), |(a, b), w| (a + w[0] / units, b + w[1] / units));
+            let norm = re.hypot(im);
+            if norm > 0.0 && norm.is_finite() {
+                let (c, s) = (re / norm, -im / norm);
+                self.frame.clear();
+                self.frame.extend(
+                    x.chunks_exact(2)
+                        .flat_map(|w| [c * w[0] - s * w[1], s * w[0] + c * w[1]]),
+                );
+                &self.frame[..]
+            } else {
+                x
+            }
+        } else {
+            x
+        };
         let Ok(found) = self.detection.detect(x, self.unit_dimension) else {
             return;
         };
@@ -129,5 +156,50 @@ impl<'a> ClusterSeries<'a> {
             })
             .collect();
         csv::write(path, &header, &table)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rotated_copy_of_a_field_gives_the_same_row() {
+        // Two smooth plateaus with wide walls: without turning to the mean field's frame,
+        // points near cell boundaries switch clusters as the state rotates.
+        let n = 512;
+        let field: Vec<f64> = (0..n)
+            .flat_map(|j| {
+                let s = j as f64 / n as f64;
+                let profile = 0.5 * (((s - 0.3) / 0.05).tanh() - ((s - 0.72) / 0.05).tanh());
+                let (r, angle) = (1.05 - 0.25 * profile, -0.4 * profile);
+                [r * angle.cos(), r * angle.sin()]
+            })
+            .collect();
+        let domain = Domain {
+            shape: vec![n],
+            length: 1.0,
+        };
+        let mut series = ClusterSeries::new(detection(None, true), 2, Some(&domain));
+        for k in 0..40 {
+            let phi = 0.157 * k as f64;
+            let (c, s) = (phi.cos(), phi.sin());
+            let rotated: Vec<f64> = field
+                .chunks_exact(2)
+                .flat_map(|w| [c * w[0] - s * w[1], s * w[0] + c * w[1]])
+                .collect();
+            series.push(k as f64, &rotated);
+        }
+        let first = &series.rows[0];
+        assert_eq!((first.count, first.walls), (2, Some(2.0)));
+        for row in &series.rows {
+            assert_eq!((row.count, row.walls), (first.count, first.walls));
+            for (a, b) in row.listed.iter().zip(&first.listed) {
+                assert!(
+                    (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12,
+                    "{a:?} {b:?}"
+                );
+            }
+        }
     }
 }
