@@ -269,3 +269,90 @@ fn the_uniform_states_transverse_spectrum_is_the_dispersion_relation() {
     assert_eq!(stability.unstable_reduced, 0);
     assert!((stability.system_orbit.eigenvalues[0].re + 2.0).abs() < 1e-9);
 }
+
+/// Settles a two-plateau field at diffusion d and returns (the share eps of the larger-
+/// amplitude plateau that the mean field implies, <W> = eps W_1 + (1 - eps) W_2, its centre
+/// value W_1, the other plateau's centre value W_2), in the frame where W_1 is real and
+/// positive. (Counting points would give a share biased by where the wall points are put.)
+fn settled_plateaus(d: f64) -> (f64, Complex<f64>, Complex<f64>) {
+    use clusterfold_framework::clusters::{ClusterDetection, ClusterOrder};
+    let n = 512;
+    let model = GinzburgLandau::on_grid(1, n, 1.0).unwrap();
+    let p = parameters(2.0, 1.12, -1.7, d, 0.0);
+    let x0 = sample(&model, |x, _| {
+        if (0.3..0.7).contains(&x) {
+            Complex::new(1.0, 0.0)
+        } else {
+            Complex::new(0.3, -0.7)
+        }
+    });
+    let x = integrate(&model, &p, &x0, 0.05, 1500.0);
+    let found = ClusterDetection {
+        tolerance: 0.03,
+        min_fraction: 0.05,
+        order: ClusterOrder::Amplitude,
+    }
+    .detect(&x, 2)
+    .unwrap();
+    assert_eq!(found.clusters.len(), 2, "d = {d}: not a two-plateau state");
+    let w = |j: usize| Complex::new(x[2 * j], x[2 * j + 1]);
+    // The plateau centres: the points of largest and smallest |W|.
+    let by_amplitude = |a: &usize, b: &usize| w(*a).norm().total_cmp(&w(*b).norm());
+    let high = w((0..n).max_by(by_amplitude).unwrap());
+    let low = w((0..n).min_by(by_amplitude).unwrap());
+    let frame = high.conj() / high.norm();
+    let mean = (0..n).map(w).sum::<Complex<f64>>() / n as f64;
+    let difference = high - low;
+    let eps = ((mean - low) * difference.conj()).re / difference.norm_sqr();
+    (eps, high * frame, low * frame)
+}
+
+#[test]
+fn as_diffusion_vanishes_the_plateaus_approach_the_ensembles_two_cluster_state() {
+    use clusterfold_framework::equilibria::{ClusterState, Newton};
+    use clusterfold_framework::reduce::ClusterField;
+    use clusterfold_framework::symmetry::Partition;
+    use clusterfold_stuart_landau::StuartLandau;
+    // The ensemble's two-cluster state at the plateau's fraction eps (the reduction with a
+    // continuous cluster fraction), started from the plateau values.
+    let ensemble = StuartLandau::new(2);
+    let reduced = ClusterField::new(&ensemble, Partition::new(&[1, 1]).unwrap())
+        .unwrap()
+        .with_cluster_fraction()
+        .unwrap();
+    let mismatch = |d: f64| {
+        let (fraction, high, low) = settled_plateaus(d);
+        let p = [2.0, 1.12, -1.7, fraction];
+        let state = ClusterState::solve_reduced(
+            &reduced,
+            &[high.re, high.im, low.re, low.im],
+            Some(-2.0),
+            &p,
+            &Newton::default(),
+        )
+        .unwrap();
+        let c = &state.clusters;
+        let (w1, w2) = (Complex::new(c[0], c[1]), Complex::new(c[2], c[3]));
+        let ensemble_phase = (w2 / w1).arg();
+        let errors = [
+            (w1.norm() - high.norm()).abs(),
+            (w2.norm() - low.norm()).abs(),
+            (ensemble_phase - (low / high).arg()).abs(),
+        ];
+        errors.into_iter().fold(0.0, f64::max)
+    };
+    // The walls' share of the mean field shrinks as sqrt(d): each quartering of d should
+    // about halve the mismatch (measured: 2.3e-2, 1.3e-2, 6.7e-3).
+    let errors: Vec<f64> = [4e-4, 1e-4, 2.5e-5].into_iter().map(mismatch).collect();
+    eprintln!("plateaus against the ensemble at d = 4e-4, 1e-4, 2.5e-5: {errors:?}");
+    for pair in errors.windows(2) {
+        assert!(
+            pair[1] < 0.65 * pair[0],
+            "no sqrt(d) convergence: {errors:?}"
+        );
+    }
+    assert!(
+        errors[2] < 1e-2,
+        "the plateaus miss the ensemble's state: {errors:?}"
+    );
+}
