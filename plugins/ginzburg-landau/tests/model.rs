@@ -356,3 +356,33 @@ fn as_diffusion_vanishes_the_plateaus_approach_the_ensembles_two_cluster_state()
         "the plateaus miss the ensemble's state: {errors:?}"
     );
 }
+
+#[test]
+fn a_shortened_last_step_and_samples_between_steps_stay_on_the_exact_solution() {
+    // dt = 0.003 does not divide t_end = 1, so the last step is shortened (its own
+    // coefficients), and the samples at k / 7 fall inside steps (ETDRK4's dense output).
+    let model = GinzburgLandau::on_grid(1, 8, 1.0).unwrap();
+    let p = parameters(1.7, 1.12, -1.6, 0.01, 0.004);
+    let w0 = Complex::new(0.2, 0.1);
+    let x0 = sample(&model, |_, _| w0);
+    let mut trajectory = Trajectory::default();
+    let solution = solve(
+        &model,
+        &p,
+        &Etdrk4::new(0.003),
+        0.0,
+        1.0,
+        &x0,
+        &Sampling::uniform(0.0, 1.0, 8),
+        &mut trajectory,
+    )
+    .unwrap();
+    assert_eq!(solution.time, 1.0);
+    assert_eq!(trajectory.times.len(), 8);
+    for (k, &t) in trajectory.times.iter().enumerate() {
+        let exact = analytic::uniform_oscillator(w0, p[C2], t);
+        let state = trajectory.state(k);
+        let error = (Complex::new(state[0], state[1]) - exact).norm();
+        assert!(error < 1e-9, "t = {t}: |W - W_exact| = {error:e}");
+    }
+}
