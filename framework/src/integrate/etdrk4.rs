@@ -400,12 +400,7 @@ impl Stepper for Etdrk4Stepper {
             reason: "the field no longer declares its semilinear split",
         })?;
         // The Hermite basis of hermite.rs, applied to coefficients: v' = Lambda v + N_hat(v).
-        let s = (t - self.t_previous) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-        let h10 = (s3 - 2.0 * s2 + s) * h;
-        let h01 = -2.0 * s3 + 3.0 * s2;
-        let h11 = (s3 - s2) * h;
+        let [h00, h10, h01, h11] = super::hermite::weights(self.t_previous, h, t);
         let mut c = self
             .interpolant
             .lock()

@@ -5,6 +5,19 @@
 //! h00 = 2s^3 - 3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2.
 //! The interpolation error is O(h^4), below the global error of the 4th-order methods here.
 
+/// The weights (h00, h h10, h01, h h11) of x0, f0, x1, f1 at time t in [t0, t0 + h].
+#[inline]
+pub(crate) fn weights(t0: f64, h: f64, t: f64) -> [f64; 4] {
+    let s = (t - t0) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    [
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        (s3 - 2.0 * s2 + s) * h,
+        -2.0 * s3 + 3.0 * s2,
+        (s3 - s2) * h,
+    ]
+}
+
 /// Writes the Hermite interpolant at time t into `out`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn interpolate(
@@ -22,12 +35,7 @@ pub(crate) fn interpolate(
         out.copy_from_slice(x1);
         return;
     }
-    let s = (t - t0) / h;
-    let (s2, s3) = (s * s, s * s * s);
-    let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-    let h10 = (s3 - 2.0 * s2 + s) * h;
-    let h01 = -2.0 * s3 + 3.0 * s2;
-    let h11 = (s3 - s2) * h;
+    let [h00, h10, h01, h11] = weights(t0, h, t);
     for i in 0..out.len() {
         out[i] = h00 * x0[i] + h10 * f0[i] + h01 * x1[i] + h11 * f1[i];
     }
