@@ -387,8 +387,9 @@ fn a_constructed_two_plateau_field_is_detected_with_its_fraction_and_walls() {
     // The initial sample, largest amplitude first: |1| > |0.2 - 0.8i| = 0.82.
     assert_eq!((value("t"), value("clusters")), (0.0, 2.0));
     assert_eq!((value("fraction_1"), value("fraction_2")), (0.375, 0.625));
-    assert_eq!(value("amplitude_1"), 1.0);
-    // The mean of 160 equal values carries the rounding of 160 additions.
+    // The means of 96 and 160 equal values, turned into the mean field's frame, carry the
+    // rounding of as many additions and a rotation.
+    assert!((value("amplitude_1") - 1.0).abs() < 1e-13);
     assert!((value("amplitude_2") - 0.68f64.sqrt()).abs() < 1e-13);
     assert_eq!(value("walls"), 2.0);
 }
