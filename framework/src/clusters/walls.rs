@@ -52,4 +52,21 @@ mod tests {
         let m = Membership::new(labels).unwrap();
         assert!((domain_walls(&m, &[4, 4], 0.25) - 1.0).abs() < 1e-15);
     }
+
+    #[test]
+    fn interfaces_across_the_periodic_edges_are_counted() {
+        // 5 x 5, spacing 0.2: a point at (2, 3) away from the edges has perimeter 4 h.
+        let mut labels = vec![0; 25];
+        labels[3 * 5 + 2] = 1;
+        let m = Membership::new(labels).unwrap();
+        assert!((domain_walls(&m, &[5, 5], 0.2) - 0.8).abs() < 1e-15);
+        // Points at (4, 1) and (0, 1) are neighbours through the x edge, and (2, 4) and
+        // (2, 0) through the y edge: two dominoes, 6 h of interface each.
+        let mut labels = vec![0; 25];
+        for k in [5 + 4, 5, 4 * 5 + 2, 2] {
+            labels[k] = 1;
+        }
+        let m = Membership::new(labels).unwrap();
+        assert!((domain_walls(&m, &[5, 5], 0.2) - 2.4).abs() < 1e-12);
+    }
 }
