@@ -463,6 +463,60 @@ mod tests {
     }
 
     #[test]
+    fn the_resolution_scales_with_the_states_spread() {
+        // Spread 100, tau = 1: a group of 50 units spaced 0.01 apart is one cluster (at tau
+        // = 1e-4 it would be fifty).
+        let mut x: Vec<f64> = (0..50)
+            .flat_map(|k| [100.0 + 0.01 * k as f64, 0.0])
+            .collect();
+        x.extend((0..50).flat_map(|k| [-100.0 - 0.01 * k as f64, 0.0]));
+        let found = ClusterDetection::default().detect(&x, 2).unwrap();
+        assert_eq!(found.membership.partition().sizes(), &[50, 50]);
+        assert!(
+            (found.resolution - 1.0).abs() < 1e-2,
+            "{}",
+            found.resolution
+        );
+    }
+
+    #[test]
+    fn without_a_minimum_share_clusters_are_connected_not_density_peaks() {
+        // A chain of points 0.4 tau apart between two dense ends: connected, it is one
+        // cluster; its density has peaks (one at each end, and where the chain's points
+        // happen to bunch in a cell).
+        let mut x: Vec<f64> = (0..40)
+            .flat_map(|k| [0.5 + 0.002 * k as f64, 0.0])
+            .collect();
+        for _ in 0..30 {
+            x.extend([0.5, 0.0, 0.578, 0.0]);
+        }
+        let connected = ClusterDetection::default().detect(&x, 2).unwrap();
+        assert_eq!(connected.clusters.len(), 1);
+        let peaks = ClusterDetection {
+            min_fraction: 0.05,
+            ..ClusterDetection::default()
+        }
+        .detect(&x, 2)
+        .unwrap();
+        assert!(peaks.clusters.len() >= 2, "{}", peaks.clusters.len());
+    }
+
+    #[test]
+    fn clusters_all_below_the_minimum_share_are_kept_as_they_are() {
+        // Ten clusters of 10% each with a minimum share of 20%: none can absorb the others.
+        let x: Vec<f64> = (0..10)
+            .flat_map(|c| (0..3).flat_map(move |_| [c as f64, 0.0]))
+            .collect();
+        let found = ClusterDetection {
+            min_fraction: 0.2,
+            ..ClusterDetection::default()
+        }
+        .detect(&x, 2)
+        .unwrap();
+        assert_eq!(found.clusters.len(), 10);
+    }
+
+    #[test]
     fn states_without_units_are_refused() {
         assert!(ClusterDetection::default().detect(&[], 2).is_err());
         assert!(ClusterDetection::default()
