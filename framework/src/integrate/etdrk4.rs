@@ -138,11 +138,7 @@ impl Integrator for Etdrk4 {
     ) -> Result<Box<dyn Stepper>, IntegrationError> {
         check_step(self.dt)?;
         check_dimension(field, x0)?;
-        let split = field.semilinear().ok_or(IntegrationError::Unsupported {
-            method: "etdrk4",
-            reason: "the field declares no semilinear split x' = L x + N(x) with L diagonal \
-                     in a spectral basis; use rk4, adams-bashforth-moulton or rosenbrock",
-        })?;
+        let split = split_of(field)?;
         let m = split.spectral_size();
         if 2 * m != x0.len() {
             return Err(IntegrationError::DimensionMismatch {
@@ -211,6 +207,15 @@ impl Stages {
             nonlinear: vec![0.0; 2 * m],
         }
     }
+}
+
+/// The field's semilinear split, or the error naming the methods that need none.
+fn split_of(field: &dyn VectorField) -> Result<&dyn SemilinearField, IntegrationError> {
+    field.semilinear().ok_or(IntegrationError::Unsupported {
+        method: "etdrk4",
+        reason: "the field declares no semilinear split x' = L x + N(x) with L diagonal \
+                 in a spectral basis; use rk4, adams-bashforth-moulton or rosenbrock",
+    })
 }
 
 /// Spectra of at least this many modes run their stage combinations in parallel.
@@ -305,10 +310,7 @@ impl Stepper for Etdrk4Stepper {
         p: &[f64],
         t_max: f64,
     ) -> Result<(), IntegrationError> {
-        let split = field.semilinear().ok_or(IntegrationError::Unsupported {
-            method: "etdrk4",
-            reason: "the field no longer declares its semilinear split",
-        })?;
+        let split = split_of(field)?;
         if p != self.p.as_slice() {
             self.p.copy_from_slice(p);
             split
@@ -338,11 +340,10 @@ impl Stepper for Etdrk4Stepper {
             na,
             nb,
             nc,
-            spectrum,
+            spectrum: _,
             grid,
             nonlinear,
         } = &mut self.stages;
-        let _ = spectrum;
         let mut n_hat = |stage: &[Complex<f64>], out: &mut [Complex<f64>]| {
             nonlinear_hat(split, p, t, stage, (grid, nonlinear), out)
         };
@@ -395,10 +396,7 @@ impl Stepper for Etdrk4Stepper {
             out.copy_from_slice(&self.x);
             return Ok(());
         }
-        let split = field.semilinear().ok_or(IntegrationError::Unsupported {
-            method: "etdrk4",
-            reason: "the field no longer declares its semilinear split",
-        })?;
+        let split = split_of(field)?;
         // The Hermite basis of hermite.rs, applied to coefficients: v' = Lambda v + N_hat(v).
         let [h00, h10, h01, h11] = super::hermite::weights(self.t_previous, h, t);
         let mut c = self
