@@ -24,6 +24,9 @@ pub enum GridError {
     /// The domain length is not positive and finite.
     #[error("the domain length must be positive and finite, got {0}")]
     Length(f64),
+    /// The axes have different numbers of points (the grid has n on every axis).
+    #[error("every axis of the grid must have the same number of points, got {0:?}")]
+    UnequalAxes(Vec<usize>),
     /// More points than the address space holds.
     #[error("{points}^{dimension} grid points do not fit in memory")]
     TooLarge {

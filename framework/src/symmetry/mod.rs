@@ -17,7 +17,7 @@ pub mod phase_rotation;
 mod twisted;
 
 pub use equivariance::{check_equivariance, EquivarianceViolation};
-pub use generator::Generator;
+pub use generator::{continuous_generators, moving_generators, Generator, Translation};
 pub use lattice::Lattice;
 pub use membership::Membership;
 pub use partition::{FixedSubspace, Partition, PartitionError};
