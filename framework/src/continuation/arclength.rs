@@ -13,9 +13,28 @@ use crate::equilibria::Newton;
 use crate::linalg::{DMatrix, LuFactorization};
 
 /// m equations G(z) = 0 in m + 1 unknowns, whose solutions form a curve: a branch of cluster
-/// states (z = (y, omega, lambda)), or a curve of special points in two parameters. The
-/// tangent predictor and the corrector below serve both.
+/// states (z = (y, omega, lambda)), a curve of special points in two parameters, or a branch
+/// of a large field's relative equilibria. The engine needs their tangent and corrector; how
+/// the bordered systems of both are solved is the curve's choice (dense LU through
+/// [`DenseCurve`], or Krylov for a field that never forms its Jacobian).
 pub(super) trait CurveEquations {
+    /// The unit tangent at z on the side of `previous`, and the determinant of the bordered
+    /// matrix [dG; previous^T] where the method computes it (NaN where it does not).
+    fn tangent(&self, z: &[f64], previous: &[f64]) -> Result<(Vec<f64>, f64), ContinuationError>;
+    /// The point of the curve on the hyperplane t . (w - predicted) = 0, from `predicted`, to
+    /// `tolerance`, with the iterations it took; `chord` asks to keep the first Jacobian.
+    fn correct(
+        &self,
+        predicted: &[f64],
+        t: &[f64],
+        tolerance: f64,
+        chord: bool,
+    ) -> Option<(Vec<f64>, usize)>;
+}
+
+/// A curve whose dG/dz is assembled as a matrix: its tangent and corrector are [`tangent`] and
+/// [`correct`], dense LU of the bordered matrix.
+pub(super) trait DenseCurve {
     /// m, the number of equations.
     fn equations(&self) -> usize;
     /// G(z), m values.
@@ -24,7 +43,22 @@ pub(super) trait CurveEquations {
     fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), ContinuationError>;
 }
 
-impl CurveEquations for ClusterBranchProblem<'_> {
+impl<S: DenseCurve> CurveEquations for S {
+    fn tangent(&self, z: &[f64], previous: &[f64]) -> Result<(Vec<f64>, f64), ContinuationError> {
+        tangent(self, z, previous)
+    }
+    fn correct(
+        &self,
+        predicted: &[f64],
+        t: &[f64],
+        tolerance: f64,
+        chord: bool,
+    ) -> Option<(Vec<f64>, usize)> {
+        correct(self, predicted, t, tolerance, chord)
+    }
+}
+
+impl DenseCurve for ClusterBranchProblem<'_> {
     fn equations(&self) -> usize {
         self.unknowns()
     }
@@ -38,7 +72,7 @@ impl CurveEquations for ClusterBranchProblem<'_> {
 
 /// The unit tangent t with [dG; previous^T] t = [0; 1] at z, and the determinant of that
 /// bordered matrix.
-pub(super) fn tangent<S: CurveEquations + ?Sized>(
+pub(super) fn tangent<S: DenseCurve + ?Sized>(
     system: &S,
     z: &[f64],
     previous: &[f64],
@@ -76,7 +110,7 @@ pub(super) fn tangent<S: CurveEquations + ?Sized>(
 /// Newton on G(w) = 0, t . (w - predicted) = 0 from the predicted point, to `tolerance` (the
 /// chord method with `chord`: from the tangent predictor the Jacobian hardly changes over the
 /// correction, and each one costs 2 (m + 1) residuals).
-pub(super) fn correct<S: CurveEquations + ?Sized>(
+pub(super) fn correct<S: DenseCurve + ?Sized>(
     system: &S,
     predicted: &[f64],
     t: &[f64],
@@ -211,7 +245,7 @@ pub(super) fn march<K: CurveKind>(
     hint: &[f64],
     control: &StepControl,
 ) -> K::Stop {
-    let (t, determinant) = match tangent(kind.equations(), start, hint) {
+    let (t, determinant) = match kind.equations().tangent(start, hint) {
         Ok(tangent) => tangent,
         Err(e) => return kind.no_tangent(e),
     };
@@ -233,20 +267,17 @@ pub(super) fn march<K: CurveKind>(
             .zip(&current.t)
             .map(|(z, t)| z + ds * t)
             .collect();
-        let Some((z, iterations)) = correct(
-            kind.equations(),
-            &predicted,
-            &current.t,
-            control.tolerance,
-            control.chord,
-        ) else {
+        let Some((z, iterations)) =
+            kind.equations()
+                .correct(&predicted, &current.t, control.tolerance, control.chord)
+        else {
             ds *= 0.5;
             if ds < control.min_step {
                 return kind.step_too_small();
             }
             continue;
         };
-        let (t, determinant) = match tangent(kind.equations(), &z, &current.t) {
+        let (t, determinant) = match kind.equations().tangent(&z, &current.t) {
             Ok(tangent) => tangent,
             Err(e) => return kind.no_tangent(e),
         };
@@ -287,7 +318,7 @@ where
         return Some((b.z.clone(), b.data.clone()));
     }
     let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-    let (z, _) = correct(equations, &predicted, &a.t, tolerance, chord)?;
+    let (z, _) = equations.correct(&predicted, &a.t, tolerance, chord)?;
     let data = data(&z)?;
     Some((z, data))
 }

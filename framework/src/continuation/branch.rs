@@ -54,7 +54,7 @@ fn point(problem: &ClusterBranchProblem<'_>, step: &Step) -> BranchPoint {
 
 /// The step control of branches: the chord corrector, which converges linearly, so 4
 /// iterations or fewer is an easy step and 9 or more a hard one.
-fn step_control(options: &Continuation) -> StepControl {
+pub(super) fn step_control(options: &Continuation) -> StepControl {
     StepControl {
         step: options.step,
         min_step: options.min_step,

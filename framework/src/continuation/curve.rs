@@ -44,7 +44,8 @@
 use serde::Serialize;
 
 use super::arclength::{
-    along_secant, correct, locate_zero, march, CurveEquations, CurveKind, Flow, Node, StepControl,
+    along_secant, correct, locate_zero, march, CurveEquations, CurveKind, DenseCurve, Flow, Node,
+    StepControl,
 };
 use super::detection::{events, Probe, Test};
 use super::junction::{closest_pair, co_rotating_integrity, Junction, JUNCTION};
@@ -432,7 +433,7 @@ impl Extended<'_, '_> {
     }
 }
 
-impl CurveEquations for Extended<'_, '_> {
+impl DenseCurve for Extended<'_, '_> {
     fn equations(&self) -> usize {
         self.problem.unknowns() + 1
     }

@@ -24,6 +24,10 @@ pub enum ContinuationError {
     /// The stability of a point could not be computed.
     #[error(transparent)]
     Stability(#[from] EquilibriumError),
+    /// A Krylov solve (GMRES of a tangent or corrector, the eigensolver of a leading spectrum)
+    /// failed.
+    #[error(transparent)]
+    Krylov(#[from] crate::linalg::KrylovError),
 }
 
 /// Outputs write the failure as its message.

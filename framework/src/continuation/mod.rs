@@ -14,6 +14,10 @@
 //!   imaginary axis (a real double zero is not reported as Hopf);
 //! - [`SpecialKind::Transverse`] (T): an integrity exponent of a cluster crosses zero, the
 //!   cluster may split; [`switching`] starts the branches of the finer partitions born there.
+//!
+//! Large fields (a pseudo-spectral PDE) have no cluster reduction to continue in; their
+//! relative equilibria are followed matrix-free by [`RelativeEquilibriumContinuation`] in
+//! `relative_equilibria.rs`, on the same pseudo-arclength engine with Krylov solves.
 
 mod arclength;
 mod atlas;
@@ -24,6 +28,7 @@ mod error;
 mod junction;
 mod lyapunov;
 mod problem;
+mod relative_equilibria;
 mod singularity;
 pub mod switching;
 
@@ -32,6 +37,10 @@ pub use branch::{continue_branch, step_onto_branch};
 pub use curve::{special_curve, CurveMeeting, MeetingKind, SpecialCurve};
 pub use error::{ContinuationError, ContinuationOptionsError};
 pub use problem::ClusterBranchProblem;
+pub use relative_equilibria::{
+    RelativeEquilibriumBranch, RelativeEquilibriumContinuation, RelativeEquilibriumEvent,
+    RelativeEquilibriumPoint,
+};
 pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
 
 use serde::Serialize;
@@ -192,6 +201,8 @@ pub enum StopReason {
     PointLimit,
     /// Two clusters merged: the branch reached a state of larger isotropy (for example sync).
     ClustersMerged,
+    /// The caller asked to stop (an interrupt); the points found so far are kept.
+    Interrupted,
     /// The branch could not be continued: a state left the domain, a tangent did not exist,
     /// or the stability could not be computed.
     Failure(ContinuationError),

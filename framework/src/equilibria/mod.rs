@@ -31,6 +31,9 @@ pub use cluster_state::{related_clusters, ClusterIntegrity, ClusterStability, Cl
 pub use grid_point::{Absence, GridPoint, GridPointSolver, StartGuess};
 pub use leading_spectrum::{LeadingEigenvalues, LeadingSpectrum};
 pub use newton::{Newton, NewtonError, NewtonSolution};
+pub(crate) use newton_krylov::{
+    bordered_solve, frame_shift, relative_equilibrium_residual, tangents, Bordered, KrylovSystem,
+};
 pub use newton_krylov::{NewtonKrylov, NewtonKrylovError, RelativeEquilibriumSolution};
 pub use spectrum::{Spectrum, DEFAULT_TOLERANCE};
 

@@ -90,33 +90,193 @@ pub enum NewtonKrylovError {
     Field(#[from] FieldError),
 }
 
-/// G'(z) of the relative-equilibrium system, matrix-free.
-struct Bordered<'a, M: Model + ?Sized> {
+/// G'(z) of the relative-equilibrium system, matrix-free; with a parameter column and a
+/// border row, the square system of a point of a branch (see
+/// [`continuation::relative_equilibria`](crate::continuation)):
+///
+/// ```text
+/// (v, dw, dl) -> ( J v - sum_j omega_j T_j v - sum_j dw_j T_j x + f_l dl ,  <T_j x_0, v> ,
+///                  border . (v, dw, dl) )
+/// ```
+pub(crate) struct Bordered<'a, M: Model + ?Sized> {
     jacobian: JacobianOperator<'a, M>,
     tangents: Vec<Vec<f64>>,
     conditions: &'a [Vec<f64>],
+    parameter: Option<(Vec<f64>, &'a [f64])>,
+}
+
+impl<'a, M: Model + ?Sized> Bordered<'a, M> {
+    /// G'(z) at z = (x, omega) for the frozen `generators` and phase-condition rows
+    /// `conditions`.
+    pub(crate) fn new(
+        model: &'a M,
+        x: &'a [f64],
+        p: &'a [f64],
+        generators: &'a [Generator],
+        omega: &[f64],
+        conditions: &'a [Vec<f64>],
+    ) -> Result<Self, FieldError> {
+        Ok(Self {
+            jacobian: co_rotating_jacobian(model, x, p, generators, omega)?,
+            tangents: tangents(model, generators, x),
+            conditions,
+            parameter: None,
+        })
+    }
+
+    /// Adds the column `derivative` = df/dl of a parameter and the row `border` (of length
+    /// n + k + 1): the square system of a branch point.
+    pub(crate) fn with_parameter(mut self, derivative: Vec<f64>, border: &'a [f64]) -> Self {
+        self.parameter = Some((derivative, border));
+        self
+    }
 }
 
 impl<M: Model + ?Sized> LinearOperator for Bordered<'_, M> {
     fn dimension(&self) -> usize {
-        self.jacobian.dimension() + self.tangents.len()
+        self.jacobian.dimension() + self.tangents.len() + usize::from(self.parameter.is_some())
     }
 
     fn apply(&self, v: &[f64], out: &mut [f64]) -> Result<(), KrylovError> {
         let n = self.jacobian.dimension();
-        let (state, rates) = v.split_at(n);
-        let (out_state, out_conditions) = out.split_at_mut(n);
+        let k = self.tangents.len();
+        let (state, rest) = v.split_at(n);
+        let (out_state, out_rest) = out.split_at_mut(n);
         self.jacobian.apply(state, out_state)?;
-        for ((dw, tangent), (condition, o)) in rates
+        for ((dw, tangent), (condition, o)) in rest[..k]
             .iter()
             .zip(&self.tangents)
-            .zip(self.conditions.iter().zip(out_conditions))
+            .zip(self.conditions.iter().zip(out_rest.iter_mut()))
         {
             axpy(-dw, tangent, out_state);
             *o = dot(condition, state);
         }
+        if let Some((derivative, border)) = &self.parameter {
+            axpy(rest[k], derivative, out_state);
+            out_rest[k] = dot(border, v);
+        }
         Ok(())
     }
+}
+
+/// A square system F(z) = 0 for [`NewtonKrylov::solve_system`]: its residual, and the
+/// preconditioned GMRES solve of its linearisation at z.
+pub(crate) trait KrylovSystem {
+    /// The number of unknowns (and equations).
+    fn size(&self) -> usize;
+    /// F(z).
+    fn residual(&self, z: &[f64], out: &mut [f64]) -> Result<(), FieldError>;
+    /// Solves F'(z) dz = rhs with `gmres` into `out`; returns the operator products spent.
+    fn solve_linear(
+        &self,
+        z: &[f64],
+        rhs: &[f64],
+        gmres: &Gmres,
+        out: &mut [f64],
+    ) -> Result<usize, KrylovError>;
+}
+
+/// Solves `operator` y = rhs by GMRES right-preconditioned with the model's preconditioner of
+/// J - shift on the first n unknowns (the identity on the rest, and everywhere when the model
+/// has none); returns the products spent.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn bordered_solve<M: Model + ?Sized, A: LinearOperator + ?Sized>(
+    model: &M,
+    x: &[f64],
+    p: &[f64],
+    shift: Complex<f64>,
+    operator: &A,
+    gmres: &Gmres,
+    rhs: &[f64],
+    out: &mut [f64],
+) -> Result<usize, KrylovError> {
+    let n = model.dimension();
+    let solved = match model.preconditioner(x, p, shift) {
+        Some(state) => gmres.solve(operator, &BorderedPreconditioner { state, n }, rhs, out),
+        None => gmres.solve(operator, &Identity, rhs, out),
+    }?;
+    Ok(solved.iterations)
+}
+
+/// The relative-equilibrium system G(z) = 0 of the module docs.
+struct RelativeEquilibriumSystem<'a, M: Model + ?Sized> {
+    model: &'a M,
+    p: &'a [f64],
+    generators: &'a [Generator],
+    conditions: Vec<Vec<f64>>,
+    guess: &'a [f64],
+}
+
+impl<M: Model + ?Sized> KrylovSystem for RelativeEquilibriumSystem<'_, M> {
+    fn size(&self) -> usize {
+        self.model.dimension() + self.generators.len()
+    }
+
+    fn residual(&self, z: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        relative_equilibrium_residual(
+            self.model,
+            self.p,
+            self.generators,
+            &self.conditions,
+            self.guess,
+            z,
+            out,
+        )
+    }
+
+    fn solve_linear(
+        &self,
+        z: &[f64],
+        rhs: &[f64],
+        gmres: &Gmres,
+        out: &mut [f64],
+    ) -> Result<usize, KrylovError> {
+        let (x, omega) = z.split_at(self.model.dimension());
+        let operator = Bordered::new(
+            self.model,
+            x,
+            self.p,
+            self.generators,
+            omega,
+            &self.conditions,
+        )?;
+        let shift = frame_shift(self.generators, omega, 0.0);
+        bordered_solve(self.model, x, self.p, shift, &operator, gmres, rhs, out)
+    }
+}
+
+/// G(z) = (f(x) - sum_j omega_j T_j x, <c_j, x - x_0>) at z = (x, omega): the first n + k
+/// equations of a relative equilibrium with phase-condition rows c_j about `anchor` x_0.
+pub(crate) fn relative_equilibrium_residual<M: Model + ?Sized>(
+    model: &M,
+    p: &[f64],
+    generators: &[Generator],
+    conditions: &[Vec<f64>],
+    anchor: &[f64],
+    z: &[f64],
+    out: &mut [f64],
+) -> Result<(), FieldError> {
+    let n = model.dimension();
+    let layout = model.layout();
+    let (x, omega) = z.split_at(n);
+    let (state, phase) = out.split_at_mut(n);
+    model.eval(x, p, state)?;
+    let mut tangent = vec![0.0; n];
+    for ((g, w), (condition, o)) in generators
+        .iter()
+        .zip(omega)
+        .zip(conditions.iter().zip(phase))
+    {
+        g.apply(layout, x, &mut tangent);
+        axpy(-w, &tangent, state);
+        *o = x
+            .iter()
+            .zip(anchor)
+            .zip(condition)
+            .map(|((x, x0), c)| c * (x - x0))
+            .sum();
+    }
+    Ok(())
 }
 
 /// The model's preconditioner on the state block, the identity on the frequencies.
@@ -132,113 +292,58 @@ impl<P: Preconditioner> Preconditioner for BorderedPreconditioner<P> {
     }
 }
 
-impl NewtonKrylov {
-    /// Solves G'(z) dz = -G(z) to the forcing tolerance; returns dz and the products spent.
-    #[allow(clippy::too_many_arguments)]
-    fn newton_step<M: Model + ?Sized>(
-        &self,
-        model: &M,
-        p: &[f64],
-        generators: &[Generator],
-        conditions: &[Vec<f64>],
-        z: &[f64],
-        g: &[f64],
-        iteration: usize,
-    ) -> Result<(Vec<f64>, usize), NewtonKrylovError> {
-        let n = model.dimension();
-        let (x, omega) = z.split_at(n);
-        let operator = Bordered {
-            jacobian: co_rotating_jacobian(model, x, p, generators, omega)?,
-            tangents: tangents(model, generators, x),
-            conditions,
-        };
-        let residual = max_norm(g);
-        let inner = self
-            .linear
-            .with_tolerance(residual.clamp(1e-12, 1e-2))
-            .map_err(|source| NewtonKrylovError::Linear { iteration, source })?;
-        let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
-        let mut step = vec![0.0; z.len()];
-        let shift = frame_shift(generators, omega, 0.0);
-        let solved = match model.preconditioner(x, p, shift) {
-            Some(state) => inner.solve(
-                &operator,
-                &BorderedPreconditioner { state, n },
-                &rhs,
-                &mut step,
-            ),
-            None => inner.solve(&operator, &Identity, &rhs, &mut step),
-        }
-        .map_err(|source| NewtonKrylovError::Linear { iteration, source })?;
-        Ok((step, solved.iterations))
-    }
+/// Where [`NewtonKrylov::solve_system`] ended.
+pub(crate) struct KrylovIterate {
+    pub z: Vec<f64>,
+    pub residual: f64,
+    pub iterations: usize,
+    pub products: usize,
+}
 
-    /// Solves f(x) - sum_j omega_j T_j x = 0 for the `generators` (usually
-    /// `model.symmetry().generators()`, or a subset of them) from the guess (x_0, omega_0).
-    pub fn solve_relative_equilibrium<M: Model + ?Sized>(
+impl NewtonKrylov {
+    /// Damped inexact Newton on `system` from `z`: each step solves F'(z) dz = -F(z) to the
+    /// forcing tolerance min(1e-2, |F|) (kept above 1e-12) and is halved until |F| decreases.
+    pub(crate) fn solve_system<S: KrylovSystem + ?Sized>(
         &self,
-        model: &M,
-        p: &[f64],
-        generators: &[Generator],
-        guess: &[f64],
-        frequencies: &[f64],
-    ) -> Result<RelativeEquilibriumSolution, NewtonKrylovError> {
-        let n = model.dimension();
-        let k = generators.len();
-        let layout = model.layout();
-        let conditions = tangents(model, generators, guess);
-        let mut z: Vec<f64> = guess.iter().chain(frequencies).copied().collect();
-        let residual_of = |z: &[f64], out: &mut [f64]| -> Result<(), FieldError> {
-            let (x, omega) = z.split_at(n);
-            let (state, phase) = out.split_at_mut(n);
-            model.eval(x, p, state)?;
-            let mut tangent = vec![0.0; n];
-            for ((g, w), (condition, o)) in generators
-                .iter()
-                .zip(omega)
-                .zip(conditions.iter().zip(phase))
-            {
-                g.apply(layout, x, &mut tangent);
-                axpy(-w, &tangent, state);
-                *o = x
-                    .iter()
-                    .zip(guess)
-                    .zip(condition)
-                    .map(|((x, x0), c)| c * (x - x0))
-                    .sum();
-            }
-            Ok(())
-        };
-        let mut g = vec![0.0; n + k];
-        residual_of(&z, &mut g)?;
+        system: &S,
+        mut z: Vec<f64>,
+    ) -> Result<KrylovIterate, NewtonKrylovError> {
+        let size = system.size();
+        let mut g = vec![0.0; size];
+        system.residual(&z, &mut g)?;
         let mut residual = max_norm(&g);
         if !residual.is_finite() {
             return Err(NewtonKrylovError::NonFiniteGuess);
         }
         let mut products = 0;
+        let mut trial = vec![0.0; size];
+        let mut g_trial = vec![0.0; size];
         for iteration in 0..self.newton.max_iterations {
             if residual <= self.newton.tolerance {
-                return Ok(RelativeEquilibriumSolution {
-                    state: z[..n].to_vec(),
-                    frequencies: z[n..].to_vec(),
+                return Ok(KrylovIterate {
+                    z,
                     residual,
                     iterations: iteration,
                     products,
                 });
             }
-            let step = self.newton_step(model, p, generators, &conditions, &z, &g, iteration)?;
-            products += step.1;
-            let step = step.0;
-            // Backtracking on the Euclidean norm of G.
+            let inner = self
+                .linear
+                .with_tolerance(residual.clamp(1e-12, 1e-2))
+                .map_err(|source| NewtonKrylovError::Linear { iteration, source })?;
+            let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
+            let mut step = vec![0.0; size];
+            products += system
+                .solve_linear(&z, &rhs, &inner, &mut step)
+                .map_err(|source| NewtonKrylovError::Linear { iteration, source })?;
+            // Backtracking on the Euclidean norm of F.
             let current = norm(&g);
             let mut damping = 1.0;
-            let mut trial = vec![0.0; n + k];
-            let mut g_trial = vec![0.0; n + k];
             loop {
                 for ((t, z), s) in trial.iter_mut().zip(&z).zip(&step) {
                     *t = z + damping * s;
                 }
-                let accepted = residual_of(&trial, &mut g_trial).is_ok()
+                let accepted = system.residual(&trial, &mut g_trial).is_ok()
                     && norm(&g_trial) < (1.0 - 1e-4 * damping) * current;
                 if accepted {
                     break;
@@ -256,9 +361,8 @@ impl NewtonKrylov {
             residual = max_norm(&g);
         }
         if residual <= self.newton.tolerance {
-            return Ok(RelativeEquilibriumSolution {
-                state: z[..n].to_vec(),
-                frequencies: z[n..].to_vec(),
+            return Ok(KrylovIterate {
+                z,
                 residual,
                 iterations: self.newton.max_iterations,
                 products,
@@ -269,10 +373,39 @@ impl NewtonKrylov {
             residual,
         })
     }
+
+    /// Solves f(x) - sum_j omega_j T_j x = 0 for the `generators` (usually
+    /// `model.symmetry().generators()`, or a subset of them) from the guess (x_0, omega_0).
+    pub fn solve_relative_equilibrium<M: Model + ?Sized>(
+        &self,
+        model: &M,
+        p: &[f64],
+        generators: &[Generator],
+        guess: &[f64],
+        frequencies: &[f64],
+    ) -> Result<RelativeEquilibriumSolution, NewtonKrylovError> {
+        let n = model.dimension();
+        let system = RelativeEquilibriumSystem {
+            model,
+            p,
+            generators,
+            conditions: tangents(model, generators, guess),
+            guess,
+        };
+        let z: Vec<f64> = guess.iter().chain(frequencies).copied().collect();
+        let end = self.solve_system(&system, z)?;
+        Ok(RelativeEquilibriumSolution {
+            state: end.z[..n].to_vec(),
+            frequencies: end.z[n..].to_vec(),
+            residual: end.residual,
+            iterations: end.iterations,
+            products: end.products,
+        })
+    }
 }
 
 /// J - sum_j omega_j T_j at (x; p): the Jacobian in the frame moving with the generators.
-pub(super) fn co_rotating_jacobian<'a, M: Model + ?Sized>(
+pub(crate) fn co_rotating_jacobian<'a, M: Model + ?Sized>(
     model: &'a M,
     x: &'a [f64],
     p: &'a [f64],
@@ -290,7 +423,7 @@ pub(super) fn co_rotating_jacobian<'a, M: Model + ?Sized>(
 }
 
 /// T_j x for each generator: the neutral modes of a relative equilibrium at x.
-pub(super) fn tangents<M: Model + ?Sized>(
+pub(crate) fn tangents<M: Model + ?Sized>(
     model: &M,
     generators: &[Generator],
     x: &[f64],
@@ -307,7 +440,7 @@ pub(super) fn tangents<M: Model + ?Sized>(
 
 /// `base` plus the complex shifts of the generators that act as one (see
 /// [`Generator::frame_shift`]): the shift a model's preconditioner is asked for.
-pub(super) fn frame_shift(
+pub(crate) fn frame_shift(
     generators: &[Generator],
     frequencies: &[f64],
     base: f64,
