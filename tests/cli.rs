@@ -408,3 +408,151 @@ fn etdrk4_on_a_model_without_a_semilinear_split_is_refused_by_name() {
         "{message}"
     );
 }
+
+/// A settled two-wall field (n = 256, d = 1e-3) then `relative-equilibrium` from it.
+fn two_wall_config(extra: &str) -> String {
+    format!(
+        "[model]\nplugin = \"ginzburg-landau\"\n\
+         parameters = {{ c2 = 2.0, alpha = 1.12, beta = -1.7, d_re = 1e-3 }}\n\
+         options = {{ points = 256 }}\n\
+         [[analysis]]\nkind = \"simulate\"\nname = \"settle\"\nt_end = 1000.0\n\
+         method = \"etdrk4\"\ndt = 0.05\nsamples = 11\n\
+         initial = {{ kind = \"partition\", sizes = [128, 128], values = [[1.0, 0.0], [0.3, -0.7]] }}\n\
+         [[analysis]]\nkind = \"relative-equilibrium\"\nname = \"two-wall\"\n{extra}"
+    )
+}
+
+#[test]
+fn a_simulated_two_wall_field_is_refined_followed_and_restarts_a_simulation() {
+    let dir = scratch("two-wall");
+    let config = two_wall_config(
+        "from = \"settle\"\neigenvalues = 4\n\
+         continuation = { parameter = \"beta\", range = [-1.72, -1.68], step = 0.01 }\n",
+    );
+    let output = run_text(&dir, &config);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/two-wall");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("relative_equilibrium.json")).unwrap())
+            .unwrap();
+    assert!(json["residual"].as_f64().unwrap() <= 1e-10, "{json}");
+    let frozen: Vec<&str> = json["frozen"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["generator"].as_str().unwrap())
+        .collect();
+    assert_eq!(frozen, ["phase rotation", "translation in x"]);
+    assert_eq!(json["deflated_neutral_modes"], 2);
+    assert_eq!(json["unstable_among_leading"], 0);
+    assert_eq!(json["leading_eigenvalues"].as_array().unwrap().len(), 4);
+    assert_eq!(json["clusters"]["clusters"], 2);
+    assert_eq!(json["clusters"]["walls"], 2.0);
+    assert_eq!(npy_shape(&out.join("state.npy")), vec![256, 2]);
+    // The branch crosses the range both ways, in order of beta, stable, in one table.
+    let branch = std::fs::read_to_string(out.join("branch.csv")).unwrap();
+    let header: Vec<&str> = branch.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..5],
+        ["point", "beta", "frequency", "drift_x", "unstable"]
+    );
+    let betas: Vec<f64> = branch
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!(betas.windows(2).all(|w| w[0] < w[1]), "{betas:?}");
+    assert!(betas[0] < -1.72 && *betas.last().unwrap() > -1.68);
+    assert!(betas.contains(&-1.7), "the start point once");
+    let stops = &record(&out)["details"]["branch"]["stops"];
+    assert_eq!(
+        stops,
+        &serde_json::json!(["parameter-bound", "parameter-bound"])
+    );
+    assert_eq!(
+        npy_shape(&out.join("branch_states.npy")),
+        vec![betas.len() as u64, 256, 2]
+    );
+    for file in [
+        "branch_clusters.csv",
+        "events.csv",
+        "branch.png",
+        "spectrum.png",
+    ] {
+        assert!(out.join(file).exists(), "{file}");
+    }
+    // state.csv starts a simulation that only rotates the field: |W| stays put.
+    let restart = format!(
+        "[model]\nplugin = \"ginzburg-landau\"\n\
+         parameters = {{ c2 = 2.0, alpha = 1.12, beta = -1.7, d_re = 1e-3 }}\n\
+         options = {{ points = 256 }}\n\
+         [[analysis]]\nkind = \"simulate\"\nname = \"again\"\nt_end = 2.0\n\
+         method = \"etdrk4\"\ndt = 0.01\nsamples = 2\n\
+         initial = {{ kind = \"file\", path = \"{}\" }}\n",
+        out.join("state.csv").display()
+    );
+    let output = run_text(&dir, &restart);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let moduli = |path: &Path| -> Vec<f64> {
+        std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let v: Vec<f64> = l.split(',').skip(1).map(|c| c.parse().unwrap()).collect();
+                v[0].hypot(v[1])
+            })
+            .collect()
+    };
+    let (before, after) = (
+        moduli(&out.join("state.csv")),
+        moduli(&dir.join("out/again/final_state.csv")),
+    );
+    let change = before
+        .iter()
+        .zip(&after)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(change < 1e-7, "|W| changed by {change:e}");
+}
+
+#[test]
+fn a_relative_equilibrium_start_is_checked_by_key() {
+    let dir = scratch("two-wall-errors");
+    for (extra, key, words) in [
+        (
+            "from = \"nothing\"\n",
+            "analysis[1].from",
+            "no `simulate` analysis",
+        ),
+        (
+            "from = \"settle\"\ninitial = { kind = \"sync\" }\n",
+            "analysis[1].from",
+            "not both",
+        ),
+        ("eigenvalues = 3\n", "analysis[1]", "give `from`"),
+        (
+            "from = \"settle\"\ncontinuation = { parameter = \"gamma\", range = [0.0, 1.0] }\n",
+            "analysis[1].continuation.parameter",
+            "gamma",
+        ),
+        (
+            "from = \"settle\"\ncontinuation = { parameter = \"beta\", range = [0.0, 1.0] }\n",
+            "analysis[1].continuation.range",
+            "outside the range",
+        ),
+    ] {
+        std::fs::write(dir.join("run.toml"), two_wall_config(extra)).unwrap();
+        let output = binary()
+            .arg("check")
+            .arg(dir.join("run.toml"))
+            .output()
+            .unwrap();
+        assert!(!output.status.success(), "{extra}");
+        let message = stderr(&output);
+        assert!(
+            message.contains(key) && message.contains(words),
+            "{extra}: {message}"
+        );
+    }
+}

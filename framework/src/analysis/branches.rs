@@ -223,5 +223,6 @@ pub fn complete(
         directory: context.directory.clone(),
         status: super::RunStatus::Completed,
         summary,
+        final_state: None,
     })
 }

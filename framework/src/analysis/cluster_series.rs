@@ -62,6 +62,8 @@ pub struct ClusterSeries<'a> {
     rows: Vec<Row>,
     /// The sample turned into the co-rotating frame of its mean field.
     frame: Vec<f64>,
+    /// The name of the first column: `t`, or the parameter along a branch.
+    index: String,
 }
 
 impl<'a> ClusterSeries<'a> {
@@ -77,7 +79,32 @@ impl<'a> ClusterSeries<'a> {
             domain,
             rows: Vec::new(),
             frame: Vec::new(),
+            index: "t".to_string(),
         }
+    }
+
+    /// The same series with its first column named `name` (a branch's states are pushed at
+    /// their parameter values instead of times).
+    pub fn indexed_by(mut self, name: &str) -> Self {
+        self.index = name.to_string();
+        self
+    }
+
+    /// The clusters of row `row` as JSON: their number, the listed fractions and amplitudes,
+    /// and the walls (null off a grid); `None` for a row that does not exist.
+    pub fn summary(&self, row: usize) -> Option<serde_json::Value> {
+        let row = self.rows.get(row)?;
+        Some(serde_json::json!({
+            "clusters": row.count,
+            "fractions": row.listed.iter().map(|l| l.0).collect::<Vec<_>>(),
+            "amplitudes": row.listed.iter().map(|l| l.1).collect::<Vec<_>>(),
+            "walls": row.walls,
+        }))
+    }
+
+    /// The share of cluster `j` (0 = the first listed) in row `row`.
+    pub fn fraction(&self, row: usize, j: usize) -> Option<f64> {
+        self.rows.get(row)?.listed.get(j).map(|l| l.0)
     }
 
     /// Detects the clusters of the sample `x` at time `t` (a state without units is skipped).
@@ -124,13 +151,13 @@ impl<'a> ClusterSeries<'a> {
         });
     }
 
-    /// Writes one row per sample: `t`, `clusters` (the number found), `fraction_j` and
+    /// Writes one row per sample: `t` (or the index named by [`indexed_by`](Self::indexed_by)), `clusters` (the number found), `fraction_j` and
     /// `amplitude_j` for the first clusters j = 1..K (K the most found in any sample, at most
     /// [`MAX_LISTED`]; empty cells where a sample has fewer), and, on a field, `walls` (1D: the
     /// number of domain walls; 2D: the interface length).
     pub fn write(&self, path: &Path) -> Result<(), OutputError> {
         let most = self.rows.iter().map(|r| r.listed.len()).max().unwrap_or(0);
-        let mut header = vec!["t".to_string(), "clusters".to_string()];
+        let mut header = vec![self.index.clone(), "clusters".to_string()];
         for j in 1..=most {
             header.push(format!("fraction_{j}"));
             header.push(format!("amplitude_{j}"));

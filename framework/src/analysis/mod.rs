@@ -13,6 +13,7 @@ mod initial_state;
 mod interrupt;
 mod progress;
 pub mod record;
+pub mod relative_equilibrium;
 pub mod scan;
 mod setup;
 pub mod simulate;
@@ -70,6 +71,9 @@ pub struct AnalysisReport {
     pub status: RunStatus,
     /// One line for the terminal.
     pub summary: String,
+    /// The state it ended in, when it has one (a simulation's final state, a refined
+    /// relative equilibrium): later analyses of the run may start from it.
+    pub final_state: Option<Vec<f64>>,
 }
 
 /// Everything an analysis needs.
@@ -90,6 +94,8 @@ pub struct Context<'a> {
     pub options: &'a RunOptions,
     /// The stop flag.
     pub interrupt: &'a Interrupt,
+    /// The reports of the analyses that ran before this one, in order.
+    pub earlier: &'a [AnalysisReport],
 }
 
 impl Context<'_> {
@@ -139,6 +145,7 @@ enum Plan<'a> {
     Continuation(continuation::Plan<'a>),
     Atlas(atlas::Plan<'a>),
     Singularity(singularity::Plan<'a>),
+    RelativeEquilibrium(relative_equilibrium::Plan<'a>),
 }
 
 /// A model built for one or more analyses (they differ only by `units`).
@@ -211,6 +218,9 @@ fn prepare<'a>(
             AnalysisSection::Singularity(s) => {
                 Plan::Singularity(singularity::prepare(s, &key, model, &parameters, config)?)
             }
+            AnalysisSection::RelativeEquilibrium(s) => Plan::RelativeEquilibrium(
+                relative_equilibrium::prepare(s, &key, model, &parameters, config)?,
+            ),
         };
         prepared.push(Prepared {
             model: m,
@@ -254,6 +264,7 @@ pub fn run(
             directory,
             options,
             interrupt,
+            earlier: &reports,
         };
         let report = match prepared.plan {
             Plan::Simulate(plan) => simulate::run(plan, &context)?,
@@ -262,6 +273,7 @@ pub fn run(
             Plan::Continuation(plan) => continuation::run(plan, &context)?,
             Plan::Atlas(plan) => atlas::run(plan, &context)?,
             Plan::Singularity(plan) => singularity::run(plan, &context)?,
+            Plan::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, &context)?,
         };
         on_report(&report);
         reports.push(report);

@@ -465,5 +465,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             "{exists} of {} grid points have the state",
             xs.len() * ys.len()
         ),
+        final_state: None,
     })
 }

@@ -21,7 +21,6 @@ use crate::integrate::{
     solve, AdamsBashforthMoulton, DormandPrince, Etdrk4, Integrator, Observer, Rk4, Rosenbrock,
     Sampling, Status, Trajectory,
 };
-use crate::output::csv::Cell;
 use crate::output::{csv, npy, plot};
 
 /// The integrator a section asks for, with defaults applied.
@@ -178,6 +177,28 @@ pub fn prepare<'a>(
     })
 }
 
+/// The shape of one state in an NPY file: a field on a grid as `([n_y,] n_x, 2)`, the grid's
+/// shape then (re, im); any other state as `(n)`.
+pub(crate) fn state_shape(field: Option<&crate::model::Domain>, n: usize) -> Vec<u64> {
+    match field {
+        Some(domain) => {
+            let mut tail: Vec<u64> = domain.shape.iter().rev().map(|&k| k as u64).collect();
+            tail.push(2);
+            tail
+        }
+        None => vec![n as u64],
+    }
+}
+
+/// The grid of a model whose state is a complex field on it (one unit per grid point, two
+/// coordinates each), if it is one.
+pub(crate) fn field_domain(model: &dyn crate::model::Model) -> Option<crate::model::Domain> {
+    let layout = model.layout();
+    model
+        .domain()
+        .filter(|d| d.points() == layout.units && layout.unit_dimension == 2)
+}
+
 /// Runs one prepared simulation.
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let Plan {
@@ -191,10 +212,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     record.seed(seed);
     let model = context.model;
     let layout = model.layout();
-    let domain = model.domain();
-    let field = domain
-        .as_ref()
-        .filter(|d| d.points() == layout.units && layout.unit_dimension == 2);
+    let domain = field_domain(model);
+    let field = domain.as_ref();
     let n = model.dimension();
     let streamed = section.stream.unwrap_or_else(|| {
         expected_samples(section).is_some_and(|s| s * n as f64 * 8.0 > STREAM_FROM_BYTES)
@@ -206,15 +225,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         analysis: context.name.to_string(),
         source,
     };
-    // A field's samples as (samples, [n_y,] n_x, 2): the grid's shape, then (re, im).
-    let tail: Vec<u64> = match field {
-        Some(domain) => {
-            let mut tail: Vec<u64> = domain.shape.iter().rev().map(|&k| k as u64).collect();
-            tail.push(2);
-            tail
-        }
-        None => vec![n as u64],
-    };
+    let tail = state_shape(field, n);
     let sink = if streamed {
         let units = layout.units;
         let unit_stride = units.div_ceil(KEPT_UNITS).max(1);
@@ -417,25 +428,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             times.len()
         }
     };
-    let d = layout.unit_dimension;
-    let mut header = vec!["unit".to_string()];
-    header.extend(layout.component_names.iter().cloned());
-    csv::write(
-        &directory.join("final_state.csv"),
-        &header,
-        &(0..layout.units)
-            .map(|k| {
-                let mut row = vec![Cell::Integer(k as i64)];
-                row.extend(
-                    final_state[k * d..(k + 1) * d]
-                        .iter()
-                        .map(|&v| Cell::Number(v)),
-                );
-                row
-            })
-            .collect::<Vec<_>>(),
-    )
-    .map_err(write)?;
+    csv::write_state(&directory.join("final_state.csv"), layout, &final_state).map_err(write)?;
     record.file("final_state.csv");
     record.details(json!({
         "method": integrator.name(),
@@ -463,6 +456,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 "t = {final_time} reached, {samples} samples, {} steps",
                 counters.map_or(0, |c| c.steps)
             ),
+            final_state: Some(final_state),
         }),
     }
 }

@@ -119,5 +119,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             "{} = {}, {} = {} ({} iterations)",
             section.first, found.first, section.second, found.second, found.iterations
         ),
+        final_state: None,
     })
 }

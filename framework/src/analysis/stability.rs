@@ -159,5 +159,6 @@ pub fn run(plan: Plan, context: &Context<'_>) -> Result<AnalysisReport, Analysis
             stability.unstable_reduced,
             stability.unstable_integrity
         ),
+        final_state: None,
     })
 }

@@ -25,9 +25,9 @@ use std::path::{Path, PathBuf};
 
 pub use error::ConfigError;
 pub use schema::{
-    AtlasSection, AxisSection, ClustersSection, ContinuationSection, InitialKind, InitialSection,
-    Method, ModelSection, OutputSection, ScanSection, SimulateSection, SingularitySection,
-    StabilitySection, StartSection, ANALYSIS_KINDS,
+    AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection, InitialKind,
+    InitialSection, Method, ModelSection, OutputSection, RelativeEquilibriumSection, ScanSection,
+    SimulateSection, SingularitySection, StabilitySection, StartSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 
@@ -52,6 +52,8 @@ pub enum AnalysisSection {
     Atlas(AtlasSection),
     /// `kind = "singularity"`.
     Singularity(SingularitySection),
+    /// `kind = "relative-equilibrium"`.
+    RelativeEquilibrium(RelativeEquilibriumSection),
 }
 
 impl AnalysisSection {
@@ -64,6 +66,7 @@ impl AnalysisSection {
             Self::Continuation(_) => "continuation",
             Self::Atlas(_) => "atlas",
             Self::Singularity(_) => "singularity",
+            Self::RelativeEquilibrium(_) => "relative-equilibrium",
         }
     }
 
@@ -76,6 +79,7 @@ impl AnalysisSection {
             Self::Continuation(s) => &s.name,
             Self::Atlas(s) => &s.name,
             Self::Singularity(s) => &s.name,
+            Self::RelativeEquilibrium(s) => &s.name,
         };
         name.as_deref().unwrap_or(self.kind())
     }
@@ -89,6 +93,7 @@ impl AnalysisSection {
             Self::Continuation(s) => s.units,
             Self::Atlas(s) => s.units,
             Self::Singularity(s) => s.units,
+            Self::RelativeEquilibrium(_) => None,
         }
     }
 
@@ -101,6 +106,7 @@ impl AnalysisSection {
             Self::Continuation(s) => Some(&s.parameters),
             Self::Atlas(s) => Some(&s.parameters),
             Self::Singularity(s) => Some(&s.parameters),
+            Self::RelativeEquilibrium(s) => Some(&s.parameters),
         }
     }
 }
@@ -285,6 +291,9 @@ fn analysis(
         "continuation" => Ok(AnalysisSection::Continuation(deserialize(entry, source)?)),
         "atlas" => Ok(AnalysisSection::Atlas(deserialize(entry, source)?)),
         "singularity" => Ok(AnalysisSection::Singularity(deserialize(entry, source)?)),
+        "relative-equilibrium" => Ok(AnalysisSection::RelativeEquilibrium(deserialize(
+            entry, source,
+        )?)),
         other => Err(source.invalid(
             &format!("{path}.kind"),
             format!("\"{other}\""),

@@ -294,6 +294,54 @@ pub struct SingularitySection {
     pub start: Option<StartSection>,
 }
 
+/// `[[analysis]]` with `kind = "relative-equilibrium"`: a state of a large field (a simulated
+/// spatial cluster state, say) refined as a relative equilibrium by Newton-Krylov, with the
+/// continuous symmetries that move it frozen; its leading eigenvalues; and optionally its
+/// branch in one parameter.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RelativeEquilibriumSection {
+    /// Always `"relative-equilibrium"`.
+    pub kind: String,
+    /// Output name (default `relative-equilibrium`).
+    pub name: Option<String>,
+    /// Parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// Start from the final state of this earlier `simulate` analysis of the same file (taken
+    /// when that analysis has run, never from an older output).
+    pub from: Option<String>,
+    /// Or start from a state described as a simulation's `initial`.
+    pub initial: Option<InitialSection>,
+    /// Newton tolerance on max |G| (default 1e-10).
+    pub tolerance: Option<f64>,
+    /// How many leading eigenvalues (default 6; 0 skips the spectrum).
+    pub eigenvalues: Option<usize>,
+    /// The real shift sigma of the shift-invert eigensolver, right of the eigenvalues wanted
+    /// (default 0.5).
+    pub shift: Option<f64>,
+    /// Follow the state in one parameter.
+    pub continuation: Option<BranchSection>,
+}
+
+/// `continuation = { ... }` of a `relative-equilibrium` analysis.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BranchSection {
+    /// The continued parameter.
+    pub parameter: String,
+    /// Its bounds; the branch starts at the analysis' value.
+    pub range: [f64; 2],
+    /// `both` (default), `up` or `down` from the start.
+    pub direction: Option<String>,
+    /// First step (default 0.01), in the norm |dz|^2 = |dx|^2 / N + |d omega|^2 + d lambda^2.
+    pub step: Option<f64>,
+    /// Largest step (default 0.05).
+    pub max_step: Option<f64>,
+    /// Most points per direction (default 200).
+    pub max_points: Option<usize>,
+}
+
 /// The analysis kinds this version knows.
 pub const ANALYSIS_KINDS: &[&str] = &[
     "simulate",
@@ -302,4 +350,5 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "continuation",
     "atlas",
     "singularity",
+    "relative-equilibrium",
 ];

@@ -4,7 +4,7 @@ use std::collections::BTreeSet;
 
 use super::{
     AnalysisSection, AxisSection, Config, ConfigError, InitialKind, InitialSection, Method,
-    ScanSection, SimulateSection, StartSection,
+    RelativeEquilibriumSection, ScanSection, SimulateSection, StartSection,
 };
 
 pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
@@ -105,15 +105,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                 }
                 range(s.range, &format!("{path}.range"), config)?;
                 steps(s.step, s.max_step, &path, config)?;
-                if let Some(direction) = &s.direction {
-                    if !["both", "up", "down"].contains(&direction.as_str()) {
-                        return Err(source.invalid(
-                            &format!("{path}.direction"),
-                            format!("\"{direction}\""),
-                            "expected \"both\", \"up\" or \"down\"",
-                        ));
-                    }
-                }
+                direction(s.direction.as_deref(), &format!("{path}.direction"), config)?;
             }
             AnalysisSection::Atlas(s) => {
                 if let Some(st) = &s.start {
@@ -131,6 +123,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                     }
                 }
             }
+            AnalysisSection::RelativeEquilibrium(s) => relative_equilibrium(s, &path, i, config)?,
             AnalysisSection::Singularity(s) => {
                 if let Some(st) = &s.start {
                     start(st, &format!("{path}.start"), config)?;
@@ -443,6 +436,106 @@ fn scan(s: &ScanSection, path: &str, config: &Config) -> Result<(), ConfigError>
             format!("\"{}\"", s.y.parameter),
             "the two axes must vary different parameters",
         ));
+    }
+    Ok(())
+}
+
+/// `both`, `up` or `down`.
+fn direction(direction: Option<&str>, path: &str, config: &Config) -> Result<(), ConfigError> {
+    match direction {
+        Some(d) if !["both", "up", "down"].contains(&d) => Err(config.source.invalid(
+            path,
+            format!("\"{d}\""),
+            "expected \"both\", \"up\" or \"down\"",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// The most leading eigenvalues a `relative-equilibrium` analysis computes.
+const MOST_EIGENVALUES: usize = 64;
+
+fn relative_equilibrium(
+    s: &RelativeEquilibriumSection,
+    path: &str,
+    index: usize,
+    config: &Config,
+) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    match (&s.from, &s.initial) {
+        (Some(name), None) => {
+            let earlier = config.analyses[..index]
+                .iter()
+                .find(|a| a.name() == name.as_str());
+            match earlier {
+                Some(AnalysisSection::Simulate(_)) => {}
+                Some(other) => {
+                    return Err(source.invalid(
+                        &key("from"),
+                        format!("\"{name}\""),
+                        format!(
+                            "analysis `{name}` is a {}; a state comes from a `simulate` analysis",
+                            other.kind()
+                        ),
+                    ))
+                }
+                None => {
+                    return Err(source.invalid(
+                        &key("from"),
+                        format!("\"{name}\""),
+                        "no `simulate` analysis of that name comes before this one",
+                    ))
+                }
+            }
+        }
+        (None, Some(section)) => initial(section, &key("initial"), config)?,
+        (Some(_), Some(_)) => {
+            return Err(source.invalid(
+                &key("from"),
+                "(set)",
+                "give either `from` (an earlier simulation) or `initial`, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(source.invalid(
+                path,
+                "(missing)",
+                "give `from` (the name of an earlier simulate analysis) or `initial`",
+            ))
+        }
+    }
+    positive(config, &key("tolerance"), s.tolerance)?;
+    if let Some(shift) = s.shift {
+        if !shift.is_finite() {
+            return Err(source.invalid(&key("shift"), shift, "must be finite"));
+        }
+    }
+    if let Some(k) = s.eigenvalues {
+        if k > MOST_EIGENVALUES {
+            return Err(source.invalid(
+                &key("eigenvalues"),
+                k,
+                format!("at most {MOST_EIGENVALUES} leading eigenvalues"),
+            ));
+        }
+    }
+    if let Some(branch) = &s.continuation {
+        let path = key("continuation");
+        range(branch.range, &format!("{path}.range"), config)?;
+        steps(branch.step, branch.max_step, &path, config)?;
+        direction(
+            branch.direction.as_deref(),
+            &format!("{path}.direction"),
+            config,
+        )?;
+        if branch.max_points == Some(0) {
+            return Err(source.invalid(
+                &format!("{path}.max_points"),
+                0,
+                "a branch needs at least its start point",
+            ));
+        }
     }
     Ok(())
 }

@@ -133,6 +133,28 @@ pub fn write_row(out: &mut Vec<u8>, cells: &[Cell]) {
     row.finish();
 }
 
+/// Writes a state one row per unit (`unit`, then the layout's component names), atomically:
+/// the form `initial = { kind = "file" }` reads back.
+pub fn write_state(
+    path: &Path,
+    layout: &crate::model::StateLayout,
+    x: &[f64],
+) -> Result<(), OutputError> {
+    let d = layout.unit_dimension;
+    let mut header = vec!["unit".to_string()];
+    header.extend(layout.component_names.iter().cloned());
+    let rows: Vec<Vec<Cell>> = x
+        .chunks(d.max(1))
+        .enumerate()
+        .map(|(k, unit)| {
+            let mut row = vec![Cell::Integer(k as i64)];
+            row.extend(unit.iter().map(|&v| Cell::Number(v)));
+            row
+        })
+        .collect();
+    write(path, &header, &rows)
+}
+
 /// Writes `header` and `rows` to `path` atomically.
 pub fn write<R>(path: &Path, header: &[String], rows: &[R]) -> Result<(), OutputError>
 where
