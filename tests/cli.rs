@@ -556,3 +556,46 @@ fn a_relative_equilibrium_start_is_checked_by_key() {
         );
     }
 }
+
+#[test]
+fn snapshots_draw_the_samples_nearest_the_chosen_times_and_are_checked() {
+    let dir = scratch("snapshots");
+    let run = |snapshots: &str| {
+        run_text(
+            &dir,
+            &format!(
+                "{FIELD_MODEL}options = {{ points = 64 }}\n[[analysis]]\nkind = \"simulate\"\n\
+                 name = \"run\"\nt_end = 2.0\nmethod = \"etdrk4\"\ndt = 0.05\nsamples = 5\n\
+                 snapshots = {snapshots}\ninitial = {{ kind = \"random\", seed = 3 }}\n"
+            ),
+        )
+    };
+    let output = run("[0.0, 0.6, 2.0]");
+    assert!(output.status.success(), "{}", stderr(&output));
+    let files = record(&dir.join("out/run"))["files"].clone();
+    assert!(
+        files
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f == "snapshots.png"),
+        "{files}"
+    );
+    assert!(dir.join("out/run/snapshots.png").metadata().unwrap().len() > 1000);
+    for (snapshots, key, words) in [
+        (
+            "[0.5, 3.0]",
+            "analysis[0].snapshots[1]",
+            "[t_start, t_end] = [0, 2]",
+        ),
+        ("[]", "analysis[0].snapshots", "1 to 12 times"),
+    ] {
+        let output = run(snapshots);
+        assert!(!output.status.success(), "{snapshots}");
+        let message = stderr(&output);
+        assert!(
+            message.contains(key) && message.contains(words),
+            "{message}"
+        );
+    }
+}

@@ -18,6 +18,7 @@ pub mod scan;
 mod setup;
 pub mod simulate;
 pub mod singularity;
+mod snapshots;
 pub mod stability;
 mod start;
 

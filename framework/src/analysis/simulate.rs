@@ -15,6 +15,7 @@ use super::cluster_series;
 use super::initial_state::initial_state;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
+use super::snapshots::Snapshots;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{InitialKind, Method, SimulateSection};
 use crate::integrate::{
@@ -71,6 +72,7 @@ enum Sink<'a> {
 /// Samples into the sink, drives the progress bar, and stops on interrupt.
 struct Watch<'a> {
     sink: Sink<'a>,
+    snapshots: Option<Snapshots>,
     progress: RangeProgress,
     context: &'a Context<'a>,
     steps: u64,
@@ -78,6 +80,9 @@ struct Watch<'a> {
 
 impl Observer for Watch<'_> {
     fn sample(&mut self, t: f64, x: &[f64]) {
+        if let Some(snapshots) = &mut self.snapshots {
+            snapshots.offer(t, x);
+        }
         match &mut self.sink {
             Sink::Memory(trajectory) => trajectory.sample(t, x),
             Sink::Stream(stream) => stream.sample(t, x),
@@ -159,6 +164,22 @@ pub fn prepare<'a>(
     config: &crate::config::Config,
 ) -> Result<Plan<'a>, AnalysisError> {
     let x0 = initial_state(&section.initial, &format!("{key}.initial"), layout, config)?;
+    if let Some(times) = &section.snapshots {
+        if !(layout.unit_dimension == 2 && layout.is_all_complex()) {
+            return Err(config
+                .source
+                .invalid(
+                    &format!("{key}.snapshots"),
+                    format!("{times:?}"),
+                    format!(
+                        "snapshots draw units of one complex value; this model's units have {} coordinates ({})",
+                        layout.unit_dimension,
+                        layout.component_names.join(", ")
+                    ),
+                )
+                .into());
+        }
+    }
     let uses_seed = matches!(section.initial.kind, InitialKind::Random)
         || section.initial.noise.is_some_and(|s| s > 0.0);
     Ok(Plan {
@@ -250,6 +271,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     };
     let mut watch = Watch {
         sink,
+        snapshots: section.snapshots.as_deref().map(Snapshots::new),
         progress: RangeProgress::new(
             context.options.show_progress,
             context.name,
@@ -321,6 +343,19 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             .join(", ")
     );
     let plots = context.options.plots;
+    if let (true, Some(snapshots)) = (plots, &watch.snapshots) {
+        let picked = snapshots.picked();
+        if !picked.is_empty() {
+            let colour = if field.is_some_and(|d| d.dimension() == 1) {
+                "x"
+            } else {
+                "unit index"
+            };
+            plot::snapshots(&directory.join("snapshots.png"), &title, colour, &picked)
+                .map_err(write)?;
+            record.file("snapshots.png");
+        }
+    }
     let samples = match watch.sink {
         Sink::Memory(trajectory) => {
             let samples = trajectory.times.len();

@@ -121,6 +121,9 @@ pub struct SimulateSection {
     /// Stream samples to `trajectory.npy` as they come instead of holding them in memory
     /// (default: when the trajectory would exceed 256 MiB).
     pub stream: Option<bool>,
+    /// Times at which to draw the state in the complex plane (`snapshots.png`, the sample
+    /// nearest each time); for units of one complex value.
+    pub snapshots: Option<Vec<f64>>,
 }
 
 /// `clusters = { ... }` of a simulation: how clusters are detected in each sample.

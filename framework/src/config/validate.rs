@@ -216,6 +216,27 @@ fn simulate(s: &SimulateSection, path: &str, config: &Config) -> Result<(), Conf
     if s.sample_every == Some(0) {
         return Err(source.invalid(&key("sample_every"), 0, "must be at least 1"));
     }
+    if let Some(times) = &s.snapshots {
+        if times.is_empty() || times.len() > MOST_SNAPSHOTS {
+            return Err(source.invalid(
+                &key("snapshots"),
+                format!("{times:?}"),
+                format!("give 1 to {MOST_SNAPSHOTS} times"),
+            ));
+        }
+        for (j, &t) in times.iter().enumerate() {
+            if !(t.is_finite() && s.t_start <= t && t <= s.t_end) {
+                return Err(source.invalid(
+                    &format!("{}[{j}]", key("snapshots")),
+                    t,
+                    format!(
+                        "must lie in [t_start, t_end] = [{}, {}]",
+                        s.t_start, s.t_end
+                    ),
+                ));
+            }
+        }
+    }
     if let Some(clusters) = &s.clusters {
         positive(config, &key("clusters.tolerance"), clusters.tolerance)?;
         if let Some(f) = clusters.min_fraction {
@@ -451,6 +472,9 @@ fn direction(direction: Option<&str>, path: &str, config: &Config) -> Result<(),
         _ => Ok(()),
     }
 }
+
+/// The most snapshots a simulation draws (panels of one figure).
+const MOST_SNAPSHOTS: usize = 12;
 
 /// The most leading eigenvalues a `relative-equilibrium` analysis computes.
 const MOST_EIGENVALUES: usize = 64;

@@ -226,6 +226,84 @@ pub fn field(
     })
 }
 
+/// The states `picked` ((time, state) pairs of complex units) in the complex plane, one panel
+/// each, in the frame of their mean field (every W multiplied by conj(<W>) / |<W>|, so the
+/// panels are comparable although the state rotates), points coloured by their index (the
+/// position x on a 1D field: `colour` names it).
+pub fn snapshots(
+    path: &Path,
+    title: &str,
+    colour: &str,
+    picked: &[(f64, &[f64])],
+) -> Result<(), OutputError> {
+    let turned: Vec<(f64, Vec<(f64, f64)>)> = picked
+        .iter()
+        .map(|&(t, x)| {
+            let units = (x.len() / 2).max(1) as f64;
+            let (re, im) = x
+                .chunks_exact(2)
+                .fold((0.0, 0.0), |(a, b), w| (a + w[0] / units, b + w[1] / units));
+            let norm = re.hypot(im);
+            let (c, s) = if norm > 0.0 && norm.is_finite() {
+                (re / norm, -im / norm)
+            } else {
+                (1.0, 0.0)
+            };
+            let points = x
+                .chunks_exact(2)
+                .map(|w| (c * w[0] - s * w[1], s * w[0] + c * w[1]))
+                .collect();
+            (t, points)
+        })
+        .collect();
+    let extent = turned
+        .iter()
+        .flat_map(|(_, p)| p.iter().map(|&(a, b)| a.abs().max(b.abs())))
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, f64::max)
+        .max(1e-6)
+        * 1.15;
+    let columns = turned.len().min(4);
+    let rows = turned.len().div_ceil(columns.max(1));
+    render(
+        path,
+        (420 * columns as u32, 420 * rows as u32 + 40),
+        |root| {
+            let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+            let root = root.titled(title, (FAMILY, 20)).map_err(e)?;
+            let panels = root.split_evenly((rows, columns));
+            for (area, (t, points)) in panels.iter().zip(&turned) {
+                let mut chart = ChartBuilder::on(area)
+                    .margin(10)
+                    .caption(
+                        format!("t = {t:.4}, W / (<W> / |<W>|), colour: {colour}"),
+                        (FAMILY, 14),
+                    )
+                    .x_label_area_size(36)
+                    .y_label_area_size(48)
+                    .build_cartesian_2d(-extent..extent, -extent..extent)
+                    .map_err(e)?;
+                chart
+                    .configure_mesh()
+                    .x_desc("Re")
+                    .y_desc("Im")
+                    .label_style((FAMILY, 12))
+                    .draw()
+                    .map_err(e)?;
+                let n = points.len().max(1) as f64;
+                let shown = subsample(points.len(), 4096);
+                chart
+                    .draw_series(shown.into_iter().map(|k| {
+                        let (a, b) = points[k];
+                        Circle::new((a, b), 3, sequential(k as f64 / n).filled())
+                    }))
+                    .map_err(e)?;
+            }
+            Ok(())
+        },
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,7 +8,7 @@ mod spectrum;
 mod trajectory;
 
 pub use bifurcation::{bifurcation, DiagramBranch, DiagramMark};
-pub use field::field;
+pub use field::{field, snapshots};
 pub use heatmap::{heatmap, Curve};
 pub use spectrum::spectrum;
 pub use trajectory::trajectory;
