@@ -313,7 +313,7 @@ fn the_loaded_ginzburg_landau_plugin_is_the_static_one_bit_for_bit() {
             options: options.parse().unwrap(),
         })
         .unwrap();
-        // ABI 4 carries the lattice symmetries, the domain and the semilinear split.
+        // The ABI carries the lattice symmetries, the domain and the semilinear split.
         assert_eq!(dynamic.symmetry(), native.symmetry());
         assert_eq!(dynamic.domain(), native.domain());
         assert_eq!(
@@ -352,6 +352,20 @@ fn the_loaded_ginzburg_landau_plugin_is_the_static_one_bit_for_bit() {
             .state
         };
         assert_eq!(run(dynamic.as_ref()), run(&native));
+        // ABI 5 carries the preconditioner of the Krylov solvers, bit for bit.
+        let shift = clusterfold::framework::nalgebra::Complex::new(0.3, -1.7);
+        let r: Vec<f64> = (0..native.dimension())
+            .map(|_| rng.uniform_in(-1.0, 1.0))
+            .collect();
+        let apply = |model: &dyn Model| {
+            let mut out = vec![0.0; r.len()];
+            model
+                .preconditioner(&x0, p.values(), shift)
+                .expect("a preconditioner")
+                .apply(&r, &mut out);
+            out
+        };
+        assert_eq!(apply(dynamic.as_ref()), apply(&native));
     }
 }
 
@@ -370,6 +384,40 @@ fn a_ginzburg_landau_run_through_the_library_matches_the_built_in_byte_for_byte(
             "run/trajectory.npy",
             "run/clusters.csv",
             "run/final_state.csv",
+        ],
+    );
+}
+
+#[test]
+fn a_relative_equilibrium_and_its_branch_through_the_library_match_the_built_in_byte_for_byte() {
+    // Newton-Krylov, the shift-invert spectrum and the matrix-free branch use the model's
+    // preconditioner: through the library it is the plugin's `precondition` call.
+    let body = "parameters = { c2 = 2.0, alpha = 1.12, beta = -1.7, d_re = 1e-3 }
+                options = { points = 256 }
+                [[analysis]]
+kind = \"simulate\"
+name = \"settle\"
+t_end = 1000
+                samples = 2
+method = \"etdrk4\"
+dt = 0.05
+                initial = { kind = \"partition\", sizes = [128, 128], values = [[1.0, 0.0], [0.3, -0.7]] }
+                [[analysis]]
+kind = \"relative-equilibrium\"
+name = \"state\"
+                from = \"settle\"
+eigenvalues = 4
+                continuation = { parameter = \"beta\", range = [-1.71, -1.69], step = 0.01 }
+";
+    models_agree(
+        ("ginzburg-landau", "clusterfold_ginzburg_landau_plugin"),
+        "plugin-cli-relative-equilibrium",
+        body,
+        &[
+            "state/relative_equilibrium.json",
+            "state/state.csv",
+            "state/branch.csv",
+            "state/events.csv",
         ],
     );
 }

@@ -61,7 +61,8 @@ pub struct LeadingEigenvalues {
 
 impl LeadingSpectrum {
     /// The leading eigenvalues at the relative equilibrium `solution` of `model` for the
-    /// frozen `generators` it was solved with.
+    /// frozen `generators` it was solved with (one rate in `solution.frequencies` each, or an
+    /// error).
     pub fn compute<M: Model + ?Sized>(
         &self,
         model: &M,
@@ -69,6 +70,13 @@ impl LeadingSpectrum {
         generators: &[Generator],
         solution: &RelativeEquilibriumSolution,
     ) -> Result<LeadingEigenvalues, KrylovError> {
+        if solution.frequencies.len() != generators.len() {
+            return Err(KrylovError::InvalidOption {
+                option: "frequencies",
+                value: solution.frequencies.len() as f64,
+                requirement: "one rate per frozen generator",
+            });
+        }
         let x = &solution.state;
         let jacobian = co_rotating_jacobian(model, x, p, generators, &solution.frequencies)?;
         let modes = tangents(model, generators, x);

@@ -16,7 +16,7 @@ use std::ffi::{c_char, c_void};
 /// Version of this ABI; a plugin's table must carry exactly this number. Version 3 added the
 /// Jacobian-vector product, named states and closed-form conditions; version 4 lattice
 /// symmetries, the spatial domain and the semilinear split (for ETDRK4).
-pub const ABI_VERSION: u32 = 4;
+pub const ABI_VERSION: u32 = 5;
 
 /// Name of the entry symbol, NUL-terminated.
 pub const ENTRY_SYMBOL: &[u8] = b"clusterfold_plugin_entry\0";
@@ -113,6 +113,10 @@ pub struct ModelDeclaration {
     pub semilinear: u8,
     /// The number m of complex spectral coefficients, when `semilinear` is 1 (n = 2 m).
     pub spectral_size: usize,
+    /// 1 if `precondition` applies an approximation of (J(x) - shift)^-1 (asked once, at the
+    /// default parameters and the zero state: whether a model has a preconditioner does not
+    /// depend on where).
+    pub preconditioner: u8,
 }
 
 /// `create(config, config_len, handle_out, error)`: a model from the `[model]` table, passed as
@@ -212,6 +216,19 @@ pub type InverseTransformFn =
 /// `nonlinear(handle, x, p, out, error)`: N(x; p) of the semilinear split, n values.
 pub type NonlinearFn = RhsFn;
 
+/// `precondition(handle, x, p, shift_re, shift_im, r, out, error)`: out = M^-1 r, the model's
+/// approximation of (J(x; p) - shift)^-1 applied to r (n values each), for the Krylov solvers.
+pub type PreconditionFn = unsafe extern "C" fn(
+    *const c_void,
+    *const f64,
+    *const f64,
+    f64,
+    f64,
+    *const f64,
+    *mut f64,
+    *mut ErrorBuffer,
+) -> Status;
+
 /// What the entry symbol returns.
 #[repr(C)]
 #[derive(Debug)]
@@ -266,6 +283,8 @@ pub struct PluginTable {
     pub inverse_transform: Option<InverseTransformFn>,
     /// The semilinear split's nonlinear part, if any.
     pub nonlinear: Option<NonlinearFn>,
+    /// The preconditioner of the Krylov solvers, if any (version 5).
+    pub precondition: Option<PreconditionFn>,
 }
 
 impl ErrorBuffer {

@@ -128,6 +128,7 @@ pub fn table(factory: &BuiltinModel, create: super::abi::CreateFn) -> ExportedTa
         forward_transform: Some(forward_transform),
         inverse_transform: Some(inverse_transform),
         nonlinear: Some(nonlinear),
+        precondition: Some(precondition),
     };
     strings.extend(names);
     strings.extend(descriptions);
@@ -359,6 +360,13 @@ unsafe extern "C" fn declare(
             domain_length: domain.as_ref().map_or(0.0, |d| d.length),
             semilinear: u8::from(semilinear.is_some()),
             spectral_size: semilinear.map_or(0, |s| s.spectral_size()),
+            preconditioner: u8::from({
+                let defaults: Vec<f64> = model.parameters().iter().map(|p| p.default).collect();
+                let zero = vec![0.0; model.dimension()];
+                model
+                    .preconditioner(&zero, &defaults, Complex::new(0.0, 0.0))
+                    .is_some()
+            }),
         };
         let _ = &h.component_names;
         Ok(())
@@ -571,6 +579,34 @@ unsafe extern "C" fn nonlinear(
         let p = std::slice::from_raw_parts(p, model.parameters().len());
         let out = std::slice::from_raw_parts_mut(out, n);
         split.nonlinear(x, p, out).map_err(|e| e.to_string())
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+unsafe extern "C" fn precondition(
+    raw: *const c_void,
+    x: *const f64,
+    p: *const f64,
+    shift_re: f64,
+    shift_im: f64,
+    r: *const f64,
+    out: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let model = handle(raw).model.as_ref();
+        let n = model.dimension();
+        let x = std::slice::from_raw_parts(x, n);
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        let r = std::slice::from_raw_parts(r, n);
+        let out = std::slice::from_raw_parts_mut(out, n);
+        match model.preconditioner(x, p, Complex::new(shift_re, shift_im)) {
+            Some(preconditioner) => {
+                preconditioner.apply(r, out);
+                Ok(())
+            }
+            None => Err("the model has no preconditioner".to_string()),
+        }
     })
 }
 

@@ -3,6 +3,7 @@
 //! A loaded library is never unloaded: thread-local destructors and function pointers handed
 //! out by the plugin would dangle, so the library handle is leaked on purpose.
 
+use crate::linalg::Preconditioner;
 use std::ffi::{c_char, c_void, CStr};
 use std::path::{Path, PathBuf};
 
@@ -253,6 +254,7 @@ impl ModelFactory for DynamicPlugin {
             conditions: Vec::new(),
             spectral_size: None,
             domain: None,
+            preconditioner: false,
         };
         let model = model.declared().map_err(|e| self.error(e.to_string()))?;
         Ok(Box::new(model))
@@ -338,6 +340,8 @@ pub struct DynamicModel {
     spectral_size: Option<usize>,
     /// The spatial domain, for a field on a grid.
     domain: Option<Domain>,
+    /// Whether the plugin offers `precondition`.
+    preconditioner: bool,
 }
 
 // SAFETY: plugin models implement `Send + Sync` on their side; the handle is only passed to
@@ -472,6 +476,7 @@ impl DynamicModel {
             && self.table.coupling_derivative.is_some();
         self.analytic_jacobian_vector_product =
             d.analytic_jacobian_vector_product == 1 && self.table.jacobian_vector_product.is_some();
+        self.preconditioner = d.preconditioner == 1 && self.table.precondition.is_some();
         // SAFETY: the plugin declares `count` names and descriptions, valid until destroy.
         let listed = |count: usize, names: *const *const c_char, about: *const *const c_char| {
             (0..count)
@@ -647,12 +652,62 @@ impl VectorField for DynamicModel {
         self.analytic_jacobian_vector_product
     }
 
+    fn preconditioner(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        shift: Complex<f64>,
+    ) -> Option<Box<dyn Preconditioner + '_>> {
+        let call = self.table.precondition.filter(|_| self.preconditioner)?;
+        Some(Box::new(LoadedPreconditioner {
+            model: self,
+            call,
+            x: x.to_vec(),
+            p: p.to_vec(),
+            shift,
+        }))
+    }
+
     fn mean_field(&self) -> Option<&dyn MeanField> {
         self.mean_field.map(|_| self as &dyn MeanField)
     }
 
     fn semilinear(&self) -> Option<&dyn SemilinearField> {
         self.spectral_size.map(|_| self as &dyn SemilinearField)
+    }
+}
+
+/// A plugin's preconditioner at one (x, p, shift): each application is one `precondition`
+/// call. A failed call fills the output with NaN, so the Krylov solve that used it fails with
+/// a non-finite residual instead of going on with a wrong operator.
+struct LoadedPreconditioner<'a> {
+    model: &'a DynamicModel,
+    call: super::abi::PreconditionFn,
+    x: Vec<f64>,
+    p: Vec<f64>,
+    shift: Complex<f64>,
+}
+
+impl Preconditioner for LoadedPreconditioner<'_> {
+    fn apply(&self, r: &[f64], out: &mut [f64]) {
+        let f = self.call;
+        let model = self.model;
+        let applied = (|| -> Result<(), FieldError> {
+            call!(model, "precondition", |buffer| f(
+                model.handle,
+                self.x.as_ptr(),
+                self.p.as_ptr(),
+                self.shift.re,
+                self.shift.im,
+                r.as_ptr(),
+                out.as_mut_ptr(),
+                buffer
+            ));
+            Ok(())
+        })();
+        if applied.is_err() {
+            out.fill(f64::NAN);
+        }
     }
 }
 

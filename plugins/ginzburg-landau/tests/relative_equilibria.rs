@@ -4,7 +4,8 @@
 //! parameter, with an event located against the analytic dispersion relation.
 
 use clusterfold_framework::continuation::{
-    Continuation, RelativeEquilibriumContinuation, SpecialKind, StopReason,
+    Continuation, RelativeEquilibriumContinuation, RelativeEquilibriumPoint, SpecialKind,
+    StopReason,
 };
 use clusterfold_framework::equilibria::{
     LeadingSpectrum, NewtonKrylov, RelativeEquilibriumSolution,
@@ -303,6 +304,45 @@ fn the_two_wall_branch_in_beta_reaches_the_state_simulated_there() {
     );
     assert_eq!(branch.stop, StopReason::ParameterBound, "{:?}", branch.stop);
     assert!(branch.events.is_empty(), "{:?}", branch.events);
+    // Steps are arclength in |dz|^2 = |dx|^2 / N + |d omega|^2 + d beta^2 (N = 256 points):
+    // the first secant is the first step (0.01) up to the corrector's curvature correction
+    // (Pythagoras: never shorter; relatively of order (curvature x step)^2), and no secant
+    // exceeds the largest step.
+    let secant = |a: &RelativeEquilibriumPoint, b: &RelativeEquilibriumPoint| {
+        let state: f64 = a
+            .state
+            .iter()
+            .zip(&b.state)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum();
+        let rates: f64 = a
+            .frequencies
+            .iter()
+            .zip(&b.frequencies)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum();
+        (state / 256.0 + rates + (a.parameter - b.parameter).powi(2)).sqrt()
+    };
+    let first = secant(&branch.points[0], &branch.points[1]);
+    assert!(
+        (0.01..0.01 * (1.0 + 1e-3)).contains(&first),
+        "first secant {first}"
+    );
+    let state_part: f64 = branch.points[0]
+        .state
+        .iter()
+        .zip(&branch.points[1].state)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        / 256.0;
+    // The state's share of the step (measured: 0.15) is what the weight 1 / N scales.
+    assert!(
+        state_part.sqrt() > 0.1 * first,
+        "the state moves along the branch"
+    );
+    for pair in branch.points.windows(2) {
+        assert!(secant(&pair[0], &pair[1]) < 0.02 * 1.01);
+    }
     for point in &branch.points {
         assert_eq!(point.unstable, 0, "stable along the way");
         let check = NewtonKrylov::default()
