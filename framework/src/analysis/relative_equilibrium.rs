@@ -165,9 +165,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             .ok_or_else(|| failed(format!("analysis `{name}` left no final state")))?,
     };
     let all = continuous_generators(model).map_err(|e| failed(e.to_string()))?;
-    let (generators, fixing) = moving_generators(all, layout, &guess, FIXED_GENERATOR);
-    let rates = rate_guesses(model, p, &generators, &guess)
-        .map_err(|e| failed(format!("the start state: {e}")))?;
     let solver = NewtonKrylov {
         newton: Newton {
             tolerance: section.tolerance.unwrap_or(1e-10),
@@ -175,9 +172,28 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         },
         ..NewtonKrylov::default()
     };
-    let solution = solver
-        .solve_relative_equilibrium(model, p, &generators, &guess, &rates)
-        .map_err(|e| failed(format!("no relative equilibrium near the start state: {e}")))?;
+    let solve = |generators: &[Generator], from: &[f64]| {
+        let rates = rate_guesses(model, p, generators, from)
+            .map_err(|e| failed(format!("the start state: {e}")))?;
+        solver
+            .solve_relative_equilibrium(model, p, generators, from, &rates)
+            .map_err(|e| failed(format!("no relative equilibrium near the start state: {e}")))
+    };
+    let (mut generators, mut fixing) = moving_generators(all, layout, &guess, FIXED_GENERATOR);
+    let mut solution = solve(&generators, &guess)?;
+    // A start near a more symmetric state (a stripe pattern with a trace of noise along the
+    // stripes) may converge onto it: a generator that fixes the solution has no neutral mode
+    // there to deflate, so it is dropped and the solution refined without it.
+    let (moving, dropped) =
+        moving_generators(generators.clone(), layout, &solution.state, FIXED_GENERATOR);
+    if !dropped.is_empty() {
+        fixing.extend(dropped);
+        generators = moving;
+        let first = solution;
+        solution = solve(&generators, &first.state)?;
+        solution.iterations += first.iterations;
+        solution.products += first.products;
+    }
     let spectrum = match section.eigenvalues.unwrap_or(6) {
         0 => None,
         count => Some(LeadingSpectrum {

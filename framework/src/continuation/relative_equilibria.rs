@@ -255,11 +255,8 @@ impl<M: Model + ?Sized> CurveEquations for FieldCurve<'_, M> {
                 matrix: "bordered Jacobian [dG; t^T]",
             });
         }
+        // The border row makes (W t_prev) . t = 1 > 0: t already points the way of t_prev.
         t.iter_mut().for_each(|v| *v /= norm);
-        let along: f64 = t.iter().zip(&border).map(|(a, b)| a * b).sum();
-        if along < 0.0 {
-            t.iter_mut().for_each(|v| *v = -*v);
-        }
         Ok((t, f64::NAN))
     }
 

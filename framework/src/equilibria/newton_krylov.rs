@@ -18,8 +18,9 @@
 //! with J v from [`JacobianOperator`] (analytic where the model has it, else one evaluation
 //! per product) and the model's preconditioner of J - sum_j omega_j T_j on the state block.
 //! The inner tolerance follows the outer residual (an inexact Newton method with forcing
-//! term eta = min(1e-2, |G|), kept above 1e-12), so convergence stays superlinear while early
-//! steps cost few products. Steps are damped by backtracking on |G|.
+//! term eta = min(1e-2, |G|), kept above 1e-12 and above what the last step needs,
+//! tolerance / (10 |G|_2)), so convergence stays superlinear while early and final steps
+//! cost few products. Steps are damped by backtracking on |G|.
 
 use nalgebra::Complex;
 
@@ -327,9 +328,14 @@ impl NewtonKrylov {
                     products,
                 });
             }
+            // Forcing: eta = |F| (quadratic convergence) far from the solution, but never a
+            // tighter solve than the step needs to end within a tenth of the tolerance,
+            // eta |F|_2 = tolerance / 10: asking GMRES for 1e-10 relative at |F| = 1e-10 buys
+            // nothing and fails on an ill-conditioned pattern.
+            let sufficient = 0.1 * self.newton.tolerance / norm(&g);
             let inner = self
                 .linear
-                .with_tolerance(residual.clamp(1e-12, 1e-2))
+                .with_tolerance(residual.max(sufficient).clamp(1e-12, 1e-2))
                 .map_err(|source| NewtonKrylovError::Linear { iteration, source })?;
             let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
             let mut step = vec![0.0; size];
