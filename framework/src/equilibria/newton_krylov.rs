@@ -75,6 +75,14 @@ pub enum NewtonKrylovError {
         /// max |G| at the last iterate.
         residual: f64,
     },
+    /// The guess has another number of rates than there are generators.
+    #[error("{rates} rate guesses for {generators} frozen generators")]
+    RateCount {
+        /// Rates given.
+        rates: usize,
+        /// Generators frozen.
+        generators: usize,
+    },
     /// G is NaN or infinite at the guess: the field cannot be evaluated there.
     #[error("Newton-Krylov: the residual at the guess is not finite")]
     NonFiniteGuess,
@@ -390,6 +398,12 @@ impl NewtonKrylov {
         guess: &[f64],
         frequencies: &[f64],
     ) -> Result<RelativeEquilibriumSolution, NewtonKrylovError> {
+        if frequencies.len() != generators.len() {
+            return Err(NewtonKrylovError::RateCount {
+                rates: frequencies.len(),
+                generators: generators.len(),
+            });
+        }
         let n = model.dimension();
         let system = RelativeEquilibriumSystem {
             model,

@@ -2,6 +2,10 @@
 //! semilinear split), exact solutions (the uniform oscillator, plane waves), the growth rate
 //! of a Fourier mode of the uniform state, 1D against 2D, and ETDRK4's order in dt.
 
+mod common;
+
+use common::{integrate, max_difference};
+
 use clusterfold_framework::integrate::{solve, Etdrk4, Sampling, Trajectory};
 use clusterfold_framework::model::VectorField;
 use clusterfold_framework::nalgebra::Complex;
@@ -25,28 +29,6 @@ fn sample(model: &GinzburgLandau, w: impl Fn(f64, f64) -> Complex<f64>) -> Vec<f
             [z.re, z.im]
         })
         .collect()
-}
-
-fn integrate(model: &GinzburgLandau, p: &[f64], x0: &[f64], dt: f64, t_end: f64) -> Vec<f64> {
-    solve(
-        model,
-        p,
-        &Etdrk4::new(dt),
-        0.0,
-        t_end,
-        x0,
-        &Sampling::Final,
-        &mut Trajectory::default(),
-    )
-    .expect("integration")
-    .state
-}
-
-fn max_difference(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
 }
 
 #[test]

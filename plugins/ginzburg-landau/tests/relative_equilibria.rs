@@ -3,6 +3,10 @@
 //! eigenvalues against the dense spectrum and a direct simulation, and branches of them in a
 //! parameter, with an event located against the analytic dispersion relation.
 
+mod common;
+
+use common::{integrate, max_difference};
+
 use clusterfold_framework::continuation::{
     Continuation, RelativeEquilibriumContinuation, RelativeEquilibriumPoint, SpecialKind,
     StopReason,
@@ -10,7 +14,6 @@ use clusterfold_framework::continuation::{
 use clusterfold_framework::equilibria::{
     LeadingSpectrum, NewtonKrylov, RelativeEquilibriumSolution,
 };
-use clusterfold_framework::integrate::{solve, Etdrk4, Sampling, Trajectory};
 use clusterfold_framework::linalg::{eigenvalues, DMatrix};
 use clusterfold_framework::model::{Model, VectorField};
 use clusterfold_framework::nalgebra::Complex;
@@ -18,21 +21,6 @@ use clusterfold_framework::symmetry::{continuous_generators, moving_generators, 
 use clusterfold_ginzburg_landau::{analytic, GinzburgLandau};
 
 use std::f64::consts::TAU;
-
-fn integrate(model: &GinzburgLandau, p: &[f64], x0: &[f64], dt: f64, t_end: f64) -> Vec<f64> {
-    solve(
-        model,
-        p,
-        &Etdrk4::new(dt),
-        0.0,
-        t_end,
-        x0,
-        &Sampling::Final,
-        &mut Trajectory::default(),
-    )
-    .expect("integration")
-    .state
-}
 
 /// (c2, alpha, beta, d_re, d_im) in the ensemble's multistable window, d = 1e-3.
 fn parameters(beta: f64) -> Vec<f64> {
@@ -90,13 +78,6 @@ fn two_cluster_state(
     (simulated, generators, solution)
 }
 
-fn max_difference(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
 /// The co-moving Jacobian J - omega T_phase - c T_x as a dense matrix, column by column.
 fn dense_co_moving_jacobian(
     model: &GinzburgLandau,
@@ -124,6 +105,18 @@ fn dense_co_moving_jacobian(
         }
     }
     a
+}
+
+/// Continuation within [low, high] with four leading eigenvalues at each point.
+fn following_within(low: f64, high: f64) -> RelativeEquilibriumContinuation {
+    RelativeEquilibriumContinuation {
+        continuation: Continuation::within(low, high),
+        solver: NewtonKrylov::default(),
+        spectrum: Some(LeadingSpectrum {
+            count: 4,
+            ..LeadingSpectrum::default()
+        }),
+    }
 }
 
 #[test]
@@ -232,14 +225,7 @@ fn the_uniform_branch_loses_stability_at_the_dispersion_relations_beta() {
         .solve_relative_equilibrium(&model, &p, &generators, &uniform, &[-1.9])
         .unwrap();
     assert!((start.frequencies[0] + 2.0).abs() < 1e-10, "omega = -c2");
-    let mut options = RelativeEquilibriumContinuation {
-        continuation: Continuation::within(-1.6, -1.2),
-        solver: NewtonKrylov::default(),
-        spectrum: Some(LeadingSpectrum {
-            count: 4,
-            ..LeadingSpectrum::default()
-        }),
-    };
+    let mut options = following_within(-1.6, -1.2);
     options.continuation.step = 0.02;
     options.continuation.location_tolerance = 1e-10;
     let mut seen = 0;
@@ -267,6 +253,7 @@ fn the_uniform_branch_loses_stability_at_the_dispersion_relations_beta() {
     // Along the branch the state stays uniform with omega = -c2, and the leading exponent is
     // the k = 2 pi mode's.
     for point in &branch.points {
+        assert_eq!(point.frequencies.len(), 1, "one rate: the phase's");
         assert!((point.frequencies[0] + 2.0).abs() < 1e-9);
         let exact = analytic::uniform_mode_exponents(&parameters(point.parameter), k)[0];
         assert!(
@@ -283,14 +270,7 @@ fn the_uniform_branch_loses_stability_at_the_dispersion_relations_beta() {
 fn the_two_wall_branch_in_beta_reaches_the_state_simulated_there() {
     let model = GinzburgLandau::on_grid(1, 256, 1.0).unwrap();
     let (_, generators, start) = two_cluster_state(&model, -1.7);
-    let mut options = RelativeEquilibriumContinuation {
-        continuation: Continuation::within(-1.7, -1.58),
-        solver: NewtonKrylov::default(),
-        spectrum: Some(LeadingSpectrum {
-            count: 4,
-            ..LeadingSpectrum::default()
-        }),
-    };
+    let mut options = following_within(-1.7, -1.58);
     options.continuation.step = 0.01;
     options.continuation.max_step = 0.02;
     let branch = options.follow(
@@ -402,14 +382,7 @@ fn the_two_wall_branch_in_beta_reaches_the_state_simulated_there() {
 fn the_two_wall_branch_in_diffusion_ends_on_the_uniform_state_at_its_mode_one_instability() {
     let model = GinzburgLandau::on_grid(1, 256, 1.0).unwrap();
     let (_, generators, start) = two_cluster_state(&model, -1.7);
-    let mut options = RelativeEquilibriumContinuation {
-        continuation: Continuation::within(1e-3, 1e-2),
-        solver: NewtonKrylov::default(),
-        spectrum: Some(LeadingSpectrum {
-            count: 4,
-            ..LeadingSpectrum::default()
-        }),
-    };
+    let mut options = following_within(1e-3, 1e-2);
     options.continuation.location_tolerance = 1e-10;
     let branch = options.follow(
         &model,
