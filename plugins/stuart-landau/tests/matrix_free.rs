@@ -1,0 +1,100 @@
+//! The matrix-free continuation of relative equilibria (written for large fields) against the
+//! dense cluster-branch engine on a system small enough for both: the balanced state of two
+//! Stuart-Landau oscillators at c2 = 1, alpha = -0.25, followed down in beta, loses stability
+//! in a Hopf bifurcation (the paper's Fig. 3(c) curve).
+
+use clusterfold_framework::continuation::{
+    continue_branch, ClusterBranchProblem, Continuation, RelativeEquilibriumContinuation,
+    SpecialKind,
+};
+use clusterfold_framework::equilibria::{ClusterState, LeadingSpectrum, Newton, NewtonKrylov};
+use clusterfold_framework::model::Model;
+use clusterfold_framework::reduce::ClusterField;
+use clusterfold_framework::symmetry::Generator;
+use clusterfold_stuart_landau::StuartLandau;
+
+#[test]
+fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
+    let system = StuartLandau::ensemble(2)
+        .with("c2", 1.0)
+        .unwrap()
+        .with("alpha", -0.25)
+        .unwrap()
+        .with("beta", 2.0)
+        .unwrap();
+    let (model, p) = (&system.model, system.parameters.values());
+    let beta = system.parameters.index_of("beta").unwrap();
+    let guess = model.named_state("balanced", p).unwrap();
+    let state = ClusterState::solve(
+        model,
+        guess.partition.clone(),
+        &guess.clusters,
+        guess.frequency,
+        p,
+        &Newton::default(),
+    )
+    .unwrap();
+    // The dense engine on the 1-1 reduction (which is the whole system for two units).
+    let field = ClusterField::new(model, state.partition.clone()).unwrap();
+    let mut problem = ClusterBranchProblem::new(field, beta, p.to_vec(), &state.clusters);
+    let z = problem.pack(&state, 2.0);
+    let mut down = vec![0.0; z.len()];
+    down[z.len() - 1] = -1.0;
+    let dense = continue_branch(&mut problem, &z, &down, &Continuation::within(1.0, 2.4));
+    let dense_hopf: Vec<_> = dense
+        .special
+        .iter()
+        .filter(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
+        .collect();
+    assert_eq!(dense_hopf.len(), 1, "{:?}", dense.special);
+    // The matrix-free engine on the full state (the two units' cluster values in order).
+    let generators = [Generator::PhaseRotation];
+    let start = NewtonKrylov::default()
+        .solve_relative_equilibrium(
+            model,
+            p,
+            &generators,
+            &state.clusters,
+            &[state.frequency.unwrap_or(0.0)],
+        )
+        .unwrap();
+    let mut options = RelativeEquilibriumContinuation {
+        continuation: Continuation::within(1.0, 2.4),
+        solver: NewtonKrylov::default(),
+        spectrum: Some(LeadingSpectrum {
+            count: 3,
+            ..LeadingSpectrum::default()
+        }),
+    };
+    options.continuation.location_tolerance = 1e-10;
+    let branch = options.follow(model, p, beta, &generators, &start, -1.0, &mut |_| true);
+    let hopf: Vec<_> = branch
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, SpecialKind::Hopf { .. }))
+        .collect();
+    assert_eq!(hopf.len(), 1, "{:?}", branch.events);
+    let (
+        SpecialKind::Hopf { frequency },
+        SpecialKind::Hopf {
+            frequency: dense_frequency,
+        },
+    ) = (&hopf[0].kind, &dense_hopf[0].kind)
+    else {
+        unreachable!()
+    };
+    assert!(
+        (hopf[0].point.parameter - dense_hopf[0].parameter).abs() < 1e-8,
+        "{} against {}",
+        hopf[0].point.parameter,
+        dense_hopf[0].parameter
+    );
+    assert!(
+        (frequency - dense_frequency).abs() < 1e-7,
+        "{frequency} vs {dense_frequency}"
+    );
+    assert_eq!(
+        (hopf[0].unstable_before, hopf[0].unstable_after),
+        (dense_hopf[0].unstable_before, dense_hopf[0].unstable_after)
+    );
+}
