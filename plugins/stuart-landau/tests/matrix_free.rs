@@ -98,3 +98,80 @@ fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
         (dense_hopf[0].unstable_before, dense_hopf[0].unstable_after)
     );
 }
+
+/// A genuine fold: the balanced 2-2 state of four oscillators at c2 = 2, alpha = 1.02 turns
+/// back in beta at -1.0346211599 (the dense engine's LP of
+/// `examples/paper/fig4_bifurcation_curves.toml`). The matrix-free branch of the full state
+/// locates it as a fold, not as the tip of a pitchfork (the phase rotation moves the state at
+/// full size), and goes on past it.
+#[test]
+fn the_matrix_free_branch_locates_a_fold_and_turns_with_it() {
+    let system = StuartLandau::ensemble(4)
+        .with("c2", 2.0)
+        .unwrap()
+        .with("alpha", 1.02)
+        .unwrap()
+        .with("beta", -1.1)
+        .unwrap();
+    let (model, p) = (&system.model, system.parameters.values());
+    let beta = system.parameters.index_of("beta").unwrap();
+    let guess = model.named_state("balanced", p).unwrap();
+    let state = ClusterState::solve(
+        model,
+        guess.partition.clone(),
+        &guess.clusters,
+        guess.frequency,
+        p,
+        &Newton::default(),
+    )
+    .unwrap();
+    assert_eq!(state.partition.sizes(), [2, 2]);
+    // The full state: units 0, 1 in the first cluster, 2, 3 in the second.
+    let (w1, w2) = (&state.clusters[..2], &state.clusters[2..]);
+    let full: Vec<f64> = [w1, w1, w2, w2].concat();
+    let generators = [Generator::PhaseRotation];
+    let start = NewtonKrylov::default()
+        .solve_relative_equilibrium(
+            model,
+            p,
+            &generators,
+            &full,
+            &[state.frequency.unwrap_or(0.0)],
+        )
+        .unwrap();
+    let mut options = RelativeEquilibriumContinuation {
+        continuation: Continuation::within(-1.2, -0.9),
+        solver: NewtonKrylov::default(),
+        spectrum: Some(LeadingSpectrum {
+            count: 4,
+            ..LeadingSpectrum::default()
+        }),
+    };
+    options.continuation.step = 0.005;
+    options.continuation.max_step = 0.01;
+    options.continuation.max_points = 40;
+    options.continuation.location_tolerance = 1e-10;
+    let branch = options.follow(model, p, beta, &generators, &start, 1.0, &mut |_| true);
+    assert_eq!(
+        branch.points[0].parameter, -1.1,
+        "the start is the first point"
+    );
+    let folds: Vec<_> = branch
+        .events
+        .iter()
+        .filter(|e| e.kind == SpecialKind::Fold)
+        .collect();
+    assert_eq!(folds.len(), 1, "{:?}", branch.events);
+    assert!(
+        (folds[0].point.parameter + 1.034_621_159_931_286_4).abs() < 1e-8,
+        "fold at {}",
+        folds[0].point.parameter
+    );
+    // Past the fold the branch comes back down in beta (towards sync, where it ends).
+    let last = branch.points.last().unwrap().parameter;
+    assert!(
+        last < folds[0].point.parameter,
+        "the branch turned: last beta {last}, stop {:?}",
+        branch.stop
+    );
+}
