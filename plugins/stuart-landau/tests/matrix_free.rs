@@ -175,3 +175,67 @@ fn the_matrix_free_branch_locates_a_fold_and_turns_with_it() {
         branch.stop
     );
 }
+
+/// Unusable options give an empty branch whose stop names the option; the point limit stops a
+/// branch with exactly that many points.
+#[test]
+fn options_are_checked_and_the_point_limit_holds() {
+    use clusterfold_framework::continuation::{
+        ContinuationError, ContinuationOptionsError, StopReason,
+    };
+    let system = StuartLandau::ensemble(2)
+        .with("c2", 1.0)
+        .unwrap()
+        .with("alpha", -0.25)
+        .unwrap()
+        .with("beta", 2.0)
+        .unwrap();
+    let (model, p) = (&system.model, system.parameters.values());
+    let beta = system.parameters.index_of("beta").unwrap();
+    let guess = model.named_state("balanced", p).unwrap();
+    let generators = [Generator::PhaseRotation];
+    let start = NewtonKrylov::default()
+        .solve_relative_equilibrium(
+            model,
+            p,
+            &generators,
+            &guess.clusters,
+            &[guess.frequency.unwrap_or(0.0)],
+        )
+        .unwrap();
+    let mut options = RelativeEquilibriumContinuation {
+        continuation: Continuation::within(1.0, 2.4),
+        solver: NewtonKrylov::default(),
+        spectrum: None,
+    };
+    options.continuation.max_points = 3;
+    let branch = options.follow(model, p, beta, &generators, &start, -1.0, &mut |_| true);
+    assert_eq!(branch.stop, StopReason::PointLimit);
+    assert_eq!(branch.points.len(), 3);
+    assert!(branch
+        .points
+        .iter()
+        .all(|p| p.leading.is_empty() && p.unstable == 0));
+    options.continuation.step = 0.0;
+    let branch = options.follow(model, p, beta, &generators, &start, -1.0, &mut |_| true);
+    assert!(branch.points.is_empty());
+    assert_eq!(
+        branch.stop,
+        StopReason::Failure(ContinuationError::Options(
+            ContinuationOptionsError::NotPositive {
+                name: "step",
+                value: 0.0
+            }
+        ))
+    );
+    // An interrupt keeps the points found so far.
+    options.continuation.step = 0.01;
+    options.continuation.max_points = 100;
+    let mut calls = 0;
+    let branch = options.follow(model, p, beta, &generators, &start, -1.0, &mut |_| {
+        calls += 1;
+        calls < 4
+    });
+    assert_eq!(branch.stop, StopReason::Interrupted);
+    assert_eq!(branch.points.len(), 4);
+}
