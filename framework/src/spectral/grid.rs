@@ -91,7 +91,9 @@ impl PeriodicGrid {
         let inverse = planner.plan_fft_inverse(points);
         let scratch_len = forward
             .get_inplace_scratch_len()
-            .max(inverse.get_inplace_scratch_len());
+            .max(inverse.get_inplace_scratch_len())
+            .max(forward.get_outofplace_scratch_len())
+            .max(inverse.get_outofplace_scratch_len());
         let axis: Vec<f64> = (0..points)
             .map(|j| {
                 let k = Self::axis_wavenumber(points, length, j);
@@ -219,21 +221,34 @@ impl PeriodicGrid {
         self.transform_rows(fft, data);
         let mut transposed = self.fields.take();
         transpose(self.points, data, &mut transposed);
-        self.transform_rows(fft, &mut transposed);
-        let copy = |(out, from): (&mut [Complex<f64>], &[Complex<f64>])| {
-            for (o, f) in out.iter_mut().zip(from) {
-                *o = f * scale;
-            }
-        };
-        let chunk = self.points * 16;
-        if data.len() >= PARALLEL_FROM {
-            data.par_chunks_mut(chunk)
-                .zip(transposed.par_chunks(chunk))
-                .for_each(copy);
+        // The second pass transforms the transposed rows straight back into `data` (no copy);
+        // the forward transform's scale is 1, so it needs no pass at all.
+        self.transform_rows_into(fft, &mut transposed, data);
+        if scale != 1.0 {
+            scale_all(data, scale);
+        }
+    }
+
+    /// Transforms every row of `input` into `output` (`input` is left as scratch), in parallel
+    /// on large grids.
+    fn transform_rows_into(
+        &self,
+        fft: &Arc<dyn Fft<f64>>,
+        input: &mut [Complex<f64>],
+        output: &mut [Complex<f64>],
+    ) {
+        if input.len() >= PARALLEL_FROM {
+            let rows_per_task = (input.len() / self.points / rayon::current_num_threads()).max(1);
+            let chunk = rows_per_task * self.points;
+            input
+                .par_chunks_mut(chunk)
+                .zip(output.par_chunks_mut(chunk))
+                .for_each_init(
+                    || self.scratch.take(),
+                    |scratch, (rows, out)| fft.process_outofplace_with_scratch(rows, out, scratch),
+                );
         } else {
-            data.chunks_mut(chunk)
-                .zip(transposed.chunks(chunk))
-                .for_each(copy);
+            fft.process_outofplace_with_scratch(input, output, &mut self.scratch.take());
         }
     }
 
