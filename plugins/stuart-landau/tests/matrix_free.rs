@@ -9,24 +9,25 @@ use clusterfold_framework::continuation::{
 };
 use clusterfold_framework::equilibria::{ClusterState, LeadingSpectrum, Newton, NewtonKrylov};
 use clusterfold_framework::model::Model;
+use clusterfold_framework::model::System;
 use clusterfold_framework::reduce::ClusterField;
 use clusterfold_framework::symmetry::Generator;
 use clusterfold_stuart_landau::StuartLandau;
 
-#[test]
-fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
-    let system = StuartLandau::ensemble(2)
-        .with("c2", 1.0)
+/// The ensemble of `units` oscillators at (c2, alpha, beta) and its balanced cluster state,
+/// solved densely on its reduction.
+fn balanced(units: usize, c2: f64, alpha: f64, beta: f64) -> (System<StuartLandau>, ClusterState) {
+    let system = StuartLandau::ensemble(units)
+        .with("c2", c2)
         .unwrap()
-        .with("alpha", -0.25)
+        .with("alpha", alpha)
         .unwrap()
-        .with("beta", 2.0)
+        .with("beta", beta)
         .unwrap();
-    let (model, p) = (&system.model, system.parameters.values());
-    let beta = system.parameters.index_of("beta").unwrap();
-    let guess = model.named_state("balanced", p).unwrap();
+    let p = system.parameters.values();
+    let guess = system.model.named_state("balanced", p).unwrap();
     let state = ClusterState::solve(
-        model,
+        &system.model,
         guess.partition.clone(),
         &guess.clusters,
         guess.frequency,
@@ -34,6 +35,14 @@ fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
         &Newton::default(),
     )
     .unwrap();
+    (system, state)
+}
+
+#[test]
+fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
+    let (system, state) = balanced(2, 1.0, -0.25, 2.0);
+    let (model, p) = (&system.model, system.parameters.values());
+    let beta = system.parameters.index_of("beta").unwrap();
     // The dense engine on the 1-1 reduction (which is the whole system for two units).
     let field = ClusterField::new(model, state.partition.clone()).unwrap();
     let mut problem = ClusterBranchProblem::new(field, beta, p.to_vec(), &state.clusters);
@@ -106,25 +115,9 @@ fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
 /// full size), and goes on past it.
 #[test]
 fn the_matrix_free_branch_locates_a_fold_and_turns_with_it() {
-    let system = StuartLandau::ensemble(4)
-        .with("c2", 2.0)
-        .unwrap()
-        .with("alpha", 1.02)
-        .unwrap()
-        .with("beta", -1.1)
-        .unwrap();
+    let (system, state) = balanced(4, 2.0, 1.02, -1.1);
     let (model, p) = (&system.model, system.parameters.values());
     let beta = system.parameters.index_of("beta").unwrap();
-    let guess = model.named_state("balanced", p).unwrap();
-    let state = ClusterState::solve(
-        model,
-        guess.partition.clone(),
-        &guess.clusters,
-        guess.frequency,
-        p,
-        &Newton::default(),
-    )
-    .unwrap();
     assert_eq!(state.partition.sizes(), [2, 2]);
     // The full state: units 0, 1 in the first cluster, 2, 3 in the second.
     let (w1, w2) = (&state.clusters[..2], &state.clusters[2..]);
@@ -183,24 +176,17 @@ fn options_are_checked_and_the_point_limit_holds() {
     use clusterfold_framework::continuation::{
         ContinuationError, ContinuationOptionsError, StopReason,
     };
-    let system = StuartLandau::ensemble(2)
-        .with("c2", 1.0)
-        .unwrap()
-        .with("alpha", -0.25)
-        .unwrap()
-        .with("beta", 2.0)
-        .unwrap();
+    let (system, state) = balanced(2, 1.0, -0.25, 2.0);
     let (model, p) = (&system.model, system.parameters.values());
     let beta = system.parameters.index_of("beta").unwrap();
-    let guess = model.named_state("balanced", p).unwrap();
     let generators = [Generator::PhaseRotation];
     let start = NewtonKrylov::default()
         .solve_relative_equilibrium(
             model,
             p,
             &generators,
-            &guess.clusters,
-            &[guess.frequency.unwrap_or(0.0)],
+            &state.clusters,
+            &[state.frequency.unwrap_or(0.0)],
         )
         .unwrap();
     let mut options = RelativeEquilibriumContinuation {
