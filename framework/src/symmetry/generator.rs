@@ -227,6 +227,36 @@ mod tests {
         assert_eq!(t[0].frame_shift(1.0), None);
     }
 
+    /// Units of three real components (one pair and one alone): each is differentiated as
+    /// its own field.
+    #[test]
+    fn components_beyond_one_pair_are_differentiated_each() {
+        let (n, length) = (16, 1.0);
+        let t = Generator::translations(&Domain {
+            shape: vec![n],
+            length,
+        })
+        .unwrap();
+        let q = TAU / length;
+        let layout = StateLayout::real_units(n, &["a", "b", "c"]);
+        let mut x = vec![0.0; 3 * n];
+        let mut expected = vec![0.0; 3 * n];
+        for k in 0..n {
+            let s = k as f64 * length / n as f64;
+            x[3 * k] = (q * s).cos();
+            x[3 * k + 1] = (2.0 * q * s).sin();
+            x[3 * k + 2] = (3.0 * q * s).cos();
+            expected[3 * k] = q * (q * s).sin();
+            expected[3 * k + 1] = -2.0 * q * (2.0 * q * s).cos();
+            expected[3 * k + 2] = 3.0 * q * (3.0 * q * s).sin();
+        }
+        let mut out = vec![0.0; 3 * n];
+        t[0].apply(&layout, &x, &mut out);
+        for (a, b) in out.iter().zip(&expected) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+    }
+
     /// In 2D each axis differentiates along its own coordinate (x fastest on the grid), and
     /// the Nyquist mode is not differentiated.
     #[test]
@@ -288,9 +318,20 @@ mod tests {
                 [s.cos(), s.sin()]
             })
             .collect();
-        let (moving, fixing) = moving_generators(generators, &layout(n), &wave, 1e-10);
+        let (moving, fixing) = moving_generators(generators.clone(), &layout(n), &wave, 1e-10);
         assert_eq!(moving.len(), 2);
         assert!(fixing.is_empty());
+        // The threshold is relative to |x|: a field of amplitude 10 (|x| = 40) with a
+        // modulation of 1e-4 has |T x| = 0.018, below 1e-3 |x| = 0.04: fixed by translations.
+        let faint: Vec<f64> = (0..n)
+            .flat_map(|k| {
+                let s = TAU * k as f64 / n as f64;
+                [10.0 * (1.0 + 1e-4 * s.cos()), 0.0]
+            })
+            .collect();
+        let (moving, fixing) = moving_generators(generators, &layout(n), &faint, 1e-3);
+        assert_eq!(moving, vec![Generator::PhaseRotation]);
+        assert_eq!(fixing.len(), 1);
     }
 
     #[test]
