@@ -227,7 +227,7 @@ mod tests {
         assert_eq!(t[0].frame_shift(1.0), None);
     }
 
-    /// Units of three real components (one pair and one alone): each is differentiated as
+    /// Units of five real components (two pairs and one alone): each is differentiated as
     /// its own field.
     #[test]
     fn components_beyond_one_pair_are_differentiated_each() {
@@ -238,22 +238,22 @@ mod tests {
         })
         .unwrap();
         let q = TAU / length;
-        let layout = StateLayout::real_units(n, &["a", "b", "c"]);
-        let mut x = vec![0.0; 3 * n];
-        let mut expected = vec![0.0; 3 * n];
+        let layout = StateLayout::real_units(n, &["a", "b", "c", "d", "e"]);
+        let mut x = vec![0.0; 5 * n];
+        let mut expected = vec![0.0; 5 * n];
         for k in 0..n {
             let s = k as f64 * length / n as f64;
-            x[3 * k] = (q * s).cos();
-            x[3 * k + 1] = (2.0 * q * s).sin();
-            x[3 * k + 2] = (3.0 * q * s).cos();
-            expected[3 * k] = q * (q * s).sin();
-            expected[3 * k + 1] = -2.0 * q * (2.0 * q * s).cos();
-            expected[3 * k + 2] = 3.0 * q * (3.0 * q * s).sin();
+            for c in 0..5 {
+                // Component c is cos((c + 1) q s): its -d/dx is (c + 1) q sin((c + 1) q s).
+                let m = (c + 1) as f64;
+                x[5 * k + c] = (m * q * s).cos();
+                expected[5 * k + c] = m * q * (m * q * s).sin();
+            }
         }
-        let mut out = vec![0.0; 3 * n];
+        let mut out = vec![0.0; 5 * n];
         t[0].apply(&layout, &x, &mut out);
         for (a, b) in out.iter().zip(&expected) {
-            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+            assert!((a - b).abs() < 1e-11, "{a} vs {b}");
         }
     }
 
