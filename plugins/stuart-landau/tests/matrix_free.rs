@@ -7,7 +7,9 @@ use clusterfold_framework::continuation::{
     continue_branch, ClusterBranchProblem, Continuation, RelativeEquilibriumContinuation,
     SpecialKind,
 };
-use clusterfold_framework::equilibria::{ClusterState, LeadingSpectrum, Newton, NewtonKrylov};
+use clusterfold_framework::equilibria::{
+    ClusterState, LeadingSpectrum, Newton, NewtonKrylov, RelativeEquilibriumSolution,
+};
 use clusterfold_framework::model::Model;
 use clusterfold_framework::model::System;
 use clusterfold_framework::reduce::ClusterField;
@@ -38,6 +40,24 @@ fn balanced(units: usize, c2: f64, alpha: f64, beta: f64) -> (System<StuartLanda
     (system, state)
 }
 
+/// The relative equilibrium of the full state `x` (frozen phase), from the dense state's
+/// frequency: the matrix-free engine's start.
+fn full_state(
+    system: &System<StuartLandau>,
+    x: &[f64],
+    state: &ClusterState,
+) -> RelativeEquilibriumSolution {
+    NewtonKrylov::default()
+        .solve_relative_equilibrium(
+            &system.model,
+            system.parameters.values(),
+            &[Generator::PhaseRotation],
+            x,
+            &[state.frequency.unwrap_or(0.0)],
+        )
+        .unwrap()
+}
+
 #[test]
 fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
     let (system, state) = balanced(2, 1.0, -0.25, 2.0);
@@ -58,15 +78,7 @@ fn the_matrix_free_branch_finds_the_dense_engines_hopf_point() {
     assert_eq!(dense_hopf.len(), 1, "{:?}", dense.special);
     // The matrix-free engine on the full state (the two units' cluster values in order).
     let generators = [Generator::PhaseRotation];
-    let start = NewtonKrylov::default()
-        .solve_relative_equilibrium(
-            model,
-            p,
-            &generators,
-            &state.clusters,
-            &[state.frequency.unwrap_or(0.0)],
-        )
-        .unwrap();
+    let start = full_state(&system, &state.clusters, &state);
     let mut options = RelativeEquilibriumContinuation {
         continuation: Continuation::within(1.0, 2.4),
         solver: NewtonKrylov::default(),
@@ -123,15 +135,7 @@ fn the_matrix_free_branch_locates_a_fold_and_turns_with_it() {
     let (w1, w2) = (&state.clusters[..2], &state.clusters[2..]);
     let full: Vec<f64> = [w1, w1, w2, w2].concat();
     let generators = [Generator::PhaseRotation];
-    let start = NewtonKrylov::default()
-        .solve_relative_equilibrium(
-            model,
-            p,
-            &generators,
-            &full,
-            &[state.frequency.unwrap_or(0.0)],
-        )
-        .unwrap();
+    let start = full_state(&system, &full, &state);
     let mut options = RelativeEquilibriumContinuation {
         continuation: Continuation::within(-1.2, -0.9),
         solver: NewtonKrylov::default(),
@@ -180,15 +184,7 @@ fn options_are_checked_and_the_point_limit_holds() {
     let (model, p) = (&system.model, system.parameters.values());
     let beta = system.parameters.index_of("beta").unwrap();
     let generators = [Generator::PhaseRotation];
-    let start = NewtonKrylov::default()
-        .solve_relative_equilibrium(
-            model,
-            p,
-            &generators,
-            &state.clusters,
-            &[state.frequency.unwrap_or(0.0)],
-        )
-        .unwrap();
+    let start = full_state(&system, &state.clusters, &state);
     let mut options = RelativeEquilibriumContinuation {
         continuation: Continuation::within(1.0, 2.4),
         solver: NewtonKrylov::default(),
