@@ -277,7 +277,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     );
     let mut details = json!({ "state": state_record });
     if let (Some(branch), Some(parameter)) = (&section.continuation, plan.parameter) {
-        let outcome = follow(
+        let computed = follow(
             context,
             &generators,
             &solution,
@@ -286,7 +286,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             branch,
             parameter,
         );
-        let computed = outcome.branches;
         if computed.iter().any(|b| b.stop == StopReason::Interrupted) {
             status = RunStatus::Interrupted;
         }
@@ -323,10 +322,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
 }
 
 /// The branches followed from the solution, one per direction asked.
-struct Followed {
-    branches: Vec<RelativeEquilibriumBranch>,
-}
-
 fn follow(
     context: &Context<'_>,
     generators: &[Generator],
@@ -335,7 +330,7 @@ fn follow(
     solver: NewtonKrylov,
     branch: &crate::config::BranchSection,
     parameter: usize,
-) -> Followed {
+) -> Vec<RelativeEquilibriumBranch> {
     let [low, high] = branch.range;
     let mut continuation = Continuation::within(low, high);
     continuation.step = branch.step.unwrap_or(continuation.step);
@@ -354,7 +349,7 @@ fn follow(
         _ => &[1.0, -1.0],
     };
     let p = context.parameters.values();
-    let branches = directions
+    directions
         .iter()
         .map(|&sign| {
             let progress = RangeProgress::new(
@@ -381,8 +376,7 @@ fn follow(
             progress.finish(&format!("{} points", computed.points.len()));
             computed
         })
-        .collect();
-    Followed { branches }
+        .collect()
 }
 
 /// What `write_branch` wrote.
