@@ -599,3 +599,159 @@ fn snapshots_draw_the_samples_nearest_the_chosen_times_and_are_checked() {
         );
     }
 }
+
+const SIXTEEN: &str = "[model]\nplugin = \"stuart-landau\"\nunits = 16\n\
+    parameters = { c2 = 2.0, alpha = 1.12 }\n";
+
+/// A short sweep across sync's loss of stability near beta = -2.70.
+fn short_sweep(name: &str, extra: &str) -> String {
+    format!(
+        "[[analysis]]\nkind = \"sweep\"\nname = \"{name}\"\nparameter = \"beta\"\n\
+         range = [-2.76, -2.6]\nstep = 0.02\nsettle = 300\n{extra}"
+    )
+}
+
+fn table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn a_sweep_writes_its_tables_and_a_later_sweep_starts_from_its_final_state() {
+    let dir = scratch("sweep");
+    let config = format!(
+        "{SIXTEEN}{}{}",
+        short_sweep("first", "initial = { kind = \"sync\" }\n"),
+        short_sweep("back", "direction = \"down\"\nfrom = \"first\"\n"),
+    );
+    let output = run_text(&dir, &config);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let first = dir.join("out/first");
+    let (header, rows) = table(&first.join("sweep.csv"));
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(rows.len(), 9);
+    assert_eq!(&header[..4], ["direction", "step", "beta", "partition"]);
+    let betas: Vec<f64> = rows.iter().map(|r| r[2].parse().unwrap()).collect();
+    assert_eq!(betas[0], -2.76);
+    assert_eq!(betas[8], -2.6);
+    assert_eq!(betas[3], -2.7);
+    assert_eq!(betas[2], -2.72);
+    // Sync while it is stable (its transverse exponent is -0.0030 at -2.72 and +0.0037 at
+    // -2.70), then a two-cluster state; which one, the noise decides.
+    for row in &rows[..3] {
+        assert_eq!(row[column("partition")], "16");
+        assert_eq!(row[column("unstable")], "0", "{row:?}");
+    }
+    assert_eq!(rows[3][column("unstable")], "15", "{:?}", rows[3]);
+    let last = &rows[8][column("partition")];
+    assert!(last == "15-1" || last == "14-2", "{last}");
+    for row in &rows {
+        let order: f64 = row[column("order_parameter")].parse().unwrap();
+        assert!(order > 0.5 && order <= 1.0 + 1e-12, "{row:?}");
+    }
+    let (transition_header, transitions) = table(&first.join("transitions.csv"));
+    assert_eq!(
+        transition_header,
+        [
+            "direction",
+            "step",
+            "beta",
+            "before",
+            "after",
+            "left",
+            "left_unstable",
+            "left_leading"
+        ]
+    );
+    assert_eq!(transitions.len(), 1, "{transitions:?}");
+    assert_eq!(transitions[0][3], "16");
+    assert_eq!(&transitions[0][4], last);
+    assert_eq!(transitions[0][5..7], ["unstable", "15"]);
+    let record = record(&first);
+    assert_eq!(record["details"]["finished"], 9);
+    assert_eq!(record["seed"], 0);
+    assert!(first.join("sweep.png").exists());
+    // Going back down from the state it was left in: two-cluster states persist below
+    // where sync lost stability (the paper's hysteresis), so the down sweep starts on it.
+    let (_, back) = table(&dir.join("out/back/sweep.csv"));
+    assert_eq!(back[0][0], "down");
+    assert_eq!(&back[0][3], last);
+    assert_eq!(&back[8][3], last);
+}
+
+#[test]
+fn a_sweep_config_is_checked_by_key() {
+    let dir = scratch("sweep-errors");
+    let field = "[model]\nplugin = \"ginzburg-landau\"\n";
+    for (model, extra, key, words) in [
+        (SIXTEEN, "parameter = \"gamma\"\nrange = [0.0, 1.0]\n", "parameter", "gamma"),
+        (SIXTEEN, "range = [0.0, 1.0]\n", "parameter", "missing"),
+        (SIXTEEN, "parameter = \"beta\"\n", "range", "missing"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [1.0, 0.0]\n", "range", "smaller first"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\ndirection = \"sideways\"\n", "direction", "up-down"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nmode = \"quick\"\n", "mode", "adaptive"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\ncap = 10.0\n", "cap", "adaptive"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nmode = \"adaptive\"\nearly_stop = true\n", "early_stop", "fixed mode"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nnoise = -1.0\n", "noise", ">= 0"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1e7]\n", "step", "larger step"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nearly_stop = true\nstationary = { window = 400.0 }\n", "stationary.window", "half"),
+        (SIXTEEN, "path = { parameters = [\"alpha\", \"beta\"], vertices = [[1.0, -2.0]] }\n", "path.vertices", "2 vertices"),
+        (SIXTEEN, "path = { parameters = [\"alpha\", \"beta\"], vertices = [[1.0, -2.0], [1.0, -2.0]] }\n", "path.vertices[1]", "repeats"),
+        (SIXTEEN, "path = { parameters = [\"alpha\", \"beta\"], vertices = [[1.0, -2.0], [1.1, -2.0]] }\ndirection = \"up\"\n", "direction", "forward-back"),
+        (field, "parameter = \"beta\"\nrange = [-2.0, -1.0]\nmode = \"adaptive\"\n", "mode", "does not permute"),
+    ] {
+        let config = format!(
+            "{model}[[analysis]]\nkind = \"sweep\"\nstep = 0.1\nsettle = 600\n\
+             initial = {{ kind = \"sync\" }}\n{extra}"
+        );
+        std::fs::write(dir.join("run.toml"), config).unwrap();
+        let output = binary()
+            .arg("check")
+            .arg(dir.join("run.toml"))
+            .output()
+            .unwrap();
+        assert!(!output.status.success(), "{extra}");
+        let message = stderr(&output);
+        assert!(
+            message.contains(&format!("analysis[0].{key}")) && message.contains(words),
+            "{extra}: {message}"
+        );
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_sweep_keeps_the_points_it_finished() {
+    let dir = scratch("interrupt-sweep");
+    let file = dir.join("long.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{SIXTEEN}[output]\nplots = false\n[[analysis]]\nkind = \"sweep\"\nname = \"long\"\n\
+             parameter = \"beta\"\nrange = [-3.0, -0.8]\nstep = 0.001\nsettle = 600\n\
+             direction = \"up-down\"\ninitial = {{ kind = \"sync\" }}\n"
+        ),
+    )
+    .unwrap();
+    let output = interrupted_run(&dir, &file, 1500);
+    assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
+    let out = dir.join("long");
+    let record = record(&out);
+    assert_eq!(record["status"], "interrupted");
+    let finished = record["details"]["finished"].as_u64().unwrap() as usize;
+    assert!(finished > 0 && finished < 4402, "{finished}");
+    let (_, rows) = table(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), finished);
+    // Whole rows of the first points, in order.
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row[1], k.to_string());
+        let beta: f64 = row[2].parse().unwrap();
+        assert!((beta - (-3.0 + 0.001 * k as f64)).abs() < 1e-12, "{row:?}");
+    }
+    assert!(out.join("final_state.csv").exists());
+}

@@ -11,6 +11,7 @@
 //! - [`equilibria`], [`exponents`], [`continuation`]: (relative) equilibria, their stability,
 //!   and their branches;
 //! - [`clusters`]: cluster detection in simulated states, domain walls of fields;
+//! - [`sweep`]: persistence sweeps, a simulated state carried along a parameter path;
 //! - [`testing`]: models with exact answers shared by tests and benchmarks;
 //! - [`config`]: the TOML schema and its validation;
 //! - [`analysis`]: the runner turning each `[[analysis]]` into calls of the modules above;
@@ -35,6 +36,7 @@ pub mod plugin;
 pub mod random;
 pub mod reduce;
 pub mod spectral;
+pub mod sweep;
 pub mod symmetry;
 pub mod testing;
 pub mod tolerance;

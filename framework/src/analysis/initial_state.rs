@@ -140,3 +140,47 @@ fn read_state(path: &Path, layout: &StateLayout) -> Result<Vec<f64>, String> {
     }
     Ok(state)
 }
+
+/// Where an analysis' state comes from: the final state of an earlier analysis of the same
+/// run (`from`, taken when that analysis has run, never from an older output), or a state
+/// built at preparation from an `initial` description.
+pub(super) enum StartState {
+    /// The final state of the earlier analysis of this name.
+    Earlier(String),
+    /// A state read or built at preparation.
+    State(Vec<f64>),
+}
+
+impl StartState {
+    /// From the section's `from` or `initial` (validated: exactly one is given).
+    pub(super) fn prepare(
+        (from, initial): (Option<&str>, Option<&InitialSection>),
+        key: &str,
+        layout: &StateLayout,
+        config: &Config,
+    ) -> Result<Self, ConfigError> {
+        match (from, initial) {
+            (Some(name), _) => Ok(Self::Earlier(name.to_string())),
+            (None, Some(initial)) => Ok(Self::State(initial_state(
+                initial,
+                &format!("{key}.initial"),
+                layout,
+                config,
+            )?)),
+            (None, None) => unreachable!("validated: `from` or `initial`"),
+        }
+    }
+
+    /// The state, with the earlier analyses of the run in `earlier`; `Err` names the
+    /// analysis that left none.
+    pub(super) fn resolve(self, earlier: &[super::AnalysisReport]) -> Result<Vec<f64>, String> {
+        match self {
+            Self::State(x) => Ok(x),
+            Self::Earlier(name) => earlier
+                .iter()
+                .find(|r| r.name == name)
+                .and_then(|r| r.final_state.clone())
+                .ok_or_else(|| format!("analysis `{name}` left no final state")),
+        }
+    }
+}

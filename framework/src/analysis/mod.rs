@@ -21,6 +21,7 @@ pub mod singularity;
 mod snapshots;
 pub mod stability;
 mod start;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
@@ -147,6 +148,7 @@ enum Plan<'a> {
     Atlas(atlas::Plan<'a>),
     Singularity(singularity::Plan<'a>),
     RelativeEquilibrium(relative_equilibrium::Plan<'a>),
+    Sweep(sweep::Plan<'a>),
 }
 
 /// A model built for one or more analyses (they differ only by `units`).
@@ -222,6 +224,9 @@ fn prepare<'a>(
             AnalysisSection::RelativeEquilibrium(s) => Plan::RelativeEquilibrium(
                 relative_equilibrium::prepare(s, &key, model, &parameters, config)?,
             ),
+            AnalysisSection::Sweep(s) => {
+                Plan::Sweep(sweep::prepare(s, &key, model, &parameters, config)?)
+            }
         };
         prepared.push(Prepared {
             model: m,
@@ -275,6 +280,7 @@ pub fn run(
             Plan::Atlas(plan) => atlas::run(plan, &context)?,
             Plan::Singularity(plan) => singularity::run(plan, &context)?,
             Plan::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, &context)?,
+            Plan::Sweep(plan) => sweep::run(plan, &context)?,
         };
         on_report(&report);
         reports.push(report);

@@ -17,7 +17,7 @@
 use serde_json::json;
 
 use super::cluster_series::{self, ClusterSeries};
-use super::initial_state::initial_state;
+use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::simulate::{field_domain, state_shape};
@@ -39,18 +39,10 @@ use crate::tolerance::STABILITY;
 /// A generator whose tangent at the state is below this fraction of |x| fixes the state.
 const FIXED_GENERATOR: f64 = 1e-8;
 
-/// Where the state comes from.
-enum Start {
-    /// The final state of the earlier analysis of this name.
-    Earlier(String),
-    /// A state read or built at preparation.
-    State(Vec<f64>),
-}
-
 /// A relative-equilibrium analysis ready to run.
 pub struct Plan<'a> {
     section: &'a RelativeEquilibriumSection,
-    start: Start,
+    start: StartState,
     parameter: Option<usize>,
 }
 
@@ -62,16 +54,12 @@ pub fn prepare<'a>(
     parameters: &Parameters,
     config: &Config,
 ) -> Result<Plan<'a>, AnalysisError> {
-    let start = match (&section.from, &section.initial) {
-        (Some(name), _) => Start::Earlier(name.clone()),
-        (None, Some(initial)) => Start::State(initial_state(
-            initial,
-            &format!("{key}.initial"),
-            model.layout(),
-            config,
-        )?),
-        (None, None) => unreachable!("validated: `from` or `initial`"),
-    };
+    let start = StartState::prepare(
+        (section.from.as_deref(), section.initial.as_ref()),
+        key,
+        model.layout(),
+        config,
+    )?;
     let parameter = match &section.continuation {
         Some(branch) => {
             let index = parameters.index_of(&branch.parameter).map_err(|e| {
@@ -155,15 +143,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         analysis: context.name.to_string(),
         source,
     };
-    let guess = match plan.start {
-        Start::State(x) => x,
-        Start::Earlier(name) => context
-            .earlier
-            .iter()
-            .find(|r| r.name == name)
-            .and_then(|r| r.final_state.clone())
-            .ok_or_else(|| failed(format!("analysis `{name}` left no final state")))?,
-    };
+    let guess = plan.start.resolve(context.earlier).map_err(failed)?;
     let all = continuous_generators(model).map_err(|e| failed(e.to_string()))?;
     let solver = NewtonKrylov {
         newton: Newton {

@@ -26,15 +26,24 @@ use crate::output::{csv, npy, plot};
 
 /// The integrator a section asks for, with defaults applied.
 pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
-    let dt = section.dt.unwrap_or(0.01);
-    match section.method.unwrap_or(Method::AdamsBashforthMoulton) {
+    integrator_from((section.method, section.dt, section.rtol, section.atol))
+}
+
+/// The integrator of the keys `method`, `dt`, `rtol`, `atol` (of any section that
+/// simulates), with defaults applied: Adams-Bashforth-Moulton, dt = 0.01, rtol = 1e-8,
+/// atol = 1e-10.
+pub fn integrator_from(
+    (method, dt, rtol, atol): (Option<Method>, Option<f64>, Option<f64>, Option<f64>),
+) -> Box<dyn Integrator> {
+    let dt = dt.unwrap_or(0.01);
+    match method.unwrap_or(Method::AdamsBashforthMoulton) {
         Method::Rk4 => Box::new(Rk4::new(dt)),
         Method::AdamsBashforthMoulton => Box::new(AdamsBashforthMoulton::new(dt)),
         Method::Rosenbrock => Box::new(Rosenbrock::new(dt)),
         Method::Etdrk4 => Box::new(Etdrk4::new(dt)),
         Method::DormandPrince => Box::new(DormandPrince::new(
-            section.rtol.unwrap_or(1e-8),
-            section.atol.unwrap_or(1e-10),
+            rtol.unwrap_or(1e-8),
+            atol.unwrap_or(1e-10),
         )),
     }
 }

@@ -27,9 +27,11 @@ pub use error::ConfigError;
 pub use schema::{
     AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection, InitialKind,
     InitialSection, Method, ModelSection, OutputSection, RelativeEquilibriumSection, ScanSection,
-    SimulateSection, SingularitySection, StabilitySection, StartSection, ANALYSIS_KINDS,
+    SimulateSection, SingularitySection, StabilitySection, StartSection, StationarySection,
+    SweepPathSection, SweepSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
+pub use validate::DEFAULT_CAP_FACTOR;
 
 use serde::de::IntoDeserializer;
 use serde::Deserialize;
@@ -54,6 +56,8 @@ pub enum AnalysisSection {
     Singularity(SingularitySection),
     /// `kind = "relative-equilibrium"`.
     RelativeEquilibrium(RelativeEquilibriumSection),
+    /// `kind = "sweep"`.
+    Sweep(Box<SweepSection>),
 }
 
 impl AnalysisSection {
@@ -67,6 +71,7 @@ impl AnalysisSection {
             Self::Atlas(_) => "atlas",
             Self::Singularity(_) => "singularity",
             Self::RelativeEquilibrium(_) => "relative-equilibrium",
+            Self::Sweep(_) => "sweep",
         }
     }
 
@@ -80,6 +85,7 @@ impl AnalysisSection {
             Self::Atlas(s) => &s.name,
             Self::Singularity(s) => &s.name,
             Self::RelativeEquilibrium(s) => &s.name,
+            Self::Sweep(s) => &s.name,
         };
         name.as_deref().unwrap_or(self.kind())
     }
@@ -94,6 +100,7 @@ impl AnalysisSection {
             Self::Atlas(s) => s.units,
             Self::Singularity(s) => s.units,
             Self::RelativeEquilibrium(_) => None,
+            Self::Sweep(s) => s.units,
         }
     }
 
@@ -107,6 +114,7 @@ impl AnalysisSection {
             Self::Atlas(s) => Some(&s.parameters),
             Self::Singularity(s) => Some(&s.parameters),
             Self::RelativeEquilibrium(s) => Some(&s.parameters),
+            Self::Sweep(s) => Some(&s.parameters),
         }
     }
 }
@@ -294,6 +302,9 @@ fn analysis(
         "relative-equilibrium" => Ok(AnalysisSection::RelativeEquilibrium(deserialize(
             entry, source,
         )?)),
+        "sweep" => Ok(AnalysisSection::Sweep(Box::new(deserialize(
+            entry, source,
+        )?))),
         other => Err(source.invalid(
             &format!("{path}.kind"),
             format!("\"{other}\""),

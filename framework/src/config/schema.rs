@@ -345,6 +345,83 @@ pub struct BranchSection {
     pub max_points: Option<usize>,
 }
 
+/// `[[analysis]]` with `kind = "sweep"`: a simulated state carried along a path through
+/// parameter space, with noise and settling at each point (a persistence sweep).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// Always `"sweep"`.
+    pub kind: String,
+    /// Output name (default `sweep`).
+    pub name: Option<String>,
+    /// Ensemble size for this analysis, replacing `[model] units`.
+    pub units: Option<usize>,
+    /// Fixed parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The parameter moved (a one-parameter path over `range`).
+    pub parameter: Option<String>,
+    /// Its range [a, b].
+    pub range: Option<[f64; 2]>,
+    /// Or a polyline in the plane of two parameters.
+    pub path: Option<SweepPathSection>,
+    /// Distance between consecutive points (adjusted to divide the range or each segment).
+    pub step: f64,
+    /// One parameter: `up` (default), `down`, `up-down`, `down-up`; a polyline: `forward`
+    /// (default) or `forward-back`.
+    pub direction: Option<String>,
+    /// Simulated time per point (in the adaptive mode, the cap's default is 20 times this).
+    pub settle: f64,
+    /// `fixed` (default) or `adaptive`.
+    pub mode: Option<String>,
+    /// Fixed mode: end a point once the state is stationary (default false).
+    pub early_stop: Option<bool>,
+    /// Adaptive mode: the longest simulation of one point (default 20 x settle).
+    pub cap: Option<f64>,
+    /// When a state counts as stationary.
+    pub stationary: Option<StationarySection>,
+    /// Standard deviation of the noise added to every component at each point (default 1e-5).
+    pub noise: Option<f64>,
+    /// Seed of the noise (default 0).
+    pub seed: Option<u64>,
+    /// Integration method (default `adams-bashforth-moulton`).
+    pub method: Option<Method>,
+    /// Step of fixed-step methods (default 0.01).
+    pub dt: Option<f64>,
+    /// Relative tolerance of `dormand-prince` (default 1e-8).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of `dormand-prince` (default 1e-10).
+    pub atol: Option<f64>,
+    /// The state at the first point, described as a simulation's `initial`.
+    pub initial: Option<InitialSection>,
+    /// Or the final state of this earlier `simulate` or `sweep` analysis of the same file.
+    pub from: Option<String>,
+    /// How clusters are detected (default tolerance 0.01).
+    pub clusters: Option<ClustersSection>,
+}
+
+/// `path = { ... }` of a sweep: a polyline in two parameters.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepPathSection {
+    /// The two parameters, as [first, second].
+    pub parameters: [String; 2],
+    /// The vertices, each [first, second].
+    pub vertices: Vec<[f64; 2]>,
+    /// Return to the first vertex (a closed loop; default false).
+    pub closed: Option<bool>,
+}
+
+/// `stationary = { ... }` of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationarySection {
+    /// Time between two looks at the state (default 10).
+    pub window: Option<f64>,
+    /// Largest relative speed off the group orbit, |f(x) - omega T x| / |x| (default 1e-7).
+    pub tolerance: Option<f64>,
+}
+
 /// The analysis kinds this version knows.
 pub const ANALYSIS_KINDS: &[&str] = &[
     "simulate",
@@ -354,4 +431,5 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "atlas",
     "singularity",
     "relative-equilibrium",
+    "sweep",
 ];

@@ -3,8 +3,9 @@
 use std::collections::BTreeSet;
 
 use super::{
-    AnalysisSection, AxisSection, Config, ConfigError, InitialKind, InitialSection, Method,
-    RelativeEquilibriumSection, ScanSection, SimulateSection, StartSection,
+    AnalysisSection, AxisSection, ClustersSection, Config, ConfigError, InitialKind,
+    InitialSection, Method, RelativeEquilibriumSection, ScanSection, SimulateSection, StartSection,
+    SweepSection,
 };
 
 pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
@@ -124,6 +125,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                 }
             }
             AnalysisSection::RelativeEquilibrium(s) => relative_equilibrium(s, &path, i, config)?,
+            AnalysisSection::Sweep(s) => sweep(s, &path, i, config)?,
             AnalysisSection::Singularity(s) => {
                 if let Some(st) = &s.start {
                     start(st, &format!("{path}.start"), config)?;
@@ -157,6 +159,51 @@ fn positive(config: &Config, key: &str, value: Option<f64>) -> Result<(), Config
     }
 }
 
+/// The integration keys `method`, `dt`, `rtol`, `atol` of a section that simulates for
+/// `span` time units (`what` says to where, for the message).
+fn integration(
+    (method, dt, rtol, atol): (Option<Method>, Option<f64>, Option<f64>, Option<f64>),
+    span: f64,
+    what: &str,
+    path: &str,
+    config: &Config,
+) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    positive(config, &key("dt"), dt)?;
+    positive(config, &key("rtol"), rtol)?;
+    positive(config, &key("atol"), atol)?;
+    let method = method.unwrap_or(Method::AdamsBashforthMoulton);
+    if method == Method::DormandPrince && dt.is_some() {
+        return Err(source.invalid(
+            &key("dt"),
+            dt.unwrap_or_default(),
+            "dormand-prince chooses its own steps; set `rtol` and `atol` instead",
+        ));
+    }
+    if method != Method::DormandPrince {
+        for (k, v) in [("rtol", rtol), ("atol", atol)] {
+            if let Some(v) = v {
+                return Err(source.invalid(
+                    &key(k),
+                    v,
+                    "tolerances apply only to method = \"dormand-prince\"; fixed-step methods use `dt`",
+                ));
+            }
+        }
+        let dt = dt.unwrap_or(0.01);
+        let steps = span / dt;
+        if steps > 1e10 {
+            return Err(source.invalid(
+                &key("dt"),
+                dt,
+                format!("{steps:.3e} steps {what}; choose a larger dt"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn simulate(s: &SimulateSection, path: &str, config: &Config) -> Result<(), ConfigError> {
     let source = &config.source;
     let key = |k: &str| format!("{path}.{k}");
@@ -170,37 +217,13 @@ fn simulate(s: &SimulateSection, path: &str, config: &Config) -> Result<(), Conf
             format!("must be finite and greater than t_start = {}", s.t_start),
         ));
     }
-    positive(config, &key("dt"), s.dt)?;
-    positive(config, &key("rtol"), s.rtol)?;
-    positive(config, &key("atol"), s.atol)?;
-    let method = s.method.unwrap_or(Method::AdamsBashforthMoulton);
-    if method == Method::DormandPrince && s.dt.is_some() {
-        return Err(source.invalid(
-            &key("dt"),
-            s.dt.unwrap_or_default(),
-            "dormand-prince chooses its own steps; set `rtol` and `atol` instead",
-        ));
-    }
-    if method != Method::DormandPrince {
-        for (k, v) in [("rtol", s.rtol), ("atol", s.atol)] {
-            if let Some(v) = v {
-                return Err(source.invalid(
-                    &key(k),
-                    v,
-                    "tolerances apply only to method = \"dormand-prince\"; fixed-step methods use `dt`",
-                ));
-            }
-        }
-        let dt = s.dt.unwrap_or(0.01);
-        let steps = (s.t_end - s.t_start) / dt;
-        if steps > 1e10 {
-            return Err(source.invalid(
-                &key("dt"),
-                dt,
-                format!("{steps:.3e} steps to t_end; choose a larger dt"),
-            ));
-        }
-    }
+    integration(
+        (s.method, s.dt, s.rtol, s.atol),
+        s.t_end - s.t_start,
+        "to t_end",
+        path,
+        config,
+    )?;
     if let (Some(_), Some(_)) = (s.samples, s.sample_every) {
         return Err(source.invalid(
             &key("sample_every"),
@@ -237,19 +260,24 @@ fn simulate(s: &SimulateSection, path: &str, config: &Config) -> Result<(), Conf
             }
         }
     }
-    if let Some(clusters) = &s.clusters {
-        positive(config, &key("clusters.tolerance"), clusters.tolerance)?;
-        if let Some(f) = clusters.min_fraction {
-            if !(0.0..1.0).contains(&f) {
-                return Err(source.invalid(
-                    &key("clusters.min_fraction"),
-                    f,
-                    "must be at least 0 and less than 1",
-                ));
-            }
-        }
+    if let Some(section) = &s.clusters {
+        clusters(section, &key("clusters"), config)?;
     }
     initial(&s.initial, &key("initial"), config)
+}
+
+fn clusters(s: &ClustersSection, path: &str, config: &Config) -> Result<(), ConfigError> {
+    positive(config, &format!("{path}.tolerance"), s.tolerance)?;
+    if let Some(f) = s.min_fraction {
+        if !(0.0..1.0).contains(&f) {
+            return Err(config.source.invalid(
+                &format!("{path}.min_fraction"),
+                f,
+                "must be at least 0 and less than 1",
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), ConfigError> {
@@ -487,48 +515,7 @@ fn relative_equilibrium(
 ) -> Result<(), ConfigError> {
     let source = &config.source;
     let key = |k: &str| format!("{path}.{k}");
-    match (&s.from, &s.initial) {
-        (Some(name), None) => {
-            let earlier = config.analyses[..index]
-                .iter()
-                .find(|a| a.name() == name.as_str());
-            match earlier {
-                Some(AnalysisSection::Simulate(_)) => {}
-                Some(other) => {
-                    return Err(source.invalid(
-                        &key("from"),
-                        format!("\"{name}\""),
-                        format!(
-                            "analysis `{name}` is a {}; a state comes from a `simulate` analysis",
-                            other.kind()
-                        ),
-                    ))
-                }
-                None => {
-                    return Err(source.invalid(
-                        &key("from"),
-                        format!("\"{name}\""),
-                        "no `simulate` analysis of that name comes before this one",
-                    ))
-                }
-            }
-        }
-        (None, Some(section)) => initial(section, &key("initial"), config)?,
-        (Some(_), Some(_)) => {
-            return Err(source.invalid(
-                &key("from"),
-                "(set)",
-                "give either `from` (an earlier simulation) or `initial`, not both",
-            ))
-        }
-        (None, None) => {
-            return Err(source.invalid(
-                path,
-                "(missing)",
-                "give `from` (the name of an earlier simulate analysis) or `initial`",
-            ))
-        }
-    }
+    start_state((s.from.as_deref(), s.initial.as_ref()), path, index, config)?;
     positive(config, &key("tolerance"), s.tolerance)?;
     if let Some(shift) = s.shift {
         if !shift.is_finite() {
@@ -595,3 +582,189 @@ fn steps(
     }
     Ok(())
 }
+
+/// `from` (the name of an earlier analysis that leaves a state: a `simulate` or a `sweep`)
+/// or `initial`, exactly one of them.
+fn start_state(
+    (from, initial_section): (Option<&str>, Option<&InitialSection>),
+    path: &str,
+    index: usize,
+    config: &Config,
+) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    match (from, initial_section) {
+        (Some(name), None) => {
+            let earlier = config.analyses[..index].iter().find(|a| a.name() == name);
+            match earlier {
+                Some(AnalysisSection::Simulate(_) | AnalysisSection::Sweep(_)) => Ok(()),
+                Some(other) => Err(source.invalid(
+                    &key("from"),
+                    format!("\"{name}\""),
+                    format!(
+                        "analysis `{name}` is a {}; a state comes from a `simulate` or a \
+                         `sweep` analysis",
+                        other.kind()
+                    ),
+                )),
+                None => Err(source.invalid(
+                    &key("from"),
+                    format!("\"{name}\""),
+                    "no `simulate` or `sweep` analysis of that name comes before this one",
+                )),
+            }
+        }
+        (None, Some(section)) => initial(section, &key("initial"), config),
+        (Some(_), Some(_)) => Err(source.invalid(
+            &key("from"),
+            "(set)",
+            "give either `from` (an earlier simulation) or `initial`, not both",
+        )),
+        (None, None) => Err(source.invalid(
+            path,
+            "(missing)",
+            "give `from` (the name of an earlier simulate or sweep analysis) or `initial`",
+        )),
+    }
+}
+
+/// The directions a sweep's path may run in.
+const LINE_DIRECTIONS: &[&str] = &["up", "down", "up-down", "down-up"];
+const POLYLINE_DIRECTIONS: &[&str] = &["forward", "forward-back"];
+
+fn sweep(s: &SweepSection, path: &str, index: usize, config: &Config) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    let directions = match (&s.parameter, s.range, &s.path) {
+        (Some(_), Some(r), None) => {
+            range(r, &key("range"), config)?;
+            LINE_DIRECTIONS
+        }
+        (None, None, Some(polyline)) => {
+            if polyline.parameters[0] == polyline.parameters[1] {
+                return Err(source.invalid(
+                    &key("path.parameters"),
+                    format!("{:?}", polyline.parameters),
+                    "the two parameters must differ",
+                ));
+            }
+            if polyline.vertices.len() < 2 {
+                return Err(source.invalid(
+                    &key("path.vertices"),
+                    format!("({} vertices)", polyline.vertices.len()),
+                    "a polyline needs at least 2 vertices",
+                ));
+            }
+            for (j, v) in polyline.vertices.iter().enumerate() {
+                if !v.iter().all(|c| c.is_finite()) {
+                    return Err(source.invalid(
+                        &format!("{}[{j}]", key("path.vertices")),
+                        format!("{v:?}"),
+                        "vertices must be finite",
+                    ));
+                }
+                if j > 0 && *v == polyline.vertices[j - 1] {
+                    return Err(source.invalid(
+                        &format!("{}[{j}]", key("path.vertices")),
+                        format!("{v:?}"),
+                        "repeats the vertex before it",
+                    ));
+                }
+            }
+            POLYLINE_DIRECTIONS
+        }
+        (Some(_), None, None) => {
+            return Err(source.invalid(
+                &key("range"),
+                "(missing)",
+                "a one-parameter sweep needs `range = [a, b]`",
+            ))
+        }
+        (None, Some(_), None) => {
+            return Err(source.invalid(
+                &key("parameter"),
+                "(missing)",
+                "`range` needs the `parameter` it applies to",
+            ))
+        }
+        (None, None, None) => {
+            return Err(source.invalid(
+                path,
+                "(missing)",
+                "give the path: `parameter` with `range`, or `path = { parameters, vertices }`",
+            ))
+        }
+        (_, _, Some(_)) => {
+            return Err(source.invalid(
+                &key("path"),
+                "(set)",
+                "give either `parameter` with `range` or `path`, not both",
+            ))
+        }
+    };
+    if let Some(d) = &s.direction {
+        if !directions.contains(&d.as_str()) {
+            return Err(source.invalid(
+                &key("direction"),
+                format!("\"{d}\""),
+                format!("expected one of: {}", directions.join(", ")),
+            ));
+        }
+    }
+    positive(config, &key("step"), Some(s.step))?;
+    positive(config, &key("settle"), Some(s.settle))?;
+    let adaptive = match s.mode.as_deref() {
+        None | Some("fixed") => false,
+        Some("adaptive") => true,
+        Some(other) => {
+            return Err(source.invalid(
+                &key("mode"),
+                format!("\"{other}\""),
+                "expected \"fixed\" or \"adaptive\"",
+            ))
+        }
+    };
+    if adaptive && s.early_stop.is_some() {
+        return Err(source.invalid(
+            &key("early_stop"),
+            "(set)",
+            "applies to the fixed mode; the adaptive mode always stops once at rest",
+        ));
+    }
+    if !adaptive && s.cap.is_some() {
+        return Err(source.invalid(
+            &key("cap"),
+            s.cap.unwrap_or_default(),
+            "applies to mode = \"adaptive\" only",
+        ));
+    }
+    positive(config, &key("cap"), s.cap)?;
+    if let Some(stationary) = &s.stationary {
+        positive(config, &key("stationary.window"), stationary.window)?;
+        positive(config, &key("stationary.tolerance"), stationary.tolerance)?;
+    }
+    if let Some(noise) = s.noise {
+        if !(noise.is_finite() && noise >= 0.0) {
+            return Err(source.invalid(&key("noise"), noise, "must be finite and >= 0"));
+        }
+    }
+    let longest = if adaptive {
+        s.cap.unwrap_or(DEFAULT_CAP_FACTOR * s.settle)
+    } else {
+        s.settle
+    };
+    integration(
+        (s.method, s.dt, s.rtol, s.atol),
+        longest,
+        "per point",
+        path,
+        config,
+    )?;
+    if let Some(section) = &s.clusters {
+        clusters(section, &key("clusters"), config)?;
+    }
+    start_state((s.from.as_deref(), s.initial.as_ref()), path, index, config)
+}
+
+/// The adaptive mode's cap, in multiples of the settle time, when none is given.
+pub const DEFAULT_CAP_FACTOR: f64 = 20.0;

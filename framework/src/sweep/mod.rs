@@ -1,0 +1,497 @@
+//! Persistence sweeps: a simulated state carried along a path through parameter space.
+//!
+//! At each point of the path the state left by the previous point gets seeded Gaussian
+//! noise of standard deviation `noise` in every component and is simulated until it has
+//! settled ([`SettleMode`]); then its clusters are detected, its motion is fitted in the
+//! co-moving frame (the common frequency), and the cluster state of the detected partition
+//! is refined by Newton from the cluster means, with its full stability (system-orbit and
+//! integrity exponents). A change of partition between consecutive points is a
+//! [`Transition`], recorded with the stability of the state that was left, re-solved at the
+//! new point: unstable there, still stable (left through a basin boundary), or gone (past
+//! its fold).
+//!
+//! As a parameter moves slowly the ensemble follows one cluster state until that state
+//! loses stability, then drops to a neighbouring one: the cascades and hysteresis of the
+//! paper's Fig. 7. Near a loss of stability the escape is slow (the unstable exponent is
+//! small), so with a fixed settle time the transition shows one or a few points late; the
+//! adaptive mode goes on simulating while the refined state is unstable, and ends a point
+//! as soon as the state rests on a stable one.
+
+mod path;
+mod refine;
+mod settle;
+
+pub use path::{Leg, Protocol, SweepPath};
+pub use refine::{follow, refine, Refined};
+pub use settle::StepEnd;
+
+use std::ops::ControlFlow;
+
+use crate::clusters::{
+    co_moving_fit, order_parameter, ClusterDetection, DetectedClusters, Stationarity,
+};
+use crate::equilibria::Newton;
+use crate::integrate::{IntegrationError, Integrator};
+use crate::model::{first_non_finite, FieldError, Model};
+use crate::random::Random;
+use crate::spectral::GridError;
+use crate::symmetry::{continuous_generators, Generator, Partition, PartitionError};
+
+/// How long each point of a sweep is simulated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SettleMode {
+    /// For the settle time; with `early_stop`, less once the state is stationary.
+    Fixed {
+        /// End the point once the state is stationary.
+        early_stop: bool,
+    },
+    /// Until the state is stationary and its refined cluster state stable, for at most
+    /// `cap` time units: a point whose state is unstable goes on until the ensemble has
+    /// left it and settled elsewhere.
+    Adaptive {
+        /// The longest simulation of one point.
+        cap: f64,
+    },
+}
+
+/// The options of a sweep (the algorithm; the model, path and start are the problem).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// Simulated time per point in the fixed mode.
+    pub settle: f64,
+    /// Fixed or adaptive.
+    pub mode: SettleMode,
+    /// When a state counts as stationary (checked every `window` time units).
+    pub stationarity: Stationarity,
+    /// Standard deviation of the noise added to every component at each point.
+    pub noise: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// How clusters are told apart.
+    pub detection: ClusterDetection,
+    /// Newton's options for the refined cluster states.
+    pub newton: Newton,
+}
+
+impl Sweep {
+    /// The paper's protocol: `settle` time units per point, noise 1e-5, seed 0, no early
+    /// stop.
+    pub fn fixed(settle: f64) -> Self {
+        Self {
+            settle,
+            mode: SettleMode::Fixed { early_stop: false },
+            stationarity: Stationarity::default(),
+            noise: 1e-5,
+            seed: 0,
+            detection: ClusterDetection::default(),
+            newton: Newton {
+                max_iterations: 30,
+                ..Newton::default()
+            },
+        }
+    }
+
+    /// Checks the options: positive finite times, window below the time simulated, a
+    /// finite non-negative noise, a positive tolerance.
+    pub fn validate(&self) -> Result<(), SweepError> {
+        let positive = |name: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(SweepError::Option {
+                    name,
+                    value,
+                    reason: "must be a positive finite number",
+                })
+            }
+        };
+        positive("settle", self.settle)?;
+        positive("window", self.stationarity.window)?;
+        positive("tolerance", self.stationarity.tolerance)?;
+        if !(self.noise.is_finite() && self.noise >= 0.0) {
+            return Err(SweepError::Option {
+                name: "noise",
+                value: self.noise,
+                reason: "must be a finite number >= 0",
+            });
+        }
+        let simulated = match self.mode {
+            SettleMode::Fixed { early_stop: false } => return Ok(()),
+            SettleMode::Fixed { early_stop: true } => self.settle,
+            SettleMode::Adaptive { cap } => {
+                positive("cap", cap)?;
+                cap
+            }
+        };
+        if self.stationarity.window > simulated / 2.0 {
+            return Err(SweepError::Option {
+                name: "window",
+                value: self.stationarity.window,
+                reason: "must be at most half the time simulated per point, to look twice",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One point of a sweep, after its simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepStep {
+    /// Index of the leg in the path.
+    pub leg: usize,
+    /// The leg's label (`up`, `down`, ...).
+    pub direction: &'static str,
+    /// Index of the point within its leg.
+    pub step: usize,
+    /// The values of the path's parameters.
+    pub values: Vec<f64>,
+    /// The time simulated at this point.
+    pub time: f64,
+    /// How the simulation ended.
+    pub end: StepEnd,
+    /// The clusters of the final state (largest first).
+    pub clusters: DetectedClusters,
+    /// The rates of the continuous symmetries in the co-moving fit (the frequency, drifts).
+    pub rates: Vec<f64>,
+    /// The common frequency (the phase rotation's rate), for models with the phase rotation.
+    pub frequency: Option<f64>,
+    /// The relative speed off the group orbit: how far from a relative equilibrium.
+    pub residual: f64,
+    /// The state ended at rest: `residual` within the stationarity tolerance. A point that
+    /// ends in transit between two states is not at rest, and a transition out of it is not
+    /// a loss of stability of the partition detected there.
+    pub resting: bool,
+    /// The Kuramoto order parameter, for units with a complex coordinate.
+    pub order_parameter: Option<f64>,
+    /// The amplitude (Euclidean norm) of the first unit's state: the quantity of Fig. 7.
+    pub unit_amplitude: f64,
+    /// The cluster state of the detected partition, when Newton finds one.
+    pub refined: Option<Refined>,
+}
+
+impl SweepStep {
+    /// The detected partition, largest cluster first.
+    pub fn partition(&self) -> Partition {
+        Partition::new(&self.sizes()).expect("detected clusters are non-empty")
+    }
+
+    /// The detected cluster sizes, largest first.
+    pub fn sizes(&self) -> Vec<usize> {
+        self.clusters.clusters.iter().map(|c| c.size).collect()
+    }
+}
+
+/// What the state that was left looked like at the point where the ensemble left it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "state", rename_all = "kebab-case")]
+pub enum LeftState {
+    /// It exists there and is unstable.
+    Unstable {
+        /// Its unstable directions.
+        unstable: usize,
+        /// Its largest real part.
+        leading: f64,
+    },
+    /// It exists there and is stable: the ensemble was pushed out of its basin.
+    Stable {
+        /// Its largest real part.
+        leading: f64,
+    },
+    /// Newton no longer finds it (past its fold).
+    Vanished,
+    /// The state left was not a refined cluster state.
+    Unknown,
+}
+
+/// A change of partition from one point of the path to the next.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transition {
+    /// Index (among all the sweep's steps) of the first point with the new partition.
+    pub index: usize,
+    /// Its leg's label.
+    pub direction: &'static str,
+    /// Its index within the leg.
+    pub step: usize,
+    /// Its parameter values.
+    pub values: Vec<f64>,
+    /// The partition before.
+    pub before: Partition,
+    /// The partition after.
+    pub after: Partition,
+    /// The state that was left, re-solved at this point.
+    pub left: LeftState,
+}
+
+/// Receives each point as it is finished, and may stop the sweep.
+pub trait SweepObserver {
+    /// A finished point and its final state. `Break` ends the sweep after it.
+    fn step(&mut self, step: &SweepStep, state: &[f64]) -> ControlFlow<()> {
+        let _ = (step, state);
+        ControlFlow::Continue(())
+    }
+
+    /// A change of partition, just before the point where it was seen goes to
+    /// [`step`](Self::step).
+    fn transition(&mut self, transition: &Transition) {
+        let _ = transition;
+    }
+
+    /// Polled during the simulations; true ends the sweep, dropping the unfinished point.
+    fn stop_requested(&self) -> bool {
+        false
+    }
+}
+
+/// An observer that takes everything and never stops.
+impl SweepObserver for () {}
+
+/// The result of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOutcome {
+    /// The finished points in path order.
+    pub steps: Vec<SweepStep>,
+    /// The changes of partition.
+    pub transitions: Vec<Transition>,
+    /// The state at the last finished point.
+    pub final_state: Vec<f64>,
+    /// True when the sweep was stopped before the end of its path.
+    pub interrupted: bool,
+}
+
+/// Why a sweep could not run or went wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A non-positive or non-finite step along the path.
+    #[error("the step along the path must be a positive finite number, got {step}")]
+    Step {
+        /// The step given.
+        step: f64,
+    },
+    /// An empty or non-finite range.
+    #[error("the range from {from} to {to} is empty or not finite")]
+    Range {
+        /// Its start.
+        from: f64,
+        /// Its end.
+        to: f64,
+    },
+    /// A path of more points than a sweep can run.
+    #[error("the path would have {points} points; take a larger step")]
+    TooManyPoints {
+        /// How many.
+        points: u64,
+    },
+    /// A polyline needs two vertices.
+    #[error("a polyline needs at least 2 vertices, got {count}")]
+    Vertices {
+        /// How many were given.
+        count: usize,
+    },
+    /// An option out of range.
+    #[error("`{name}` = {value} {reason}")]
+    Option {
+        /// The option.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// The start state does not fit the model.
+    #[error("the start state has {found} components, the model {expected}")]
+    StartLength {
+        /// The model's dimension.
+        expected: usize,
+        /// The start's length.
+        found: usize,
+    },
+    /// A start with a NaN or infinite component.
+    #[error("the start state's component {component} is {value}")]
+    NonFiniteStart {
+        /// Which component.
+        component: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// The adaptive mode decides by the refined state's stability, which needs the
+    /// cluster reduction (S_N).
+    #[error(
+        "the adaptive mode needs cluster states to refine, and model `{model}` does not \
+         permute its units (no S_N); use the fixed mode"
+    )]
+    AdaptiveNeedsReduction {
+        /// The model's name.
+        model: String,
+    },
+    /// The continuous symmetries could not be set up.
+    #[error(transparent)]
+    Generators(#[from] GridError),
+    /// A simulation failed.
+    #[error("{direction} step {step} at {values:?}: {source}")]
+    Integration {
+        /// The leg.
+        direction: &'static str,
+        /// The point within the leg.
+        step: usize,
+        /// Its parameter values.
+        values: Vec<f64>,
+        /// What went wrong.
+        source: Box<IntegrationError>,
+    },
+    /// The field could not be evaluated at a settled state.
+    #[error("{direction} step {step} at {values:?}: {source}")]
+    Field {
+        /// The leg.
+        direction: &'static str,
+        /// The point within the leg.
+        step: usize,
+        /// Its parameter values.
+        values: Vec<f64>,
+        /// What went wrong.
+        source: Box<FieldError>,
+    },
+    /// The clusters of a settled state could not be detected.
+    #[error("detecting clusters: {0}")]
+    Detection(#[from] PartitionError),
+}
+
+impl Sweep {
+    /// Runs the sweep of `model` along `path` from `start`, with the other parameters at
+    /// `p`, simulating each point with `integrator`. Each finished point goes to `observer`.
+    pub fn run(
+        &self,
+        model: &dyn Model,
+        p: &[f64],
+        path: &SweepPath,
+        start: &[f64],
+        integrator: &dyn Integrator,
+        observer: &mut dyn SweepObserver,
+    ) -> Result<SweepOutcome, SweepError> {
+        self.validate()?;
+        if start.len() != model.dimension() {
+            return Err(SweepError::StartLength {
+                expected: model.dimension(),
+                found: start.len(),
+            });
+        }
+        if let Some((component, value)) = first_non_finite(start) {
+            return Err(SweepError::NonFiniteStart { component, value });
+        }
+        if matches!(self.mode, SettleMode::Adaptive { .. }) && !model.symmetry().permutes_units() {
+            return Err(SweepError::AdaptiveNeedsReduction {
+                model: model.info().name.clone(),
+            });
+        }
+        let generators = continuous_generators(model)?;
+        let phase = generators
+            .iter()
+            .position(|g| matches!(g, Generator::PhaseRotation));
+        let layout = model.layout();
+        let d = layout.unit_dimension;
+        let mut random = Random::seeded(self.seed);
+        let mut q = p.to_vec();
+        let mut x = start.to_vec();
+        let mut outcome = SweepOutcome {
+            steps: Vec::with_capacity(path.len()),
+            transitions: Vec::new(),
+            final_state: x.clone(),
+            interrupted: false,
+        };
+        'legs: for (leg, points) in path.legs.iter().enumerate() {
+            let direction = points.label;
+            for (step, values) in points.points.iter().enumerate() {
+                for (&i, &v) in path.parameters.iter().zip(values) {
+                    q[i] = v;
+                }
+                if self.noise > 0.0 {
+                    for c in x.iter_mut() {
+                        *c += self.noise * random.normal();
+                    }
+                }
+                let stop = || observer.stop_requested();
+                let settled =
+                    settle::settle(self, model, &q, &generators, phase, integrator, &x, &stop)
+                        .map_err(|source| SweepError::Integration {
+                            direction,
+                            step,
+                            values: values.clone(),
+                            source: Box::new(source),
+                        })?;
+                if settled.end == StepEnd::Interrupted {
+                    outcome.interrupted = true;
+                    break 'legs;
+                }
+                x = settled.state;
+                let clusters = self.detection.detect(&x, d)?;
+                let fit = co_moving_fit(model, &q, &generators, &x).map_err(|source| {
+                    SweepError::Field {
+                        direction,
+                        step,
+                        values: values.clone(),
+                        source: Box::new(source),
+                    }
+                })?;
+                let frequency = phase.map(|j| fit.rates[j]);
+                let refined = settled
+                    .refined
+                    .or_else(|| refine(model, &q, &clusters, frequency, &self.newton));
+                let current = SweepStep {
+                    leg,
+                    direction,
+                    step,
+                    values: values.clone(),
+                    time: settled.time,
+                    end: settled.end,
+                    order_parameter: order_parameter(layout, &x),
+                    unit_amplitude: x[..d].iter().map(|v| v * v).sum::<f64>().sqrt(),
+                    clusters,
+                    rates: fit.rates,
+                    frequency,
+                    resting: fit.residual <= self.stationarity.tolerance,
+                    residual: fit.residual,
+                    refined,
+                };
+                if let Some(previous) = outcome.steps.last() {
+                    if previous.sizes() != current.sizes() {
+                        let transition = Transition {
+                            index: outcome.steps.len(),
+                            direction,
+                            step,
+                            values: values.clone(),
+                            before: previous.partition(),
+                            after: current.partition(),
+                            left: self.left_state(model, &q, previous),
+                        };
+                        observer.transition(&transition);
+                        outcome.transitions.push(transition);
+                    }
+                }
+                let flow = observer.step(&current, &x);
+                outcome.steps.push(current);
+                outcome.final_state.clone_from(&x);
+                if flow.is_break() {
+                    outcome.interrupted = true;
+                    break 'legs;
+                }
+            }
+        }
+        Ok(outcome)
+    }
+
+    /// The state refined at `previous`, re-solved at parameters `q`.
+    fn left_state(&self, model: &dyn Model, q: &[f64], previous: &SweepStep) -> LeftState {
+        let Some(refined) = &previous.refined else {
+            return LeftState::Unknown;
+        };
+        match follow(model, q, &refined.state, &self.newton) {
+            Some(there) if there.unstable() > 0 => LeftState::Unstable {
+                unstable: there.unstable(),
+                leading: there.leading(),
+            },
+            Some(there) => LeftState::Stable {
+                leading: there.leading(),
+            },
+            None => LeftState::Vanished,
+        }
+    }
+}

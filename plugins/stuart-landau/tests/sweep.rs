@@ -1,0 +1,207 @@
+//! Persistence sweeps of sixteen Stuart-Landau oscillators on the paper's Fig. 7 cut (c2 = 2,
+//! alpha = 1.12, beta up through the cascade of two-cluster states and back), checked against
+//! the losses of stability that continuation computes for the states the ensemble leaves.
+
+use clusterfold_framework::continuation::{continue_branch, ClusterBranchProblem, Continuation};
+use clusterfold_framework::equilibria::ClusterState;
+use clusterfold_framework::integrate::AdamsBashforthMoulton;
+use clusterfold_framework::model::System;
+use clusterfold_framework::reduce::ClusterField;
+use clusterfold_framework::sweep::{
+    LeftState, Protocol, SettleMode, Sweep, SweepOutcome, SweepPath,
+};
+use clusterfold_stuart_landau::StuartLandau;
+
+const STEP: f64 = 0.02;
+
+fn sixteen() -> System<StuartLandau> {
+    StuartLandau::ensemble(16)
+        .with("c2", 2.0)
+        .unwrap()
+        .with("alpha", 1.12)
+        .unwrap()
+}
+
+fn synchronized() -> Vec<f64> {
+    (0..16).flat_map(|_| [1.0, 0.0]).collect()
+}
+
+/// beta from -3 up to -0.8 and back down, from sync, with the paper's integrator.
+fn hysteresis_loop(sweep: &Sweep) -> SweepOutcome {
+    let system = sixteen();
+    let beta = system.parameters.index_of("beta").unwrap();
+    let path = SweepPath::line(beta, [-3.0, -0.8], STEP, Protocol::UpDown).unwrap();
+    sweep
+        .run(
+            &system.model,
+            system.parameters.values(),
+            &path,
+            &synchronized(),
+            &AdamsBashforthMoulton::new(0.01),
+            &mut (),
+        )
+        .unwrap()
+}
+
+/// Where the cluster state `state`, stable at beta = `at`, first loses stability going up
+/// (or down) in beta: the first special point of its branch (continued by the dense engine,
+/// independently of the sweep) where the unstable count leaves zero.
+fn loss_of_stability(state: &ClusterState, at: f64, up: bool) -> f64 {
+    let system = sixteen();
+    let beta = system.parameters.index_of("beta").unwrap();
+    let mut p = system.parameters.values().to_vec();
+    p[beta] = at;
+    let field = ClusterField::new(&system.model, state.partition.clone()).unwrap();
+    let mut problem = ClusterBranchProblem::new(field, beta, p, &state.clusters);
+    let z = problem.pack(state, at);
+    let mut direction = vec![0.0; z.len()];
+    direction[z.len() - 1] = if up { 1.0 } else { -1.0 };
+    let branch = continue_branch(
+        &mut problem,
+        &z,
+        &direction,
+        &Continuation::within(-4.0, 0.0),
+    );
+    branch
+        .special
+        .iter()
+        .find(|s| s.unstable_before == 0 && s.unstable_after > 0)
+        .unwrap_or_else(|| {
+            panic!(
+                "{} never loses stability: {:?}",
+                state.partition, branch.stop
+            )
+        })
+        .parameter
+}
+
+/// For every transition out of a synchronized or two-cluster state the ensemble rested on
+/// while it was stable, how many steps after the computed loss of stability of that state
+/// it came (1 = at the first point past the loss). With a fixed settle time the ensemble may
+/// still rest, slowly escaping, on the state at points past its loss: the loss is computed
+/// from the last point of the same partition where the refined state was stable.
+fn delays(outcome: &SweepOutcome) -> Vec<(String, f64, usize)> {
+    let mut delays = Vec::new();
+    for transition in &outcome.transitions {
+        let sizes = transition.before.sizes();
+        if sizes.len() > 2 {
+            continue;
+        }
+        let stable = outcome.steps[..transition.index]
+            .iter()
+            .rev()
+            .take_while(|s| s.sizes() == sizes)
+            .find(|s| s.refined.as_ref().is_some_and(|r| r.unstable() == 0));
+        let Some(before) = stable.filter(|s| s.resting) else {
+            continue;
+        };
+        let refined = before.refined.as_ref().unwrap();
+        let up = transition.direction == "up";
+        assert_eq!(before.direction, transition.direction, "{transition:?}");
+        let (from, to) = (before.values[0], transition.values[0]);
+        let loss = loss_of_stability(&refined.state, from, up);
+        let past = if up { to - loss } else { loss - to };
+        // Steps of the path from the loss to the transition, rounding up.
+        let steps = (past / STEP + 1.0 - 1e-9).floor();
+        assert!(
+            steps >= 1.0,
+            "{} left at beta = {to} before its loss of stability at {loss}",
+            transition.before
+        );
+        delays.push((
+            format!("{} -> {} at {to:.2}", transition.before, transition.after),
+            loss,
+            steps as usize,
+        ));
+    }
+    delays
+}
+
+#[test]
+fn in_the_adaptive_mode_every_transition_comes_at_the_first_step_past_the_loss_of_stability() {
+    let sweep = Sweep {
+        mode: SettleMode::Adaptive { cap: 12000.0 },
+        ..Sweep::fixed(600.0)
+    };
+    let outcome = hysteresis_loop(&sweep);
+    let delays = delays(&outcome);
+    // Up: 16, 15-1, ..., 8-8, and back out towards sync; down: the other staircase.
+    assert!(delays.len() >= 20, "{delays:?}");
+    for (transition, loss, steps) in &delays {
+        assert_eq!(*steps, 1, "{transition}: the loss is at {loss}");
+    }
+    // Every transition leaves a state that is unstable where it is left (or gone).
+    for transition in &outcome.transitions {
+        assert!(
+            matches!(
+                transition.left,
+                LeftState::Unstable { .. } | LeftState::Vanished
+            ),
+            "{transition:?}"
+        );
+    }
+    // The paper: going up from sync the ensemble visits every partition 15-1 ... 8-8 in turn.
+    let up: Vec<String> = outcome
+        .transitions
+        .iter()
+        .filter(|t| t.direction == "up")
+        .map(|t| t.after.label())
+        .collect();
+    let cascade = ["15-1", "14-2", "13-3", "12-4", "11-5", "10-6", "9-7", "8-8"];
+    assert_eq!(&up[..cascade.len()], &cascade, "{up:?}");
+    assert_eq!(up.last().map(String::as_str), Some("16"), "{up:?}");
+    // Hysteresis: down from sync the ensemble takes the other staircase, whose states at the
+    // same beta have other amplitudes; it leaves sync at the upper boundary, near -1.29.
+    let leave = outcome
+        .transitions
+        .iter()
+        .find(|t| t.direction == "down")
+        .unwrap();
+    assert_eq!(leave.before.label(), "16");
+    assert!((leave.values[0] + 1.30).abs() < 0.03, "{leave:?}");
+}
+
+#[test]
+fn with_the_papers_fixed_settle_time_transitions_come_within_three_steps() {
+    let outcome = hysteresis_loop(&Sweep::fixed(600.0));
+    let delays = delays(&outcome);
+    assert!(delays.len() >= 15, "{delays:?}");
+    eprintln!("{delays:#?}");
+    let late = delays.iter().filter(|(_, _, steps)| *steps > 1).count();
+    for (transition, loss, steps) in &delays {
+        assert!(
+            *steps <= 3,
+            "{transition}: {steps} steps after the loss at {loss}"
+        );
+    }
+    // The fixed settle time is why the adaptive mode exists: some escapes take longer.
+    assert!(late > 0, "{delays:?}");
+}
+
+#[test]
+fn a_sweep_is_reproducible_from_its_seed() {
+    let system = sixteen();
+    let beta = system.parameters.index_of("beta").unwrap();
+    // Across sync's loss of stability near -2.7: the noise decides the first cluster.
+    let path = SweepPath::line(beta, [-2.76, -2.62], STEP, Protocol::Up).unwrap();
+    let run = |seed| {
+        let sweep = Sweep {
+            seed,
+            ..Sweep::fixed(300.0)
+        };
+        sweep
+            .run(
+                &system.model,
+                system.parameters.values(),
+                &path,
+                &synchronized(),
+                &AdamsBashforthMoulton::new(0.01),
+                &mut (),
+            )
+            .unwrap()
+    };
+    let (first, again, other) = (run(7), run(7), run(8));
+    assert_eq!(first, again);
+    assert_ne!(first.final_state, other.final_state);
+    assert_eq!(first.steps.len(), 8);
+}
