@@ -685,6 +685,36 @@ fn a_sweep_writes_its_tables_and_a_later_sweep_starts_from_its_final_state() {
 }
 
 #[test]
+fn sweep_copies_across_a_parameter_start_on_a_solved_cluster_state() {
+    let dir = scratch("sweep-across");
+    let config = format!(
+        "{SIXTEEN}[output]\nplots = false\n[[analysis]]\nkind = \"sweep\"\nname = \"copies\"\n\
+         parameter = \"beta\"\nrange = [-1.6, -1.5]\nstep = 0.05\nsettle = 100\n\
+         start = {{ state = \"balanced\" }}\n\
+         across = {{ parameter = \"alpha\", values = [1.1, 1.12] }}\n"
+    );
+    let output = run_text(&dir, &config);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/copies");
+    let (header, rows) = table(&out.join("sweep.csv"));
+    assert_eq!(
+        &header[..5],
+        ["alpha", "direction", "step", "beta", "partition"]
+    );
+    assert_eq!(rows.len(), 6);
+    let alphas: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(alphas, ["1.1", "1.1", "1.1", "1.12", "1.12", "1.12"]);
+    // The balanced state is stable on this cut (Fig. 4(b)): every copy stays on it.
+    for row in &rows {
+        assert_eq!(row[4], "8-8", "{row:?}");
+    }
+    assert!(out.join("final_state_0.csv").exists() && out.join("final_state_1.csv").exists());
+    assert!(!out.join("final_state.csv").exists());
+    let record = record(&out);
+    assert_eq!(record["details"]["finished"], 6);
+}
+
+#[test]
 fn a_sweep_config_is_checked_by_key() {
     let dir = scratch("sweep-errors");
     let field = "[model]\nplugin = \"ginzburg-landau\"\n";
@@ -704,6 +734,10 @@ fn a_sweep_config_is_checked_by_key() {
         (SIXTEEN, "path = { parameters = [\"alpha\", \"beta\"], vertices = [[1.0, -2.0], [1.0, -2.0]] }\n", "path.vertices[1]", "repeats"),
         (SIXTEEN, "path = { parameters = [\"alpha\", \"beta\"], vertices = [[1.0, -2.0], [1.1, -2.0]] }\ndirection = \"up\"\n", "direction", "forward-back"),
         (field, "parameter = \"beta\"\nrange = [-2.0, -1.0]\nmode = \"adaptive\"\n", "mode", "does not permute"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nacross = { parameter = \"beta\", values = [1.0] }\n", "across.parameter", "moved along the path"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nacross = { parameter = \"alpha\", values = [] }\n", "across.values", "at least one"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nacross = { parameter = \"gamma\", values = [1.0] }\n", "across.parameter", "gamma"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nstart = { state = \"sync\" }\n", "start", "not both"),
     ] {
         let config = format!(
             "{model}[[analysis]]\nkind = \"sweep\"\nstep = 0.1\nsettle = 600\n\

@@ -14,6 +14,7 @@
 //! the finished points are written.
 
 use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::json;
 
@@ -22,9 +23,12 @@ use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::simulate::integrator_from;
+use super::start::cluster_guess;
+use super::Interrupt;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::clusters::Stationarity;
-use crate::config::{Config, SweepSection, DEFAULT_CAP_FACTOR};
+use crate::config::{Config, StartSection, SweepSection, DEFAULT_CAP_FACTOR};
+use crate::equilibria::{ClusterState, Newton};
 use crate::model::{Model, Parameters};
 use crate::output::csv::{self, Cell};
 use crate::output::plot::{self, DiagramBranch, DiagramMark};
@@ -38,7 +42,17 @@ pub struct Plan<'a> {
     path: SweepPath,
     names: Vec<String>,
     sweep: Sweep,
-    start: StartState,
+    /// Per copy: its `across` value and its parameter vector (one copy without `across`).
+    copies: Vec<(Option<f64>, Vec<f64>)>,
+    start: Start,
+}
+
+/// Where the copies start.
+enum Start {
+    /// All from one state (`from` or `initial`).
+    Shared(StartState),
+    /// Each from the cluster state `start` solved at its first point.
+    Solved(Vec<Vec<f64>>),
 }
 
 /// Resolves the path's parameters, builds the path and the sweep's options, and the start.
@@ -135,26 +149,86 @@ pub fn prepare<'a>(
         };
         source.invalid(&format!("{key}.{at}"), value, e.to_string())
     })?;
-    let start = StartState::prepare(
-        (section.from.as_deref(), section.initial.as_ref()),
-        key,
-        model.layout(),
-        config,
-    )?;
+    let copies: Vec<(Option<f64>, Vec<f64>)> = match &section.across {
+        Some(across) => {
+            let i = index("across.parameter", &across.parameter)?;
+            across
+                .values
+                .iter()
+                .map(|&v| {
+                    let mut p = parameters.values().to_vec();
+                    p[i] = v;
+                    (Some(v), p)
+                })
+                .collect()
+        }
+        None => vec![(None, parameters.values().to_vec())],
+    };
+    let start = match &section.start {
+        Some(cluster) => Start::Solved(
+            copies
+                .iter()
+                .map(|(_, p)| {
+                    solved_start(cluster, &format!("{key}.start"), model, p, &path, config)
+                })
+                .collect::<Result<_, _>>()?,
+        ),
+        None => Start::Shared(StartState::prepare(
+            (section.from.as_deref(), section.initial.as_ref()),
+            key,
+            model.layout(),
+            config,
+        )?),
+    };
     Ok(Plan {
         section,
         path,
         names,
         sweep,
+        copies,
         start,
     })
 }
 
-/// Takes the finished points as they come: progress, interrupts, and a copy for the tables
-/// (so that a failed sweep still writes what it finished).
+/// The full state of the cluster state `start` (at key `key`), solved by Newton at the
+/// first point of `path` with the other parameters at `p`.
+fn solved_start(
+    start: &StartSection,
+    key: &str,
+    model: &dyn Model,
+    p: &[f64],
+    path: &SweepPath,
+    config: &Config,
+) -> Result<Vec<f64>, AnalysisError> {
+    let mut at = p.to_vec();
+    for (&i, &v) in path.parameters.iter().zip(&path.legs[0].points[0]) {
+        at[i] = v;
+    }
+    let guess = cluster_guess(start, key, model, &at, config)?;
+    let state = ClusterState::solve(
+        model,
+        guess.partition.clone(),
+        &guess.clusters,
+        guess.frequency,
+        &at,
+        &Newton::default(),
+    )
+    .map_err(|e| {
+        config.source.invalid(
+            key,
+            guess.partition.label(),
+            format!("the cluster state could not be solved at the path's first point: {e}"),
+        )
+    })?;
+    Ok(state.full_state(model.layout().unit_dimension))
+}
+
+/// Takes one copy's finished points as they come: progress, interrupts, and a copy for the
+/// tables (so that a failed sweep still writes what it finished).
 struct Watch<'a> {
-    context: &'a Context<'a>,
-    progress: RangeProgress,
+    interrupt: &'a Interrupt,
+    progress: &'a RangeProgress,
+    finished: &'a AtomicUsize,
     names: &'a [String],
     steps: Vec<SweepStep>,
     transitions: Vec<Transition>,
@@ -169,24 +243,25 @@ impl SweepObserver for Watch<'_> {
     fn step(&mut self, step: &SweepStep, state: &[f64]) -> ControlFlow<()> {
         self.steps.push(step.clone());
         self.last_state = Some(state.to_vec());
+        let finished = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
         let at: Vec<String> = self
             .names
             .iter()
             .zip(&step.values)
             .map(|(n, v)| format!("{n} = {v:.4}"))
             .collect();
-        self.progress.update(self.steps.len() as f64, || {
+        self.progress.update(finished as f64, || {
             format!("{} {}: {}", step.direction, at.join(", "), step.partition())
         });
         ControlFlow::Continue(())
     }
 
     fn stop_requested(&self) -> bool {
-        self.context.interrupt.is_requested()
+        self.interrupt.is_requested()
     }
 }
 
-/// Runs the sweep.
+/// Runs the sweep (every copy, in parallel).
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "sweep");
     let model = context.model;
@@ -203,75 +278,127 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         path,
         names,
         sweep,
+        copies,
         start,
     } = plan;
-    let start = start.resolve(context.earlier).map_err(failed)?;
+    let values: Vec<Option<f64>> = copies.iter().map(|c| c.0).collect();
+    let copies: Vec<(Vec<f64>, Vec<f64>)> = match start {
+        Start::Solved(states) => copies.into_iter().map(|c| c.1).zip(states).collect(),
+        Start::Shared(start) => {
+            let x = start.resolve(context.earlier).map_err(failed)?;
+            copies.into_iter().map(|c| (c.1, x.clone())).collect()
+        }
+    };
     record.seed(Some(sweep.seed));
     let integrator = integrator_from((section.method, section.dt, section.rtol, section.atol));
-    let mut watch = Watch {
-        context,
-        progress: RangeProgress::new(
-            context.options.show_progress,
-            context.name,
-            0.0,
-            path.len() as f64,
-        ),
-        names: &names,
-        steps: Vec::new(),
-        transitions: Vec::new(),
-        last_state: None,
-    };
-    let outcome = sweep.run(
-        model,
-        context.parameters.values(),
-        &path,
-        &start,
-        integrator.as_ref(),
-        &mut watch,
+    let progress = RangeProgress::new(
+        context.options.show_progress,
+        context.name,
+        0.0,
+        (path.len() * copies.len()) as f64,
     );
-    let (status, error) = match &outcome {
-        Ok(o) if o.interrupted => (RunStatus::Interrupted, None),
-        Ok(_) => (RunStatus::Completed, None),
-        Err(e) => (RunStatus::Failed, Some(e.to_string())),
+    let finished = AtomicUsize::new(0);
+    let mut watches: Vec<Watch> = copies
+        .iter()
+        .map(|_| Watch {
+            interrupt: context.interrupt,
+            progress: &progress,
+            finished: &finished,
+            names: &names,
+            steps: Vec::new(),
+            transitions: Vec::new(),
+            last_state: None,
+        })
+        .collect();
+    let outcomes = sweep.run_each(model, &copies, &path, integrator.as_ref(), &mut watches);
+    let error = outcomes
+        .iter()
+        .find_map(|o| o.as_ref().err().map(|e| e.to_string()));
+    let status = if error.is_some() {
+        RunStatus::Failed
+    } else if outcomes
+        .iter()
+        .any(|o| o.as_ref().is_ok_and(|o| o.interrupted))
+    {
+        RunStatus::Interrupted
+    } else {
+        RunStatus::Completed
     };
-    watch.progress.finish(match status {
+    progress.finish(match status {
         RunStatus::Completed => "done",
         RunStatus::Interrupted => "interrupted",
         RunStatus::Failed => "failed",
     });
-    let (steps, transitions) = (&watch.steps, &watch.transitions);
+    let across = section.across.as_ref().map(|a| a.parameter.as_str());
+    let tables: Vec<Table> = watches
+        .iter()
+        .zip(values)
+        .map(|(w, value)| Table {
+            value,
+            steps: &w.steps,
+            transitions: &w.transitions,
+        })
+        .collect();
     let directory = &context.directory;
-
     csv::write(
         &directory.join("sweep.csv"),
-        &sweep_header(&names, steps),
-        &sweep_rows(steps),
+        &sweep_header(across, &names, &tables),
+        &sweep_rows(&tables),
     )
     .map_err(write)?;
     record.file("sweep.csv");
     csv::write(
         &directory.join("transitions.csv"),
-        &transition_header(&names),
-        &transitions.iter().map(transition_row).collect::<Vec<_>>(),
+        &transition_header(across, &names),
+        &transition_rows(&tables),
     )
     .map_err(write)?;
     record.file("transitions.csv");
-    if let Some(x) = &watch.last_state {
-        csv::write_state(&directory.join("final_state.csv"), model.layout(), x).map_err(write)?;
-        record.file("final_state.csv");
+    for (k, watch) in watches.iter().enumerate() {
+        let Some(x) = &watch.last_state else {
+            continue;
+        };
+        let name = if across.is_some() {
+            format!("final_state_{k}.csv")
+        } else {
+            "final_state.csv".to_string()
+        };
+        csv::write_state(&directory.join(&name), model.layout(), x).map_err(write)?;
+        record.file(&name);
     }
-    if context.options.plots && !steps.is_empty() {
-        plot_sweep(context, (&path, &names), steps, transitions).map_err(write)?;
+    if context.options.plots && tables.iter().any(|t| !t.steps.is_empty()) {
+        plot_sweep(context, (&path, &names, across), &tables).map_err(write)?;
         record.file("sweep.png");
     }
 
-    let simulated: f64 = steps.iter().map(|s| s.time).sum();
-    let refined = steps.iter().filter(|s| s.refined.is_some()).count();
+    let steps = || tables.iter().flat_map(|t| t.steps.iter());
+    let simulated: f64 = steps().map(|s| s.time).sum();
+    let refined = steps().filter(|s| s.refined.is_some()).count();
+    let transitions: Vec<serde_json::Value> = tables
+        .iter()
+        .flat_map(|table| {
+            table.transitions.iter().map(move |t| {
+                json!({
+                    "copy": table.value,
+                    "direction": t.direction,
+                    "step": t.step,
+                    "values": t.values,
+                    "before": t.before.label(),
+                    "after": t.after.label(),
+                    "left": t.left,
+                })
+            })
+        })
+        .collect();
     record.details(json!({
         "integrator": integrator.name(),
         "parameters": names,
-        "points": path.len(),
-        "finished": steps.len(),
+        "across": section.across.as_ref().map(|a| json!({
+            "parameter": a.parameter,
+            "values": a.values,
+        })),
+        "points": path.len() * copies.len(),
+        "finished": steps().count(),
         "settle": sweep.settle,
         "mode": match sweep.mode {
             SettleMode::Fixed { early_stop } => json!({ "fixed": { "early_stop": early_stop } }),
@@ -284,58 +411,88 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "noise": sweep.noise,
         "simulated_time": simulated,
         "refined_points": refined,
-        "transitions": transitions.iter().map(|t| json!({
-            "direction": t.direction,
-            "step": t.step,
-            "values": t.values,
-            "before": t.before.label(),
-            "after": t.after.label(),
-            "left": t.left,
-        })).collect::<Vec<_>>(),
+        "transitions": transitions,
     }));
-    record.write(directory, status, error).map_err(write)?;
+    record
+        .write(directory, status, error.clone())
+        .map_err(write)?;
+    if let Some(message) = error {
+        return Err(failed(message));
+    }
 
-    let outcome = outcome.map_err(|e| failed(e.to_string()))?;
-    let partitions: Vec<String> = {
-        let mut seen: Vec<String> = Vec::new();
-        for s in steps {
-            let label = s.partition().label();
-            if seen.last() != Some(&label) {
-                seen.push(label);
+    let sequences: Vec<String> = tables
+        .iter()
+        .map(|table| {
+            let mut seen: Vec<String> = Vec::new();
+            for s in table.steps {
+                let label = s.partition().label();
+                if seen.last() != Some(&label) {
+                    seen.push(label);
+                }
             }
-        }
-        seen
-    };
+            match (across, table.value) {
+                (Some(name), Some(v)) => format!("{name} = {v}: {}", seen.join(" > ")),
+                _ => seen.join(" > "),
+            }
+        })
+        .collect();
+    let transitions: usize = tables.iter().map(|t| t.transitions.len()).sum();
     Ok(AnalysisReport {
         name: context.name.to_string(),
         kind: "sweep",
         directory: directory.clone(),
         status,
         summary: format!(
-            "{} of {} points, {} transitions: {}",
-            steps.len(),
-            path.len(),
-            outcome.transitions.len(),
-            partitions.join(" > ")
+            "{} of {} points, {transitions} transitions: {}",
+            steps().count(),
+            path.len() * copies.len(),
+            sequences.join("; ")
         ),
-        final_state: Some(outcome.final_state),
+        // A later analysis continues from the one state a sweep without copies ends in.
+        final_state: match watches.as_slice() {
+            [only] => only.last_state.clone(),
+            _ => None,
+        },
     })
 }
 
+/// One copy's finished points and transitions, for the tables.
+struct Table<'a> {
+    value: Option<f64>,
+    steps: &'a [SweepStep],
+    transitions: &'a [Transition],
+}
+
 /// The most clusters at any point: the number of `amplitude_k` columns.
-fn most_clusters(steps: &[SweepStep]) -> usize {
-    steps
+fn most_clusters(tables: &[Table]) -> usize {
+    tables
         .iter()
+        .flat_map(|t| t.steps.iter())
         .map(|s| s.clusters.clusters.len())
         .max()
         .unwrap_or(1)
 }
 
-fn sweep_header(names: &[String], steps: &[SweepStep]) -> Vec<String> {
-    let mut header = vec!["direction".to_string(), "step".to_string()];
+/// The leading columns: the `across` parameter (when given), direction, step, the path's
+/// parameters.
+fn leading_header(across: Option<&str>, names: &[String]) -> Vec<String> {
+    let mut header: Vec<String> = across.map(String::from).into_iter().collect();
+    header.extend(["direction".to_string(), "step".to_string()]);
     header.extend(names.iter().cloned());
+    header
+}
+
+fn leading_cells(value: Option<f64>, direction: &str, step: usize, values: &[f64]) -> Vec<Cell> {
+    let mut row: Vec<Cell> = value.map(Cell::Number).into_iter().collect();
+    row.extend([Cell::Text(direction.into()), Cell::Integer(step as i64)]);
+    row.extend(values.iter().map(|&v| Cell::Number(v)));
+    row
+}
+
+fn sweep_header(across: Option<&str>, names: &[String], tables: &[Table]) -> Vec<String> {
+    let mut header = leading_header(across, names);
     header.push("partition".into());
-    for k in 1..=most_clusters(steps) {
+    for k in 1..=most_clusters(tables) {
         header.push(format!("amplitude_{k}"));
     }
     for name in [
@@ -354,14 +511,13 @@ fn sweep_header(names: &[String], steps: &[SweepStep]) -> Vec<String> {
     header
 }
 
-fn sweep_rows(steps: &[SweepStep]) -> Vec<Vec<Cell>> {
-    let columns = most_clusters(steps);
+fn sweep_rows(tables: &[Table]) -> Vec<Vec<Cell>> {
+    let columns = most_clusters(tables);
     let optional = |v: Option<f64>| v.map_or(Cell::Empty, Cell::Number);
-    steps
-        .iter()
-        .map(|s| {
-            let mut row = vec![Cell::Text(s.direction.into()), Cell::Integer(s.step as i64)];
-            row.extend(s.values.iter().map(|&v| Cell::Number(v)));
+    let mut rows = Vec::new();
+    for table in tables {
+        for s in table.steps {
+            let mut row = leading_cells(table.value, s.direction, s.step, &s.values);
             row.push(Cell::Text(s.partition().label()));
             for k in 0..columns {
                 row.push(optional(s.clusters.clusters.get(k).map(|c| c.amplitude)));
@@ -380,9 +536,10 @@ fn sweep_rows(steps: &[SweepStep]) -> Vec<Vec<Cell>> {
                 }
                 None => row.extend([Cell::Empty, Cell::Empty]),
             }
-            row
-        })
-        .collect()
+            rows.push(row);
+        }
+    }
+    rows
 }
 
 fn end_label(step: &SweepStep) -> &'static str {
@@ -395,41 +552,46 @@ fn end_label(step: &SweepStep) -> &'static str {
     }
 }
 
-fn transition_header(names: &[String]) -> Vec<String> {
-    let mut header = vec!["direction".to_string(), "step".to_string()];
-    header.extend(names.iter().cloned());
+fn transition_header(across: Option<&str>, names: &[String]) -> Vec<String> {
+    let mut header = leading_header(across, names);
     for name in ["before", "after", "left", "left_unstable", "left_leading"] {
         header.push(name.into());
     }
     header
 }
 
-fn transition_row(t: &Transition) -> Vec<Cell> {
-    let mut row = vec![Cell::Text(t.direction.into()), Cell::Integer(t.step as i64)];
-    row.extend(t.values.iter().map(|&v| Cell::Number(v)));
-    row.push(Cell::Text(t.before.label()));
-    row.push(Cell::Text(t.after.label()));
-    let (state, unstable, leading) = match t.left {
-        LeftState::Unstable { unstable, leading } => (
-            "unstable",
-            Cell::Integer(unstable as i64),
-            Cell::Number(leading),
-        ),
-        LeftState::Stable { leading } => ("stable", Cell::Integer(0), Cell::Number(leading)),
-        LeftState::Vanished => ("vanished", Cell::Empty, Cell::Empty),
-        LeftState::Unknown => ("unknown", Cell::Empty, Cell::Empty),
-    };
-    row.extend([Cell::Text(state.into()), unstable, leading]);
-    row
+fn transition_rows(tables: &[Table]) -> Vec<Vec<Cell>> {
+    let mut rows = Vec::new();
+    for table in tables {
+        for t in table.transitions {
+            let mut row = leading_cells(table.value, t.direction, t.step, &t.values);
+            row.push(Cell::Text(t.before.label()));
+            row.push(Cell::Text(t.after.label()));
+            let (state, unstable, leading) = match t.left {
+                LeftState::Unstable { unstable, leading } => (
+                    "unstable",
+                    Cell::Integer(unstable as i64),
+                    Cell::Number(leading),
+                ),
+                LeftState::Stable { leading } => {
+                    ("stable", Cell::Integer(0), Cell::Number(leading))
+                }
+                LeftState::Vanished => ("vanished", Cell::Empty, Cell::Empty),
+                LeftState::Unknown => ("unknown", Cell::Empty, Cell::Empty),
+            };
+            row.extend([Cell::Text(state.into()), unstable, leading]);
+            rows.push(row);
+        }
+    }
+    rows
 }
 
-/// `sweep.png`: one parameter, the first unit's amplitude against it per direction; two,
-/// the path in their plane. Transitions are marked with the partition entered.
+/// `sweep.png`: one parameter, the first unit's amplitude against it per direction (and
+/// copy); two, the path in their plane. Transitions are marked with the partition entered.
 fn plot_sweep(
     context: &Context<'_>,
-    (path, names): (&SweepPath, &[String]),
-    steps: &[SweepStep],
-    transitions: &[Transition],
+    (path, names, across): (&SweepPath, &[String], Option<&str>),
+    tables: &[Table],
 ) -> Result<(), crate::output::OutputError> {
     let model = context.model;
     let title = format!(
@@ -445,31 +607,32 @@ fn plot_sweep(
             (s.values[0], s.values[1])
         }
     };
-    let branches: Vec<DiagramBranch> = path
-        .legs
-        .iter()
-        .enumerate()
-        .map(|(leg, l)| DiagramBranch {
-            label: l.label.to_string(),
-            points: steps
+    let mut branches = Vec::new();
+    let mut marks = Vec::new();
+    for table in tables {
+        for (leg, l) in path.legs.iter().enumerate() {
+            let label = match (across, table.value) {
+                (Some(name), Some(v)) => format!("{name} = {v}, {}", l.label),
+                _ => l.label.to_string(),
+            };
+            let points: Vec<(f64, f64, bool)> = table
+                .steps
                 .iter()
                 .filter(|s| s.leg == leg)
                 .map(|s| {
                     let (x, y) = position(s);
-                    let stable = s.refined.as_ref().is_some_and(|r| r.unstable() == 0);
-                    (x, y, stable)
+                    (x, y, s.refined.as_ref().is_some_and(|r| r.unstable() == 0))
                 })
-                .collect(),
-        })
-        .filter(|b| !b.points.is_empty())
-        .collect();
-    let marks: Vec<DiagramMark> = transitions
-        .iter()
-        .map(|t| DiagramMark {
+                .collect();
+            if !points.is_empty() {
+                branches.push(DiagramBranch { label, points });
+            }
+        }
+        marks.extend(table.transitions.iter().map(|t| DiagramMark {
             label: t.after.label(),
-            at: position(&steps[t.index]),
-        })
-        .collect();
+            at: position(&table.steps[t.index]),
+        }));
+    }
     let labels = if one {
         (names[0].as_str(), "amplitude of unit 1")
     } else {

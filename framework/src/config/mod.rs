@@ -25,10 +25,10 @@ use std::path::{Path, PathBuf};
 
 pub use error::ConfigError;
 pub use schema::{
-    AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection, InitialKind,
-    InitialSection, Method, ModelSection, OutputSection, RelativeEquilibriumSection, ScanSection,
-    SimulateSection, SingularitySection, StabilitySection, StartSection, StationarySection,
-    SweepPathSection, SweepSection, ANALYSIS_KINDS,
+    AcrossSection, AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection,
+    InitialKind, InitialSection, Method, ModelSection, OutputSection, RelativeEquilibriumSection,
+    ScanSection, SimulateSection, SingularitySection, StabilitySection, StartSection,
+    StationarySection, SweepPathSection, SweepSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 pub use validate::DEFAULT_CAP_FACTOR;

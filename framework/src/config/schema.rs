@@ -396,8 +396,24 @@ pub struct SweepSection {
     pub initial: Option<InitialSection>,
     /// Or the final state of this earlier `simulate` or `sweep` analysis of the same file.
     pub from: Option<String>,
+    /// Or a cluster state (a named state, or a partition with a guess), solved at the first
+    /// point of the path: the full state with its clusters exactly in place.
+    pub start: Option<StartSection>,
+    /// Run independent copies of the path, one per value of a parameter the path keeps
+    /// fixed, in parallel.
+    pub across: Option<AcrossSection>,
     /// How clusters are detected (default tolerance 0.01).
     pub clusters: Option<ClustersSection>,
+}
+
+/// `across = { ... }` of a sweep: one independent copy of the path per value.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AcrossSection {
+    /// The parameter, fixed along each copy.
+    pub parameter: String,
+    /// Its value on each copy; copy k's noise is seeded with `seed + k`.
+    pub values: Vec<f64>,
 }
 
 /// `path = { ... }` of a sweep: a polyline in two parameters.

@@ -515,7 +515,13 @@ fn relative_equilibrium(
 ) -> Result<(), ConfigError> {
     let source = &config.source;
     let key = |k: &str| format!("{path}.{k}");
-    start_state((s.from.as_deref(), s.initial.as_ref()), path, index, config)?;
+    start_state(
+        (s.from.as_deref(), s.initial.as_ref(), None),
+        false,
+        path,
+        index,
+        config,
+    )?;
     positive(config, &key("tolerance"), s.tolerance)?;
     if let Some(shift) = s.shift {
         if !shift.is_finite() {
@@ -583,48 +589,70 @@ fn steps(
     Ok(())
 }
 
-/// `from` (the name of an earlier analysis that leaves a state: a `simulate` or a `sweep`)
-/// or `initial`, exactly one of them.
+/// `from` (the name of an earlier analysis that leaves a state: a `simulate` or a `sweep`),
+/// `initial`, or for a `sweep` a cluster state `start`: exactly one of them.
 fn start_state(
-    (from, initial_section): (Option<&str>, Option<&InitialSection>),
+    (from, initial_section, cluster): (
+        Option<&str>,
+        Option<&InitialSection>,
+        Option<&StartSection>,
+    ),
+    sweep: bool,
     path: &str,
     index: usize,
     config: &Config,
 ) -> Result<(), ConfigError> {
     let source = &config.source;
     let key = |k: &str| format!("{path}.{k}");
-    match (from, initial_section) {
-        (Some(name), None) => {
-            let earlier = config.analyses[..index].iter().find(|a| a.name() == name);
-            match earlier {
-                Some(AnalysisSection::Simulate(_) | AnalysisSection::Sweep(_)) => Ok(()),
-                Some(other) => Err(source.invalid(
-                    &key("from"),
-                    format!("\"{name}\""),
-                    format!(
-                        "analysis `{name}` is a {}; a state comes from a `simulate` or a \
-                         `sweep` analysis",
-                        other.kind()
-                    ),
-                )),
-                None => Err(source.invalid(
-                    &key("from"),
-                    format!("\"{name}\""),
-                    "no `simulate` or `sweep` analysis of that name comes before this one",
-                )),
-            }
+    let given = [from.is_some(), initial_section.is_some(), cluster.is_some()];
+    let ways = if sweep {
+        "`from` (an earlier simulation or sweep), `initial` or `start` (a cluster state)"
+    } else {
+        "`from` (an earlier simulation or sweep) or `initial`"
+    };
+    match given.iter().filter(|&&g| g).count() {
+        0 => return Err(source.invalid(path, "(missing)", format!("give {ways}"))),
+        1 => {}
+        _ => {
+            let second = ["from", "initial", "start"]
+                .iter()
+                .zip(given)
+                .filter(|(_, g)| *g)
+                .nth(1)
+                .map_or("from", |(k, _)| *k);
+            return Err(source.invalid(
+                &key(second),
+                "(set)",
+                format!("give one of {ways}, not both"),
+            ));
         }
-        (None, Some(section)) => initial(section, &key("initial"), config),
-        (Some(_), Some(_)) => Err(source.invalid(
-            &key("from"),
-            "(set)",
-            "give either `from` (an earlier simulation) or `initial`, not both",
-        )),
-        (None, None) => Err(source.invalid(
-            path,
-            "(missing)",
-            "give `from` (the name of an earlier simulate or sweep analysis) or `initial`",
-        )),
+    }
+    if let Some(name) = from {
+        let earlier = config.analyses[..index].iter().find(|a| a.name() == name);
+        return match earlier {
+            Some(AnalysisSection::Simulate(_) | AnalysisSection::Sweep(_)) => Ok(()),
+            Some(other) => Err(source.invalid(
+                &key("from"),
+                format!("\"{name}\""),
+                format!(
+                    "analysis `{name}` is a {}; a state comes from a `simulate` or a `sweep` \
+                     analysis",
+                    other.kind()
+                ),
+            )),
+            None => Err(source.invalid(
+                &key("from"),
+                format!("\"{name}\""),
+                "no `simulate` or `sweep` analysis of that name comes before this one",
+            )),
+        };
+    }
+    if let Some(section) = initial_section {
+        return initial(section, &key("initial"), config);
+    }
+    match cluster {
+        Some(s) => start(s, &key("start"), config),
+        None => Ok(()),
     }
 }
 
@@ -763,7 +791,37 @@ fn sweep(s: &SweepSection, path: &str, index: usize, config: &Config) -> Result<
     if let Some(section) = &s.clusters {
         clusters(section, &key("clusters"), config)?;
     }
-    start_state((s.from.as_deref(), s.initial.as_ref()), path, index, config)
+    if let Some(across) = &s.across {
+        if across.values.is_empty() {
+            return Err(source.invalid(&key("across.values"), "[]", "give at least one value"));
+        }
+        if let Some(j) = across.values.iter().position(|v| !v.is_finite()) {
+            return Err(source.invalid(
+                &format!("{}[{j}]", key("across.values")),
+                across.values[j],
+                "must be finite",
+            ));
+        }
+        let moved = match (&s.parameter, &s.path) {
+            (Some(p), _) => vec![p.as_str()],
+            (_, Some(polyline)) => polyline.parameters.iter().map(String::as_str).collect(),
+            _ => Vec::new(),
+        };
+        if moved.contains(&across.parameter.as_str()) {
+            return Err(source.invalid(
+                &key("across.parameter"),
+                format!("\"{}\"", across.parameter),
+                "is moved along the path; `across` sets a parameter the path keeps fixed",
+            ));
+        }
+    }
+    start_state(
+        (s.from.as_deref(), s.initial.as_ref(), s.start.as_ref()),
+        true,
+        path,
+        index,
+        config,
+    )
 }
 
 /// The adaptive mode's cap, in multiples of the settle time, when none is given.

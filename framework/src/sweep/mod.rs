@@ -478,6 +478,34 @@ impl Sweep {
         Ok(outcome)
     }
 
+    /// Independent sweeps along `path`, one per entry of `copies`: the other parameters'
+    /// values and the start state of that copy, each with its own observer, run in
+    /// parallel. Copy k's noise is seeded with `seed + k`, so each outcome is the one
+    /// [`run`](Self::run) gives for it alone, whatever the number of threads.
+    pub fn run_each<O: SweepObserver + Send>(
+        &self,
+        model: &dyn Model,
+        copies: &[(Vec<f64>, Vec<f64>)],
+        path: &SweepPath,
+        integrator: &dyn Integrator,
+        observers: &mut [O],
+    ) -> Vec<Result<SweepOutcome, SweepError>> {
+        use rayon::prelude::*;
+        assert_eq!(copies.len(), observers.len(), "one observer per copy");
+        copies
+            .par_iter()
+            .zip(observers.par_iter_mut())
+            .enumerate()
+            .map(|(k, ((p, start), observer))| {
+                let copy = Self {
+                    seed: self.seed.wrapping_add(k as u64),
+                    ..self.clone()
+                };
+                copy.run(model, p, path, start, integrator, observer)
+            })
+            .collect()
+    }
+
     /// The state refined at `previous`, re-solved at parameters `q`.
     fn left_state(&self, model: &dyn Model, q: &[f64], previous: &SweepStep) -> LeftState {
         let Some(refined) = &previous.refined else {

@@ -2,10 +2,11 @@
 //! alpha = 1.12, beta up through the cascade of two-cluster states and back), checked against
 //! the losses of stability that continuation computes for the states the ensemble leaves.
 
+use clusterfold_framework::clusters::ClusterDetection;
 use clusterfold_framework::continuation::{continue_branch, ClusterBranchProblem, Continuation};
 use clusterfold_framework::equilibria::ClusterState;
 use clusterfold_framework::integrate::AdamsBashforthMoulton;
-use clusterfold_framework::model::System;
+use clusterfold_framework::model::{Model, System};
 use clusterfold_framework::reduce::ClusterField;
 use clusterfold_framework::sweep::{
     LeftState, Protocol, SettleMode, Sweep, SweepOutcome, SweepPath,
@@ -204,4 +205,127 @@ fn a_sweep_is_reproducible_from_its_seed() {
     assert_eq!(first, again);
     assert_ne!(first.final_state, other.final_state);
     assert_eq!(first.steps.len(), 8);
+}
+
+#[test]
+fn independent_copies_are_the_single_runs_whatever_the_number_of_threads() {
+    let system = sixteen();
+    let beta = system.parameters.index_of("beta").unwrap();
+    let alpha = system.parameters.index_of("alpha").unwrap();
+    let path = SweepPath::line(beta, [-2.74, -2.66], STEP, Protocol::Up).unwrap();
+    let sweep = Sweep {
+        seed: 11,
+        ..Sweep::fixed(200.0)
+    };
+    let copies: Vec<(Vec<f64>, Vec<f64>)> = [1.12, 1.10, 1.14]
+        .iter()
+        .map(|&a| {
+            let mut p = system.parameters.values().to_vec();
+            p[alpha] = a;
+            (p, synchronized())
+        })
+        .collect();
+    let integrator = AdamsBashforthMoulton::new(0.01);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut observers = vec![(); copies.len()];
+        pool.install(|| sweep.run_each(&system.model, &copies, &path, &integrator, &mut observers))
+            .into_iter()
+            .map(Result::unwrap)
+            .collect::<Vec<_>>()
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one, two);
+    for (k, (p, start)) in copies.iter().enumerate() {
+        let alone = Sweep {
+            seed: 11 + k as u64,
+            ..sweep.clone()
+        }
+        .run(&system.model, p, &path, start, &integrator, &mut ())
+        .unwrap();
+        assert_eq!(one[k], alone, "copy {k}");
+    }
+    // The copies differ: another alpha, another seed.
+    assert_ne!(one[0].final_state, one[1].final_state);
+}
+
+/// The paper's Fig. 8 claims, for N = 100 from the balanced state swept up in alpha: across
+/// the cluster singularity (beta = beta_CS) the two clusters merge into sync at alpha_CS
+/// (Appendix B: alpha_CS = (2 sqrt 3 - 1) / 2 at c2 = 2), keeping the 50-50 partition up to
+/// there; passing beside it (beta_CS + 0.3) the ensemble sheds oscillators one cluster to the
+/// other, the larger cluster growing at every transition, until it is synchronized.
+#[test]
+fn near_the_cluster_singularity_the_clusters_merge_across_it_and_shed_beside_it() {
+    let system = StuartLandau::ensemble(100).with("c2", 2.0).unwrap();
+    let alpha = system.parameters.index_of("alpha").unwrap();
+    let beta = system.parameters.index_of("beta").unwrap();
+    let alpha_cs = (2.0 * 3f64.sqrt() - 1.0) / 2.0;
+    let beta_cs = -(2.0 + 3f64.sqrt()) / 2.0;
+    // Near alpha_CS the clusters part as sqrt(alpha_CS - alpha) (a pitchfork): to see them
+    // apart up to a step from it, the detection resolves 1e-4 of the state's spread.
+    let sweep = Sweep {
+        mode: SettleMode::Adaptive { cap: 12000.0 },
+        detection: ClusterDetection {
+            tolerance: 1e-4,
+            ..ClusterDetection::default()
+        },
+        ..Sweep::fixed(600.0)
+    };
+    let run = |beta_value: f64, range: [f64; 2], step: f64| {
+        let mut p = system.parameters.values().to_vec();
+        p[beta] = beta_value;
+        p[alpha] = range[0];
+        let guess = system.model.named_state("balanced", &p).unwrap();
+        let state = ClusterState::solve(
+            &system.model,
+            guess.partition,
+            &guess.clusters,
+            guess.frequency,
+            &p,
+            &Default::default(),
+        )
+        .unwrap();
+        let path = SweepPath::line(alpha, range, step, Protocol::Up).unwrap();
+        sweep
+            .run(
+                &system.model,
+                &p,
+                &path,
+                &state.full_state(2),
+                &AdamsBashforthMoulton::new(0.01),
+                &mut (),
+            )
+            .unwrap()
+    };
+    let across = run(beta_cs, [1.229, 1.236], 0.001);
+    assert_eq!(across.transitions.len(), 1, "{:?}", across.transitions);
+    let merge = &across.transitions[0];
+    assert_eq!(
+        (merge.before.label(), merge.after.label()),
+        ("50-50".into(), "100".into())
+    );
+    let before = across.steps[merge.index - 1].values[0];
+    assert!(
+        before < alpha_cs + 1e-9 && alpha_cs <= merge.values[0] + 1e-9,
+        "merged at {} (last 50-50 at {before}), alpha_CS = {alpha_cs}",
+        merge.values[0]
+    );
+    let beside = run(beta_cs + 0.3, [1.17, 1.19], 0.002);
+    let larger: Vec<usize> = beside
+        .transitions
+        .iter()
+        .map(|t| t.after.sizes()[0])
+        .collect();
+    assert!(beside.transitions.len() >= 5, "{larger:?}");
+    assert_eq!(beside.transitions[0].before.label(), "50-50");
+    // One or a few oscillators at a time while the clusters are near balance (the run to
+    // sync is in examples/paper/fig8_singularity_hundred.toml).
+    assert!(larger.windows(2).all(|w| w[1] > w[0]), "{larger:?}");
+    assert!(
+        larger[..4].iter().zip(51..).all(|(&n, m)| n <= m + 1),
+        "{larger:?}"
+    );
 }
