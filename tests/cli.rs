@@ -789,3 +789,92 @@ fn an_interrupted_sweep_keeps_the_points_it_finished() {
     }
     assert!(out.join("final_state.csv").exists());
 }
+
+#[test]
+fn the_exponents_example_splits_the_spectrum_and_bad_keys_are_located() {
+    let dir = scratch("exponents");
+    let output = binary()
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(repository(
+            "examples/exponents_two_cluster_oscillation.toml",
+        ))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("two-cluster-oscillation");
+    let result: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("exponents.json")).unwrap()).unwrap();
+    let exponents: Vec<f64> = result["exponents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(exponents.len(), 8);
+    assert!(exponents.windows(2).all(|w| w[0] >= w[1]), "{exponents:?}");
+    // Each cluster's integrity exponents are among the ensemble's.
+    let integrity = result["integrity"].as_array().unwrap();
+    assert_eq!(integrity.len(), 2);
+    for cluster in integrity {
+        assert_eq!(cluster["multiplicity"], 1);
+        for e in cluster["exponents"].as_array().unwrap() {
+            let e = e.as_f64().unwrap();
+            assert!(exponents.iter().any(|x| (x - e).abs() < 1e-6), "{e}");
+        }
+    }
+    let (header, rows) = table(&out.join("exponents.csv"));
+    assert_eq!(header[..2], ["t", "lambda_1"]);
+    assert_eq!(header.len(), 1 + 8 + 4);
+    assert_eq!(rows.last().unwrap()[0].parse::<f64>().unwrap(), 2500.0);
+    assert!(out.join("exponents.png").exists());
+
+    for (extra, key, words) in [
+        (
+            "count = 9\ninitial = { kind = \"sync\" }\n",
+            "count",
+            "only 8",
+        ),
+        (
+            "integrity = true\ninitial = { kind = \"sync\" }\n",
+            "integrity",
+            "cluster state",
+        ),
+        (
+            "batches = 1\ninitial = { kind = \"sync\" }\n",
+            "batches",
+            "at least 2",
+        ),
+        (
+            "duration = 5\ninitial = { kind = \"sync\" }\n",
+            "duration",
+            "one interval per batch",
+        ),
+        (
+            "initial = { kind = \"sync\" }\nstart = { state = \"sync\" }\n",
+            "start",
+            "not both",
+        ),
+        (
+            "transient = -1\ninitial = { kind = \"sync\" }\n",
+            "transient",
+            ">= 0",
+        ),
+    ] {
+        let config = format!(
+            "[model]\nplugin = \"stuart-landau\"\nunits = 4\n[[analysis]]\nkind = \"exponents\"\n{extra}"
+        );
+        std::fs::write(dir.join("bad.toml"), config).unwrap();
+        let output = binary()
+            .arg("check")
+            .arg(dir.join("bad.toml"))
+            .output()
+            .unwrap();
+        assert!(!output.status.success(), "{extra}");
+        let message = stderr(&output);
+        assert!(
+            message.contains(&format!("analysis[0].{key}")) && message.contains(words),
+            "{extra}: {message}"
+        );
+    }
+}

@@ -9,6 +9,7 @@ pub mod atlas;
 mod branches;
 mod cluster_series;
 pub mod continuation;
+pub mod exponents;
 mod initial_state;
 mod interrupt;
 mod progress;
@@ -149,6 +150,7 @@ enum Plan<'a> {
     Singularity(singularity::Plan<'a>),
     RelativeEquilibrium(relative_equilibrium::Plan<'a>),
     Sweep(sweep::Plan<'a>),
+    Exponents(exponents::Plan<'a>),
 }
 
 /// A model built for one or more analyses (they differ only by `units`).
@@ -227,6 +229,9 @@ fn prepare<'a>(
             AnalysisSection::Sweep(s) => {
                 Plan::Sweep(sweep::prepare(s, &key, model, &parameters, config)?)
             }
+            AnalysisSection::Exponents(s) => {
+                Plan::Exponents(exponents::prepare(s, &key, model, &parameters, config)?)
+            }
         };
         prepared.push(Prepared {
             model: m,
@@ -281,6 +286,7 @@ pub fn run(
             Plan::Singularity(plan) => singularity::run(plan, &context)?,
             Plan::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, &context)?,
             Plan::Sweep(plan) => sweep::run(plan, &context)?,
+            Plan::Exponents(plan) => exponents::run(plan, &context)?,
         };
         on_report(&report);
         reports.push(report);

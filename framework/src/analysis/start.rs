@@ -2,6 +2,7 @@
 
 use super::AnalysisError;
 use crate::config::{Config, StartSection};
+use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model};
 use crate::symmetry::Partition;
 
@@ -90,4 +91,35 @@ pub fn synchronized_guess(
             .into());
     }
     Ok(guess)
+}
+
+/// The cluster state `start` (at key path `key`) describes, solved by Newton at parameters
+/// `p`; a failure is a config error at `key` (the state a run starts from does not exist
+/// there).
+pub(super) fn solved_cluster_state(
+    start: &StartSection,
+    key: &str,
+    model: &dyn Model,
+    p: &[f64],
+    config: &Config,
+) -> Result<ClusterState, AnalysisError> {
+    let guess = cluster_guess(start, key, model, p, config)?;
+    ClusterState::solve(
+        model,
+        guess.partition.clone(),
+        &guess.clusters,
+        guess.frequency,
+        p,
+        &Newton::default(),
+    )
+    .map_err(|e| {
+        config
+            .source
+            .invalid(
+                key,
+                guess.partition.label(),
+                format!("the cluster state could not be solved: {e}"),
+            )
+            .into()
+    })
 }

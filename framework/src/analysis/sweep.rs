@@ -23,12 +23,11 @@ use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::simulate::integrator_from;
-use super::start::cluster_guess;
+use super::start::solved_cluster_state;
 use super::Interrupt;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::clusters::Stationarity;
 use crate::config::{Config, StartSection, SweepSection, DEFAULT_CAP_FACTOR};
-use crate::equilibria::{ClusterState, Newton};
 use crate::model::{Model, Parameters};
 use crate::output::csv::{self, Cell};
 use crate::output::plot::{self, DiagramBranch, DiagramMark};
@@ -204,22 +203,7 @@ fn solved_start(
     for (&i, &v) in path.parameters.iter().zip(&path.legs[0].points[0]) {
         at[i] = v;
     }
-    let guess = cluster_guess(start, key, model, &at, config)?;
-    let state = ClusterState::solve(
-        model,
-        guess.partition.clone(),
-        &guess.clusters,
-        guess.frequency,
-        &at,
-        &Newton::default(),
-    )
-    .map_err(|e| {
-        config.source.invalid(
-            key,
-            guess.partition.label(),
-            format!("the cluster state could not be solved at the path's first point: {e}"),
-        )
-    })?;
+    let state = solved_cluster_state(start, key, model, &at, config)?;
     Ok(state.full_state(model.layout().unit_dimension))
 }
 

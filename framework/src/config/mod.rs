@@ -26,9 +26,9 @@ use std::path::{Path, PathBuf};
 pub use error::ConfigError;
 pub use schema::{
     AcrossSection, AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection,
-    InitialKind, InitialSection, Method, ModelSection, OutputSection, RelativeEquilibriumSection,
-    ScanSection, SimulateSection, SingularitySection, StabilitySection, StartSection,
-    StationarySection, SweepPathSection, SweepSection, ANALYSIS_KINDS,
+    ExponentsSection, InitialKind, InitialSection, Method, ModelSection, OutputSection,
+    RelativeEquilibriumSection, ScanSection, SimulateSection, SingularitySection, StabilitySection,
+    StartSection, StationarySection, SweepPathSection, SweepSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 pub use validate::DEFAULT_CAP_FACTOR;
@@ -58,6 +58,8 @@ pub enum AnalysisSection {
     RelativeEquilibrium(RelativeEquilibriumSection),
     /// `kind = "sweep"`.
     Sweep(Box<SweepSection>),
+    /// `kind = "exponents"`.
+    Exponents(Box<ExponentsSection>),
 }
 
 impl AnalysisSection {
@@ -72,6 +74,7 @@ impl AnalysisSection {
             Self::Singularity(_) => "singularity",
             Self::RelativeEquilibrium(_) => "relative-equilibrium",
             Self::Sweep(_) => "sweep",
+            Self::Exponents(_) => "exponents",
         }
     }
 
@@ -86,6 +89,7 @@ impl AnalysisSection {
             Self::Singularity(s) => &s.name,
             Self::RelativeEquilibrium(s) => &s.name,
             Self::Sweep(s) => &s.name,
+            Self::Exponents(s) => &s.name,
         };
         name.as_deref().unwrap_or(self.kind())
     }
@@ -101,6 +105,7 @@ impl AnalysisSection {
             Self::Singularity(s) => s.units,
             Self::RelativeEquilibrium(_) => None,
             Self::Sweep(s) => s.units,
+            Self::Exponents(s) => s.units,
         }
     }
 
@@ -115,6 +120,7 @@ impl AnalysisSection {
             Self::Singularity(s) => Some(&s.parameters),
             Self::RelativeEquilibrium(s) => Some(&s.parameters),
             Self::Sweep(s) => Some(&s.parameters),
+            Self::Exponents(s) => Some(&s.parameters),
         }
     }
 }
@@ -303,6 +309,9 @@ fn analysis(
             entry, source,
         )?)),
         "sweep" => Ok(AnalysisSection::Sweep(Box::new(deserialize(
+            entry, source,
+        )?))),
+        "exponents" => Ok(AnalysisSection::Exponents(Box::new(deserialize(
             entry, source,
         )?))),
         other => Err(source.invalid(

@@ -438,6 +438,51 @@ pub struct StationarySection {
     pub tolerance: Option<f64>,
 }
 
+/// `[[analysis]]` with `kind = "exponents"`: Lyapunov exponents along a trajectory by the QR
+/// method, and the time-averaged integrity exponents of a cluster state's clusters.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExponentsSection {
+    /// Always `"exponents"`.
+    pub kind: String,
+    /// Output name (default `exponents`).
+    pub name: Option<String>,
+    /// Ensemble size for this analysis, replacing `[model] units`.
+    pub units: Option<usize>,
+    /// Parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The start, as a simulation's `initial`.
+    pub initial: Option<InitialSection>,
+    /// Or the final state of an earlier `simulate` or `sweep`.
+    pub from: Option<String>,
+    /// Or a cluster state, solved by Newton first.
+    pub start: Option<StartSection>,
+    /// How many exponents (default: all for a state of at most 64 components, else 8).
+    pub count: Option<usize>,
+    /// The time-averaged integrity exponents of every cluster of at least two units (needs
+    /// `start` or an `initial` of kind `partition`; default true when one is given).
+    pub integrity: Option<bool>,
+    /// Time between two orthonormalisations (default 1).
+    pub interval: Option<f64>,
+    /// Time before the averaging starts (default 100).
+    pub transient: Option<f64>,
+    /// Averaging time (default 1000).
+    pub duration: Option<f64>,
+    /// Batches for the standard errors (default 10).
+    pub batches: Option<usize>,
+    /// Seed of the initial tangent vectors (default 0).
+    pub seed: Option<u64>,
+    /// Integration method (default `rk4`).
+    pub method: Option<Method>,
+    /// Step of fixed-step methods (default 0.01).
+    pub dt: Option<f64>,
+    /// Relative tolerance of `dormand-prince` (default 1e-8).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of `dormand-prince` (default 1e-10).
+    pub atol: Option<f64>,
+}
+
 /// The analysis kinds this version knows.
 pub const ANALYSIS_KINDS: &[&str] = &[
     "simulate",
@@ -448,4 +493,5 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "singularity",
     "relative-equilibrium",
     "sweep",
+    "exponents",
 ];

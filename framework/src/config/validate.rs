@@ -3,9 +3,9 @@
 use std::collections::BTreeSet;
 
 use super::{
-    AnalysisSection, AxisSection, ClustersSection, Config, ConfigError, InitialKind,
-    InitialSection, Method, RelativeEquilibriumSection, ScanSection, SimulateSection, StartSection,
-    SweepSection,
+    AnalysisSection, AxisSection, ClustersSection, Config, ConfigError, ExponentsSection,
+    InitialKind, InitialSection, Method, RelativeEquilibriumSection, ScanSection, SimulateSection,
+    StartSection, SweepSection,
 };
 
 pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
@@ -126,6 +126,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             }
             AnalysisSection::RelativeEquilibrium(s) => relative_equilibrium(s, &path, i, config)?,
             AnalysisSection::Sweep(s) => sweep(s, &path, i, config)?,
+            AnalysisSection::Exponents(s) => exponents(s, &path, i, config)?,
             AnalysisSection::Singularity(s) => {
                 if let Some(st) = &s.start {
                     start(st, &format!("{path}.start"), config)?;
@@ -826,3 +827,55 @@ fn sweep(s: &SweepSection, path: &str, index: usize, config: &Config) -> Result<
 
 /// The adaptive mode's cap, in multiples of the settle time, when none is given.
 pub const DEFAULT_CAP_FACTOR: f64 = 20.0;
+
+fn exponents(
+    s: &ExponentsSection,
+    path: &str,
+    index: usize,
+    config: &Config,
+) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let key = |k: &str| format!("{path}.{k}");
+    positive(config, &key("interval"), s.interval)?;
+    positive(config, &key("duration"), s.duration)?;
+    if let Some(t) = s.transient {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(source.invalid(&key("transient"), t, "must be finite and >= 0"));
+        }
+    }
+    if s.count == Some(0) {
+        return Err(source.invalid(&key("count"), 0, "ask for at least one exponent"));
+    }
+    if let Some(b) = s.batches {
+        if b < 2 {
+            return Err(source.invalid(&key("batches"), b, "need at least 2 batches"));
+        }
+    }
+    let clustered = s.start.is_some()
+        || s.initial
+            .as_ref()
+            .is_some_and(|i| i.kind == InitialKind::Partition);
+    if s.integrity == Some(true) && !clustered {
+        return Err(source.invalid(
+            &key("integrity"),
+            "true",
+            "integrity exponents need a cluster state: give `start`, or an `initial` of kind \
+             \"partition\"",
+        ));
+    }
+    let span = s.transient.unwrap_or(100.0) + s.duration.unwrap_or(1000.0);
+    integration(
+        (s.method, s.dt, s.rtol, s.atol),
+        span,
+        "in all",
+        path,
+        config,
+    )?;
+    start_state(
+        (s.from.as_deref(), s.initial.as_ref(), s.start.as_ref()),
+        true,
+        path,
+        index,
+        config,
+    )
+}

@@ -19,8 +19,18 @@
 //! has only its synchronized subspace to reduce to; its transverse exponents are those of
 //! the full Jacobian on the perturbations of zero mean ([`synchronized_transverse_matrix`]).
 
+//!
+//! Along trajectories (a chaotic attractor, a cluster state that oscillates in its co-rotating
+//! frame) the exponents are time averages: the QR method on the tangent flow of the full
+//! system, or on the integrity tangent flow of one cluster of a cluster state (`lyapunov.rs`,
+//! `tangent.rs`).
+
 mod integrity;
+mod lyapunov;
+mod tangent;
 mod transverse;
 
 pub use integrity::{integrity_matrix, IntegrityRoute};
+pub use lyapunov::{Estimate, Lyapunov, LyapunovError, LyapunovSpectrum};
+pub use tangent::{FullTangent, IntegrityTangent, TangentFlow};
 pub use transverse::{synchronized_transverse_matrix, TransverseError, MAX_TRANSVERSE_DIMENSION};

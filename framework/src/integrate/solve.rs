@@ -96,6 +96,11 @@ impl Trajectory {
     }
 }
 
+/// An observer that ignores every sample: for a caller that wants only the end state.
+impl Observer for () {
+    fn sample(&mut self, _t: f64, _x: &[f64]) {}
+}
+
 impl Observer for Trajectory {
     fn sample(&mut self, t: f64, x: &[f64]) {
         self.times.push(t);

@@ -2,7 +2,9 @@
 //! benchmarks.
 
 mod linear;
+mod lorenz;
 mod ring;
 
 pub use linear::CoupledLinear;
+pub use lorenz::Lorenz;
 pub use ring::StuartLandauRing;
