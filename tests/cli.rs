@@ -878,3 +878,59 @@ fn the_exponents_example_splits_the_spectrum_and_bad_keys_are_located() {
         );
     }
 }
+
+#[test]
+fn stability_windows_are_shared_by_equal_fractions_and_match_the_atlas_cut() {
+    let dir = scratch("windows");
+    let config = format!(
+        "{SIXTEEN}[[analysis]]\nkind = \"windows\"\nparameter = \"beta\"\nrange = [-5.0, -0.8]\n\
+         ensembles = [16, 100]\ncurves = [\"sync-transverse\"]\n"
+    );
+    let output = run_text(&dir, &config);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/windows");
+    let (header, rows) = table(&out.join("windows.csv"));
+    assert_eq!(
+        header,
+        [
+            "units",
+            "x",
+            "eps",
+            "partition",
+            "window",
+            "low",
+            "high",
+            "low_kind",
+            "high_kind"
+        ]
+    );
+    let windows = |n: &str, x: &str| -> Vec<(f64, f64)> {
+        rows.iter()
+            .filter(|r| r[0] == n && r[1] == x)
+            .map(|r| (r[5].parse().unwrap(), r[6].parse().unwrap()))
+            .collect()
+    };
+    // 15-1: from its lower saddle node to its T point, and from a T point to its upper
+    // saddle node (Fig. 6: -3.74429 and -0.99731).
+    let single = windows("16", "1");
+    assert_eq!(single.len(), 2, "{single:?}");
+    assert!((single[0].0 + 3.744288).abs() < 1e-5 && (single[1].1 + 0.997310).abs() < 1e-5);
+    // The balanced states of 16 and 100 units are one fraction, 1/2; 12-4 and 75-25 too.
+    assert_eq!(windows("16", "8"), windows("100", "50"));
+    assert_eq!(windows("16", "4"), windows("100", "25"));
+    assert_eq!(windows("16", "8").len(), 1);
+    assert_eq!(
+        rows.iter()
+            .filter(|r| r[0] == "100")
+            .map(|r| &r[1])
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
+        50
+    );
+    let record = record(&out);
+    // 50 fractions of 100 units and 8 of 16, of which 1/4 and 1/2 are shared: 56 branches.
+    assert_eq!(record["details"]["branches"], 56);
+    let zeros = record["details"]["zeros"].as_array().unwrap();
+    assert_eq!(zeros.len(), 2, "{zeros:?}");
+    assert!(out.join("windows.png").exists());
+}

@@ -23,6 +23,7 @@ mod snapshots;
 pub mod stability;
 mod start;
 pub mod sweep;
+pub mod windows;
 
 use std::path::{Path, PathBuf};
 
@@ -151,6 +152,7 @@ enum Plan<'a> {
     RelativeEquilibrium(relative_equilibrium::Plan<'a>),
     Sweep(sweep::Plan<'a>),
     Exponents(exponents::Plan<'a>),
+    Windows(windows::Plan<'a>),
 }
 
 /// A model built for one or more analyses (they differ only by `units`).
@@ -232,6 +234,9 @@ fn prepare<'a>(
             AnalysisSection::Exponents(s) => {
                 Plan::Exponents(exponents::prepare(s, &key, model, &parameters, config)?)
             }
+            AnalysisSection::Windows(s) => {
+                Plan::Windows(windows::prepare(s, &key, model, &parameters, config)?)
+            }
         };
         prepared.push(Prepared {
             model: m,
@@ -287,6 +292,7 @@ pub fn run(
             Plan::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, &context)?,
             Plan::Sweep(plan) => sweep::run(plan, &context)?,
             Plan::Exponents(plan) => exponents::run(plan, &context)?,
+            Plan::Windows(plan) => windows::run(plan, &context)?,
         };
         on_report(&report);
         reports.push(report);

@@ -28,7 +28,8 @@ pub use schema::{
     AcrossSection, AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection,
     ExponentsSection, InitialKind, InitialSection, Method, ModelSection, OutputSection,
     RelativeEquilibriumSection, ScanSection, SimulateSection, SingularitySection, StabilitySection,
-    StartSection, StationarySection, SweepPathSection, SweepSection, ANALYSIS_KINDS,
+    StartSection, StationarySection, SweepPathSection, SweepSection, WindowsSection,
+    ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 pub use validate::DEFAULT_CAP_FACTOR;
@@ -60,6 +61,8 @@ pub enum AnalysisSection {
     Sweep(Box<SweepSection>),
     /// `kind = "exponents"`.
     Exponents(Box<ExponentsSection>),
+    /// `kind = "windows"`.
+    Windows(WindowsSection),
 }
 
 impl AnalysisSection {
@@ -75,6 +78,7 @@ impl AnalysisSection {
             Self::RelativeEquilibrium(_) => "relative-equilibrium",
             Self::Sweep(_) => "sweep",
             Self::Exponents(_) => "exponents",
+            Self::Windows(_) => "windows",
         }
     }
 
@@ -90,6 +94,7 @@ impl AnalysisSection {
             Self::RelativeEquilibrium(s) => &s.name,
             Self::Sweep(s) => &s.name,
             Self::Exponents(s) => &s.name,
+            Self::Windows(s) => &s.name,
         };
         name.as_deref().unwrap_or(self.kind())
     }
@@ -106,6 +111,7 @@ impl AnalysisSection {
             Self::RelativeEquilibrium(_) => None,
             Self::Sweep(s) => s.units,
             Self::Exponents(s) => s.units,
+            Self::Windows(_) => None,
         }
     }
 
@@ -121,6 +127,7 @@ impl AnalysisSection {
             Self::RelativeEquilibrium(s) => Some(&s.parameters),
             Self::Sweep(s) => Some(&s.parameters),
             Self::Exponents(s) => Some(&s.parameters),
+            Self::Windows(s) => Some(&s.parameters),
         }
     }
 }
@@ -314,6 +321,7 @@ fn analysis(
         "exponents" => Ok(AnalysisSection::Exponents(Box::new(deserialize(
             entry, source,
         )?))),
+        "windows" => Ok(AnalysisSection::Windows(deserialize(entry, source)?)),
         other => Err(source.invalid(
             &format!("{path}.kind"),
             format!("\"{other}\""),

@@ -483,6 +483,36 @@ pub struct ExponentsSection {
     pub atol: Option<f64>,
 }
 
+/// `[[analysis]]` with `kind = "windows"`: the stability windows of every two-cluster state
+/// (N - x, x) along a parameter, for a list of ensemble sizes N, from the reduction with the
+/// cluster fraction eps = x / N.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindowsSection {
+    /// Always `"windows"`.
+    pub kind: String,
+    /// Output name (default `windows`).
+    pub name: Option<String>,
+    /// Parameter values for this analysis, on top of `[model] parameters`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// The parameter along which the windows lie.
+    pub parameter: String,
+    /// Its range; the synchronized state is continued from its first value.
+    pub range: [f64; 2],
+    /// The ensemble sizes N.
+    pub ensembles: Vec<usize>,
+    /// The synchronized state (default `{ state = "sync" }`).
+    pub start: Option<StartSection>,
+    /// First step (default 0.01).
+    pub step: Option<f64>,
+    /// Largest step (default 0.05).
+    pub max_step: Option<f64>,
+    /// Closed-form conditions of the model whose zeros along the range are marked.
+    #[serde(default)]
+    pub curves: Vec<String>,
+}
+
 /// The analysis kinds this version knows.
 pub const ANALYSIS_KINDS: &[&str] = &[
     "simulate",
@@ -494,4 +524,5 @@ pub const ANALYSIS_KINDS: &[&str] = &[
     "relative-equilibrium",
     "sweep",
     "exponents",
+    "windows",
 ];

@@ -127,6 +127,31 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             AnalysisSection::RelativeEquilibrium(s) => relative_equilibrium(s, &path, i, config)?,
             AnalysisSection::Sweep(s) => sweep(s, &path, i, config)?,
             AnalysisSection::Exponents(s) => exponents(s, &path, i, config)?,
+            AnalysisSection::Windows(s) => {
+                if let Some(st) = &s.start {
+                    start(st, &format!("{path}.start"), config)?;
+                }
+                range(s.range, &format!("{path}.range"), config)?;
+                steps(s.step, s.max_step, &path, config)?;
+                if s.ensembles.is_empty() {
+                    return Err(source.invalid(
+                        &format!("{path}.ensembles"),
+                        "[]",
+                        "give at least one ensemble size",
+                    ));
+                }
+                if let Some(j) = s
+                    .ensembles
+                    .iter()
+                    .position(|&n| !(2..=MOST_UNITS).contains(&n))
+                {
+                    return Err(source.invalid(
+                        &format!("{path}.ensembles[{j}]"),
+                        s.ensembles[j],
+                        format!("an ensemble of two clusters needs 2 to {MOST_UNITS} units"),
+                    ));
+                }
+            }
             AnalysisSection::Singularity(s) => {
                 if let Some(st) = &s.start {
                     start(st, &format!("{path}.start"), config)?;
@@ -879,3 +904,6 @@ fn exponents(
         config,
     )
 }
+
+/// The largest ensemble a `windows` analysis takes (one branch per distinct fraction x / N).
+const MOST_UNITS: usize = 1_000_000;

@@ -31,6 +31,7 @@ mod problem;
 mod relative_equilibria;
 mod singularity;
 pub mod switching;
+mod windows;
 
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
 pub use branch::{continue_branch, step_onto_branch};
@@ -42,6 +43,9 @@ pub use relative_equilibria::{
     RelativeEquilibriumPoint,
 };
 pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
+pub use windows::{
+    stability_windows, windows_of, Fraction, FractionWindows, StabilityWindow, WindowsError,
+};
 
 use serde::Serialize;
 
