@@ -405,6 +405,24 @@ mod tests {
         );
     }
 
+    /// A sweep's states carry noise (1e-5 per step): two groups whose centres are closer
+    /// than that noise are one cluster, never split along the noise; groups far apart
+    /// compared with the noise stay two, however the noise falls.
+    #[test]
+    fn clusters_closer_than_the_noise_are_one_and_clusters_beyond_it_two() {
+        let noise = 1e-5;
+        let closer = two_groups(10, [1.0, 0.0], 6, [1.0, 3e-6], noise);
+        let found = ClusterDetection::default().detect(&closer, 2).unwrap();
+        assert_eq!(found.membership.partition().sizes(), &[16]);
+        assert!(found.clusters[0].radius < 3.0 * noise);
+        for separation in [0.02, 0.1, 0.5] {
+            let apart = two_groups(10, [1.0, 0.0], 6, [1.0 - separation, 0.0], noise);
+            let found = ClusterDetection::default().detect(&apart, 2).unwrap();
+            assert_eq!(found.membership.partition().sizes(), &[10, 6], "{separation}");
+            assert!((0..10).all(|k| found.membership.cluster_of(k) == 0));
+        }
+    }
+
     #[test]
     fn small_clusters_dissolve_into_the_nearest_large_one() {
         // 20 units at 1, 18 at -1, and two "wall" units at 0.8 and -0.6.
