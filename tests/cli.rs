@@ -523,7 +523,7 @@ fn a_relative_equilibrium_start_is_checked_by_key() {
         (
             "from = \"nothing\"\n",
             "analysis[1].from",
-            "no `simulate` analysis",
+            "no `simulate` or `sweep` analysis",
         ),
         (
             "from = \"settle\"\ninitial = { kind = \"sync\" }\n",

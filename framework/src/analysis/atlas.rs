@@ -7,7 +7,7 @@ use serde_json::json;
 
 use super::continuation::options;
 use super::record::RecordBuilder;
-use super::start::synchronized_guess;
+use super::start::synchronized_branch_start;
 use super::{branches, AnalysisError, AnalysisReport, Context};
 use crate::config::{AtlasSection, Config};
 use crate::continuation::{atlas, AtlasOptions};
@@ -29,20 +29,11 @@ pub fn prepare<'a>(
     parameters: &Parameters,
     config: &Config,
 ) -> Result<Plan<'a>, AnalysisError> {
-    let parameter = parameters.index_of(&section.parameter).map_err(|e| {
-        config.source.invalid(
-            &format!("{key}.parameter"),
-            format!("\"{}\"", section.parameter),
-            e.to_string(),
-        )
-    })?;
-    let mut p = parameters.values().to_vec();
-    p[parameter] = section.range[0];
-    let guess = synchronized_guess(
-        section.start.as_ref(),
-        &format!("{key}.start"),
+    let (parameter, guess) = synchronized_branch_start(
+        (&section.parameter, section.range[0], section.start.as_ref()),
+        key,
         model,
-        &p,
+        parameters,
         config,
     )?;
     Ok(Plan {

@@ -148,14 +148,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let section = plan.section;
     let model = context.model;
     let p = context.parameters.values();
-    let failed = |message: String| AnalysisError::Numerics {
-        analysis: context.name.to_string(),
-        message,
-    };
-    let write = |source: crate::output::OutputError| AnalysisError::Output {
-        analysis: context.name.to_string(),
-        source,
-    };
+    let failed = |message: String| context.failure(message);
+    let write = |source: crate::output::OutputError| context.output_failure(source);
     record.seed(Some(plan.options.seed));
     let x0 = plan.start.resolve(context.earlier).map_err(failed)?;
     let integrator = integrator_from((

@@ -107,6 +107,22 @@ impl Context<'_> {
     pub fn key(&self, key: &str) -> String {
         format!("analysis[{}].{key}", self.index)
     }
+
+    /// A numerical failure of this analysis (Newton did not converge, ...).
+    pub fn failure(&self, message: String) -> AnalysisError {
+        AnalysisError::Numerics {
+            analysis: self.name.to_string(),
+            message,
+        }
+    }
+
+    /// A result file of this analysis that could not be written.
+    pub fn output_failure(&self, source: OutputError) -> AnalysisError {
+        AnalysisError::Output {
+            analysis: self.name.to_string(),
+            source,
+        }
+    }
 }
 
 /// Why a run failed.

@@ -1,9 +1,9 @@
 //! Resolving `start = { ... }` into a cluster state guess for a model.
 
 use super::AnalysisError;
-use crate::config::{Config, StartSection};
+use crate::config::{Config, ConfigError, StartSection};
 use crate::equilibria::{ClusterState, Newton};
-use crate::model::{ClusterGuess, Model};
+use crate::model::{ClusterGuess, Model, Parameters};
 use crate::symmetry::Partition;
 
 /// The partition, per-cluster guess and frequency guess that `start` (at key path `key`)
@@ -122,4 +122,36 @@ pub(super) fn solved_cluster_state(
             )
             .into()
     })
+}
+
+/// The index of the parameter `name`, written at key path `key`; a located error naming the
+/// model's parameters otherwise.
+pub(super) fn parameter_index(
+    parameters: &Parameters,
+    name: &str,
+    key: &str,
+    config: &Config,
+) -> Result<usize, ConfigError> {
+    parameters.index_of(name).map_err(|e| {
+        config
+            .source
+            .invalid(key, format!("\"{name}\""), e.to_string())
+    })
+}
+
+/// The continued parameter `name` (key `{key}.parameter`) and the synchronized state's guess
+/// at the start `value` of its range: how the analyses that follow branches out of sync
+/// (`atlas`, `windows`) begin.
+pub(super) fn synchronized_branch_start(
+    (name, value, start): (&str, f64, Option<&StartSection>),
+    key: &str,
+    model: &dyn Model,
+    parameters: &Parameters,
+    config: &Config,
+) -> Result<(usize, ClusterGuess), AnalysisError> {
+    let parameter = parameter_index(parameters, name, &format!("{key}.parameter"), config)?;
+    let mut p = parameters.values().to_vec();
+    p[parameter] = value;
+    let guess = synchronized_guess(start, &format!("{key}.start"), model, &p, config)?;
+    Ok((parameter, guess))
 }

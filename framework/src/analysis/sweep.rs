@@ -23,7 +23,7 @@ use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::simulate::integrator_from;
-use super::start::solved_cluster_state;
+use super::start::{parameter_index, solved_cluster_state};
 use super::Interrupt;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::clusters::Stationarity;
@@ -63,11 +63,8 @@ pub fn prepare<'a>(
     config: &Config,
 ) -> Result<Plan<'a>, AnalysisError> {
     let source = &config.source;
-    let index = |at: &str, name: &str| {
-        parameters.index_of(name).map_err(|e| {
-            source.invalid(&format!("{key}.{at}"), format!("\"{name}\""), e.to_string())
-        })
-    };
+    let index =
+        |at: &str, name: &str| parameter_index(parameters, name, &format!("{key}.{at}"), config);
     let step_error = |e: crate::sweep::SweepError| {
         source.invalid(&format!("{key}.step"), section.step, e.to_string())
     };
@@ -249,14 +246,8 @@ impl SweepObserver for Watch<'_> {
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "sweep");
     let model = context.model;
-    let failed = |message: String| AnalysisError::Numerics {
-        analysis: context.name.to_string(),
-        message,
-    };
-    let write = |source: crate::output::OutputError| AnalysisError::Output {
-        analysis: context.name.to_string(),
-        source,
-    };
+    let failed = |message: String| context.failure(message);
+    let write = |source: crate::output::OutputError| context.output_failure(source);
     let Plan {
         section,
         path,

@@ -15,7 +15,7 @@ use serde_json::json;
 
 use super::continuation::options;
 use super::record::{RecordBuilder, RunStatus};
-use super::start::synchronized_guess;
+use super::start::synchronized_branch_start;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, WindowsSection};
 use crate::continuation::{stability_windows, Fraction, FractionWindows};
@@ -40,13 +40,6 @@ pub fn prepare<'a>(
     config: &Config,
 ) -> Result<Plan<'a>, AnalysisError> {
     let source = &config.source;
-    let parameter = parameters.index_of(&section.parameter).map_err(|e| {
-        source.invalid(
-            &format!("{key}.parameter"),
-            format!("\"{}\"", section.parameter),
-            e.to_string(),
-        )
-    })?;
     let known: Vec<String> = model
         .analytic_conditions()
         .into_iter()
@@ -76,13 +69,11 @@ pub fn prepare<'a>(
             )
             .into());
     }
-    let mut p = parameters.values().to_vec();
-    p[parameter] = section.range[0];
-    let guess = synchronized_guess(
-        section.start.as_ref(),
-        &format!("{key}.start"),
+    let (parameter, guess) = synchronized_branch_start(
+        (&section.parameter, section.range[0], section.start.as_ref()),
+        key,
         model,
-        &p,
+        parameters,
         config,
     )?;
     Ok(Plan {
@@ -97,14 +88,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let mut record = RecordBuilder::start(context, "windows");
     let section = plan.section;
     let model = context.model;
-    let failed = |message: String| AnalysisError::Numerics {
-        analysis: context.name.to_string(),
-        message,
-    };
-    let write = |source: crate::output::OutputError| AnalysisError::Output {
-        analysis: context.name.to_string(),
-        source,
-    };
+    let failed = |message: String| context.failure(message);
+    let write = |source: crate::output::OutputError| context.output_failure(source);
     let mut p = context.parameters.values().to_vec();
     p[plan.parameter] = section.range[0];
     let sync = ClusterState::solve(

@@ -418,7 +418,11 @@ mod tests {
         for separation in [0.02, 0.1, 0.5] {
             let apart = two_groups(10, [1.0, 0.0], 6, [1.0 - separation, 0.0], noise);
             let found = ClusterDetection::default().detect(&apart, 2).unwrap();
-            assert_eq!(found.membership.partition().sizes(), &[10, 6], "{separation}");
+            assert_eq!(
+                found.membership.partition().sizes(),
+                &[10, 6],
+                "{separation}"
+            );
             assert!((0..10).all(|k| found.membership.cluster_of(k) == 0));
         }
     }
