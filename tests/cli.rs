@@ -737,7 +737,7 @@ fn a_sweep_config_is_checked_by_key() {
         (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nacross = { parameter = \"beta\", values = [1.0] }\n", "across.parameter", "moved along the path"),
         (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nacross = { parameter = \"alpha\", values = [] }\n", "across.values", "at least one"),
         (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nacross = { parameter = \"gamma\", values = [1.0] }\n", "across.parameter", "gamma"),
-        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nstart = { state = \"sync\" }\n", "start", "not both"),
+        (SIXTEEN, "parameter = \"beta\"\nrange = [0.0, 1.0]\nstart = { state = \"sync\" }\n", "initial", "not both"),
     ] {
         let config = format!(
             "{model}[[analysis]]\nkind = \"sweep\"\nstep = 0.1\nsettle = 600\n\
@@ -852,7 +852,7 @@ fn the_exponents_example_splits_the_spectrum_and_bad_keys_are_located() {
         ),
         (
             "initial = { kind = \"sync\" }\nstart = { state = \"sync\" }\n",
-            "start",
+            "initial",
             "not both",
         ),
         (

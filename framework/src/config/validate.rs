@@ -640,14 +640,13 @@ fn start_state(
         0 => return Err(source.invalid(path, "(missing)", format!("give {ways}"))),
         1 => {}
         _ => {
-            let second = ["from", "initial", "start"]
+            let first = ["from", "initial", "start"]
                 .iter()
                 .zip(given)
-                .filter(|(_, g)| *g)
-                .nth(1)
+                .find(|(_, g)| *g)
                 .map_or("from", |(k, _)| *k);
             return Err(source.invalid(
-                &key(second),
+                &key(first),
                 "(set)",
                 format!("give one of {ways}, not both"),
             ));
