@@ -1,29 +1,36 @@
 //! Whether a simulated state is a relative equilibrium: how fast it moves off its group orbit,
 //! and whether its grouping holds from one look to the next.
 
-use crate::linalg::{axpy, dot, norm, DMatrix};
+use crate::linalg::{axpy, dot, norm};
 use crate::model::{FieldError, Model};
 use crate::symmetry::{Generator, Membership};
 
 /// The motion of a state split into its part along the group orbit and the rest.
 ///
 /// With T_1 .. T_k the generators of the continuous symmetries, the rates are the least
-/// squares solution of f(x) ~ sum_j omega_j T_j x (the normal equations of the k x k Gram
-/// matrix <T_i x, T_j x>), and
+/// squares solution of f(x) ~ sum_j omega_j T_j x, and
 ///
 ///     residual = |f(x) - sum_j omega_j T_j x| / |x|
 ///
 /// is the speed of the state relative to its size in the frame that moves with it: zero
-/// exactly at a relative equilibrium, whose rates are its frequency (and drift).
+/// exactly at a relative equilibrium, whose rates are its frequency (and drift). A generator
+/// that fixes the state (T_j x = 0, a translation of a uniform field) or whose tangent is
+/// parallel to earlier ones (a translation of a plane wave, which acts as a phase shift) gets
+/// rate 0: the earlier generators carry that motion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoMovingFit {
-    /// One rate per generator (0 for a generator that fixes the state, T_j x = 0).
+    /// One rate per generator.
     pub rates: Vec<f64>,
     /// The relative speed off the group orbit.
     pub residual: f64,
 }
 
-/// The [`CoMovingFit`] of the state `x` of `model` at parameters `p`.
+/// A tangent whose part independent of the earlier ones is below this fraction of its norm
+/// is taken as dependent on them.
+const DEPENDENT: f64 = 1e-8;
+
+/// The [`CoMovingFit`] of the state `x` of `model` at parameters `p`: least squares by
+/// modified Gram-Schmidt on the tangents T_j x, in the generators' order.
 pub fn co_moving_fit(
     model: &dyn Model,
     p: &[f64],
@@ -33,44 +40,47 @@ pub fn co_moving_fit(
     let n = x.len();
     let mut f = vec![0.0; n];
     model.eval(x, p, &mut f)?;
-    let size = norm(x);
-    // The tangents of the generators that move x; the others fix it and get rate 0.
-    let mut tangents = Vec::with_capacity(generators.len());
-    let mut moving = Vec::with_capacity(generators.len());
+    // The orthonormal basis q_i of the kept tangents, with R (column j: the coefficients of
+    // T_j x on q_1 .. q_i) and the generator each column belongs to.
+    let mut basis: Vec<Vec<f64>> = Vec::new();
+    let mut columns: Vec<(usize, Vec<f64>)> = Vec::new();
     for (j, g) in generators.iter().enumerate() {
         let mut t = vec![0.0; n];
         g.apply(model.layout(), x, &mut t);
-        if norm(&t) > 1e-12 * size {
-            tangents.push(t);
-            moving.push(j);
+        let size = norm(&t);
+        let mut coefficients = Vec::with_capacity(basis.len() + 1);
+        for q in &basis {
+            let c = dot(q, &t);
+            axpy(-c, q, &mut t);
+            coefficients.push(c);
         }
+        let rest = norm(&t);
+        if size == 0.0 || rest <= DEPENDENT * size {
+            continue;
+        }
+        t.iter_mut().for_each(|v| *v /= rest);
+        coefficients.push(rest);
+        basis.push(t);
+        columns.push((j, coefficients));
     }
-    let k = tangents.len();
+    // f's coordinates on the basis; R omega = b by back substitution.
+    let b: Vec<f64> = basis.iter().map(|q| dot(q, &f)).collect();
+    for (q, &c) in basis.iter().zip(&b) {
+        axpy(-c, q, &mut f);
+    }
+    let mut omega = b.clone();
+    for i in (0..columns.len()).rev() {
+        for k in i + 1..columns.len() {
+            omega[i] -= columns[k].1[i] * omega[k];
+        }
+        omega[i] /= columns[i].1[i];
+    }
     let mut rates = vec![0.0; generators.len()];
-    if k > 0 {
-        let gram = DMatrix::from_fn(k, k, |i, j| dot(&tangents[i], &tangents[j]));
-        let rhs = nalgebra::DVector::from_fn(k, |i, _| dot(&tangents[i], &f));
-        // Tangents of distinct generators at a generic state are independent; if two are
-        // parallel (a state on which a translation acts as a phase shift, a plane wave), the
-        // Gram matrix is singular and the first of them carries the motion.
-        let solved = gram.clone().lu().solve(&rhs);
-        match solved {
-            Some(omega) if omega.iter().all(|w| w.is_finite()) => {
-                for (i, &j) in moving.iter().enumerate() {
-                    rates[j] = omega[i];
-                }
-            }
-            _ => rates[moving[0]] = rhs[0] / gram[(0, 0)],
-        }
-        for (t, &j) in tangents.iter().zip(&moving) {
-            axpy(-rates[j], t, &mut f);
-        }
+    for ((j, _), w) in columns.iter().zip(omega) {
+        rates[*j] = w;
     }
-    let residual = if size > 0.0 {
-        norm(&f) / size
-    } else {
-        norm(&f)
-    };
+    let size = norm(x);
+    let residual = if size > 0.0 { norm(&f) / size } else { norm(&f) };
     Ok(CoMovingFit { rates, residual })
 }
 
@@ -219,5 +229,70 @@ mod tests {
         assert!(fit.rates.is_empty());
         assert!((fit.residual - norm(&f) / norm(&z)).abs() < 1e-15);
         assert!(fit.residual > 0.5);
+    }
+
+    /// With two generators whose tangents are independent (the phase and a translation on a
+    /// state of two Fourier modes) the fit is the least squares one: what it leaves is
+    /// orthogonal to both tangents. On a plane wave the translation's tangent is parallel to
+    /// the phase's: the phase carries the whole rotation and the translation gets rate 0.
+    #[test]
+    fn two_generators_are_fitted_jointly_and_a_dependent_one_gets_no_rate() {
+        let ring = StuartLandauRing::new(8);
+        let p = [1.3, 0.02, 0.05];
+        let domain = crate::model::Domain {
+            shape: vec![8],
+            length: 1.0,
+        };
+        let mut generators = ring.symmetry().generators();
+        generators.extend(Generator::translations(&domain).unwrap());
+        let theta = std::f64::consts::TAU / 8.0;
+        let x: Vec<f64> = (0..8)
+            .flat_map(|k| {
+                let (a, b) = (theta * k as f64, 2.0 * theta * k as f64);
+                [a.cos() + 0.3 * b.cos(), a.sin() + 0.3 * b.sin() + 0.1]
+            })
+            .collect();
+        let fit = co_moving_fit(&ring, &p, &generators, &x).unwrap();
+        let mut left = vec![0.0; 16];
+        ring.eval(&x, &p, &mut left).unwrap();
+        let mut tangents = Vec::new();
+        for (g, w) in generators.iter().zip(&fit.rates) {
+            let mut t = vec![0.0; 16];
+            g.apply(ring.layout(), &x, &mut t);
+            axpy(-w, &t, &mut left);
+            tangents.push(t);
+        }
+        for t in &tangents {
+            assert!(dot(t, &left).abs() < 1e-12 * norm(t) * norm(&left).max(1.0));
+        }
+        assert!((fit.residual - norm(&left) / norm(&x)).abs() < 1e-14);
+        assert!(fit.rates.iter().all(|w| w.abs() > 1e-3), "{:?}", fit.rates);
+        // Better than the phase alone.
+        let phase_only = co_moving_fit(&ring, &p, &generators[..1], &x).unwrap();
+        assert!(fit.residual < phase_only.residual);
+
+        let (wave, omega) = ring.plane_wave(1, &p);
+        let fit = co_moving_fit(&ring, &p, &generators, &wave).unwrap();
+        assert!((fit.rates[0] - omega).abs() < 1e-12, "{:?}", fit.rates);
+        assert_eq!(fit.rates[1], 0.0);
+        assert!(fit.residual < 1e-12);
+    }
+
+    /// The origin is fixed by the rotation (T 0 = 0): no rate, and the residual is |f(0)| = 0.
+    /// A tiny plane wave still rotates, at the linear frequency d_im kappa_1 (the cubic term
+    /// is 1e-14 of it): the threshold for a fixing generator is relative to the state.
+    #[test]
+    fn the_origin_has_no_rate_and_a_tiny_state_still_has_one() {
+        let ring = StuartLandauRing::new(8);
+        let p = [1.3, 0.02, 0.05];
+        let generators = ring.symmetry().generators();
+        let fit = co_moving_fit(&ring, &p, &generators, &[0.0; 16]).unwrap();
+        assert_eq!(fit.rates, vec![0.0]);
+        assert_eq!(fit.residual, 0.0);
+        let (wave, _) = ring.plane_wave(1, &p);
+        let tiny: Vec<f64> = wave.iter().map(|v| 1e-7 * v).collect();
+        let fit = co_moving_fit(&ring, &p, &generators, &tiny).unwrap();
+        let linear = 0.05 * ring.laplacian_eigenvalue(1);
+        assert!((fit.rates[0] - linear).abs() < 1e-9, "{:?} {linear}", fit.rates);
     }
 }
