@@ -672,6 +672,23 @@ fn a_sweep_writes_its_tables_and_a_later_sweep_starts_from_its_final_state() {
     assert_eq!(transitions[0][3], "16");
     assert_eq!(&transitions[0][4], last);
     assert_eq!(transitions[0][5..7], ["unstable", "15"]);
+    // The refined states: sync's single cluster at first, two clusters at the end.
+    let (refined_header, refined) = table(&first.join("refined.csv"));
+    assert_eq!(
+        refined_header[3..6],
+        ["partition", "frequency", "Re W (cluster 1)"]
+    );
+    assert_eq!(refined.len(), 9);
+    assert_eq!(refined[0][3], "16");
+    // Sync rotates on the unit circle: |W| = 1, at the simulated phase.
+    let (re, im): (f64, f64) = (
+        refined[0][5].parse().unwrap(),
+        refined[0][6].parse().unwrap(),
+    );
+    assert!((re.hypot(im) - 1.0).abs() < 1e-9, "{re} {im}");
+    assert_eq!(refined[0][7], "");
+    assert_eq!(&refined[8][3], last);
+    assert_ne!(refined[8][7], "");
     let record = record(&first);
     assert_eq!(record["details"]["finished"], 9);
     assert_eq!(record["seed"], 0);

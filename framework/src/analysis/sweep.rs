@@ -7,7 +7,8 @@
 //! quantity), `residual` (the relative speed off the group orbit), `resting`, `time`
 //! simulated, `end`, `unstable` and `leading` of the refined cluster state), `transitions.csv`
 //! (each change of partition with the stability of the state left, re-solved where it was
-//! left), `final_state.csv`, `record.json`, and `sweep.png`: for one parameter the first
+//! left), `refined.csv` (each refined cluster state: partition, frequency, one unit state per
+//! cluster), `final_state.csv`, `record.json`, and `sweep.png`: for one parameter the first
 //! unit's amplitude against it, one colour per direction (solid where the refined state is
 //! stable), with the partition entered at each transition; for a polyline the path in the
 //! parameter plane with the transitions marked. After an interrupt or a failed simulation
@@ -329,6 +330,13 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     )
     .map_err(write)?;
     record.file("transitions.csv");
+    csv::write(
+        &directory.join("refined.csv"),
+        &refined_header(across, &names, model, &tables),
+        &refined_rows(&tables),
+    )
+    .map_err(write)?;
+    record.file("refined.csv");
     for (k, watch) in watches.iter().enumerate() {
         let Some(x) = &watch.last_state else {
             continue;
@@ -511,6 +519,59 @@ fn sweep_rows(tables: &[Table]) -> Vec<Vec<Cell>> {
                 }
                 None => row.extend([Cell::Empty, Cell::Empty]),
             }
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+/// The most clusters of any refined state: the number of cluster column groups of
+/// `refined.csv`.
+fn most_refined_clusters(tables: &[Table]) -> usize {
+    tables
+        .iter()
+        .flat_map(|t| t.steps.iter())
+        .filter_map(|s| s.refined.as_ref())
+        .map(|r| r.state.partition.clusters())
+        .max()
+        .unwrap_or(0)
+}
+
+fn refined_header(
+    across: Option<&str>,
+    names: &[String],
+    model: &dyn Model,
+    tables: &[Table],
+) -> Vec<String> {
+    let mut header = leading_header(across, names);
+    header.extend(["partition".to_string(), "frequency".to_string()]);
+    for k in 1..=most_refined_clusters(tables) {
+        for name in &model.layout().component_names {
+            header.push(format!("{name} (cluster {k})"));
+        }
+    }
+    header
+}
+
+/// One row per point whose state was refined: its cluster state, one unit state per cluster
+/// (largest first), the form a `start = { partition, guess }` takes.
+fn refined_rows(tables: &[Table]) -> Vec<Vec<Cell>> {
+    let columns = most_refined_clusters(tables);
+    let mut rows = Vec::new();
+    for table in tables {
+        for s in table.steps {
+            let Some(refined) = &s.refined else {
+                continue;
+            };
+            let state = &refined.state;
+            let mut row = leading_cells(table.value, s.direction, s.step, &s.values);
+            row.push(Cell::Text(state.partition.label()));
+            row.push(state.frequency.map_or(Cell::Empty, Cell::Number));
+            row.extend(state.clusters.iter().map(|&v| Cell::Number(v)));
+            let d = state.clusters.len() / state.partition.clusters().max(1);
+            row.extend(
+                (state.partition.clusters()..columns).flat_map(|_| (0..d).map(|_| Cell::Empty)),
+            );
             rows.push(row);
         }
     }

@@ -80,7 +80,11 @@ pub fn co_moving_fit(
         rates[*j] = w;
     }
     let size = norm(x);
-    let residual = if size > 0.0 { norm(&f) / size } else { norm(&f) };
+    let residual = if size > 0.0 {
+        norm(&f) / size
+    } else {
+        norm(&f)
+    };
     Ok(CoMovingFit { rates, residual })
 }
 
@@ -293,6 +297,10 @@ mod tests {
         let tiny: Vec<f64> = wave.iter().map(|v| 1e-7 * v).collect();
         let fit = co_moving_fit(&ring, &p, &generators, &tiny).unwrap();
         let linear = 0.05 * ring.laplacian_eigenvalue(1);
-        assert!((fit.rates[0] - linear).abs() < 1e-9, "{:?} {linear}", fit.rates);
+        assert!(
+            (fit.rates[0] - linear).abs() < 1e-9,
+            "{:?} {linear}",
+            fit.rates
+        );
     }
 }
