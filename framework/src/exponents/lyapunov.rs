@@ -359,6 +359,80 @@ mod tests {
         assert!(!spectrum.interrupted);
     }
 
+    /// The run is counted in intervals: the transient's and the averaging time's, at any
+    /// interval; no transient starts the averaging at once. At most one vector per direction.
+    #[test]
+    fn intervals_count_the_transient_and_the_averaging_time() {
+        use crate::exponents::FullTangent;
+        use crate::integrate::Rk4;
+        use crate::model::VectorField;
+        use crate::testing::models::Lorenz;
+        let lorenz = Lorenz::new();
+        let p: Vec<f64> = lorenz.parameters().iter().map(|s| s.default).collect();
+        let x0 = [1.0, 1.0, 20.0];
+        let run = |options: Lyapunov, vectors: usize| {
+            options.spectrum(
+                &FullTangent::new(&lorenz, vectors),
+                &p,
+                &x0,
+                &Rk4::new(0.01),
+                &mut |_| ControlFlow::Continue(()),
+            )
+        };
+        let options = Lyapunov {
+            interval: 0.5,
+            transient: 10.0,
+            duration: 20.0,
+            batches: 4,
+            seed: 0,
+        };
+        let spectrum = run(options, 2).unwrap();
+        assert_eq!(spectrum.time, 30.0);
+        assert_eq!(spectrum.history.len(), 40);
+        assert_eq!(spectrum.history[0].time, 10.5);
+        assert_eq!(spectrum.exponents.len(), 2);
+        assert!(spectrum.standard_errors.iter().all(|e| e.is_finite()));
+        let at_once = run(
+            Lyapunov {
+                transient: 0.0,
+                ..options
+            },
+            1,
+        )
+        .unwrap();
+        assert_eq!(at_once.time, 20.0);
+        assert_eq!(at_once.history.len(), 40);
+        assert_eq!(at_once.history[0].time, 0.5);
+        assert!(matches!(
+            run(options, 4),
+            Err(LyapunovError::TooManyVectors {
+                vectors: 4,
+                dimension: 3
+            })
+        ));
+        // A stop after 23 intervals (20 of transient, 3 averaged) keeps the estimates so far.
+        let mut calls = 0;
+        let stopped = options
+            .spectrum(
+                &FullTangent::new(&lorenz, 1),
+                &p,
+                &x0,
+                &Rk4::new(0.01),
+                &mut |_| {
+                    calls += 1;
+                    if calls == 23 {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                },
+            )
+            .unwrap();
+        assert!(stopped.interrupted);
+        assert_eq!(stopped.time, 11.5);
+        assert_eq!(stopped.history.len(), 3);
+    }
+
     #[test]
     fn options_are_checked() {
         let ok = Lyapunov::default();
