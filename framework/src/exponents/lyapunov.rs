@@ -392,6 +392,8 @@ mod tests {
         assert_eq!(spectrum.history[0].time, 10.5);
         assert_eq!(spectrum.exponents.len(), 2);
         assert!(spectrum.standard_errors.iter().all(|e| e.is_finite()));
+        // The running estimate at the end is the result.
+        assert_eq!(spectrum.history.last().unwrap().exponents, spectrum.exponents);
         let at_once = run(
             Lyapunov {
                 transient: 0.0,
