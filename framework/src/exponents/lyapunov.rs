@@ -393,7 +393,27 @@ mod tests {
         assert_eq!(spectrum.exponents.len(), 2);
         assert!(spectrum.standard_errors.iter().all(|e| e.is_finite()));
         // The running estimate at the end is the result.
-        assert_eq!(spectrum.history.last().unwrap().exponents, spectrum.exponents);
+        assert_eq!(
+            spectrum.history.last().unwrap().exponents,
+            spectrum.exponents
+        );
+        // The standard errors from the batch means, recomputed from the running sums: four
+        // batches of ten intervals of 0.5.
+        for i in 0..2 {
+            let sum_at = |j: usize| spectrum.history[j].exponents[i] * (j + 1) as f64 * 0.5;
+            let means: Vec<f64> = (0..4)
+                .map(|b| {
+                    let start = if b == 0 { 0.0 } else { sum_at(10 * b - 1) };
+                    (sum_at(10 * b + 9) - start) / 5.0
+                })
+                .collect();
+            let expected = standard_error(means.iter().copied());
+            let got = spectrum.standard_errors[i];
+            assert!(
+                (got - expected).abs() < 1e-12 * expected.abs(),
+                "{got} {expected}"
+            );
+        }
         let at_once = run(
             Lyapunov {
                 transient: 0.0,
@@ -433,6 +453,26 @@ mod tests {
         assert!(stopped.interrupted);
         assert_eq!(stopped.time, 11.5);
         assert_eq!(stopped.history.len(), 3);
+        // A stop asked for after the last interval ends nothing early.
+        let mut calls = 0;
+        let last = options
+            .spectrum(
+                &FullTangent::new(&lorenz, 1),
+                &p,
+                &x0,
+                &Rk4::new(0.01),
+                &mut |_| {
+                    calls += 1;
+                    if calls == 60 {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                },
+            )
+            .unwrap();
+        assert!(!last.interrupted);
+        assert_eq!(last.time, 30.0);
     }
 
     #[test]
