@@ -320,6 +320,8 @@ mod tests {
         let se = standard_error(values.iter().copied());
         assert!((se - (5.0 / 3.0 / 4.0f64).sqrt()).abs() < 1e-15);
         assert!(standard_error([1.0].iter().copied()).is_nan());
+        // Two values are enough: sample deviation sqrt 2, over sqrt 2.
+        assert!((standard_error([1.0, 3.0].iter().copied()) - 1.0).abs() < 1e-15);
     }
 
     /// The Lorenz attractor's exponents (0.9056, 0, -14.5723 in the literature) to 1e-2,
