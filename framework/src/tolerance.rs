@@ -36,6 +36,15 @@ pub const MERGED_ALONG_BRANCH: f64 = 1e-4;
 /// pitchfork the state there is still ~1e-4 from the symmetric one.
 pub const JUNCTION: f64 = 1e-3;
 
+/// A special point that could not be located to the tolerance (the corrector failed inside
+/// its bracket) with clusters closer than this is taken for the approach to a junction, not
+/// an event of its own: next to the merger the branch crosses the more symmetric one (a
+/// branch point of the reduction), the corrector slides onto that one, and the test
+/// functions change sign on the way (the branches of the paper's atlases show LP, BP and T
+/// within 1e-6 of their junctions, at separations of about 1e-3, all unrefined). Converged
+/// points are kept at any separation above [`JUNCTION`].
+pub const UNREFINED_NEAR_JUNCTION: f64 = 0.05;
+
 /// Clusters closer than this at a transverse point make it a merger, not a splitting (the atlas
 /// of two-parameter curves).
 pub const DEGENERATE_TRANSVERSE: f64 = 1e-3;

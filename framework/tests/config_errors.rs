@@ -117,7 +117,7 @@ fn unknown_analysis_kind() {
     let text = format!("{MODEL}[[analysis]]\nkind = \"simulation\"\n");
     assert_eq!(
         error(&text),
-        "bad.toml:5:8: `analysis[0].kind` = \"simulation\": unknown analysis kind; expected one of: simulate, stability, scan, continuation, atlas, singularity, relative-equilibrium"
+        "bad.toml:5:8: `analysis[0].kind` = \"simulation\": unknown analysis kind; expected one of: simulate, stability, scan, continuation, atlas, singularity, relative-equilibrium, sweep, exponents, windows"
     );
 }
 

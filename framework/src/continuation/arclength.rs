@@ -6,7 +6,7 @@
 //! does with each accepted step (locating events between the two points, deciding to stop);
 //! [`march`] does the rest, identically for all of them.
 
-use super::detection::bracketed_zero;
+use super::detection::{bracketed_zero, ZeroSearch};
 use super::ClusterBranchProblem;
 use super::ContinuationError;
 use crate::equilibria::Newton;
@@ -295,6 +295,18 @@ pub(super) fn march<K: CurveKind>(
     kind.point_limit()
 }
 
+/// Why a point along a step could not be evaluated while a special point was located.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Unevaluable {
+    /// The corrector did not converge onto the curve there (next to a branch point, the
+    /// crossing branch pulls it away).
+    Corrector,
+    /// The point was found but its test functions could not be computed (a singular
+    /// matrix, a failed stability computation).
+    TestFunctions,
+}
+
 /// The point at arclength `theta` along the secant from `a` (0 <= theta <= ds, the step that
 /// led from `a` to `b`), corrected onto the curve, with its data: `a` and `b` themselves at
 /// the ends (the corrector from the same prediction on the same hyperplane gave `b`).
@@ -305,37 +317,81 @@ pub(super) fn along_secant<S, D, F>(
     (theta, ds): (f64, f64),
     (tolerance, chord): (f64, bool),
     data: F,
-) -> Option<(Vec<f64>, D)>
+) -> Result<(Vec<f64>, D), Unevaluable>
 where
     S: CurveEquations + ?Sized,
     D: Clone,
     F: Fn(&[f64]) -> Option<D>,
 {
     if theta == 0.0 {
-        return Some((a.z.clone(), a.data.clone()));
+        return Ok((a.z.clone(), a.data.clone()));
     }
     if theta == ds {
-        return Some((b.z.clone(), b.data.clone()));
+        return Ok((b.z.clone(), b.data.clone()));
     }
     let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
-    let (z, _) = equations.correct(&predicted, &a.t, tolerance, chord)?;
-    let data = data(&z)?;
-    Some((z, data))
+    let (z, _) = equations
+        .correct(&predicted, &a.t, tolerance, chord)
+        .ok_or(Unevaluable::Corrector)?;
+    let data = data(&z).ok_or(Unevaluable::TestFunctions)?;
+    Ok((z, data))
+}
+
+/// A special point located along a step.
+pub(super) struct Located<D> {
+    /// Its arclength from the step's first point.
+    pub theta: f64,
+    pub z: Vec<f64>,
+    pub data: D,
+    /// Whether it is the zero to the tolerance, or the nearest point to it that could be
+    /// evaluated.
+    pub refinement: super::Refinement,
 }
 
 /// The zero, within the step `ds`, of a test function `value` of the data along the secant
-/// (see [`along_secant`]), located to `tolerance` in theta; with the point there.
+/// (see [`along_secant`]), located to `tolerance` in theta, with the point there; where the
+/// search meets a point it cannot evaluate, the nearest evaluated point, marked
+/// [`Refinement::Unrefined`](super::Refinement::Unrefined) with the reason. `None` only when
+/// the test function cannot be evaluated at the step's own ends.
+pub(super) fn locate<D>(
+    ds: f64,
+    tolerance: f64,
+    evaluate: impl Fn(f64) -> Result<(Vec<f64>, D), Unevaluable>,
+    value: impl Fn(&D) -> f64,
+) -> Option<Located<D>> {
+    let failure = std::cell::Cell::new(None);
+    let search = bracketed_zero(ds, tolerance, |theta| match evaluate(theta) {
+        Ok((_, data)) => Some(value(&data)).filter(|v| v.is_finite()),
+        Err(reason) => {
+            failure.set(Some(reason));
+            None
+        }
+    })?;
+    let theta = search.at();
+    let (z, data) = evaluate(theta).ok()?;
+    let refinement = match (search, failure.get()) {
+        (ZeroSearch::Stopped { bracket, .. }, reason) => super::Refinement::Unrefined {
+            bracket,
+            reason: reason.unwrap_or(Unevaluable::TestFunctions),
+        },
+        (ZeroSearch::Found(_), _) => super::Refinement::Converged,
+    };
+    Some(Located {
+        theta,
+        z,
+        data,
+        refinement,
+    })
+}
+
+/// [`locate`] for curves that keep only points located to the tolerance.
 pub(super) fn locate_zero<D>(
     ds: f64,
     tolerance: f64,
-    evaluate: impl Fn(f64) -> Option<(Vec<f64>, D)>,
+    evaluate: impl Fn(f64) -> Result<(Vec<f64>, D), Unevaluable>,
     value: impl Fn(&D) -> f64,
 ) -> Option<(f64, Vec<f64>, D)> {
-    let theta = bracketed_zero(ds, tolerance, |theta| {
-        evaluate(theta)
-            .map(|(_, data)| value(&data))
-            .filter(|v| v.is_finite())
-    })?;
-    let (z, data) = evaluate(theta)?;
-    Some((theta, z, data))
+    locate(ds, tolerance, evaluate, value)
+        .filter(|located| located.refinement == super::Refinement::Converged)
+        .map(|located| (located.theta, located.z, located.data))
 }

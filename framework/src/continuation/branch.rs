@@ -2,15 +2,15 @@
 //! point, special points located between steps, and the stop where clusters merge.
 
 use super::arclength::{
-    along_secant, correct, locate_zero, march, CurveKind, Flow, Node, StepControl,
+    along_secant, correct, locate as locate_special, march, CurveKind, Flow, Node, StepControl,
 };
 use super::detection::{events, Probe, Test};
 use super::junction::junction_point;
 use super::{
-    Branch, BranchPoint, ClusterBranchProblem, Continuation, ContinuationError, SpecialPoint,
-    StopReason,
+    Branch, BranchPoint, BranchStops, ClusterBranchProblem, Continuation, ContinuationError,
+    Refinement, SpecialPoint, StopReason,
 };
-use crate::tolerance::{JUNCTION, MERGED_ALONG_BRANCH as MERGED};
+use crate::tolerance::{JUNCTION, MERGED_ALONG_BRANCH as MERGED, UNREFINED_NEAR_JUNCTION};
 
 /// True when some pair of clusters swapped sides between two points: the branch passed through
 /// a state in which they coincide (a transcritical crossing of sync, say) within one step.
@@ -75,7 +75,137 @@ struct Following<'p, 'a> {
     control: StepControl,
     unit_dimension: usize,
     merged_at_start: bool,
+    stops: &'p BranchStops,
+    /// The first point, and the farthest any point has been from it (for closed branches).
+    first: Vec<f64>,
+    farthest: f64,
     branch: Branch,
+}
+
+impl Following<'_, '_> {
+    /// The user stop met in the step from `current` to `next`, if any: where along the
+    /// step (theta), the point to end on (`None`: `next` itself) and why. The special points
+    /// of the step, `found` (sorted by theta), are cut to those before it.
+    fn user_stop(
+        &self,
+        (current, next): (&Step, &Step),
+        ds: f64,
+        found: &mut Vec<(f64, SpecialPoint)>,
+    ) -> Option<(Option<BranchPoint>, StopReason)> {
+        let mut earliest: Option<(f64, Option<BranchPoint>, StopReason)> = None;
+        let mut consider = |theta: f64, end: Option<BranchPoint>, reason: StopReason| {
+            if earliest.as_ref().is_none_or(|(at, _, _)| theta < *at) {
+                earliest = Some((theta, end, reason));
+            }
+        };
+        for &(label, count) in &self.stops.special_points {
+            let before = self
+                .branch
+                .special
+                .iter()
+                .filter(|p| p.kind.label() == label)
+                .count();
+            let mut seen = before;
+            for (theta, point) in found.iter() {
+                if point.kind.label() == label {
+                    seen += 1;
+                    if seen == count {
+                        consider(
+                            *theta,
+                            None,
+                            StopReason::SpecialPointCount { kind: label, count },
+                        );
+                        break;
+                    }
+                }
+            }
+        }
+        for &(coordinate, value) in &self.stops.coordinates {
+            let (a, b) = (current.z[coordinate] - value, next.z[coordinate] - value);
+            if a.signum() == b.signum() && b != 0.0 {
+                continue;
+            }
+            let evaluate = |theta: f64| {
+                along_secant(
+                    &*self.problem,
+                    (current, next),
+                    (theta, ds),
+                    (self.control.tolerance, self.control.chord),
+                    // Only the point is needed: its probe is computed once, where it ends.
+                    |_| Some(current.data.clone()),
+                )
+            };
+            let tolerance = self.options.location_tolerance;
+            let Some(crossing) = locate_special(
+                ds,
+                tolerance,
+                |theta| evaluate(theta).map(|(z, _)| (z.clone(), z)),
+                |z: &Vec<f64>| z[coordinate] - value,
+            ) else {
+                continue;
+            };
+            let end = super::arclength::tangent(&*self.problem, &crossing.z, &current.t)
+                .ok()
+                .and_then(|(t, det)| probe(self.problem, &crossing.z, &t, det).ok())
+                .map(|data| {
+                    point(
+                        self.problem,
+                        &Node {
+                            z: crossing.z.clone(),
+                            t: current.t.clone(),
+                            data,
+                        },
+                    )
+                });
+            consider(
+                crossing.theta,
+                end,
+                StopReason::CoordinateValue { coordinate, value },
+            );
+        }
+        let (theta, end, reason) = earliest?;
+        found.retain(|(at, _)| *at <= theta);
+        Some((end, reason))
+    }
+
+    /// Whether the step from `current` to `next` passes the branch's first point again,
+    /// after the branch has been well away from it: the secant comes within a quarter step
+    /// of it (the chord of a smooth curve strays by curvature ds^2 / 8).
+    fn closes(&mut self, current: &Step, next: &Step, ds: f64) -> bool {
+        let distance = |z: &[f64]| {
+            z.iter()
+                .zip(&self.first)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let away = self.farthest > 4.0 * ds;
+        self.farthest = self.farthest.max(distance(&next.z));
+        if !(self.stops.closed && away) {
+            return false;
+        }
+        // The nearest point of the secant to the first point.
+        let chord: Vec<f64> = next.z.iter().zip(&current.z).map(|(b, a)| b - a).collect();
+        let length2: f64 = chord.iter().map(|v| v * v).sum();
+        let along: f64 = self
+            .first
+            .iter()
+            .zip(&current.z)
+            .zip(&chord)
+            .map(|((f, a), c)| (f - a) * c)
+            .sum::<f64>()
+            / length2;
+        if !(0.0..=1.0).contains(&along) {
+            return false;
+        }
+        let nearest: Vec<f64> = current
+            .z
+            .iter()
+            .zip(&chord)
+            .map(|(a, c)| a + along * c)
+            .collect();
+        distance(&nearest) < 0.25 * ds
+    }
 }
 
 impl CurveKind for Following<'_, '_> {
@@ -96,15 +226,26 @@ impl CurveKind for Following<'_, '_> {
 
     fn advance(&mut self, current: &Step, next: &Step, ds: f64) -> Flow<StopReason> {
         let (problem, d) = (&*self.problem, self.unit_dimension);
-        locate(
+        let mut found = locate(
             problem,
             (current, next),
             ds,
             &self.control,
-            self.options.location_tolerance,
+            (self.options.location_tolerance, self.options.bounds),
             !self.merged_at_start,
-            &mut self.branch.special,
         );
+        if let Some((end, reason)) = self.user_stop((current, next), ds, &mut found) {
+            self.branch
+                .special
+                .extend(found.into_iter().map(|(_, p)| p));
+            let end = end.unwrap_or_else(|| point(self.problem, next));
+            self.branch.points.push(end);
+            return Flow::Stop(reason);
+        }
+        self.branch
+            .special
+            .extend(found.into_iter().map(|(_, p)| p));
+        let problem = &*self.problem;
         let lambda = next.z[next.z.len() - 1];
         self.branch.points.push(point(problem, next));
         if lambda < self.options.bounds.0 || lambda > self.options.bounds.1 {
@@ -124,10 +265,14 @@ impl CurveKind for Following<'_, '_> {
                 self.branch.special.extend(junction_point(
                     problem,
                     &closer.z,
+                    &closer.t,
                     current.data.unstable(),
                 ));
             }
             return Flow::Stop(StopReason::ClustersMerged);
+        }
+        if self.closes(current, next, ds) {
+            return Flow::Stop(StopReason::ClosedBranch);
         }
         self.problem.set_reference(&next.z);
         Flow::Continue
@@ -154,12 +299,31 @@ impl CurveKind for Following<'_, '_> {
 /// tangent closest to `direction` (for example (0, ..., 0, 1): increasing parameter).
 ///
 /// Options that fail [`Continuation::validate`] give an empty branch whose stop reason names
-/// the bad option.
+/// the bad option. A closed branch ends when it has been traced once
+/// ([`BranchStops::closed_branches`]); [`continue_branch_until`] takes other stops.
 pub fn continue_branch(
     problem: &mut ClusterBranchProblem<'_>,
     start: &[f64],
     direction: &[f64],
     options: &Continuation,
+) -> Branch {
+    continue_branch_until(
+        problem,
+        start,
+        direction,
+        options,
+        &BranchStops::closed_branches(),
+    )
+}
+
+/// [`continue_branch`] with user stops: a state coordinate reaching a value, the k-th special
+/// point of a kind, a closed branch (see [`BranchStops`]).
+pub fn continue_branch_until(
+    problem: &mut ClusterBranchProblem<'_>,
+    start: &[f64],
+    direction: &[f64],
+    options: &Continuation,
+    stops: &BranchStops,
 ) -> Branch {
     let empty = Branch {
         points: Vec::new(),
@@ -181,6 +345,9 @@ pub fn continue_branch(
         control,
         unit_dimension,
         merged_at_start,
+        stops,
+        first: start.to_vec(),
+        farthest: 0.0,
         branch: empty,
     };
     let stop = march(&mut following, start, direction, &control);
@@ -191,42 +358,83 @@ pub fn continue_branch(
 }
 
 /// Locates every event between two consecutive points by a bracketed zero search along the
-/// secant arclength from the first.
+/// secant arclength from the first, with its arclength from the first, in the order met. An event located outside the parameter
+/// bounds is dropped (the branch ends at the bound); one whose search met a point it could
+/// not evaluate is kept at the nearest evaluated point, marked unrefined.
 fn locate(
     problem: &ClusterBranchProblem<'_>,
     (a, b): (&Step, &Step),
     ds: f64,
     control: &StepControl,
-    location_tolerance: f64,
+    (location_tolerance, bounds): (f64, (f64, f64)),
     skip_junctions: bool,
-    found: &mut Vec<SpecialPoint>,
-) {
+) -> Vec<(f64, SpecialPoint)> {
     let mut located = Vec::new();
+    // The secant's direction: the tangent where the bordered matrix is exactly singular (at a
+    // branch point hit on the nose, as on a branch known in closed form).
+    let secant: Vec<f64> = {
+        let chord: Vec<f64> = b.z.iter().zip(&a.z).map(|(b, a)| b - a).collect();
+        let norm = chord.iter().map(|v| v * v).sum::<f64>().sqrt();
+        chord.iter().map(|v| v / norm).collect()
+    };
+    let data = |z: &[f64]| match super::arclength::tangent(problem, z, &a.t) {
+        Ok((t, det)) => probe(problem, z, &t, det).ok(),
+        // A singular bordered matrix: its determinant, the branch-point test, is zero.
+        Err(ContinuationError::Singular { .. }) => probe(problem, z, &secant, 0.0).ok(),
+        Err(_) => None,
+    };
     let evaluate = |theta: f64| {
-        along_secant(
-            problem,
-            (a, b),
-            (theta, ds),
-            (control.tolerance, control.chord),
-            |z| {
-                let (t, det) = super::arclength::tangent(problem, z, &a.t).ok()?;
-                probe(problem, z, &t, det).ok()
-            },
-        )
+        let at = |chord| {
+            along_secant(
+                problem,
+                (a, b),
+                (theta, ds),
+                (control.tolerance, chord),
+                data,
+            )
+        };
+        // The chord corrector keeps the first Jacobian; next to a branch point, where it
+        // changes fast, Newton with a fresh Jacobian at every iteration may still converge.
+        match at(control.chord) {
+            Err(super::arclength::Unevaluable::Corrector) if control.chord => at(false),
+            other => other,
+        }
     };
     for test in events(&a.data, &b.data, false) {
-        let Some((theta, z, probe)) =
-            locate_zero(ds, location_tolerance, evaluate, |probe| test.value(probe))
+        let Some(point) =
+            locate_special(ds, location_tolerance, evaluate, |probe| test.value(probe))
         else {
             continue;
         };
-        let Some(kind) = test.kind(&probe) else {
+        let Some(kind) = test.kind(&point.data) else {
             continue;
         };
+        let z = point.z;
+        let lambda = z[z.len() - 1];
+        if lambda < bounds.0 || lambda > bounds.1 {
+            continue;
+        }
         // Where two clusters coincide the branch joins a state of larger isotropy: that junction
         // is the other branch's transverse point, not a bifurcation of this one.
         let d = problem.model().layout().unit_dimension;
-        if skip_junctions && problem.state(&z).cluster_separation(d) < JUNCTION {
+        let separation = problem.state(&z).cluster_separation(d);
+        if skip_junctions && separation < JUNCTION {
+            continue;
+        }
+        // Next to a junction the chord corrector fails (the crossing branch pulls it away):
+        // a point reached only by full Newton, or not at all, is that approach.
+        if separation < UNREFINED_NEAR_JUNCTION
+            && (point.refinement != Refinement::Converged
+                || (control.chord
+                    && along_secant(
+                        problem,
+                        (a, b),
+                        (point.theta, ds),
+                        (control.tolerance, true),
+                        |_| Some(a.data.clone()),
+                    )
+                    .is_err()))
+        {
             continue;
         }
         if let (Test::Hopf(_), crate::continuation::SpecialKind::Hopf { frequency }) = (test, &kind)
@@ -236,19 +444,21 @@ fn locate(
             }
         }
         located.push((
-            theta,
+            point.theta,
             SpecialPoint {
                 kind,
-                parameter: z[z.len() - 1],
+                parameter: lambda,
                 state: problem.state(&z),
                 unstable_before: a.data.unstable(),
                 unstable_after: b.data.unstable(),
                 z,
+                tangent: secant.clone(),
+                refinement: point.refinement,
             },
         ));
     }
     located.sort_by(|x, y| x.0.total_cmp(&y.0));
-    found.extend(located.into_iter().map(|(_, p)| p));
+    located
 }
 
 /// A point on the branch through `z0` that leaves along `direction` (a unit vector in z):

@@ -549,7 +549,11 @@ fn meetings_between(
         along_secant(system, (a, b), (theta, ds), (CURVE_TOLERANCE, false), |z| {
             system.probe(z).map(Some)
         })
-        .and_then(|(z, probe)| probe.map(|probe| (z, probe)))
+        .and_then(|(z, probe)| {
+            probe
+                .map(|probe| (z, probe))
+                .ok_or(super::Unevaluable::TestFunctions)
+        })
     };
     let mut record = |kind: MeetingKind, value: &dyn Fn(&(Probe, Degeneracy)) -> f64| {
         let (_, z, probe) = locate_zero(ds, 1e-10, evaluate, value)?;

@@ -165,10 +165,12 @@ pub(super) fn events(a: &Probe, b: &Probe, real_system_orbit: bool) -> Vec<Test>
         );
         tests.extend((ra.min(rb)..ra.max(rb)).map(Test::RealSystemOrbit));
     }
-    let fold = a.fold.signum() != b.fold.signum();
-    if fold {
+    // A fold and a branch point may both lie in one step: each is tested on its own (the
+    // bordered determinant keeps its sign through a fold, the tangent's orientation is kept).
+    if a.fold.signum() != b.fold.signum() {
         tests.push(Test::Fold);
-    } else if a.bordered.signum() != b.bordered.signum() && a.bordered != 0.0 && b.bordered != 0.0 {
+    }
+    if a.bordered.signum() != b.bordered.signum() && a.bordered != 0.0 && b.bordered != 0.0 {
         tests.push(Test::BranchPoint);
     }
     let (ca, cb) = (
@@ -199,8 +201,31 @@ pub(super) fn events(a: &Probe, b: &Probe, real_system_orbit: bool) -> Vec<Test>
     tests
 }
 
+/// How a zero search along a step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum ZeroSearch {
+    /// The zero, to the tolerance in the argument.
+    Found(f64),
+    /// `f` could not be evaluated inside the bracket (a point where the corrector fails or a
+    /// test function's matrix is singular): `nearest` is the end of the last bracket with the
+    /// smaller |f|, a point where `f` was evaluated, and `bracket` the width still enclosing
+    /// the zero.
+    Stopped { nearest: f64, bracket: f64 },
+}
+
+impl ZeroSearch {
+    /// The argument reported: the zero, or the nearest evaluated point to it.
+    pub(super) fn at(&self) -> f64 {
+        match *self {
+            Self::Found(x) => x,
+            Self::Stopped { nearest, .. } => nearest,
+        }
+    }
+}
+
 /// A zero of `f` on (0, width), where f(0) and f(width) differ in sign, to `tolerance` in the
-/// argument; `None` when `f` cannot be evaluated somewhere on the way.
+/// argument; `None` when `f` cannot be evaluated at the ends, [`ZeroSearch::Stopped`] when it
+/// cannot be evaluated somewhere on the way.
 ///
 /// The Illinois variant of false position: each step takes the secant root of the bracket, and
 /// when the same end survives twice its stored value is halved, which keeps the convergence
@@ -213,18 +238,27 @@ pub(super) fn bracketed_zero(
     width: f64,
     tolerance: f64,
     mut f: impl FnMut(f64) -> Option<f64>,
-) -> Option<f64> {
+) -> Option<ZeroSearch> {
     let (mut low, mut high) = (0.0, width);
     let (mut f_low, mut f_high) = (f(low)?, f(high)?);
     if f_low == 0.0 {
-        return Some(low);
+        return Some(ZeroSearch::Found(low));
     }
     if f_high == 0.0 {
-        return Some(high);
+        return Some(ZeroSearch::Found(high));
     }
+    let nearest = |low: f64, high: f64, f_low: f64, f_high: f64| {
+        if f_low.abs() < f_high.abs() {
+            low
+        } else {
+            high
+        }
+    };
     // The end kept by the previous step (-1 low, +1 high), and how many slow steps in a row.
     let mut kept = 0i8;
     let mut slow = 0;
+    // The values at the ends as evaluated: the Illinois halving scales the stored ones.
+    let (mut true_low, mut true_high) = (f_low, f_high);
     for _ in 0..200 {
         let bracket = high - low;
         if bracket <= tolerance {
@@ -237,13 +271,19 @@ pub(super) fn bracketed_zero(
         } else {
             secant
         };
-        let value = f(x)?;
+        let Some(value) = f(x) else {
+            return Some(ZeroSearch::Stopped {
+                nearest: nearest(low, high, true_low, true_high),
+                bracket,
+            });
+        };
         if value == 0.0 {
-            return Some(x);
+            return Some(ZeroSearch::Found(x));
         }
         if value.signum() == f_low.signum() {
             low = x;
             f_low = value;
+            true_low = value;
             if kept == 1 {
                 f_high *= 0.5;
             }
@@ -251,6 +291,7 @@ pub(super) fn bracketed_zero(
         } else {
             high = x;
             f_high = value;
+            true_high = value;
             if kept == -1 {
                 f_low *= 0.5;
             }
@@ -262,16 +303,12 @@ pub(super) fn bracketed_zero(
             0
         };
     }
-    Some(if f_low.abs() < f_high.abs() {
-        low
-    } else {
-        high
-    })
+    Some(ZeroSearch::Found(nearest(low, high, f_low, f_high)))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{bracketed_zero, events, Probe, Test};
+    use super::{bracketed_zero, events, Probe, Test, ZeroSearch};
     use crate::continuation::SpecialKind;
     use crate::linalg::Complex;
 
@@ -414,8 +451,12 @@ mod tests {
         );
         let mut folded = b.clone();
         folded.fold = -1.0;
-        folded.bordered = -1.0;
         assert_eq!(events(&b, &folded, false), vec![Test::Fold]);
+        folded.bordered = -1.0;
+        assert_eq!(
+            events(&b, &folded, false),
+            vec![Test::Fold, Test::BranchPoint]
+        );
         folded.fold = 1.0;
         assert_eq!(events(&b, &folded, false), vec![Test::BranchPoint]);
         let mut real_crossing = b.clone();
@@ -441,17 +482,42 @@ mod tests {
                 count += 1;
                 Some(f(x))
             })
-            .unwrap();
+            .unwrap()
+            .at();
             assert!((x - root).abs() < 2e-12, "case {k}: {x} vs {root}");
             assert!(count <= 30, "case {k}: {count} evaluations");
         }
     }
 
     #[test]
-    fn a_failing_evaluation_gives_none() {
+    fn a_failing_evaluation_stops_at_the_nearest_evaluated_end() {
+        // Failing on (0.7, 0.95), the zero at 0.8: the first secant step lands there, and the
+        // search ends at the end with the smaller |f| (f(1) = 0.2 against f(0) = -0.8), with
+        // the whole bracket.
         assert_eq!(
-            bracketed_zero(1.0, 1e-9, |x| (x < 0.7).then_some(x - 0.8)),
+            bracketed_zero(1.0, 1e-9, |x| (!(0.7..0.95).contains(&x))
+                .then_some(x - 0.8)),
+            Some(ZeroSearch::Stopped {
+                nearest: 1.0,
+                bracket: 1.0
+            })
+        );
+        // Failing at the ends: nothing to report.
+        assert_eq!(
+            bracketed_zero(1.0, 1e-9, |x| (x < 0.9).then_some(x - 0.8)),
             None
+        );
+        // The nearer end by |f| of the last bracket: failing inside (0.79, 0.81) only.
+        let Some(ZeroSearch::Stopped { nearest, bracket }) = bracketed_zero(1.0, 1e-12, |x| {
+            (!(0.79..0.81).contains(&x)).then_some((x - 0.8).powi(3) + 1e-4 * (x - 0.8))
+        }) else {
+            panic!("the search should stop");
+        };
+        // An evaluated point next to the failing interval, its bracket reaching over the zero.
+        assert!(!(0.79..0.81).contains(&nearest) && (nearest - 0.8).abs() < 0.02);
+        assert!(
+            (nearest - 0.8).abs() <= bracket && bracket < 0.05,
+            "{nearest} {bracket}"
         );
     }
 }

@@ -187,6 +187,7 @@ impl<'a> Junction<'a> {
 pub(super) fn junction_point(
     problem: &ClusterBranchProblem<'_>,
     z: &[f64],
+    tangent: &[f64],
     unstable: usize,
 ) -> Option<SpecialPoint> {
     let d = problem.field().layout().unit_dimension;
@@ -208,5 +209,7 @@ pub(super) fn junction_point(
         state,
         unstable_before: unstable,
         unstable_after: unstable,
+        tangent: tangent.to_vec(),
+        refinement: super::Refinement::Converged,
     })
 }

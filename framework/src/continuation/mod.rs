@@ -15,6 +15,10 @@
 //! - [`SpecialKind::Transverse`] (T): an integrity exponent of a cluster crosses zero, the
 //!   cluster may split; [`switching`] starts the branches of the finer partitions born there.
 //!
+//! At a branch point of any branch, [`switch_at_branch_point`] starts the crossing branch from
+//! the algebraic branching equation, and [`continue_through_branch_points`] follows every
+//! branch met that way to a chosen depth.
+//!
 //! Large fields (a pseudo-spectral PDE) have no cluster reduction to continue in; their
 //! relative equilibria are followed matrix-free by [`RelativeEquilibriumContinuation`] in
 //! `relative_equilibria.rs`, on the same pseudo-arclength engine with Krylov solves.
@@ -22,6 +26,7 @@
 mod arclength;
 mod atlas;
 mod branch;
+mod branching_equation;
 mod curve;
 mod detection;
 mod error;
@@ -33,8 +38,13 @@ mod singularity;
 pub mod switching;
 mod windows;
 
+pub use arclength::Unevaluable;
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
-pub use branch::{continue_branch, step_onto_branch};
+pub use branch::{continue_branch, continue_branch_until, step_onto_branch};
+pub use branching_equation::{
+    branching_direction, continue_through_branch_points, switch_at_branch_point, BranchSwitchError,
+    SwitchedBranch,
+};
 pub use curve::{special_curve, CurveMeeting, MeetingKind, SpecialCurve};
 pub use error::{ContinuationError, ContinuationOptionsError};
 pub use problem::ClusterBranchProblem;
@@ -123,6 +133,30 @@ impl Continuation {
     }
 }
 
+/// Where a branch should end before its bounds or point limit: user stops.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BranchStops {
+    /// (coordinate, value): stop where state coordinate `coordinate` (cluster c, component i:
+    /// c d + i) crosses `value`, at the located crossing.
+    pub coordinates: Vec<(usize, f64)>,
+    /// (label, k): stop at the step holding the k-th special point labelled `label` (LP, BP,
+    /// HB, T); later special points of that step are dropped.
+    pub special_points: Vec<(&'static str, usize)>,
+    /// Stop when the branch returns to its first point (a closed branch is traced once). On
+    /// by default in [`BranchStops::closed_branches`].
+    pub closed: bool,
+}
+
+impl BranchStops {
+    /// No user stops, but a closed branch ends when it has been traced once.
+    pub fn closed_branches() -> Self {
+        Self {
+            closed: true,
+            ..Self::default()
+        }
+    }
+}
+
 /// Kinds of special points.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind")]
@@ -176,6 +210,23 @@ pub struct BranchPoint {
     pub unstable: usize,
 }
 
+/// How precisely a special point was located.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "refinement", rename_all = "kebab-case")]
+pub enum Refinement {
+    /// To the location tolerance in arclength.
+    Converged,
+    /// The zero search met a point it could not evaluate (as at a branch point, where the
+    /// corrector can fail): the point reported is the nearest evaluated one, within
+    /// `bracket` (in arclength) of the zero.
+    Unrefined {
+        /// Arclength of the bracket that still holds the zero.
+        bracket: f64,
+        /// What could not be evaluated.
+        reason: Unevaluable,
+    },
+}
+
 /// A located special point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpecialPoint {
@@ -191,6 +242,11 @@ pub struct SpecialPoint {
     pub unstable_after: usize,
     /// The vector z = (y, omega, lambda) there, for branch switching.
     pub z: Vec<f64>,
+    /// The branch's unit direction there in z (the secant of the step that held the point),
+    /// which tells the branch already followed from the other one at a branch point.
+    pub tangent: Vec<f64>,
+    /// Whether it was located to the tolerance.
+    pub refinement: Refinement,
 }
 
 /// Why a branch ended.
@@ -207,6 +263,24 @@ pub enum StopReason {
     ClustersMerged,
     /// The caller asked to stop (an interrupt); the points found so far are kept.
     Interrupted,
+    /// A state coordinate reached the value of a [`BranchStops`] condition; the branch ends
+    /// at the located point.
+    CoordinateValue {
+        /// Index of the coordinate in the cluster state (cluster c, component i: c d + i).
+        coordinate: usize,
+        /// The value it reached.
+        value: f64,
+    },
+    /// The k-th special point of a kind was found (AUTO's STOP = LP3); the branch ends at the
+    /// step that holds it.
+    SpecialPointCount {
+        /// The kind's label (LP, BP, HB, T).
+        kind: &'static str,
+        /// How many of them.
+        count: usize,
+    },
+    /// The branch came back to its first point: a closed branch, traced once.
+    ClosedBranch,
     /// The branch could not be continued: a state left the domain, a tangent did not exist,
     /// or the stability could not be computed.
     Failure(ContinuationError),

@@ -31,7 +31,7 @@ pub use krylov::{
 };
 pub use lu::{LuFactorization, SingularMatrix};
 pub use nalgebra::{Complex, DMatrix};
-pub use null_space::null_vectors;
+pub use null_space::{corank_one_kernel, null_vectors};
 pub use operator::{Identity, JacobianOperator, LinearOperator, Preconditioner, TangentMap};
 pub use quotient::quotient_by_null_direction;
 pub use routh::{unstable_count, unstable_count_without_null};

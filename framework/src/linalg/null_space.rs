@@ -1,4 +1,4 @@
-//! Approximate null vectors of a square matrix.
+//! Approximate null vectors of a square matrix, and the kernel of a wide one at a branch point.
 
 use nalgebra::DMatrix;
 
@@ -17,9 +17,37 @@ pub fn null_vectors(a: &DMatrix<f64>) -> Option<(Vec<f64>, Vec<f64>)> {
     Some((right, left))
 }
 
+/// For an m x (m + 1) matrix `a` (a curve's dG/dz): the right singular vectors of its two
+/// smallest singular values, counting the structural zero of a wide matrix, and the left
+/// singular vector w of its smallest. Where `a` has rank m - 1 (a simple branch point of the
+/// curve G = 0) the two are an orthonormal basis of its kernel and w^T a = 0. `None` for a
+/// matrix that is not m x (m + 1) or when the SVD does not converge.
+pub fn corank_one_kernel(a: &DMatrix<f64>) -> Option<([Vec<f64>; 2], Vec<f64>)> {
+    let (m, columns) = a.shape();
+    if m == 0 || columns != m + 1 {
+        return None;
+    }
+    // Padded with a zero row the matrix is square and its SVD gives the whole right basis.
+    let padded = a.clone().insert_row(m, 0.0);
+    let svd = padded.svd(false, true);
+    let mut order: Vec<usize> = (0..=m).collect();
+    order.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
+    let v_t = svd.v_t?;
+    let row = |k: usize| v_t.row(order[k]).iter().copied().collect::<Vec<f64>>();
+    let kernel = [row(0), row(1)];
+    let left = a.clone().svd(true, false);
+    let (index, _) = left
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(y.1))?;
+    let w = left.u?.column(index).iter().copied().collect();
+    Some((kernel, w))
+}
+
 #[cfg(test)]
 mod tests {
-    use super::null_vectors;
+    use super::{corank_one_kernel, null_vectors};
     use nalgebra::DMatrix;
 
     #[test]
@@ -31,5 +59,26 @@ mod tests {
         let wa = DMatrix::from_row_slice(1, 3, &w) * &a;
         assert!(av.norm() < 1e-12 && wa.norm() < 1e-12, "{av} {wa}");
         assert!((v.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_kernel_of_a_wide_matrix_of_rank_m_minus_one() {
+        // 2 x 3 of rank 1: rows (1, 2, -1) and twice it; kernel spanned by (2, -1, 0), (1, 0, 1).
+        let a = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, -1.0, 2.0, 4.0, -2.0]);
+        let ([u, v], w) = corank_one_kernel(&a).unwrap();
+        for k in [&u, &v] {
+            let ak = &a * DMatrix::from_column_slice(3, 1, k);
+            assert!(ak.norm() < 1e-12, "{ak}");
+        }
+        let uv: f64 = u.iter().zip(&v).map(|(a, b)| a * b).sum();
+        assert!(uv.abs() < 1e-12);
+        let wa = DMatrix::from_row_slice(1, 2, &w) * &a;
+        assert!(wa.norm() < 1e-12, "{wa}");
+        // Full rank: the second vector is no null vector; a square matrix is refused.
+        let full = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        let ([u, v], _) = corank_one_kernel(&full).unwrap();
+        assert!((u[2].abs() - 1.0).abs() < 1e-12);
+        assert!((&full * DMatrix::from_column_slice(3, 1, &v)).norm() > 0.5);
+        assert!(corank_one_kernel(&DMatrix::zeros(2, 2)).is_none());
     }
 }

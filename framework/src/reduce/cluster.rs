@@ -13,6 +13,37 @@ use crate::symmetry::{FixedSubspace, GroupFactor, Partition, SymmetryGroup};
 /// Name of the extra parameter of a two-cluster reduction with a continuous cluster fraction.
 pub const CLUSTER_FRACTION: &str = "eps";
 
+/// Which derivative the reduced field's Jacobian is, as a run records it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReducedDerivative {
+    /// The weighted Jacobian of the model's analytic mean-field unit law.
+    MeanField,
+    /// The model's own Jacobian (the reduction is the whole space).
+    ModelJacobian,
+    /// The model's analytic J(x)v, one product per reduced coordinate: P J(E y) E e_j.
+    ModelJacobianVectorProduct,
+    /// Central differences of the reduced field.
+    CentralDifferences,
+}
+
+impl ReducedDerivative {
+    /// A short description for records: `mean-field`, `model-jacobian`,
+    /// `model-jacobian-vector-product`, `central-differences`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Self::MeanField => "mean-field",
+            Self::ModelJacobian => "model-jacobian",
+            Self::ModelJacobianVectorProduct => "model-jacobian-vector-product",
+            Self::CentralDifferences => "central-differences",
+        }
+    }
+
+    /// Whether the derivative is exact (not a difference quotient of the reduced field).
+    pub fn is_analytic(&self) -> bool {
+        *self != Self::CentralDifferences
+    }
+}
+
 /// How the reduced field is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Path {
@@ -49,10 +80,13 @@ impl<'a> ClusterField<'a> {
         let partition = Partition::of(layout.units, partition.sizes())?;
         // Every partition's subspace is invariant under S_N; under a group transitive on the
         // units (a lattice's translations) the synchronized one is, as the fixed space of
-        // the whole group.
+        // the whole group; and the discrete partition (every unit its own cluster) is the
+        // whole space, invariant under any field: a model with the trivial group (a one-unit
+        // model, the Lorenz system) reduces to itself.
         let symmetry = model.symmetry();
         let synchronized = partition.clusters() == 1 && symmetry.is_transitive_on_units();
-        if !(symmetry.permutes_units() || synchronized) {
+        let discrete = partition.clusters() == layout.units;
+        if !(symmetry.permutes_units() || synchronized || discrete) {
             return Err(ReductionError::NotPermutationSymmetric {
                 model: model.info().name.clone(),
             });
@@ -162,6 +196,57 @@ impl ClusterField<'_> {
             .mean_field()
             .filter(|m| self.path == Path::Weighted && m.has_analytic_unit_derivatives())
     }
+
+    /// The derivative [`jacobian`](VectorField::jacobian) computes: the analytic mean-field
+    /// one where the model has it; otherwise, on the embedded path, the model's own analytic
+    /// Jacobian when the reduction is the whole space, or its analytic J(x)v; central
+    /// differences of the reduced field when the model gives neither.
+    pub fn derivative(&self) -> ReducedDerivative {
+        if self.analytic_mean_field().is_some() {
+            return ReducedDerivative::MeanField;
+        }
+        if self.path == Path::Weighted {
+            return ReducedDerivative::CentralDifferences;
+        }
+        let whole_space = self.partition().clusters() == self.model.layout().units;
+        if whole_space && self.model.has_analytic_jacobian() {
+            ReducedDerivative::ModelJacobian
+        } else if self.model.has_analytic_jacobian_vector_product() {
+            ReducedDerivative::ModelJacobianVectorProduct
+        } else {
+            ReducedDerivative::CentralDifferences
+        }
+    }
+
+    /// P J(E y) E, column by column from the model's J(x)v: column (j, c) is the model's
+    /// derivative along every unit of cluster j moving in component c, read at the cluster's
+    /// first unit.
+    fn jacobian_from_products(
+        &self,
+        y: &[f64],
+        q: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        let x = self.embed(y);
+        let n = y.len();
+        let d = self.model.layout().unit_dimension;
+        let first = self.partition().first_units();
+        let (mut unit, mut direction, mut product) =
+            (vec![0.0; n], vec![0.0; x.len()], vec![0.0; x.len()]);
+        for column in 0..n {
+            unit.iter_mut().for_each(|v| *v = 0.0);
+            unit[column] = 1.0;
+            self.fixed.embed(&unit, &mut direction);
+            self.model
+                .jacobian_vector_product(&x, q, &direction, &mut product)?;
+            for (j, &u) in first.iter().enumerate() {
+                for c in 0..d {
+                    jacobian[(j * d + c, column)] = product[u * d + c];
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 impl VectorField for ClusterField<'_> {
@@ -197,27 +282,33 @@ impl VectorField for ClusterField<'_> {
         }
     }
 
-    /// Analytic when the model's mean-field unit derivatives are (the weighted Jacobian of
-    /// [`MeanField::jacobian_weighted`]); central differences of the reduced field otherwise.
+    /// The derivative named by [`derivative`](ClusterField::derivative): the weighted
+    /// Jacobian of [`MeanField::jacobian_weighted`], the model's own Jacobian or J(x)v, or
+    /// central differences of the reduced field.
     fn jacobian(
         &self,
         y: &[f64],
         p: &[f64],
         jacobian: &mut DMatrix<f64>,
     ) -> Result<(), FieldError> {
-        match self.analytic_mean_field() {
-            Some(mean_field) => mean_field.jacobian_weighted(
-                &self.weights(p),
-                y,
-                self.model_parameters(p),
-                jacobian,
-            ),
-            None => finite_difference::jacobian(self, y, p, jacobian),
+        let q = self.model_parameters(p);
+        match self.derivative() {
+            ReducedDerivative::MeanField => self
+                .analytic_mean_field()
+                .expect("the mean-field derivative is chosen only with one")
+                .jacobian_weighted(&self.weights(p), y, q, jacobian),
+            ReducedDerivative::ModelJacobian => self.model.jacobian(y, q, jacobian),
+            ReducedDerivative::ModelJacobianVectorProduct => {
+                self.jacobian_from_products(y, q, jacobian)
+            }
+            ReducedDerivative::CentralDifferences => {
+                finite_difference::jacobian(self, y, p, jacobian)
+            }
         }
     }
 
     fn has_analytic_jacobian(&self) -> bool {
-        self.analytic_mean_field().is_some()
+        self.derivative().is_analytic()
     }
 }
 

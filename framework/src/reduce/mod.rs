@@ -10,7 +10,7 @@
 mod cluster;
 mod polar;
 
-pub use cluster::{ClusterField, CLUSTER_FRACTION};
+pub use cluster::{ClusterField, ReducedDerivative, CLUSTER_FRACTION};
 pub use polar::PolarField;
 
 /// A reduction that does not apply to the model.

@@ -3,8 +3,10 @@
 
 mod linear;
 mod lorenz;
+mod normal_forms;
 mod ring;
 
 pub use linear::CoupledLinear;
 pub use lorenz::Lorenz;
+pub use normal_forms::{NormalForm, NormalFormKind};
 pub use ring::StuartLandauRing;

@@ -1,0 +1,241 @@
+//! Branch switching at a simple branch point of any branch: the algebraic branching equation.
+//!
+//! At a simple branch point z0 of G(z) = 0 (m equations, m + 1 unknowns), dG/dz has rank
+//! m - 1: a two-dimensional kernel spanned by phi_1, phi_2 and one left null vector psi. Every
+//! branch through z0 leaves along a direction tau = a phi_1 + b phi_2 with
+//!
+//! ```text
+//! psi . G_zz(tau, tau) = c11 a^2 + 2 c12 a b + c22 b^2 = 0,   c_ij = psi . G_zz(phi_i, phi_j),
+//! ```
+//!
+//! which has two real roots where the branches cross transversally (c12^2 > c11 c22). One root
+//! is the branch already followed; the other, the one farther from its tangent, is the new
+//! branch. The second derivatives are central second differences of G along the kernel
+//! vectors (exact up to rounding for fields of degree three or less). The equivariant
+//! switching at transverse points of cluster states is in `switching.rs`.
+
+use super::{
+    continue_branch, step_onto_branch, Branch, ClusterBranchProblem, Continuation, SpecialKind,
+    SpecialPoint,
+};
+use crate::linalg::{corank_one_kernel, DMatrix};
+use crate::model::FieldError;
+
+/// Why no branch could be started at a branch point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BranchSwitchError {
+    /// The point is not a branch point.
+    #[error("a {kind} point is not a branch point")]
+    NotBranchPoint {
+        /// Its label (LP, HB, T).
+        kind: &'static str,
+    },
+    /// The field could not be evaluated near the point.
+    #[error(transparent)]
+    Field(#[from] FieldError),
+    /// dG/dz at the point has no two-dimensional kernel to work in.
+    #[error("the kernel of dG/dz at the branch point could not be computed")]
+    NoKernel,
+    /// The branching equation has no second real root: the branches do not cross
+    /// transversally there (c12^2 - c11 c22 = `discriminant`, relative to the coefficients).
+    #[error("the branching equation has no second real root (discriminant {discriminant:.3e}): the branches do not cross transversally")]
+    NotTransversal {
+        /// c12^2 - c11 c22 over max |c_ij|^2.
+        discriminant: f64,
+    },
+    /// The corrector did not reach the new branch from the branch point.
+    #[error("no point of the new branch was found at distance {distance} from the branch point")]
+    NoPointOnBranch {
+        /// The distance tried.
+        distance: f64,
+    },
+}
+
+/// The step of the second differences: the kernel vectors have unit length, and the fields
+/// continued are of order one near their branch points (h^2 truncation against eps/h^2
+/// rounding: both about 1e-6 at worst for a quartic term, exact for cubic fields).
+const SECOND_DIFFERENCE_STEP: f64 = 1e-3;
+
+/// The direction of the other branch through the branch point `point` of a branch of
+/// `problem` (whose phase-condition reference should be the point itself; see
+/// [`switch_at_branch_point`]): the root of the branching equation farther from the branch's
+/// own tangent, as a unit vector in z.
+pub fn branching_direction(
+    problem: &ClusterBranchProblem<'_>,
+    point: &SpecialPoint,
+) -> Result<Vec<f64>, BranchSwitchError> {
+    if point.kind != SpecialKind::BranchPoint {
+        return Err(BranchSwitchError::NotBranchPoint {
+            kind: point.kind.label(),
+        });
+    }
+    let z = &point.z;
+    let m = problem.unknowns();
+    let mut jacobian = DMatrix::zeros(m, m + 1);
+    problem.jacobian(z, &mut jacobian)?;
+    let ([phi_1, phi_2], psi) = corank_one_kernel(&jacobian).ok_or(BranchSwitchError::NoKernel)?;
+    let combine = |a: f64, b: f64| -> Vec<f64> {
+        phi_1
+            .iter()
+            .zip(&phi_2)
+            .map(|(u, v)| a * u + b * v)
+            .collect()
+    };
+    let (mut centre, mut plus, mut minus) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    problem.residual(z, &mut centre)?;
+    let mut quadratic = |v: &[f64]| -> Result<f64, FieldError> {
+        let h = SECOND_DIFFERENCE_STEP;
+        let shifted: Vec<f64> = z.iter().zip(v).map(|(z, v)| z + h * v).collect();
+        problem.residual(&shifted, &mut plus)?;
+        let shifted: Vec<f64> = z.iter().zip(v).map(|(z, v)| z - h * v).collect();
+        problem.residual(&shifted, &mut minus)?;
+        Ok((0..m)
+            .map(|i| psi[i] * (plus[i] + minus[i] - 2.0 * centre[i]))
+            .sum::<f64>()
+            / (h * h))
+    };
+    let c11 = quadratic(&phi_1)?;
+    let c22 = quadratic(&phi_2)?;
+    // Polarisation: q(u + v) - q(u - v) = 4 B(u, v).
+    let c12 = (quadratic(&combine(1.0, 1.0))? - quadratic(&combine(1.0, -1.0))?) / 4.0;
+    let scale = c11.abs().max(c22.abs()).max(c12.abs());
+    let discriminant = c12 * c12 - c11 * c22;
+    if !(scale > 0.0 && discriminant > 1e-12 * scale * scale) {
+        return Err(BranchSwitchError::NotTransversal {
+            discriminant: if scale > 0.0 {
+                discriminant / (scale * scale)
+            } else {
+                0.0
+            },
+        });
+    }
+    // On the unit circle (a, b) = (cos theta, sin theta) the equation is
+    // A cos 2 theta + B sin 2 theta + C = 0 with A = (c11 - c22)/2, B = c12, C = (c11 + c22)/2,
+    // whose roots 2 theta = atan2(B, A) +- acos(-C / R), R = sqrt(A^2 + B^2) > |C|, need no
+    // division by a leading coefficient that may vanish (as in the pitchfork's normal form).
+    let (big_a, big_b, big_c) = (0.5 * (c11 - c22), c12, 0.5 * (c11 + c22));
+    let radius = big_a.hypot(big_b);
+    let (centre_angle, half_width) = (
+        big_b.atan2(big_a),
+        (-big_c / radius).clamp(-1.0, 1.0).acos(),
+    );
+    let roots = [
+        0.5 * (centre_angle + half_width),
+        0.5 * (centre_angle - half_width),
+    ]
+    .map(|theta: f64| (theta.cos(), theta.sin()));
+    let unit = |(a, b): (f64, f64)| {
+        let tau = combine(a, b);
+        let norm = tau.iter().map(|v| v * v).sum::<f64>().sqrt();
+        tau.into_iter().map(|v| v / norm).collect::<Vec<f64>>()
+    };
+    let along_branch = |tau: &[f64]| {
+        tau.iter()
+            .zip(&point.tangent)
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            .abs()
+    };
+    let [first, second] = roots.map(unit);
+    Ok(if along_branch(&first) <= along_branch(&second) {
+        first
+    } else {
+        second
+    })
+}
+
+/// Both halves of the other branch through the branch point `point` of a branch of `problem`:
+/// from the point at distance `options.step` along +tau and along -tau (tau from
+/// [`branching_direction`]), each followed away from the branch point with `options`.
+pub fn switch_at_branch_point(
+    problem: &ClusterBranchProblem<'_>,
+    point: &SpecialPoint,
+    options: &Continuation,
+) -> Result<Vec<Branch>, BranchSwitchError> {
+    let mut problem = problem.clone();
+    problem.set_reference(&point.z);
+    let tau = branching_direction(&problem, point)?;
+    let mut branches = Vec::new();
+    for sign in [1.0, -1.0] {
+        let direction: Vec<f64> = tau.iter().map(|v| sign * v).collect();
+        let start = step_onto_branch(&problem, &point.z, &direction, options.step, options).ok_or(
+            BranchSwitchError::NoPointOnBranch {
+                distance: options.step,
+            },
+        )?;
+        let lambda = start[start.len() - 1];
+        if lambda < options.bounds.0 || lambda > options.bounds.1 {
+            continue;
+        }
+        let mut half = problem.clone();
+        half.set_reference(&start);
+        branches.push(continue_branch(&mut half, &start, &direction, options));
+    }
+    Ok(branches)
+}
+
+/// A branch found by [`continue_through_branch_points`]: the branch, and where it was born.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwitchedBranch {
+    /// The branch.
+    pub branch: Branch,
+    /// The index (in the returned list) of the branch it was switched from and the index of
+    /// the branch point among that branch's special points; `None` for the first branches.
+    pub parent: Option<(usize, usize)>,
+    /// How many switches led to it (0 for the first branches).
+    pub depth: usize,
+}
+
+/// The branches `first` and every branch through each branch point found on them, switched at
+/// by [`switch_at_branch_point`], to `depth` switches; a branch point met again (within
+/// `1e-6` of one already switched at, as the crossing branch finds it) is not switched at
+/// twice. Branch points that cannot be switched at are returned with their reason.
+pub fn continue_through_branch_points(
+    problem: &ClusterBranchProblem<'_>,
+    first: Vec<Branch>,
+    depth: usize,
+    options: &Continuation,
+) -> (Vec<SwitchedBranch>, Vec<(f64, BranchSwitchError)>) {
+    let mut branches: Vec<SwitchedBranch> = first
+        .into_iter()
+        .map(|branch| SwitchedBranch {
+            branch,
+            parent: None,
+            depth: 0,
+        })
+        .collect();
+    let mut visited: Vec<Vec<f64>> = Vec::new();
+    let mut failures = Vec::new();
+    let mut next = 0;
+    while next < branches.len() {
+        let (at_depth, points) = (branches[next].depth, branches[next].branch.special.clone());
+        if at_depth < depth {
+            for (index, point) in points.iter().enumerate() {
+                if point.kind != SpecialKind::BranchPoint {
+                    continue;
+                }
+                let near = |z: &Vec<f64>| {
+                    z.iter()
+                        .zip(&point.z)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                        < 1e-6
+                };
+                if visited.iter().any(near) {
+                    continue;
+                }
+                visited.push(point.z.clone());
+                match switch_at_branch_point(problem, point, options) {
+                    Ok(born) => branches.extend(born.into_iter().map(|branch| SwitchedBranch {
+                        branch,
+                        parent: Some((next, index)),
+                        depth: at_depth + 1,
+                    })),
+                    Err(e) => failures.push((point.parameter, e)),
+                }
+            }
+        }
+        next += 1;
+    }
+    (branches, failures)
+}

@@ -1,0 +1,115 @@
+//! Normal forms of the simple branch points, a fold beside a pitchfork and a closed branch:
+//! one-unit models with the trivial group whose special points are known exactly.
+
+use nalgebra::DMatrix;
+
+use crate::model::{FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField};
+use crate::symmetry::SymmetryGroup;
+
+/// Which normal form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NormalFormKind {
+    /// x' = (lambda - a) x - x^2: the branches x = 0 and x = lambda - a exchange stability
+    /// at the transcritical branch point lambda = a.
+    Transcritical,
+    /// x' = (lambda - a) x - x^3: x = 0 loses stability at the pitchfork lambda = a, where
+    /// x = +-sqrt(lambda - a) is born.
+    Pitchfork,
+    /// x' = (y - a) x - x^3, y' = lambda - y^2: the branch (0, +-sqrt(lambda)) turns in a fold
+    /// at lambda = 0 (y = 0) and, on its upper half, meets the pitchfork branches
+    /// x^2 = y - a at y = a (lambda = a^2), so a small a puts a branch point and a fold
+    /// within one step.
+    FoldBesidePitchfork,
+    /// x' = 1 - x^2 - (lambda - a)^2: a closed branch, the unit circle about (0, a) in the
+    /// (lambda, x) plane, with folds at lambda = a +- 1.
+    Isola,
+}
+
+/// A normal form of [`NormalFormKind`], with parameters `lambda` (default 1) and `a` (default
+/// 0), and its analytic Jacobian.
+#[derive(Debug, Clone)]
+pub struct NormalForm {
+    kind: NormalFormKind,
+    parameters: Vec<ParameterSpec>,
+    info: ModelInfo,
+    symmetry: SymmetryGroup,
+}
+
+impl NormalForm {
+    /// The normal form of `kind`.
+    pub fn new(kind: NormalFormKind) -> Self {
+        let names: &[&str] = match kind {
+            NormalFormKind::FoldBesidePitchfork => &["x", "y"],
+            _ => &["x"],
+        };
+        Self {
+            kind,
+            parameters: vec![
+                ParameterSpec::new("lambda", 1.0, "the continued parameter"),
+                ParameterSpec::new("a", 0.0, "where the branch point lies"),
+            ],
+            info: ModelInfo {
+                name: format!("{kind:?}").to_lowercase(),
+                version: env!("CARGO_PKG_VERSION").into(),
+                description: "a normal form of a simple branch point (a test model)".into(),
+            },
+            symmetry: SymmetryGroup::trivial(StateLayout::real_units(1, names)),
+        }
+    }
+}
+
+impl VectorField for NormalForm {
+    fn dimension(&self) -> usize {
+        self.symmetry.layout().dimension()
+    }
+
+    fn parameters(&self) -> &[ParameterSpec] {
+        &self.parameters
+    }
+
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        let (lambda, a) = (p[0], p[1]);
+        match self.kind {
+            NormalFormKind::Transcritical => dx[0] = (lambda - a) * x[0] - x[0] * x[0],
+            NormalFormKind::Pitchfork => dx[0] = (lambda - a) * x[0] - x[0].powi(3),
+            NormalFormKind::FoldBesidePitchfork => {
+                dx[0] = (x[1] - a) * x[0] - x[0].powi(3);
+                dx[1] = lambda - x[1] * x[1];
+            }
+            NormalFormKind::Isola => dx[0] = 1.0 - x[0] * x[0] - (lambda - a).powi(2),
+        }
+        Ok(())
+    }
+
+    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        let (lambda, a) = (p[0], p[1]);
+        match self.kind {
+            NormalFormKind::Transcritical => out[(0, 0)] = lambda - a - 2.0 * x[0],
+            NormalFormKind::Pitchfork => out[(0, 0)] = lambda - a - 3.0 * x[0] * x[0],
+            NormalFormKind::FoldBesidePitchfork => {
+                out.fill(0.0);
+                out[(0, 0)] = x[1] - a - 3.0 * x[0] * x[0];
+                out[(0, 1)] = x[0];
+                out[(1, 1)] = -2.0 * x[1];
+            }
+            NormalFormKind::Isola => out[(0, 0)] = -2.0 * x[0],
+        }
+        Ok(())
+    }
+
+    fn has_analytic_jacobian(&self) -> bool {
+        true
+    }
+}
+
+impl Model for NormalForm {
+    fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+    fn layout(&self) -> &StateLayout {
+        self.symmetry.layout()
+    }
+    fn symmetry(&self) -> &SymmetryGroup {
+        &self.symmetry
+    }
+}

@@ -1,0 +1,287 @@
+//! Continuation of models without S_N structure (one unit, the trivial group) through their own
+//! Jacobians: simple branch points located and switched at, folds beside them, range bounds.
+
+use clusterfold_framework::continuation::{
+    continue_branch, continue_through_branch_points, Branch, ClusterBranchProblem, Continuation,
+    Refinement, SpecialKind,
+};
+use clusterfold_framework::equilibria::ClusterState;
+use clusterfold_framework::model::Model;
+use clusterfold_framework::reduce::{ClusterField, ReducedDerivative};
+use clusterfold_framework::symmetry::Partition;
+use clusterfold_framework::testing::models::{Lorenz, NormalForm, NormalFormKind};
+
+/// The branch problem of a one-unit `model` in parameter `parameter` through `state` at the
+/// parameters `p`, and the point z there.
+fn problem<'a>(
+    model: &'a dyn Model,
+    state: &[f64],
+    p: &[f64],
+    parameter: usize,
+) -> (ClusterBranchProblem<'a>, Vec<f64>) {
+    let field = ClusterField::new(model, Partition::new(&[1]).unwrap()).unwrap();
+    let start = ClusterState {
+        partition: Partition::new(&[1]).unwrap(),
+        clusters: state.to_vec(),
+        frequency: None,
+        residual: 0.0,
+    };
+    let problem = ClusterBranchProblem::new(field, parameter, p.to_vec(), state);
+    let z = problem.pack(&start, p[parameter]);
+    (problem, z)
+}
+
+/// The unit vector of increasing (`sign` = 1) or decreasing parameter in z.
+fn along_parameter(length: usize, sign: f64) -> Vec<f64> {
+    let mut direction = vec![0.0; length];
+    direction[length - 1] = sign;
+    direction
+}
+
+/// The located points of one kind, as parameter values.
+fn located(branch: &Branch, label: &str) -> Vec<f64> {
+    branch
+        .special
+        .iter()
+        .filter(|s| s.kind.label() == label)
+        .map(|s| s.parameter)
+        .collect()
+}
+
+/// sigma = 10, beta = 8/3: the origin's pitchfork at rho = 1 and the Hopf point of C+- at
+/// rho = 470/19 with frequency sqrt(beta (sigma + rho)) = sqrt(1760/19), after switching at
+/// the pitchfork onto C+ and C-.
+#[test]
+fn lorenz_pitchfork_and_hopf_by_closed_form() {
+    let lorenz = Lorenz::new();
+    let (sigma, beta) = (10.0, 8.0 / 3.0);
+    let (mut trivial, z) = problem(&lorenz, &[0.0; 3], &[sigma, 0.5, beta], 1);
+    // The model's analytic J(x)v, not differences of the field, is what continuation uses.
+    assert_eq!(
+        trivial.field().derivative(),
+        ReducedDerivative::ModelJacobianVectorProduct
+    );
+    let options = Continuation::within(0.0, 30.0);
+    let origin = continue_branch(&mut trivial, &z, &along_parameter(4, 1.0), &options);
+    assert_eq!(located(&origin, "BP").len(), 1, "{:?}", origin.special);
+    assert!((located(&origin, "BP")[0] - 1.0).abs() < 1e-10);
+    assert!(located(&origin, "LP").is_empty() && located(&origin, "HB").is_empty());
+    let (branches, failures) = continue_through_branch_points(&trivial, vec![origin], 1, &options);
+    assert!(failures.is_empty(), "{failures:?}");
+    assert_eq!(branches.len(), 3, "the origin, C+ and C-");
+    let hopf = 470.0 / 19.0;
+    let mut signs = Vec::new();
+    for born in &branches[1..] {
+        assert_eq!((born.parent, born.depth), (Some((0, 0)), 1));
+        let branch = &born.branch;
+        // C+- themselves: x = y = +-sqrt(beta (rho - 1)), z = rho - 1 at every point.
+        for point in &branch.points {
+            let rho = point.parameter;
+            let x = &point.state.clusters;
+            let root = (beta * (rho - 1.0)).sqrt();
+            assert!(
+                (x[0].abs() - root).abs() < 1e-9 && (x[0] - x[1]).abs() < 1e-9,
+                "rho {rho}: {x:?}"
+            );
+            assert!((x[2] - (rho - 1.0)).abs() < 1e-9);
+        }
+        signs.push(branch.points.last().unwrap().state.clusters[0].signum());
+        let hopfs: Vec<_> = branch
+            .special
+            .iter()
+            .filter_map(|s| match s.kind {
+                SpecialKind::Hopf { frequency } => Some((s.parameter, frequency)),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(hopfs.len(), 1, "{:?}", branch.special);
+        let (rho, frequency) = hopfs[0];
+        assert!(
+            (rho - hopf).abs() < 1e-8,
+            "Hopf at {rho}, closed form {hopf}"
+        );
+        assert!((frequency - (1760.0_f64 / 19.0).sqrt()).abs() < 1e-8);
+    }
+    signs.sort_by(f64::total_cmp);
+    assert_eq!(signs, [-1.0, 1.0], "one half each side");
+}
+
+/// x' = (lambda - a) x - x^2 and x' = (lambda - a) x - x^3 with a = 0.37: the branch point of
+/// x = 0 at lambda = a to 1e-10, and both halves of the crossing branch, x = lambda - a and
+/// x^2 = lambda - a, followed after switching.
+#[test]
+fn transcritical_and_pitchfork_normal_forms_switch_to_the_crossing_branch() {
+    let a = 0.37;
+    for (kind, on_crossing) in [
+        (
+            NormalFormKind::Transcritical,
+            (|x: f64, lambda: f64| x - (lambda - 0.37)) as fn(f64, f64) -> f64,
+        ),
+        (NormalFormKind::Pitchfork, |x, lambda| {
+            x * x - (lambda - 0.37)
+        }),
+    ] {
+        let model = NormalForm::new(kind);
+        let (mut trivial, z) = problem(&model, &[0.0], &[0.0, a], 0);
+        assert_eq!(
+            trivial.field().derivative(),
+            ReducedDerivative::ModelJacobian
+        );
+        let options = Continuation::within(-1.0, 1.0);
+        let zero = continue_branch(&mut trivial, &z, &along_parameter(2, 1.0), &options);
+        let points = located(&zero, "BP");
+        assert_eq!(points.len(), 1, "{kind:?}: {:?}", zero.special);
+        assert!((points[0] - a).abs() < 1e-10, "{kind:?}: {}", points[0]);
+        assert_eq!(zero.special[0].refinement, Refinement::Converged);
+        let (branches, failures) =
+            continue_through_branch_points(&trivial, vec![zero], 3, &options);
+        assert!(failures.is_empty(), "{kind:?}: {failures:?}");
+        // The crossing branch, in two halves; its own branch point is the one already met.
+        assert_eq!(branches.len(), 3, "{kind:?}");
+        let mut sides = Vec::new();
+        for born in &branches[1..] {
+            let branch = &born.branch;
+            assert!(branch.points.len() > 10, "{kind:?}: {:?}", branch.stop);
+            for point in &branch.points {
+                let x = point.state.clusters[0];
+                assert!(
+                    on_crossing(x, point.parameter).abs() < 1e-9,
+                    "{kind:?}: {x}"
+                );
+            }
+            sides.push(branch.points[5].state.clusters[0].signum());
+        }
+        sides.sort_by(f64::total_cmp);
+        assert_eq!(sides, [-1.0, 1.0], "{kind:?}: one half each side of x = 0");
+    }
+}
+
+/// x' = (y - a) x - x^3, y' = lambda - y^2 with a = 0.01, from (0, 1) down: the branch point
+/// at y = a (lambda = a^2) and the fold at y = 0 lie in one step, and both are located; with
+/// the lower bound between them, only the branch point is reported.
+#[test]
+fn a_branch_point_and_a_fold_in_one_step() {
+    let a = 0.01;
+    let model = NormalForm::new(NormalFormKind::FoldBesidePitchfork);
+    let (mut upper, z) = problem(&model, &[0.0, 1.0], &[1.0, a], 0);
+    let options = Continuation {
+        step: 0.05,
+        max_points: 200,
+        ..Continuation::within(-1.0, 2.0)
+    };
+    let branch = continue_branch(&mut upper, &z, &along_parameter(3, -1.0), &options);
+    // No point of the branch between the two events: they share one step.
+    assert!(
+        branch
+            .points
+            .iter()
+            .all(|p| !(0.0..=a).contains(&p.state.clusters[1])),
+        "{:?}",
+        branch
+            .points
+            .iter()
+            .map(|p| p.state.clusters[1])
+            .collect::<Vec<_>>()
+    );
+    let kinds: Vec<&str> = branch.special.iter().map(|s| s.kind.label()).collect();
+    assert_eq!(kinds, ["BP", "LP"], "{:?}", branch.special);
+    let y: Vec<f64> = branch.special.iter().map(|s| s.state.clusters[1]).collect();
+    assert!((y[0] - a).abs() < 1e-9 && y[1].abs() < 1e-9, "{y:?}");
+    assert!((branch.special[0].parameter - a * a).abs() < 1e-10);
+    assert!(branch.special[1].parameter.abs() < 1e-12);
+
+    let (mut upper, z) = problem(&model, &[0.0, 1.0], &[1.0, a], 0);
+    let bounded = Continuation {
+        bounds: (0.5 * a * a, 2.0),
+        ..options
+    };
+    let branch = continue_branch(&mut upper, &z, &along_parameter(3, -1.0), &bounded);
+    let kinds: Vec<&str> = branch.special.iter().map(|s| s.kind.label()).collect();
+    assert_eq!(kinds, ["BP"], "{:?}", branch.special);
+    assert!((branch.special[0].parameter - a * a).abs() < 1e-10);
+}
+
+/// Stops: where x reaches a value (at the located crossing), at the first branch point, and a
+/// closed branch (the circle x^2 + (lambda - a)^2 = 1) traced once, by default.
+#[test]
+fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
+    use clusterfold_framework::continuation::{continue_branch_until, BranchStops, StopReason};
+    // The crossing branch x = lambda - a of the transcritical form, stopped at x = 0.2.
+    let a = 0.37;
+    let model = NormalForm::new(NormalFormKind::Transcritical);
+    let (mut crossing, z) = problem(&model, &[0.1], &[a + 0.1, a], 0);
+    let stops = BranchStops {
+        coordinates: vec![(0, 0.2)],
+        ..BranchStops::default()
+    };
+    let options = Continuation::within(-1.0, 2.0);
+    let branch = continue_branch_until(
+        &mut crossing,
+        &z,
+        &along_parameter(2, 1.0),
+        &options,
+        &stops,
+    );
+    assert_eq!(
+        branch.stop,
+        StopReason::CoordinateValue {
+            coordinate: 0,
+            value: 0.2
+        }
+    );
+    let last = branch.points.last().unwrap();
+    assert!((last.state.clusters[0] - 0.2).abs() < 1e-10, "{last:?}");
+    assert!((last.parameter - (a + 0.2)).abs() < 1e-10);
+    // Down from x = 0.1 the same branch meets its branch point at lambda = a, then stops.
+    let (mut crossing, z) = problem(&model, &[0.1], &[a + 0.1, a], 0);
+    let stops = BranchStops {
+        special_points: vec![("BP", 1)],
+        ..BranchStops::default()
+    };
+    let branch = continue_branch_until(
+        &mut crossing,
+        &z,
+        &along_parameter(2, -1.0),
+        &options,
+        &stops,
+    );
+    assert_eq!(
+        branch.stop,
+        StopReason::SpecialPointCount {
+            kind: "BP",
+            count: 1
+        }
+    );
+    assert_eq!(located(&branch, "BP").len(), 1);
+    assert!(branch.points.last().unwrap().parameter < a);
+    assert!(branch.points.last().unwrap().parameter > a - options.max_step);
+    // The isola, from (x, lambda) = (1, a): once round, through both folds, and no more.
+    let model = NormalForm::new(NormalFormKind::Isola);
+    let (mut circle, z) = problem(&model, &[1.0], &[a, a], 0);
+    let branch = continue_branch(&mut circle, &z, &along_parameter(2, 1.0), &options);
+    assert_eq!(branch.stop, StopReason::ClosedBranch);
+    let mut folds = located(&branch, "LP");
+    folds.sort_by(f64::total_cmp);
+    assert_eq!(folds.len(), 2, "{folds:?}");
+    assert!((folds[0] - (a - 1.0)).abs() < 1e-10 && (folds[1] - (a + 1.0)).abs() < 1e-10);
+    // Every point on the circle, and the last one back beside the first.
+    let angle = |p: &clusterfold_framework::continuation::BranchPoint| {
+        p.state.clusters[0].atan2(p.parameter - a)
+    };
+    for p in &branch.points {
+        let radius = p.state.clusters[0].hypot(p.parameter - a);
+        assert!((radius - 1.0).abs() < 1e-10);
+    }
+    let (first, last) = (&branch.points[0], branch.points.last().unwrap());
+    let turned = branch.points.len() as f64 * options.max_step;
+    assert!(
+        turned < 2.0 * std::f64::consts::TAU,
+        "{} points",
+        branch.points.len()
+    );
+    assert!(
+        (angle(last) - angle(first)).abs() < 2.0 * options.max_step,
+        "{}",
+        angle(last)
+    );
+}
