@@ -951,3 +951,91 @@ fn stability_windows_are_shared_by_equal_fractions_and_match_the_atlas_cut() {
     assert_eq!(zeros.len(), 2, "{zeros:?}");
     assert!(out.join("windows.png").exists());
 }
+
+/// The anti-phase branch of two oscillators (c2 = 0, beta = 0.4) in alpha: switching at its
+/// first pitchfork follows the asymmetric branch to the synchronized state's transverse point,
+/// alpha = -1 + sqrt(1 - beta^2) (Eq. (6) at c2 = 0); a stop on Re W and one after the first
+/// branch point end the branch where they say; bad stops are named.
+#[test]
+fn continuation_switches_at_branch_points_and_stops_where_asked() {
+    let dir = scratch("switching");
+    let model = "[model]\nplugin = \"stuart-landau\"\nunits = 2\nparameters = { c2 = 0.0 }\n";
+    let analysis = |extra: &str| {
+        format!(
+            "{model}[[analysis]]\nkind = \"continuation\"\nname = \"anti\"\n\
+             parameters = {{ beta = 0.4, alpha = 0.0 }}\nparameter = \"alpha\"\n\
+             range = [-1.0, 0.99]\nstart = {{ state = \"anti-phase\" }}\n{extra}"
+        )
+    };
+    let output = run_text(&dir, &analysis("switch_depth = 1\n"));
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/anti");
+    let details = &record(&out)["details"];
+    assert_eq!(details["derivative"], "mean-field");
+    let branches = details["branches"].as_array().unwrap();
+    let born: Vec<_> = branches
+        .iter()
+        .filter(|b| !b["born_at"].is_null())
+        .collect();
+    assert!(born.len() >= 2, "{branches:?}");
+    let transverse = -1.0 + (1.0f64 - 0.16).sqrt();
+    let special = std::fs::read_to_string(out.join("special_points.csv")).unwrap();
+    let junctions: Vec<f64> = special
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(2) == Some("BP"))
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .filter(|alpha: &f64| *alpha < 0.0)
+        .collect();
+    assert_eq!(junctions.len(), 2, "both halves reach sync:\n{special}");
+    for alpha in junctions {
+        assert!((alpha - transverse).abs() < 1e-9, "{alpha} vs {transverse}");
+    }
+
+    let output = run_text(
+        &dir,
+        &analysis("direction = \"up\"\nstop_at = [{ coordinate = \"Re W\", value = 0.8 }]\n"),
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let stop = &record(&out)["details"]["branches"][0]["stop"];
+    assert_eq!(stop["coordinate-value"]["value"], 0.8, "{stop}");
+    let rows = std::fs::read_to_string(out.join("branches.csv")).unwrap();
+    let last: Vec<&str> = rows.lines().last().unwrap().split(',').collect();
+    let re_w: f64 = last[9].parse().unwrap();
+    assert!((re_w - 0.8).abs() < 1e-9, "{last:?}");
+
+    let output = run_text(
+        &dir,
+        &analysis("direction = \"up\"\nstop_after = { BP = 1 }\n"),
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let details = &record(&out)["details"];
+    assert_eq!(
+        details["branches"][0]["stop"]["special-point-count"]["count"],
+        1
+    );
+    assert_eq!(details["branches"][0]["special_points"], 1);
+
+    for (extra, message) in [
+        (
+            "stop_at = [{ coordinate = \"Q\", value = 1.0 }]\n",
+            "`analysis[0].stop_at[0].coordinate` = \"Q\": the model's components are Re W, Im W",
+        ),
+        (
+            "stop_at = [{ coordinate = \"Re W (cluster 3)\", value = 1.0 }]\n",
+            "the start state has clusters 1 to 2",
+        ),
+        (
+            "stop_after = { XP = 1 }\n",
+            "`analysis[0].stop_after.XP` = 1: special points are LP, BP, HB or T",
+        ),
+        (
+            "switch_depth = 99\n",
+            "`analysis[0].switch_depth` = 99: at most 8 switches",
+        ),
+    ] {
+        let output = run_text(&dir, &analysis(extra));
+        assert!(!output.status.success());
+        assert!(stderr(&output).contains(message), "{}", stderr(&output));
+    }
+}

@@ -2,8 +2,8 @@
 //! Jacobians: simple branch points located and switched at, folds beside them, range bounds.
 
 use clusterfold_framework::continuation::{
-    continue_branch, continue_through_branch_points, Branch, ClusterBranchProblem, Continuation,
-    Refinement, SpecialKind,
+    continue_branch, continue_through_branch_points, Branch, BranchStops, ClusterBranchProblem,
+    Continuation, Refinement, SpecialKind,
 };
 use clusterfold_framework::equilibria::ClusterState;
 use clusterfold_framework::model::Model;
@@ -66,7 +66,13 @@ fn lorenz_pitchfork_and_hopf_by_closed_form() {
     assert_eq!(located(&origin, "BP").len(), 1, "{:?}", origin.special);
     assert!((located(&origin, "BP")[0] - 1.0).abs() < 1e-10);
     assert!(located(&origin, "LP").is_empty() && located(&origin, "HB").is_empty());
-    let (branches, failures) = continue_through_branch_points(&trivial, vec![origin], 1, &options);
+    let (branches, failures) = continue_through_branch_points(
+        &trivial,
+        vec![origin],
+        1,
+        &options,
+        &BranchStops::closed_branches(),
+    );
     assert!(failures.is_empty(), "{failures:?}");
     assert_eq!(branches.len(), 3, "the origin, C+ and C-");
     let hopf = 470.0 / 19.0;
@@ -133,8 +139,13 @@ fn transcritical_and_pitchfork_normal_forms_switch_to_the_crossing_branch() {
         assert_eq!(points.len(), 1, "{kind:?}: {:?}", zero.special);
         assert!((points[0] - a).abs() < 1e-10, "{kind:?}: {}", points[0]);
         assert_eq!(zero.special[0].refinement, Refinement::Converged);
-        let (branches, failures) =
-            continue_through_branch_points(&trivial, vec![zero], 3, &options);
+        let (branches, failures) = continue_through_branch_points(
+            &trivial,
+            vec![zero],
+            3,
+            &options,
+            &BranchStops::closed_branches(),
+        );
         assert!(failures.is_empty(), "{kind:?}: {failures:?}");
         // The crossing branch, in two halves; its own branch point is the one already met.
         assert_eq!(branches.len(), 3, "{kind:?}");
@@ -205,7 +216,7 @@ fn a_branch_point_and_a_fold_in_one_step() {
 /// closed branch (the circle x^2 + (lambda - a)^2 = 1) traced once, by default.
 #[test]
 fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
-    use clusterfold_framework::continuation::{continue_branch_until, BranchStops, StopReason};
+    use clusterfold_framework::continuation::{continue_branch_until, StopReason};
     // The crossing branch x = lambda - a of the transcritical form, stopped at x = 0.2.
     let a = 0.37;
     let model = NormalForm::new(NormalFormKind::Transcritical);

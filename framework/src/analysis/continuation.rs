@@ -9,7 +9,8 @@ use super::start::cluster_guess;
 use super::{branches, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
 use crate::continuation::{
-    continue_branch, special_curve, ClusterBranchProblem, Continuation, SpecialCurve, SpecialKind,
+    continue_branch_until, continue_through_branch_points, special_curve, BranchStops,
+    ClusterBranchProblem, Continuation, Refinement, SpecialCurve, SpecialKind,
 };
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
@@ -23,6 +24,70 @@ pub struct Plan<'a> {
     parameter: usize,
     second: Option<usize>,
     guess: ClusterGuess,
+    stops: BranchStops,
+}
+
+/// The index in a cluster state of `name`: a component name (of cluster 1) or
+/// `"name (cluster c)"`, as `branches.csv` heads its columns.
+fn coordinate_index(model: &dyn Model, clusters: usize, name: &str) -> Result<usize, String> {
+    let components = &model.layout().component_names;
+    let (component, cluster) = match name
+        .trim()
+        .strip_suffix(')')
+        .and_then(|n| n.split_once(" (cluster "))
+    {
+        Some((component, c)) => (
+            component,
+            c.trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|&c| (1..=clusters).contains(&c))
+                .ok_or_else(|| format!("the start state has clusters 1 to {clusters}"))?,
+        ),
+        None => (name.trim(), 1),
+    };
+    let i = components
+        .iter()
+        .position(|c| c == component)
+        .ok_or_else(|| format!("the model's components are {}", components.join(", ")))?;
+    Ok((cluster - 1) * components.len() + i)
+}
+
+/// The user stops of a section: coordinates resolved against the model, labels as the
+/// special points' own.
+fn stops(
+    section: &ContinuationSection,
+    key: &str,
+    model: &dyn Model,
+    clusters: usize,
+    config: &Config,
+) -> Result<BranchStops, AnalysisError> {
+    let mut coordinates = Vec::new();
+    for (k, stop) in section.stop_at.iter().enumerate() {
+        let index = coordinate_index(model, clusters, &stop.coordinate).map_err(|reason| {
+            config.source.invalid(
+                &format!("{key}.stop_at[{k}].coordinate"),
+                format!("\"{}\"", stop.coordinate),
+                reason,
+            )
+        })?;
+        coordinates.push((index, stop.value));
+    }
+    let special_points = section
+        .stop_after
+        .iter()
+        .filter_map(|(label, &count)| {
+            ["LP", "BP", "HB", "T"]
+                .into_iter()
+                .find(|l| l == label)
+                .map(|l| (l, count))
+        })
+        .collect();
+    Ok(BranchStops {
+        coordinates,
+        special_points,
+        closed: true,
+    })
 }
 
 /// Resolves the parameter and the start state.
@@ -57,11 +122,13 @@ pub fn prepare<'a>(
         })?),
         None => None,
     };
+    let stops = stops(section, key, model, guess.partition.clusters(), config)?;
     Ok(Plan {
         section,
         parameter,
         second,
         guess,
+        stops,
     })
 }
 
@@ -140,17 +207,33 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "down" => &[-1.0],
         _ => &[1.0, -1.0],
     };
-    let mut computed = Vec::new();
+    let field =
+        ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
+    let derivative = field.derivative();
+    let first_problem =
+        ClusterBranchProblem::new(field, plan.parameter, p.to_vec(), &start.clusters);
+    let mut first = Vec::new();
     for &sign in directions {
-        let field =
-            ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
-        let mut problem =
-            ClusterBranchProblem::new(field, plan.parameter, p.to_vec(), &start.clusters);
+        let mut problem = first_problem.clone();
         let z = problem.pack(&start, lambda);
         let mut direction = vec![0.0; z.len()];
         direction[z.len() - 1] = sign;
-        computed.push(continue_branch(&mut problem, &z, &direction, &options));
+        first.push(continue_branch_until(
+            &mut problem,
+            &z,
+            &direction,
+            &options,
+            &plan.stops,
+        ));
     }
+    let (switched, switch_failures) = continue_through_branch_points(
+        &first_problem,
+        first,
+        section.switch_depth.unwrap_or(0),
+        &options,
+        &plan.stops,
+    );
+    let computed: Vec<_> = switched.iter().map(|s| s.branch.clone()).collect();
     let refs: Vec<_> = computed.iter().collect();
     if let (Some(second), Some(range)) = (plan.second, section.second_range) {
         let field =
@@ -347,10 +430,31 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "parameter": section.parameter,
         "range": section.range,
         "partition": start.partition.label(),
-        "branches": computed.iter().map(|b| json!({
-            "points": b.points.len(),
-            "special_points": b.special.len(),
-            "stop": b.stop,
+        "derivative": derivative.label(),
+        "branches": switched.iter().map(|s| json!({
+            "points": s.branch.points.len(),
+            "special_points": s.branch.special.len(),
+            "stop": s.branch.stop,
+            "born_at": s.parent.map(|(branch, point)| json!({
+                "branch": branch,
+                "parameter": computed[branch].special[point].parameter,
+            })),
+        })).collect::<Vec<_>>(),
+        "unrefined_special_points": computed.iter().enumerate().flat_map(|(b, branch)| {
+            branch.special.iter().filter_map(move |s| match s.refinement {
+                Refinement::Unrefined { bracket, reason } => Some(json!({
+                    "branch": b,
+                    "kind": s.kind.label(),
+                    "parameter": s.parameter,
+                    "bracket": bracket,
+                    "reason": reason,
+                })),
+                Refinement::Converged => None,
+            })
+        }).collect::<Vec<_>>(),
+        "switch_failures": switch_failures.iter().map(|(at, e)| json!({
+            "parameter": at,
+            "reason": e.to_string(),
         })).collect::<Vec<_>>(),
     }));
     branches::complete(

@@ -243,6 +243,27 @@ pub struct ContinuationSection {
     pub second_parameter: Option<String>,
     /// Bounds of the second parameter (required with `second_parameter`).
     pub second_range: Option<[f64; 2]>,
+    /// At every branch point found, follow the crossing branch (both halves), and so on to
+    /// this many switches (default 0: none).
+    pub switch_depth: Option<usize>,
+    /// End a branch where a state coordinate reaches a value:
+    /// `[{ coordinate = "x", value = -0.25 }]` (a component name, of cluster 1, or
+    /// `"x (cluster 2)"` as in `branches.csv`).
+    #[serde(default)]
+    pub stop_at: Vec<CoordinateStopSection>,
+    /// End a branch at the k-th special point of a kind: `{ LP = 3 }` (LP, BP, HB, T).
+    #[serde(default)]
+    pub stop_after: BTreeMap<String, usize>,
+}
+
+/// One `stop_at` condition of a continuation.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoordinateStopSection {
+    /// The coordinate: a component name (of cluster 1) or `"name (cluster c)"`.
+    pub coordinate: String,
+    /// The value at which the branch ends.
+    pub value: f64,
 }
 
 /// `[[analysis]]` with `kind = "atlas"`: every cluster branch born at the synchronized state.

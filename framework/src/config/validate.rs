@@ -107,6 +107,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                 range(s.range, &format!("{path}.range"), config)?;
                 steps(s.step, s.max_step, &path, config)?;
                 direction(s.direction.as_deref(), &format!("{path}.direction"), config)?;
+                continuation_stops(s, &path, config)?;
             }
             AnalysisSection::Atlas(s) => {
                 if let Some(st) = &s.start {
@@ -577,6 +578,54 @@ fn relative_equilibrium(
                 &format!("{path}.max_points"),
                 0,
                 "a branch needs at least its start point",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The largest `switch_depth`: each switch can double the branches followed.
+pub const MAX_SWITCH_DEPTH: usize = 8;
+
+/// `switch_depth`, `stop_at` values and `stop_after` labels and counts of a continuation (the
+/// coordinate names are checked against the model when the analysis is prepared).
+fn continuation_stops(
+    s: &super::schema::ContinuationSection,
+    path: &str,
+    config: &Config,
+) -> Result<(), ConfigError> {
+    let source = &config.source;
+    if let Some(depth) = s.switch_depth {
+        if depth > MAX_SWITCH_DEPTH {
+            return Err(source.invalid(
+                &format!("{path}.switch_depth"),
+                depth,
+                format!("at most {MAX_SWITCH_DEPTH} switches (each can double the branches)"),
+            ));
+        }
+    }
+    for (k, stop) in s.stop_at.iter().enumerate() {
+        if !stop.value.is_finite() {
+            return Err(source.invalid(
+                &format!("{path}.stop_at[{k}].value"),
+                stop.value,
+                "a stop value must be finite",
+            ));
+        }
+    }
+    for (label, &count) in &s.stop_after {
+        if !["LP", "BP", "HB", "T"].contains(&label.as_str()) {
+            return Err(source.invalid(
+                &format!("{path}.stop_after.{label}"),
+                count,
+                "special points are LP, BP, HB or T",
+            ));
+        }
+        if count == 0 {
+            return Err(source.invalid(
+                &format!("{path}.stop_after.{label}"),
+                count,
+                "stop after at least the first one (count >= 1)",
             ));
         }
     }

@@ -15,8 +15,8 @@
 //! switching at transverse points of cluster states is in `switching.rs`.
 
 use super::{
-    continue_branch, step_onto_branch, Branch, ClusterBranchProblem, Continuation, SpecialKind,
-    SpecialPoint,
+    continue_branch_until, step_onto_branch, Branch, BranchStops, ClusterBranchProblem,
+    Continuation, SpecialKind, SpecialPoint,
 };
 use crate::linalg::{corank_one_kernel, DMatrix};
 use crate::model::FieldError;
@@ -146,11 +146,13 @@ pub fn branching_direction(
 
 /// Both halves of the other branch through the branch point `point` of a branch of `problem`:
 /// from the point at distance `options.step` along +tau and along -tau (tau from
-/// [`branching_direction`]), each followed away from the branch point with `options`.
+/// [`branching_direction`]), each followed away from the branch point with `options` and
+/// `stops`; a half that starts beyond the parameter bounds is left out.
 pub fn switch_at_branch_point(
     problem: &ClusterBranchProblem<'_>,
     point: &SpecialPoint,
     options: &Continuation,
+    stops: &BranchStops,
 ) -> Result<Vec<Branch>, BranchSwitchError> {
     let mut problem = problem.clone();
     problem.set_reference(&point.z);
@@ -169,7 +171,9 @@ pub fn switch_at_branch_point(
         }
         let mut half = problem.clone();
         half.set_reference(&start);
-        branches.push(continue_branch(&mut half, &start, &direction, options));
+        branches.push(continue_branch_until(
+            &mut half, &start, &direction, options, stops,
+        ));
     }
     Ok(branches)
 }
@@ -187,14 +191,16 @@ pub struct SwitchedBranch {
 }
 
 /// The branches `first` and every branch through each branch point found on them, switched at
-/// by [`switch_at_branch_point`], to `depth` switches; a branch point met again (within
-/// `1e-6` of one already switched at, as the crossing branch finds it) is not switched at
-/// twice. Branch points that cannot be switched at are returned with their reason.
+/// by [`switch_at_branch_point`] (followed with `options` and `stops`), to `depth` switches; a
+/// branch point met again (within `1e-6` of one already switched at, as the crossing branch
+/// finds it) is not switched at twice. Branch points that cannot be switched at are returned
+/// with their parameter value and the reason.
 pub fn continue_through_branch_points(
     problem: &ClusterBranchProblem<'_>,
     first: Vec<Branch>,
     depth: usize,
     options: &Continuation,
+    stops: &BranchStops,
 ) -> (Vec<SwitchedBranch>, Vec<(f64, BranchSwitchError)>) {
     let mut branches: Vec<SwitchedBranch> = first
         .into_iter()
@@ -225,7 +231,7 @@ pub fn continue_through_branch_points(
                     continue;
                 }
                 visited.push(point.z.clone());
-                match switch_at_branch_point(problem, point, options) {
+                match switch_at_branch_point(problem, point, options, stops) {
                     Ok(born) => branches.extend(born.into_iter().map(|branch| SwitchedBranch {
                         branch,
                         parent: Some((next, index)),
