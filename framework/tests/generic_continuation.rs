@@ -296,3 +296,30 @@ fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
         angle(last)
     );
 }
+
+/// The one-unit test models pass the conformance check: their analytic Jacobians and J(x)v
+/// agree with differences of their fields (the trivial group has nothing to be equivariant
+/// under).
+#[test]
+fn the_one_unit_test_models_pass_the_conformance_check() {
+    use clusterfold_framework::testing::Conformance;
+    let lorenz = Lorenz::new();
+    let report = Conformance::default()
+        .check(&lorenz, &[10.0, 28.0, 8.0 / 3.0])
+        .unwrap();
+    assert!(report.jacobian_vector_product < 1e-8, "{report:?}");
+    for kind in [
+        NormalFormKind::Transcritical,
+        NormalFormKind::Pitchfork,
+        NormalFormKind::FoldBesidePitchfork,
+        NormalFormKind::Isola,
+    ] {
+        let model = NormalForm::new(kind);
+        let report = Conformance::default().check(&model, &[0.7, 0.2]).unwrap();
+        assert!(
+            report.jacobian_vector_product < 1e-8,
+            "{kind:?}: {report:?}"
+        );
+        assert!(report.jacobian.unwrap() < 1e-8, "{kind:?}: {report:?}");
+    }
+}
