@@ -10,7 +10,9 @@ use crate::symmetry::{Generator, Membership};
 /// With T_1 .. T_k the generators of the continuous symmetries, the rates are the least
 /// squares solution of f(x) ~ sum_j omega_j T_j x, and
 ///
-///     residual = |f(x) - sum_j omega_j T_j x| / |x|
+/// ```text
+/// residual = |f(x) - sum_j omega_j T_j x| / |x|
+/// ```
 ///
 /// is the speed of the state relative to its size in the frame that moves with it: zero
 /// exactly at a relative equilibrium, whose rates are its frequency (and drift). A generator

@@ -4,7 +4,9 @@
 //! integration the tangent vectors are orthonormalised (modified Gram-Schmidt, V = Q R) and
 //! replaced by Q, and ln R_ii accumulates. After a `transient` the estimates are
 //!
-//!     lambda_i(t) = (sum of ln R_ii after the transient) / (t - transient),
+//! ```text
+//! lambda_i(t) = (sum of ln R_ii after the transient) / (t - transient),
+//! ```
 //!
 //! the k largest exponents in decreasing order (for vectors started in general position).
 //! The run is cut into `batches` equal parts; the standard error of each exponent is the

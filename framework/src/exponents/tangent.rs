@@ -20,7 +20,9 @@ pub trait TangentFlow: VectorField {
 
 /// The full system's tangent flow: z = (x, v_1, ..., v_k) with
 ///
-///     x' = f(x),   v_i' = J(x) v_i,
+/// ```text
+/// x' = f(x),   v_i' = J(x) v_i,
+/// ```
 ///
 /// the products J(x) v_i by the field's Jacobian-vector product (analytic where the model
 /// has it), so nothing of size n x n is formed.
@@ -74,7 +76,9 @@ impl TangentFlow for FullTangent<'_> {
 /// The integrity (transverse) tangent flow of one cluster along a trajectory of a cluster
 /// state: the reduced state y on Fix(Sigma) and d vectors w_i of one unit,
 ///
-///     y' = f_Sigma(y),   w_i' = A_j(y) w_i,
+/// ```text
+/// y' = f_Sigma(y),   w_i' = A_j(y) w_i,
+/// ```
 ///
 /// with A_j the cluster's integrity matrix at y (the action of the Jacobian on the
 /// perturbations that move cluster j's units apart keeping its mean). Its exponents are the
