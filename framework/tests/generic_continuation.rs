@@ -313,6 +313,7 @@ fn the_one_unit_test_models_pass_the_conformance_check() {
         NormalFormKind::Pitchfork,
         NormalFormKind::FoldBesidePitchfork,
         NormalFormKind::Isola,
+        NormalFormKind::IsolatedPoint,
     ] {
         let model = NormalForm::new(kind);
         let report = Conformance::default().check(&model, &[0.7, 0.2]).unwrap();
@@ -322,4 +323,39 @@ fn the_one_unit_test_models_pass_the_conformance_check() {
         );
         assert!(report.jacobian.unwrap() < 1e-8, "{kind:?}: {report:?}");
     }
+}
+
+/// Switching where it cannot: at a fold (not a branch point), and at an isolated solution
+/// x^2 + (lambda - a)^2 = 0, where dG/dz vanishes but the branching equation
+/// x^2 + lambda^2 = 0 (c11 = c22 = 2, c12 = 0: discriminant -1 relative to the coefficients)
+/// has no real root.
+#[test]
+fn switching_names_why_it_cannot_start_a_branch() {
+    use clusterfold_framework::continuation::{
+        branching_direction, BranchSwitchError, SpecialPoint,
+    };
+    let a = 0.3;
+    let model = NormalForm::new(NormalFormKind::IsolatedPoint);
+    let (isolated, z) = problem(&model, &[0.0], &[a, a], 0);
+    let mut point = SpecialPoint {
+        kind: SpecialKind::BranchPoint,
+        parameter: a,
+        state: isolated.state(&z),
+        unstable_before: 0,
+        unstable_after: 0,
+        z: z.clone(),
+        tangent: vec![0.0, 1.0],
+        refinement: Refinement::Converged,
+    };
+    match branching_direction(&isolated, &point) {
+        Err(BranchSwitchError::NotTransversal { discriminant }) => {
+            assert!((discriminant + 1.0).abs() < 1e-6, "{discriminant}")
+        }
+        other => panic!("{other:?}"),
+    }
+    point.kind = SpecialKind::Fold;
+    assert_eq!(
+        branching_direction(&isolated, &point),
+        Err(BranchSwitchError::NotBranchPoint { kind: "LP" })
+    );
 }

@@ -2,8 +2,9 @@
 
 use nalgebra::DMatrix;
 
-/// The right and left singular vectors (v, w) of the smallest singular value of `a`: unit
-/// vectors with a v ~ 0 and a^T w ~ 0 when `a` is (nearly) singular. Their signs are
+/// The right and left singular vectors (v, w) of the smallest singular value of `a` (of its
+/// min(rows, columns) ones, so for a wide matrix w is its left null vector where it has one):
+/// unit vectors with a v ~ 0 and a^T w ~ 0 when a square `a` is (nearly) singular. Their signs are
 /// arbitrary. `None` for an empty matrix or when the SVD does not converge.
 pub fn null_vectors(a: &DMatrix<f64>) -> Option<(Vec<f64>, Vec<f64>)> {
     let svd = a.clone().svd(true, true);
@@ -35,13 +36,8 @@ pub fn corank_one_kernel(a: &DMatrix<f64>) -> Option<([Vec<f64>; 2], Vec<f64>)> 
     let v_t = svd.v_t?;
     let row = |k: usize| v_t.row(order[k]).iter().copied().collect::<Vec<f64>>();
     let kernel = [row(0), row(1)];
-    let left = a.clone().svd(true, false);
-    let (index, _) = left
-        .singular_values
-        .iter()
-        .enumerate()
-        .min_by(|x, y| x.1.total_cmp(y.1))?;
-    let w = left.u?.column(index).iter().copied().collect();
+    // The left singular vector of the smallest singular value of `a` itself (m of them).
+    let (_, w) = null_vectors(a)?;
     Some((kernel, w))
 }
 

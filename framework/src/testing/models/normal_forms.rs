@@ -23,6 +23,9 @@ pub enum NormalFormKind {
     /// x' = 1 - x^2 - (lambda - a)^2: a closed branch, the unit circle about (0, a) in the
     /// (lambda, x) plane, with folds at lambda = a +- 1.
     Isola,
+    /// x' = -(x^2 + (lambda - a)^2): a single solution (0, a) where dG/dz vanishes but no
+    /// branch passes (the branching equation has no real root).
+    IsolatedPoint,
 }
 
 /// A normal form of [`NormalFormKind`], with parameters `lambda` (default 1) and `a` (default
@@ -77,6 +80,7 @@ impl VectorField for NormalForm {
                 dx[1] = lambda - x[1] * x[1];
             }
             NormalFormKind::Isola => dx[0] = 1.0 - x[0] * x[0] - (lambda - a).powi(2),
+            NormalFormKind::IsolatedPoint => dx[0] = -(x[0] * x[0] + (lambda - a).powi(2)),
         }
         Ok(())
     }
@@ -92,7 +96,7 @@ impl VectorField for NormalForm {
                 out[(0, 1)] = x[0];
                 out[(1, 1)] = -2.0 * x[1];
             }
-            NormalFormKind::Isola => out[(0, 0)] = -2.0 * x[0],
+            NormalFormKind::Isola | NormalFormKind::IsolatedPoint => out[(0, 0)] = -2.0 * x[0],
         }
         Ok(())
     }
