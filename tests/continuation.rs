@@ -835,3 +835,53 @@ fn hopf_curves_find_the_generalized_hopf_point_of_the_bautin_normal_form() {
     );
     assert!(gh[0].first.abs() < 1e-8, "GH at mu = {}", gh[0].first);
 }
+
+/// Two oscillators at c2 = 0, beta = 0.4 (Fig. 2(a)): the asymmetric branch born at sync's
+/// transverse point ends on the anti-phase state's pitchfork at alpha = 0.0929632, where it
+/// also folds. The branch-point search there meets the corrector sliding onto the anti-phase
+/// branch; the point is reported at the end of its step on the asymmetric branch (its two
+/// clusters distinct), marked unrefined for that reason, not at a state of the other branch.
+#[test]
+fn a_branch_point_whose_search_slides_onto_the_crossing_branch_is_reported_on_its_own() {
+    use clusterfold::framework::continuation::{Refinement, Unevaluable};
+    let model = StuartLandau::new(2);
+    let mut p = Parameters::defaults(model.parameters())
+        .with("c2", 0.0)
+        .and_then(|p| p.with("beta", 0.4))
+        .unwrap()
+        .values()
+        .to_vec();
+    p[1] = -1.0;
+    let sync = ClusterState::solve_named(&model, "sync", &p, &Newton::default()).unwrap();
+    let options = AtlasOptions {
+        continuation: Continuation::within(-1.0, 1.0),
+        perturbation: 1e-3,
+        max_clusters: 2,
+    };
+    let found = atlas(&model, 1, &p, &sync, &options);
+    let points: Vec<_> = found
+        .branches
+        .iter()
+        .flat_map(|b| &b.branch.special)
+        .filter(|s| s.kind == SpecialKind::BranchPoint && s.state.partition.clusters() == 2)
+        .collect();
+    assert_eq!(points.len(), 1, "{points:?}");
+    let point = points[0];
+    assert!(
+        (point.parameter - 0.0929632).abs() < 1e-3,
+        "{}",
+        point.parameter
+    );
+    let w = &point.state.clusters;
+    assert!(
+        (w[0] + w[2]).hypot(w[1] + w[3]) > 1e-2,
+        "not the anti-phase state: {w:?}"
+    );
+    assert!(matches!(
+        point.refinement,
+        Refinement::Unrefined {
+            reason: Unevaluable::OtherBranch,
+            ..
+        }
+    ));
+}

@@ -359,3 +359,41 @@ fn switching_names_why_it_cannot_start_a_branch() {
         Err(BranchSwitchError::NotBranchPoint { kind: "LP" })
     );
 }
+
+/// The branching equation's root, the direction of the crossing branch, in closed form: along
+/// x = lambda - a for the transcritical form (1, 1)/sqrt 2, along x for the pitchfork (the new
+/// branch is vertical), and (1, 1, 0, 0)/sqrt 2 for the Lorenz pitchfork (C+- leave along
+/// x = y).
+#[test]
+fn the_branching_equation_gives_the_crossing_branch_tangent() {
+    use clusterfold_framework::continuation::branching_direction;
+    let a = 0.37;
+    let half = std::f64::consts::FRAC_1_SQRT_2;
+    let transcritical = NormalForm::new(NormalFormKind::Transcritical);
+    let pitchfork = NormalForm::new(NormalFormKind::Pitchfork);
+    let lorenz = Lorenz::new();
+    let cases: [(&dyn Model, Vec<f64>, Vec<f64>, usize, Vec<f64>); 3] = [
+        (&transcritical, vec![0.0], vec![0.0, a], 0, vec![half, half]),
+        (&pitchfork, vec![0.0], vec![0.0, a], 0, vec![1.0, 0.0]),
+        (
+            &lorenz,
+            vec![0.0; 3],
+            vec![10.0, 0.5, 8.0 / 3.0],
+            1,
+            vec![half, half, 0.0, 0.0],
+        ),
+    ];
+    for (model, state, p, parameter, expected) in cases {
+        let (mut trivial, z) = problem(model, &state, &p, parameter);
+        let options = Continuation::within(-1.0, 30.0);
+        let branch = continue_branch(&mut trivial, &z, &along_parameter(z.len(), 1.0), &options);
+        let point = &branch.special[0];
+        let tau = branching_direction(&trivial, point).unwrap();
+        let dot: f64 = tau.iter().zip(&expected).map(|(a, b)| a * b).sum();
+        assert!(
+            (dot.abs() - 1.0).abs() < 1e-6,
+            "{}: {tau:?} against {expected:?}",
+            model.info().name
+        );
+    }
+}

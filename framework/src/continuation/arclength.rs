@@ -305,6 +305,10 @@ pub enum Unevaluable {
     /// The point was found but its test functions could not be computed (a singular
     /// matrix, a failed stability computation).
     TestFunctions,
+    /// The last bracket's two ends lie on different branches (next to a branch point the
+    /// corrector reached the crossing one): the event is only known to lie in its step, and
+    /// the step's end nearer to it is reported.
+    OtherBranch,
 }
 
 /// The point at arclength `theta` along the secant from `a` (0 <= theta <= ds, the step that
@@ -367,14 +371,53 @@ pub(super) fn locate<D>(
             None
         }
     })?;
-    let theta = search.at();
-    let (z, data) = evaluate(theta).ok()?;
-    let refinement = match (search, failure.get()) {
-        (ZeroSearch::Stopped { bracket, .. }, reason) => super::Refinement::Unrefined {
-            bracket,
-            reason: reason.unwrap_or(Unevaluable::TestFunctions),
-        },
-        (ZeroSearch::Found(_), _) => super::Refinement::Converged,
+    let (theta, (z, data), refinement) = match (search, failure.get()) {
+        (ZeroSearch::Found(theta), _) => {
+            (theta, evaluate(theta).ok()?, super::Refinement::Converged)
+        }
+        (
+            ZeroSearch::Stopped {
+                nearest,
+                other,
+                bracket,
+            },
+            reason,
+        ) => {
+            let (near, far) = (evaluate(nearest).ok()?, evaluate(other).ok()?);
+            // Along one branch points theta apart are about theta apart in z; ends far apart
+            // for their bracket straddle a jump onto another branch.
+            let apart: f64 = near
+                .0
+                .iter()
+                .zip(&far.0)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if apart > 10.0 * bracket + 1e-8 {
+                let (f_start, f_end) = (
+                    value(&evaluate(0.0).ok()?.1).abs(),
+                    value(&evaluate(ds).ok()?.1).abs(),
+                );
+                let end = if f_start <= f_end { 0.0 } else { ds };
+                (
+                    end,
+                    evaluate(end).ok()?,
+                    super::Refinement::Unrefined {
+                        bracket: ds,
+                        reason: Unevaluable::OtherBranch,
+                    },
+                )
+            } else {
+                (
+                    nearest,
+                    near,
+                    super::Refinement::Unrefined {
+                        bracket,
+                        reason: reason.unwrap_or(Unevaluable::TestFunctions),
+                    },
+                )
+            }
+        }
     };
     Some(Located {
         theta,

@@ -208,19 +208,13 @@ pub(super) enum ZeroSearch {
     Found(f64),
     /// `f` could not be evaluated inside the bracket (a point where the corrector fails or a
     /// test function's matrix is singular): `nearest` is the end of the last bracket with the
-    /// smaller |f|, a point where `f` was evaluated, and `bracket` the width still enclosing
-    /// the zero.
-    Stopped { nearest: f64, bracket: f64 },
-}
-
-impl ZeroSearch {
-    /// The argument reported: the zero, or the nearest evaluated point to it.
-    pub(super) fn at(&self) -> f64 {
-        match *self {
-            Self::Found(x) => x,
-            Self::Stopped { nearest, .. } => nearest,
-        }
-    }
+    /// smaller |f|, a point where `f` was evaluated, `other` the bracket's other end and
+    /// `bracket` the width still enclosing the zero.
+    Stopped {
+        nearest: f64,
+        other: f64,
+        bracket: f64,
+    },
 }
 
 /// A zero of `f` on (0, width), where f(0) and f(width) differ in sign, to `tolerance` in the
@@ -272,8 +266,10 @@ pub(super) fn bracketed_zero(
             secant
         };
         let Some(value) = f(x) else {
+            let nearest = nearest(low, high, true_low, true_high);
             return Some(ZeroSearch::Stopped {
-                nearest: nearest(low, high, true_low, true_high),
+                nearest,
+                other: if nearest == low { high } else { low },
                 bracket,
             });
         };
@@ -478,12 +474,12 @@ mod tests {
         ];
         for (k, (f, root)) in cases.iter().enumerate() {
             let mut count = 0;
-            let x = bracketed_zero(0.05, 1e-12, |x| {
+            let Some(ZeroSearch::Found(x)) = bracketed_zero(0.05, 1e-12, |x| {
                 count += 1;
                 Some(f(x))
-            })
-            .unwrap()
-            .at();
+            }) else {
+                panic!("case {k}: no zero");
+            };
             assert!((x - root).abs() < 2e-12, "case {k}: {x} vs {root}");
             assert!(count <= 30, "case {k}: {count} evaluations");
         }
@@ -499,6 +495,7 @@ mod tests {
                 .then_some(x - 0.8)),
             Some(ZeroSearch::Stopped {
                 nearest: 1.0,
+                other: 0.0,
                 bracket: 1.0
             })
         );
@@ -508,9 +505,14 @@ mod tests {
             None
         );
         // The nearer end by |f| of the last bracket: failing inside (0.79, 0.81) only.
-        let Some(ZeroSearch::Stopped { nearest, bracket }) = bracketed_zero(1.0, 1e-12, |x| {
+        let Some(ZeroSearch::Stopped {
+            nearest,
+            other,
+            bracket,
+        }) = bracketed_zero(1.0, 1e-12, |x| {
             (!(0.79..0.81).contains(&x)).then_some((x - 0.8).powi(3) + 1e-4 * (x - 0.8))
-        }) else {
+        })
+        else {
             panic!("the search should stop");
         };
         // An evaluated point next to the failing interval, its bracket reaching over the zero.
