@@ -521,5 +521,7 @@ mod tests {
             (nearest - 0.8).abs() <= bracket && bracket < 0.05,
             "{nearest} {bracket}"
         );
+        assert_eq!((other - nearest).abs(), bracket);
+        assert!((other - 0.8) * (nearest - 0.8) < 0.0, "the zero lies between them");
     }
 }
