@@ -372,7 +372,9 @@ fn the_branching_equation_gives_the_crossing_branch_tangent() {
     let transcritical = NormalForm::new(NormalFormKind::Transcritical);
     let pitchfork = NormalForm::new(NormalFormKind::Pitchfork);
     let lorenz = Lorenz::new();
-    let cases: [(&dyn Model, Vec<f64>, Vec<f64>, usize, Vec<f64>); 3] = [
+    // (model, state, parameters, continued parameter, the expected direction)
+    type Case<'a> = (&'a dyn Model, Vec<f64>, Vec<f64>, usize, Vec<f64>);
+    let cases: [Case; 3] = [
         (&transcritical, vec![0.0], vec![0.0, a], 0, vec![half, half]),
         (&pitchfork, vec![0.0], vec![0.0, a], 0, vec![1.0, 0.0]),
         (
