@@ -314,6 +314,7 @@ fn the_one_unit_test_models_pass_the_conformance_check() {
         NormalFormKind::FoldBesidePitchfork,
         NormalFormKind::Isola,
         NormalFormKind::IsolatedPoint,
+        NormalFormKind::TiltedTranscritical,
     ] {
         let model = NormalForm::new(kind);
         let report = Conformance::default().check(&model, &[0.7, 0.2]).unwrap();
@@ -361,7 +362,8 @@ fn switching_names_why_it_cannot_start_a_branch() {
 }
 
 /// The branching equation's root, the direction of the crossing branch, in closed form: along
-/// x = lambda - a for the transcritical form (1, 1)/sqrt 2, along x for the pitchfork (the new
+/// x = 3 lambda / 2 - a for the tilted transcritical form (3/2, 1)/|.|, along x = lambda - a for
+/// the transcritical form (1, 1)/sqrt 2, along x for the pitchfork (the new
 /// branch is vertical), and (1, 1, 0, 0)/sqrt 2 for the Lorenz pitchfork (C+- leave along
 /// x = y).
 #[test]
@@ -372,9 +374,18 @@ fn the_branching_equation_gives_the_crossing_branch_tangent() {
     let transcritical = NormalForm::new(NormalFormKind::Transcritical);
     let pitchfork = NormalForm::new(NormalFormKind::Pitchfork);
     let lorenz = Lorenz::new();
+    let tilted = NormalForm::new(NormalFormKind::TiltedTranscritical);
+    let crossing = 1.5f64.hypot(1.0);
     // (model, state, parameters, continued parameter, the expected direction)
     type Case<'a> = (&'a dyn Model, Vec<f64>, Vec<f64>, usize, Vec<f64>);
-    let cases: [Case; 3] = [
+    let cases: [Case; 4] = [
+        (
+            &tilted,
+            vec![0.0],
+            vec![0.0, a],
+            0,
+            vec![1.5 / crossing, 1.0 / crossing],
+        ),
         (&transcritical, vec![0.0], vec![0.0, a], 0, vec![half, half]),
         (&pitchfork, vec![0.0], vec![0.0, a], 0, vec![1.0, 0.0]),
         (

@@ -522,6 +522,9 @@ mod tests {
             "{nearest} {bracket}"
         );
         assert_eq!((other - nearest).abs(), bracket);
-        assert!((other - 0.8) * (nearest - 0.8) < 0.0, "the zero lies between them");
+        assert!(
+            (other - 0.8) * (nearest - 0.8) < 0.0,
+            "the zero lies between them"
+        );
     }
 }

@@ -26,6 +26,11 @@ pub enum NormalFormKind {
     /// x' = -(x^2 + (lambda - a)^2): a single solution (0, a) where dG/dz vanishes but no
     /// branch passes (the branching equation has no real root).
     IsolatedPoint,
+    /// x' = (lambda - a) u - u^2 with u = x - lambda / 2: the transcritical form on a tilted
+    /// trivial branch x = lambda / 2, crossed by x = 3 lambda / 2 - a at lambda = a; neither
+    /// coordinate direction is a branch, so the branching equation has all three
+    /// coefficients non-zero.
+    TiltedTranscritical,
 }
 
 /// A normal form of [`NormalFormKind`], with parameters `lambda` (default 1) and `a` (default
@@ -81,6 +86,10 @@ impl VectorField for NormalForm {
             }
             NormalFormKind::Isola => dx[0] = 1.0 - x[0] * x[0] - (lambda - a).powi(2),
             NormalFormKind::IsolatedPoint => dx[0] = -(x[0] * x[0] + (lambda - a).powi(2)),
+            NormalFormKind::TiltedTranscritical => {
+                let u = x[0] - 0.5 * lambda;
+                dx[0] = (lambda - a) * u - u * u;
+            }
         }
         Ok(())
     }
@@ -97,6 +106,9 @@ impl VectorField for NormalForm {
                 out[(1, 1)] = -2.0 * x[1];
             }
             NormalFormKind::Isola | NormalFormKind::IsolatedPoint => out[(0, 0)] = -2.0 * x[0],
+            NormalFormKind::TiltedTranscritical => {
+                out[(0, 0)] = lambda - a - 2.0 * (x[0] - 0.5 * lambda);
+            }
         }
         Ok(())
     }
