@@ -327,9 +327,9 @@ fn the_one_unit_test_models_pass_the_conformance_check() {
 }
 
 /// Switching where it cannot: at a fold (not a branch point), and at an isolated solution
-/// x^2 + (lambda - a)^2 = 0, where dG/dz vanishes but the branching equation
-/// x^2 + lambda^2 = 0 (c11 = c22 = 2, c12 = 0: discriminant -1 relative to the coefficients)
-/// has no real root.
+/// x^2 + 2 (lambda - a)^2 = 0, where dG/dz vanishes but the branching equation
+/// x^2 + 2 lambda^2 = 0 (c11 = -2, c22 = -4, c12 = 0: discriminant -8, -1/2 relative to the
+/// largest coefficient squared) has no real root.
 #[test]
 fn switching_names_why_it_cannot_start_a_branch() {
     use clusterfold_framework::continuation::{
@@ -350,7 +350,7 @@ fn switching_names_why_it_cannot_start_a_branch() {
     };
     match branching_direction(&isolated, &point) {
         Err(BranchSwitchError::NotTransversal { discriminant }) => {
-            assert!((discriminant + 1.0).abs() < 1e-6, "{discriminant}")
+            assert!((discriminant + 0.5).abs() < 1e-6, "{discriminant}")
         }
         other => panic!("{other:?}"),
     }

@@ -102,11 +102,8 @@ pub fn branching_direction(
     let discriminant = c12 * c12 - c11 * c22;
     if !(scale > 0.0 && discriminant > 1e-12 * scale * scale) {
         return Err(BranchSwitchError::NotTransversal {
-            discriminant: if scale > 0.0 {
-                discriminant / (scale * scale)
-            } else {
-                0.0
-            },
+            // 0 where every coefficient vanishes.
+            discriminant: discriminant / (scale * scale).max(f64::MIN_POSITIVE),
         });
     }
     // On the unit circle (a, b) = (cos theta, sin theta) the equation is

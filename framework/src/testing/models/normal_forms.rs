@@ -23,7 +23,7 @@ pub enum NormalFormKind {
     /// x' = 1 - x^2 - (lambda - a)^2: a closed branch, the unit circle about (0, a) in the
     /// (lambda, x) plane, with folds at lambda = a +- 1.
     Isola,
-    /// x' = -(x^2 + (lambda - a)^2): a single solution (0, a) where dG/dz vanishes but no
+    /// x' = -(x^2 + 2 (lambda - a)^2): a single solution (0, a) where dG/dz vanishes but no
     /// branch passes (the branching equation has no real root).
     IsolatedPoint,
     /// x' = (lambda - a) u - u^2 with u = x - lambda / 2: the transcritical form on a tilted
@@ -85,7 +85,7 @@ impl VectorField for NormalForm {
                 dx[1] = lambda - x[1] * x[1];
             }
             NormalFormKind::Isola => dx[0] = 1.0 - x[0] * x[0] - (lambda - a).powi(2),
-            NormalFormKind::IsolatedPoint => dx[0] = -(x[0] * x[0] + (lambda - a).powi(2)),
+            NormalFormKind::IsolatedPoint => dx[0] = -(x[0] * x[0] + 2.0 * (lambda - a).powi(2)),
             NormalFormKind::TiltedTranscritical => {
                 let u = x[0] - 0.5 * lambda;
                 dx[0] = (lambda - a) * u - u * u;
