@@ -18,7 +18,7 @@ use super::{
     continue_branch_until, step_onto_branch, Branch, BranchStops, ClusterBranchProblem,
     Continuation, SpecialKind, SpecialPoint,
 };
-use crate::linalg::{corank_one_kernel, DMatrix};
+use crate::linalg::{corank_one_kernel, max_difference, DMatrix};
 use crate::model::FieldError;
 
 /// Why no branch could be started at a branch point.
@@ -217,13 +217,7 @@ pub fn continue_through_branch_points(
                 if point.kind != SpecialKind::BranchPoint {
                     continue;
                 }
-                let near = |z: &Vec<f64>| {
-                    z.iter()
-                        .zip(&point.z)
-                        .map(|(a, b)| (a - b).abs())
-                        .fold(0.0, f64::max)
-                        < 1e-6
-                };
+                let near = |z: &Vec<f64>| max_difference(z, &point.z) < 1e-6;
                 if visited.iter().any(near) {
                     continue;
                 }
