@@ -129,7 +129,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 
 fn print_factory(factory: &dyn ModelFactory) {
     println!(
-        "{}\n  {}\n  parameters:",
+        "{}\n  {}\n  parameters (with the default options):",
         factory.name(),
         factory.description()
     );

@@ -659,3 +659,123 @@ fn stability_and_scan_are_byte_identical_through_the_loaded_plugin() {
         15
     );
 }
+
+fn normal_forms(options: &str) -> Result<Box<dyn Model>, ModelError> {
+    let plugin = DynamicPlugin::load(&library("clusterfold_normal_forms_plugin")).unwrap();
+    plugin.create(&ModelSpec {
+        units: None,
+        options: options.parse().unwrap(),
+    })
+}
+
+#[test]
+fn a_plugin_chooses_its_parameters_from_its_options() {
+    use clusterfold::framework::testing::models::{NormalForm, NormalFormKind};
+    use clusterfold::framework::testing::Conformance;
+    let plugin = DynamicPlugin::load(&library("clusterfold_normal_forms_plugin")).unwrap();
+    let names = |specs: &[clusterfold::framework::model::ParameterSpec]| {
+        specs.iter().map(|p| p.name.clone()).collect::<Vec<_>>()
+    };
+    assert_eq!(names(&plugin.parameters()), ["lambda", "a"]);
+    let forms = [
+        ("transcritical", NormalFormKind::Transcritical),
+        ("pitchfork", NormalFormKind::Pitchfork),
+        ("fold-beside-pitchfork", NormalFormKind::FoldBesidePitchfork),
+        ("isola", NormalFormKind::Isola),
+        ("isolated-point", NormalFormKind::IsolatedPoint),
+        ("tilted-transcritical", NormalFormKind::TiltedTranscritical),
+    ];
+    for (form, kind) in forms {
+        for imperfect in [false, true] {
+            let loaded = normal_forms(&format!("form = \"{form}\"\nimperfect = {imperfect}"))
+                .unwrap_or_else(|e| panic!("{form}: {e}"));
+            let native = if imperfect {
+                NormalForm::imperfect(kind)
+            } else {
+                NormalForm::new(kind)
+            };
+            assert_eq!(
+                loaded.parameters(),
+                native.parameters(),
+                "{form} {imperfect}"
+            );
+            assert_eq!(loaded.layout(), native.layout(), "{form}");
+            assert_eq!(loaded.symmetry(), native.symmetry(), "{form}");
+            let p: Vec<f64> = [0.7, -0.3, 0.05][..native.parameters().len()].to_vec();
+            Conformance::default()
+                .check(&loaded, &p)
+                .unwrap_or_else(|e| panic!("{form} {imperfect}: {e}"));
+            Conformance::default()
+                .check_bit_identical(&native, &loaded, &p)
+                .unwrap_or_else(|e| panic!("{form} {imperfect}: {e}"));
+        }
+    }
+    // The loaded imperfect model reads a third parameter value, epsilon, added to x'.
+    let loaded = normal_forms("form = \"pitchfork\"\nimperfect = true").unwrap();
+    let mut dx = [0.0];
+    loaded.eval(&[0.5], &[1.0, 0.0, 0.25], &mut dx).unwrap();
+    assert_eq!(dx[0], 0.5 - 0.125 + 0.25);
+    for (options, message) in [
+        ("form = \"saddle\"", "`saddle` is not one of"),
+        ("imperfect = 1", "expected true or false"),
+        ("shape = 2", "unknown option"),
+    ] {
+        let error = normal_forms(options).err().expect(options).to_string();
+        assert!(error.contains(message), "{options}: {error}");
+    }
+}
+
+#[test]
+fn a_parameter_that_exists_only_with_an_option_is_continued_through_the_loaded_plugin() {
+    // x' = mu x - x^3 + epsilon (mu = lambda - a): the imperfection breaks the pitchfork; the
+    // lower branch turns in a fold at mu = 3 (epsilon / 2)^(2/3), x = -(epsilon / 2)^(1/3).
+    let dir = scratch("imperfect-pitchfork");
+    let model = |options: &str, parameters: &str| {
+        format!(
+            "[model]\npath = {:?}\noptions = {{ form = \"pitchfork\"{options} }}\n\
+             parameters = {{ {parameters} }}\n",
+            library("clusterfold_normal_forms_plugin")
+                .display()
+                .to_string()
+        )
+    };
+    let analysis = "[[analysis]]\nkind = \"continuation\"\nname = \"c\"\nparameter = \"lambda\"\n\
+                    range = [-0.5, 1.0]\ndirection = \"down\"\n\
+                    start = { partition = [1], guess = [[-1.0]] }\nparameters = { lambda = 1.0 }\n";
+    let run = |config: String| {
+        std::fs::write(dir.join("run.toml"), config).unwrap();
+        let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+            .args(["run", "--quiet", "--out"])
+            .arg(dir.join("out"))
+            .arg(dir.join("run.toml"))
+            .output()
+            .unwrap();
+        let special = std::fs::read_to_string(dir.join("out/c/special_points.csv"));
+        (output, special)
+    };
+    let (output, special) = run(model(", imperfect = true", "epsilon = 0.002") + analysis);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let special = special.unwrap();
+    let rows: Vec<Vec<&str>> = special
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 1, "{special}");
+    assert_eq!(rows[0][2], "LP", "{special}");
+    let lambda: f64 = rows[0][3].parse().unwrap();
+    assert!((lambda - 0.03).abs() < 1e-9, "{lambda}");
+
+    // Without the option the model has no `epsilon`, and the config says where it went wrong.
+    let (output, _) = run(model("", "epsilon = 0.002") + analysis);
+    assert!(!output.status.success());
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        message.contains("unknown parameter `epsilon` (this model has: lambda, a)"),
+        "{message}"
+    );
+}

@@ -16,8 +16,9 @@ fn profile_directory() -> PathBuf {
         .to_path_buf()
 }
 
-/// Builds the Stuart-Landau and Ginzburg-Landau plugin libraries and the two deliberately broken
-/// test plugins with the same cargo and profile as the tests, once; returns their directory.
+/// Builds the Stuart-Landau and Ginzburg-Landau plugin libraries, the deliberately broken test
+/// plugins and the normal-forms test plugin with the same cargo and profile as the tests,
+/// once; returns their directory.
 ///
 /// They go to their own target directory (`target/plugins`): building a crate with another
 /// feature set into the tests' own directory would leave two versions of it side by side,
@@ -38,6 +39,8 @@ pub fn plugin_directory() -> &'static Path {
                 "clusterfold-broken-plugin",
                 "-p",
                 "clusterfold-wrong-abi-plugin",
+                "-p",
+                "clusterfold-normal-forms-plugin",
             ])
             .arg("--target-dir")
             .arg(&target);

@@ -15,8 +15,10 @@ use std::ffi::{c_char, c_void};
 
 /// Version of this ABI; a plugin's table must carry exactly this number. Version 3 added the
 /// Jacobian-vector product, named states and closed-form conditions; version 4 lattice
-/// symmetries, the spatial domain and the semilinear split (for ETDRK4).
-pub const ABI_VERSION: u32 = 5;
+/// symmetries, the spatial domain and the semilinear split (for ETDRK4); version 5 the
+/// Krylov preconditioner; version 6 the parameters of each model in its declaration, so a
+/// model's parameter list may depend on its options.
+pub const ABI_VERSION: u32 = 6;
 
 /// Name of the entry symbol, NUL-terminated.
 pub const ENTRY_SYMBOL: &[u8] = b"clusterfold_plugin_entry\0";
@@ -117,6 +119,16 @@ pub struct ModelDeclaration {
     /// default parameters and the zero state: whether a model has a preconditioner does not
     /// depend on where).
     pub preconditioner: u8,
+    /// Number of parameters of this model (version 6). They may differ from the table's
+    /// list, which describes a model built with default options: a factory may read its
+    /// options before choosing its parameters.
+    pub parameter_count: usize,
+    /// Their names, valid until `destroy`.
+    pub parameter_names: *const *const c_char,
+    /// Their defaults.
+    pub parameter_defaults: *const f64,
+    /// A line describing each.
+    pub parameter_descriptions: *const *const c_char,
 }
 
 /// `create(config, config_len, handle_out, error)`: a model from the `[model]` table, passed as
@@ -243,13 +255,14 @@ pub struct PluginTable {
     pub version: *const c_char,
     /// One-paragraph description.
     pub description: *const c_char,
-    /// Number of parameters.
+    /// Number of parameters of a model built with default options (what `clusterfold
+    /// models` lists; each model declares its own in [`ModelDeclaration`]).
     pub parameter_count: usize,
-    /// Parameter names.
+    /// Their names.
     pub parameter_names: *const *const c_char,
-    /// Parameter defaults.
+    /// Their defaults.
     pub parameter_defaults: *const f64,
-    /// Parameter descriptions.
+    /// Their descriptions.
     pub parameter_descriptions: *const *const c_char,
     /// Creates a model.
     pub create: CreateFn,

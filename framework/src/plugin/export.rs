@@ -22,18 +22,22 @@ struct Handle {
     model: Box<dyn Model>,
     component_names: Vec<CString>,
     component_pointers: Vec<*const c_char>,
-    /// Names and descriptions of the named states, then of the closed-form conditions.
+    /// Names and descriptions of the named states, the closed-form conditions and the
+    /// parameters.
     listed: Listed,
 }
 
-/// Strings a model lists (names and descriptions), kept with the pointers the declaration
-/// hands out.
+/// What a model lists (named states, conditions, parameters), kept with the pointers the
+/// declaration hands out.
 struct Listed {
     _strings: Vec<CString>,
     state_names: Vec<*const c_char>,
     state_descriptions: Vec<*const c_char>,
     condition_names: Vec<*const c_char>,
     condition_descriptions: Vec<*const c_char>,
+    parameter_names: Vec<*const c_char>,
+    parameter_defaults: Vec<f64>,
+    parameter_descriptions: Vec<*const c_char>,
 }
 
 impl Listed {
@@ -51,12 +55,22 @@ impl Listed {
         };
         let (state_names, state_descriptions) = pointers(model.named_states());
         let (condition_names, condition_descriptions) = pointers(model.analytic_conditions());
+        let parameters = model.parameters();
+        let (parameter_names, parameter_descriptions) = pointers(
+            parameters
+                .iter()
+                .map(|p| (p.name.clone(), p.description.clone()))
+                .collect(),
+        );
         Self {
             _strings: strings,
             state_names,
             state_descriptions,
             condition_names,
             condition_descriptions,
+            parameter_names,
+            parameter_defaults: parameters.iter().map(|p| p.default).collect(),
+            parameter_descriptions,
         }
     }
 }
@@ -367,6 +381,10 @@ unsafe extern "C" fn declare(
                     .preconditioner(&zero, &defaults, Complex::new(0.0, 0.0))
                     .is_some()
             }),
+            parameter_count: h.listed.parameter_names.len(),
+            parameter_names: h.listed.parameter_names.as_ptr(),
+            parameter_defaults: h.listed.parameter_defaults.as_ptr(),
+            parameter_descriptions: h.listed.parameter_descriptions.as_ptr(),
         };
         let _ = &h.component_names;
         Ok(())

@@ -147,14 +147,13 @@ impl DynamicPlugin {
             let name = text(table.name).ok_or_else(|| invalid("no model name"))?;
             let version = text(table.version).unwrap_or_default();
             let description = text(table.description).unwrap_or_default();
-            let mut parameters = Vec::with_capacity(table.parameter_count);
-            for i in 0..table.parameter_count {
-                let name = text(*table.parameter_names.add(i))
-                    .ok_or_else(|| invalid("a parameter without a name"))?;
-                let default = *table.parameter_defaults.add(i);
-                let about = text(*table.parameter_descriptions.add(i)).unwrap_or_default();
-                parameters.push(ParameterSpec::new(name, default, about));
-            }
+            let parameters = parameter_list(
+                table.parameter_count,
+                table.parameter_names,
+                table.parameter_defaults,
+                table.parameter_descriptions,
+            )
+            .map_err(|e| invalid(&e.to_string()))?;
             (name, version, description, parameters)
         };
         Ok(Self {
@@ -176,6 +175,44 @@ impl DynamicPlugin {
     pub fn version(&self) -> &str {
         &self.version
     }
+}
+
+/// Reads a list of `count` parameters (names, defaults, descriptions) a plugin hands over.
+///
+/// # Safety
+/// Each pointer is null or points to `count` entries; names and descriptions are null or
+/// NUL-terminated.
+unsafe fn parameter_list(
+    count: usize,
+    names: *const *const c_char,
+    defaults: *const f64,
+    descriptions: *const *const c_char,
+) -> Result<Vec<ParameterSpec>, DeclarationError> {
+    if count > 0 && (names.is_null() || defaults.is_null()) {
+        return Err(DeclarationError::Parameter {
+            index: 0,
+            problem: "names or defaults missing".into(),
+        });
+    }
+    let mut parameters: Vec<ParameterSpec> = Vec::with_capacity(count);
+    for index in 0..count {
+        let problem = |problem: String| DeclarationError::Parameter { index, problem };
+        let name = text(*names.add(index)).ok_or_else(|| problem("no name".into()))?;
+        if name.is_empty() || parameters.iter().any(|p| p.name == name) {
+            return Err(problem(format!("the name `{name}` is empty or repeated")));
+        }
+        let default = *defaults.add(index);
+        if !default.is_finite() {
+            return Err(problem(format!("`{name}` has the default {default}")));
+        }
+        let about = if descriptions.is_null() {
+            None
+        } else {
+            text(*descriptions.add(index))
+        };
+        parameters.push(ParameterSpec::new(name, default, about.unwrap_or_default()));
+    }
+    Ok(parameters)
 }
 
 /// Capacity of the error message buffer handed to every call.
@@ -243,7 +280,7 @@ impl ModelFactory for DynamicPlugin {
                 version: self.version.clone(),
                 description: self.description.clone(),
             },
-            parameters: self.parameters.clone(),
+            parameters: Vec::new(),
             symmetry: SymmetryGroup::trivial(StateLayout::real_units(1, &["x"])),
             dimension: 0,
             analytic_jacobian: false,
@@ -309,6 +346,14 @@ pub enum DeclarationError {
         spectral_size: usize,
         /// Declared n.
         dimension: usize,
+    },
+    /// A parameter declared without a name, with a repeated name or a non-finite default.
+    #[error("parameter {index}: {problem}")]
+    Parameter {
+        /// Its position in the list.
+        index: usize,
+        /// What is wrong with it.
+        problem: String,
     },
     /// A named state or condition listed without a name.
     #[error("entry {index} of a list of named states or conditions has no name")]
@@ -496,6 +541,15 @@ impl DynamicModel {
                 })
                 .collect::<Result<Vec<_>, _>>()
         };
+        // SAFETY: the plugin declares `parameter_count` entries, valid until destroy.
+        self.parameters = unsafe {
+            parameter_list(
+                d.parameter_count,
+                d.parameter_names,
+                d.parameter_defaults,
+                d.parameter_descriptions,
+            )
+        }?;
         if self.table.named_state.is_some() {
             self.named_states = listed(
                 d.named_state_count,
@@ -968,5 +1022,59 @@ impl Model for DynamicModel {
         with_message(|buffer| unsafe { f(self.handle, index, p.as_ptr(), &mut value, buffer) })
             .ok()?;
         Some(value)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ffi::CString;
+
+    /// `parameter_list` over owned names, descriptions and defaults.
+    fn read(names: &[&str], defaults: &[f64]) -> Result<Vec<ParameterSpec>, DeclarationError> {
+        let names: Vec<CString> = names.iter().map(|n| CString::new(*n).unwrap()).collect();
+        let pointers: Vec<*const c_char> = names.iter().map(|n| n.as_ptr()).collect();
+        // SAFETY: `pointers` and `defaults` hold `defaults.len()` valid entries.
+        unsafe {
+            parameter_list(
+                defaults.len(),
+                pointers.as_ptr(),
+                defaults.as_ptr(),
+                std::ptr::null(),
+            )
+        }
+    }
+
+    #[test]
+    fn a_declared_parameter_list_is_read_and_bad_entries_are_named() {
+        let read_back = read(&["mu", "eps"], &[0.5, -1.0]).unwrap();
+        assert_eq!(
+            read_back,
+            [
+                ParameterSpec::new("mu", 0.5, ""),
+                ParameterSpec::new("eps", -1.0, "")
+            ]
+        );
+        assert_eq!(read(&[], &[]).unwrap(), []);
+        let problem = |names: &[&str], defaults: &[f64]| read(names, defaults).unwrap_err();
+        assert_eq!(
+            problem(&["mu", "mu"], &[0.0, 1.0]).to_string(),
+            "parameter 1: the name `mu` is empty or repeated"
+        );
+        assert_eq!(
+            problem(&["mu", ""], &[0.0, 1.0]).to_string(),
+            "parameter 1: the name `` is empty or repeated"
+        );
+        assert_eq!(
+            problem(&["mu", "eps"], &[0.0, f64::NAN]).to_string(),
+            "parameter 1: `eps` has the default NaN"
+        );
+        // SAFETY: a count with null arrays is refused before any read.
+        let missing =
+            unsafe { parameter_list(2, std::ptr::null(), std::ptr::null(), std::ptr::null()) };
+        assert!(matches!(
+            missing,
+            Err(DeclarationError::Parameter { index: 0, .. })
+        ));
     }
 }

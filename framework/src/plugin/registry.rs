@@ -110,7 +110,10 @@ pub trait ModelFactory: Send + Sync {
     fn name(&self) -> &str;
     /// One paragraph for `clusterfold models`.
     fn description(&self) -> &str;
-    /// The parameters with their defaults.
+    /// The parameters, with their defaults, of a model built with default options: what
+    /// `clusterfold models` lists. A factory may choose a model's parameters from its options
+    /// (one library holding a family of related models); the created model's
+    /// [`parameters`](crate::model::VectorField::parameters) are what runs use.
     fn parameters(&self) -> Vec<ParameterSpec>;
     /// A model as the config describes it.
     fn create(&self, spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError>;
@@ -125,7 +128,7 @@ pub struct BuiltinModel {
     pub version: &'static str,
     /// Description.
     pub description: &'static str,
-    /// The parameter declarations.
+    /// The parameters of a model built with default options (for listing).
     pub parameters: fn() -> Vec<ParameterSpec>,
     /// The constructor.
     pub create: fn(&ModelSpec) -> Result<Box<dyn Model>, ModelError>,

@@ -34,10 +34,11 @@ pub enum NormalFormKind {
 }
 
 /// A normal form of [`NormalFormKind`], with parameters `lambda` (default 1) and `a` (default
-/// 0), and its analytic Jacobian.
+/// 0), and its analytic Jacobian; [`NormalForm::imperfect`] adds a third, `epsilon`.
 #[derive(Debug, Clone)]
 pub struct NormalForm {
     kind: NormalFormKind,
+    imperfect: bool,
     parameters: Vec<ParameterSpec>,
     info: ModelInfo,
     symmetry: SymmetryGroup,
@@ -52,6 +53,7 @@ impl NormalForm {
         };
         Self {
             kind,
+            imperfect: false,
             parameters: vec![
                 ParameterSpec::new("lambda", 1.0, "the continued parameter"),
                 ParameterSpec::new("a", 0.0, "where the branch point lies"),
@@ -63,6 +65,24 @@ impl NormalForm {
             },
             symmetry: SymmetryGroup::trivial(StateLayout::real_units(1, names)),
         }
+    }
+}
+
+impl NormalForm {
+    /// The form unfolded by an imperfection: a third parameter `epsilon` (default 0) added to
+    /// the first component, x' = ... + epsilon. For epsilon != 0 the branch point of the
+    /// transcritical and pitchfork forms breaks up into separate branches with folds; for
+    /// the pitchfork x' = mu x - x^3 + epsilon (mu = lambda - a) the fold lies at
+    /// mu = 3 (|epsilon| / 2)^(2/3), x = -sign(epsilon) sqrt(mu / 3).
+    pub fn imperfect(kind: NormalFormKind) -> Self {
+        let mut form = Self::new(kind);
+        form.imperfect = true;
+        form.parameters.push(ParameterSpec::new(
+            "epsilon",
+            0.0,
+            "the imperfection added to the first component",
+        ));
+        form
     }
 }
 
@@ -90,6 +110,9 @@ impl VectorField for NormalForm {
                 let u = x[0] - 0.5 * lambda;
                 dx[0] = (lambda - a) * u - u * u;
             }
+        }
+        if self.imperfect {
+            dx[0] += p[2];
         }
         Ok(())
     }
