@@ -779,3 +779,83 @@ fn a_parameter_that_exists_only_with_an_option_is_continued_through_the_loaded_p
         "{message}"
     );
 }
+
+#[test]
+fn branches_switched_through_the_loaded_plugin_stop_on_its_observable() {
+    // x' = lambda x - x^3: from x = 0 up through the pitchfork at lambda = 0, onto
+    // x = +-sqrt(lambda), each half stopped where the plugin's observable |x| reaches 0.5,
+    // at lambda = 0.25.
+    let dir = scratch("observable-stop");
+    let config = format!(
+        "[model]\npath = {:?}\noptions = {{ form = \"pitchfork\" }}\n\
+         [[analysis]]\nkind = \"continuation\"\nname = \"c\"\nparameter = \"lambda\"\n\
+         range = [-0.5, 1.0]\ndirection = \"up\"\nparameters = {{ lambda = -0.5 }}\n\
+         start = {{ partition = [1], guess = [[0.0]] }}\nswitch_depth = 1\n\
+         stop_at = [{{ observable = \"radius\", value = 0.5 }}]\n",
+        library("clusterfold_normal_forms_plugin")
+            .display()
+            .to_string()
+    );
+    std::fs::write(dir.join("run.toml"), config).unwrap();
+    let run = |file: &str| {
+        Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+            .args(["run", "--quiet", "--out"])
+            .arg(dir.join("out"))
+            .arg(dir.join(file))
+            .output()
+            .unwrap()
+    };
+    let output = run("run.toml");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/c/record.json")).unwrap())
+            .unwrap();
+    let branches = record["details"]["branches"].as_array().unwrap();
+    let switched: Vec<_> = branches
+        .iter()
+        .filter(|b| !b["born_at"].is_null())
+        .collect();
+    assert_eq!(switched.len(), 2, "{branches:?}");
+    for branch in &switched {
+        assert_eq!(
+            branch["stop"]["observable-value"]["observable"], "radius",
+            "{branch}"
+        );
+    }
+    let rows = std::fs::read_to_string(dir.join("out/c/branches.csv")).unwrap();
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let x_column = header.iter().position(|h| h.starts_with('x')).unwrap();
+    let branch_ends: Vec<(f64, f64)> = (1..=2)
+        .map(|b| {
+            let last = rows
+                .lines()
+                .rfind(|l| l.split(',').next() == Some(&b.to_string()))
+                .unwrap_or_else(|| panic!("branch {b}:\n{rows}"));
+            let cells: Vec<&str> = last.split(',').collect();
+            (cells[3].parse().unwrap(), cells[x_column].parse().unwrap())
+        })
+        .collect();
+    for (lambda, x) in &branch_ends {
+        assert!((lambda - 0.25).abs() < 1e-9, "{branch_ends:?}");
+        assert!((x.abs() - 0.5).abs() < 1e-9, "{branch_ends:?}");
+    }
+    assert!(branch_ends[0].1 * branch_ends[1].1 < 0.0, "{branch_ends:?}");
+
+    let text = std::fs::read_to_string(dir.join("run.toml"))
+        .unwrap()
+        .replace("observable = \"radius\"", "observable = \"energy\"");
+    std::fs::write(dir.join("bad.toml"), text).unwrap();
+    let output = run("bad.toml");
+    assert!(!output.status.success());
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        message.contains(
+            "`analysis[0].stop_at[0].observable` = \"energy\": the model's observables are radius"
+        ),
+        "{message}"
+    );
+}

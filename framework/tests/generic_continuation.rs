@@ -212,8 +212,8 @@ fn a_branch_point_and_a_fold_in_one_step() {
     assert!((branch.special[0].parameter - a * a).abs() < 1e-10);
 }
 
-/// Stops: where x reaches a value (at the located crossing), at the first branch point, and a
-/// closed branch (the circle x^2 + (lambda - a)^2 = 1) traced once, by default.
+/// Stops: where x reaches a value (at the located crossing), at the first branch point, where
+/// an observable reaches a value just before x does (the earlier stop wins), and a closed branch (the circle x^2 + (lambda - a)^2 = 1) traced once, by default.
 #[test]
 fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
     use clusterfold_framework::continuation::{continue_branch_until, StopReason};
@@ -266,8 +266,27 @@ fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
     assert_eq!(located(&branch, "BP").len(), 1);
     assert!(branch.points.last().unwrap().parameter < a);
     assert!(branch.points.last().unwrap().parameter > a - options.max_step);
-    // The isola, from (x, lambda) = (1, a): once round, through both folds, and no more.
+    // Two stops in one step, on the isola x^2 + (lambda - a)^2 = 1 up from (1, a): the
+    // observable |x| = 0.6001 comes just before the coordinate x = 0.6 and ends the branch.
     let model = NormalForm::new(NormalFormKind::Isola);
+    let (mut circle, z) = problem(&model, &[1.0], &[a, a], 0);
+    let stops = BranchStops {
+        coordinates: vec![(0, 0.6)],
+        observables: vec![("radius".into(), 0.6001)],
+        ..BranchStops::default()
+    };
+    let branch = continue_branch_until(&mut circle, &z, &along_parameter(2, 1.0), &options, &stops);
+    assert_eq!(
+        branch.stop,
+        StopReason::ObservableValue {
+            observable: "radius".into(),
+            value: 0.6001
+        }
+    );
+    let last = branch.points.last().unwrap();
+    assert!((last.state.clusters[0] - 0.6001).abs() < 1e-10, "{last:?}");
+    assert!((last.parameter - (a + (1.0f64 - 0.6001 * 0.6001).sqrt())).abs() < 1e-10);
+    // The isola, from (x, lambda) = (1, a): once round, through both folds, and no more.
     let (mut circle, z) = problem(&model, &[1.0], &[a, a], 0);
     let branch = continue_branch(&mut circle, &z, &along_parameter(2, 1.0), &options);
     assert_eq!(branch.stop, StopReason::ClosedBranch);

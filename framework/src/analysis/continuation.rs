@@ -62,16 +62,37 @@ fn stops(
     clusters: usize,
     config: &Config,
 ) -> Result<BranchStops, AnalysisError> {
-    let mut coordinates = Vec::new();
+    let (mut coordinates, mut observables) = (Vec::new(), Vec::new());
+    let known = model.observables();
     for (k, stop) in section.stop_at.iter().enumerate() {
-        let index = coordinate_index(model, clusters, &stop.coordinate).map_err(|reason| {
+        let invalid = |what: &str, name: &str, reason: String| {
             config.source.invalid(
-                &format!("{key}.stop_at[{k}].coordinate"),
-                format!("\"{}\"", stop.coordinate),
+                &format!("{key}.stop_at[{k}].{what}"),
+                format!("\"{name}\""),
                 reason,
             )
-        })?;
-        coordinates.push((index, stop.value));
+        };
+        if let Some(name) = &stop.coordinate {
+            let index = coordinate_index(model, clusters, name)
+                .map_err(|reason| invalid("coordinate", name, reason))?;
+            coordinates.push((index, stop.value));
+        }
+        if let Some(name) = &stop.observable {
+            if !known.iter().any(|(n, _)| n == name) {
+                let names: Vec<&str> = known.iter().map(|(n, _)| n.as_str()).collect();
+                return Err(invalid(
+                    "observable",
+                    name,
+                    if names.is_empty() {
+                        "this model defines no observables".into()
+                    } else {
+                        format!("the model's observables are {}", names.join(", "))
+                    },
+                )
+                .into());
+            }
+            observables.push((name.clone(), stop.value));
+        }
     }
     let special_points = section
         .stop_after
@@ -85,6 +106,7 @@ fn stops(
         .collect();
     Ok(BranchStops {
         coordinates,
+        observables,
         special_points,
         closed: true,
     })

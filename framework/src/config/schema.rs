@@ -246,22 +246,25 @@ pub struct ContinuationSection {
     /// At every branch point found, follow the crossing branch (both halves), and so on to
     /// this many switches (default 0: none).
     pub switch_depth: Option<usize>,
-    /// End a branch where a state coordinate reaches a value:
+    /// End a branch where a state coordinate or a model observable reaches a value:
     /// `[{ coordinate = "x", value = -0.25 }]` (a component name, of cluster 1, or
-    /// `"x (cluster 2)"` as in `branches.csv`).
+    /// `"x (cluster 2)"` as in `branches.csv`), `[{ observable = "radius", value = 0.5 }]`.
     #[serde(default)]
-    pub stop_at: Vec<CoordinateStopSection>,
+    pub stop_at: Vec<StopAtSection>,
     /// End a branch at the k-th special point of a kind: `{ LP = 3 }` (LP, BP, HB, T).
     #[serde(default)]
     pub stop_after: BTreeMap<String, usize>,
 }
 
-/// One `stop_at` condition of a continuation.
+/// One `stop_at` condition of a continuation: a coordinate or an observable (one of the two)
+/// and its value.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct CoordinateStopSection {
+pub struct StopAtSection {
     /// The coordinate: a component name (of cluster 1) or `"name (cluster c)"`.
-    pub coordinate: String,
+    pub coordinate: Option<String>,
+    /// Or the name of one of the model's observables (functions of the full state).
+    pub observable: Option<String>,
     /// The value at which the branch ends.
     pub value: f64,
 }

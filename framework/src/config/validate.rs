@@ -588,7 +588,8 @@ fn relative_equilibrium(
 pub const MAX_SWITCH_DEPTH: usize = 8;
 
 /// `switch_depth`, `stop_at` values and `stop_after` labels and counts of a continuation (the
-/// coordinate names are checked against the model when the analysis is prepared).
+/// coordinate and observable names are checked against the model when the analysis is
+/// prepared).
 fn continuation_stops(
     s: &super::schema::ContinuationSection,
     path: &str,
@@ -605,6 +606,18 @@ fn continuation_stops(
         }
     }
     for (k, stop) in s.stop_at.iter().enumerate() {
+        if stop.coordinate.is_some() == stop.observable.is_some() {
+            return Err(source.invalid(
+                &format!("{path}.stop_at[{k}]"),
+                match (&stop.coordinate, &stop.observable) {
+                    (Some(c), Some(o)) => {
+                        format!("{{ coordinate = \"{c}\", observable = \"{o}\" }}")
+                    }
+                    _ => "{ value only }".to_string(),
+                },
+                "a stop names either a `coordinate` or an `observable`",
+            ));
+        }
         if !stop.value.is_finite() {
             return Err(source.invalid(
                 &format!("{path}.stop_at[{k}].value"),

@@ -32,6 +32,9 @@ fn crossed_merger(a: &[f64], b: &[f64], d: usize, unknowns: usize) -> bool {
 /// Everything known at one point of the branch: z, its tangent and the detectors' probe.
 type Step = Node<Probe>;
 
+/// A user stop g(z) - value as a function of z (`None` where g is undefined).
+type StopCondition<'p> = Box<dyn Fn(&[f64]) -> Option<f64> + 'p>;
+
 fn probe(
     problem: &ClusterBranchProblem<'_>,
     z: &[f64],
@@ -120,8 +123,28 @@ impl Following<'_, '_> {
                 }
             }
         }
-        for &(coordinate, value) in &self.stops.coordinates {
-            let (a, b) = (current.z[coordinate] - value, next.z[coordinate] - value);
+        // Each user condition g(z) = value, with the reason it gives.
+        let coordinates = self.stops.coordinates.iter().map(|&(coordinate, value)| {
+            let condition: StopCondition<'_> =
+                Box::new(move |z: &[f64]| Some(z[coordinate] - value));
+            (condition, StopReason::CoordinateValue { coordinate, value })
+        });
+        let observables = self.stops.observables.iter().map(|(name, value)| {
+            let problem = &*self.problem;
+            let condition: StopCondition<'_> =
+                Box::new(move |z: &[f64]| problem.observable(name, z).map(|g| g - value));
+            (
+                condition,
+                StopReason::ObservableValue {
+                    observable: name.clone(),
+                    value: *value,
+                },
+            )
+        });
+        for (condition, reason) in coordinates.chain(observables) {
+            let (Some(a), Some(b)) = (condition(&current.z), condition(&next.z)) else {
+                continue;
+            };
             if a.signum() == b.signum() && b != 0.0 {
                 continue;
             }
@@ -140,7 +163,7 @@ impl Following<'_, '_> {
                 ds,
                 tolerance,
                 |theta| evaluate(theta).map(|(z, _)| (z.clone(), z)),
-                |z: &Vec<f64>| z[coordinate] - value,
+                |z: &Vec<f64>| condition(z).unwrap_or(f64::NAN),
             ) else {
                 continue;
             };
@@ -157,11 +180,7 @@ impl Following<'_, '_> {
                         },
                     )
                 });
-            consider(
-                crossing.theta,
-                end,
-                StopReason::CoordinateValue { coordinate, value },
-            );
+            consider(crossing.theta, end, reason);
         }
         let (theta, end, reason) = earliest?;
         found.retain(|(at, _)| *at <= theta);

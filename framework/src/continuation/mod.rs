@@ -139,6 +139,9 @@ pub struct BranchStops {
     /// (coordinate, value): stop where state coordinate `coordinate` (cluster c, component i:
     /// c d + i) crosses `value`, at the located crossing.
     pub coordinates: Vec<(usize, f64)>,
+    /// (name, value): stop where the model's observable `name` (of the full state) crosses
+    /// `value`, at the located crossing.
+    pub observables: Vec<(String, f64)>,
     /// (label, k): stop at the step holding the k-th special point labelled `label` (LP, BP,
     /// HB, T); later special points of that step are dropped.
     pub special_points: Vec<(&'static str, usize)>,
@@ -268,6 +271,14 @@ pub enum StopReason {
     CoordinateValue {
         /// Index of the coordinate in the cluster state (cluster c, component i: c d + i).
         coordinate: usize,
+        /// The value it reached.
+        value: f64,
+    },
+    /// A model observable reached the value of a [`BranchStops`] condition; the branch ends
+    /// at the located point.
+    ObservableValue {
+        /// The observable's name.
+        observable: String,
         /// The value it reached.
         value: f64,
     },

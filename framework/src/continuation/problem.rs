@@ -217,6 +217,15 @@ impl<'a> ClusterBranchProblem<'a> {
             .stability(&self.field, &self.parameters_at(z), DEFAULT_TOLERANCE)
     }
 
+    /// The model's observable `name` at z: of the full state the cluster state stands for
+    /// (for a relative equilibrium, the representative the phase condition fixes), at the
+    /// parameters of z. `None` where the model has no such observable or it is undefined.
+    pub fn observable(&self, name: &str, z: &[f64]) -> Option<f64> {
+        let model = self.model();
+        let x = self.state(z).full_state(model.layout().unit_dimension);
+        model.observable(name, &x, &self.parameters_at(z))
+    }
+
     /// The model.
     pub fn model(&self) -> &'a dyn Model {
         self.field.model()

@@ -85,6 +85,20 @@ pub trait Model: VectorField {
     fn domain(&self) -> Option<Domain> {
         None
     }
+
+    /// Named scalar functions of the state this model defines (observables: a total
+    /// population, an energy, an order parameter), with a line describing each. A
+    /// continuation can stop where one reaches a value (`stop_at = [{ observable = "..." }]`).
+    fn observables(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
+
+    /// The observable `name` at the full state `x` (n values) and parameters `p`; `None` when
+    /// the model has no such observable or it is undefined at `x`.
+    fn observable(&self, name: &str, x: &[f64], p: &[f64]) -> Option<f64> {
+        let _ = (name, x, p);
+        None
+    }
 }
 
 /// A cluster state as a model describes it: which units cluster, one unit state per cluster,
@@ -123,6 +137,12 @@ impl<M: Model + ?Sized> Model for Box<M> {
     }
     fn domain(&self) -> Option<Domain> {
         (**self).domain()
+    }
+    fn observables(&self) -> Vec<(String, String)> {
+        (**self).observables()
+    }
+    fn observable(&self, name: &str, x: &[f64], p: &[f64]) -> Option<f64> {
+        (**self).observable(name, x, p)
     }
 }
 

@@ -17,7 +17,7 @@ use std::ffi::{c_char, c_void};
 /// Jacobian-vector product, named states and closed-form conditions; version 4 lattice
 /// symmetries, the spatial domain and the semilinear split (for ETDRK4); version 5 the
 /// Krylov preconditioner; version 6 the parameters of each model in its declaration, so a
-/// model's parameter list may depend on its options.
+/// model's parameter list may depend on its options, and named observables.
 pub const ABI_VERSION: u32 = 6;
 
 /// Name of the entry symbol, NUL-terminated.
@@ -129,6 +129,12 @@ pub struct ModelDeclaration {
     pub parameter_defaults: *const f64,
     /// A line describing each.
     pub parameter_descriptions: *const *const c_char,
+    /// Number of observables, named scalar functions of the state (version 6).
+    pub observable_count: usize,
+    /// Their names, valid until `destroy`.
+    pub observable_names: *const *const c_char,
+    /// A line describing each.
+    pub observable_descriptions: *const *const c_char,
 }
 
 /// `create(config, config_len, handle_out, error)`: a model from the `[model]` table, passed as
@@ -214,6 +220,17 @@ pub type NamedStateFn = unsafe extern "C" fn(
 pub type AnalyticConditionFn =
     unsafe extern "C" fn(*const c_void, usize, *const f64, *mut f64, *mut ErrorBuffer) -> Status;
 
+/// `observable(handle, index, x, p, value, error)`: observable number `index` at the state x
+/// (n values) and p; [`Status::Absent`] where it is undefined.
+pub type ObservableFn = unsafe extern "C" fn(
+    *const c_void,
+    usize,
+    *const f64,
+    *const f64,
+    *mut f64,
+    *mut ErrorBuffer,
+) -> Status;
+
 /// `linear_diagonal(handle, p, diagonal, error)`: the diagonal Lambda(p) of the semilinear
 /// split, m complex numbers written as 2 m values (re, im).
 pub type LinearDiagonalFn =
@@ -298,6 +315,8 @@ pub struct PluginTable {
     pub nonlinear: Option<NonlinearFn>,
     /// The preconditioner of the Krylov solvers, if any (version 5).
     pub precondition: Option<PreconditionFn>,
+    /// The observables, if any (version 6).
+    pub observable: Option<ObservableFn>,
 }
 
 impl ErrorBuffer {

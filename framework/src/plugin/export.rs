@@ -38,6 +38,10 @@ struct Listed {
     parameter_names: Vec<*const c_char>,
     parameter_defaults: Vec<f64>,
     parameter_descriptions: Vec<*const c_char>,
+    /// The observables' names, for `observable`'s index, and their pointers.
+    observables: Vec<String>,
+    observable_names: Vec<*const c_char>,
+    observable_descriptions: Vec<*const c_char>,
 }
 
 impl Listed {
@@ -55,6 +59,9 @@ impl Listed {
         };
         let (state_names, state_descriptions) = pointers(model.named_states());
         let (condition_names, condition_descriptions) = pointers(model.analytic_conditions());
+        let observables = model.observables();
+        let observable_list = observables.iter().map(|(n, _)| n.clone()).collect();
+        let (observable_names, observable_descriptions) = pointers(observables);
         let parameters = model.parameters();
         let (parameter_names, parameter_descriptions) = pointers(
             parameters
@@ -71,6 +78,9 @@ impl Listed {
             parameter_names,
             parameter_defaults: parameters.iter().map(|p| p.default).collect(),
             parameter_descriptions,
+            observables: observable_list,
+            observable_names,
+            observable_descriptions,
         }
     }
 }
@@ -143,6 +153,7 @@ pub fn table(factory: &BuiltinModel, create: super::abi::CreateFn) -> ExportedTa
         inverse_transform: Some(inverse_transform),
         nonlinear: Some(nonlinear),
         precondition: Some(precondition),
+        observable: Some(observable),
     };
     strings.extend(names);
     strings.extend(descriptions);
@@ -385,6 +396,9 @@ unsafe extern "C" fn declare(
             parameter_names: h.listed.parameter_names.as_ptr(),
             parameter_defaults: h.listed.parameter_defaults.as_ptr(),
             parameter_descriptions: h.listed.parameter_descriptions.as_ptr(),
+            observable_count: h.listed.observable_names.len(),
+            observable_names: h.listed.observable_names.as_ptr(),
+            observable_descriptions: h.listed.observable_descriptions.as_ptr(),
         };
         let _ = &h.component_names;
         Ok(())
@@ -509,6 +523,31 @@ unsafe extern "C" fn analytic_condition(
         *value = model
             .analytic_condition(name, p)
             .ok_or_else(|| Refusal::Absent(format!("`{name}` has no value here")))?;
+        Ok::<(), Refusal>(())
+    })
+}
+
+unsafe extern "C" fn observable(
+    raw: *const c_void,
+    index: usize,
+    x: *const f64,
+    p: *const f64,
+    value: *mut f64,
+    error: *mut ErrorBuffer,
+) -> Status {
+    guard(error, || {
+        let h = handle(raw);
+        let model = h.model.as_ref();
+        let name = h
+            .listed
+            .observables
+            .get(index)
+            .ok_or_else(|| Refusal::Error(format!("no observable number {index}")))?;
+        let x = std::slice::from_raw_parts(x, model.dimension());
+        let p = std::slice::from_raw_parts(p, model.parameters().len());
+        *value = model
+            .observable(name, x, p)
+            .ok_or_else(|| Refusal::Absent(format!("`{name}` is undefined here")))?;
         Ok::<(), Refusal>(())
     })
 }

@@ -289,6 +289,7 @@ impl ModelFactory for DynamicPlugin {
             analytic_jacobian_vector_product: false,
             named_states: Vec::new(),
             conditions: Vec::new(),
+            observables: Vec::new(),
             spectral_size: None,
             domain: None,
             preconditioner: false,
@@ -381,6 +382,8 @@ pub struct DynamicModel {
     /// Named states and closed-form conditions the plugin lists: (name, description).
     named_states: Vec<(String, String)>,
     conditions: Vec<(String, String)>,
+    /// The observables the plugin lists: (name, description).
+    observables: Vec<(String, String)>,
     /// m, when the plugin offers the semilinear calls.
     spectral_size: Option<usize>,
     /// The spatial domain, for a field on a grid.
@@ -550,6 +553,13 @@ impl DynamicModel {
                 d.parameter_descriptions,
             )
         }?;
+        if self.table.observable.is_some() {
+            self.observables = listed(
+                d.observable_count,
+                d.observable_names,
+                d.observable_descriptions,
+            )?;
+        }
         if self.table.named_state.is_some() {
             self.named_states = listed(
                 d.named_state_count,
@@ -1012,6 +1022,29 @@ impl Model for DynamicModel {
 
     fn analytic_conditions(&self) -> Vec<(String, String)> {
         self.conditions.clone()
+    }
+
+    fn observables(&self) -> Vec<(String, String)> {
+        self.observables.clone()
+    }
+
+    fn observable(&self, name: &str, x: &[f64], p: &[f64]) -> Option<f64> {
+        let f = self.table.observable?;
+        let index = self.observables.iter().position(|(n, _)| n == name)?;
+        let mut value = f64::NAN;
+        // SAFETY: x has n values, p the parameter count; the plugin writes one value.
+        with_message(|buffer| unsafe {
+            f(
+                self.handle,
+                index,
+                x.as_ptr(),
+                p.as_ptr(),
+                &mut value,
+                buffer,
+            )
+        })
+        .ok()?;
+        value.is_finite().then_some(value)
     }
 
     fn analytic_condition(&self, name: &str, p: &[f64]) -> Option<f64> {

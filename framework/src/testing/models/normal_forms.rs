@@ -34,7 +34,8 @@ pub enum NormalFormKind {
 }
 
 /// A normal form of [`NormalFormKind`], with parameters `lambda` (default 1) and `a` (default
-/// 0), and its analytic Jacobian; [`NormalForm::imperfect`] adds a third, `epsilon`.
+/// 0), its analytic Jacobian and one observable, `radius` = |x|; [`NormalForm::imperfect`]
+/// adds a third parameter, `epsilon`.
 #[derive(Debug, Clone)]
 pub struct NormalForm {
     kind: NormalFormKind,
@@ -150,5 +151,14 @@ impl Model for NormalForm {
     }
     fn symmetry(&self) -> &SymmetryGroup {
         &self.symmetry
+    }
+    fn observables(&self) -> Vec<(String, String)> {
+        vec![(
+            "radius".into(),
+            "the distance |x| of the state from the origin".into(),
+        )]
+    }
+    fn observable(&self, name: &str, x: &[f64], _p: &[f64]) -> Option<f64> {
+        (name == "radius").then(|| x.iter().map(|v| v * v).sum::<f64>().sqrt())
     }
 }
