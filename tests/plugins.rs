@@ -859,3 +859,152 @@ fn branches_switched_through_the_loaded_plugin_stop_on_its_observable() {
         "{message}"
     );
 }
+
+#[test]
+fn a_saved_branch_point_or_fold_restarts_a_continuation() {
+    // The pitchfork x' = lambda x - x^3: a first run saves its branch point (lambda = 0);
+    // a second run from that row follows all four halves through it, with nothing else given:
+    // x = 0 both ways and x = +-sqrt(lambda), to the range's ends.
+    let dir = scratch("saved-points");
+    let plugin = library("clusterfold_normal_forms_plugin")
+        .display()
+        .to_string();
+    let model = |options: &str| format!("[model]\npath = {plugin:?}\noptions = {{ {options} }}\n");
+    let continuation = |name: &str, start: &str| {
+        format!(
+            "[[analysis]]\nkind = \"continuation\"\nname = \"{name}\"\nparameter = \"lambda\"\n\
+             range = [-0.5, 1.0]\nparameters = {{ lambda = -0.5 }}\nstart = {start}\n"
+        )
+    };
+    let run = |config: String| {
+        std::fs::write(dir.join("run.toml"), config).unwrap();
+        Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+            .args(["run", "--quiet", "--out"])
+            .arg(dir.join("out"))
+            .arg(dir.join("run.toml"))
+            .output()
+            .unwrap()
+    };
+    let rows = |name: &str, file: &str| -> Vec<Vec<String>> {
+        std::fs::read_to_string(dir.join("out").join(name).join(file))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let succeeded = |output: std::process::Output| {
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        )
+    };
+    let pitchfork = model("form = \"pitchfork\"");
+    succeeded(run(pitchfork.clone()
+        + &continuation(
+            "trivial",
+            "{ partition = [1], guess = [[0.0]] }",
+        )));
+    let special = rows("trivial", "special_points.csv");
+    assert_eq!(special.len(), 1, "{special:?}");
+    assert_eq!(special[0][2], "BP");
+    let saved = dir
+        .join("out/trivial/special_points.csv")
+        .display()
+        .to_string();
+    succeeded(run(pitchfork.clone()
+        + &continuation(
+            "through",
+            &format!("{{ from = {saved:?}, row = 1 }}"),
+        )));
+    let points = rows("through", "branches.csv");
+    let mut ends: Vec<(i64, i64)> = (0..4)
+        .map(|b| {
+            let last = points
+                .iter()
+                .rfind(|r| r[0] == b.to_string())
+                .unwrap_or_else(|| panic!("branch {b} of {points:?}"));
+            let (lambda, x): (f64, f64) = (last[3].parse().unwrap(), last[9].parse().unwrap());
+            // An equilibrium, and the first point past the range's end (where branches stop).
+            assert!((x * (lambda - x * x)).abs() < 1e-9, "{last:?}");
+            assert!(!(-0.5..=1.0).contains(&lambda), "{last:?}");
+            ((2.0 * lambda).round() as i64, x.round() as i64)
+        })
+        .collect();
+    ends.sort();
+    assert_eq!(ends, [(-1, 0), (2, -1), (2, 0), (2, 1)], "{points:?}");
+
+    // The imperfect pitchfork's fold, saved, restarts both ways along the branch's tangent
+    // (normal to the parameter there): the lower and the middle branch to lambda = 1.
+    let imperfect =
+        model("form = \"pitchfork\", imperfect = true") + "parameters = { epsilon = 0.002 }\n";
+    let lower = "[[analysis]]\nkind = \"continuation\"\nname = \"lower\"\nparameter = \"lambda\"\n\
+                 range = [-0.5, 1.0]\ndirection = \"down\"\nparameters = { lambda = 1.0 }\n\
+                 start = { partition = [1], guess = [[-1.0]] }\n";
+    succeeded(run(imperfect.clone() + lower));
+    let saved = dir
+        .join("out/lower/special_points.csv")
+        .display()
+        .to_string();
+    succeeded(run(imperfect.clone()
+        + &continuation(
+            "fold",
+            &format!("{{ from = {saved:?}, row = 1 }}"),
+        )));
+    let points = rows("fold", "branches.csv");
+    let first = &points[0];
+    assert!(
+        (first[3].parse::<f64>().unwrap() - 0.03).abs() < 1e-9,
+        "{first:?}"
+    );
+    let mut ends: Vec<f64> = (0..2)
+        .map(|b| {
+            let last = points.iter().rfind(|r| r[0] == b.to_string()).unwrap();
+            let (lambda, x): (f64, f64) = (last[3].parse().unwrap(), last[9].parse().unwrap());
+            assert!(lambda > 1.0, "{last:?}");
+            assert!((lambda * x - x.powi(3) + 0.002).abs() < 1e-9, "{last:?}");
+            x
+        })
+        .collect();
+    ends.sort_by(f64::total_cmp);
+    assert!(
+        ends[0] < -0.99 && (-0.01..0.0).contains(&ends[1]),
+        "{ends:?}"
+    );
+
+    // Bad restarts are named at their keys.
+    for (start, message) in [
+        (
+            format!("{{ from = {saved:?}, row = 2 }}"),
+            "`analysis[0].start.row` = 2: ",
+        ),
+        (
+            format!("{{ from = {saved:?} }}"),
+            "`analysis[0].start.row` = (missing)",
+        ),
+        (
+            format!("{{ from = {saved:?}, row = 1, state = \"sync\" }}"),
+            "`analysis[0].start.state` = (set): a start `from` a saved point takes its state",
+        ),
+        (
+            "{ from = \"nowhere.csv\", row = 1 }".to_string(),
+            "`analysis[0].start.from` = \"nowhere.csv\": cannot read",
+        ),
+    ] {
+        let output = run(imperfect.clone() + &continuation("bad", &start));
+        assert!(!output.status.success(), "{start}");
+        let text = String::from_utf8_lossy(&output.stderr);
+        assert!(text.contains(message), "{start}: {text}");
+    }
+    let output = run(imperfect.clone()
+        + &continuation("bad", &format!("{{ from = {saved:?}, row = 1 }}"))
+            .replace("parameter = \"lambda\"", "parameter = \"a\""));
+    assert!(!output.status.success());
+    assert!(
+        String::from_utf8_lossy(&output.stderr)
+            .contains("the point was saved on a branch in `lambda`, this continuation is in `a`"),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}

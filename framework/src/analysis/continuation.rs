@@ -5,12 +5,13 @@
 use serde_json::json;
 
 use super::record::RecordBuilder;
-use super::start::cluster_guess;
+use super::start::{cluster_guess, saved_point};
 use super::{branches, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
 use crate::continuation::{
-    continue_branch_until, continue_through_branch_points, special_curve, BranchStops,
-    ClusterBranchProblem, Continuation, Refinement, SpecialCurve, SpecialKind,
+    branches_through_branch_point, continue_branch_until, continue_through_branch_points,
+    special_curve, tangent_through, BranchStops, ClusterBranchProblem, Continuation, Refinement,
+    SpecialCurve, SpecialKind,
 };
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
@@ -24,6 +25,9 @@ pub struct Plan<'a> {
     parameter: usize,
     second: Option<usize>,
     guess: ClusterGuess,
+    /// The special-point label of a start from a saved `special_points.csv` row (`Some("")`
+    /// for a saved `branches.csv` row); `None` for a start from a state or a guess.
+    saved: Option<String>,
     stops: BranchStops,
 }
 
@@ -127,13 +131,33 @@ pub fn prepare<'a>(
             e.to_string(),
         )
     })?;
-    let guess = cluster_guess(
-        &section.start,
-        &format!("{key}.start"),
-        model,
-        parameters.values(),
-        config,
-    )?;
+    let start_key = format!("{key}.start");
+    let (guess, saved) = if section.start.from.is_some() {
+        let saved = saved_point(&section.start, &start_key, model, config)?;
+        if saved.parameter.0 != section.parameter {
+            return Err(config
+                .source
+                .invalid(
+                    &format!("{start_key}.from"),
+                    format!("\"{}\"", section.start.from.as_deref().unwrap_or_default()),
+                    format!(
+                        "the point was saved on a branch in `{}`, this continuation is in `{}`",
+                        saved.parameter.0, section.parameter
+                    ),
+                )
+                .into());
+        }
+        (saved.guess, Some(saved.kind.unwrap_or_default()))
+    } else {
+        let guess = cluster_guess(
+            &section.start,
+            &start_key,
+            model,
+            parameters.values(),
+            config,
+        )?;
+        (guess, None)
+    };
     let second = match &section.second_parameter {
         Some(name) => Some(parameters.index_of(name).map_err(|e| {
             config.source.invalid(
@@ -150,6 +174,7 @@ pub fn prepare<'a>(
         parameter,
         second,
         guess,
+        saved,
         stops,
     })
 }
@@ -234,20 +259,33 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let derivative = field.derivative();
     let first_problem =
         ClusterBranchProblem::new(field, plan.parameter, p.to_vec(), &start.clusters);
-    let mut first = Vec::new();
-    for &sign in directions {
-        let mut problem = first_problem.clone();
-        let z = problem.pack(&start, lambda);
-        let mut direction = vec![0.0; z.len()];
-        direction[z.len() - 1] = sign;
-        first.push(continue_branch_until(
-            &mut problem,
-            &z,
-            &direction,
-            &options,
-            &plan.stops,
-        ));
-    }
+    let z = first_problem.pack(&start, lambda);
+    let first = match plan.saved.as_deref() {
+        // A saved branch point: every branch through it (its tangent was not saved).
+        Some("BP") => branches_through_branch_point(&first_problem, &z, &options, &plan.stops)
+            .map_err(|e| failed(format!("switching at the saved branch point: {e}")))?,
+        saved => {
+            // From a saved point (a fold, say, where the parameter direction is normal to
+            // the branch) along the branch's tangent; otherwise along the parameter.
+            let axis = match saved {
+                Some(_) => tangent_through(&first_problem, &z)
+                    .map_err(|e| failed(format!("no tangent at the saved point: {e}")))?,
+                None => {
+                    let mut axis = vec![0.0; z.len()];
+                    axis[z.len() - 1] = 1.0;
+                    axis
+                }
+            };
+            directions
+                .iter()
+                .map(|&sign| {
+                    let mut problem = first_problem.clone();
+                    let direction: Vec<f64> = axis.iter().map(|v| sign * v).collect();
+                    continue_branch_until(&mut problem, &z, &direction, &options, &plan.stops)
+                })
+                .collect()
+        }
+    };
     let (switched, switch_failures) = continue_through_branch_points(
         &first_problem,
         first,

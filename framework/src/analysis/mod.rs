@@ -15,6 +15,7 @@ mod interrupt;
 mod progress;
 pub mod record;
 pub mod relative_equilibrium;
+pub mod saved_point;
 pub mod scan;
 mod setup;
 pub mod simulate;
@@ -222,6 +223,24 @@ fn prepare<'a>(
             })?;
         }
         let model = models[m].model.as_ref();
+        // A start from a saved point sets the continued parameter of the run that saved it.
+        let saved_start = match section {
+            AnalysisSection::Stability(s) => Some(&s.start),
+            AnalysisSection::Continuation(s) => Some(&s.start),
+            _ => None,
+        };
+        if let Some(start) = saved_start.filter(|s| s.from.is_some()) {
+            let key = format!("{key}.start");
+            let saved = start::saved_point(start, &key, model, config)?;
+            let (name, value) = &saved.parameter;
+            parameters.set(name, *value).map_err(|e| {
+                config.source.invalid(
+                    &format!("{key}.from"),
+                    format!("\"{}\"", start.from.as_deref().unwrap_or_default()),
+                    format!("the saved point's parameter: {e}"),
+                )
+            })?;
+        }
         let plan = match section {
             AnalysisSection::Simulate(s) => {
                 Plan::Simulate(simulate::prepare(s, &key, model.layout(), config)?)

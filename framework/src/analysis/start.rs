@@ -1,5 +1,8 @@
 //! Resolving `start = { ... }` into a cluster state guess for a model.
 
+use std::path::Path;
+
+use super::saved_point::{SavedPoint, SavedPointError};
 use super::AnalysisError;
 use crate::config::{Config, ConfigError, StartSection};
 use crate::equilibria::{ClusterState, Newton};
@@ -17,6 +20,9 @@ pub fn cluster_guess(
 ) -> Result<ClusterGuess, AnalysisError> {
     let source = &config.source;
     let layout = model.layout();
+    if start.from.is_some() {
+        return Ok(saved_point(start, key, model, config)?.guess);
+    }
     let mut guess = match (&start.state, &start.partition, &start.guess) {
         (Some(name), _, _) => model.named_state(name, p).map_err(|e| {
             source.invalid(
@@ -63,6 +69,29 @@ pub fn cluster_guess(
     Ok(guess)
 }
 
+/// The point saved in the table `start.from` at `start.row` (validated present), read as a
+/// state of `model`; an error at `{key}.from` or `{key}.row` otherwise.
+pub fn saved_point(
+    start: &StartSection,
+    key: &str,
+    model: &dyn Model,
+    config: &Config,
+) -> Result<SavedPoint, AnalysisError> {
+    let (Some(from), Some(row)) = (&start.from, start.row) else {
+        unreachable!("validated: `from` comes with `row`")
+    };
+    SavedPoint::read(&config.resolve(Path::new(from)), row, model).map_err(|e| {
+        let (field, value) = match e {
+            SavedPointError::NoSuchRow { .. } => ("row", row.to_string()),
+            _ => ("from", format!("\"{from}\"")),
+        };
+        config
+            .source
+            .invalid(&format!("{key}.{field}"), value, e.to_string())
+            .into()
+    })
+}
+
 /// The guess of the synchronized state from an optional `start` (default `{ state = "sync" }`),
 /// checked to be a single cluster of all units: the analyses that start from sync (`atlas`,
 /// `singularity`) share it.
@@ -74,6 +103,8 @@ pub fn synchronized_guess(
     config: &Config,
 ) -> Result<ClusterGuess, AnalysisError> {
     let default = StartSection {
+        from: None,
+        row: None,
         state: Some("sync".into()),
         partition: None,
         guess: None,

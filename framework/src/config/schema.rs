@@ -140,10 +140,16 @@ pub struct ClustersSection {
 /// `start = { ... }`: which cluster state an analysis starts from.
 ///
 /// Either `state`, a state the model knows by name (for Stuart-Landau `sync`, `anti-phase`,
-/// `balanced`, `balanced-other`), or `partition` with `guess`, one unit state per cluster.
+/// `balanced`, `balanced-other`), or `partition` with `guess`, one unit state per cluster, or
+/// `from` with `row`, a point an earlier run saved.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartSection {
+    /// A `special_points.csv` or `branches.csv` an earlier run wrote (relative to the config
+    /// file): the state and the continued parameter's value are read from row `row`.
+    pub from: Option<String>,
+    /// The row of `from` (1: the first under the header).
+    pub row: Option<usize>,
     /// A named state.
     pub state: Option<String>,
     /// Cluster sizes, summing to the number of units.

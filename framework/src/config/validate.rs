@@ -82,10 +82,12 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
         }
         match analysis {
             AnalysisSection::Simulate(s) => simulate(s, &path, config)?,
-            AnalysisSection::Stability(s) => start(&s.start, &format!("{path}.start"), config)?,
+            AnalysisSection::Stability(s) => {
+                start(&s.start, &format!("{path}.start"), config, true)?
+            }
             AnalysisSection::Scan(s) => scan(s, &path, config)?,
             AnalysisSection::Continuation(s) => {
-                start(&s.start, &format!("{path}.start"), config)?;
+                start(&s.start, &format!("{path}.start"), config, true)?;
                 match (&s.second_parameter, s.second_range) {
                     (Some(_), Some(r)) => range(r, &format!("{path}.second_range"), config)?,
                     (None, None) => {}
@@ -111,7 +113,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             }
             AnalysisSection::Atlas(s) => {
                 if let Some(st) = &s.start {
-                    start(st, &format!("{path}.start"), config)?;
+                    start(st, &format!("{path}.start"), config, false)?;
                 }
                 range(s.range, &format!("{path}.range"), config)?;
                 steps(s.step, s.max_step, &path, config)?;
@@ -130,7 +132,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             AnalysisSection::Exponents(s) => exponents(s, &path, i, config)?,
             AnalysisSection::Windows(s) => {
                 if let Some(st) = &s.start {
-                    start(st, &format!("{path}.start"), config)?;
+                    start(st, &format!("{path}.start"), config, false)?;
                 }
                 range(s.range, &format!("{path}.range"), config)?;
                 steps(s.step, s.max_step, &path, config)?;
@@ -155,7 +157,7 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             }
             AnalysisSection::Singularity(s) => {
                 if let Some(st) = &s.start {
-                    start(st, &format!("{path}.start"), config)?;
+                    start(st, &format!("{path}.start"), config, false)?;
                 }
                 if s.first == s.second {
                     return Err(source.invalid(
@@ -412,9 +414,65 @@ fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), Config
     Ok(())
 }
 
-fn start(start: &StartSection, path: &str, config: &Config) -> Result<(), ConfigError> {
+/// A `start = { ... }`; `saved`: whether this analysis can start from a saved point
+/// (`from` with `row`).
+fn start(
+    start: &StartSection,
+    path: &str,
+    config: &Config,
+    saved: bool,
+) -> Result<(), ConfigError> {
     let source = &config.source;
     let key = |k: &str| format!("{path}.{k}");
+    if !saved && (start.from.is_some() || start.row.is_some()) {
+        return Err(source.invalid(
+            &key(if start.from.is_some() { "from" } else { "row" }),
+            "(set)",
+            "a saved point (`from` with `row`) starts a `continuation` or a `stability` analysis",
+        ));
+    }
+    match (&start.from, start.row) {
+        (Some(_), Some(row)) => {
+            if row == 0 {
+                return Err(source.invalid(
+                    &key("row"),
+                    0,
+                    "rows count from 1, the first under the header",
+                ));
+            }
+            let others = [
+                ("state", start.state.is_some()),
+                ("partition", start.partition.is_some()),
+                ("guess", start.guess.is_some()),
+                ("frequency", start.frequency.is_some()),
+            ];
+            if let Some((other, _)) = others.iter().find(|(_, given)| *given) {
+                return Err(source.invalid(
+                    &key(other),
+                    "(set)",
+                    "a start `from` a saved point takes its state from the file: give `from` \
+                     and `row` alone",
+                ));
+            }
+            return Ok(());
+        }
+        (Some(_), None) => {
+            return Err(source.invalid(
+                &key("row"),
+                "(missing)",
+                "a start `from` a saved table needs the `row` to start from (1: the first \
+                 under the header)",
+            ))
+        }
+        (None, Some(row)) => {
+            return Err(source.invalid(
+                &key("from"),
+                "(missing)",
+                format!("`row = {row}` needs `from`, the table it is a row of"),
+            ))
+        }
+        (None, None) => {}
+    }
     match (&start.state, &start.partition, &start.guess) {
         (Some(_), None, None) => {}
         (Some(_), _, _) => {
@@ -503,7 +561,7 @@ fn axis(axis: &AxisSection, path: &str, config: &Config) -> Result<(), ConfigErr
 }
 
 fn scan(s: &ScanSection, path: &str, config: &Config) -> Result<(), ConfigError> {
-    start(&s.start, &format!("{path}.start"), config)?;
+    start(&s.start, &format!("{path}.start"), config, false)?;
     axis(&s.x, &format!("{path}.x"), config)?;
     axis(&s.y, &format!("{path}.y"), config)?;
     if s.x.parameter == s.y.parameter {
@@ -738,7 +796,7 @@ fn start_state(
         return initial(section, &key("initial"), config);
     }
     match cluster {
-        Some(s) => start(s, &key("start"), config),
+        Some(s) => start(s, &key("start"), config, false),
         None => Ok(()),
     }
 }

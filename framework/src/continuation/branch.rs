@@ -1,6 +1,8 @@
 //! Branches of cluster states: one-parameter continuation with the full stability at every
 //! point, special points located between steps, and the stop where clusters merge.
 
+use nalgebra::DMatrix;
+
 use super::arclength::{
     along_secant, correct, locate as locate_special, march, CurveKind, Flow, Node, StepControl,
 };
@@ -10,6 +12,7 @@ use super::{
     Branch, BranchPoint, BranchStops, ClusterBranchProblem, Continuation, ContinuationError,
     Refinement, SpecialPoint, StopReason,
 };
+use crate::linalg::null_vectors;
 use crate::tolerance::{JUNCTION, MERGED_ALONG_BRANCH as MERGED, UNREFINED_NEAR_JUNCTION};
 
 /// True when some pair of clusters swapped sides between two points: the branch passed through
@@ -374,6 +377,28 @@ pub fn continue_branch_until(
         stop,
         ..following.branch
     }
+}
+
+/// The unit tangent of the branch of `problem` through z, a regular point or a fold (where a
+/// tangent bordered by the parameter direction is singular): the null vector of dG/dz, the
+/// m x (m + 1) matrix padded square with a zero row, its sign chosen so that its parameter
+/// component is not negative.
+pub fn tangent_through(
+    problem: &ClusterBranchProblem<'_>,
+    z: &[f64],
+) -> Result<Vec<f64>, ContinuationError> {
+    let m = problem.unknowns();
+    let mut padded = DMatrix::zeros(m + 1, m + 1);
+    let mut jacobian = DMatrix::zeros(m, m + 1);
+    problem.jacobian(z, &mut jacobian)?;
+    padded.rows_mut(0, m).copy_from(&jacobian);
+    let (mut t, _) = null_vectors(&padded).ok_or(ContinuationError::Singular {
+        matrix: "dG/dz (its SVD did not converge)",
+    })?;
+    if t[m] < 0.0 {
+        t.iter_mut().for_each(|v| *v = -*v);
+    }
+    Ok(t)
 }
 
 /// Locates every event between two consecutive points by a bracketed zero search along the

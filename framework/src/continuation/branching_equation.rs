@@ -69,7 +69,27 @@ pub fn branching_direction(
             kind: point.kind.label(),
         });
     }
-    let z = &point.z;
+    let along_branch = |tau: &[f64]| {
+        tau.iter()
+            .zip(&point.tangent)
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            .abs()
+    };
+    let [first, second] = branching_roots(problem, &point.z)?;
+    Ok(if along_branch(&first) <= along_branch(&second) {
+        first
+    } else {
+        second
+    })
+}
+
+/// The two roots of the algebraic branching equation at the branch point z of `problem`: the
+/// tangents of the two branches through it, as unit vectors in z (signs arbitrary).
+fn branching_roots(
+    problem: &ClusterBranchProblem<'_>,
+    z: &[f64],
+) -> Result<[Vec<f64>; 2], BranchSwitchError> {
     let m = problem.unknowns();
     let mut jacobian = DMatrix::zeros(m, m + 1);
     problem.jacobian(z, &mut jacobian)?;
@@ -126,19 +146,7 @@ pub fn branching_direction(
         let norm = tau.iter().map(|v| v * v).sum::<f64>().sqrt();
         tau.into_iter().map(|v| v / norm).collect::<Vec<f64>>()
     };
-    let along_branch = |tau: &[f64]| {
-        tau.iter()
-            .zip(&point.tangent)
-            .map(|(a, b)| a * b)
-            .sum::<f64>()
-            .abs()
-    };
-    let [first, second] = roots.map(unit);
-    Ok(if along_branch(&first) <= along_branch(&second) {
-        first
-    } else {
-        second
-    })
+    Ok(roots.map(unit))
 }
 
 /// Both halves of the other branch through the branch point `point` of a branch of `problem`:
@@ -154,10 +162,42 @@ pub fn switch_at_branch_point(
     let mut problem = problem.clone();
     problem.set_reference(&point.z);
     let tau = branching_direction(&problem, point)?;
+    both_halves(&problem, &point.z, &tau, options, stops)
+}
+
+/// Every branch through a branch point z of `problem` known only by its location (a point
+/// saved by an earlier run, without the tangent of the branch it was found on): both roots of
+/// the branching equation, each followed both ways from z, so the branch it was found on
+/// comes back with the crossing one (up to four halves; those starting beyond the bounds are
+/// left out).
+pub fn branches_through_branch_point(
+    problem: &ClusterBranchProblem<'_>,
+    z: &[f64],
+    options: &Continuation,
+    stops: &BranchStops,
+) -> Result<Vec<Branch>, BranchSwitchError> {
+    let mut problem = problem.clone();
+    problem.set_reference(z);
+    let mut branches = Vec::new();
+    for tau in branching_roots(&problem, z)? {
+        branches.extend(both_halves(&problem, z, &tau, options, stops)?);
+    }
+    Ok(branches)
+}
+
+/// The branch through z along +tau and along -tau, from the points at distance `options.step`,
+/// each followed away from z; a half that starts beyond the parameter bounds is left out.
+fn both_halves(
+    problem: &ClusterBranchProblem<'_>,
+    z: &[f64],
+    tau: &[f64],
+    options: &Continuation,
+    stops: &BranchStops,
+) -> Result<Vec<Branch>, BranchSwitchError> {
     let mut branches = Vec::new();
     for sign in [1.0, -1.0] {
         let direction: Vec<f64> = tau.iter().map(|v| sign * v).collect();
-        let start = step_onto_branch(&problem, &point.z, &direction, options.step, options).ok_or(
+        let start = step_onto_branch(problem, z, &direction, options.step, options).ok_or(
             BranchSwitchError::NoPointOnBranch {
                 distance: options.step,
             },

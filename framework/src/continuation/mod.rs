@@ -40,10 +40,10 @@ mod windows;
 
 pub use arclength::Unevaluable;
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
-pub use branch::{continue_branch, continue_branch_until, step_onto_branch};
+pub use branch::{continue_branch, continue_branch_until, step_onto_branch, tangent_through};
 pub use branching_equation::{
-    branching_direction, continue_through_branch_points, switch_at_branch_point, BranchSwitchError,
-    SwitchedBranch,
+    branches_through_branch_point, branching_direction, continue_through_branch_points,
+    switch_at_branch_point, BranchSwitchError, SwitchedBranch,
 };
 pub use curve::{special_curve, CurveMeeting, MeetingKind, SpecialCurve};
 pub use error::{ContinuationError, ContinuationOptionsError};

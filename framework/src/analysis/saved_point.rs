@@ -1,0 +1,256 @@
+//! `start = { from = "run/special_points.csv", row = N }`: a point an earlier run saved, read
+//! back as the start of an analysis (AUTO's restart from a labelled solution).
+//!
+//! Both tables a branch analysis writes can be read: `special_points.csv` (a row is a located
+//! special point, whose `kind` column says which) and `branches.csv` (a row is a point of a
+//! branch). Either heads its columns `branch, partition, <kind or point>, <parameter>, ...`
+//! and names the state columns `"<component> (cluster c)"` and `frequency`; the reader finds
+//! them by name, so it follows the files' layout, not a column count.
+
+use std::path::{Path, PathBuf};
+
+use crate::model::{ClusterGuess, Model};
+use crate::symmetry::Partition;
+
+/// A point read back from a saved table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SavedPoint {
+    /// The special point's label (`LP`, `BP`, `HB`, `T`) of a `special_points.csv` row;
+    /// `None` for a row of `branches.csv`.
+    pub kind: Option<String>,
+    /// The continued parameter of the run that saved it (the table's fourth column) and its
+    /// value on the row.
+    pub parameter: (String, f64),
+    /// The partition, the cluster coordinates and the frequency on the row.
+    pub guess: ClusterGuess,
+}
+
+/// Why a saved point could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SavedPointError {
+    /// The file could not be read.
+    #[error("cannot read {}: {message}", path.display())]
+    Unreadable {
+        /// The resolved path.
+        path: PathBuf,
+        /// The system's message.
+        message: String,
+    },
+    /// The file is not a table a branch analysis writes.
+    #[error("{} is not a branches.csv or special_points.csv (its header is `{header}`)", path.display())]
+    NotABranchTable {
+        /// The resolved path.
+        path: PathBuf,
+        /// Its first line.
+        header: String,
+    },
+    /// The row asked for is not in the file.
+    #[error("{} has rows 1 to {rows} under its header, not row {row}", path.display())]
+    NoSuchRow {
+        /// The resolved path.
+        path: PathBuf,
+        /// The row asked for (1: the first under the header).
+        row: usize,
+        /// How many rows it has.
+        rows: usize,
+    },
+    /// A cell of the row that is missing or not what its column holds.
+    #[error("{}, row {row}, column `{column}`: {problem}", path.display())]
+    Cell {
+        /// The resolved path.
+        path: PathBuf,
+        /// The row.
+        row: usize,
+        /// The column's header.
+        column: String,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+impl SavedPoint {
+    /// Reads row `row` (1: the first under the header) of the table at `path` as a state of
+    /// `model`.
+    pub fn read(path: &Path, row: usize, model: &dyn Model) -> Result<Self, SavedPointError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SavedPointError::Unreadable {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut lines = text.lines();
+        let header_line = lines.next().unwrap_or_default();
+        let header: Vec<&str> = header_line.split(',').collect();
+        if header.len() < 4 || header[0] != "branch" || header[1] != "partition" {
+            return Err(SavedPointError::NotABranchTable {
+                path: path.to_path_buf(),
+                header: header_line.to_string(),
+            });
+        }
+        let rows: Vec<&str> = lines.filter(|l| !l.trim().is_empty()).collect();
+        let line =
+            row.checked_sub(1)
+                .and_then(|i| rows.get(i))
+                .ok_or(SavedPointError::NoSuchRow {
+                    path: path.to_path_buf(),
+                    row,
+                    rows: rows.len(),
+                })?;
+        let cells: Vec<&str> = line.split(',').collect();
+        let problem = |column: &str, problem: String| SavedPointError::Cell {
+            path: path.to_path_buf(),
+            row,
+            column: column.to_string(),
+            problem,
+        };
+        let cell = |column: &str| -> Result<&str, SavedPointError> {
+            let index = header
+                .iter()
+                .position(|h| *h == column)
+                .ok_or_else(|| problem(column, "the table has no such column".into()))?;
+            Ok(cells.get(index).copied().unwrap_or("").trim())
+        };
+        let number = |column: &str| -> Result<Option<f64>, SavedPointError> {
+            let text = cell(column)?;
+            if text.is_empty() {
+                return Ok(None);
+            }
+            text.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .map(Some)
+                .ok_or_else(|| problem(column, format!("`{text}` is not a finite number")))
+        };
+        let label = cell("partition")?;
+        let sizes: Vec<usize> = label
+            .split('-')
+            .map(|s| s.parse::<usize>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| problem("partition", format!("`{label}` is not a partition label")))?;
+        let layout = model.layout();
+        let partition = Partition::of(layout.units, &sizes)
+            .map_err(|e| problem("partition", format!("`{label}`: {e}")))?;
+        let parameter = header[3].to_string();
+        let value = number(&parameter)?
+            .ok_or_else(|| problem(&parameter, "the parameter value is empty".into()))?;
+        let mut clusters = Vec::with_capacity(partition.clusters() * layout.unit_dimension);
+        for c in 1..=partition.clusters() {
+            for name in &layout.component_names {
+                let column = format!("{name} (cluster {c})");
+                clusters.push(
+                    number(&column)?
+                        .ok_or_else(|| problem(&column, "the coordinate is empty".into()))?,
+                );
+            }
+        }
+        let kind = if header.contains(&"kind") {
+            Some(cell("kind")?.to_string())
+        } else {
+            None
+        };
+        Ok(Self {
+            kind,
+            parameter: (parameter, value),
+            guess: ClusterGuess {
+                partition,
+                clusters,
+                frequency: number("frequency")?,
+            },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::models::{NormalForm, NormalFormKind};
+
+    fn saved(text: &str, row: usize) -> Result<SavedPoint, SavedPointError> {
+        // One file per call: the tests run in parallel.
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let path = std::env::temp_dir().join(format!(
+            "clusterfold-saved-point-{}-{call}.csv",
+            std::process::id()
+        ));
+        std::fs::write(&path, text).unwrap();
+        let model = NormalForm::new(NormalFormKind::FoldBesidePitchfork);
+        let point = SavedPoint::read(&path, row, &model);
+        std::fs::remove_file(&path).unwrap();
+        point.map_err(|e| match e {
+            SavedPointError::Cell {
+                row,
+                column,
+                problem,
+                ..
+            } => SavedPointError::Cell {
+                path: PathBuf::new(),
+                row,
+                column,
+                problem,
+            },
+            other => other,
+        })
+    }
+
+    const SPECIAL: &str = "branch,partition,kind,lambda,unstable_before,unstable_after,\
+                           frequency,cluster,x (cluster 1),y (cluster 1)\n\
+                           0,1,LP,1.5e-12,0,1,,,0.0,2.5e-7\n\
+                           0,1,BP,0.0625,1,2,,,-1e-13,0.25\n";
+
+    #[test]
+    fn a_row_is_read_by_its_column_names() {
+        let point = saved(SPECIAL, 2).unwrap();
+        assert_eq!(point.kind.as_deref(), Some("BP"));
+        assert_eq!(point.parameter, ("lambda".to_string(), 0.0625));
+        assert_eq!(point.guess.clusters, [-1e-13, 0.25]);
+        assert_eq!(point.guess.frequency, None);
+        assert_eq!(point.guess.partition.sizes(), [1]);
+        assert_eq!(saved(SPECIAL, 1).unwrap().parameter.1, 1.5e-12);
+        // A branches.csv row has no kind, and its columns in another order.
+        let branch = "branch,partition,point,lambda,stable,unstable,unstable_reduced,\
+                      unstable_integrity,frequency,y (cluster 1),x (cluster 1)\n\
+                      3,1,7,0.5,1,0,0,0,2.0,0.7,0.1\n";
+        let point = saved(branch, 1).unwrap();
+        assert_eq!(point.kind, None);
+        assert_eq!(point.guess.clusters, [0.1, 0.7]);
+        assert_eq!(point.guess.frequency, Some(2.0));
+    }
+
+    #[test]
+    fn a_bad_row_or_table_is_named() {
+        assert!(matches!(
+            saved(SPECIAL, 3),
+            Err(SavedPointError::NoSuchRow {
+                row: 3,
+                rows: 2,
+                ..
+            })
+        ));
+        assert!(matches!(
+            saved(SPECIAL, 0),
+            Err(SavedPointError::NoSuchRow { row: 0, .. })
+        ));
+        assert!(matches!(
+            saved("curve,kind,point,a,b\n0,LP,0,1,2\n", 1),
+            Err(SavedPointError::NotABranchTable { .. })
+        ));
+        let cell = |text: &str| saved(text, 1).unwrap_err().to_string();
+        assert_eq!(
+            cell(
+                &SPECIAL
+                    .replace("-1e-13", "abc")
+                    .replace("0,1,LP,1.5e-12,0,1,,,0.0,2.5e-7\n", "")
+            ),
+            ", row 1, column `x (cluster 1)`: `abc` is not a finite number"
+        );
+        assert!(cell(&SPECIAL.replace("0,1,LP", "0,1-1,LP"))
+            .starts_with(", row 1, column `partition`: `1-1`: "));
+        assert_eq!(
+            cell(&SPECIAL.replace("y (cluster 1)", "z (cluster 1)")),
+            ", row 1, column `y (cluster 1)`: the table has no such column"
+        );
+        assert_eq!(
+            cell(&SPECIAL.replace("0,1,LP,1.5e-12", "0,1,LP,")),
+            ", row 1, column `lambda`: the parameter value is empty"
+        );
+    }
+}
