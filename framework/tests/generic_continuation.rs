@@ -286,6 +286,24 @@ fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
     let last = branch.points.last().unwrap();
     assert!((last.state.clusters[0] - 0.6001).abs() < 1e-10, "{last:?}");
     assert!((last.parameter - (a + (1.0f64 - 0.6001 * 0.6001).sqrt())).abs() < 1e-10);
+    // The second fold counted across steps: up from (1, a) the isola folds at a + 1, then at
+    // a - 1, where `stop_after = { LP = 2 }` ends it.
+    let (mut circle, z) = problem(&model, &[1.0], &[a, a], 0);
+    let stops = BranchStops {
+        special_points: vec![("LP", 2)],
+        ..BranchStops::default()
+    };
+    let branch = continue_branch_until(&mut circle, &z, &along_parameter(2, 1.0), &options, &stops);
+    assert_eq!(
+        branch.stop,
+        StopReason::SpecialPointCount {
+            kind: "LP",
+            count: 2
+        }
+    );
+    let folds = located(&branch, "LP");
+    assert_eq!(folds.len(), 2, "{folds:?}");
+    assert!((folds[1] - (a - 1.0)).abs() < 1e-10, "{folds:?}");
     // The isola, from (x, lambda) = (1, a): once round, through both folds, and no more.
     let (mut circle, z) = problem(&model, &[1.0], &[a, a], 0);
     let branch = continue_branch(&mut circle, &z, &along_parameter(2, 1.0), &options);
@@ -428,4 +446,58 @@ fn the_branching_equation_gives_the_crossing_branch_tangent() {
             model.info().name
         );
     }
+}
+
+/// Restarting from a point known only by its location: the tangent through a regular point
+/// of the isola and through its fold, and all four halves through a transcritical branch point.
+#[test]
+fn restarts_from_a_located_point_take_its_tangent_or_every_branch_through_it() {
+    use clusterfold_framework::continuation::{branches_through_branch_point, tangent_through};
+    let a = 0.37;
+    let model = NormalForm::new(NormalFormKind::Isola);
+    // On x^2 + (lambda - a)^2 = 1 at (0.6, a + 0.8) the tangent is (-0.8, 0.6), sign chosen
+    // so that the parameter component is positive.
+    let (circle, z) = problem(&model, &[0.6], &[a + 0.8, a], 0);
+    let t = tangent_through(&circle, &z).unwrap();
+    assert!(
+        (t[0] + 0.8).abs() < 1e-12 && (t[1] - 0.6).abs() < 1e-12,
+        "{t:?}"
+    );
+    // At the fold (0, a + 1) it is vertical, where bordering with the parameter is singular.
+    let (circle, z) = problem(&model, &[0.0], &[a + 1.0, a], 0);
+    let t = tangent_through(&circle, &z).unwrap();
+    assert!(
+        (t[0].abs() - 1.0).abs() < 1e-12 && t[1].abs() < 1e-12,
+        "{t:?}"
+    );
+
+    // x' = (lambda - a) x - x^2 at its branch point (0, a): x = 0 and x = lambda - a, each
+    // both ways, to the bounds.
+    let model = NormalForm::new(NormalFormKind::Transcritical);
+    let (crossing, z) = problem(&model, &[0.0], &[a, a], 0);
+    let options = Continuation::within(a - 0.5, a + 0.5);
+    let branches =
+        branches_through_branch_point(&crossing, &z, &options, &BranchStops::default()).unwrap();
+    assert_eq!(branches.len(), 4);
+    let mut ends: Vec<(i64, i64)> = branches
+        .iter()
+        .map(|b| {
+            assert!(b.special.is_empty(), "{:?}", b.special);
+            let first = &b.points[0];
+            let last = b.points.last().unwrap();
+            let (x, mu) = (last.state.clusters[0], last.parameter - a);
+            assert!((x * (mu - x)).abs() < 1e-10, "{last:?}");
+            assert!(first.state.clusters[0].abs() + (first.parameter - a).abs() < 0.02);
+            ((2.0 * mu).round() as i64, (2.0 * x).round() as i64)
+        })
+        .collect();
+    ends.sort();
+    assert_eq!(ends, [(-1, -1), (-1, 0), (1, 0), (1, 1)]);
+    // A regular point is no branch point: the branching equation has no two-dimensional kernel.
+    let (crossing, z) = problem(&model, &[0.0], &[a + 0.3, a], 0);
+    assert!(matches!(
+        branches_through_branch_point(&crossing, &z, &options, &BranchStops::default()),
+        Err(clusterfold_framework::continuation::BranchSwitchError::NotSingular { defect })
+            if (defect - 0.3).abs() < 1e-9
+    ));
 }

@@ -36,6 +36,14 @@ pub enum BranchSwitchError {
     /// dG/dz at the point has no two-dimensional kernel to work in.
     #[error("the kernel of dG/dz at the branch point could not be computed")]
     NoKernel,
+    /// dG/dz has full rank at the point: it is no branch point (a saved point at other
+    /// parameters, say). `defect` is |dG/dz phi_2| / max(|dG/dz|, 1) for the second kernel
+    /// candidate phi_2.
+    #[error("dG/dz has full rank here (defect {defect:.1e} of the second kernel vector): not a branch point at these parameters")]
+    NotSingular {
+        /// The relative defect of the second kernel vector.
+        defect: f64,
+    },
     /// The branching equation has no second real root: the branches do not cross
     /// transversally there (c12^2 - c11 c22 = `discriminant`, relative to the coefficients).
     #[error("the branching equation has no second real root (discriminant {discriminant:.3e}): the branches do not cross transversally")]
@@ -50,6 +58,10 @@ pub enum BranchSwitchError {
         distance: f64,
     },
 }
+
+/// The largest defect |dG/dz phi_2| / max(|dG/dz|, 1) of a two-dimensional kernel: far above
+/// that of a branch point located to 1e-10, far below a regular point's.
+const KERNEL_DEFECT: f64 = 1e-6;
 
 /// The step of the second differences: the kernel vectors have unit length, and the fields
 /// continued are of order one near their branch points (h^2 truncation against eps/h^2
@@ -94,6 +106,15 @@ fn branching_roots(
     let mut jacobian = DMatrix::zeros(m, m + 1);
     problem.jacobian(z, &mut jacobian)?;
     let ([phi_1, phi_2], psi) = corank_one_kernel(&jacobian).ok_or(BranchSwitchError::NoKernel)?;
+    // At a branch point located to the corrector's tolerance the defect is of that order;
+    // at a regular point it is the second smallest singular value, of the order of dG/dz
+    // (relative to |dG/dz|, or absolute where dG/dz is small: at the branch point of a
+    // one-unit normal form dG/dz vanishes).
+    let defect = (&jacobian * nalgebra::DVector::from_column_slice(&phi_2)).norm()
+        / jacobian.norm().max(1.0);
+    if defect > KERNEL_DEFECT {
+        return Err(BranchSwitchError::NotSingular { defect });
+    }
     let combine = |a: f64, b: f64| -> Vec<f64> {
         phi_1
             .iter()
