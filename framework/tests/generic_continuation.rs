@@ -334,6 +334,31 @@ fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
     );
 }
 
+/// Invalid options end a branch at once, saying why, with no points.
+#[test]
+fn a_branch_with_invalid_options_fails_before_its_first_step() {
+    use clusterfold_framework::continuation::{continue_branch_until, StopReason};
+    let model = NormalForm::new(NormalFormKind::Transcritical);
+    let (mut trivial, z) = problem(&model, &[0.0], &[-0.5, 0.0], 0);
+    let options = Continuation {
+        step: -0.01,
+        ..Continuation::within(-1.0, 1.0)
+    };
+    let branch = continue_branch_until(
+        &mut trivial,
+        &z,
+        &along_parameter(2, 1.0),
+        &options,
+        &BranchStops::default(),
+    );
+    assert!(branch.points.is_empty());
+    assert!(
+        matches!(branch.stop, StopReason::Failure(_)),
+        "{:?}",
+        branch.stop
+    );
+}
+
 /// The one-unit test models pass the conformance check: their analytic Jacobians and J(x)v
 /// agree with differences of their fields (the trivial group has nothing to be equivariant
 /// under).
@@ -455,14 +480,18 @@ fn restarts_from_a_located_point_take_its_tangent_or_every_branch_through_it() {
     use clusterfold_framework::continuation::{branches_through_branch_point, tangent_through};
     let a = 0.37;
     let model = NormalForm::new(NormalFormKind::Isola);
-    // On x^2 + (lambda - a)^2 = 1 at (0.6, a + 0.8) the tangent is (-0.8, 0.6), sign chosen
-    // so that the parameter component is positive.
-    let (circle, z) = problem(&model, &[0.6], &[a + 0.8, a], 0);
-    let t = tangent_through(&circle, &z).unwrap();
-    assert!(
-        (t[0] + 0.8).abs() < 1e-12 && (t[1] - 0.6).abs() < 1e-12,
-        "{t:?}"
-    );
+    // On x^2 + (lambda - a)^2 = 1 at (x, a + mu) the tangent is (-mu, x) up to sign, the sign
+    // chosen so that the parameter component is positive: at (0.6, a + 0.8), (-0.8, 0.6).
+    // (dG/dlambda is a central difference: 1e-9.)
+    for (x, mu) in [(0.6, 0.8), (-0.6, 0.8), (0.6, -0.8), (-0.6, -0.8)] {
+        let (circle, z) = problem(&model, &[x], &[a + mu, a], 0);
+        let t = tangent_through(&circle, &z).unwrap();
+        let sign = f64::signum(x);
+        assert!(
+            (t[0] + sign * mu).abs() < 1e-9 && (t[1] - sign * x).abs() < 1e-9,
+            "at ({x}, a + {mu}): {t:?}"
+        );
+    }
     // At the fold (0, a + 1) it is vertical, where bordering with the parameter is singular.
     let (circle, z) = problem(&model, &[0.0], &[a + 1.0, a], 0);
     let t = tangent_through(&circle, &z).unwrap();
