@@ -522,6 +522,29 @@ fn restarts_from_a_located_point_take_its_tangent_or_every_branch_through_it() {
         .collect();
     ends.sort();
     assert_eq!(ends, [(-1, -1), (-1, 0), (1, 0), (1, 1)]);
+    // With the branch point on a bound, the halves that would start beyond it are left out.
+    for (bounds, expected) in [
+        ((a, a + 0.5), [(1, 0), (1, 1)]),
+        ((a - 0.5, a), [(-1, -1), (-1, 0)]),
+    ] {
+        let options = Continuation {
+            bounds,
+            ..Continuation::within(-1.0, 1.0)
+        };
+        let branches =
+            branches_through_branch_point(&crossing, &z, &options, &BranchStops::default())
+                .unwrap();
+        let mut ends: Vec<(i64, i64)> = branches
+            .iter()
+            .map(|b| {
+                let last = b.points.last().unwrap();
+                let (x, mu) = (last.state.clusters[0], last.parameter - a);
+                ((2.0 * mu).round() as i64, (2.0 * x).round() as i64)
+            })
+            .collect();
+        ends.sort();
+        assert_eq!(ends, expected, "{bounds:?}");
+    }
     // A regular point is no branch point: the branching equation has no two-dimensional kernel.
     let (crossing, z) = problem(&model, &[0.0], &[a + 0.3, a], 0);
     assert!(matches!(
