@@ -684,6 +684,7 @@ fn a_plugin_chooses_its_parameters_from_its_options() {
         ("isola", NormalFormKind::Isola),
         ("isolated-point", NormalFormKind::IsolatedPoint),
         ("tilted-transcritical", NormalFormKind::TiltedTranscritical),
+        ("joined-pitchforks", NormalFormKind::JoinedPitchforks),
     ];
     for (form, kind) in forms {
         for imperfect in [false, true] {

@@ -377,6 +377,7 @@ fn the_one_unit_test_models_pass_the_conformance_check() {
         NormalFormKind::Isola,
         NormalFormKind::IsolatedPoint,
         NormalFormKind::TiltedTranscritical,
+        NormalFormKind::JoinedPitchforks,
     ] {
         let model = NormalForm::new(kind);
         let report = Conformance::default().check(&model, &[0.7, 0.2]).unwrap();
@@ -552,4 +553,45 @@ fn restarts_from_a_located_point_take_its_tangent_or_every_branch_through_it() {
         Err(clusterfold_framework::continuation::BranchSwitchError::NotSingular { defect })
             if (defect - 0.3).abs() < 1e-9
     ));
+}
+
+/// x' = x (1 - x^2 - (lambda - a)^2): the trivial branch's two pitchforks at lambda = a +- 1
+/// are joined by the circle of equilibria. Depth 0 switches nowhere; at depth 2 the circle,
+/// switched onto at the first pitchfork, meets the second again, which was already switched
+/// at from the trivial branch: it is not switched at twice.
+#[test]
+fn a_branch_point_met_again_is_switched_at_once() {
+    let a = 0.37;
+    let model = NormalForm::new(NormalFormKind::JoinedPitchforks);
+    let (mut trivial, z) = problem(&model, &[0.0], &[a - 2.0, a], 0);
+    let options = Continuation::within(a - 2.0, a + 2.0);
+    let first = continue_branch(&mut trivial, &z, &along_parameter(2, 1.0), &options);
+    let mut pitchforks = located(&first, "BP");
+    pitchforks.sort_by(f64::total_cmp);
+    assert_eq!(pitchforks.len(), 2, "{pitchforks:?}");
+    assert!((pitchforks[0] - (a - 1.0)).abs() < 1e-10 && (pitchforks[1] - (a + 1.0)).abs() < 1e-10);
+    let stops = BranchStops::closed_branches();
+    let (none, _) =
+        continue_through_branch_points(&trivial, vec![first.clone()], 0, &options, &stops);
+    assert_eq!(none.len(), 1);
+    let (all, failures) =
+        continue_through_branch_points(&trivial, vec![first], 2, &options, &stops);
+    assert!(failures.is_empty(), "{failures:?}");
+    // The trivial branch, and both halves of the circle from each pitchfork: each half goes
+    // round the whole circle (through the other pitchfork) and closes.
+    assert_eq!(
+        all.len(),
+        5,
+        "{:?}",
+        all.iter()
+            .map(|b| (&b.parent, b.depth, &b.branch.stop))
+            .collect::<Vec<_>>()
+    );
+    for switched in &all[1..] {
+        assert_eq!(switched.depth, 1);
+        for p in &switched.branch.points {
+            let radius = p.state.clusters[0].hypot(p.parameter - a);
+            assert!((radius - 1.0).abs() < 1e-9, "{p:?}");
+        }
+    }
 }

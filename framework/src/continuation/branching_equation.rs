@@ -16,7 +16,7 @@
 
 use super::{
     continue_branch_until, step_onto_branch, Branch, BranchStops, ClusterBranchProblem,
-    Continuation, SpecialKind, SpecialPoint,
+    Continuation, Refinement, SpecialKind, SpecialPoint,
 };
 use crate::linalg::{corank_one_kernel, max_difference, DMatrix};
 use crate::model::FieldError;
@@ -251,7 +251,8 @@ pub struct SwitchedBranch {
 /// The branches `first` and every branch through each branch point found on them, switched at
 /// by [`switch_at_branch_point`] (followed with `options` and `stops`), to `depth` switches; a
 /// branch point met again (within `1e-6` of one already switched at, as the crossing branch
-/// finds it) is not switched at twice. Branch points that cannot be switched at are returned
+/// finds it, or within the bracket of a point the search could not refine) is not switched
+/// at twice. Branch points that cannot be switched at are returned
 /// with their parameter value and the reason.
 pub fn continue_through_branch_points(
     problem: &ClusterBranchProblem<'_>,
@@ -278,7 +279,13 @@ pub fn continue_through_branch_points(
                 if point.kind != SpecialKind::BranchPoint {
                     continue;
                 }
-                let near = |z: &Vec<f64>| max_difference(z, &point.z) < 1e-6;
+                // Met again: within 1e-6, or for a point the search could not refine, within
+                // the bracket that holds it.
+                let reach = match point.refinement {
+                    Refinement::Converged => 1e-6,
+                    Refinement::Unrefined { bracket, .. } => bracket + 1e-6,
+                };
+                let near = |z: &Vec<f64>| max_difference(z, &point.z) < reach;
                 if visited.iter().any(near) {
                     continue;
                 }

@@ -31,6 +31,10 @@ pub enum NormalFormKind {
     /// coordinate direction is a branch, so the branching equation has all three
     /// coefficients non-zero.
     TiltedTranscritical,
+    /// x' = x (1 - x^2 - (lambda - a)^2): the trivial branch x = 0 has pitchforks at
+    /// lambda = a +- 1, joined by the circle x^2 + (lambda - a)^2 = 1 of equilibria, which
+    /// meets the second branch point again after the switch at the first.
+    JoinedPitchforks,
 }
 
 /// A normal form of [`NormalFormKind`], with parameters `lambda` (default 1) and `a` (default
@@ -111,6 +115,9 @@ impl VectorField for NormalForm {
                 let u = x[0] - 0.5 * lambda;
                 dx[0] = (lambda - a) * u - u * u;
             }
+            NormalFormKind::JoinedPitchforks => {
+                dx[0] = x[0] * (1.0 - x[0] * x[0] - (lambda - a).powi(2));
+            }
         }
         if self.imperfect {
             dx[0] += p[2];
@@ -132,6 +139,9 @@ impl VectorField for NormalForm {
             NormalFormKind::Isola | NormalFormKind::IsolatedPoint => out[(0, 0)] = -2.0 * x[0],
             NormalFormKind::TiltedTranscritical => {
                 out[(0, 0)] = lambda - a - 2.0 * (x[0] - 0.5 * lambda);
+            }
+            NormalFormKind::JoinedPitchforks => {
+                out[(0, 0)] = 1.0 - 3.0 * x[0] * x[0] - (lambda - a).powi(2);
             }
         }
         Ok(())

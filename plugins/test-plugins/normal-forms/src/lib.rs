@@ -3,7 +3,7 @@
 //!
 //! `[model.options] form` picks the normal form (`"transcritical"`, the default,
 //! `"pitchfork"`, `"fold-beside-pitchfork"`, `"isola"`, `"isolated-point"`,
-//! `"tilted-transcritical"`; see
+//! `"tilted-transcritical"`, `"joined-pitchforks"`; see
 //! [`NormalFormKind`](clusterfold_framework::testing::models::NormalFormKind)); `imperfect = true`
 //! unfolds it with a third parameter `epsilon`. The models are the framework's test models,
 //! so the statically linked forms are the reference the loaded ones are checked against.
@@ -13,22 +13,24 @@ use clusterfold_framework::plugin::{BuiltinModel, ModelSpec};
 use clusterfold_framework::testing::models::{NormalForm, NormalFormKind};
 
 /// The option values of `form`, in the order of [`KINDS`]; the first is the default.
-const FORMS: [&str; 6] = [
+const FORMS: [&str; 7] = [
     "transcritical",
     "pitchfork",
     "fold-beside-pitchfork",
     "isola",
     "isolated-point",
     "tilted-transcritical",
+    "joined-pitchforks",
 ];
 
-const KINDS: [NormalFormKind; 6] = [
+const KINDS: [NormalFormKind; 7] = [
     NormalFormKind::Transcritical,
     NormalFormKind::Pitchfork,
     NormalFormKind::FoldBesidePitchfork,
     NormalFormKind::Isola,
     NormalFormKind::IsolatedPoint,
     NormalFormKind::TiltedTranscritical,
+    NormalFormKind::JoinedPitchforks,
 ];
 
 /// The parameters with default options: the perfect transcritical form.
