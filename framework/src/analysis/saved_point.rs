@@ -229,9 +229,24 @@ mod tests {
             saved(SPECIAL, 0),
             Err(SavedPointError::NoSuchRow { row: 0, .. })
         ));
+        for table in [
+            "curve,kind,point,a,b\n0,LP,0,1,2\n",
+            "branch,kind,point,a,b\n0,LP,0,1,2\n",
+            "curve,partition,point,a,b\n0,1,0,1,2\n",
+            "branch,partition,kind\n0,1,LP\n",
+        ] {
+            assert!(
+                matches!(
+                    saved(table, 1),
+                    Err(SavedPointError::NotABranchTable { .. })
+                ),
+                "{table}"
+            );
+        }
+        // Four columns make a table, here one without the model's state columns.
         assert!(matches!(
-            saved("curve,kind,point,a,b\n0,LP,0,1,2\n", 1),
-            Err(SavedPointError::NotABranchTable { .. })
+            saved("branch,partition,point,lambda\n0,1,0,0.5\n", 1),
+            Err(SavedPointError::Cell { column, .. }) if column == "x (cluster 1)"
         ));
         let cell = |text: &str| saved(text, 1).unwrap_err().to_string();
         assert_eq!(
