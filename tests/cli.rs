@@ -1039,3 +1039,57 @@ fn continuation_switches_at_branch_points_and_stops_where_asked() {
         assert!(stderr(&output).contains(message), "{}", stderr(&output));
     }
 }
+
+/// The two-oscillator anti-phase branch (c2 = 0, beta = 0.4) saved by one run restarts in
+/// another from its first branch point: the branches born there run into sync at its
+/// transverse point alpha = -1 + sqrt(1 - beta^2), and the anti-phase branch comes back.
+#[test]
+fn a_saved_branch_point_of_the_anti_phase_branch_restarts_a_continuation() {
+    let dir = scratch("restart-anti-phase");
+    let model = "[model]\nplugin = \"stuart-landau\"\nunits = 2\nparameters = { c2 = 0.0 }\n";
+    let analysis = |name: &str, start: &str| {
+        format!(
+            "{model}[[analysis]]\nkind = \"continuation\"\nname = \"{name}\"\n\
+             parameters = {{ beta = 0.4, alpha = 0.0 }}\nparameter = \"alpha\"\n\
+             range = [-1.0, 0.99]\nstart = {start}\n"
+        )
+    };
+    let output = run_text(&dir, &analysis("anti", "{ state = \"anti-phase\" }"));
+    assert!(output.status.success(), "{}", stderr(&output));
+    let saved = std::fs::read_to_string(dir.join("out/anti/special_points.csv")).unwrap();
+    let first: Vec<&str> = saved.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first[2], "BP", "{saved}");
+    let output = run_text(
+        &dir,
+        &analysis(
+            "restart",
+            "{ from = \"out/anti/special_points.csv\", row = 1 }",
+        ),
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/restart");
+    let stops: Vec<String> = record(&out)["details"]["branches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["stop"].as_str().unwrap_or("other").to_string())
+        .collect();
+    assert_eq!(stops.len(), 4, "{stops:?}");
+    assert_eq!(
+        stops.iter().filter(|s| *s == "clusters-merged").count(),
+        2,
+        "{stops:?}"
+    );
+    let transverse = -1.0 + (1.0f64 - 0.16).sqrt();
+    let special = std::fs::read_to_string(out.join("special_points.csv")).unwrap();
+    let junctions: Vec<f64> = special
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .filter(|alpha: &f64| *alpha < 0.0)
+        .collect();
+    assert_eq!(junctions.len(), 2, "{special}");
+    for alpha in junctions {
+        assert!((alpha - transverse).abs() < 1e-9, "{alpha} vs {transverse}");
+    }
+}
