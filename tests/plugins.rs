@@ -48,6 +48,30 @@ fn loaded_plugin_declares_what_the_static_one_declares() {
     assert_eq!(dynamic.layout(), native.layout());
     assert_eq!(dynamic.symmetry(), native.symmetry());
     assert_eq!(dynamic.parameters(), native.parameters());
+    assert_eq!(dynamic.observables(), native.observables());
+    // The observable crosses the ABI bit for bit; |<W>| of W = (1, 0), (0, 1), ... by hand.
+    let x: Vec<f64> = (0..14)
+        .map(|i| {
+            if i % 4 == 0 {
+                1.0
+            } else if i % 4 == 3 {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let p = Parameters::defaults(native.parameters());
+    let (loaded, built_in) = (
+        dynamic.observable("mean-field", &x, p.values()).unwrap(),
+        native.observable("mean-field", &x, p.values()).unwrap(),
+    );
+    assert_eq!(loaded.to_bits(), built_in.to_bits());
+    assert!(
+        (built_in - (4.0f64.hypot(3.0) / 7.0)).abs() < 1e-15,
+        "{built_in}"
+    );
+    assert_eq!(dynamic.observable("energy", &x, p.values()), None);
     assert!(dynamic.has_analytic_jacobian());
     assert!(dynamic.mean_field().is_some());
 }

@@ -12,6 +12,8 @@
 //!
 //! **Symmetry.** S_N x S^1: permuting the oscillators and rotating all phases together.
 //!
+//! **Observable.** `mean-field`, |<W>|, invariant under the whole group.
+//!
 //! Evaluation is O(N): the mean field is computed once, then every unit is updated.
 
 pub mod analytic;
@@ -397,6 +399,23 @@ impl Model for StuartLandau {
 
     fn symmetry(&self) -> &SymmetryGroup {
         &self.symmetry
+    }
+
+    fn observables(&self) -> Vec<(String, String)> {
+        vec![(
+            "mean-field".into(),
+            "|<W>|, the modulus of the mean field (0 in the anti-phase state, 1 in sync)".into(),
+        )]
+    }
+
+    fn observable(&self, name: &str, x: &[f64], _p: &[f64]) -> Option<f64> {
+        (name == "mean-field").then(|| {
+            let n = self.units() as f64;
+            let (re, im) = x
+                .chunks_exact(2)
+                .fold((0.0, 0.0), |(re, im), w| (re + w[0], im + w[1]));
+            (re / n).hypot(im / n)
+        })
     }
 
     fn named_states(&self) -> Vec<(String, String)> {
