@@ -951,9 +951,9 @@ fn a_saved_branch_point_or_fold_restarts_a_continuation() {
                 .rfind(|r| r[0] == b.to_string())
                 .unwrap_or_else(|| panic!("branch {b} of {points:?}"));
             let (lambda, x): (f64, f64) = (last[3].parse().unwrap(), last[9].parse().unwrap());
-            // An equilibrium, and the first point past the range's end (where branches stop).
+            // An equilibrium, at a range end (branches stop at the first point reaching it).
             assert!((x * (lambda - x * x)).abs() < 1e-9, "{last:?}");
-            assert!(!(-0.5..=1.0).contains(&lambda), "{last:?}");
+            assert!(lambda >= 1.0 - 1e-9 || lambda <= -0.5 + 1e-9, "{last:?}");
             ((2.0 * lambda).round() as i64, x.round() as i64)
         })
         .collect();
@@ -987,7 +987,7 @@ fn a_saved_branch_point_or_fold_restarts_a_continuation() {
         .map(|b| {
             let last = points.iter().rfind(|r| r[0] == b.to_string()).unwrap();
             let (lambda, x): (f64, f64) = (last[3].parse().unwrap(), last[9].parse().unwrap());
-            assert!(lambda > 1.0, "{last:?}");
+            assert!(lambda >= 1.0 - 1e-9, "{last:?}");
             assert!((lambda * x - x.powi(3) + 0.002).abs() < 1e-9, "{last:?}");
             x
         })
