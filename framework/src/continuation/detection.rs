@@ -499,6 +499,16 @@ mod tests {
                 bracket: 1.0
             })
         );
+        // The mirror image: the zero at 0.2, failing on (0.05, 0.3): the nearer end is 0.
+        assert_eq!(
+            bracketed_zero(1.0, 1e-9, |x| (!(0.05..0.3).contains(&x))
+                .then_some(x - 0.2)),
+            Some(ZeroSearch::Stopped {
+                nearest: 0.0,
+                other: 1.0,
+                bracket: 1.0
+            })
+        );
         // Failing at the ends: nothing to report.
         assert_eq!(
             bracketed_zero(1.0, 1e-9, |x| (x < 0.9).then_some(x - 0.8)),
