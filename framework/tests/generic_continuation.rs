@@ -595,3 +595,35 @@ fn a_branch_point_met_again_is_switched_at_once() {
         }
     }
 }
+
+/// A model without mean-field structure reduced to its discrete partition (a ring of
+/// Stuart-Landau oscillators, every unit its own cluster) is the model itself: the reduced
+/// field equals it, and its Jacobian, assembled column by column from the model's analytic
+/// J(x)v, agrees with central differences.
+#[test]
+fn the_reduction_of_a_ring_to_its_discrete_partition_is_the_ring() {
+    use clusterfold_framework::model::{finite_difference, VectorField};
+    use clusterfold_framework::nalgebra::DMatrix;
+    use clusterfold_framework::testing::models::StuartLandauRing;
+    let ring = StuartLandauRing::new(3);
+    let field = ClusterField::new(&ring, Partition::new(&[1, 1, 1]).unwrap()).unwrap();
+    assert_eq!(
+        field.derivative(),
+        ReducedDerivative::ModelJacobianVectorProduct
+    );
+    assert!(field.has_analytic_jacobian());
+    assert_eq!(field.parameters(), ring.parameters());
+    let p: Vec<f64> = ring.parameters().iter().map(|s| s.default).collect();
+    let x = [0.9, -0.2, 0.1, 0.7, -0.5, 0.3];
+    let (mut reduced, mut full) = ([0.0; 6], [0.0; 6]);
+    field.eval(&x, &p, &mut reduced).unwrap();
+    ring.eval(&x, &p, &mut full).unwrap();
+    assert_eq!(reduced, full);
+    let (mut assembled, mut differenced) = (DMatrix::zeros(6, 6), DMatrix::zeros(6, 6));
+    field.jacobian(&x, &p, &mut assembled).unwrap();
+    finite_difference::jacobian(&ring, &x, &p, &mut differenced).unwrap();
+    assert!(
+        (&assembled - &differenced).amax() < 1e-7,
+        "{assembled} {differenced}"
+    );
+}
