@@ -49,17 +49,10 @@ fn loaded_plugin_declares_what_the_static_one_declares() {
     assert_eq!(dynamic.symmetry(), native.symmetry());
     assert_eq!(dynamic.parameters(), native.parameters());
     assert_eq!(dynamic.observables(), native.observables());
-    // The observable crosses the ABI bit for bit; |<W>| of W = (1, 0), (0, 1), ... by hand.
+    // The observable crosses the ABI bit for bit; |<W>| of W = 1, i, 1, i, ... by hand:
+    // the components Re W_0, Im W_1, Re W_2, ... (i % 4 == 0 or 3) are 1.
     let x: Vec<f64> = (0..14)
-        .map(|i| {
-            if i % 4 == 0 {
-                1.0
-            } else if i % 4 == 3 {
-                1.0
-            } else {
-                0.0
-            }
-        })
+        .map(|i| f64::from(u8::from(i % 4 == 0 || i % 4 == 3)))
         .collect();
     let p = Parameters::defaults(native.parameters());
     let (loaded, built_in) = (
