@@ -694,15 +694,7 @@ fn a_plugin_chooses_its_parameters_from_its_options() {
         specs.iter().map(|p| p.name.clone()).collect::<Vec<_>>()
     };
     assert_eq!(names(&plugin.parameters()), ["lambda", "a"]);
-    let forms = [
-        ("transcritical", NormalFormKind::Transcritical),
-        ("pitchfork", NormalFormKind::Pitchfork),
-        ("fold-beside-pitchfork", NormalFormKind::FoldBesidePitchfork),
-        ("isola", NormalFormKind::Isola),
-        ("isolated-point", NormalFormKind::IsolatedPoint),
-        ("tilted-transcritical", NormalFormKind::TiltedTranscritical),
-        ("joined-pitchforks", NormalFormKind::JoinedPitchforks),
-    ];
+    let forms = NormalFormKind::ALL.map(|kind| (kind.name(), kind));
     for (form, kind) in forms {
         for imperfect in [false, true] {
             let loaded = normal_forms(&format!("form = \"{form}\"\nimperfect = {imperfect}"))

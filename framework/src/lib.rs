@@ -31,6 +31,7 @@ pub mod exponents;
 pub mod integrate;
 pub mod linalg;
 pub mod model;
+pub mod orbits;
 pub mod output;
 pub mod plugin;
 pub mod random;

@@ -59,3 +59,9 @@ pub const LARGEST_JUMP: f64 = 0.25;
 
 /// Largest |test function| accepted at a located codimension-two point on a curve.
 pub const MEETING_RESIDUAL: f64 = 1e-6;
+
+/// Floquet multipliers farther than this outside the unit circle count as unstable. The
+/// monodromy of a collocated orbit is accurate to the collocation error (1e-10 to 1e-8 on the
+/// default meshes: the trivial multiplier's distance from 1 measures it), so a neutral
+/// multiplier within 1e-6 of the circle is not counted.
+pub const UNSTABLE_MULTIPLIER: f64 = 1e-6;

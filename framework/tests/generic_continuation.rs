@@ -370,15 +370,7 @@ fn the_one_unit_test_models_pass_the_conformance_check() {
         .check(&lorenz, &[10.0, 28.0, 8.0 / 3.0])
         .unwrap();
     assert!(report.jacobian_vector_product < 1e-8, "{report:?}");
-    for kind in [
-        NormalFormKind::Transcritical,
-        NormalFormKind::Pitchfork,
-        NormalFormKind::FoldBesidePitchfork,
-        NormalFormKind::Isola,
-        NormalFormKind::IsolatedPoint,
-        NormalFormKind::TiltedTranscritical,
-        NormalFormKind::JoinedPitchforks,
-    ] {
+    for kind in NormalFormKind::ALL {
         let model = NormalForm::new(kind);
         let report = Conformance::default().check(&model, &[0.7, 0.2]).unwrap();
         assert!(

@@ -17,7 +17,7 @@ use crate::linalg::{DMatrix, LuFactorization};
 /// of a large field's relative equilibria. The engine needs their tangent and corrector; how
 /// the bordered systems of both are solved is the curve's choice (dense LU through
 /// [`DenseCurve`], or Krylov for a field that never forms its Jacobian).
-pub(super) trait CurveEquations {
+pub(crate) trait CurveEquations {
     /// The unit tangent at z on the side of `previous`, and the determinant of the bordered
     /// matrix [dG; previous^T] where the method computes it (NaN where it does not).
     fn tangent(&self, z: &[f64], previous: &[f64]) -> Result<(Vec<f64>, f64), ContinuationError>;
@@ -34,7 +34,7 @@ pub(super) trait CurveEquations {
 
 /// A curve whose dG/dz is assembled as a matrix: its tangent and corrector are [`tangent`] and
 /// [`correct`], dense LU of the bordered matrix.
-pub(super) trait DenseCurve {
+pub(crate) trait DenseCurve {
     /// m, the number of equations.
     fn equations(&self) -> usize;
     /// G(z), m values.
@@ -72,7 +72,7 @@ impl DenseCurve for ClusterBranchProblem<'_> {
 
 /// The unit tangent t with [dG; previous^T] t = [0; 1] at z, and the determinant of that
 /// bordered matrix.
-pub(super) fn tangent<S: DenseCurve + ?Sized>(
+pub(crate) fn tangent<S: DenseCurve + ?Sized>(
     system: &S,
     z: &[f64],
     previous: &[f64],
@@ -110,7 +110,7 @@ pub(super) fn tangent<S: DenseCurve + ?Sized>(
 /// Newton on G(w) = 0, t . (w - predicted) = 0 from the predicted point, to `tolerance` (the
 /// chord method with `chord`: from the tangent predictor the Jacobian hardly changes over the
 /// correction, and each one costs 2 (m + 1) residuals).
-pub(super) fn correct<S: DenseCurve + ?Sized>(
+pub(crate) fn correct<S: DenseCurve + ?Sized>(
     system: &S,
     predicted: &[f64],
     t: &[f64],
@@ -162,7 +162,7 @@ fn newton_view(error: ContinuationError) -> crate::model::FieldError {
 /// A point of a followed curve: z, the unit tangent there, and what the curve kind records
 /// about it (`data`).
 #[derive(Debug, Clone)]
-pub(super) struct Node<D> {
+pub(crate) struct Node<D> {
     pub z: Vec<f64>,
     pub t: Vec<f64>,
     pub data: D,
@@ -173,7 +173,7 @@ pub(super) struct Node<D> {
 /// `shrink` (down to `min_step`); a failed correction halves it, and below `min_step` the
 /// curve ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct StepControl {
+pub(crate) struct StepControl {
     pub step: f64,
     pub min_step: f64,
     pub max_step: f64,
@@ -201,13 +201,13 @@ impl StepControl {
 }
 
 /// Whether marching goes on after a step.
-pub(super) enum Flow<S> {
+pub(crate) enum Flow<S> {
     Continue,
     Stop(S),
 }
 
 /// One kind of curve followed by [`march`].
-pub(super) trait CurveKind {
+pub(crate) trait CurveKind {
     /// What is recorded at each point.
     type Data;
     /// Why marching ended.
@@ -239,7 +239,7 @@ pub(super) trait CurveKind {
 
 /// Follows the curve of `kind` through its solution `start`, leaving along the tangent closest
 /// to `hint`, with steps controlled by `control`.
-pub(super) fn march<K: CurveKind>(
+pub(crate) fn march<K: CurveKind>(
     kind: &mut K,
     start: &[f64],
     hint: &[f64],
@@ -315,7 +315,7 @@ pub enum Unevaluable {
 /// led from `a` to `b`), corrected onto the curve, with its data: `a` and `b` themselves at
 /// the ends (the corrector from the same prediction on the same hyperplane gave `b`).
 /// Special points are located between two steps by a zero search over theta.
-pub(super) fn along_secant<S, D, F>(
+pub(crate) fn along_secant<S, D, F>(
     equations: &S,
     (a, b): (&Node<D>, &Node<D>),
     (theta, ds): (f64, f64),
@@ -342,7 +342,7 @@ where
 }
 
 /// A special point located along a step.
-pub(super) struct Located<D> {
+pub(crate) struct Located<D> {
     /// Its arclength from the step's first point.
     pub theta: f64,
     pub z: Vec<f64>,
@@ -357,7 +357,7 @@ pub(super) struct Located<D> {
 /// search meets a point it cannot evaluate, the nearest evaluated point, marked
 /// [`Refinement::Unrefined`](super::Refinement::Unrefined) with the reason. `None` only when
 /// the test function cannot be evaluated at the step's own ends.
-pub(super) fn locate<D>(
+pub(crate) fn locate<D>(
     ds: f64,
     tolerance: f64,
     evaluate: impl Fn(f64) -> Result<(Vec<f64>, D), Unevaluable>,
@@ -428,7 +428,7 @@ pub(super) fn locate<D>(
 }
 
 /// [`locate`] for curves that keep only points located to the tolerance.
-pub(super) fn locate_zero<D>(
+pub(crate) fn locate_zero<D>(
     ds: f64,
     tolerance: f64,
     evaluate: impl Fn(f64) -> Result<(Vec<f64>, D), Unevaluable>,

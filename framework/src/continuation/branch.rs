@@ -60,7 +60,7 @@ fn point(problem: &ClusterBranchProblem<'_>, step: &Step) -> BranchPoint {
 
 /// The step control of branches: the chord corrector, which converges linearly, so 4
 /// iterations or fewer is an easy step and 9 or more a hard one.
-pub(super) fn step_control(options: &Continuation) -> StepControl {
+pub(crate) fn step_control(options: &Continuation) -> StepControl {
     StepControl {
         step: options.step,
         min_step: options.min_step,

@@ -23,7 +23,7 @@
 //! relative equilibria are followed matrix-free by [`RelativeEquilibriumContinuation`] in
 //! `relative_equilibria.rs`, on the same pseudo-arclength engine with Krylov solves.
 
-mod arclength;
+pub(crate) mod arclength;
 mod atlas;
 mod branch;
 mod branching_equation;
@@ -41,6 +41,7 @@ mod windows;
 pub use arclength::Unevaluable;
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
 pub use branch::{continue_branch, continue_branch_until, step_onto_branch, tangent_through};
+pub(crate) use branch::step_control;
 pub use branching_equation::{
     branches_through_branch_point, branching_direction, continue_through_branch_points,
     switch_at_branch_point, BranchSwitchError, SwitchedBranch,

@@ -35,6 +35,46 @@ pub enum NormalFormKind {
     /// lambda = a +- 1, joined by the circle x^2 + (lambda - a)^2 = 1 of equilibria, which
     /// meets the second branch point again after the switch at the first.
     JoinedPitchforks,
+    /// The supercritical Hopf normal form in polar form r' = r (mu - r^2), theta' = 1 with
+    /// mu = lambda - a (x = r cos theta, y = r sin theta): the origin loses stability at
+    /// mu = 0, where the orbits r = sqrt(mu) of period 2 pi are born, with the non-trivial
+    /// Floquet multiplier exp(-4 pi mu).
+    Hopf,
+    /// A subcritical Hopf point turned back by a quintic term, r' = r (mu + r^2 - r^4),
+    /// theta' = 1: the orbits r^2 = (1 +- sqrt(1 + 4 mu)) / 2 (period 2 pi) meet in a fold of
+    /// cycles at mu = -1/4, r^2 = 1/2; the multiplier of the orbit of radius r is
+    /// exp(2 pi (2 r^2 - 4 r^4)).
+    SubcriticalHopf,
+}
+
+impl NormalFormKind {
+    /// Every kind, in the order of [`NormalFormKind::name`]s a plugin option lists.
+    pub const ALL: [Self; 9] = [
+        Self::Transcritical,
+        Self::Pitchfork,
+        Self::FoldBesidePitchfork,
+        Self::Isola,
+        Self::IsolatedPoint,
+        Self::TiltedTranscritical,
+        Self::JoinedPitchforks,
+        Self::Hopf,
+        Self::SubcriticalHopf,
+    ];
+
+    /// The kind's name in kebab case (`fold-beside-pitchfork`), as a plugin option spells it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Transcritical => "transcritical",
+            Self::Pitchfork => "pitchfork",
+            Self::FoldBesidePitchfork => "fold-beside-pitchfork",
+            Self::Isola => "isola",
+            Self::IsolatedPoint => "isolated-point",
+            Self::TiltedTranscritical => "tilted-transcritical",
+            Self::JoinedPitchforks => "joined-pitchforks",
+            Self::Hopf => "hopf",
+            Self::SubcriticalHopf => "subcritical-hopf",
+        }
+    }
 }
 
 /// A normal form of [`NormalFormKind`], with parameters `lambda` (default 1) and `a` (default
@@ -53,7 +93,9 @@ impl NormalForm {
     /// The normal form of `kind`.
     pub fn new(kind: NormalFormKind) -> Self {
         let names: &[&str] = match kind {
-            NormalFormKind::FoldBesidePitchfork => &["x", "y"],
+            NormalFormKind::FoldBesidePitchfork
+            | NormalFormKind::Hopf
+            | NormalFormKind::SubcriticalHopf => &["x", "y"],
             _ => &["x"],
         };
         Self {
@@ -91,6 +133,16 @@ impl NormalForm {
     }
 }
 
+impl NormalForm {
+    /// g(r^2) of the Hopf forms, r' = r g(r^2): mu - r^2, or mu + r^2 - r^4.
+    fn radial_growth(&self, mu: f64, r2: f64) -> f64 {
+        match self.kind {
+            NormalFormKind::Hopf => mu - r2,
+            _ => mu + r2 - r2 * r2,
+        }
+    }
+}
+
 impl VectorField for NormalForm {
     fn dimension(&self) -> usize {
         self.symmetry.layout().dimension()
@@ -118,6 +170,11 @@ impl VectorField for NormalForm {
             NormalFormKind::JoinedPitchforks => {
                 dx[0] = x[0] * (1.0 - x[0] * x[0] - (lambda - a).powi(2));
             }
+            NormalFormKind::Hopf | NormalFormKind::SubcriticalHopf => {
+                let growth = self.radial_growth(lambda - a, x[0] * x[0] + x[1] * x[1]);
+                dx[0] = growth * x[0] - x[1];
+                dx[1] = x[0] + growth * x[1];
+            }
         }
         if self.imperfect {
             dx[0] += p[2];
@@ -142,6 +199,19 @@ impl VectorField for NormalForm {
             }
             NormalFormKind::JoinedPitchforks => {
                 out[(0, 0)] = 1.0 - 3.0 * x[0] * x[0] - (lambda - a).powi(2);
+            }
+            NormalFormKind::Hopf | NormalFormKind::SubcriticalHopf => {
+                // (g(r^2) x - y, x + g(r^2) y): d/dx_j of g is g'(r^2) 2 x_j.
+                let r2 = x[0] * x[0] + x[1] * x[1];
+                let growth = self.radial_growth(lambda - a, r2);
+                let slope = match self.kind {
+                    NormalFormKind::Hopf => -1.0,
+                    _ => 1.0 - 2.0 * r2,
+                };
+                out[(0, 0)] = growth + 2.0 * slope * x[0] * x[0];
+                out[(0, 1)] = 2.0 * slope * x[0] * x[1] - 1.0;
+                out[(1, 0)] = 2.0 * slope * x[0] * x[1] + 1.0;
+                out[(1, 1)] = growth + 2.0 * slope * x[1] * x[1];
             }
         }
         Ok(())

@@ -3,7 +3,7 @@
 //!
 //! `[model.options] form` picks the normal form (`"transcritical"`, the default,
 //! `"pitchfork"`, `"fold-beside-pitchfork"`, `"isola"`, `"isolated-point"`,
-//! `"tilted-transcritical"`, `"joined-pitchforks"`; see
+//! `"tilted-transcritical"`, `"joined-pitchforks"`, `"hopf"`, `"subcritical-hopf"`; see
 //! [`NormalFormKind`](clusterfold_framework::testing::models::NormalFormKind)); `imperfect = true`
 //! unfolds it with a third parameter `epsilon`. The models are the framework's test models,
 //! so the statically linked forms are the reference the loaded ones are checked against.
@@ -12,30 +12,9 @@ use clusterfold_framework::model::{Model, ModelError, ParameterSpec, VectorField
 use clusterfold_framework::plugin::{BuiltinModel, ModelSpec};
 use clusterfold_framework::testing::models::{NormalForm, NormalFormKind};
 
-/// The option values of `form`, in the order of [`KINDS`]; the first is the default.
-const FORMS: [&str; 7] = [
-    "transcritical",
-    "pitchfork",
-    "fold-beside-pitchfork",
-    "isola",
-    "isolated-point",
-    "tilted-transcritical",
-    "joined-pitchforks",
-];
-
-const KINDS: [NormalFormKind; 7] = [
-    NormalFormKind::Transcritical,
-    NormalFormKind::Pitchfork,
-    NormalFormKind::FoldBesidePitchfork,
-    NormalFormKind::Isola,
-    NormalFormKind::IsolatedPoint,
-    NormalFormKind::TiltedTranscritical,
-    NormalFormKind::JoinedPitchforks,
-];
-
 /// The parameters with default options: the perfect transcritical form.
 fn parameters() -> Vec<ParameterSpec> {
-    NormalForm::new(KINDS[0]).parameters().to_vec()
+    NormalForm::new(NormalFormKind::ALL[0]).parameters().to_vec()
 }
 
 fn create(spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
@@ -46,8 +25,9 @@ fn create(spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
             message: "a normal form is one unit: leave `units` out or set it to 1".into(),
         });
     }
-    let form = spec.choice_option("form", &FORMS)?;
-    let kind = KINDS[FORMS.iter().position(|f| *f == form).unwrap_or(0)];
+    let forms = NormalFormKind::ALL.map(|kind| kind.name());
+    let form = spec.choice_option("form", &forms)?;
+    let kind = NormalFormKind::ALL[forms.iter().position(|f| *f == form).unwrap_or(0)];
     let imperfect = match spec.options.get("imperfect") {
         None => false,
         Some(toml::Value::Boolean(b)) => *b,
@@ -68,7 +48,7 @@ fn create(spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
 clusterfold_framework::export_plugin!(BuiltinModel {
     name: "normal-forms",
     version: env!("CARGO_PKG_VERSION"),
-    description: "one-unit normal forms of branch points and folds; options `form` and \
+    description: "one-unit normal forms of branch points, folds and Hopf points; options `form` and \
                   `imperfect` (which adds the parameter `epsilon`)",
     parameters,
     create,

@@ -1,0 +1,539 @@
+//! Branches of periodic orbits: pseudo-arclength continuation of the collocation equations,
+//! with the Floquet multipliers (and, for periodic cluster states, the integrity multipliers)
+//! at every point and the bifurcations of cycles located between steps:
+//!
+//! - fold of cycles (LPC): d lambda / ds changes sign;
+//! - period doubling (PD): a real multiplier passes through -1;
+//! - Neimark-Sacker (NS): a complex pair of multipliers crosses the unit circle;
+//! - transverse (T): an integrity multiplier of a cluster crosses the unit circle, and the
+//!   time-dependent cluster may split.
+
+use serde::Serialize;
+
+use crate::continuation::arclength::{
+    along_secant, locate, march, CurveEquations, CurveKind, Flow, Node,
+};
+use crate::continuation::step_control;
+use crate::continuation::{Continuation, ContinuationError, Refinement};
+use crate::exponents::integrity_matrix;
+use crate::linalg::{Complex, DMatrix};
+use crate::symmetry::phase_rotation;
+use crate::tolerance::{REAL_EIGENVALUE, UNSTABLE_MULTIPLIER};
+
+use super::floquet::{monodromy, Multipliers};
+use super::problem::PeriodicOrbitProblem;
+use super::OrbitError;
+
+/// Options of a branch of periodic orbits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrbitOptions {
+    /// Steps (in the L2 norm of the orbit plus period and parameter), bounds of the parameter,
+    /// tolerances and the point limit.
+    pub continuation: Continuation,
+    /// The branch ends where the period exceeds this (an orbit approaching a homoclinic one
+    /// grows its period without bound).
+    pub max_period: f64,
+    /// The branch ends where the orbit's amplitude (largest peak-to-peak range of a
+    /// coordinate) falls below this: it has shrunk back onto an equilibrium, at a Hopf point.
+    pub min_amplitude: f64,
+}
+
+impl OrbitOptions {
+    /// Defaults for a parameter range: steps of 0.02 up to 0.1, periods up to 1e3.
+    pub fn within(low: f64, high: f64) -> Self {
+        let mut continuation = Continuation::within(low, high);
+        continuation.step = 0.02;
+        continuation.max_step = 0.1;
+        continuation.max_points = 500;
+        continuation.tolerance = 1e-10;
+        continuation.location_tolerance = 1e-9;
+        Self {
+            continuation,
+            max_period: 1e3,
+            min_amplitude: 1e-6,
+        }
+    }
+}
+
+/// One orbit of a branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrbitPoint {
+    /// The parameter value.
+    pub parameter: f64,
+    /// The period T (in the co-rotating frame, the period of the orbit there).
+    pub period: f64,
+    /// The frame's frequency omega (co-rotating frame only).
+    pub frequency: Option<f64>,
+    /// The orbit's values at the mesh nodes, n per node, tau = node time.
+    pub profile: Vec<f64>,
+    /// Largest value of each coordinate over the nodes.
+    pub maximum: Vec<f64>,
+    /// Smallest value of each coordinate over the nodes.
+    pub minimum: Vec<f64>,
+    /// The Floquet multipliers.
+    pub multipliers: Multipliers,
+    /// The integrity multipliers of each cluster (empty for a cluster of one unit or a model
+    /// without S_N): the transverse stability of the time-dependent cluster.
+    pub integrity: Vec<Vec<Complex<f64>>>,
+    /// Unstable directions in the full system: non-trivial multipliers outside the unit
+    /// circle, and integrity multipliers outside it counted n_c - 1 times for a cluster of
+    /// n_c units.
+    pub unstable: usize,
+}
+
+impl OrbitPoint {
+    /// The largest peak-to-peak range of a coordinate over the orbit.
+    pub fn amplitude(&self) -> f64 {
+        self.maximum
+            .iter()
+            .zip(&self.minimum)
+            .map(|(a, b)| a - b)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Kinds of bifurcations of periodic orbits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind")]
+pub enum OrbitSpecialKind {
+    /// Fold of cycles: the branch turns back in the parameter.
+    #[serde(rename = "LPC")]
+    FoldOfCycles,
+    /// Period doubling: a multiplier passes through -1.
+    #[serde(rename = "PD")]
+    PeriodDoubling,
+    /// Neimark-Sacker (torus) bifurcation: a complex pair e^(+- i theta) crosses the unit
+    /// circle.
+    #[serde(rename = "NS")]
+    NeimarkSacker {
+        /// The angle theta of the crossing pair.
+        angle: f64,
+    },
+    /// Transverse bifurcation of a periodic cluster state: an integrity multiplier of one
+    /// cluster crosses the unit circle.
+    #[serde(rename = "T")]
+    Transverse {
+        /// The cluster.
+        cluster: usize,
+        /// The argument of the crossing multiplier (0 real positive, pi real negative).
+        angle: f64,
+    },
+}
+
+impl OrbitSpecialKind {
+    /// The short label of outputs: LPC, PD, NS, T.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Self::FoldOfCycles => "LPC",
+            Self::PeriodDoubling => "PD",
+            Self::NeimarkSacker { .. } => "NS",
+            Self::Transverse { .. } => "T",
+        }
+    }
+}
+
+/// A located bifurcation of cycles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrbitSpecialPoint {
+    /// What happens there.
+    pub kind: OrbitSpecialKind,
+    /// The orbit there.
+    pub point: OrbitPoint,
+    /// Unstable directions just before and just after it (in the direction of continuation).
+    pub unstable: (usize, usize),
+    /// z there (scaled profile, period, [frequency,] parameter), for restarts.
+    pub z: Vec<f64>,
+    /// Whether it was located to the tolerance.
+    pub refinement: Refinement,
+}
+
+/// Why a branch of orbits ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OrbitStop {
+    /// The parameter left its bounds.
+    ParameterBound,
+    /// The period exceeded `max_period`.
+    PeriodBound,
+    /// The orbit shrank onto an equilibrium (a Hopf point).
+    Collapsed,
+    /// The step fell below the minimum.
+    StepTooSmall,
+    /// The point limit was reached.
+    PointLimit,
+    /// The caller asked to stop; the points found so far are kept.
+    Interrupted,
+    /// The branch could not be continued.
+    Failure(OrbitError),
+}
+
+/// A computed branch of periodic orbits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrbitBranch {
+    /// Orbits in order of arclength.
+    pub points: Vec<OrbitPoint>,
+    /// Bifurcations located between them.
+    pub special: Vec<OrbitSpecialPoint>,
+    /// Why it ended.
+    pub stop: OrbitStop,
+}
+
+/// What the detectors need at a point: the orbit and d lambda / ds.
+#[derive(Debug, Clone)]
+struct Probe {
+    point: OrbitPoint,
+    lambda_slope: f64,
+}
+
+impl OrbitPoint {
+    /// The orbit of `problem` at z with its Floquet and integrity multipliers.
+    pub fn at(problem: &PeriodicOrbitProblem<'_>, z: &[f64]) -> Result<Self, OrbitError> {
+        orbit_point(problem, z)
+    }
+}
+
+fn orbit_point(problem: &PeriodicOrbitProblem<'_>, z: &[f64]) -> Result<OrbitPoint, OrbitError> {
+    let n = problem.dimension();
+    let profile = problem.profile(z);
+    let mut maximum = vec![f64::NEG_INFINITY; n];
+    let mut minimum = vec![f64::INFINITY; n];
+    for node in profile.chunks_exact(n) {
+        for (i, &x) in node.iter().enumerate() {
+            maximum[i] = maximum[i].max(x);
+            minimum[i] = minimum[i].min(x);
+        }
+    }
+    let trivial = 1 + usize::from(problem.is_co_rotating());
+    let mesh = problem.mesh();
+    let multipliers = Multipliers::of(
+        &monodromy(mesh, &problem.variational_matrices(z)?)?,
+        trivial,
+    )?;
+    let integrity = integrity_multipliers(problem, z)?;
+    let sizes = problem.field().partition().sizes().to_vec();
+    let outside = |values: &[Complex<f64>]| {
+        values
+            .iter()
+            .filter(|mu| mu.norm() > 1.0 + UNSTABLE_MULTIPLIER)
+            .count()
+    };
+    let unstable = multipliers.unstable(UNSTABLE_MULTIPLIER)
+        + integrity
+            .iter()
+            .zip(&sizes)
+            .map(|(values, &size)| outside(values) * size.saturating_sub(1))
+            .sum::<usize>();
+    Ok(OrbitPoint {
+        parameter: z[z.len() - 1],
+        period: problem.period(z),
+        frequency: problem.is_co_rotating().then(|| problem.frequency(z)),
+        profile,
+        maximum,
+        minimum,
+        multipliers,
+        integrity,
+        unstable,
+    })
+}
+
+/// The integrity multipliers of every cluster of two or more units: the monodromy of
+/// d delta / dtau = T (A_c(x(tau)) - omega R) delta, A_c the cluster's integrity matrix.
+fn integrity_multipliers(
+    problem: &PeriodicOrbitProblem<'_>,
+    z: &[f64],
+) -> Result<Vec<Vec<Complex<f64>>>, OrbitError> {
+    let field = problem.field();
+    let model = field.model();
+    let sizes = field.partition().sizes();
+    if !model.symmetry().permutes_units() || sizes.iter().all(|&s| s < 2) {
+        return Ok(vec![Vec::new(); sizes.len()]);
+    }
+    let p = problem.parameters_at(z);
+    let (weights, q) = (field.weights(&p), field.model_parameters(&p));
+    let n = problem.dimension();
+    let values = problem.collocation_values(z);
+    let (period, omega) = (problem.period(z), problem.frequency(z));
+    let mut all = Vec::with_capacity(sizes.len());
+    for (cluster, &size) in sizes.iter().enumerate() {
+        if size < 2 {
+            all.push(Vec::new());
+            continue;
+        }
+        let mut matrices: Vec<DMatrix<f64>> = Vec::with_capacity(values.len() / n);
+        for u in values.chunks_exact(n) {
+            let (mut a, _) = integrity_matrix(model, field.partition(), &weights, u, q, cluster)?;
+            if problem.is_co_rotating() {
+                phase_rotation::co_rotate(model.layout(), omega, &mut a);
+            }
+            matrices.push(period * a);
+        }
+        let monodromy = monodromy(problem.mesh(), &matrices)?;
+        all.push(Multipliers::of(&monodromy, 0)?.values);
+    }
+    Ok(all)
+}
+
+/// Counts the detectors compare between two points.
+fn counts(point: &OrbitPoint) -> (usize, usize, Vec<usize>) {
+    let outside = |mu: &&Complex<f64>| mu.norm() > 1.0 + UNSTABLE_MULTIPLIER;
+    let real = |mu: &&Complex<f64>| mu.im.abs() <= REAL_EIGENVALUE * mu.norm().max(1.0);
+    let values = &point.multipliers.values;
+    let flipped = values
+        .iter()
+        .filter(outside)
+        .filter(real)
+        .filter(|mu| mu.re < 0.0)
+        .count();
+    let complex = values
+        .iter()
+        .filter(outside)
+        .filter(|mu| !real(mu))
+        .count();
+    let transverse = point
+        .integrity
+        .iter()
+        .map(|values| values.iter().filter(outside).count())
+        .collect();
+    (flipped, complex, transverse)
+}
+
+/// |mu| - 1 of the multiplier among `values` selected by `keep` that lies nearest the unit
+/// circle, with its argument; NaN where there is none.
+fn nearest_circle(
+    values: &[Complex<f64>],
+    keep: impl Fn(&Complex<f64>) -> bool,
+) -> (f64, f64) {
+    values
+        .iter()
+        .filter(|mu| keep(mu))
+        .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
+        .map_or((f64::NAN, f64::NAN), |mu| (mu.norm() - 1.0, mu.arg()))
+}
+
+/// The test functions of the detectors, one per kind of event.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Test {
+    Fold,
+    PeriodDoubling,
+    NeimarkSacker,
+    Transverse(usize),
+}
+
+impl Test {
+    /// The value (zero at the event) and the angle of the critical multiplier.
+    fn value(self, probe: &Probe) -> (f64, f64) {
+        let real = |mu: &Complex<f64>| mu.im.abs() <= REAL_EIGENVALUE * mu.norm().max(1.0);
+        let values = &probe.point.multipliers.values;
+        match self {
+            Self::Fold => (probe.lambda_slope, 0.0),
+            Self::PeriodDoubling => nearest_circle(values, |mu| real(mu) && mu.re < 0.0),
+            Self::NeimarkSacker => nearest_circle(values, |mu| !real(mu)),
+            Self::Transverse(cluster) => nearest_circle(&probe.point.integrity[cluster], |_| true),
+        }
+    }
+
+    fn kind(self, angle: f64) -> OrbitSpecialKind {
+        match self {
+            Self::Fold => OrbitSpecialKind::FoldOfCycles,
+            Self::PeriodDoubling => OrbitSpecialKind::PeriodDoubling,
+            Self::NeimarkSacker => OrbitSpecialKind::NeimarkSacker {
+                angle: angle.abs(),
+            },
+            Self::Transverse(cluster) => OrbitSpecialKind::Transverse {
+                cluster,
+                angle: angle.abs(),
+            },
+        }
+    }
+}
+
+/// A branch of orbits as a curve kind of the arclength engine.
+struct Following<'o, 'a, F> {
+    problem: PeriodicOrbitProblem<'a>,
+    options: &'o OrbitOptions,
+    branch: OrbitBranch,
+    on_point: F,
+}
+
+impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
+    fn probe(&self, z: &[f64], t: &[f64]) -> Result<Probe, OrbitError> {
+        Ok(Probe {
+            point: orbit_point(&self.problem, z)?,
+            lambda_slope: t[t.len() - 1],
+        })
+    }
+
+    /// Locates the events between `current` and `next` and records them in order.
+    fn locate_events(&mut self, current: &Node<Probe>, next: &Node<Probe>, ds: f64) {
+        let (a, b) = (counts(&current.data.point), counts(&next.data.point));
+        let mut tests = Vec::new();
+        if current.data.lambda_slope * next.data.lambda_slope < 0.0 {
+            tests.push(Test::Fold);
+        }
+        if a.0 != b.0 {
+            tests.push(Test::PeriodDoubling);
+        }
+        if a.1 != b.1 {
+            tests.push(Test::NeimarkSacker);
+        }
+        for (cluster, (before, after)) in a.2.iter().zip(&b.2).enumerate() {
+            if before != after {
+                tests.push(Test::Transverse(cluster));
+            }
+        }
+        let control = (
+            self.options.continuation.location_tolerance,
+            self.options.continuation.tolerance,
+        );
+        let mut found = Vec::new();
+        for test in tests {
+            let evaluate = |theta: f64| {
+                along_secant(
+                    &self.problem as &dyn CurveEquations,
+                    (current, next),
+                    (theta, ds),
+                    (control.1, true),
+                    |z| {
+                        let (t, _) = self.problem.tangent(z, &current.t).ok()?;
+                        self.probe(z, &t).ok()
+                    },
+                )
+            };
+            let ends = (test.value(&current.data).0, test.value(&next.data).0);
+            let located = if ends.0 * ends.1 < 0.0 {
+                locate(ds, control.0, evaluate, |probe| test.value(probe).0)
+            } else {
+                None
+            };
+            let (z, probe, refinement) = match located {
+                Some(located) => (located.z, located.data, located.refinement),
+                // The count changed but the nearest multipliers at the ends do not bracket
+                // a crossing (two multipliers moved at once): the step's end stands for it.
+                None => (
+                    next.z.clone(),
+                    next.data.clone(),
+                    Refinement::Unrefined {
+                        bracket: ds,
+                        reason: crate::continuation::Unevaluable::TestFunctions,
+                    },
+                ),
+            };
+            let angle = test.value(&probe).1;
+            let theta: f64 = z
+                .iter()
+                .zip(&current.z)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            found.push((
+                theta,
+                OrbitSpecialPoint {
+                    kind: test.kind(angle),
+                    point: probe.point,
+                    unstable: (current.data.point.unstable, next.data.point.unstable),
+                    z,
+                    refinement,
+                },
+            ));
+        }
+        found.sort_by(|x, y| x.0.total_cmp(&y.0));
+        self.branch
+            .special
+            .extend(found.into_iter().map(|(_, point)| point));
+    }
+}
+
+impl<F: FnMut(&OrbitPoint) -> bool> CurveKind for Following<'_, '_, F> {
+    type Data = Probe;
+    type Stop = OrbitStop;
+
+    fn equations(&self) -> &dyn CurveEquations {
+        &self.problem
+    }
+
+    fn data(&mut self, z: &[f64], t: &[f64], _determinant: f64) -> Result<Probe, OrbitStop> {
+        self.probe(z, t).map_err(OrbitStop::Failure)
+    }
+
+    fn begin(&mut self, first: &Node<Probe>) {
+        (self.on_point)(&first.data.point);
+        self.branch.points.push(first.data.point.clone());
+    }
+
+    fn advance(&mut self, current: &Node<Probe>, next: &Node<Probe>, ds: f64) -> Flow<OrbitStop> {
+        self.locate_events(current, next, ds);
+        let point = &next.data.point;
+        let go_on = (self.on_point)(point);
+        self.branch.points.push(point.clone());
+        self.problem.set_reference(&next.z);
+        let (low, high) = self.options.continuation.bounds;
+        if !(low..=high).contains(&point.parameter) {
+            return Flow::Stop(OrbitStop::ParameterBound);
+        }
+        if point.period > self.options.max_period {
+            return Flow::Stop(OrbitStop::PeriodBound);
+        }
+        if point.amplitude() < self.options.min_amplitude {
+            return Flow::Stop(OrbitStop::Collapsed);
+        }
+        if !go_on {
+            return Flow::Stop(OrbitStop::Interrupted);
+        }
+        Flow::Continue
+    }
+
+    fn full(&self) -> bool {
+        self.branch.points.len() >= self.options.continuation.max_points
+    }
+
+    fn no_tangent(&mut self, error: ContinuationError) -> OrbitStop {
+        OrbitStop::Failure(error.into())
+    }
+
+    fn step_too_small(&mut self) -> OrbitStop {
+        OrbitStop::StepTooSmall
+    }
+
+    fn point_limit(&mut self) -> OrbitStop {
+        OrbitStop::PointLimit
+    }
+}
+
+/// Follows the branch of orbits of `problem` through its solution `start` (from
+/// [`orbit_from_hopf`](super::orbit_from_hopf) or an earlier branch), leaving along the tangent
+/// closest to `direction`. `on_point` sees every orbit as it is found (for progress);
+/// returning false ends the branch there ([`OrbitStop::Interrupted`]). Options that fail
+/// [`Continuation::validate`] give an empty branch whose stop names the bad option.
+pub fn continue_orbits(
+    problem: &PeriodicOrbitProblem<'_>,
+    start: &[f64],
+    direction: &[f64],
+    options: &OrbitOptions,
+    on_point: impl FnMut(&OrbitPoint) -> bool,
+) -> OrbitBranch {
+    let empty = OrbitBranch {
+        points: Vec::new(),
+        special: Vec::new(),
+        stop: OrbitStop::PointLimit,
+    };
+    if let Err(e) = options.continuation.validate() {
+        return OrbitBranch {
+            stop: OrbitStop::Failure(ContinuationError::from(e).into()),
+            ..empty
+        };
+    }
+    let mut problem = problem.clone();
+    problem.set_reference(start);
+    let control = step_control(&options.continuation);
+    let mut following = Following {
+        problem,
+        options,
+        branch: empty,
+        on_point,
+    };
+    let stop = march(&mut following, start, direction, &control);
+    OrbitBranch {
+        stop,
+        ..following.branch
+    }
+}

@@ -1,0 +1,107 @@
+//! Periodic and relative periodic orbits: orthogonal collocation, Floquet multipliers and the
+//! continuation of orbit branches with their bifurcations.
+//!
+//! - [`CollocationMesh`] (`mesh.rs`): Gauss-Legendre collocation of degree m on N intervals of
+//!   the rescaled period, as in AUTO-07p;
+//! - [`PeriodicOrbitProblem`] (`problem.rs`): the collocation equations of an orbit of a
+//!   cluster reduction, in the rest frame or co-rotating with the phase rotation (relative
+//!   periodic orbits), with the period (and the frame's frequency) as unknowns and integral
+//!   phase conditions;
+//! - [`monodromy`] and [`Multipliers`] (`floquet.rs`): the monodromy matrix condensed from the
+//!   collocation of the variational equation, the multipliers with the trivial ones set
+//!   apart, and the integrity multipliers of a periodic cluster state (the transverse stability
+//!   of a time-dependent cluster);
+//! - [`orbit_from_hopf`] (`hopf.rs`): the first orbit of the branch born at a Hopf point;
+//! - [`continue_orbits`] (`branch.rs`): the branch of orbits on the framework's
+//!   pseudo-arclength engine, with folds of cycles (LPC), period doublings (PD),
+//!   Neimark-Sacker points (NS) and transverse points of periodic cluster states (T) detected
+//!   and located.
+
+mod branch;
+mod floquet;
+mod hopf;
+mod mesh;
+mod problem;
+
+pub use branch::{
+    continue_orbits, OrbitBranch, OrbitOptions, OrbitPoint, OrbitSpecialKind, OrbitSpecialPoint,
+    OrbitStop,
+};
+pub use floquet::{monodromy, FloquetError, Multipliers};
+pub use hopf::orbit_from_hopf;
+pub use mesh::{CollocationMesh, MeshError};
+pub use problem::PeriodicOrbitProblem;
+
+use crate::continuation::arclength::DenseCurve;
+use crate::continuation::ContinuationError;
+use crate::linalg::DMatrix;
+use crate::model::FieldError;
+
+/// Why an orbit computation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OrbitError {
+    /// The field could not be evaluated on the orbit.
+    #[error(transparent)]
+    Field(#[from] FieldError),
+    /// The multipliers could not be computed.
+    #[error(transparent)]
+    Floquet(#[from] FloquetError),
+    /// The mesh is unusable.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// The continuation could not go on (a singular bordered matrix, bad options).
+    #[error(transparent)]
+    Continuation(#[from] ContinuationError),
+    /// Newton's method did not converge onto an orbit from the guess.
+    #[error("no periodic orbit found near the guess at parameter {lambda} (Newton did not converge)")]
+    NotConverged {
+        /// The parameter held.
+        lambda: f64,
+    },
+    /// No orbit could be started at the Hopf point.
+    #[error("no periodic orbit could be started at the Hopf point at {lambda}: {reason}")]
+    HopfStart {
+        /// The parameter of the Hopf point.
+        lambda: f64,
+        /// What failed.
+        reason: String,
+    },
+}
+
+/// Outputs write the failure as its message.
+impl serde::Serialize for OrbitError {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+/// The orbit of `problem` at the parameter of `guess` nearest to `guess` (z as
+/// [`PeriodicOrbitProblem::pack`] builds it), by Newton's method on the collocation equations
+/// with the parameter held; the phase conditions' reference is moved to the guess first.
+pub fn solve_orbit(
+    problem: &mut PeriodicOrbitProblem<'_>,
+    guess: &[f64],
+    tolerance: f64,
+) -> Result<Vec<f64>, OrbitError> {
+    problem.set_reference(guess);
+    let mut hold = vec![0.0; guess.len()];
+    hold[guess.len() - 1] = 1.0;
+    let (z, _) = crate::continuation::arclength::correct(problem, guess, &hold, tolerance, false)
+        .ok_or(OrbitError::NotConverged {
+            lambda: guess[guess.len() - 1],
+        })?;
+    problem.set_reference(&z);
+    Ok(z)
+}
+
+impl DenseCurve for PeriodicOrbitProblem<'_> {
+    fn equations(&self) -> usize {
+        PeriodicOrbitProblem::equations(self)
+    }
+    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), ContinuationError> {
+        Ok(PeriodicOrbitProblem::residual(self, z, g)?)
+    }
+    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), ContinuationError> {
+        Ok(PeriodicOrbitProblem::jacobian(self, z, out)?)
+    }
+}

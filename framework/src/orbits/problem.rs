@@ -1,0 +1,321 @@
+//! The collocation equations of a periodic orbit of a cluster reduction, as functions of one
+//! parameter.
+
+use crate::linalg::DMatrix;
+use crate::model::{FieldError, Model, VectorField};
+use crate::reduce::ClusterField;
+use crate::symmetry::phase_rotation;
+
+use super::mesh::CollocationMesh;
+
+/// Periodic orbits y(t) = x(t / T) of `field` (a cluster reduction; the discrete partition for
+/// the whole system) as zeros of G(z) = 0, with x on the rescaled period tau in [0, 1]:
+///
+/// ```text
+/// x'(c) - T (f(x(c); p(lambda)) - omega R x(c)) = 0   at every collocation point c
+/// integral_0^1 <x(tau), x_ref'(tau)> dtau = 0          (which point of the orbit is tau = 0)
+/// integral_0^1 <x(tau), R x_ref(tau)> dtau = 0         (which phase, co-rotating frame only)
+/// ```
+///
+/// In the frame co-rotating with the phase rotation (generator R, frequency omega an unknown)
+/// these are relative periodic orbits: orbits periodic up to the rotation, such as the
+/// time-dependent cluster states past the Hopf points of the Stuart-Landau ensemble. In the
+/// rest frame (no omega, one phase condition) a relative equilibrium is itself a periodic
+/// orbit of period 2 pi / omega.
+///
+/// The unknowns z = (s x_nodes, T, [omega,] lambda) carry the node values scaled by
+/// s = 1 / sqrt(N m), so that the Euclidean norm of z's profile part is the L2 norm of the
+/// orbit over its period: the continuation's step length means the same on any mesh.
+#[derive(Clone)]
+pub struct PeriodicOrbitProblem<'a> {
+    field: ClusterField<'a>,
+    parameter: usize,
+    base: Vec<f64>,
+    mesh: CollocationMesh,
+    rotating: bool,
+    /// R as a matrix on the reduced state.
+    generator: DMatrix<f64>,
+    /// x_ref' at the collocation points, n per point, interval by interval.
+    reference_slope: Vec<f64>,
+    /// R x_ref at the collocation points.
+    reference_rotated: Vec<f64>,
+}
+
+impl<'a> PeriodicOrbitProblem<'a> {
+    /// Periodic orbits of `field` in parameter number `parameter` (the others at `base`) on
+    /// `mesh`; `co_rotating` asks for the frame of the phase rotation, where the field has one.
+    /// The phase conditions' reference is unset (zero) until [`set_reference`](Self::set_reference).
+    pub fn new(
+        field: ClusterField<'a>,
+        parameter: usize,
+        base: Vec<f64>,
+        mesh: CollocationMesh,
+        co_rotating: bool,
+    ) -> Self {
+        let rotating = co_rotating && field.symmetry().has_phase_rotation();
+        let n = field.dimension();
+        let generator = phase_rotation::generator_matrix(field.layout());
+        let points = mesh.intervals() * mesh.degree() * n;
+        Self {
+            field,
+            parameter,
+            base,
+            mesh,
+            rotating,
+            generator,
+            reference_slope: vec![0.0; points],
+            reference_rotated: vec![0.0; points],
+        }
+    }
+
+    /// The reduction.
+    pub fn field(&self) -> &ClusterField<'a> {
+        &self.field
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &CollocationMesh {
+        &self.mesh
+    }
+
+    /// Index of the continued parameter.
+    pub fn parameter(&self) -> usize {
+        self.parameter
+    }
+
+    /// Whether the orbit is sought in the co-rotating frame (omega is an unknown).
+    pub fn is_co_rotating(&self) -> bool {
+        self.rotating
+    }
+
+    /// n, the dimension of the orbit's state.
+    pub fn dimension(&self) -> usize {
+        self.field.dimension()
+    }
+
+    /// Number of equations m of G (z has m + 1 unknowns).
+    pub fn equations(&self) -> usize {
+        self.profile_length() + 1 + usize::from(self.rotating)
+    }
+
+    /// n N m, the length of the node profile.
+    pub fn profile_length(&self) -> usize {
+        self.mesh.nodes() * self.dimension()
+    }
+
+    /// The scale s = 1 / sqrt(N m) of the profile in z.
+    pub fn profile_scale(&self) -> f64 {
+        1.0 / (self.mesh.nodes() as f64).sqrt()
+    }
+
+    /// z from node values, period, frequency (ignored in the rest frame) and parameter.
+    pub fn pack(&self, profile: &[f64], period: f64, frequency: f64, lambda: f64) -> Vec<f64> {
+        let s = self.profile_scale();
+        let mut z: Vec<f64> = profile.iter().map(|x| s * x).collect();
+        z.push(period);
+        if self.rotating {
+            z.push(frequency);
+        }
+        z.push(lambda);
+        z
+    }
+
+    /// The node values of the orbit at z (n per node).
+    pub fn profile(&self, z: &[f64]) -> Vec<f64> {
+        let s = self.profile_scale();
+        z[..self.profile_length()].iter().map(|v| v / s).collect()
+    }
+
+    /// The period T at z.
+    pub fn period(&self, z: &[f64]) -> f64 {
+        z[self.profile_length()]
+    }
+
+    /// The frequency omega of the frame at z (0 in the rest frame).
+    pub fn frequency(&self, z: &[f64]) -> f64 {
+        if self.rotating {
+            z[self.profile_length() + 1]
+        } else {
+            0.0
+        }
+    }
+
+    /// The parameter vector at z.
+    pub fn parameters_at(&self, z: &[f64]) -> Vec<f64> {
+        let mut p = self.base.clone();
+        p[self.parameter] = z[z.len() - 1];
+        p
+    }
+
+    /// Moves the phase conditions' reference to the orbit at z.
+    pub fn set_reference(&mut self, z: &[f64]) {
+        let profile = self.profile(z);
+        self.set_reference_profile(&profile);
+    }
+
+    /// Moves the phase conditions' reference to the orbit with node values `profile`.
+    pub fn set_reference_profile(&mut self, profile: &[f64]) {
+        let n = self.dimension();
+        let mut value = vec![0.0; n];
+        for j in 0..self.mesh.intervals() {
+            for i in 0..self.mesh.degree() {
+                let at = (j * self.mesh.degree() + i) * n;
+                let slope = &mut self.reference_slope[at..at + n];
+                self.mesh.derivative_at_point(profile, j, i, slope);
+                self.mesh.value_at_point(profile, j, i, &mut value);
+                let rotated = &mut self.reference_rotated[at..at + n];
+                for (r, row) in rotated.iter_mut().zip(self.generator.row_iter()) {
+                    *r = row.iter().zip(&value).map(|(a, b)| a * b).sum();
+                }
+            }
+        }
+    }
+
+    /// The co-rotating field f(u) - omega R u at u, into `out`.
+    fn co_rotating_field(
+        &self,
+        u: &[f64],
+        p: &[f64],
+        omega: f64,
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        self.field.eval(u, p, out)?;
+        if self.rotating {
+            for (o, row) in out.iter_mut().zip(self.generator.row_iter()) {
+                *o -= omega * row.iter().zip(u).map(|(a, b)| a * b).sum::<f64>();
+            }
+        }
+        Ok(())
+    }
+
+    /// G(z), m values.
+    pub fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
+        let n = self.dimension();
+        let profile = self.profile(z);
+        let (period, omega, p) = (self.period(z), self.frequency(z), self.parameters_at(z));
+        let (mut u, mut slope, mut field) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let m = self.mesh.degree();
+        let (mut time_phase, mut rotation_phase) = (0.0, 0.0);
+        for j in 0..self.mesh.intervals() {
+            let h = self.mesh.width(j);
+            for i in 0..m {
+                let at = (j * m + i) * n;
+                self.mesh.value_at_point(&profile, j, i, &mut u);
+                self.mesh.derivative_at_point(&profile, j, i, &mut slope);
+                self.co_rotating_field(&u, &p, omega, &mut field)?;
+                for c in 0..n {
+                    g[at + c] = slope[c] - period * field[c];
+                }
+                let w = h * self.mesh.weights()[i];
+                time_phase += w * dot(&u, &self.reference_slope[at..at + n]);
+                rotation_phase += w * dot(&u, &self.reference_rotated[at..at + n]);
+            }
+        }
+        let rows = self.profile_length();
+        g[rows] = time_phase;
+        if self.rotating {
+            g[rows + 1] = rotation_phase;
+        }
+        Ok(())
+    }
+
+    /// dG/dz, an m x (m + 1) matrix: the field's Jacobian (analytic where the reduction's is)
+    /// at every collocation point, f itself in T, R u in omega, and the parameter derivative
+    /// in lambda.
+    pub fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        let n = self.dimension();
+        let s = self.profile_scale();
+        let profile = self.profile(z);
+        let (period, omega, p) = (self.period(z), self.frequency(z), self.parameters_at(z));
+        let m = self.mesh.degree();
+        let rows = self.profile_length();
+        let (period_column, lambda_column) = (rows, z.len() - 1);
+        out.fill(0.0);
+        let (mut u, mut field, mut by_parameter) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut jacobian = DMatrix::zeros(n, n);
+        for j in 0..self.mesh.intervals() {
+            let h = self.mesh.width(j);
+            for i in 0..m {
+                let at = (j * m + i) * n;
+                self.mesh.value_at_point(&profile, j, i, &mut u);
+                self.co_rotating_field(&u, &p, omega, &mut field)?;
+                self.field.jacobian(&u, &p, &mut jacobian)?;
+                if self.rotating {
+                    jacobian -= omega * &self.generator;
+                }
+                self.field
+                    .parameter_derivative(&u, &p, self.parameter, &mut by_parameter)?;
+                let w = h * self.mesh.weights()[i];
+                for k in 0..=m {
+                    let node = self.mesh.node(j, k);
+                    let (basis, slope) = (self.mesh.basis(i, k), self.mesh.slope(i, k) / h);
+                    for r in 0..n {
+                        for c in 0..n {
+                            let identity = if r == c { slope } else { 0.0 };
+                            out[(at + r, node * n + c)] +=
+                                (identity - period * basis * jacobian[(r, c)]) / s;
+                        }
+                        out[(rows, node * n + r)] +=
+                            w * basis * self.reference_slope[at + r] / s;
+                        if self.rotating {
+                            out[(rows + 1, node * n + r)] +=
+                                w * basis * self.reference_rotated[at + r] / s;
+                        }
+                    }
+                }
+                for r in 0..n {
+                    out[(at + r, period_column)] = -field[r];
+                    out[(at + r, lambda_column)] = -period * by_parameter[r];
+                }
+                if self.rotating {
+                    for r in 0..n {
+                        let rotated: f64 = (0..n).map(|c| self.generator[(r, c)] * u[c]).sum();
+                        out[(at + r, rows + 1)] = period * rotated;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The matrices T (D f(x(c)) - omega R) of the variational equation at every collocation
+    /// point of the orbit at z, interval by interval: the monodromy's integrand.
+    pub fn variational_matrices(&self, z: &[f64]) -> Result<Vec<DMatrix<f64>>, FieldError> {
+        let n = self.dimension();
+        let profile = self.profile(z);
+        let (period, omega, p) = (self.period(z), self.frequency(z), self.parameters_at(z));
+        let mut u = vec![0.0; n];
+        let mut matrices = Vec::with_capacity(self.mesh.intervals() * self.mesh.degree());
+        for j in 0..self.mesh.intervals() {
+            for i in 0..self.mesh.degree() {
+                self.mesh.value_at_point(&profile, j, i, &mut u);
+                let mut jacobian = DMatrix::zeros(n, n);
+                self.field.jacobian(&u, &p, &mut jacobian)?;
+                if self.rotating {
+                    jacobian -= omega * &self.generator;
+                }
+                matrices.push(period * jacobian);
+            }
+        }
+        Ok(matrices)
+    }
+
+    /// The orbit's values at the collocation points of z, n per point, interval by interval.
+    pub fn collocation_values(&self, z: &[f64]) -> Vec<f64> {
+        let n = self.dimension();
+        let profile = self.profile(z);
+        let mut values = vec![0.0; self.profile_length()];
+        for j in 0..self.mesh.intervals() {
+            for i in 0..self.mesh.degree() {
+                let at = (j * self.mesh.degree() + i) * n;
+                self.mesh
+                    .value_at_point(&profile, j, i, &mut values[at..at + n]);
+            }
+        }
+        values
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
