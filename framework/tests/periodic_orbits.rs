@@ -2,12 +2,12 @@
 //! circles of known radius, period and Floquet multiplier, and whose subcritical form turns in
 //! a fold of cycles at a known point.
 
+use clusterfold_framework::continuation::Refinement;
 use clusterfold_framework::model::Model;
 use clusterfold_framework::orbits::{
     continue_orbits, orbit_from_hopf, CollocationMesh, OrbitBranch, OrbitOptions, OrbitSpecialKind,
     OrbitStop, PeriodicOrbitProblem,
 };
-use clusterfold_framework::continuation::Refinement;
 use clusterfold_framework::reduce::ClusterField;
 use clusterfold_framework::symmetry::Partition;
 use clusterfold_framework::testing::models::{NormalForm, NormalFormKind};
@@ -29,10 +29,7 @@ fn hopf_branch(model: &dyn Model, bounds: (f64, f64), intervals: usize) -> Orbit
 
 /// Radius of every node of an orbit of the plane: max |r - r_mean| and the mean.
 fn radius(profile: &[f64]) -> (f64, f64) {
-    let radii: Vec<f64> = profile
-        .chunks_exact(2)
-        .map(|x| x[0].hypot(x[1]))
-        .collect();
+    let radii: Vec<f64> = profile.chunks_exact(2).map(|x| x[0].hypot(x[1])).collect();
     let mean = radii.iter().sum::<f64>() / radii.len() as f64;
     let spread = radii.iter().map(|r| (r - mean).abs()).fold(0.0, f64::max);
     (mean, spread)
@@ -51,7 +48,11 @@ fn supercritical_hopf_orbits_have_radius_sqrt_mu_period_2_pi_and_multiplier_exp_
         let (r, spread) = radius(&point.profile);
         assert!((r - mu.sqrt()).abs() < 1e-8, "mu {mu}: radius {r}");
         assert!(spread < 1e-8, "mu {mu}: not a circle ({spread})");
-        assert!((point.period - 2.0 * PI).abs() < 1e-8, "period {}", point.period);
+        assert!(
+            (point.period - 2.0 * PI).abs() < 1e-8,
+            "period {}",
+            point.period
+        );
         let values = &point.multipliers.values;
         assert_eq!(values.len(), 1);
         let exact = (-4.0 * PI * mu).exp();
@@ -64,7 +65,11 @@ fn supercritical_hopf_orbits_have_radius_sqrt_mu_period_2_pi_and_multiplier_exp_
         assert_eq!(point.unstable, 0);
     }
     let last = branch.points.last().unwrap();
-    assert!(last.parameter > 1.0, "ended past the bound at {}", last.parameter);
+    assert!(
+        last.parameter > 1.0,
+        "ended past the bound at {}",
+        last.parameter
+    );
 }
 
 #[test]
@@ -77,7 +82,12 @@ fn the_subcritical_hopf_branch_turns_in_a_fold_of_cycles_at_mu_minus_a_quarter()
         .filter(|s| s.kind == OrbitSpecialKind::FoldOfCycles)
         .collect();
     assert_eq!(folds.len(), 1, "{:?}", branch.special);
-    assert_eq!(branch.special.len(), 1, "only the fold: {:?}", branch.special);
+    assert_eq!(
+        branch.special.len(),
+        1,
+        "only the fold: {:?}",
+        branch.special
+    );
     let fold = folds[0];
     assert_eq!(fold.refinement, Refinement::Converged);
     assert!(
@@ -120,4 +130,3 @@ fn orbits_converge_at_the_collocation_order() {
     assert!(fine < coarse, "{coarse} then {fine}");
     assert!(coarse / fine > 50.0, "ratio {}", coarse / fine);
 }
-

@@ -87,6 +87,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         &refs,
         context.options.plots,
         &title,
+        (&[], &[]),
     )?;
     record.details(json!({
         "parameter": section.parameter,

@@ -17,7 +17,7 @@ pub struct Written {
 /// The plotted coordinate of a cluster state: |W| of the first complex coordinate of the
 /// first cluster (the largest, for partitions in non-increasing order), or its first real
 /// coordinate for models without complex coordinates.
-fn plotted(model: &dyn Model, clusters: &[f64]) -> f64 {
+pub(super) fn plotted(model: &dyn Model, clusters: &[f64]) -> f64 {
     match model.layout().complex_offsets.first() {
         Some(&o) => clusters[o].hypot(clusters[o + 1]),
         None => clusters[0],
@@ -25,7 +25,8 @@ fn plotted(model: &dyn Model, clusters: &[f64]) -> f64 {
 }
 
 /// Writes `branches.csv`, `special_points.csv` and `bifurcation.png` for `branches`, noting
-/// each file in `record`.
+/// each file in `record`; the diagram also draws `periodic`, curves of periodic orbits (their
+/// largest and smallest values) with their marks.
 #[allow(clippy::too_many_arguments)]
 pub fn write(
     record: &mut super::record::RecordBuilder,
@@ -36,6 +37,7 @@ pub fn write(
     branches: &[&Branch],
     plots: bool,
     title: &str,
+    periodic: (&[DiagramBranch], &[DiagramMark]),
 ) -> Result<Written, AnalysisError> {
     let write_error = |source| AnalysisError::Output {
         analysis: analysis.to_string(),
@@ -156,6 +158,8 @@ pub fn write(
         if !plots {
             return Ok(());
         }
+        let mut marks = marks.clone();
+        marks.extend(periodic.1.iter().cloned());
         let diagram: Vec<DiagramBranch> = branches
             .iter()
             .filter(|b| !b.points.is_empty())
@@ -173,6 +177,7 @@ pub fn write(
                     })
                     .collect(),
             })
+            .chain(periodic.0.iter().cloned())
             .collect();
         let y_label = match layout.complex_offsets.first() {
             Some(&o) => format!(

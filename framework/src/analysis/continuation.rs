@@ -1,12 +1,13 @@
 //! `kind = "continuation"`: one branch of cluster states followed in one parameter.
 //!
-//! Writes `branches.csv`, `special_points.csv`, `bifurcation.png` and `record.json`.
+//! Writes `branches.csv`, `special_points.csv`, `bifurcation.png` and `record.json`; with
+//! `[analysis.orbits]` also the periodic orbits born at its Hopf points (`orbits.rs`).
 
 use serde_json::json;
 
 use super::record::RecordBuilder;
 use super::start::{cluster_guess, saved_point};
-use super::{branches, AnalysisError, AnalysisReport, Context};
+use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
 use crate::continuation::{
     branches_through_branch_point, continue_branch_until, continue_through_branch_points,
@@ -469,6 +470,32 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             record.file("curves.png");
         }
     }
+    let periodic = match &section.orbits {
+        Some(orbits_section) => {
+            let field = ClusterField::new(model, start.partition.clone())
+                .map_err(|e| failed(e.to_string()))?;
+            let computed = orbits::follow(
+                orbits_section,
+                context,
+                &field,
+                plan.parameter,
+                &computed,
+                options.bounds,
+            )?;
+            Some(orbits::write(
+                &mut record,
+                context,
+                &section.parameter,
+                &computed,
+                start.partition.clusters(),
+            )?)
+        }
+        None => None,
+    };
+    let (periodic_curves, periodic_marks, periodic_summary) = match periodic {
+        Some((curves, marks, summary)) => (curves, marks, Some(summary)),
+        None => (Vec::new(), Vec::new(), None),
+    };
     let title = format!(
         "{} ({} units): {} branch in {}",
         model.info().name,
@@ -485,6 +512,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         &refs,
         context.options.plots,
         &title,
+        (&periodic_curves, &periodic_marks),
     )?;
     record.details(json!({
         "parameter": section.parameter,
@@ -516,6 +544,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             "parameter": at,
             "reason": e.to_string(),
         })).collect::<Vec<_>>(),
+        "orbits": periodic_summary,
     }));
     branches::complete(
         record,

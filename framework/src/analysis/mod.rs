@@ -12,6 +12,7 @@ pub mod continuation;
 pub mod exponents;
 mod initial_state;
 mod interrupt;
+mod orbits;
 mod progress;
 pub mod record;
 pub mod relative_equilibrium;

@@ -26,10 +26,10 @@ use std::path::{Path, PathBuf};
 pub use error::ConfigError;
 pub use schema::{
     AcrossSection, AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection,
-    ExponentsSection, InitialKind, InitialSection, Method, ModelSection, OutputSection,
-    RelativeEquilibriumSection, ScanSection, SimulateSection, SingularitySection, StabilitySection,
-    StartSection, StationarySection, SweepPathSection, SweepSection, WindowsSection,
-    ANALYSIS_KINDS,
+    ExponentsSection, InitialKind, InitialSection, Method, ModelSection, OrbitsSection,
+    OutputSection, RelativeEquilibriumSection, ScanSection, SimulateSection, SingularitySection,
+    StabilitySection, StartSection, StationarySection, SweepPathSection, SweepSection,
+    WindowsSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 pub use validate::DEFAULT_CAP_FACTOR;

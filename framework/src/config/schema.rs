@@ -260,6 +260,31 @@ pub struct ContinuationSection {
     /// End a branch at the k-th special point of a kind: `{ LP = 3 }` (LP, BP, HB, T).
     #[serde(default)]
     pub stop_after: BTreeMap<String, usize>,
+    /// Follow the periodic orbits born at every Hopf point of the branch (writes
+    /// `orbits.csv`, `orbit_special_points.csv`, `orbits.npy` and draws them in the diagram).
+    pub orbits: Option<OrbitsSection>,
+}
+
+/// `[analysis.orbits]` of a continuation: the branches of periodic orbits (relative periodic
+/// orbits in the co-rotating frame of a model with the phase rotation) born at its Hopf points,
+/// by orthogonal collocation, within the continuation's `range`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrbitsSection {
+    /// Mesh intervals over one period (default 40).
+    pub intervals: Option<usize>,
+    /// Collocation degree, 1 to 7 (default 4).
+    pub degree: Option<usize>,
+    /// L2 amplitude of the first orbit off the Hopf point (default 1e-3).
+    pub amplitude: Option<f64>,
+    /// First step (default 0.02, in the L2 norm of the orbit and the period and parameter).
+    pub step: Option<f64>,
+    /// Largest step (default 0.1).
+    pub max_step: Option<f64>,
+    /// Most orbits per branch (default 500).
+    pub max_points: Option<usize>,
+    /// A branch ends where the period exceeds this (default 1000).
+    pub max_period: Option<f64>,
 }
 
 /// One `stop_at` condition of a continuation: a coordinate or an observable (one of the two)

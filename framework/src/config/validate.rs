@@ -110,6 +110,9 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                 steps(s.step, s.max_step, &path, config)?;
                 direction(s.direction.as_deref(), &format!("{path}.direction"), config)?;
                 continuation_stops(s, &path, config)?;
+                if let Some(orbits) = &s.orbits {
+                    periodic_orbits(orbits, &format!("{path}.orbits"), config)?;
+                }
             }
             AnalysisSection::Atlas(s) => {
                 if let Some(st) = &s.start {
@@ -699,6 +702,55 @@ fn continuation_stops(
                 "stop after at least the first one (count >= 1)",
             ));
         }
+    }
+    Ok(())
+}
+
+/// The largest collocation mesh: the dense collocation system has n N m + 2 rows.
+pub const MAX_ORBIT_NODES: usize = 2000;
+
+/// The mesh, amplitude, steps and limits of `[analysis.orbits]`.
+fn periodic_orbits(
+    s: &super::schema::OrbitsSection,
+    path: &str,
+    config: &Config,
+) -> Result<(), ConfigError> {
+    let source = &config.source;
+    let (intervals, degree) = (s.intervals.unwrap_or(40), s.degree.unwrap_or(4));
+    if intervals < 2 {
+        return Err(source.invalid(
+            &format!("{path}.intervals"),
+            intervals,
+            "a periodic orbit needs at least 2 mesh intervals",
+        ));
+    }
+    if !(1..=7).contains(&degree) {
+        return Err(source.invalid(
+            &format!("{path}.degree"),
+            degree,
+            "the collocation degree must be 1 to 7",
+        ));
+    }
+    if intervals * degree > MAX_ORBIT_NODES {
+        return Err(source.invalid(
+            &format!("{path}.intervals"),
+            intervals,
+            format!(
+                "intervals x degree = {} exceeds {MAX_ORBIT_NODES} nodes (the collocation \
+                 system is solved densely)",
+                intervals * degree
+            ),
+        ));
+    }
+    positive(config, &format!("{path}.amplitude"), s.amplitude)?;
+    positive(config, &format!("{path}.max_period"), s.max_period)?;
+    steps(s.step, s.max_step, path, config)?;
+    if s.max_points == Some(0) {
+        return Err(source.invalid(
+            &format!("{path}.max_points"),
+            0,
+            "a branch needs at least its first orbit",
+        ));
     }
     Ok(())
 }

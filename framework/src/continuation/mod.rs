@@ -40,8 +40,8 @@ mod windows;
 
 pub use arclength::Unevaluable;
 pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
-pub use branch::{continue_branch, continue_branch_until, step_onto_branch, tangent_through};
 pub(crate) use branch::step_control;
+pub use branch::{continue_branch, continue_branch_until, step_onto_branch, tangent_through};
 pub use branching_equation::{
     branches_through_branch_point, branching_direction, continue_through_branch_points,
     switch_at_branch_point, BranchSwitchError, SwitchedBranch,

@@ -284,11 +284,7 @@ fn counts(point: &OrbitPoint) -> (usize, usize, Vec<usize>) {
         .filter(real)
         .filter(|mu| mu.re < 0.0)
         .count();
-    let complex = values
-        .iter()
-        .filter(outside)
-        .filter(|mu| !real(mu))
-        .count();
+    let complex = values.iter().filter(outside).filter(|mu| !real(mu)).count();
     let transverse = point
         .integrity
         .iter()
@@ -299,10 +295,7 @@ fn counts(point: &OrbitPoint) -> (usize, usize, Vec<usize>) {
 
 /// |mu| - 1 of the multiplier among `values` selected by `keep` that lies nearest the unit
 /// circle, with its argument; NaN where there is none.
-fn nearest_circle(
-    values: &[Complex<f64>],
-    keep: impl Fn(&Complex<f64>) -> bool,
-) -> (f64, f64) {
+fn nearest_circle(values: &[Complex<f64>], keep: impl Fn(&Complex<f64>) -> bool) -> (f64, f64) {
     values
         .iter()
         .filter(|mu| keep(mu))
@@ -336,9 +329,7 @@ impl Test {
         match self {
             Self::Fold => OrbitSpecialKind::FoldOfCycles,
             Self::PeriodDoubling => OrbitSpecialKind::PeriodDoubling,
-            Self::NeimarkSacker => OrbitSpecialKind::NeimarkSacker {
-                angle: angle.abs(),
-            },
+            Self::NeimarkSacker => OrbitSpecialKind::NeimarkSacker { angle: angle.abs() },
             Self::Transverse(cluster) => OrbitSpecialKind::Transverse {
                 cluster,
                 angle: angle.abs(),

@@ -168,13 +168,19 @@ mod tests {
             (monodromy(&mesh, &matrices).unwrap() - &exact).abs().max()
         };
         let ratio = error(16) / error(32);
-        assert!((12.0..20.0).contains(&ratio), "ratio {ratio}, order 4 gives 16");
+        assert!(
+            (12.0..20.0).contains(&ratio),
+            "ratio {ratio}, order 4 gives 16"
+        );
     }
 
     #[test]
     fn trivial_multipliers_are_set_apart_and_the_rest_counted() {
         let monodromy = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
-            0.5, 1.0 + 1e-9, -1.5, 1.0 - 1e-8,
+            0.5,
+            1.0 + 1e-9,
+            -1.5,
+            1.0 - 1e-8,
         ]));
         let multipliers = Multipliers::of(&monodromy, 2).unwrap();
         assert_eq!(multipliers.values.len(), 2);

@@ -37,7 +37,8 @@ pub fn orbit_from_hopf(
     let mut a = DMatrix::zeros(n, n);
     problem.field().jacobian(y0, &p, &mut a)?;
     if problem.is_co_rotating() {
-        a -= frequency * crate::symmetry::phase_rotation::generator_matrix(problem.field().layout());
+        a -=
+            frequency * crate::symmetry::phase_rotation::generator_matrix(problem.field().layout());
     }
     let beta = hopf_frequency(&a)?;
     let (re, im) = critical_eigenvector(&a, beta)?;
@@ -52,7 +53,11 @@ pub fn orbit_from_hopf(
     }
     // Unit L2 norm over the period, which is the Euclidean norm of the profile part of z.
     let scale = problem.profile_scale();
-    let norm = shape.iter().map(|v| (scale * v).powi(2)).sum::<f64>().sqrt();
+    let norm = shape
+        .iter()
+        .map(|v| (scale * v).powi(2))
+        .sum::<f64>()
+        .sqrt();
     shape.iter_mut().for_each(|v| *v /= norm);
     let period = 2.0 * std::f64::consts::PI / beta;
     let constant: Vec<f64> = (0..mesh.nodes()).flat_map(|_| y0.iter().copied()).collect();
@@ -66,13 +71,11 @@ pub fn orbit_from_hopf(
         .map(|(z, t)| z + amplitude * t)
         .collect();
     problem.set_reference(&predicted);
-    let (z, _) = correct(problem, &predicted, &tangent, tolerance, false).ok_or(
-        OrbitError::HopfStart {
+    let (z, _) =
+        correct(problem, &predicted, &tangent, tolerance, false).ok_or(OrbitError::HopfStart {
             lambda,
-            reason: "the corrector did not converge onto the orbit of the chosen amplitude"
-                .into(),
-        },
-    )?;
+            reason: "the corrector did not converge onto the orbit of the chosen amplitude".into(),
+        })?;
     problem.set_reference(&z);
     Ok((z, tangent))
 }

@@ -66,7 +66,9 @@ impl CollocationMesh {
     /// A mesh with the given breakpoints (0 first, 1 last, rising).
     pub fn new(breakpoints: Vec<f64>, degree: usize) -> Result<Self, MeshError> {
         if breakpoints.len() < 3 {
-            return Err(MeshError::TooFewIntervals(breakpoints.len().saturating_sub(1)));
+            return Err(MeshError::TooFewIntervals(
+                breakpoints.len().saturating_sub(1),
+            ));
         }
         if !(1..=7).contains(&degree) {
             return Err(MeshError::Degree(degree));
@@ -205,9 +207,7 @@ impl CollocationMesh {
         let nodes: Vec<f64> = (0..=self.degree)
             .map(|k| k as f64 / self.degree as f64)
             .collect();
-        let coefficients: Vec<f64> = (0..=self.degree)
-            .map(|k| lagrange(&nodes, k, s))
-            .collect();
+        let coefficients: Vec<f64> = (0..=self.degree).map(|k| lagrange(&nodes, k, s)).collect();
         self.combine(profile, interval, &coefficients, 1.0, out);
     }
 

@@ -53,7 +53,9 @@ pub enum OrbitError {
     #[error(transparent)]
     Continuation(#[from] ContinuationError),
     /// Newton's method did not converge onto an orbit from the guess.
-    #[error("no periodic orbit found near the guess at parameter {lambda} (Newton did not converge)")]
+    #[error(
+        "no periodic orbit found near the guess at parameter {lambda} (Newton did not converge)"
+    )]
     NotConverged {
         /// The parameter held.
         lambda: f64,
@@ -88,8 +90,8 @@ pub fn solve_orbit(
     hold[guess.len() - 1] = 1.0;
     let (z, _) = crate::continuation::arclength::correct(problem, guess, &hold, tolerance, false)
         .ok_or(OrbitError::NotConverged {
-            lambda: guess[guess.len() - 1],
-        })?;
+        lambda: guess[guess.len() - 1],
+    })?;
     problem.set_reference(&z);
     Ok(z)
 }

@@ -255,8 +255,7 @@ impl<'a> PeriodicOrbitProblem<'a> {
                             out[(at + r, node * n + c)] +=
                                 (identity - period * basis * jacobian[(r, c)]) / s;
                         }
-                        out[(rows, node * n + r)] +=
-                            w * basis * self.reference_slope[at + r] / s;
+                        out[(rows, node * n + r)] += w * basis * self.reference_slope[at + r] / s;
                         if self.rotating {
                             out[(rows + 1, node * n + r)] +=
                                 w * basis * self.reference_rotated[at + r] / s;

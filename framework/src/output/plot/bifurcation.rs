@@ -8,6 +8,7 @@ use super::{colour, padded, render, FAMILY};
 use crate::output::OutputError;
 
 /// One branch to draw: (parameter, value, stable) in order along the branch.
+#[derive(Debug, Clone)]
 pub struct DiagramBranch {
     /// Legend label (the partition, such as `12-4`); branches with equal labels share a colour.
     pub label: String,
@@ -16,6 +17,7 @@ pub struct DiagramBranch {
 }
 
 /// A labelled marker.
+#[derive(Debug, Clone)]
 pub struct DiagramMark {
     /// Text next to the marker (LP, BP, HB, T).
     pub label: String,

@@ -14,7 +14,9 @@ use clusterfold_framework::testing::models::{NormalForm, NormalFormKind};
 
 /// The parameters with default options: the perfect transcritical form.
 fn parameters() -> Vec<ParameterSpec> {
-    NormalForm::new(NormalFormKind::ALL[0]).parameters().to_vec()
+    NormalForm::new(NormalFormKind::ALL[0])
+        .parameters()
+        .to_vec()
 }
 
 fn create(spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
@@ -48,7 +50,8 @@ fn create(spec: &ModelSpec) -> Result<Box<dyn Model>, ModelError> {
 clusterfold_framework::export_plugin!(BuiltinModel {
     name: "normal-forms",
     version: env!("CARGO_PKG_VERSION"),
-    description: "one-unit normal forms of branch points, folds and Hopf points; options `form` and \
+    description:
+        "one-unit normal forms of branch points, folds and Hopf points; options `form` and \
                   `imperfect` (which adds the parameter `epsilon`)",
     parameters,
     create,
