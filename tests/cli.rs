@@ -1093,3 +1093,68 @@ fn a_saved_branch_point_of_the_anti_phase_branch_restarts_a_continuation() {
         assert!((alpha - transverse).abs() < 1e-9, "{alpha} vs {transverse}");
     }
 }
+
+/// `[analysis.orbits]` follows the periodic orbits born at the Hopf point of the balanced
+/// branch (paper Fig. 3c): the first orbit's period is 2 pi / omega of the Hopf point in
+/// `special_points.csv`, the profiles in `orbits.npy` have one row per orbit in `orbits.csv`,
+/// and a bad mesh is refused at its key.
+#[test]
+fn a_continuation_follows_the_periodic_orbits_born_at_its_hopf_point() {
+    let dir = scratch("orbits");
+    let config = |orbits: &str| {
+        format!(
+            "[model]\nplugin = \"stuart-landau\"\nunits = 2\n\
+             parameters = {{ c2 = 1.0, alpha = -0.25, beta = 2.0 }}\n\
+             [[analysis]]\nkind = \"continuation\"\nname = \"orbits\"\nparameter = \"beta\"\n\
+             range = [1.0, 2.4]\nstart = {{ state = \"balanced\" }}\ndirection = \"down\"\n\
+             [analysis.orbits]\n{orbits}\n"
+        )
+    };
+    // amplitude 1e-4: the first orbit lies ~1e-8 below the Hopf point in beta, where
+    // dT / dbeta is about -14, so its period is the onset period to ~1e-7
+    let output = run_text(
+        &dir,
+        &config("intervals = 20\nmax_points = 30\namplitude = 1e-4"),
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/orbits");
+    let special = std::fs::read_to_string(out.join("special_points.csv")).unwrap();
+    let hopf: Vec<&str> = special
+        .lines()
+        .find(|l| l.split(',').nth(2) == Some("HB"))
+        .expect("a Hopf point")
+        .split(',')
+        .collect();
+    let (beta_hopf, frequency): (f64, f64) = (hopf[3].parse().unwrap(), hopf[6].parse().unwrap());
+    let orbits = std::fs::read_to_string(out.join("orbits.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = orbits
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 30);
+    let (beta, period) = (rows[0][3], rows[0][4]);
+    assert!(
+        (beta - beta_hopf).abs() < 1e-5,
+        "first orbit at {beta}, HB at {beta_hopf}"
+    );
+    let onset = 2.0 * std::f64::consts::PI / frequency;
+    assert!((period - onset).abs() < 1e-5, "period {period} vs {onset}");
+    assert!(rows.iter().all(|r| r[6] == 1.0), "the orbits are stable");
+    assert!(rows.last().unwrap()[3] < beta_hopf - 0.01);
+    assert_eq!(npy_shape(&out.join("orbits.npy")), [30, 80, 4]);
+    let details = &record(&out)["details"]["orbits"]["branches"][0];
+    assert_eq!(details["stop"], "point-limit", "{details}");
+    let bad = run_text(&dir, &config("degree = 9"));
+    assert!(!bad.status.success());
+    assert!(
+        stderr(&bad)
+            .contains("`analysis[0].orbits.degree` = 9: the collocation degree must be 1 to 7"),
+        "{}",
+        stderr(&bad)
+    );
+}

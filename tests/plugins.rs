@@ -1018,3 +1018,36 @@ fn a_saved_branch_point_or_fold_restarts_a_continuation() {
         String::from_utf8_lossy(&output.stderr)
     );
 }
+
+/// A branch of periodic orbits through a loaded plugin is the statically linked one, bit for
+/// bit: the subcritical Hopf normal form from its Hopf point through its fold of cycles.
+#[test]
+fn periodic_orbits_through_a_loaded_plugin_are_bit_identical_to_static_ones() {
+    use clusterfold::framework::orbits::{
+        continue_orbits, orbit_from_hopf, CollocationMesh, OrbitBranch, OrbitOptions,
+        PeriodicOrbitProblem,
+    };
+    use clusterfold::framework::reduce::ClusterField;
+    use clusterfold::framework::symmetry::Partition;
+    use clusterfold::framework::testing::models::{NormalForm, NormalFormKind};
+    let branch = |model: &dyn Model| -> OrbitBranch {
+        let field = ClusterField::new(model, Partition::new(&[1]).unwrap()).unwrap();
+        let mesh = CollocationMesh::uniform(16, 4).unwrap();
+        let mut problem = PeriodicOrbitProblem::new(field, 0, vec![0.0, 0.0], mesh, false);
+        let (z, t) = orbit_from_hopf(&mut problem, &[0.0, 0.0], 0.0, 0.0, 0.02, 1e-11).unwrap();
+        let mut options = OrbitOptions::within(-1.0, 0.3);
+        options.continuation.max_points = 60;
+        continue_orbits(&problem, &z, &t, &options, |_| true)
+    };
+    let loaded = normal_forms("form = \"subcritical-hopf\"").unwrap();
+    let native = NormalForm::new(NormalFormKind::SubcriticalHopf);
+    let (a, b) = (branch(loaded.as_ref()), branch(&native));
+    assert_eq!(a.special.len(), 1, "the fold of cycles: {:?}", a.special);
+    assert!(
+        a.points.len() > 10,
+        "{} points, {:?}",
+        a.points.len(),
+        a.stop
+    );
+    assert_eq!(a, b);
+}

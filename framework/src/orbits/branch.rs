@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 use crate::continuation::arclength::{
-    along_secant, locate, march, CurveEquations, CurveKind, Flow, Node,
+    along_secant, correct, locate, march, CurveEquations, CurveKind, Flow, Node,
 };
 use crate::continuation::step_control;
 use crate::continuation::{Continuation, ContinuationError, Refinement};
@@ -36,6 +36,10 @@ pub struct OrbitOptions {
     /// The branch ends where the orbit's amplitude (largest peak-to-peak range of a
     /// coordinate) falls below this: it has shrunk back onto an equilibrium, at a Hopf point.
     pub min_amplitude: f64,
+    /// Adapt the mesh to the orbit every this many steps (0: keep the first mesh), as AUTO's
+    /// IAD: orbits that sharpen along the branch (towards a homoclinic orbit, where the
+    /// period grows without bound) keep their accuracy.
+    pub adapt_every: usize,
 }
 
 impl OrbitOptions {
@@ -51,6 +55,7 @@ impl OrbitOptions {
             continuation,
             max_period: 1e3,
             min_amplitude: 1e-6,
+            adapt_every: 3,
         }
     }
 }
@@ -344,6 +349,18 @@ struct Following<'o, 'a, F> {
     options: &'o OrbitOptions,
     branch: OrbitBranch,
     on_point: F,
+    /// Steps since the mesh was last adapted.
+    since_adapted: usize,
+    /// The last point (z, tangent, step) when marching paused for a new mesh.
+    paused: Option<(Vec<f64>, Vec<f64>, f64)>,
+    /// Marching resumes on a new mesh: its first point is the branch's last one again.
+    resuming: bool,
+}
+
+/// Why marching ended: the branch's end, or a pause to adapt the mesh.
+enum Ended {
+    Branch(OrbitStop),
+    Remesh,
 }
 
 impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
@@ -436,22 +453,61 @@ impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
 
 impl<F: FnMut(&OrbitPoint) -> bool> CurveKind for Following<'_, '_, F> {
     type Data = Probe;
-    type Stop = OrbitStop;
+    type Stop = Ended;
 
     fn equations(&self) -> &dyn CurveEquations {
         &self.problem
     }
 
-    fn data(&mut self, z: &[f64], t: &[f64], _determinant: f64) -> Result<Probe, OrbitStop> {
-        self.probe(z, t).map_err(OrbitStop::Failure)
+    fn data(&mut self, z: &[f64], t: &[f64], _determinant: f64) -> Result<Probe, Ended> {
+        self.probe(z, t)
+            .map_err(|e| Ended::Branch(OrbitStop::Failure(e)))
     }
 
     fn begin(&mut self, first: &Node<Probe>) {
+        if std::mem::take(&mut self.resuming) {
+            return;
+        }
         (self.on_point)(&first.data.point);
         self.branch.points.push(first.data.point.clone());
     }
 
-    fn advance(&mut self, current: &Node<Probe>, next: &Node<Probe>, ds: f64) -> Flow<OrbitStop> {
+    fn advance(&mut self, current: &Node<Probe>, next: &Node<Probe>, ds: f64) -> Flow<Ended> {
+        match self.step(current, next, ds) {
+            Some(stop) => Flow::Stop(Ended::Branch(stop)),
+            None if self.options.adapt_every > 0 => {
+                self.since_adapted += 1;
+                if self.since_adapted < self.options.adapt_every {
+                    return Flow::Continue;
+                }
+                self.since_adapted = 0;
+                self.paused = Some((next.z.clone(), next.t.clone(), ds));
+                Flow::Stop(Ended::Remesh)
+            }
+            None => Flow::Continue,
+        }
+    }
+
+    fn full(&self) -> bool {
+        self.branch.points.len() >= self.options.continuation.max_points
+    }
+
+    fn no_tangent(&mut self, error: ContinuationError) -> Ended {
+        Ended::Branch(OrbitStop::Failure(error.into()))
+    }
+
+    fn step_too_small(&mut self) -> Ended {
+        Ended::Branch(OrbitStop::StepTooSmall)
+    }
+
+    fn point_limit(&mut self) -> Ended {
+        Ended::Branch(OrbitStop::PointLimit)
+    }
+}
+
+impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
+    /// Records the step to `next` with its events; why the branch ends there, if it does.
+    fn step(&mut self, current: &Node<Probe>, next: &Node<Probe>, ds: f64) -> Option<OrbitStop> {
         self.locate_events(current, next, ds);
         let point = &next.data.point;
         let go_on = (self.on_point)(point);
@@ -459,34 +515,18 @@ impl<F: FnMut(&OrbitPoint) -> bool> CurveKind for Following<'_, '_, F> {
         self.problem.set_reference(&next.z);
         let (low, high) = self.options.continuation.bounds;
         if !(low..=high).contains(&point.parameter) {
-            return Flow::Stop(OrbitStop::ParameterBound);
+            return Some(OrbitStop::ParameterBound);
         }
         if point.period > self.options.max_period {
-            return Flow::Stop(OrbitStop::PeriodBound);
+            return Some(OrbitStop::PeriodBound);
         }
         if point.amplitude() < self.options.min_amplitude {
-            return Flow::Stop(OrbitStop::Collapsed);
+            return Some(OrbitStop::Collapsed);
         }
         if !go_on {
-            return Flow::Stop(OrbitStop::Interrupted);
+            return Some(OrbitStop::Interrupted);
         }
-        Flow::Continue
-    }
-
-    fn full(&self) -> bool {
-        self.branch.points.len() >= self.options.continuation.max_points
-    }
-
-    fn no_tangent(&mut self, error: ContinuationError) -> OrbitStop {
-        OrbitStop::Failure(error.into())
-    }
-
-    fn step_too_small(&mut self) -> OrbitStop {
-        OrbitStop::StepTooSmall
-    }
-
-    fn point_limit(&mut self) -> OrbitStop {
-        OrbitStop::PointLimit
+        None
     }
 }
 
@@ -521,10 +561,50 @@ pub fn continue_orbits(
         options,
         branch: empty,
         on_point,
+        since_adapted: 0,
+        paused: None,
+        resuming: false,
     };
-    let stop = march(&mut following, start, direction, &control);
+    let (mut start, mut hint) = (start.to_vec(), direction.to_vec());
+    let mut control = control;
+    let stop = loop {
+        match march(&mut following, &start, &hint, &control) {
+            Ended::Branch(stop) => break stop,
+            Ended::Remesh => {
+                let (z, t, ds) = following.paused.take().expect("paused at a point");
+                (start, hint) = following.remesh(&z, &t);
+                control.step = ds.clamp(control.min_step, control.max_step);
+                following.resuming = true;
+            }
+        }
+    };
     OrbitBranch {
         stop,
         ..following.branch
+    }
+}
+
+impl<F> Following<'_, '_, F> {
+    /// Moves the branch at (z, t) onto a mesh adapted to its orbit: the point there and its
+    /// tangent direction. Where the carried orbit does not converge on the new mesh, the old
+    /// mesh is kept and marching resumes from (z, t).
+    fn remesh(&mut self, z: &[f64], t: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.problem.dimension();
+        let mesh = self.problem.mesh().adapted(&self.problem.profile(z), n);
+        let mut adapted = self.problem.with_mesh(mesh);
+        let carried = self.problem.transfer(z, &adapted);
+        let mut direction = self.problem.transfer(t, &adapted);
+        let norm = direction.iter().map(|v| v * v).sum::<f64>().sqrt();
+        direction.iter_mut().for_each(|v| *v /= norm);
+        adapted.set_reference(&carried);
+        let tolerance = self.options.continuation.tolerance;
+        match correct(&adapted, &carried, &direction, tolerance, false) {
+            Some((corrected, _)) => {
+                adapted.set_reference(&corrected);
+                self.problem = adapted;
+                (corrected, direction)
+            }
+            None => (z.to_vec(), t.to_vec()),
+        }
     }
 }

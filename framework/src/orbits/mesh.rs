@@ -226,6 +226,94 @@ impl CollocationMesh {
     }
 }
 
+impl CollocationMesh {
+    /// A mesh of as many intervals that equidistributes the collocation error of the orbit
+    /// with node values `profile` (n per node), as AUTO-07p adapts its mesh.
+    ///
+    /// On interval j the polynomial's m-th derivative is constant, D_j = m! c_j with c_j its
+    /// leading coefficient (from the m-th difference of its nodes); the error there is about
+    /// h_j^(m+1) |x^(m+1)|, and x^(m+1) ~ (D_(j+1) - D_(j-1)) / (distance of the midpoints),
+    /// taken round the period. The new breakpoints divide the integral of
+    /// |x^(m+1)|^(1 / (m+1)) (plus a floor of 1% of its mean, so that smooth stretches keep
+    /// some intervals) into equal parts; tau = 0 stays a breakpoint.
+    pub fn adapted(&self, profile: &[f64], n: usize) -> Self {
+        let (intervals, m) = (self.intervals(), self.degree);
+        let mut binomial = vec![1.0; m + 1];
+        for k in 1..=m {
+            binomial[k] = binomial[k - 1] * (m + 1 - k) as f64 / k as f64;
+        }
+        let derivative: Vec<Vec<f64>> = (0..intervals)
+            .map(|j| {
+                let scale = (m as f64 / self.width(j)).powi(m as i32);
+                (0..n)
+                    .map(|c| {
+                        let difference: f64 = (0..=m)
+                            .map(|k| {
+                                let sign = if (m - k) % 2 == 0 { 1.0 } else { -1.0 };
+                                sign * binomial[k] * profile[self.node(j, k) * n + c]
+                            })
+                            .sum();
+                        difference * scale
+                    })
+                    .collect()
+            })
+            .collect();
+        let midpoint = |j: usize| self.breakpoints[j] + 0.5 * self.width(j);
+        let density: Vec<f64> = (0..intervals)
+            .map(|j| {
+                let (before, after) = ((j + intervals - 1) % intervals, (j + 1) % intervals);
+                let mut span = midpoint(after) - midpoint(before);
+                if span <= 0.0 {
+                    span += 1.0;
+                }
+                let change = derivative[after]
+                    .iter()
+                    .zip(&derivative[before])
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                (change / span).powf(1.0 / (m as f64 + 1.0))
+            })
+            .collect();
+        let mean = (0..intervals)
+            .map(|j| density[j] * self.width(j))
+            .sum::<f64>();
+        let floor = 0.01 * mean.max(f64::MIN_POSITIVE);
+        let mass: Vec<f64> = (0..intervals)
+            .map(|j| (density[j] + floor) * self.width(j))
+            .collect();
+        let total: f64 = mass.iter().sum();
+        let mut breakpoints = vec![0.0];
+        let (mut j, mut below) = (0, 0.0);
+        for level in 1..intervals {
+            let target = total * level as f64 / intervals as f64;
+            while below + mass[j] < target && j + 1 < intervals {
+                below += mass[j];
+                j += 1;
+            }
+            let fraction = ((target - below) / mass[j]).clamp(0.0, 1.0);
+            breakpoints.push(self.breakpoints[j] + fraction * self.width(j));
+        }
+        breakpoints.push(1.0);
+        // Equal levels give strictly rising breakpoints while every mass is positive; guard
+        // the degenerate case of rounding anyway.
+        Self::new(breakpoints, m).unwrap_or_else(|_| self.clone())
+    }
+
+    /// The node values on `other` of the orbit with node values `profile` on this mesh.
+    pub fn transfer(&self, profile: &[f64], n: usize, other: &Self) -> Vec<f64> {
+        let mut out = vec![0.0; other.nodes() * n];
+        for node in 0..other.nodes() {
+            self.interpolate(
+                profile,
+                other.node_time(node),
+                &mut out[node * n..(node + 1) * n],
+            );
+        }
+        out
+    }
+}
+
 /// The m Gauss-Legendre points and weights on [0, 1], by Newton's method on P_m from the
 /// Chebyshev-like guesses cos(pi (i + 3/4) / (m + 1/2)), to rounding.
 pub(crate) fn gauss_legendre(m: usize) -> (Vec<f64>, Vec<f64>) {
@@ -347,6 +435,55 @@ mod tests {
         }
         assert_eq!(mesh.node(2, 4), 0, "the last node wraps round to the first");
         assert!((mesh.integrate(|_, _| 1.0) - 1.0).abs() < 1e-15);
+    }
+
+    /// A profile sharp near tau = 0.3 (a narrow pulse) draws the adapted mesh's intervals
+    /// there, and the orbit transferred to it is reproduced more accurately than on the
+    /// uniform mesh.
+    #[test]
+    fn the_adapted_mesh_gathers_intervals_where_the_orbit_changes_fast() {
+        let pulse = |t: f64| (-((t - 0.3) / 0.03).powi(2)).exp();
+        let uniform = CollocationMesh::uniform(24, 4).unwrap();
+        let profile: Vec<f64> = (0..uniform.nodes())
+            .map(|k| pulse(uniform.node_time(k)))
+            .collect();
+        let adapted = uniform.adapted(&profile, 1);
+        let near = |mesh: &CollocationMesh| {
+            (0..mesh.intervals())
+                .filter(|&j| (mesh.breakpoints()[j] - 0.3).abs() < 0.1)
+                .count()
+        };
+        assert!(
+            near(&adapted) > 2 * near(&uniform),
+            "{:?}",
+            adapted.breakpoints()
+        );
+        assert_eq!(adapted.intervals(), 24);
+        assert_eq!(adapted.breakpoints()[0], 0.0);
+        let error = |mesh: &CollocationMesh| {
+            let values: Vec<f64> = (0..mesh.nodes())
+                .map(|k| pulse(mesh.node_time(k)))
+                .collect();
+            (0..1000)
+                .map(|i| {
+                    let t = i as f64 / 1000.0;
+                    let mut v = [0.0];
+                    mesh.interpolate(&values, t, &mut v);
+                    (v[0] - pulse(t)).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        assert!(
+            error(&adapted) < 0.2 * error(&uniform),
+            "{} vs {}",
+            error(&adapted),
+            error(&uniform)
+        );
+        // transfer interpolates: onto the same mesh it is the identity
+        let same = uniform.transfer(&profile, 1, &uniform);
+        for (a, b) in same.iter().zip(&profile) {
+            assert!((a - b).abs() < 1e-14);
+        }
     }
 
     #[test]

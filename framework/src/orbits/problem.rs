@@ -68,6 +68,30 @@ impl<'a> PeriodicOrbitProblem<'a> {
         }
     }
 
+    /// The same problem on another mesh (the phase conditions' reference unset).
+    pub fn with_mesh(&self, mesh: CollocationMesh) -> Self {
+        Self::new(
+            self.field.clone(),
+            self.parameter,
+            self.base.clone(),
+            mesh,
+            self.rotating,
+        )
+    }
+
+    /// z of this problem carried to `other` (the same problem on another mesh): the profile
+    /// interpolated onto its nodes, period, frequency and parameter kept. Applied to a tangent
+    /// it carries the tangent.
+    pub fn transfer(&self, z: &[f64], other: &Self) -> Vec<f64> {
+        let profile = self
+            .mesh
+            .transfer(&self.profile(z), self.dimension(), &other.mesh);
+        let s = other.profile_scale();
+        let mut carried: Vec<f64> = profile.iter().map(|x| s * x).collect();
+        carried.extend_from_slice(&z[self.profile_length()..]);
+        carried
+    }
+
     /// The reduction.
     pub fn field(&self) -> &ClusterField<'a> {
         &self.field
