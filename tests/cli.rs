@@ -1137,15 +1137,19 @@ fn a_continuation_follows_the_periodic_orbits_born_at_its_hopf_point() {
         })
         .collect();
     assert_eq!(rows.len(), 30);
-    let (beta, period) = (rows[0][3], rows[0][4]);
+    let (beta, period) = (rows[0][4], rows[0][5]);
     assert!(
         (beta - beta_hopf).abs() < 1e-5,
         "first orbit at {beta}, HB at {beta_hopf}"
     );
     let onset = 2.0 * std::f64::consts::PI / frequency;
     assert!((period - onset).abs() < 1e-5, "period {period} vs {onset}");
-    assert!(rows.iter().all(|r| r[6] == 1.0), "the orbits are stable");
-    assert!(rows.last().unwrap()[3] < beta_hopf - 0.01);
+    assert!(
+        orbits.lines().nth(1).unwrap().starts_with("0,HB,1-1,0,"),
+        "{orbits}"
+    );
+    assert!(rows.iter().all(|r| r[7] == 1.0), "the orbits are stable");
+    assert!(rows.last().unwrap()[4] < beta_hopf - 0.01);
     assert_eq!(npy_shape(&out.join("orbits.npy")), [30, 80, 4]);
     let details = &record(&out)["details"]["orbits"]["branches"][0];
     assert_eq!(details["stop"], "point-limit", "{details}");
@@ -1156,5 +1160,74 @@ fn a_continuation_follows_the_periodic_orbits_born_at_its_hopf_point() {
             .contains("`analysis[0].orbits.degree` = 9: the collocation degree must be 1 to 7"),
         "{}",
         stderr(&bad)
+    );
+}
+
+/// At alpha = -1 the integrity exponents of the synchronized pair cross the imaginary axis as a
+/// complex pair (an oscillatory transverse point: alpha + 1 changes sign with Eq. (6) positive):
+/// an equivariant Hopf bifurcation, whose orbits live in the 1-1 partition with the two
+/// oscillators half a period apart (the same range in every coordinate, never equal). The
+/// first orbit's period is 2 pi over the crossing frequency.
+#[test]
+fn orbits_born_at_an_oscillatory_transverse_point_split_the_synchronized_pair() {
+    let dir = scratch("orbits-transverse");
+    let output = run_text(
+        &dir,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 2\n\
+         parameters = { c2 = 2.0, alpha = -0.5, beta = 0.8 }\n\
+         [[analysis]]\nkind = \"continuation\"\nname = \"sync\"\nparameter = \"alpha\"\n\
+         range = [-1.5, -0.5]\nstart = { state = \"sync\" }\ndirection = \"down\"\n\
+         [analysis.orbits]\nintervals = 20\nmax_points = 40\namplitude = 1e-4\n",
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/sync");
+    let special = std::fs::read_to_string(out.join("special_points.csv")).unwrap();
+    let transverse: Vec<f64> = special
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap_or(f64::NAN))
+        .collect();
+    assert!((transverse[3] + 1.0).abs() < 1e-9, "{special}");
+    let frequency = transverse[6];
+    let orbits = std::fs::read_to_string(out.join("orbits.csv")).unwrap();
+    let lines: Vec<&str> = orbits.lines().skip(1).collect();
+    assert_eq!(lines.len(), 40);
+    assert!(lines.iter().all(|l| l.starts_with("0,T,1-1,")), "{orbits}");
+    let rows: Vec<Vec<f64>> = lines
+        .iter()
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let onset = 2.0 * std::f64::consts::PI / frequency;
+    assert!(
+        (rows[0][5] - onset).abs() < 1e-6,
+        "{} vs {onset}",
+        rows[0][5]
+    );
+    let last = rows.last().unwrap();
+    assert!(
+        last[4] < -1.1 && last[7] == 1.0,
+        "stable orbits below alpha = -1: {last:?}"
+    );
+    // columns 13.. are max/min of Re W, Im W of cluster 1, then of cluster 2
+    for c in 0..4 {
+        assert!((last[13 + c] - last[17 + c]).abs() < 1e-8, "{last:?}");
+    }
+    let (shape, profiles) = {
+        let bytes = std::fs::read(out.join("orbits.npy")).unwrap();
+        let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
+        let shape = npy.shape().to_vec();
+        (shape, npy.into_vec::<f64>().unwrap())
+    };
+    assert_eq!(shape, [40, 80, 4]);
+    let first_node = &profiles[39 * 80 * 4..39 * 80 * 4 + 4];
+    assert!(
+        (first_node[0] - first_node[2]).abs() + (first_node[1] - first_node[3]).abs() > 0.1,
+        "the two oscillators differ: {first_node:?}"
     );
 }

@@ -472,12 +472,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     }
     let periodic = match &section.orbits {
         Some(orbits_section) => {
-            let field = ClusterField::new(model, start.partition.clone())
-                .map_err(|e| failed(e.to_string()))?;
             let computed = orbits::follow(
                 orbits_section,
                 context,
-                &field,
                 plan.parameter,
                 &computed,
                 options.bounds,
@@ -487,7 +484,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 context,
                 &section.parameter,
                 &computed,
-                start.partition.clusters(),
             )?)
         }
         None => None,

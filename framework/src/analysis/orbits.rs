@@ -1,6 +1,8 @@
 //! The periodic orbits of a `continuation` with `[analysis.orbits]`: the branch born at each
-//! Hopf point of the computed branches, followed within the continuation's range, and its
-//! outputs: `orbits.csv` (one row per orbit), `orbit_special_points.csv` (LPC, PD, NS, T),
+//! Hopf point of the computed branches, and at each oscillatory transverse point (an
+//! equivariant Hopf point: a complex pair of integrity exponents crosses, and the orbits born
+//! there split the cluster, in every partition with that cluster in two pieces), followed
+//! within the continuation's range, and its outputs: `orbits.csv` (one row per orbit), `orbit_special_points.csv` (LPC, PD, NS, T),
 //! `orbits.npy` (the profiles) and the orbits' largest and smallest values in the diagram.
 
 use serde_json::{json, Value};
@@ -10,6 +12,7 @@ use super::progress::RangeProgress;
 use super::record::RecordBuilder;
 use super::{AnalysisError, Context};
 use crate::config::OrbitsSection;
+use crate::continuation::switching::split_partitions;
 use crate::continuation::{Branch, Refinement, SpecialKind};
 use crate::model::Model;
 use crate::orbits::{
@@ -20,15 +23,77 @@ use crate::output::csv::{self, Cell};
 use crate::output::npy;
 use crate::output::plot::{DiagramBranch, DiagramMark};
 use crate::reduce::ClusterField;
+use crate::symmetry::Partition;
+use crate::tolerance::REAL_EIGENVALUE;
 
-/// A branch of orbits and the Hopf point it was born at.
+/// A branch of orbits and the point it was born at.
 pub(super) struct BornOrbits {
-    /// Index of the equilibrium branch and of the Hopf point among its special points.
-    pub hopf: (usize, usize),
-    /// The parameter of the Hopf point.
+    /// Index of the equilibrium branch and of the point among its special points.
+    pub born_at: (usize, usize),
+    /// HB, or T for an oscillatory transverse point.
+    pub origin: &'static str,
+    /// The parameter of that point.
     pub parameter: f64,
+    /// The partition the orbits live in (finer than the branch's when born at T).
+    pub partition: Partition,
     /// The orbits.
     pub branch: OrbitBranch,
+}
+
+/// Where a branch of orbits starts: an equilibrium of `partition` at a Hopf point of its
+/// reduction.
+struct Start {
+    born_at: (usize, usize),
+    origin: &'static str,
+    partition: Partition,
+    clusters: Vec<f64>,
+    frequency: f64,
+    parameter: f64,
+}
+
+/// The starts at the special points of `branches`: every Hopf point, and every oscillatory
+/// transverse point in each of its split partitions; each point once (both directions of a
+/// continuation may reach the same one).
+fn starts(model: &dyn Model, branches: &[Branch]) -> Vec<Start> {
+    let d = model.layout().unit_dimension;
+    let mut starts: Vec<Start> = Vec::new();
+    for (b, branch) in branches.iter().enumerate() {
+        for (s, special) in branch.special.iter().enumerate() {
+            let seen = |starts: &[Start], origin: &str| {
+                starts
+                    .iter()
+                    .any(|o| o.origin == origin && (o.parameter - special.parameter).abs() < 1e-8)
+            };
+            let frequency = special.state.frequency.unwrap_or(0.0);
+            match special.kind {
+                SpecialKind::Hopf { .. } if !seen(&starts, "HB") => starts.push(Start {
+                    born_at: (b, s),
+                    origin: "HB",
+                    partition: special.state.partition.clone(),
+                    clusters: special.state.clusters.clone(),
+                    frequency,
+                    parameter: special.parameter,
+                }),
+                SpecialKind::Transverse {
+                    cluster,
+                    frequency: crossing,
+                } if crossing.abs() > REAL_EIGENVALUE && !seen(&starts, "T") => {
+                    for split in split_partitions(&special.state, cluster, d) {
+                        starts.push(Start {
+                            born_at: (b, s),
+                            origin: "T",
+                            partition: split.partition,
+                            clusters: split.clusters,
+                            frequency,
+                            parameter: special.parameter,
+                        });
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    starts
 }
 
 /// What [`follow`] computed: the branches, and the Hopf points where none could be started.
@@ -59,13 +124,12 @@ fn options(section: &OrbitsSection, bounds: (f64, f64)) -> OrbitOptions {
     options
 }
 
-/// Follows the orbits born at every Hopf point of `branches` (each point once: both directions
-/// of a continuation may reach the same one), in the co-rotating frame when the model has the
-/// phase rotation. A Hopf point where no orbit starts is noted, not fatal.
+/// Follows the orbits born at every Hopf point and oscillatory transverse point of
+/// `branches`, in the co-rotating frame when the model has the phase rotation. A point where
+/// no orbit starts is noted, not fatal.
 pub(super) fn follow(
     section: &OrbitsSection,
     context: &Context<'_>,
-    field: &ClusterField<'_>,
     parameter: usize,
     branches: &[Branch],
     bounds: (f64, f64),
@@ -77,52 +141,50 @@ pub(super) fn follow(
     let options = options(section, bounds);
     let amplitude = section.amplitude.unwrap_or(1e-3);
     let p = context.parameters.values();
+    let model = context.model;
     let mut born: Vec<BornOrbits> = Vec::new();
     let mut failures = Vec::new();
     let progress = RangeProgress::new(context.options.show_progress, "orbits", bounds.0, bounds.1);
-    for (b, branch) in branches.iter().enumerate() {
-        for (s, special) in branch.special.iter().enumerate() {
-            if !matches!(special.kind, SpecialKind::Hopf { .. })
-                || born
-                    .iter()
-                    .any(|o| (o.parameter - special.parameter).abs() < 1e-8)
-            {
+    for start in starts(model, branches) {
+        if context.interrupt.is_requested() {
+            break;
+        }
+        let field = ClusterField::new(model, start.partition.clone())
+            .map_err(|e| context.failure(e.to_string()))?;
+        let mut problem =
+            PeriodicOrbitProblem::new(field, parameter, p.to_vec(), mesh.clone(), true);
+        let first = orbit_from_hopf(
+            &mut problem,
+            &start.clusters,
+            start.frequency,
+            start.parameter,
+            amplitude,
+            options.continuation.tolerance,
+        );
+        let (z, tangent) = match first {
+            Ok(first) => first,
+            Err(e) => {
+                failures.push((start.parameter, e.to_string()));
                 continue;
             }
-            if context.interrupt.is_requested() {
-                break;
-            }
-            let mut problem =
-                PeriodicOrbitProblem::new(field.clone(), parameter, p.to_vec(), mesh.clone(), true);
-            let frequency = special.state.frequency.unwrap_or(0.0);
-            let start = orbit_from_hopf(
-                &mut problem,
-                &special.state.clusters,
-                frequency,
-                special.parameter,
-                amplitude,
-                options.continuation.tolerance,
-            );
-            let (z, tangent) = match start {
-                Ok(start) => start,
-                Err(e) => {
-                    failures.push((special.parameter, e.to_string()));
-                    continue;
-                }
-            };
-            let label = format!("orbits from HB at {:.6}", special.parameter);
-            let orbits = continue_orbits(&problem, &z, &tangent, &options, |point| {
-                progress.update(point.parameter, || {
-                    format!("{label}: T = {:.4}", point.period)
-                });
-                !context.interrupt.is_requested()
+        };
+        let label = format!(
+            "{} orbits from {} at {:.6}",
+            start.partition, start.origin, start.parameter
+        );
+        let orbits = continue_orbits(&problem, &z, &tangent, &options, |point| {
+            progress.update(point.parameter, || {
+                format!("{label}: T = {:.4}", point.period)
             });
-            born.push(BornOrbits {
-                hopf: (b, s),
-                parameter: special.parameter,
-                branch: orbits,
-            });
-        }
+            !context.interrupt.is_requested()
+        });
+        born.push(BornOrbits {
+            born_at: start.born_at,
+            origin: start.origin,
+            parameter: start.parameter,
+            partition: start.partition,
+            branch: orbits,
+        });
     }
     progress.finish(&format!("{} branches of orbits", born.len()));
     Ok(PeriodicBranches {
@@ -144,12 +206,15 @@ fn coordinate_header(model: &dyn Model, clusters: usize) -> Vec<String> {
     header
 }
 
-fn coordinate_cells(maximum: &[f64], minimum: &[f64]) -> Vec<Cell> {
-    maximum
+/// Max and min of each coordinate, empty cells up to `width` coordinates.
+fn coordinate_cells(maximum: &[f64], minimum: &[f64], width: usize) -> Vec<Cell> {
+    let mut cells: Vec<Cell> = maximum
         .iter()
         .zip(minimum)
         .flat_map(|(&a, &b)| [Cell::Number(a), Cell::Number(b)])
-        .collect()
+        .collect();
+    cells.resize(2 * width, Cell::Empty);
+    cells
 }
 
 /// The multiplier of largest modulus (NaN without one).
@@ -165,7 +230,6 @@ pub(super) fn write(
     context: &Context<'_>,
     parameter_name: &str,
     computed: &PeriodicBranches,
-    clusters: usize,
 ) -> Result<(Vec<DiagramBranch>, Vec<DiagramMark>, Value), AnalysisError> {
     let model = context.model;
     let write_error = |source| AnalysisError::Output {
@@ -173,6 +237,14 @@ pub(super) fn write(
         source,
     };
     let d = model.layout().unit_dimension;
+    // Orbits born at transverse points have more clusters than the branch: the tables and
+    // profiles take the most, cells and entries beyond a branch's own left empty (NaN).
+    let clusters = computed
+        .born
+        .iter()
+        .map(|o| o.partition.clusters())
+        .max()
+        .unwrap_or(1);
     let n = clusters * d;
     let integrity_clusters = computed
         .born
@@ -183,7 +255,8 @@ pub(super) fn write(
         .unwrap_or(0);
     let mut header: Vec<String> = [
         "orbit_branch",
-        "hopf_branch",
+        "born_at",
+        "partition",
         "point",
         parameter_name,
         "period",
@@ -212,7 +285,8 @@ pub(super) fn write(
         for (i, point) in born.branch.points.iter().enumerate() {
             let mut row = vec![
                 Cell::Integer(k as i64),
-                Cell::Integer(born.hopf.0 as i64),
+                Cell::Text(born.origin.to_string()),
+                Cell::Text(born.partition.label()),
                 Cell::Integer(i as i64),
                 Cell::Number(point.parameter),
                 Cell::Number(point.period),
@@ -231,12 +305,16 @@ pub(super) fn write(
                         .map_or(Cell::Empty, |v| Cell::Number(leading(v))),
                 );
             }
-            row.extend(coordinate_cells(&point.maximum, &point.minimum));
+            row.extend(coordinate_cells(&point.maximum, &point.minimum, n));
             rows.push(row);
-            profiles.extend_from_slice(&point.profile);
+            let own = point.maximum.len();
+            for node in point.profile.chunks_exact(own) {
+                profiles.extend_from_slice(node);
+                profiles.extend(std::iter::repeat_n(f64::NAN, n - own));
+            }
             let along: Vec<f64> = point
                 .profile
-                .chunks_exact(n)
+                .chunks_exact(own)
                 .map(|x| plotted(model, x))
                 .collect();
             let stable = point.unstable == 0;
@@ -251,7 +329,10 @@ pub(super) fn write(
                 stable,
             ));
         }
-        let label = format!("orbits from HB at {:.4} (max, min)", born.parameter);
+        let label = format!(
+            "{} orbits from {} at {:.4} (max, min)",
+            born.partition, born.origin, born.parameter
+        );
         diagram.push(DiagramBranch {
             label: label.clone(),
             points: upper,
@@ -308,11 +389,11 @@ pub(super) fn write(
                     .to_string(),
                 ),
             ];
-            row.extend(coordinate_cells(&point.maximum, &point.minimum));
+            row.extend(coordinate_cells(&point.maximum, &point.minimum, n));
             special_rows.push(row);
             let top = point
                 .profile
-                .chunks_exact(n)
+                .chunks_exact(point.maximum.len())
                 .map(|x| plotted(model, x))
                 .fold(f64::NAN, f64::max);
             marks.push(DiagramMark {
@@ -341,8 +422,10 @@ pub(super) fn write(
     let summary = json!({
         "mesh_nodes": computed.nodes,
         "branches": computed.born.iter().map(|o| json!({
-            "hopf_branch": o.hopf.0,
-            "hopf_parameter": o.parameter,
+            "born_at": o.origin,
+            "branch": o.born_at.0,
+            "parameter": o.parameter,
+            "partition": o.partition.label(),
             "points": o.branch.points.len(),
             "special_points": o.branch.special.len(),
             "stop": o.branch.stop,

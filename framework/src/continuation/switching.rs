@@ -54,51 +54,91 @@ pub(super) fn null_vector(
     null_vectors(&shifted).map(|(right, _)| right)
 }
 
-/// Every split of `cluster` at the transverse point `state`, with parameters `p`.
-pub fn splits(model: &dyn Model, state: &ClusterState, p: &[f64], cluster: usize) -> Vec<Split> {
-    let d = model.layout().unit_dimension;
+/// A finer partition of a cluster state: one cluster split into two pieces, and the state
+/// (unchanged) in its coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SplitPartition {
+    /// The finer partition, clusters largest first.
+    pub partition: Partition,
+    /// The state in its coordinates: the split cluster's coordinates repeated.
+    pub clusters: Vec<f64>,
+    /// Size of the smaller piece.
+    pub small: usize,
+    /// The finer partition's clusters in the order before sorting (`order[i]` is the unsorted
+    /// index of sorted cluster i).
+    order: Vec<usize>,
+}
+
+impl SplitPartition {
+    /// Coordinates in the unsorted order (the coarse clusters with the split one's two
+    /// pieces in its place, large then small) rearranged to the partition's order.
+    pub fn reorder(&self, values: &[f64], d: usize) -> Vec<f64> {
+        self.order
+            .iter()
+            .flat_map(|&c| values[c * d..(c + 1) * d].iter().copied())
+            .collect()
+    }
+}
+
+/// Every partition finer than `state`'s by a split of `cluster` (n units) into pieces
+/// n - x >= x >= 1, with the state in it; d is the unit dimension. At a transverse point the
+/// branches born there live in these partitions' fixed subspaces.
+pub fn split_partitions(state: &ClusterState, cluster: usize, d: usize) -> Vec<SplitPartition> {
     let sizes = state.partition.sizes();
     let n = sizes[cluster];
-    let Some(v) = null_vector(model, state, p, cluster) else {
-        return Vec::new();
-    };
     let y = &state.clusters[cluster * d..(cluster + 1) * d];
     let mut out = Vec::new();
     for small in 1..=n / 2 {
-        let large = n - small;
         let mut new_sizes = sizes.to_vec();
-        new_sizes.splice(cluster..=cluster, [large, small]);
+        new_sizes.splice(cluster..=cluster, [n - small, small]);
         let mut clusters = state.clusters.clone();
         clusters.splice(
             cluster * d..(cluster + 1) * d,
             y.iter().chain(y.iter()).copied(),
         );
-        let mut direction = vec![0.0; clusters.len()];
-        for c in 0..d {
-            direction[cluster * d + c] = small as f64 / n as f64 * v[c];
-            direction[(cluster + 1) * d + c] = -(large as f64) / n as f64 * v[c];
-        }
-        let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
-        direction.iter_mut().for_each(|x| *x /= norm);
         // List clusters largest first (stable), so a partition has one label: 2-1-1, not 1-1-2.
         let mut order: Vec<usize> = (0..new_sizes.len()).collect();
         order.sort_by(|&a, &b| new_sizes[b].cmp(&new_sizes[a]));
-        let reorder = |values: &[f64]| -> Vec<f64> {
-            order
-                .iter()
-                .flat_map(|&c| values[c * d..(c + 1) * d].iter().copied())
-                .collect()
-        };
         let sorted: Vec<usize> = order.iter().map(|&c| new_sizes[c]).collect();
         let Ok(partition) = Partition::new(&sorted) else {
             continue;
         };
-        out.push(Split {
+        let mut split = SplitPartition {
             partition,
-            clusters: reorder(&clusters),
-            direction: reorder(&direction),
-            equal_pieces: large == small,
-        });
+            clusters: Vec::new(),
+            small,
+            order,
+        };
+        split.clusters = split.reorder(&clusters, d);
+        out.push(split);
     }
     out
+}
+
+/// Every split of `cluster` at the transverse point `state`, with parameters `p`.
+pub fn splits(model: &dyn Model, state: &ClusterState, p: &[f64], cluster: usize) -> Vec<Split> {
+    let d = model.layout().unit_dimension;
+    let n = state.partition.sizes()[cluster];
+    let Some(v) = null_vector(model, state, p, cluster) else {
+        return Vec::new();
+    };
+    split_partitions(state, cluster, d)
+        .into_iter()
+        .map(|split| {
+            let (small, large) = (split.small, n - split.small);
+            let mut direction = vec![0.0; split.clusters.len()];
+            for c in 0..d {
+                direction[cluster * d + c] = small as f64 / n as f64 * v[c];
+                direction[(cluster + 1) * d + c] = -(large as f64) / n as f64 * v[c];
+            }
+            let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
+            direction.iter_mut().for_each(|x| *x /= norm);
+            Split {
+                direction: split.reorder(&direction, d),
+                partition: split.partition,
+                clusters: split.clusters,
+                equal_pieces: large == small,
+            }
+        })
+        .collect()
 }
