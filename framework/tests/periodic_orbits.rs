@@ -130,3 +130,195 @@ fn orbits_converge_at_the_collocation_order() {
     assert!(fine < coarse, "{coarse} then {fine}");
     assert!(coarse / fine > 50.0, "ratio {}", coarse / fine);
 }
+
+/// The Rössler system at a = b = 0.2: the orbit born where the equilibria meet (c = 2 sqrt(a b)
+/// = 0.4, a fold with a Hopf pair, found as the branch's Hopf point) period-doubles as c grows
+/// (the start of the cascade to chaos). The period
+/// doubling is located where a multiplier is -1, and a direct integration of the variational
+/// equation along the orbit (shooting) gives the same period closure and multipliers.
+#[test]
+fn the_rossler_orbit_period_doubles_where_shooting_finds_a_multiplier_minus_one() {
+    use clusterfold_framework::continuation::{
+        continue_branch, ClusterBranchProblem, Continuation, SpecialKind,
+    };
+    use clusterfold_framework::equilibria::ClusterState;
+    use clusterfold_framework::testing::models::Rossler;
+    use clusterfold_framework::testing::Conformance;
+    let model = Rossler::new();
+    let report = Conformance::default()
+        .check(&model, &[0.2, 0.2, 1.3])
+        .unwrap();
+    assert!(report.jacobian.unwrap() < 1e-8, "{report:?}");
+    let p = vec![0.2, 0.2, 0.5];
+    let equilibrium = Rossler::inner_equilibrium(&p).unwrap();
+    let partition = Partition::new(&[1]).unwrap();
+    let field = ClusterField::new(&model, partition.clone()).unwrap();
+    let start = ClusterState {
+        partition,
+        clusters: equilibrium.to_vec(),
+        frequency: None,
+        residual: 0.0,
+    };
+    let mut branch_problem = ClusterBranchProblem::new(field.clone(), 2, p.clone(), &equilibrium);
+    let z = branch_problem.pack(&start, 0.5);
+    let branch = continue_branch(
+        &mut branch_problem,
+        &z,
+        &[0.0, 0.0, 0.0, -1.0],
+        &Continuation::within(0.3, 4.0),
+    );
+    let hopf = branch
+        .special
+        .iter()
+        .find(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
+        .unwrap_or_else(|| {
+            panic!(
+                "no Hopf point: {:?} {:?}",
+                branch
+                    .special
+                    .iter()
+                    .map(|s| (&s.kind, s.parameter))
+                    .collect::<Vec<_>>(),
+                branch
+                    .points
+                    .iter()
+                    .step_by(20)
+                    .map(|p| (p.parameter, p.unstable))
+                    .collect::<Vec<_>>()
+            )
+        });
+    let mesh = CollocationMesh::uniform(40, 4).unwrap();
+    let mut problem = PeriodicOrbitProblem::new(field, 2, p.clone(), mesh, false);
+    let (z, t) = orbit_from_hopf(
+        &mut problem,
+        &hopf.state.clusters,
+        0.0,
+        hopf.parameter,
+        1e-3,
+        1e-11,
+    )
+    .unwrap();
+    let mut options = OrbitOptions::within(0.0, 4.0);
+    options.continuation.max_points = 400;
+    options.continuation.max_step = 0.2;
+    let orbits = continue_orbits(&problem, &z, &t, &options, |_| true);
+    let doublings: Vec<_> = orbits
+        .special
+        .iter()
+        .filter(|s| s.kind == OrbitSpecialKind::PeriodDoubling)
+        .collect();
+    assert_eq!(
+        doublings.len(),
+        1,
+        "{:?} {:?}",
+        orbits
+            .special
+            .iter()
+            .map(|s| (&s.kind, s.point.parameter))
+            .collect::<Vec<_>>(),
+        orbits.stop
+    );
+    let pd = doublings[0];
+    assert_eq!(pd.refinement, Refinement::Converged);
+    assert_eq!(pd.unstable, (0, 1));
+    let c = pd.point.parameter;
+    // found at c = 2.8324450 (period 5.7698); the first doubling of this cascade is usually
+    // quoted as c = 2.83 (the shooting check below is the independent one)
+    assert!((2.825..2.84).contains(&c), "PD at c = {c}");
+    let critical = pd
+        .point
+        .multipliers
+        .values
+        .iter()
+        .min_by(|a, b| (*a + 1.0).norm().total_cmp(&(*b + 1.0).norm()))
+        .unwrap();
+    assert!((critical + 1.0).norm() < 1e-6, "{critical}");
+    // Shooting: x(0) from the orbit, integrate x and the variational matrix over one period.
+    let x0 = &pd.point.profile[..3];
+    let q = [0.2, 0.2, c];
+    let (closure, multipliers) = shoot(&model, x0, &q, pd.point.period);
+    assert!(
+        closure < 1e-7,
+        "the orbit does not close under integration: {closure:e}"
+    );
+    let near = multipliers
+        .iter()
+        .min_by(|a, b| (*a + 1.0).norm().total_cmp(&(*b + 1.0).norm()))
+        .unwrap();
+    assert!((near + 1.0).norm() < 1e-5, "shooting multiplier {near}");
+    // and away from the doubling the two methods agree on every multiplier
+    let before = orbits
+        .points
+        .iter()
+        .find(|o| (o.parameter - 2.0).abs() < 0.2)
+        .unwrap();
+    let (closure, shot) = shoot(
+        &model,
+        &before.profile[..3],
+        &[0.2, 0.2, before.parameter],
+        before.period,
+    );
+    assert!(closure < 1e-7);
+    let mut collocated: Vec<_> = before.multipliers.values.clone();
+    collocated.extend(before.multipliers.trivial.iter().copied());
+    for mu in &collocated {
+        let nearest = shot
+            .iter()
+            .map(|s| (s - mu).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-6 * mu.norm().max(1.0),
+            "{mu} not among {shot:?}"
+        );
+    }
+}
+
+/// Integrates x' = f(x) and Phi' = Df(x) Phi, Phi(0) = I, over one period with RK4 at 20000
+/// steps: max |x(T) - x(0)| and the eigenvalues of Phi(T).
+fn shoot(
+    model: &dyn Model,
+    x0: &[f64],
+    p: &[f64],
+    period: f64,
+) -> (f64, Vec<clusterfold_framework::linalg::Complex<f64>>) {
+    use clusterfold_framework::linalg::{eigenvalues, DMatrix};
+    let n = x0.len();
+    let rhs = |y: &[f64]| -> Vec<f64> {
+        let mut out = vec![0.0; n + n * n];
+        model.eval(&y[..n], p, &mut out[..n]).unwrap();
+        let mut a = DMatrix::zeros(n, n);
+        model.jacobian(&y[..n], p, &mut a).unwrap();
+        let phi = DMatrix::from_column_slice(n, n, &y[n..]);
+        let product = a * phi;
+        out[n..].copy_from_slice(product.as_slice());
+        out
+    };
+    let mut y: Vec<f64> = x0.to_vec();
+    y.extend(DMatrix::<f64>::identity(n, n).as_slice());
+    let steps = 20000;
+    let h = period / steps as f64;
+    for _ in 0..steps {
+        let k1 = rhs(&y);
+        let k2 = rhs(&y
+            .iter()
+            .zip(&k1)
+            .map(|(a, k)| a + 0.5 * h * k)
+            .collect::<Vec<_>>());
+        let k3 = rhs(&y
+            .iter()
+            .zip(&k2)
+            .map(|(a, k)| a + 0.5 * h * k)
+            .collect::<Vec<_>>());
+        let k4 = rhs(&y
+            .iter()
+            .zip(&k3)
+            .map(|(a, k)| a + h * k)
+            .collect::<Vec<_>>());
+        for i in 0..y.len() {
+            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    let closure = (0..n).map(|i| (y[i] - x0[i]).abs()).fold(0.0, f64::max);
+    let monodromy = DMatrix::from_column_slice(n, n, &y[n..]);
+    (closure, eigenvalues(&monodromy).unwrap())
+}

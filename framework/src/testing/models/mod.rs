@@ -5,8 +5,10 @@ mod linear;
 mod lorenz;
 mod normal_forms;
 mod ring;
+mod rossler;
 
 pub use linear::CoupledLinear;
 pub use lorenz::Lorenz;
 pub use normal_forms::{NormalForm, NormalFormKind};
 pub use ring::StuartLandauRing;
+pub use rossler::Rossler;
