@@ -135,13 +135,16 @@ fn orbits_converge_at_the_collocation_order() {
 /// = 0.4, a fold with a Hopf pair, found as the branch's Hopf point) period-doubles as c grows
 /// (the start of the cascade to chaos). The period
 /// doubling is located where a multiplier is -1, and a direct integration of the variational
-/// equation along the orbit (shooting) gives the same period closure and multipliers.
+/// equation along the orbit (shooting) gives the same period closure and multipliers; the
+/// branch switched onto there has twice the period and doubles again.
 #[test]
-fn the_rossler_orbit_period_doubles_where_shooting_finds_a_multiplier_minus_one() {
+fn the_rossler_orbit_period_doubles_where_shooting_finds_a_multiplier_minus_one_and_doubles_again()
+{
     use clusterfold_framework::continuation::{
         continue_branch, ClusterBranchProblem, Continuation, SpecialKind,
     };
     use clusterfold_framework::equilibria::ClusterState;
+    use clusterfold_framework::orbits::{orbit_from_period_doubling, OrbitPoint};
     use clusterfold_framework::testing::models::Rossler;
     use clusterfold_framework::testing::Conformance;
     let model = Rossler::new();
@@ -233,6 +236,61 @@ fn the_rossler_orbit_period_doubles_where_shooting_finds_a_multiplier_minus_one(
         .min_by(|a, b| (*a + 1.0).norm().total_cmp(&(*b + 1.0).norm()))
         .unwrap();
     assert!((critical + 1.0).norm() < 1e-6, "{critical}");
+    // The period-doubled branch: born with twice the period, stable where the first orbit is
+    // unstable, and itself doubling again near c = 3.84, the second doubling of the cascade.
+    let (doubled, z2, t2) = orbit_from_period_doubling(&problem, pd, 1e-3, 1e-11).unwrap();
+    let onset = OrbitPoint::at(&doubled, &z2).unwrap();
+    assert!(
+        (onset.period - 2.0 * pd.point.period).abs() < 1e-4,
+        "{}",
+        onset.period
+    );
+    let mut doubled_options = OrbitOptions::within(0.0, 4.0);
+    doubled_options.continuation.max_points = 400;
+    doubled_options.continuation.max_step = 0.2;
+    let twice = continue_orbits(&doubled, &z2, &t2, &doubled_options, |_| true);
+    assert!(twice.points.iter().all(|o| o.parameter > c - 1e-6));
+    let second: Vec<_> = twice
+        .special
+        .iter()
+        .filter(|s| s.kind == OrbitSpecialKind::PeriodDoubling)
+        .collect();
+    assert_eq!(
+        second.len(),
+        1,
+        "{:?}",
+        twice
+            .special
+            .iter()
+            .map(|s| (&s.kind, s.point.parameter))
+            .collect::<Vec<_>>()
+    );
+    let c2 = second[0].point.parameter;
+    // found at c = 3.8373582 (period 11.5727); usually quoted as 3.837
+    assert!((3.83..3.845).contains(&c2), "second PD at c = {c2}");
+    let between = twice
+        .points
+        .iter()
+        .find(|o| (o.parameter - 3.2).abs() < 0.1)
+        .unwrap();
+    assert_eq!(between.unstable, 0);
+    let (closure, _) = shoot(
+        &model,
+        &between.profile[..3],
+        &[0.2, 0.2, between.parameter],
+        between.period,
+    );
+    assert!(closure < 1e-7, "{closure:e}");
+    let (half, _) = shoot(
+        &model,
+        &between.profile[..3],
+        &[0.2, 0.2, between.parameter],
+        0.5 * between.period,
+    );
+    assert!(
+        half > 1e-2,
+        "the doubled orbit is not the single one twice: {half:e}"
+    );
     // Shooting: x(0) from the orbit, integrate x and the variational matrix over one period.
     let x0 = &pd.point.profile[..3];
     let q = [0.2, 0.2, c];

@@ -21,6 +21,7 @@ use crate::symmetry::phase_rotation;
 use crate::tolerance::{REAL_EIGENVALUE, UNSTABLE_MULTIPLIER};
 
 use super::floquet::{monodromy, Multipliers};
+use super::mesh::CollocationMesh;
 use super::problem::PeriodicOrbitProblem;
 use super::OrbitError;
 
@@ -69,8 +70,10 @@ pub struct OrbitPoint {
     pub period: f64,
     /// The frame's frequency omega (co-rotating frame only).
     pub frequency: Option<f64>,
-    /// The orbit's values at the mesh nodes, n per node, tau = node time.
+    /// The orbit's values at the mesh nodes, n per node.
     pub profile: Vec<f64>,
+    /// The rescaled times tau in [0, 1) of the nodes (the mesh adapts along a branch).
+    pub times: Vec<f64>,
     /// Largest value of each coordinate over the nodes.
     pub maximum: Vec<f64>,
     /// Smallest value of each coordinate over the nodes.
@@ -148,6 +151,8 @@ pub struct OrbitSpecialPoint {
     pub unstable: (usize, usize),
     /// z there (scaled profile, period, [frequency,] parameter), for restarts.
     pub z: Vec<f64>,
+    /// The mesh z is on.
+    pub mesh: CollocationMesh,
     /// Whether it was located to the tolerance.
     pub refinement: Refinement,
 }
@@ -233,6 +238,7 @@ fn orbit_point(problem: &PeriodicOrbitProblem<'_>, z: &[f64]) -> Result<OrbitPoi
         period: problem.period(z),
         frequency: problem.is_co_rotating().then(|| problem.frequency(z)),
         profile,
+        times: (0..mesh.nodes()).map(|node| mesh.node_time(node)).collect(),
         maximum,
         minimum,
         multipliers,
@@ -440,6 +446,7 @@ impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
                     point: probe.point,
                     unstable: (current.data.point.unstable, next.data.point.unstable),
                     z,
+                    mesh: self.problem.mesh().clone(),
                     refinement,
                 },
             ));

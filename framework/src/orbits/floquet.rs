@@ -32,6 +32,56 @@ pub enum FloquetError {
     Eigenvalues(#[from] EigenvalueFailure),
 }
 
+/// The collocation of d delta / dtau = A delta on interval j of `mesh`, condensed: the node
+/// values delta_(j,1..m) = S_j delta_(j,0), S_j = -B_j^-1 C_j (n m x n), from A at the
+/// interval's m collocation points.
+fn interval_solution(
+    mesh: &CollocationMesh,
+    matrices: &[DMatrix<f64>],
+    interval: usize,
+    lu: &mut LuFactorization,
+) -> Result<DMatrix<f64>, FloquetError> {
+    let n = matrices.first().map_or(0, |a| a.nrows());
+    let m = mesh.degree();
+    let h = mesh.width(interval);
+    let mut first = DMatrix::zeros(n * m, n);
+    {
+        let block = lu.matrix_mut();
+        block.fill(0.0);
+        for i in 0..m {
+            let a = &matrices[interval * m + i];
+            for k in 0..=m {
+                let (basis, slope) = (mesh.basis(i, k), mesh.slope(i, k) / h);
+                for r in 0..n {
+                    for c in 0..n {
+                        let identity = if r == c { slope } else { 0.0 };
+                        let entry = identity - basis * a[(r, c)];
+                        if k == 0 {
+                            first[(i * n + r, c)] = entry;
+                        } else {
+                            block[(i * n + r, (k - 1) * n + c)] = entry;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    lu.factor()
+        .map_err(|_| FloquetError::SingularInterval { interval })?;
+    let mut solution = DMatrix::zeros(n * m, n);
+    let mut column = vec![0.0; n * m];
+    for c in 0..n {
+        for (r, value) in column.iter_mut().enumerate() {
+            *value = -first[(r, c)];
+        }
+        lu.solve_in_place(&mut column);
+        for (r, value) in column.iter().enumerate() {
+            solution[(r, c)] = *value;
+        }
+    }
+    Ok(solution)
+}
+
 /// The monodromy matrix of d delta / dtau = A(tau) delta over tau in [0, 1], from A at every
 /// collocation point of `mesh` (interval by interval, m per interval, each n x n).
 pub fn monodromy(
@@ -43,45 +93,35 @@ pub fn monodromy(
     let mut product = DMatrix::<f64>::identity(n, n);
     let mut lu = LuFactorization::new(n * m);
     for j in 0..mesh.intervals() {
-        let h = mesh.width(j);
-        let mut first = DMatrix::zeros(n * m, n);
-        {
-            let block = lu.matrix_mut();
-            block.fill(0.0);
-            for i in 0..m {
-                let a = &matrices[j * m + i];
-                for k in 0..=m {
-                    let (basis, slope) = (mesh.basis(i, k), mesh.slope(i, k) / h);
-                    for r in 0..n {
-                        for c in 0..n {
-                            let identity = if r == c { slope } else { 0.0 };
-                            let entry = identity - basis * a[(r, c)];
-                            if k == 0 {
-                                first[(i * n + r, c)] = entry;
-                            } else {
-                                block[(i * n + r, (k - 1) * n + c)] = entry;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        lu.factor()
-            .map_err(|_| FloquetError::SingularInterval { interval: j })?;
-        let mut transfer = DMatrix::zeros(n, n);
-        let mut column = vec![0.0; n * m];
-        for c in 0..n {
-            for (r, value) in column.iter_mut().enumerate() {
-                *value = -first[(r, c)];
-            }
-            lu.solve_in_place(&mut column);
-            for r in 0..n {
-                transfer[(r, c)] = column[(m - 1) * n + r];
-            }
-        }
-        product = transfer * product;
+        let solution = interval_solution(mesh, matrices, j, &mut lu)?;
+        product = solution.rows((m - 1) * n, n) * product;
     }
     Ok(product)
+}
+
+/// The solution of d delta / dtau = A(tau) delta with delta(0) = `start` at every node of
+/// `mesh` over one period (n values per node; delta(1) = M start is not among them, the last
+/// node being tau = 0): a Floquet mode when `start` is an eigenvector of the monodromy.
+pub fn propagate(
+    mesh: &CollocationMesh,
+    matrices: &[DMatrix<f64>],
+    start: &[f64],
+) -> Result<Vec<f64>, FloquetError> {
+    let n = start.len();
+    let m = mesh.degree();
+    let mut lu = LuFactorization::new(n * m);
+    let mut nodes = vec![0.0; mesh.nodes() * n];
+    let mut current = nalgebra::DVector::from_column_slice(start);
+    for j in 0..mesh.intervals() {
+        nodes[j * m * n..(j * m + 1) * n].copy_from_slice(current.as_slice());
+        let inner = interval_solution(mesh, matrices, j, &mut lu)? * &current;
+        for k in 1..m {
+            let node = j * m + k;
+            nodes[node * n..(node + 1) * n].copy_from_slice(&inner.as_slice()[(k - 1) * n..k * n]);
+        }
+        current = inner.rows((m - 1) * n, n).into_owned();
+    }
+    Ok(nodes)
 }
 
 /// The Floquet multipliers of a periodic orbit.
@@ -172,6 +212,30 @@ mod tests {
             (12.0..20.0).contains(&ratio),
             "ratio {ratio}, order 4 gives 16"
         );
+    }
+
+    /// Propagation reproduces exp(A tau) v at every node: to O(h^(m+1)) inside an interval
+    /// (1.6e-6 on these intervals of up to 0.25 at degree 5), to O(h^(2m)) at the breakpoints.
+    #[test]
+    fn a_propagated_mode_is_the_solution_at_every_node() {
+        let (a, b) = (-0.3, 2.0 * std::f64::consts::PI * 0.7);
+        let matrix = DMatrix::from_row_slice(2, 2, &[a, -b, b, a]);
+        let mesh = CollocationMesh::new(vec![0.0, 0.1, 0.35, 0.6, 0.8, 1.0], 5).unwrap();
+        let matrices = vec![matrix.clone(); mesh.intervals() * 5];
+        let nodes = propagate(&mesh, &matrices, &[1.0, 0.5]).unwrap();
+        for node in 0..mesh.nodes() {
+            let tau = mesh.node_time(node);
+            let exact = (matrix.clone() * tau).exp() * nalgebra::DVector::from_vec(vec![1.0, 0.5]);
+            for c in 0..2 {
+                let tolerance = if node % 5 == 0 { 1e-9 } else { 1e-5 };
+                assert!(
+                    (nodes[node * 2 + c] - exact[c]).abs() < tolerance,
+                    "node {node} at {tau}: {} vs {}",
+                    nodes[node * 2 + c],
+                    exact[c]
+                );
+            }
+        }
     }
 
     #[test]

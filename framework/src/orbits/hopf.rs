@@ -20,7 +20,7 @@ use crate::model::{Model, VectorField};
 use super::problem::PeriodicOrbitProblem;
 use super::OrbitError;
 
-/// The orbit of (L2) amplitude `amplitude` born at the Hopf point of the equilibrium `y0`
+/// The orbit of (L2, over the period) amplitude `amplitude` born at the Hopf point of the equilibrium `y0`
 /// (rotating with `frequency` in the co-rotating frame) at parameter `lambda`, corrected onto
 /// the collocation equations, with the unit tangent it leaves along; the problem's reference
 /// is moved to it.
@@ -51,18 +51,28 @@ pub fn orbit_from_hopf(
             shape[node * n + i] = re[i] * c - im[i] * s;
         }
     }
-    // Unit L2 norm over the period, which is the Euclidean norm of the profile part of z.
-    let scale = problem.profile_scale();
-    let norm = shape
-        .iter()
-        .map(|v| (scale * v).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    shape.iter_mut().for_each(|v| *v /= norm);
     let period = 2.0 * std::f64::consts::PI / beta;
     let constant: Vec<f64> = (0..mesh.nodes()).flat_map(|_| y0.iter().copied()).collect();
     let base = problem.pack(&constant, period, frequency, lambda);
-    let mut tangent = problem.pack(&shape, 0.0, 0.0, 0.0);
+    leave_along(problem, &base, &shape, amplitude, tolerance).ok_or(OrbitError::HopfStart {
+        lambda,
+        reason: "the corrector did not converge onto the orbit of the chosen amplitude".into(),
+    })
+}
+
+/// The first orbit of a branch that leaves the solution family through `base` (a branch point
+/// of the collocation equations: constant orbits at a Hopf point, the orbit traversed twice at
+/// a period doubling) along the node profile `shape`: the solution on the hyperplane through
+/// base + amplitude t normal to t, with t the shape as a unit vector in z, and t. The
+/// problem's reference is moved to the solution; `None` where the corrector fails.
+pub(super) fn leave_along(
+    problem: &mut PeriodicOrbitProblem<'_>,
+    base: &[f64],
+    shape: &[f64],
+    amplitude: f64,
+    tolerance: f64,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut tangent = problem.pack(shape, 0.0, 0.0, 0.0);
     let length = tangent.iter().map(|v| v * v).sum::<f64>().sqrt();
     tangent.iter_mut().for_each(|v| *v /= length);
     let predicted: Vec<f64> = base
@@ -71,13 +81,9 @@ pub fn orbit_from_hopf(
         .map(|(z, t)| z + amplitude * t)
         .collect();
     problem.set_reference(&predicted);
-    let (z, _) =
-        correct(problem, &predicted, &tangent, tolerance, false).ok_or(OrbitError::HopfStart {
-            lambda,
-            reason: "the corrector did not converge onto the orbit of the chosen amplitude".into(),
-        })?;
+    let (z, _) = correct(problem, &predicted, &tangent, tolerance, false)?;
     problem.set_reference(&z);
-    Ok((z, tangent))
+    Some((z, tangent))
 }
 
 /// beta > 0 of the eigenvalue pair of `a` closest to the imaginary axis (zero eigenvalues of

@@ -12,6 +12,8 @@
 //!   apart, and the integrity multipliers of a periodic cluster state (the transverse stability
 //!   of a time-dependent cluster);
 //! - [`orbit_from_hopf`] (`hopf.rs`): the first orbit of the branch born at a Hopf point;
+//! - [`orbit_from_period_doubling`] (`period_doubling.rs`): the first orbit of twice the period
+//!   born at a period doubling;
 //! - [`continue_orbits`] (`branch.rs`): the branch of orbits on the framework's
 //!   pseudo-arclength engine, with folds of cycles (LPC), period doublings (PD),
 //!   Neimark-Sacker points (NS) and transverse points of periodic cluster states (T) detected
@@ -21,15 +23,17 @@ mod branch;
 mod floquet;
 mod hopf;
 mod mesh;
+mod period_doubling;
 mod problem;
 
 pub use branch::{
     continue_orbits, OrbitBranch, OrbitOptions, OrbitPoint, OrbitSpecialKind, OrbitSpecialPoint,
     OrbitStop,
 };
-pub use floquet::{monodromy, FloquetError, Multipliers};
+pub use floquet::{monodromy, propagate, FloquetError, Multipliers};
 pub use hopf::orbit_from_hopf;
 pub use mesh::{CollocationMesh, MeshError};
+pub use period_doubling::orbit_from_period_doubling;
 pub use problem::PeriodicOrbitProblem;
 
 use crate::continuation::arclength::DenseCurve;
@@ -59,6 +63,14 @@ pub enum OrbitError {
     NotConverged {
         /// The parameter held.
         lambda: f64,
+    },
+    /// No orbit could be started at the period doubling.
+    #[error("no period-doubled orbit could be started at {lambda}: {reason}")]
+    PeriodDoublingStart {
+        /// The parameter of the period doubling.
+        lambda: f64,
+        /// What failed.
+        reason: String,
     },
     /// No orbit could be started at the Hopf point.
     #[error("no periodic orbit could be started at the Hopf point at {lambda}: {reason}")]
