@@ -1151,8 +1151,15 @@ fn a_continuation_follows_the_periodic_orbits_born_at_its_hopf_point() {
     assert!(rows.iter().all(|r| r[7] == 1.0), "the orbits are stable");
     assert!(rows.last().unwrap()[4] < beta_hopf - 0.01);
     assert_eq!(npy_shape(&out.join("orbits.npy")), [30, 80, 4]);
+    assert_eq!(npy_shape(&out.join("orbit_times.npy")), [30, 80]);
     let details = &record(&out)["details"]["orbits"]["branches"][0];
     assert_eq!(details["stop"], "point-limit", "{details}");
+    let too_deep = run_text(&dir, &config("doublings = 9"));
+    assert!(
+        stderr(&too_deep).contains("`analysis[0].orbits.doublings` = 9: at most 4 doublings"),
+        "{}",
+        stderr(&too_deep)
+    );
     let bad = run_text(&dir, &config("degree = 9"));
     assert!(!bad.status.success());
     assert!(

@@ -3,7 +3,9 @@
 //! equivariant Hopf point: a complex pair of integrity exponents crosses, and the orbits born
 //! there split the cluster, in every partition with that cluster in two pieces), followed
 //! within the continuation's range, and its outputs: `orbits.csv` (one row per orbit), `orbit_special_points.csv` (LPC, PD, NS, T),
-//! `orbits.npy` (the profiles) and the orbits' largest and smallest values in the diagram.
+//! `orbits.npy` (the profiles), `orbit_times.npy` (their node times) and the orbits' largest
+//! and smallest values in the diagram. With `doublings`, the branches born at the period
+//! doublings of these are followed too.
 
 use serde_json::{json, Value};
 
@@ -16,8 +18,8 @@ use crate::continuation::switching::split_partitions;
 use crate::continuation::{Branch, Refinement, SpecialKind};
 use crate::model::Model;
 use crate::orbits::{
-    continue_orbits, orbit_from_hopf, CollocationMesh, OrbitBranch, OrbitOptions, OrbitSpecialKind,
-    PeriodicOrbitProblem,
+    continue_orbits, orbit_from_hopf, orbit_from_period_doubling, CollocationMesh, OrbitBranch,
+    OrbitOptions, OrbitSpecialKind, OrbitSpecialPoint, PeriodicOrbitProblem,
 };
 use crate::output::csv::{self, Cell};
 use crate::output::npy;
@@ -28,9 +30,10 @@ use crate::tolerance::REAL_EIGENVALUE;
 
 /// A branch of orbits and the point it was born at.
 pub(super) struct BornOrbits {
-    /// Index of the equilibrium branch and of the point among its special points.
+    /// Index of the equilibrium branch (of the orbit branch, for PD) and of the point among its
+    /// special points.
     pub born_at: (usize, usize),
-    /// HB, or T for an oscillatory transverse point.
+    /// HB, T for an oscillatory transverse point, PD for a period doubling.
     pub origin: &'static str,
     /// The parameter of that point.
     pub parameter: f64,
@@ -100,8 +103,18 @@ fn starts(model: &dyn Model, branches: &[Branch]) -> Vec<Start> {
 pub(super) struct PeriodicBranches {
     pub born: Vec<BornOrbits>,
     pub failures: Vec<(f64, String)>,
-    /// Mesh nodes per orbit (the profiles' length in `orbits.npy`).
-    pub nodes: usize,
+}
+
+impl PeriodicBranches {
+    /// The most mesh nodes of an orbit (a doubled orbit has twice its parent's).
+    fn nodes(&self) -> usize {
+        self.born
+            .iter()
+            .flat_map(|o| o.branch.points.iter())
+            .map(|p| p.times.len())
+            .max()
+            .unwrap_or(0)
+    }
 }
 
 /// The options of a section, within the continuation's parameter bounds.
@@ -137,7 +150,6 @@ pub(super) fn follow(
     let mesh =
         CollocationMesh::uniform(section.intervals.unwrap_or(40), section.degree.unwrap_or(4))
             .map_err(|e| context.failure(e.to_string()))?;
-    let nodes = mesh.nodes();
     let options = options(section, bounds);
     let amplitude = section.amplitude.unwrap_or(1e-3);
     let p = context.parameters.values();
@@ -172,26 +184,63 @@ pub(super) fn follow(
             "{} orbits from {} at {:.6}",
             start.partition, start.origin, start.parameter
         );
-        let orbits = continue_orbits(&problem, &z, &tangent, &options, |point| {
-            progress.update(point.parameter, || {
-                format!("{label}: T = {:.4}", point.period)
-            });
-            !context.interrupt.is_requested()
-        });
+        let follow_one = |problem: &PeriodicOrbitProblem<'_>, z: &[f64], t: &[f64]| {
+            continue_orbits(problem, z, t, &options, |point| {
+                progress.update(point.parameter, || {
+                    format!("{label}: T = {:.4}", point.period)
+                });
+                !context.interrupt.is_requested()
+            })
+        };
+        let first = born.len();
         born.push(BornOrbits {
             born_at: start.born_at,
             origin: start.origin,
             parameter: start.parameter,
-            partition: start.partition,
-            branch: orbits,
+            partition: start.partition.clone(),
+            branch: follow_one(&problem, &z, &tangent),
         });
+        // The period doublings of this branch, and of the doubled ones, to the chosen depth:
+        // (index of the branch, its problem, depth of the doublings that led to it).
+        let mut queue = vec![(first, problem, 0)];
+        while let Some((parent, problem, depth)) = queue.pop() {
+            if depth >= section.doublings.unwrap_or(0) || context.interrupt.is_requested() {
+                continue;
+            }
+            let doublings: Vec<(usize, OrbitSpecialPoint)> = born[parent]
+                .branch
+                .special
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.kind == OrbitSpecialKind::PeriodDoubling)
+                .map(|(k, s)| (k, s.clone()))
+                .collect();
+            for (k, point) in doublings {
+                let lambda = point.point.parameter;
+                match orbit_from_period_doubling(
+                    &problem,
+                    &point,
+                    amplitude,
+                    options.continuation.tolerance,
+                ) {
+                    Ok((doubled, z, t)) => {
+                        let branch = follow_one(&doubled, &z, &t);
+                        born.push(BornOrbits {
+                            born_at: (parent, k),
+                            origin: "PD",
+                            parameter: lambda,
+                            partition: start.partition.clone(),
+                            branch,
+                        });
+                        queue.push((born.len() - 1, doubled, depth + 1));
+                    }
+                    Err(e) => failures.push((lambda, e.to_string())),
+                }
+            }
+        }
     }
     progress.finish(&format!("{} branches of orbits", born.len()));
-    Ok(PeriodicBranches {
-        born,
-        failures,
-        nodes,
-    })
+    Ok(PeriodicBranches { born, failures })
 }
 
 /// The columns of the orbits' coordinates: `max x (cluster 1)`, `min x (cluster 1)`, ...
@@ -277,7 +326,9 @@ pub(super) fn write(
     }
     header.extend(coordinate_header(model, clusters));
     let mut rows = Vec::new();
+    let nodes = computed.nodes();
     let mut profiles = Vec::new();
+    let mut times = Vec::new();
     let mut diagram = Vec::new();
     for (k, born) in computed.born.iter().enumerate() {
         let mut upper = Vec::new();
@@ -312,6 +363,12 @@ pub(super) fn write(
                 profiles.extend_from_slice(node);
                 profiles.extend(std::iter::repeat_n(f64::NAN, n - own));
             }
+            profiles.extend(std::iter::repeat_n(
+                f64::NAN,
+                (nodes - point.times.len()) * n,
+            ));
+            times.extend_from_slice(&point.times);
+            times.extend(std::iter::repeat_n(f64::NAN, nodes - point.times.len()));
             let along: Vec<f64> = point
                 .profile
                 .chunks_exact(own)
@@ -412,15 +469,26 @@ pub(super) fn write(
     .map_err(write_error)?;
     npy::write(
         &directory.join("orbits.npy"),
-        &[rows.len() as u64, computed.nodes as u64, n as u64],
+        &[rows.len() as u64, nodes as u64, n as u64],
         &profiles,
     )
     .map_err(write_error)?;
-    for file in ["orbits.csv", "orbit_special_points.csv", "orbits.npy"] {
+    npy::write(
+        &directory.join("orbit_times.npy"),
+        &[rows.len() as u64, nodes as u64],
+        &times,
+    )
+    .map_err(write_error)?;
+    for file in [
+        "orbits.csv",
+        "orbit_special_points.csv",
+        "orbits.npy",
+        "orbit_times.npy",
+    ] {
         record.file(file);
     }
     let summary = json!({
-        "mesh_nodes": computed.nodes,
+        "mesh_nodes": nodes,
         "branches": computed.born.iter().map(|o| json!({
             "born_at": o.origin,
             "branch": o.born_at.0,

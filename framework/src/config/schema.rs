@@ -285,6 +285,9 @@ pub struct OrbitsSection {
     pub max_points: Option<usize>,
     /// A branch ends where the period exceeds this (default 1000).
     pub max_period: Option<f64>,
+    /// At every period doubling found, follow the branch of twice the period, and on those
+    /// again, to this many doublings (default 0: none).
+    pub doublings: Option<usize>,
 }
 
 /// One `stop_at` condition of a continuation: a coordinate or an observable (one of the two)

@@ -706,6 +706,9 @@ fn continuation_stops(
     Ok(())
 }
 
+/// The most period doublings followed in a row: the k-th doubled orbit has 2^k times the mesh.
+pub const MAX_DOUBLINGS: usize = 4;
+
 /// The largest collocation mesh: the dense collocation system has n N m + 2 rows.
 pub const MAX_ORBIT_NODES: usize = 2000;
 
@@ -751,6 +754,18 @@ fn periodic_orbits(
             0,
             "a branch needs at least its first orbit",
         ));
+    }
+    if let Some(depth) = s.doublings {
+        if depth > MAX_DOUBLINGS {
+            return Err(source.invalid(
+                &format!("{path}.doublings"),
+                depth,
+                format!(
+                    "at most {MAX_DOUBLINGS} doublings (each doubles the mesh of the orbits \
+                     followed)"
+                ),
+            ));
+        }
     }
     Ok(())
 }
