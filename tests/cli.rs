@@ -1238,3 +1238,57 @@ fn orbits_born_at_an_oscillatory_transverse_point_split_the_synchronized_pair() 
         "the two oscillators differ: {first_node:?}"
     );
 }
+
+/// Four oscillators: the oscillatory transverse point of sync at alpha = -1 starts orbits in
+/// the 3-1 and 2-2 partitions; the 3-1 orbits period-double at alpha = -1.06724, where with
+/// `doublings = 1` the branch of twice the period is followed (twice the mesh nodes in the
+/// profiles), and the 2-2 orbits have transverse points (integrity multipliers of their
+/// two-oscillator clusters crossing the unit circle), located to the tolerance.
+#[test]
+fn a_period_doubling_of_periodic_cluster_states_starts_the_doubled_branch() {
+    let dir = scratch("orbits-doubling");
+    let output = run_text(
+        &dir,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 4\n\
+         parameters = { c2 = 2.0, alpha = -0.5, beta = 0.8 }\n\
+         [[analysis]]\nkind = \"continuation\"\nname = \"sync\"\nparameter = \"alpha\"\n\
+         range = [-1.5, -0.5]\nstart = { state = \"sync\" }\ndirection = \"down\"\n\
+         [analysis.orbits]\nintervals = 20\nmax_points = 200\namplitude = 1e-4\ndoublings = 1\n",
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out/sync");
+    let special = std::fs::read_to_string(out.join("orbit_special_points.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = special
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let doubling = rows
+        .iter()
+        .find(|r| r[0] == "0" && r[1] == "PD")
+        .unwrap_or_else(|| panic!("{special}"));
+    let (alpha, period): (f64, f64) = (doubling[2].parse().unwrap(), doubling[3].parse().unwrap());
+    assert!((alpha + 1.0672352).abs() < 1e-6, "PD at {alpha}");
+    assert_eq!(doubling[8], "converged");
+    let transverse: Vec<_> = rows.iter().filter(|r| r[1] == "T").collect();
+    assert!(!transverse.is_empty(), "{special}");
+    assert!(transverse.iter().all(|r| r[8] == "converged"), "{special}");
+    let orbits = std::fs::read_to_string(out.join("orbits.csv")).unwrap();
+    let doubled: Vec<Vec<&str>> = orbits
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .filter(|r: &Vec<&str>| r[1] == "PD")
+        .collect();
+    assert!(doubled.len() > 10, "{orbits}");
+    assert_eq!(doubled[0][2], "3-1");
+    let first: f64 = doubled[0][5].parse().unwrap();
+    assert!(
+        (first - 2.0 * period).abs() < 1e-3,
+        "{first} vs 2 x {period}"
+    );
+    let shape = npy_shape(&out.join("orbit_times.npy"));
+    assert_eq!(shape[1], 160, "the doubled orbits have twice the 80 nodes");
+    let details = &record(&out)["details"]["orbits"]["branches"];
+    assert_eq!(details.as_array().unwrap().len(), 3, "{details}");
+}

@@ -438,13 +438,16 @@ pub(super) fn write(
                 Cell::Integer(special.unstable.1 as i64),
                 angle,
                 cluster,
-                Cell::Text(
-                    match special.refinement {
-                        Refinement::Converged => "converged",
-                        Refinement::Unrefined { .. } => "unrefined",
+                Cell::Text(match special.refinement {
+                    Refinement::Converged => "converged".to_string(),
+                    Refinement::Unrefined { bracket, reason } => {
+                        let reason = serde_json::to_value(reason)
+                            .ok()
+                            .and_then(|v| v.as_str().map(str::to_string))
+                            .unwrap_or_default();
+                        format!("unrefined ({reason}; within {bracket:.3e} in arclength)")
                     }
-                    .to_string(),
-                ),
+                }),
             ];
             row.extend(coordinate_cells(&point.maximum, &point.minimum, n));
             special_rows.push(row);

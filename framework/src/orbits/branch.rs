@@ -323,17 +323,85 @@ enum Test {
     Transverse(usize),
 }
 
+/// Whether a multiplier counts as real.
+fn is_real(mu: &Complex<f64>) -> bool {
+    mu.im.abs() <= REAL_EIGENVALUE * mu.norm().max(1.0)
+}
+
+/// One multiplier of each complex pair (the one above the real axis) and every real one.
+fn one_per_pair(mu: &Complex<f64>) -> bool {
+    is_real(mu) || mu.im > 0.0
+}
+
 impl Test {
-    /// The value (zero at the event) and the angle of the critical multiplier.
-    fn value(self, probe: &Probe) -> (f64, f64) {
-        let real = |mu: &Complex<f64>| mu.im.abs() <= REAL_EIGENVALUE * mu.norm().max(1.0);
+    /// The test function, whose sign changes at the event: d lambda / ds for a fold;
+    /// Re prod (mu + 1) = det(M + I) over the non-trivial multipliers for a period doubling (a
+    /// complex pair contributes |mu + 1|^2 > 0, so only a real multiplier through -1 changes
+    /// its sign); prod (|mu| - 1) over the complex pairs, one factor each, for Neimark-Sacker;
+    /// prod (|mu| - 1) over a cluster's integrity multipliers, one factor per pair, for a
+    /// transverse point.
+    fn value(self, probe: &Probe) -> f64 {
+        let values = &probe.point.multipliers.values;
+        let outside = |mu: &Complex<f64>| mu.norm() - 1.0;
+        match self {
+            Self::Fold => probe.lambda_slope,
+            Self::PeriodDoubling => {
+                values
+                    .iter()
+                    .fold(Complex::new(1.0, 0.0), |product, mu| product * (mu + 1.0))
+                    .re
+            }
+            Self::NeimarkSacker => values
+                .iter()
+                .filter(|mu| !is_real(mu) && mu.im > 0.0)
+                .map(outside)
+                .product(),
+            Self::Transverse(cluster) => probe.point.integrity[cluster]
+                .iter()
+                .filter(|mu| one_per_pair(mu))
+                .map(outside)
+                .product(),
+        }
+    }
+
+    /// The argument of the multiplier that crosses: the one nearest the unit circle among
+    /// those the test watches (0 for a fold).
+    fn angle(self, probe: &Probe) -> f64 {
         let values = &probe.point.multipliers.values;
         match self {
-            Self::Fold => (probe.lambda_slope, 0.0),
-            Self::PeriodDoubling => nearest_circle(values, |mu| real(mu) && mu.re < 0.0),
-            Self::NeimarkSacker => nearest_circle(values, |mu| !real(mu)),
-            Self::Transverse(cluster) => nearest_circle(&probe.point.integrity[cluster], |_| true),
+            Self::Fold => 0.0,
+            Self::PeriodDoubling => nearest_circle(values, |mu| is_real(mu) && mu.re < 0.0).1,
+            Self::NeimarkSacker => nearest_circle(values, |mu| !is_real(mu)).1,
+            Self::Transverse(cluster) => {
+                nearest_circle(&probe.point.integrity[cluster], |_| true).1
+            }
         }
+    }
+
+    /// The count whose change triggers the test (the fold is not counted).
+    fn count(self, probe: &Probe) -> usize {
+        let (flipped, complex, transverse) = counts(&probe.point);
+        match self {
+            Self::Fold => usize::from(probe.lambda_slope > 0.0),
+            Self::PeriodDoubling => flipped,
+            Self::NeimarkSacker => complex,
+            Self::Transverse(cluster) => transverse[cluster],
+        }
+    }
+
+    /// Distance from the unit circle of the multiplier nearest it among those the test
+    /// watches (0 for a fold).
+    fn distance(self, probe: &Probe) -> f64 {
+        let values = &probe.point.multipliers.values;
+        match self {
+            Self::Fold => f64::INFINITY,
+            Self::PeriodDoubling => nearest_circle(values, |mu| is_real(mu) && mu.re < 0.0).0,
+            Self::NeimarkSacker => nearest_circle(values, |mu| !is_real(mu)).0,
+            Self::Transverse(cluster) => {
+                nearest_circle(&probe.point.integrity[cluster], |_| true).0
+            }
+        }
+        .abs()
     }
 
     fn kind(self, angle: f64) -> OrbitSpecialKind {
@@ -347,6 +415,35 @@ impl Test {
             },
         }
     }
+}
+
+/// Where `count` changes within a step of length `ds` (it differs at the two ends), by
+/// bisection in the arclength to `tolerance`: the first evaluated point past the change.
+/// `None` where a point in between cannot be evaluated.
+fn bisect_count<D, E>(
+    ds: f64,
+    tolerance: f64,
+    evaluate: &E,
+    count: impl Fn(&D) -> usize,
+) -> Option<(Vec<f64>, D)>
+where
+    E: Fn(f64) -> Result<(Vec<f64>, D), crate::continuation::Unevaluable>,
+{
+    let (_, first) = evaluate(0.0).ok()?;
+    let before = count(&first);
+    let (mut low, mut high) = (0.0, ds);
+    let mut past = evaluate(ds).ok()?;
+    while high - low > tolerance {
+        let middle = 0.5 * (low + high);
+        let point = evaluate(middle).ok()?;
+        if count(&point.1) == before {
+            low = middle;
+        } else {
+            high = middle;
+            past = point;
+        }
+    }
+    Some(past)
 }
 
 /// A branch of orbits as a curve kind of the arclength engine.
@@ -413,26 +510,39 @@ impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
                     },
                 )
             };
-            let ends = (test.value(&current.data).0, test.value(&next.data).0);
+            // A branch born on the unit circle (at a Hopf point, where the critical pair's
+            // multipliers start at 1, or an equivariant one, where integrity multipliers do)
+            // leaves it in its first step: that is the birth, not an event.
+            let first_step = self.branch.points.len() == 1;
+            if first_step && test.distance(&current.data) < UNSTABLE_MULTIPLIER {
+                continue;
+            }
+            let ends = (test.value(&current.data), test.value(&next.data));
             let located = if ends.0 * ends.1 < 0.0 {
-                locate(ds, control.0, evaluate, |probe| test.value(probe).0)
+                locate(ds, control.0, evaluate, |probe| test.value(probe))
             } else {
                 None
             };
             let (z, probe, refinement) = match located {
                 Some(located) => (located.z, located.data, located.refinement),
-                // The count changed but the nearest multipliers at the ends do not bracket
-                // a crossing (two multipliers moved at once): the step's end stands for it.
-                None => (
-                    next.z.clone(),
-                    next.data.clone(),
-                    Refinement::Unrefined {
-                        bracket: ds,
-                        reason: crate::continuation::Unevaluable::TestFunctions,
-                    },
-                ),
+                // The count changed but the test function did not change sign: an even number
+                // of factors changed sign in the step (two real multipliers leaving the circle
+                // at once, or a real pair meeting into a complex one as it crosses). Bisect on
+                // the count instead; where that cannot be evaluated, the step's end stands for
+                // the event.
+                None => match bisect_count(ds, control.0, &evaluate, |probe| test.count(probe)) {
+                    Some((z, probe)) => (z, probe, Refinement::Converged),
+                    None => (
+                        next.z.clone(),
+                        next.data.clone(),
+                        Refinement::Unrefined {
+                            bracket: ds,
+                            reason: crate::continuation::Unevaluable::TestFunctions,
+                        },
+                    ),
+                },
             };
-            let angle = test.value(&probe).1;
+            let angle = test.angle(&probe);
             let theta: f64 = z
                 .iter()
                 .zip(&current.z)
