@@ -20,7 +20,8 @@ fn hopf_branch(model: &dyn Model, bounds: (f64, f64), intervals: usize) -> Orbit
     let field = ClusterField::new(model, Partition::new(&[1]).unwrap()).unwrap();
     let mesh = CollocationMesh::uniform(intervals, 4).unwrap();
     let mut problem = PeriodicOrbitProblem::new(field, 0, vec![0.0, 0.0], mesh, false);
-    let (start, tangent) = orbit_from_hopf(&mut problem, &[0.0, 0.0], 0.0, 0.0, 0.02, 1e-11)
+    let origin = vec![0.0; model.dimension()];
+    let (start, tangent) = orbit_from_hopf(&mut problem, &origin, 0.0, 0.0, 0.02, 1e-11)
         .expect("an orbit starts at the Hopf point");
     let mut options = OrbitOptions::within(bounds.0, bounds.1);
     options.continuation.max_points = 400;
@@ -112,6 +113,44 @@ fn the_subcritical_hopf_branch_turns_in_a_fold_of_cycles_at_mu_minus_a_quarter()
             "r^2 {r2}: multiplier {found} vs {exact}"
         );
         assert_eq!(point.unstable, usize::from(r2 < 0.5));
+    }
+}
+
+#[test]
+fn the_driven_oscillator_loses_stability_in_a_neimark_sacker_point_at_mu_one_half() {
+    let model = NormalForm::new(NormalFormKind::Torus);
+    let branch = hopf_branch(&model, (-0.5, 1.0), 20);
+    assert_eq!(branch.special.len(), 1, "{:?}", branch.special);
+    let ns = &branch.special[0];
+    let OrbitSpecialKind::NeimarkSacker { angle } = ns.kind else {
+        panic!("{:?}", ns.kind)
+    };
+    assert_eq!(ns.refinement, Refinement::Converged);
+    assert!(
+        (ns.point.parameter - 0.5).abs() < 1e-8,
+        "NS at {}",
+        ns.point.parameter
+    );
+    assert!((angle - 0.6 * PI).abs() < 1e-8, "angle {angle}");
+    assert_eq!(ns.unstable, (0, 2));
+    for point in &branch.points {
+        let mu = point.parameter;
+        let pair = (2.0 * PI * (mu - 0.5)).exp();
+        let found = point
+            .multipliers
+            .values
+            .iter()
+            .filter(|m| m.im.abs() > 1e-3)
+            .map(|m| m.norm())
+            .collect::<Vec<_>>();
+        assert_eq!(found.len(), 2, "mu {mu}: {:?}", point.multipliers.values);
+        for f in found {
+            assert!(
+                (f - pair).abs() < 1e-8 * pair.max(1.0),
+                "mu {mu}: {f} vs {pair}"
+            );
+        }
+        assert_eq!(point.unstable, if mu > 0.5 { 2 } else { 0 });
     }
 }
 

@@ -6,6 +6,9 @@ use nalgebra::DMatrix;
 use crate::model::{FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField};
 use crate::symmetry::SymmetryGroup;
 
+/// w of [`NormalFormKind::Torus`], the driven oscillator's frequency.
+const TORUS_FREQUENCY: f64 = 0.3;
+
 /// Which normal form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NormalFormKind {
@@ -45,11 +48,16 @@ pub enum NormalFormKind {
     /// cycles at mu = -1/4, r^2 = 1/2; the multiplier of the orbit of radius r is
     /// exp(2 pi (2 r^2 - 4 r^4)).
     SubcriticalHopf,
+    /// The supercritical Hopf form in (x, y) driving a second oscillator (u, v) that grows
+    /// with the orbit's radius: u' = s u - w v, v' = w u + s v, s = r^2 - 1/2 - (u^2 + v^2),
+    /// w = 0.3. On the orbits r^2 = mu, u = v = 0 (period 2 pi) the (u, v) multipliers are
+    /// exp(2 pi (mu - 1/2) +- 0.6 pi i): a Neimark-Sacker point at mu = 1/2, angle 0.6 pi.
+    Torus,
 }
 
 impl NormalFormKind {
     /// Every kind, in the order of [`NormalFormKind::name`]s a plugin option lists.
-    pub const ALL: [Self; 9] = [
+    pub const ALL: [Self; 10] = [
         Self::Transcritical,
         Self::Pitchfork,
         Self::FoldBesidePitchfork,
@@ -59,6 +67,7 @@ impl NormalFormKind {
         Self::JoinedPitchforks,
         Self::Hopf,
         Self::SubcriticalHopf,
+        Self::Torus,
     ];
 
     /// The kind's name in kebab case (`fold-beside-pitchfork`), as a plugin option spells it.
@@ -73,6 +82,7 @@ impl NormalFormKind {
             Self::JoinedPitchforks => "joined-pitchforks",
             Self::Hopf => "hopf",
             Self::SubcriticalHopf => "subcritical-hopf",
+            Self::Torus => "torus",
         }
     }
 }
@@ -96,6 +106,7 @@ impl NormalForm {
             NormalFormKind::FoldBesidePitchfork
             | NormalFormKind::Hopf
             | NormalFormKind::SubcriticalHopf => &["x", "y"],
+            NormalFormKind::Torus => &["x", "y", "u", "v"],
             _ => &["x"],
         };
         Self {
@@ -175,6 +186,15 @@ impl VectorField for NormalForm {
                 dx[0] = growth * x[0] - x[1];
                 dx[1] = x[0] + growth * x[1];
             }
+            NormalFormKind::Torus => {
+                let r2 = x[0] * x[0] + x[1] * x[1];
+                let growth = lambda - a - r2;
+                let driven = r2 - 0.5 - (x[2] * x[2] + x[3] * x[3]);
+                dx[0] = growth * x[0] - x[1];
+                dx[1] = x[0] + growth * x[1];
+                dx[2] = driven * x[2] - TORUS_FREQUENCY * x[3];
+                dx[3] = TORUS_FREQUENCY * x[2] + driven * x[3];
+            }
         }
         if self.imperfect {
             dx[0] += p[2];
@@ -212,6 +232,34 @@ impl VectorField for NormalForm {
                 out[(0, 1)] = 2.0 * slope * x[0] * x[1] - 1.0;
                 out[(1, 0)] = 2.0 * slope * x[0] * x[1] + 1.0;
                 out[(1, 1)] = growth + 2.0 * slope * x[1] * x[1];
+            }
+            NormalFormKind::Torus => {
+                let (px, py, u, v) = (x[0], x[1], x[2], x[3]);
+                let r2 = px * px + py * py;
+                let growth = lambda - a - r2;
+                let driven = r2 - 0.5 - (u * u + v * v);
+                let w = TORUS_FREQUENCY;
+                let rows = [
+                    [growth - 2.0 * px * px, -2.0 * px * py - 1.0, 0.0, 0.0],
+                    [1.0 - 2.0 * px * py, growth - 2.0 * py * py, 0.0, 0.0],
+                    [
+                        2.0 * px * u,
+                        2.0 * py * u,
+                        driven - 2.0 * u * u,
+                        -2.0 * u * v - w,
+                    ],
+                    [
+                        2.0 * px * v,
+                        2.0 * py * v,
+                        w - 2.0 * u * v,
+                        driven - 2.0 * v * v,
+                    ],
+                ];
+                for (i, row) in rows.iter().enumerate() {
+                    for (j, entry) in row.iter().enumerate() {
+                        out[(i, j)] = *entry;
+                    }
+                }
             }
         }
         Ok(())
