@@ -1237,6 +1237,25 @@ fn orbits_born_at_an_oscillatory_transverse_point_split_the_synchronized_pair() 
         (first_node[0] - first_node[2]).abs() + (first_node[1] - first_node[3]).abs() > 0.1,
         "the two oscillators differ: {first_node:?}"
     );
+    // An atlas over the same range (sync continued up from alpha = -1.5) starts the same orbits
+    let atlas = run_text(
+        &dir,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 2\n\
+         parameters = { c2 = 2.0, alpha = -0.5, beta = 0.8 }\n\
+         [[analysis]]\nkind = \"atlas\"\nname = \"atlas\"\nparameter = \"alpha\"\n\
+         range = [-1.5, -0.5]\n\
+         [analysis.orbits]\nintervals = 20\nmax_points = 5\namplitude = 1e-4\n",
+    );
+    assert!(atlas.status.success(), "{}", stderr(&atlas));
+    let orbits = std::fs::read_to_string(dir.join("out/atlas/orbits.csv")).unwrap();
+    let first: Vec<&str> = orbits.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(&first[..3], ["0", "T", "1-1"]);
+    let period: f64 = first[5].parse().unwrap();
+    assert!(
+        (period - rows[0][5]).abs() < 1e-8,
+        "{period} vs {}",
+        rows[0][5]
+    );
 }
 
 /// Four oscillators: the oscillatory transverse point of sync at alpha = -1 starts orbits in

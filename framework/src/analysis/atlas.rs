@@ -1,14 +1,16 @@
 //! `kind = "atlas"`: from the synchronized state, every two-cluster branch (and optionally the
 //! three-cluster branches born on them), with full stability and all special points.
 //!
-//! Writes `branches.csv`, `special_points.csv`, `bifurcation.png` and `record.json`.
+//! Writes `branches.csv`, `special_points.csv`, `bifurcation.png` and `record.json`; with
+//! `[analysis.orbits]` also the periodic orbits born at the branches' Hopf and oscillatory
+//! transverse points (`orbits.rs`).
 
 use serde_json::json;
 
 use super::continuation::options;
 use super::record::RecordBuilder;
 use super::start::synchronized_branch_start;
-use super::{branches, AnalysisError, AnalysisReport, Context};
+use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
 use crate::config::{AtlasSection, Config};
 use crate::continuation::{atlas, AtlasOptions};
 use crate::equilibria::{ClusterState, Newton};
@@ -78,6 +80,16 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         model.layout().units,
         section.parameter
     );
+    let (periodic_curves, periodic_marks, periodic_summary) = match &section.orbits {
+        Some(orbits_section) => {
+            let bounds = atlas_options.continuation.bounds;
+            let computed = orbits::follow(orbits_section, context, plan.parameter, &refs, bounds)?;
+            let (curves, marks, summary) =
+                orbits::write(&mut record, context, &section.parameter, &computed)?;
+            (curves, marks, Some(summary))
+        }
+        None => (Vec::new(), Vec::new(), None),
+    };
     let written = branches::write(
         &mut record,
         &context.directory,
@@ -87,7 +99,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         &refs,
         context.options.plots,
         &title,
-        (&[], &[]),
+        (&periodic_curves, &periodic_marks),
     )?;
     record.details(json!({
         "parameter": section.parameter,
@@ -101,6 +113,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             "special_points": b.branch.special.len(),
             "stop": b.branch.stop,
         })).collect::<Vec<_>>(),
+        "orbits": periodic_summary,
     }));
     branches::complete(
         record,

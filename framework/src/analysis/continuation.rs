@@ -476,7 +476,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 orbits_section,
                 context,
                 plan.parameter,
-                &computed,
+                &refs,
                 options.bounds,
             )?;
             Some(orbits::write(

@@ -57,7 +57,7 @@ struct Start {
 /// The starts at the special points of `branches`: every Hopf point, and every oscillatory
 /// transverse point in each of its split partitions; each point once (both directions of a
 /// continuation may reach the same one).
-fn starts(model: &dyn Model, branches: &[Branch]) -> Vec<Start> {
+fn starts(model: &dyn Model, branches: &[&Branch]) -> Vec<Start> {
     let d = model.layout().unit_dimension;
     let mut starts: Vec<Start> = Vec::new();
     for (b, branch) in branches.iter().enumerate() {
@@ -144,7 +144,7 @@ pub(super) fn follow(
     section: &OrbitsSection,
     context: &Context<'_>,
     parameter: usize,
-    branches: &[Branch],
+    branches: &[&Branch],
     bounds: (f64, f64),
 ) -> Result<PeriodicBranches, AnalysisError> {
     let mesh =

@@ -328,6 +328,9 @@ pub struct AtlasSection {
     pub step: Option<f64>,
     /// Largest step (default 0.05).
     pub max_step: Option<f64>,
+    /// Follow the periodic orbits born at every Hopf and oscillatory transverse point of the
+    /// branches (as in a continuation).
+    pub orbits: Option<OrbitsSection>,
 }
 
 /// `[[analysis]]` with `kind = "singularity"`: the cluster singularity of a mean-coupled model

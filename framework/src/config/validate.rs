@@ -129,6 +129,9 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                         ));
                     }
                 }
+                if let Some(orbits) = &s.orbits {
+                    periodic_orbits(orbits, &format!("{path}.orbits"), config)?;
+                }
             }
             AnalysisSection::RelativeEquilibrium(s) => relative_equilibrium(s, &path, i, config)?,
             AnalysisSection::Sweep(s) => sweep(s, &path, i, config)?,
