@@ -278,3 +278,61 @@ fn orbits_born_at_the_balanced_states_hopf_point_match_onset_and_a_direct_simula
         .fold(0.0, f64::max);
     assert!(apart > 0.05, "{apart}");
 }
+
+/// Towards the homoclinic end of the Fig. 3c branch (beta near 1.5651) the orbits sharpen; the
+/// mesh adapted every 3 steps keeps the trivial multipliers at 1 far better than the uniform
+/// mesh it started from (measured at period 20 on 40 intervals: 1.6e-7 against 5.6e-5).
+#[test]
+fn an_adapted_mesh_keeps_the_orbits_accurate_towards_the_homoclinic_end() {
+    let model = StuartLandau::new(2);
+    let p = parameters(&model, 1.0, -0.25, 2.0);
+    let start = ClusterState::solve_named(&model, "balanced", &p, &Newton::default()).unwrap();
+    let field = ClusterField::new(&model, start.partition.clone()).unwrap();
+    let defect_at_period_20 = |adapt_every: usize| {
+        let mesh = CollocationMesh::uniform(40, 4).unwrap();
+        let mut problem = PeriodicOrbitProblem::new(field.clone(), 2, p.clone(), mesh, true);
+        // the Hopf point of the balanced branch
+        let mut branch_problem =
+            ClusterBranchProblem::new(field.clone(), 2, p.clone(), &start.clusters);
+        let z = branch_problem.pack(&start, 2.0);
+        let mut down = vec![0.0; z.len()];
+        down[z.len() - 1] = -1.0;
+        let branch = continue_branch(
+            &mut branch_problem,
+            &z,
+            &down,
+            &Continuation::within(1.0, 2.4),
+        );
+        let hopf = branch
+            .special
+            .iter()
+            .find(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
+            .unwrap();
+        let (z, t) = orbit_from_hopf(
+            &mut problem,
+            &hopf.state.clusters,
+            hopf.state.frequency.unwrap(),
+            hopf.parameter,
+            1e-3,
+            1e-11,
+        )
+        .unwrap();
+        let mut options = OrbitOptions::within(1.0, 2.4);
+        options.continuation.max_step = 0.5;
+        options.max_period = 20.0;
+        options.adapt_every = adapt_every;
+        let orbits = continue_orbits(&problem, &z, &t, &options, |_| true);
+        assert_eq!(
+            orbits.stop,
+            OrbitStop::PeriodBound,
+            "adapt every {adapt_every}"
+        );
+        orbits.points.last().unwrap().multipliers.trivial_defect()
+    };
+    let (uniform, adapted) = (defect_at_period_20(0), defect_at_period_20(3));
+    assert!(adapted < 1e-6, "adapted mesh: {adapted:e}");
+    assert!(
+        adapted < 1e-2 * uniform,
+        "uniform {uniform:e}, adapted {adapted:e}"
+    );
+}
