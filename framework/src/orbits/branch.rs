@@ -287,15 +287,17 @@ fn integrity_multipliers(
 /// Counts the detectors compare between two points.
 fn counts(point: &OrbitPoint) -> (usize, usize, Vec<usize>) {
     let outside = |mu: &&Complex<f64>| mu.norm() > 1.0 + UNSTABLE_MULTIPLIER;
-    let real = |mu: &&Complex<f64>| mu.im.abs() <= REAL_EIGENVALUE * mu.norm().max(1.0);
     let values = &point.multipliers.values;
     let flipped = values
         .iter()
         .filter(outside)
-        .filter(real)
-        .filter(|mu| mu.re < 0.0)
+        .filter(|mu| is_real(mu) && mu.re < 0.0)
         .count();
-    let complex = values.iter().filter(outside).filter(|mu| !real(mu)).count();
+    let complex = values
+        .iter()
+        .filter(outside)
+        .filter(|mu| !is_real(mu))
+        .count();
     let transverse = point
         .integrity
         .iter()
@@ -723,5 +725,124 @@ impl<F> Following<'_, '_, F> {
             }
             None => (z.to_vec(), t.to_vec()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(re: f64, im: f64) -> Complex<f64> {
+        Complex::new(re, im)
+    }
+
+    /// A probe with these multipliers and integrity multipliers (the rest is unused).
+    fn probe(values: Vec<Complex<f64>>, integrity: Vec<Vec<Complex<f64>>>) -> Probe {
+        Probe {
+            point: OrbitPoint {
+                parameter: 0.0,
+                period: 1.0,
+                frequency: None,
+                profile: vec![0.0],
+                times: vec![0.0],
+                maximum: vec![0.0],
+                minimum: vec![0.0],
+                multipliers: Multipliers {
+                    values,
+                    trivial: vec![c(1.0, 0.0)],
+                },
+                integrity,
+                unstable: 0,
+            },
+            lambda_slope: -0.25,
+        }
+    }
+
+    /// The test functions by hand: det(M + I) = (0.5)(3)(|1.3 + 0.4i|^2 = 1.85) for PD, the one
+    /// complex pair's |mu| - 1 for NS, one factor per pair of the integrity multipliers for T.
+    #[test]
+    fn test_functions_are_the_products_their_documentation_states() {
+        let p = probe(
+            vec![
+                c(2.0, 0.0),
+                c(0.6, 0.9),
+                c(0.6, -0.9),
+                c(-0.5, 0.0),
+                c(0.3, 0.4),
+                c(0.3, -0.4),
+            ],
+            vec![
+                vec![c(0.5, 0.0), c(-2.0, 0.0), c(0.3, 0.4), c(0.3, -0.4)],
+                vec![],
+            ],
+        );
+        let pd = Test::PeriodDoubling.value(&p);
+        let pair = |re: f64, im: f64| (re + 1.0) * (re + 1.0) + im * im;
+        let expected = 3.0 * pair(0.6, 0.9) * 0.5 * pair(0.3, 0.4);
+        assert!((pd - expected).abs() < 1e-12, "{pd} vs {expected}");
+        let ns = Test::NeimarkSacker.value(&p);
+        let expected = (0.6f64.hypot(0.9) - 1.0) * (0.5 - 1.0);
+        assert!((ns - expected).abs() < 1e-12, "{ns} vs {expected}");
+        let t = Test::Transverse(0).value(&p);
+        let expected = (0.5 - 1.0) * (2.0 - 1.0) * (0.5 - 1.0);
+        assert!((t - expected).abs() < 1e-12, "{t} vs {expected}");
+        assert_eq!(
+            Test::Transverse(1).value(&p),
+            1.0,
+            "no multipliers: the empty product"
+        );
+        assert_eq!(Test::Fold.value(&p), -0.25);
+        // the counts: outside the circle, real negative (-2 is in the integrity set, not here)
+        let (flipped, complex, transverse) = counts(&p.point);
+        assert_eq!((flipped, complex, transverse), (0, 2, vec![1, 0]));
+        let q = probe(
+            vec![c(-1.5, 0.0), c(1.0 + 2e-6, 0.0), c(1.0 + 5e-7, 0.0)],
+            vec![],
+        );
+        assert_eq!(
+            counts(&q.point),
+            (1, 0, vec![]),
+            "5e-7 outside is within the margin"
+        );
+        assert_eq!(Test::PeriodDoubling.count(&q), 1);
+        assert_eq!(Test::NeimarkSacker.count(&p), 2);
+        assert_eq!(Test::Transverse(0).count(&p), 1);
+        assert_eq!(Test::Fold.count(&p), 0);
+        assert!((Test::PeriodDoubling.angle(&q) - std::f64::consts::PI).abs() < 1e-15);
+        assert!((Test::PeriodDoubling.distance(&q) - 0.5).abs() < 1e-15);
+        assert!((Test::NeimarkSacker.angle(&p) - 0.9f64.atan2(0.6)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn real_multipliers_and_one_of_each_pair() {
+        assert!(is_real(&c(3.0, 2e-6)), "relative to the modulus 3");
+        assert!(!is_real(&c(3.0, 4e-6)));
+        assert!(
+            is_real(&c(0.1, 9e-7)) && !is_real(&c(0.1, 1.1e-6)),
+            "absolute below 1"
+        );
+        assert!(one_per_pair(&c(0.2, 0.5)) && !one_per_pair(&c(0.2, -0.5)));
+        assert!(one_per_pair(&c(-0.7, 0.0)) && one_per_pair(&c(-0.7, -1e-9)));
+    }
+
+    /// Bisection on a count that changes at theta = 0.3 of a step of 1 finds it to the
+    /// tolerance, returning the first point past the change.
+    #[test]
+    fn bisection_finds_where_a_count_changes() {
+        let evaluate = |theta: f64| -> Result<(Vec<f64>, f64), crate::continuation::Unevaluable> {
+            Ok((vec![theta], theta))
+        };
+        let count = |theta: &f64| usize::from(*theta > 0.3) + 1;
+        let (z, theta) = bisect_count(1.0, 1e-9, &evaluate, count).unwrap();
+        assert!(theta > 0.3 && theta - 0.3 < 1e-9, "{theta}");
+        assert_eq!(z, vec![theta]);
+        let failing = |theta: f64| -> Result<(Vec<f64>, f64), crate::continuation::Unevaluable> {
+            if theta > 0.0 && theta < 1.0 {
+                Err(crate::continuation::Unevaluable::Corrector)
+            } else {
+                Ok((vec![theta], theta))
+            }
+        };
+        assert!(bisect_count(1.0, 1e-9, &failing, count).is_none());
     }
 }
