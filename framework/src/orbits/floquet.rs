@@ -252,6 +252,14 @@ mod tests {
         assert!((multipliers.values[1].re - 0.5).abs() < 1e-15);
         assert!((multipliers.trivial_defect() - 1e-8).abs() < 1e-15);
         assert_eq!(multipliers.unstable(1e-6), 1);
+        // the margin: within 1e-6 of the circle on either side is not unstable
+        let near = Multipliers {
+            values: [1.0 - 5e-7, 1.0 + 5e-7, 1.0 + 2e-6, -1.0 - 2e-6]
+                .map(|re| Complex::new(re, 0.0))
+                .to_vec(),
+            trivial: Vec::new(),
+        };
+        assert_eq!(near.unstable(1e-6), 2);
         let one_trivial = Multipliers::of(&monodromy, 1).unwrap();
         assert_eq!(one_trivial.values.len(), 3);
         assert!((one_trivial.trivial_defect() - 1e-9).abs() < 1e-15);
