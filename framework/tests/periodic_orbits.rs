@@ -419,3 +419,30 @@ fn shoot(
     let monodromy = DMatrix::from_column_slice(n, n, &y[n..]);
     (closure, eigenvalues(&monodromy).unwrap())
 }
+
+#[test]
+fn unusable_options_give_an_empty_branch_that_names_the_option() {
+    let model = NormalForm::new(NormalFormKind::Hopf);
+    let field = ClusterField::new(&model, Partition::new(&[1]).unwrap()).unwrap();
+    let mesh = CollocationMesh::uniform(8, 3).unwrap();
+    let mut problem = PeriodicOrbitProblem::new(field, 0, vec![0.0, 0.0], mesh, false);
+    let (start, tangent) =
+        orbit_from_hopf(&mut problem, &[0.0, 0.0], 0.0, 0.0, 0.02, 1e-11).unwrap();
+    let mut options = OrbitOptions::within(0.0, 1.0);
+    options.continuation.step = 0.0;
+    let branch = continue_orbits(&problem, &start, &tangent, &options, |_| true);
+    assert!(branch.points.is_empty());
+    match &branch.stop {
+        OrbitStop::Failure(e) => assert!(e.to_string().contains("`step`"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    // and an interrupt from the first point on keeps what was found
+    let options = OrbitOptions::within(0.0, 1.0);
+    let mut seen = 0;
+    let branch = continue_orbits(&problem, &start, &tangent, &options, |_| {
+        seen += 1;
+        seen < 3
+    });
+    assert_eq!(branch.stop, OrbitStop::Interrupted);
+    assert_eq!(branch.points.len(), 3);
+}
