@@ -154,6 +154,16 @@ fn multipliers_of_the_sync_orbit_are_exp_t_lambda_of_its_exponents() {
     let outside = transverse.iter().filter(|mu| mu.norm() > 1.0).count();
     assert!(outside > 0);
     assert_eq!(orbit.unstable, outside);
+    // at alpha = -0.3 the pair is stable: integrity multipliers inside, nothing unstable
+    let stable = parameters(&model, 2.0, -0.3, 0.8);
+    let (problem, z) = sync_orbit(&model, Partition::of(2, &[2]).unwrap(), &stable);
+    let orbit = OrbitPoint::at(&problem, &z).unwrap();
+    assert!(
+        orbit.integrity[0].iter().all(|mu| mu.norm() < 0.5),
+        "{:?}",
+        orbit.integrity
+    );
+    assert_eq!(orbit.unstable, 0);
 }
 
 /// The balanced two-cluster state of two oscillators at c2 = 1, alpha = -0.25 loses stability
