@@ -796,7 +796,12 @@ mod tests {
         let (flipped, complex, transverse) = counts(&p.point);
         assert_eq!((flipped, complex, transverse), (0, 2, vec![1, 0]));
         let q = probe(
-            vec![c(-1.5, 0.0), c(1.0 + 2e-6, 0.0), c(1.0 + 5e-7, 0.0)],
+            vec![
+                c(-1.5, 0.0),
+                c(1.0 + 2e-6, 0.0),
+                c(1.0 + 5e-7, 0.0),
+                c(-1.0 - 5e-7, 0.0),
+            ],
             vec![],
         );
         assert_eq!(
@@ -808,8 +813,11 @@ mod tests {
         assert_eq!(Test::NeimarkSacker.count(&p), 2);
         assert_eq!(Test::Transverse(0).count(&p), 1);
         assert_eq!(Test::Fold.count(&p), 0);
+        let mut rising = p.clone();
+        rising.lambda_slope = 0.5;
+        assert_eq!(Test::Fold.count(&rising), 1);
         assert!((Test::PeriodDoubling.angle(&q) - std::f64::consts::PI).abs() < 1e-15);
-        assert!((Test::PeriodDoubling.distance(&q) - 0.5).abs() < 1e-15);
+        assert!((Test::PeriodDoubling.distance(&q) - 5e-7).abs() < 1e-15);
         assert!((Test::NeimarkSacker.angle(&p) - 0.9f64.atan2(0.6)).abs() < 1e-15);
     }
 
