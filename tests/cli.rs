@@ -1160,6 +1160,14 @@ fn a_continuation_follows_the_periodic_orbits_born_at_its_hopf_point() {
         "{}",
         stderr(&too_deep)
     );
+    let too_fine = run_text(&dir, &config("intervals = 100\ndoublings = 3"));
+    assert!(
+        stderr(&too_fine).contains(
+            "`analysis[0].orbits.doublings` = 3: the orbits after 3 doublings would have 3200 nodes"
+        ),
+        "{}",
+        stderr(&too_fine)
+    );
     let bad = run_text(&dir, &config("degree = 9"));
     assert!(!bad.status.success());
     assert!(

@@ -769,6 +769,17 @@ fn periodic_orbits(
                 ),
             ));
         }
+        let deepest = (intervals * degree) << depth;
+        if deepest > MAX_ORBIT_NODES {
+            return Err(source.invalid(
+                &format!("{path}.doublings"),
+                depth,
+                format!(
+                    "the orbits after {depth} doublings would have {deepest} nodes, more than \
+                     {MAX_ORBIT_NODES} (lower `doublings` or `intervals`)"
+                ),
+            ));
+        }
     }
     Ok(())
 }
