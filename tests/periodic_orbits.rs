@@ -6,7 +6,7 @@
 use std::f64::consts::PI;
 
 use clusterfold::framework::continuation::{
-    continue_branch, ClusterBranchProblem, Continuation, SpecialKind,
+    continue_branch, ClusterBranchProblem, Continuation, SpecialKind, SpecialPoint,
 };
 use clusterfold::framework::equilibria::{ClusterState, Newton};
 use clusterfold::framework::integrate::{solve, DormandPrince, Sampling, Trajectory};
@@ -166,6 +166,30 @@ fn multipliers_of_the_sync_orbit_are_exp_t_lambda_of_its_exponents() {
     assert_eq!(orbit.unstable, 0);
 }
 
+/// The balanced two-cluster state of two oscillators at c2 = 1, alpha = -0.25 (paper Fig. 3c)
+/// continued down from beta = 2: its reduction and the Hopf point of the branch.
+fn balanced_hopf<'a>(model: &'a StuartLandau, p: &[f64]) -> (ClusterField<'a>, SpecialPoint) {
+    let start = ClusterState::solve_named(model, "balanced", p, &Newton::default()).unwrap();
+    let field = ClusterField::new(model, start.partition.clone()).unwrap();
+    let mut branch_problem =
+        ClusterBranchProblem::new(field.clone(), 2, p.to_vec(), &start.clusters);
+    let z = branch_problem.pack(&start, 2.0);
+    let mut down = vec![0.0; z.len()];
+    down[z.len() - 1] = -1.0;
+    let branch = continue_branch(
+        &mut branch_problem,
+        &z,
+        &down,
+        &Continuation::within(1.0, 2.4),
+    );
+    let hopf = branch
+        .special
+        .into_iter()
+        .find(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
+        .expect("the balanced branch has its Hopf point");
+    (field, hopf)
+}
+
 /// The balanced two-cluster state of two oscillators at c2 = 1, alpha = -0.25 loses stability
 /// in a supercritical Hopf bifurcation at beta = 1.71811 (paper Fig. 3c): the relative periodic
 /// orbits born there start with the period 2 pi / omega_HB, are stable, and each closes on
@@ -174,26 +198,7 @@ fn multipliers_of_the_sync_orbit_are_exp_t_lambda_of_its_exponents() {
 fn orbits_born_at_the_balanced_states_hopf_point_match_onset_and_a_direct_simulation() {
     let model = StuartLandau::new(2);
     let p = parameters(&model, 1.0, -0.25, 2.0);
-    let start = ClusterState::solve_named(&model, "balanced", &p, &Newton::default()).unwrap();
-    let field = ClusterField::new(&model, start.partition.clone()).unwrap();
-    let mut branch_problem =
-        ClusterBranchProblem::new(field.clone(), 2, p.clone(), &start.clusters);
-    let z = branch_problem.pack(&start, 2.0);
-    let branch = continue_branch(
-        &mut branch_problem,
-        &z,
-        &{
-            let mut d = vec![0.0; z.len()];
-            d[z.len() - 1] = -1.0;
-            d
-        },
-        &Continuation::within(1.0, 2.4),
-    );
-    let hopf = branch
-        .special
-        .iter()
-        .find(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
-        .expect("the balanced branch has its Hopf point");
+    let (field, hopf) = balanced_hopf(&model, &p);
     let SpecialKind::Hopf { frequency } = hopf.kind else {
         unreachable!()
     };
@@ -296,28 +301,10 @@ fn orbits_born_at_the_balanced_states_hopf_point_match_onset_and_a_direct_simula
 fn an_adapted_mesh_keeps_the_orbits_accurate_towards_the_homoclinic_end() {
     let model = StuartLandau::new(2);
     let p = parameters(&model, 1.0, -0.25, 2.0);
-    let start = ClusterState::solve_named(&model, "balanced", &p, &Newton::default()).unwrap();
-    let field = ClusterField::new(&model, start.partition.clone()).unwrap();
+    let (field, hopf) = balanced_hopf(&model, &p);
     let defect_at_period_20 = |adapt_every: usize| {
         let mesh = CollocationMesh::uniform(40, 4).unwrap();
         let mut problem = PeriodicOrbitProblem::new(field.clone(), 2, p.clone(), mesh, true);
-        // the Hopf point of the balanced branch
-        let mut branch_problem =
-            ClusterBranchProblem::new(field.clone(), 2, p.clone(), &start.clusters);
-        let z = branch_problem.pack(&start, 2.0);
-        let mut down = vec![0.0; z.len()];
-        down[z.len() - 1] = -1.0;
-        let branch = continue_branch(
-            &mut branch_problem,
-            &z,
-            &down,
-            &Continuation::within(1.0, 2.4),
-        );
-        let hopf = branch
-            .special
-            .iter()
-            .find(|s| matches!(s.kind, SpecialKind::Hopf { .. }))
-            .unwrap();
         let (z, t) = orbit_from_hopf(
             &mut problem,
             &hopf.state.clusters,
