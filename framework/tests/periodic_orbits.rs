@@ -2,15 +2,19 @@
 //! circles of known radius, period and Floquet multiplier, and whose subcritical form turns in
 //! a fold of cycles at a known point.
 
+use clusterfold_framework::analysis::{self, Interrupt, RunOptions};
+use clusterfold_framework::config::Config;
 use clusterfold_framework::continuation::Refinement;
 use clusterfold_framework::model::Model;
+use clusterfold_framework::model::VectorField;
 use clusterfold_framework::orbits::{
     continue_orbits, orbit_from_hopf, CollocationMesh, OrbitBranch, OrbitOptions, OrbitSpecialKind,
     OrbitStop, PeriodicOrbitProblem,
 };
+use clusterfold_framework::plugin::{BuiltinModel, Registry};
 use clusterfold_framework::reduce::ClusterField;
 use clusterfold_framework::symmetry::Partition;
-use clusterfold_framework::testing::models::{NormalForm, NormalFormKind};
+use clusterfold_framework::testing::models::{Brusselator, NormalForm, NormalFormKind};
 
 use std::f64::consts::PI;
 
@@ -445,4 +449,129 @@ fn unusable_options_give_an_empty_branch_that_names_the_option() {
     });
     assert_eq!(branch.stop, OrbitStop::Interrupted);
     assert_eq!(branch.points.len(), 3);
+}
+
+/// The registry of the Brusselator ensemble, as a config names it: `plugin = "brusselator"`.
+fn brusselator_registry() -> Registry {
+    let mut registry = Registry::new();
+    registry.register(BuiltinModel {
+        name: "brusselator",
+        version: "test",
+        description: "the mean-coupled Brusselator ensemble",
+        parameters: || Brusselator::new(1).parameters().to_vec(),
+        create: |spec| Ok(Box::new(Brusselator::new(spec.required_units()?))),
+    });
+    registry
+}
+
+/// Rows of a CSV under its header, split at commas.
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|line| line.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+/// Two Brusselators (a = 1.3) repelling each other through x (kx = -0.5): the synchronized
+/// state at (a, b / a) loses its integrity in an oscillatory transverse point at
+/// b = 1 + a^2 + kx = 2.19, frequency sqrt(a^2 / 2), before its own Hopf point at
+/// b = 1 + a^2 = 2.69, frequency a. A
+/// continuation of sync with `[analysis.orbits]` follows the orbits born at both: at the Hopf
+/// point the synchronized oscillation (period 2 pi / a at onset), at the transverse point the
+/// orbits of the 1-1 partition, whose two units oscillate half a period apart (the
+/// spatio-temporal symmetry of an S_2-equivariant Hopf point: equal extremes in both units).
+#[test]
+fn the_brusselator_pairs_orbits_start_at_its_hopf_and_oscillatory_transverse_points() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("brusselator-orbits");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("sync.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"brusselator\"\nunits = 2\n\
+         parameters = { a = 1.3, b = 1.8, kx = -0.5, ky = 0.0 }\n\
+         [[analysis]]\nkind = \"continuation\"\nname = \"sync\"\nparameter = \"b\"\n\
+         range = [1.8, 3.0]\nstart = { state = \"sync\" }\ndirection = \"up\"\n\
+         [analysis.orbits]\nintervals = 20\nmax_points = 30\namplitude = 1e-4\n",
+    )
+    .unwrap();
+    let config = Config::load(&file).unwrap();
+    let options = RunOptions {
+        output_directory: dir.join("out"),
+        show_progress: false,
+        plots: false,
+    };
+    analysis::run(
+        &config,
+        &brusselator_registry(),
+        &options,
+        &Interrupt::new(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let out = dir.join("out/sync");
+
+    let p = [1.3, 0.0, -0.5, 0.0];
+    let (hopf, omega) = Brusselator::sync_hopf(&p);
+    let (transverse, omega_transverse) = Brusselator::transverse_hopf(&p).unwrap();
+    let special = csv_rows(&out.join("special_points.csv"));
+    let located = |kind: &str| -> Vec<f64> {
+        special
+            .iter()
+            .filter(|row| row[2] == kind)
+            .map(|row| row[3].parse().unwrap())
+            .collect()
+    };
+    assert_eq!(located("HB").len(), 1, "{special:?}");
+    assert_eq!(located("T").len(), 1, "{special:?}");
+    assert!((located("HB")[0] - hopf).abs() < 1e-8, "{special:?}");
+    assert!((located("T")[0] - transverse).abs() < 1e-8, "{special:?}");
+
+    let orbits = csv_rows(&out.join("orbits.csv"));
+    let onset = |origin: &str, partition: &str| -> &Vec<String> {
+        orbits
+            .iter()
+            .find(|row| row[1] == origin && row[2] == partition && row[3] == "0")
+            .unwrap_or_else(|| panic!("no {partition} orbits from {origin}: {orbits:?}"))
+    };
+    let number = |row: &Vec<String>, column: usize| -> f64 { row[column].parse().unwrap() };
+    let from_hopf = onset("HB", "2");
+    let from_transverse = onset("T", "1-1");
+    assert!(
+        (number(from_hopf, 5) - 2.0 * PI / omega).abs() < 1e-6,
+        "{from_hopf:?}"
+    );
+    assert!(
+        (number(from_transverse, 5) - 2.0 * PI / omega_transverse).abs() < 1e-6,
+        "{from_transverse:?}"
+    );
+    // Every orbit of the 1-1 branch: the extremes of x and y agree between the two units, and
+    // the largest x differs from the smallest (a true oscillation).
+    let header = std::fs::read_to_string(out.join("orbits.csv")).unwrap();
+    let header: Vec<&str> = header.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no column `{name}` in {header:?}"))
+    };
+    let pairs: Vec<_> = orbits
+        .iter()
+        .filter(|row| row[1] == "T" && row[2] == "1-1")
+        .collect();
+    assert!(pairs.len() > 5, "{pairs:?}");
+    for row in pairs {
+        for extreme in ["max x", "min x", "max y", "min y"] {
+            let one = number(row, column(&format!("{extreme} (cluster 1)")));
+            let two = number(row, column(&format!("{extreme} (cluster 2)")));
+            assert!(
+                (one - two).abs() < 1e-8,
+                "{extreme}: {one} vs {two} in {row:?}"
+            );
+        }
+        let spread =
+            number(row, column("max x (cluster 1)")) - number(row, column("min x (cluster 1)"));
+        assert!(spread > 1e-5, "{row:?}");
+    }
 }
