@@ -1051,3 +1051,100 @@ fn periodic_orbits_through_a_loaded_plugin_are_bit_identical_to_static_ones() {
     );
     assert_eq!(a, b);
 }
+
+/// The Brusselator test plugin (a model with S_N alone, no phase rotation): loaded, it passes
+/// the conformance check and is the framework's model bit for bit, and a continuation of its
+/// synchronized state with periodic orbits (born at the Hopf and the oscillatory transverse
+/// point) through the loaded library writes the tables the statically linked model writes.
+#[test]
+fn the_loaded_brusselator_and_its_periodic_orbits_are_the_static_ones_byte_for_byte() {
+    use clusterfold::framework::analysis::{self, Interrupt, RunOptions};
+    use clusterfold::framework::config::Config;
+    use clusterfold::framework::plugin::{BuiltinModel, Registry};
+    use clusterfold::framework::testing::models::Brusselator;
+    use clusterfold::framework::testing::Conformance;
+
+    let plugin = DynamicPlugin::load(&library("clusterfold_brusselator_plugin")).unwrap();
+    let spec = ModelSpec {
+        units: Some(3),
+        options: toml::Table::new(),
+    };
+    let loaded = plugin.create(&spec).unwrap();
+    let native = Brusselator::new(3);
+    let p = Parameters::defaults(native.parameters())
+        .with("ky", 0.3)
+        .unwrap();
+    let report = Conformance::default()
+        .check(loaded.as_ref(), p.values())
+        .unwrap();
+    assert_eq!(report.named_states_solved, ["sync"]);
+    Conformance::default()
+        .check_bit_identical(&native, &loaded, p.values())
+        .unwrap();
+
+    let dir = scratch("plugin-brusselator-orbits");
+    let body = "units = 3\nparameters = { a = 1.3, b = 1.8, kx = -0.5 }\n\
+                [[analysis]]\nkind = \"continuation\"\nname = \"sync\"\nparameter = \"b\"\n\
+                range = [1.8, 3.0]\nstart = { state = \"sync\" }\ndirection = \"up\"\n\
+                [analysis.orbits]\nintervals = 16\nmax_points = 20\n";
+    std::fs::write(
+        dir.join("static.toml"),
+        format!("[model]\nplugin = \"brusselator\"\n{body}"),
+    )
+    .unwrap();
+    let mut registry = Registry::new();
+    registry.register(BuiltinModel {
+        name: "brusselator",
+        version: "static",
+        description: "the framework's Brusselator test model",
+        parameters: || Brusselator::new(1).parameters().to_vec(),
+        create: |spec| Ok(Box::new(Brusselator::new(spec.required_units()?))),
+    });
+    let config = Config::load(&dir.join("static.toml")).unwrap();
+    let options = RunOptions {
+        output_directory: dir.join("static"),
+        show_progress: false,
+        plots: false,
+    };
+    analysis::run(&config, &registry, &options, &Interrupt::new(), &mut |_| {}).unwrap();
+
+    let library = library("clusterfold_brusselator_plugin");
+    std::fs::write(
+        dir.join("dynamic.toml"),
+        format!(
+            "[model]\npath = {:?}\n{body}",
+            library.display().to_string()
+        ),
+    )
+    .unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+        .args(["run", "--quiet", "--out"])
+        .arg(dir.join("dynamic"))
+        .arg(dir.join("dynamic.toml"))
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for file in [
+        "special_points.csv",
+        "branches.csv",
+        "orbits.csv",
+        "orbit_special_points.csv",
+        "orbits.npy",
+    ] {
+        let a = std::fs::read(dir.join("static/sync").join(file)).unwrap();
+        let b = std::fs::read(dir.join("dynamic/sync").join(file)).unwrap();
+        assert!(
+            a == b,
+            "{file} differs between the static and the loaded model"
+        );
+    }
+    // the 2-1 orbits from the transverse point and the sync orbits from the Hopf point
+    let orbits = std::fs::read_to_string(dir.join("static/sync/orbits.csv")).unwrap();
+    for start in [",T,2-1,0,", ",HB,3,0,"] {
+        assert!(orbits.contains(start), "no row `{start}`: {orbits}");
+    }
+}

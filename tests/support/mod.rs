@@ -17,7 +17,7 @@ fn profile_directory() -> PathBuf {
 }
 
 /// Builds the Stuart-Landau and Ginzburg-Landau plugin libraries, the deliberately broken test
-/// plugins and the normal-forms test plugin with the same cargo and profile as the tests,
+/// plugins and the normal-forms and Brusselator test plugins with the same cargo and profile as the tests,
 /// once; returns their directory.
 ///
 /// They go to their own target directory (`target/plugins`): building a crate with another
@@ -41,6 +41,8 @@ pub fn plugin_directory() -> &'static Path {
                 "clusterfold-wrong-abi-plugin",
                 "-p",
                 "clusterfold-normal-forms-plugin",
+                "-p",
+                "clusterfold-brusselator-plugin",
             ])
             .arg("--target-dir")
             .arg(&target);
