@@ -99,12 +99,26 @@ pub(crate) fn tangent<S: DenseCurve + ?Sized>(
     let mut t = vec![0.0; m + 1];
     t[m] = 1.0;
     lu.solve_in_place(&mut t);
+    Ok((unit_tangent(t, previous), determinant))
+}
+
+/// `t` scaled to unit length and turned to the side of `previous`.
+pub(crate) fn unit_tangent(mut t: Vec<f64>, previous: &[f64]) -> Vec<f64> {
     let norm = t.iter().map(|v| v * v).sum::<f64>().sqrt();
     t.iter_mut().for_each(|v| *v /= norm);
     if t.iter().zip(previous).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
         t.iter_mut().for_each(|v| *v = -*v);
     }
-    Ok((t, determinant))
+    t
+}
+
+/// The arclength equation t . (w - predicted) of the corrector.
+pub(crate) fn arclength_residual(t: &[f64], w: &[f64], predicted: &[f64]) -> f64 {
+    t.iter()
+        .zip(w)
+        .zip(predicted)
+        .map(|((a, b), c)| a * (b - c))
+        .sum()
 }
 
 /// Newton on G(w) = 0, t . (w - predicted) = 0 from the predicted point, to `tolerance` (the
@@ -128,12 +142,7 @@ pub(crate) fn correct<S: DenseCurve + ?Sized>(
     let solution = newton
         .solve(predicted, |w, g, full| {
             system.residual(w, &mut g[..m]).map_err(newton_view)?;
-            g[m] = t
-                .iter()
-                .zip(w)
-                .zip(predicted)
-                .map(|((a, b), c)| a * (b - c))
-                .sum();
+            g[m] = arclength_residual(t, w, predicted);
             if let Some(full) = full {
                 system.jacobian(w, &mut jacobian).map_err(newton_view)?;
                 for j in 0..=m {

@@ -30,6 +30,7 @@ mod spectrum;
 pub use cluster_state::{related_clusters, ClusterIntegrity, ClusterStability, ClusterState};
 pub use grid_point::{Absence, GridPoint, GridPointSolver, StartGuess};
 pub use leading_spectrum::{LeadingEigenvalues, LeadingSpectrum};
+pub(crate) use newton::NewtonSystem;
 pub use newton::{Newton, NewtonError, NewtonSolution};
 pub(crate) use newton_krylov::{
     bordered_solve, frame_shift, relative_equilibrium_residual, tangents, Bordered, KrylovSystem,

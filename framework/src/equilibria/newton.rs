@@ -82,13 +82,64 @@ fn max_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
+/// A square system G(z) = 0 that factors its own Jacobian: Newton asks for residuals, for a
+/// factorization of dG/dz at an iterate, and for solves with the last one. Dense systems use
+/// LU ([`Newton::solve`]); periodic orbits condense their collocation blocks.
+pub(crate) trait NewtonSystem {
+    /// G(z) into `g`.
+    fn residual(&mut self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError>;
+    /// Factors dG/dz at z for the solves that follow; false where it is singular. `g` holds
+    /// G(z); a system that evaluates G with its Jacobian may write it again.
+    fn factor(&mut self, z: &[f64], g: &mut [f64]) -> Result<bool, FieldError>;
+    /// Overwrites `b` with (dG/dz)^-1 b, by the last factorization.
+    fn solve_in_place(&self, b: &mut [f64]);
+}
+
+/// A closure writing G(z) and, when asked, the dense dG/dz, with its LU workspace.
+struct DenseSystem<S> {
+    system: S,
+    lu: Option<LuFactorization>,
+}
+
+impl<S> NewtonSystem for DenseSystem<S>
+where
+    S: FnMut(&[f64], &mut [f64], Option<&mut DMatrix<f64>>) -> Result<(), FieldError>,
+{
+    fn residual(&mut self, z: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
+        (self.system)(z, g, None)
+    }
+
+    fn factor(&mut self, z: &[f64], g: &mut [f64]) -> Result<bool, FieldError> {
+        let n = z.len();
+        let lu = self.lu.get_or_insert_with(|| LuFactorization::new(n));
+        (self.system)(z, g, Some(lu.matrix_mut()))?;
+        Ok(lu.factor().is_ok())
+    }
+
+    fn solve_in_place(&self, b: &mut [f64]) {
+        self.lu
+            .as_ref()
+            .expect("factored before solving")
+            .solve_in_place(b);
+    }
+}
+
 impl Newton {
     /// Solves G(z) = 0 from `z0`. `system(z, g, jacobian)` writes G(z) into `g` and, when
     /// `jacobian` is `Some`, dG/dz into it.
-    pub fn solve<S>(&self, z0: &[f64], mut system: S) -> Result<NewtonSolution, NewtonError>
+    pub fn solve<S>(&self, z0: &[f64], system: S) -> Result<NewtonSolution, NewtonError>
     where
         S: FnMut(&[f64], &mut [f64], Option<&mut DMatrix<f64>>) -> Result<(), FieldError>,
     {
+        self.solve_system(z0, &mut DenseSystem { system, lu: None })
+    }
+
+    /// Solves G(z) = 0 from `z0` for a system that factors its own Jacobian.
+    pub(crate) fn solve_system<S: NewtonSystem>(
+        &self,
+        z0: &[f64],
+        system: &mut S,
+    ) -> Result<NewtonSolution, NewtonError> {
         let n = z0.len();
         let converged = |residual: f64| residual.is_finite() && residual <= self.tolerance;
         let solution = |z: &[f64], residual, iterations| NewtonSolution {
@@ -98,7 +149,7 @@ impl Newton {
         };
         let mut z = SmallVector::<INLINE>::from_slice(z0);
         let mut g = SmallVector::<INLINE>::zeros(n);
-        system(&z, &mut g, None)?;
+        system.residual(&z, &mut g)?;
         let mut residual = max_norm(&g);
         if converged(residual) {
             // The guess solves the system (a closed form, say): no step, nothing to set up.
@@ -107,8 +158,7 @@ impl Newton {
         let mut trial = SmallVector::<INLINE>::zeros(n);
         let mut g_trial = SmallVector::<INLINE>::zeros(n);
         let mut step = SmallVector::<INLINE>::zeros(n);
-        let mut lu: Option<LuFactorization> = None;
-        // Whether `lu` holds a factored Jacobian that may be used again.
+        // Whether the system holds a factored Jacobian that may be used again.
         let mut factored = false;
         for iteration in 0..self.max_iterations {
             if converged(residual) {
@@ -116,9 +166,7 @@ impl Newton {
             }
             let fresh = !factored;
             if fresh {
-                let lu = lu.get_or_insert_with(|| LuFactorization::new(n));
-                system(&z, &mut g, Some(lu.matrix_mut()))?;
-                if lu.factor().is_err() {
+                if !system.factor(&z, &mut g)? {
                     return Err(NewtonError::Singular {
                         iterations: iteration,
                         residual,
@@ -127,15 +175,13 @@ impl Newton {
                 factored = self.reuse_jacobian;
             }
             step.copy_from_slice(&g);
-            lu.as_ref()
-                .expect("factored above or kept from before")
-                .solve_in_place(&mut step);
+            system.solve_in_place(&mut step);
             let mut damping = 1.0;
             loop {
                 for i in 0..n {
                     trial[i] = z[i] - damping * step[i];
                 }
-                let evaluated = system(&trial, &mut g_trial, None);
+                let evaluated = system.residual(&trial, &mut g_trial);
                 let trial_residual = match evaluated {
                     Ok(()) => max_norm(&g_trial),
                     Err(FieldError::Domain(_)) => f64::INFINITY,
