@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 use crate::continuation::arclength::{
-    along_secant, correct, locate, march, CurveEquations, CurveKind, Flow, Node,
+    along_secant, locate, march, CurveEquations, CurveKind, Flow, Node,
 };
 use crate::continuation::step_control;
 use crate::continuation::{Continuation, ContinuationError, Refinement};
@@ -717,7 +717,7 @@ impl<F> Following<'_, '_, F> {
         direction.iter_mut().for_each(|v| *v /= norm);
         adapted.set_reference(&carried);
         let tolerance = self.options.continuation.tolerance;
-        match correct(&adapted, &carried, &direction, tolerance, false) {
+        match adapted.correct(&carried, &direction, tolerance, false) {
             Some((corrected, _)) => {
                 adapted.set_reference(&corrected);
                 self.problem = adapted;

@@ -13,7 +13,7 @@
 //! through the predicted orbit normal to the profile, finds the orbit of amplitude eps on
 //! whichever side it lies.
 
-use crate::continuation::arclength::correct;
+use crate::continuation::arclength::CurveEquations;
 use crate::linalg::{eigenvalues, DMatrix, LuFactorization};
 use crate::model::{Model, VectorField};
 
@@ -81,7 +81,7 @@ pub(super) fn leave_along(
         .map(|(z, t)| z + amplitude * t)
         .collect();
     problem.set_reference(&predicted);
-    let (z, _) = correct(problem, &predicted, &tangent, tolerance, false)?;
+    let (z, _) = problem.correct(&predicted, &tangent, tolerance, false)?;
     problem.set_reference(&z);
     Some((z, tangent))
 }

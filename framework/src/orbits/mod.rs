@@ -20,6 +20,8 @@
 //!   and located.
 
 mod branch;
+mod condensation;
+mod corrector;
 mod floquet;
 mod hopf;
 mod mesh;
@@ -36,9 +38,8 @@ pub use mesh::{CollocationMesh, MeshError};
 pub use period_doubling::orbit_from_period_doubling;
 pub use problem::PeriodicOrbitProblem;
 
-use crate::continuation::arclength::DenseCurve;
+use crate::continuation::arclength::CurveEquations;
 use crate::continuation::ContinuationError;
-use crate::linalg::DMatrix;
 use crate::model::FieldError;
 
 /// Why an orbit computation failed.
@@ -100,22 +101,12 @@ pub fn solve_orbit(
     problem.set_reference(guess);
     let mut hold = vec![0.0; guess.len()];
     hold[guess.len() - 1] = 1.0;
-    let (z, _) = crate::continuation::arclength::correct(problem, guess, &hold, tolerance, false)
-        .ok_or(OrbitError::NotConverged {
-        lambda: guess[guess.len() - 1],
-    })?;
+    let (z, _) =
+        problem
+            .correct(guess, &hold, tolerance, false)
+            .ok_or(OrbitError::NotConverged {
+                lambda: guess[guess.len() - 1],
+            })?;
     problem.set_reference(&z);
     Ok(z)
-}
-
-impl DenseCurve for PeriodicOrbitProblem<'_> {
-    fn equations(&self) -> usize {
-        PeriodicOrbitProblem::equations(self)
-    }
-    fn residual(&self, z: &[f64], g: &mut [f64]) -> Result<(), ContinuationError> {
-        Ok(PeriodicOrbitProblem::residual(self, z, g)?)
-    }
-    fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), ContinuationError> {
-        Ok(PeriodicOrbitProblem::jacobian(self, z, out)?)
-    }
 }

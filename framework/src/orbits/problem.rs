@@ -6,6 +6,7 @@ use crate::model::{FieldError, Model, VectorField};
 use crate::reduce::ClusterField;
 use crate::symmetry::phase_rotation;
 
+use super::condensation::CollocationJacobian;
 use super::mesh::CollocationMesh;
 
 /// Periodic orbits y(t) = x(t / T) of `field` (a cluster reduction; the discrete partition for
@@ -247,14 +248,27 @@ impl<'a> PeriodicOrbitProblem<'a> {
     /// at every collocation point, f itself in T, R u in omega, and the parameter derivative
     /// in lambda.
     pub fn jacobian(&self, z: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
+        self.jacobian_blocks(z)?.to_dense(out);
+        Ok(())
+    }
+
+    /// dG/dz in its block form: each interval's collocation rows against its own nodes and
+    /// the scalar unknowns, and the dense phase-condition rows.
+    pub(crate) fn jacobian_blocks(&self, z: &[f64]) -> Result<CollocationJacobian, FieldError> {
         let n = self.dimension();
         let s = self.profile_scale();
         let profile = self.profile(z);
         let (period, omega, p) = (self.period(z), self.frequency(z), self.parameters_at(z));
         let m = self.mesh.degree();
-        let rows = self.profile_length();
-        let (period_column, lambda_column) = (rows, z.len() - 1);
-        out.fill(0.0);
+        let scalars = z.len() - self.profile_length();
+        let mut blocks = CollocationJacobian::zeros(
+            self.mesh.intervals(),
+            m,
+            n,
+            scalars,
+            1 + usize::from(self.rotating),
+        );
+        let (period_column, lambda_column) = ((m + 1) * n, (m + 1) * n + scalars - 1);
         let (mut u, mut field, mut by_parameter) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut jacobian = DMatrix::zeros(n, n);
         for j in 0..self.mesh.intervals() {
@@ -270,35 +284,37 @@ impl<'a> PeriodicOrbitProblem<'a> {
                 self.field
                     .parameter_derivative(&u, &p, self.parameter, &mut by_parameter)?;
                 let w = h * self.mesh.weights()[i];
+                let block = &mut blocks.blocks[j];
                 for k in 0..=m {
                     let node = self.mesh.node(j, k);
                     let (basis, slope) = (self.mesh.basis(i, k), self.mesh.slope(i, k) / h);
                     for r in 0..n {
                         for c in 0..n {
                             let identity = if r == c { slope } else { 0.0 };
-                            out[(at + r, node * n + c)] +=
+                            block[(i * n + r, k * n + c)] +=
                                 (identity - period * basis * jacobian[(r, c)]) / s;
                         }
-                        out[(rows, node * n + r)] += w * basis * self.reference_slope[at + r] / s;
+                        blocks.border[0][node * n + r] +=
+                            w * basis * self.reference_slope[at + r] / s;
                         if self.rotating {
-                            out[(rows + 1, node * n + r)] +=
+                            blocks.border[1][node * n + r] +=
                                 w * basis * self.reference_rotated[at + r] / s;
                         }
                     }
                 }
                 for r in 0..n {
-                    out[(at + r, period_column)] = -field[r];
-                    out[(at + r, lambda_column)] = -period * by_parameter[r];
+                    block[(i * n + r, period_column)] = -field[r];
+                    block[(i * n + r, lambda_column)] = -period * by_parameter[r];
                 }
                 if self.rotating {
                     for r in 0..n {
                         let rotated: f64 = (0..n).map(|c| self.generator[(r, c)] * u[c]).sum();
-                        out[(at + r, rows + 1)] = period * rotated;
+                        block[(i * n + r, period_column + 1)] = period * rotated;
                     }
                 }
             }
         }
-        Ok(())
+        Ok(blocks)
     }
 
     /// The matrices T (D f(x(c)) - omega R) of the variational equation at every collocation

@@ -1,0 +1,570 @@
+//! The bordered collocation system of a periodic orbit, solved by condensation of parameters.
+//!
+//! The Jacobian of the collocation equations is sparse in a fixed pattern: the m n equations
+//! of interval j involve only its m + 1 nodes (the last shared with interval j + 1, cyclically)
+//! and the q scalar unknowns (period, frame frequency, parameter); only the q border rows
+//! (phase conditions and the arclength row) are dense. Dense LU of the whole matrix costs
+//! (N m n)^3; here each interval first eliminates its (m - 1) n interior node values by
+//! Gaussian elimination with partial pivoting over its own rows (AUTO-07p's condensation of
+//! parameters), the border rows are reduced the same way, and what remains is a system in the
+//! N mesh-node values and the q scalars: N n + q unknowns, factored densely. Solving then runs
+//! the eliminations on the right-hand side, solves the reduced system and recovers the
+//! interior values interval by interval. The cost falls from O((N m n)^3) to
+//! O(N (m n)^3 + (N n)^3): for 80 intervals of degree 4 in 4 dimensions, 64 times fewer
+//! operations.
+
+use crate::linalg::{DMatrix, LuFactorization};
+
+/// dG/dz of a periodic-orbit problem in its block form.
+#[derive(Debug, Clone)]
+pub(crate) struct CollocationJacobian {
+    /// N, the mesh intervals.
+    pub intervals: usize,
+    /// m, the collocation points per interval.
+    pub degree: usize,
+    /// n, the state dimension.
+    pub dimension: usize,
+    /// q, the scalar unknowns after the profile (period, [frequency,] parameter).
+    pub scalars: usize,
+    /// Per interval, its m n rows: the m + 1 nodes' n columns each (node k of the interval
+    /// at columns k n .. (k + 1) n), then the q scalar columns.
+    pub blocks: Vec<DMatrix<f64>>,
+    /// The phase-condition rows over all N m n + q unknowns.
+    pub border: Vec<Vec<f64>>,
+}
+
+impl CollocationJacobian {
+    /// Zero blocks for `intervals` intervals of `degree` in `dimension`, with `scalars` scalar
+    /// unknowns and `phase_rows` phase conditions.
+    pub fn zeros(
+        intervals: usize,
+        degree: usize,
+        dimension: usize,
+        scalars: usize,
+        phase_rows: usize,
+    ) -> Self {
+        let (rows, columns) = (degree * dimension, (degree + 1) * dimension + scalars);
+        Self {
+            intervals,
+            degree,
+            dimension,
+            scalars,
+            blocks: vec![DMatrix::zeros(rows, columns); intervals],
+            border: vec![vec![0.0; intervals * degree * dimension + scalars]; phase_rows],
+        }
+    }
+
+    /// N m n + q, the unknowns.
+    #[cfg(test)]
+    pub fn unknowns(&self) -> usize {
+        self.profile_length() + self.scalars
+    }
+
+    fn profile_length(&self) -> usize {
+        self.intervals * self.degree * self.dimension
+    }
+
+    /// The index in z of component `c` of node `k` of interval `j` (the last node of the last
+    /// interval is the first of the first: the orbit is periodic).
+    fn node_index(&self, j: usize, k: usize, c: usize) -> usize {
+        let nodes = self.intervals * self.degree;
+        ((j * self.degree + k) % nodes) * self.dimension + c
+    }
+
+    /// The dense m x (m + 1) matrix with these blocks and border rows (m = N m n + phase rows).
+    pub fn to_dense(&self, out: &mut DMatrix<f64>) {
+        out.fill(0.0);
+        let (m, n, q) = (self.degree, self.dimension, self.scalars);
+        let profile = self.profile_length();
+        for (j, block) in self.blocks.iter().enumerate() {
+            for row in 0..m * n {
+                let at = j * m * n + row;
+                for k in 0..=m {
+                    for c in 0..n {
+                        out[(at, self.node_index(j, k, c))] += block[(row, k * n + c)];
+                    }
+                }
+                for s in 0..q {
+                    out[(at, profile + s)] = block[(row, (m + 1) * n + s)];
+                }
+            }
+        }
+        for (r, row) in self.border.iter().enumerate() {
+            for (c, value) in row.iter().enumerate() {
+                out[(profile + r, c)] = *value;
+            }
+        }
+    }
+}
+
+/// Rows after Gaussian elimination with partial pivoting of their first `count` columns:
+/// whole rows interchanged, L's multipliers below the diagonal and U on and above it in those
+/// columns, the remaining coefficients F beside U and, in the rows below the pivots, the
+/// eliminated (Schur complement) coefficients.
+#[derive(Debug, Clone)]
+struct Elimination {
+    rows: DMatrix<f64>,
+    count: usize,
+    /// The row interchanged with row k at step k.
+    pivots: Vec<usize>,
+    /// Per border row, gamma with gamma U = (the row's coefficients on the eliminated
+    /// unknowns): the row loses them as gamma (y - F x_rest).
+    gamma: Vec<Vec<f64>>,
+}
+
+impl Elimination {
+    /// Eliminates the first `count` columns of `rows`.
+    fn new(mut rows: DMatrix<f64>, count: usize) -> Result<Self, Singular> {
+        let (height, width) = rows.shape();
+        let mut pivots = vec![0; count];
+        // Column-major: entry (r, c) at c height + r.
+        let a = rows.as_mut_slice();
+        for k in 0..count {
+            let column = &a[k * height..(k + 1) * height];
+            let (mut pivot_row, mut pivot_abs) = (k, column[k].abs());
+            for (r, value) in column.iter().enumerate().skip(k + 1) {
+                if value.abs() > pivot_abs {
+                    (pivot_row, pivot_abs) = (r, value.abs());
+                }
+            }
+            if pivot_abs == 0.0 || !pivot_abs.is_finite() {
+                return Err(Singular);
+            }
+            pivots[k] = pivot_row;
+            if pivot_row != k {
+                for c in 0..width {
+                    a.swap(c * height + k, c * height + pivot_row);
+                }
+            }
+            let (left, right) = a.split_at_mut((k + 1) * height);
+            let inverse = 1.0 / left[k * height + k];
+            left[k * height + k + 1..(k + 1) * height]
+                .iter_mut()
+                .for_each(|l| *l *= inverse);
+            let multipliers = &left[k * height + k + 1..(k + 1) * height];
+            for column in right.chunks_exact_mut(height) {
+                let ukc = column[k];
+                if ukc != 0.0 {
+                    for (value, l) in column[k + 1..].iter_mut().zip(multipliers) {
+                        *value -= l * ukc;
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            rows,
+            count,
+            pivots,
+            gamma: Vec::new(),
+        })
+    }
+
+    /// The eliminated rows' coefficient on remaining column `c` (0: the first after the
+    /// eliminated ones).
+    fn remaining(&self, row: usize, c: usize) -> f64 {
+        self.rows[(self.count + row, self.count + c)]
+    }
+
+    /// Takes a border row's coefficients on the eliminated unknowns (`eliminated`) out of it:
+    /// gamma U = eliminated is kept, and `rest[c]` (its coefficient on remaining column c)
+    /// loses gamma F.
+    fn reduce_border(&mut self, eliminated: &[f64], rest: &mut [f64]) {
+        let (k, height) = (self.count, self.rows.nrows());
+        let a = self.rows.as_slice();
+        let mut gamma = eliminated.to_vec();
+        for i in 0..k {
+            let column = &a[i * height..i * height + i];
+            let value = gamma[i]
+                - column
+                    .iter()
+                    .zip(&gamma[..i])
+                    .map(|(u, g)| u * g)
+                    .sum::<f64>();
+            gamma[i] = value / a[i * height + i];
+        }
+        for (c, r) in rest.iter_mut().enumerate() {
+            let column = &a[(k + c) * height..(k + c) * height + k];
+            *r -= column.iter().zip(&gamma).map(|(f, g)| f * g).sum::<f64>();
+        }
+        self.gamma.push(gamma);
+    }
+
+    /// Runs the elimination on a right-hand side `y` (one value per row): afterwards its first
+    /// `count` values are those of the pivot rows and the rest those of the eliminated rows;
+    /// `border` (the border rows' right-hand sides) loses gamma y_pivot.
+    fn forward(&self, y: &mut [f64], border: &mut [f64]) {
+        let height = self.rows.nrows();
+        let a = self.rows.as_slice();
+        for k in 0..self.count {
+            y.swap(k, self.pivots[k]);
+        }
+        for k in 0..self.count {
+            let yk = y[k];
+            if yk != 0.0 {
+                let multipliers = &a[k * height + k + 1..(k + 1) * height];
+                for (value, l) in y[k + 1..].iter_mut().zip(multipliers) {
+                    *value -= l * yk;
+                }
+            }
+        }
+        for (b, gamma) in border.iter_mut().zip(&self.gamma) {
+            *b -= gamma
+                .iter()
+                .zip(&y[..self.count])
+                .map(|(g, v)| g * v)
+                .sum::<f64>();
+        }
+    }
+
+    /// The eliminated unknowns from the pivot rows' right-hand sides `y` (after
+    /// [`forward`](Self::forward)) and the remaining unknowns `rest`: U x = y - F rest.
+    fn back(&self, y: &[f64], rest: &[f64], x: &mut [f64]) {
+        let (k, height) = (self.count, self.rows.nrows());
+        let a = self.rows.as_slice();
+        x.copy_from_slice(&y[..k]);
+        for (c, v) in rest.iter().enumerate() {
+            if *v != 0.0 {
+                let column = &a[(k + c) * height..(k + c) * height + k];
+                for (value, f) in x.iter_mut().zip(column) {
+                    *value -= f * v;
+                }
+            }
+        }
+        for i in (0..k).rev() {
+            x[i] /= a[i * height + i];
+            let xi = x[i];
+            let column = &a[i * height..i * height + i];
+            for (value, u) in x[..i].iter_mut().zip(column) {
+                *value -= u * xi;
+            }
+        }
+    }
+}
+
+/// The factorization of the bordered collocation matrix [dG; a^T] (a the arclength row), ready
+/// to solve with, in two levels of elimination:
+///
+/// 1. each interval's (m - 1) n interior node values, from its own m n rows, leaving n rows in
+///    its two mesh nodes and the scalars;
+/// 2. the mesh nodes 1, 2, ..., N - 1 in turn, from the rows left over so far (in mesh node 0,
+///    the next node and the scalars) and the next interval's, leaving n rows in mesh node 0
+///    and the scalars.
+///
+/// The border rows lose their coefficients on every eliminated unknown as it goes; the last
+/// n + q unknowns (mesh node 0 and the scalars) come from a dense (n + q) system. Every
+/// elimination pivots within the rows it works on, as banded Gaussian elimination with
+/// partial pivoting does, so the cost is O(N (m n)^3) and no N n x N n matrix is formed.
+#[derive(Debug, Clone)]
+pub(crate) struct CondensedFactorization {
+    intervals: usize,
+    degree: usize,
+    dimension: usize,
+    scalars: usize,
+    /// Level 1, per interval: columns (interior nodes, left node, right node, scalars).
+    interiors: Vec<Elimination>,
+    /// Level 2, per mesh node 1..N - 1: columns (that node, node 0, the next node, scalars).
+    chain: Vec<Elimination>,
+    /// Mesh node 0 and the scalars.
+    last: LuFactorization,
+}
+
+/// A zero pivot: the matrix is singular to working precision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Singular;
+
+impl CondensedFactorization {
+    /// Factors [jacobian; arclength^T], the phase rows of `jacobian` and then `arclength` as
+    /// the border (q rows in all: the matrix is square).
+    pub fn new(jacobian: &CollocationJacobian, arclength: &[f64]) -> Result<Self, Singular> {
+        let (big_n, m, n, q) = (
+            jacobian.intervals,
+            jacobian.degree,
+            jacobian.dimension,
+            jacobian.scalars,
+        );
+        debug_assert_eq!(
+            jacobian.border.len() + 1,
+            q,
+            "the bordered matrix is square"
+        );
+        debug_assert_eq!(arclength.len(), jacobian.profile_length() + q);
+        let interior = (m - 1) * n;
+        let profile = jacobian.profile_length();
+        let mut border: Vec<Vec<f64>> = jacobian.border.clone();
+        border.push(arclength.to_vec());
+        let node = |j: usize, c: usize| jacobian.node_index(j % big_n, 0, c);
+
+        // Level 1: the interior nodes of each interval.
+        let source: Vec<usize> = (1..m)
+            .flat_map(|k| (0..n).map(move |c| k * n + c))
+            .chain(0..n)
+            .chain((0..n).map(|c| m * n + c))
+            .chain((0..q).map(|s| (m + 1) * n + s))
+            .collect();
+        let mut interiors = Vec::with_capacity(big_n);
+        for (j, block) in jacobian.blocks.iter().enumerate() {
+            let rows = DMatrix::from_fn(m * n, source.len(), |r, c| block[(r, source[c])]);
+            let mut elimination = Elimination::new(rows, interior)?;
+            let outer: Vec<usize> = (0..n)
+                .map(|c| node(j, c))
+                .chain((0..n).map(|c| node(j + 1, c)))
+                .chain((0..q).map(|s| profile + s))
+                .collect();
+            for row in border.iter_mut() {
+                // the interior node values of interval j are contiguous in z
+                let first = jacobian.node_index(j, 1, 0);
+                let eliminated = &row[first..first + interior];
+                let mut rest: Vec<f64> = outer.iter().map(|&i| row[i]).collect();
+                // With one interval its right node is its left: count the row's coefficient
+                // once, and both nodes' updates into it.
+                let single = big_n == 1;
+                if single {
+                    rest[n..2 * n].fill(0.0);
+                }
+                elimination.reduce_border(eliminated, &mut rest);
+                if single {
+                    for c in 0..n {
+                        rest[c] += rest[n + c];
+                    }
+                }
+                for (c, (&i, value)) in outer.iter().zip(rest).enumerate() {
+                    if !(single && (n..2 * n).contains(&c)) {
+                        row[i] = value;
+                    }
+                }
+            }
+            interiors.push(elimination);
+        }
+
+        // Level 2: mesh nodes 1..N-1. `carried` holds n rows in (node 0, node j, scalars).
+        let mut carried = DMatrix::zeros(n, 2 * n + q);
+        for r in 0..n {
+            for c in 0..2 * n + q {
+                // interval 0 is (node 0, node 1, scalars); with one interval node 1 is node 0
+                let value = interiors[0].remaining(r, c);
+                let column = if big_n == 1 && (n..2 * n).contains(&c) {
+                    c - n
+                } else {
+                    c
+                };
+                carried[(r, column)] += value;
+            }
+        }
+        if big_n == 1 {
+            carried.columns_mut(n, n).fill(0.0);
+        }
+        let mut chain = Vec::with_capacity(big_n.saturating_sub(1));
+        for j in 1..big_n {
+            // columns: node j, node 0, node j + 1 (node 0 again for the last), scalars
+            let wraps = j + 1 == big_n;
+            let mut rows = DMatrix::zeros(2 * n, 3 * n + q);
+            for r in 0..n {
+                for c in 0..n {
+                    rows[(r, c)] = carried[(r, n + c)];
+                    rows[(r, n + c)] = carried[(r, c)];
+                    rows[(n + r, c)] = interiors[j].remaining(r, c);
+                    let right = if wraps { n + c } else { 2 * n + c };
+                    rows[(n + r, right)] += interiors[j].remaining(r, n + c);
+                }
+                for s in 0..q {
+                    rows[(r, 3 * n + s)] = carried[(r, 2 * n + s)];
+                    rows[(n + r, 3 * n + s)] = interiors[j].remaining(r, 2 * n + s);
+                }
+            }
+            let mut elimination = Elimination::new(rows, n)?;
+            let outer: Vec<usize> = (0..n)
+                .map(|c| node(0, c))
+                .chain((0..n).map(|c| node(j + 1, c)))
+                .chain((0..q).map(|s| profile + s))
+                .collect();
+            for row in border.iter_mut() {
+                let eliminated = &row[node(j, 0)..node(j, 0) + n];
+                let mut rest: Vec<f64> = outer.iter().map(|&i| row[i]).collect();
+                if wraps {
+                    // node j + 1 is node 0: its coefficients are already in the first n
+                    rest[n..2 * n].fill(0.0);
+                }
+                elimination.reduce_border(eliminated, &mut rest);
+                for (c, &i) in outer.iter().enumerate() {
+                    if !(wraps && (n..2 * n).contains(&c)) {
+                        row[i] = rest[c];
+                    }
+                }
+            }
+            carried = DMatrix::from_fn(n, 2 * n + q, |r, c| elimination.remaining(r, c));
+            chain.push(elimination);
+        }
+
+        // The rest: mesh node 0 and the scalars.
+        let mut last = LuFactorization::new(n + q);
+        let a = last.matrix_mut();
+        for r in 0..n {
+            for c in 0..n {
+                a[(r, c)] = carried[(r, c)];
+            }
+            for s in 0..q {
+                a[(r, n + s)] = carried[(r, 2 * n + s)];
+            }
+        }
+        for (r, row) in border.iter().enumerate() {
+            for c in 0..n {
+                a[(n + r, c)] = row[node(0, c)];
+            }
+            for s in 0..q {
+                a[(n + r, n + s)] = row[profile + s];
+            }
+        }
+        last.factor().map_err(|_| Singular)?;
+        Ok(Self {
+            intervals: big_n,
+            degree: m,
+            dimension: n,
+            scalars: q,
+            interiors,
+            chain,
+            last,
+        })
+    }
+
+    /// Overwrites `b` (N m n collocation rows, then the q border rows) with the solution x of
+    /// [dG; a^T] x = b.
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let (big_n, m, n, q) = (self.intervals, self.degree, self.dimension, self.scalars);
+        let interior = (m - 1) * n;
+        let profile = big_n * m * n;
+        let mut border = b[profile..].to_vec();
+        // Level 1 forward: each interval's rows.
+        let mut eliminated = b[..profile].to_vec();
+        for (j, elimination) in self.interiors.iter().enumerate() {
+            elimination.forward(&mut eliminated[j * m * n..(j + 1) * m * n], &mut border);
+        }
+        let condensed = |j: usize| &eliminated[j * m * n + interior..(j + 1) * m * n];
+        // Level 2 forward: the chain of mesh nodes.
+        let mut carried = condensed(0).to_vec();
+        let mut pivots = Vec::with_capacity(self.chain.len());
+        for (j, elimination) in self.chain.iter().enumerate() {
+            let mut y = carried.clone();
+            y.extend_from_slice(condensed(j + 1));
+            elimination.forward(&mut y, &mut border);
+            carried = y[n..].to_vec();
+            y.truncate(n);
+            pivots.push(y);
+        }
+        let mut last = carried;
+        last.extend_from_slice(&border);
+        self.last.solve_in_place(&mut last);
+        let (first, scalars) = last.split_at(n);
+        // Level 2 back: mesh nodes N - 1, ..., 1.
+        let mut mesh = vec![0.0; big_n * n];
+        mesh[..n].copy_from_slice(first);
+        let mut rest = vec![0.0; 2 * n + q];
+        for (index, elimination) in self.chain.iter().enumerate().rev() {
+            let j = index + 1;
+            let next = ((j + 1) % big_n) * n;
+            rest[..n].copy_from_slice(first);
+            rest[n..2 * n].copy_from_slice(&mesh[next..next + n]);
+            rest[2 * n..].copy_from_slice(scalars);
+            elimination.back(&pivots[index], &rest, &mut mesh[j * n..(j + 1) * n]);
+        }
+        // Level 1 back: the interior nodes.
+        let nodes = big_n * m;
+        let mut x = vec![0.0; interior];
+        for (j, elimination) in self.interiors.iter().enumerate() {
+            let right = ((j + 1) % big_n) * n;
+            rest[..n].copy_from_slice(&mesh[j * n..(j + 1) * n]);
+            rest[n..2 * n].copy_from_slice(&mesh[right..right + n]);
+            rest[2 * n..].copy_from_slice(scalars);
+            elimination.back(&eliminated[j * m * n..j * m * n + interior], &rest, &mut x);
+            for (k, value) in x.iter().enumerate() {
+                let node = (j * m + 1 + k / n) % nodes;
+                b[node * n + k % n] = *value;
+            }
+            b[j * m * n..j * m * n + n].copy_from_slice(&mesh[j * n..(j + 1) * n]);
+        }
+        b[profile..].copy_from_slice(scalars);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::Random;
+
+    /// A random block matrix of the collocation pattern, with a strong diagonal so it is
+    /// comfortably invertible, and a random arclength row.
+    fn random_system(
+        intervals: usize,
+        degree: usize,
+        dimension: usize,
+        scalars: usize,
+        rng: &mut Random,
+    ) -> (CollocationJacobian, Vec<f64>) {
+        let mut jacobian =
+            CollocationJacobian::zeros(intervals, degree, dimension, scalars, scalars - 1);
+        for block in &mut jacobian.blocks {
+            for v in block.iter_mut() {
+                *v = rng.uniform_in(-1.0, 1.0);
+            }
+            for r in 0..degree * dimension {
+                block[(r, r + dimension)] += 4.0;
+            }
+        }
+        for row in &mut jacobian.border {
+            row.iter_mut().for_each(|v| *v = rng.uniform_in(-1.0, 1.0));
+        }
+        let arclength = (0..jacobian.unknowns())
+            .map(|_| rng.uniform_in(-1.0, 1.0))
+            .collect();
+        (jacobian, arclength)
+    }
+
+    #[test]
+    fn the_condensed_solve_is_the_dense_solve() {
+        let mut rng = Random::seeded(3);
+        for (intervals, degree, dimension, scalars) in [
+            (1, 1, 1, 2),
+            (1, 3, 2, 3),
+            (2, 1, 3, 2),
+            (5, 4, 2, 3),
+            (7, 3, 3, 2),
+        ] {
+            let (jacobian, arclength) =
+                random_system(intervals, degree, dimension, scalars, &mut rng);
+            let size = jacobian.unknowns();
+            let mut dense = DMatrix::zeros(size - 1, size);
+            jacobian.to_dense(&mut dense);
+            let mut lu = LuFactorization::new(size);
+            for j in 0..size {
+                for i in 0..size - 1 {
+                    lu.matrix_mut()[(i, j)] = dense[(i, j)];
+                }
+                lu.matrix_mut()[(size - 1, j)] = arclength[j];
+            }
+            lu.factor().unwrap();
+            let b: Vec<f64> = (0..size).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+            let mut expected = b.clone();
+            lu.solve_in_place(&mut expected);
+            let condensed = CondensedFactorization::new(&jacobian, &arclength).unwrap();
+            let mut x = b.clone();
+            condensed.solve_in_place(&mut x);
+            let error = x
+                .iter()
+                .zip(&expected)
+                .map(|(a, e)| (a - e).abs())
+                .fold(0.0, f64::max);
+            let scale = expected.iter().map(|e| e.abs()).fold(1.0, f64::max);
+            assert!(
+                error < 1e-11 * scale,
+                "N {intervals}, m {degree}, n {dimension}, q {scalars}: error {error:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_singular_interval_is_reported() {
+        let mut rng = Random::seeded(4);
+        let (mut jacobian, arclength) = random_system(3, 3, 2, 2, &mut rng);
+        jacobian.blocks[1].fill(0.0);
+        assert!(CondensedFactorization::new(&jacobian, &arclength).is_err());
+    }
+}

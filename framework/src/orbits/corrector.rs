@@ -1,0 +1,81 @@
+//! The tangent and the Newton corrector of a branch of periodic orbits on the arclength
+//! hyperplane, with the bordered collocation systems solved by condensation
+//! ([`CondensedFactorization`]) instead of dense LU.
+
+use crate::continuation::arclength::{arclength_residual, unit_tangent, CurveEquations};
+use crate::continuation::ContinuationError;
+use crate::equilibria::{Newton, NewtonSystem};
+use crate::model::FieldError;
+
+use super::condensation::CondensedFactorization;
+use super::problem::PeriodicOrbitProblem;
+
+impl CurveEquations for PeriodicOrbitProblem<'_> {
+    /// The tangent from [dG; previous^T] t = [0; 1]; the determinant is not computed (NaN):
+    /// the fold of cycles is located by the tangent's parameter component instead.
+    fn tangent(&self, z: &[f64], previous: &[f64]) -> Result<(Vec<f64>, f64), ContinuationError> {
+        let jacobian = self.jacobian_blocks(z)?;
+        let factorization = CondensedFactorization::new(&jacobian, previous).map_err(|_| {
+            ContinuationError::Singular {
+                matrix: "bordered collocation Jacobian [dG; t^T]",
+            }
+        })?;
+        let mut t = vec![0.0; z.len()];
+        t[z.len() - 1] = 1.0;
+        factorization.solve_in_place(&mut t);
+        Ok((unit_tangent(t, previous), f64::NAN))
+    }
+
+    fn correct(
+        &self,
+        predicted: &[f64],
+        t: &[f64],
+        tolerance: f64,
+        chord: bool,
+    ) -> Option<(Vec<f64>, usize)> {
+        let newton = Newton {
+            tolerance,
+            max_iterations: 12,
+            reuse_jacobian: chord,
+            ..Newton::default()
+        };
+        let mut system = Corrector {
+            problem: self,
+            predicted,
+            t,
+            factorization: None,
+        };
+        let solution = newton.solve_system(predicted, &mut system).ok()?;
+        Some((solution.z, solution.iterations))
+    }
+}
+
+/// G(w) = 0 with t . (w - predicted) = 0, for Newton.
+struct Corrector<'p, 'a> {
+    problem: &'p PeriodicOrbitProblem<'a>,
+    predicted: &'p [f64],
+    t: &'p [f64],
+    factorization: Option<CondensedFactorization>,
+}
+
+impl NewtonSystem for Corrector<'_, '_> {
+    fn residual(&mut self, w: &[f64], g: &mut [f64]) -> Result<(), FieldError> {
+        let m = g.len() - 1;
+        self.problem.residual(w, &mut g[..m])?;
+        g[m] = arclength_residual(self.t, w, self.predicted);
+        Ok(())
+    }
+
+    fn factor(&mut self, w: &[f64], _g: &mut [f64]) -> Result<bool, FieldError> {
+        let jacobian = self.problem.jacobian_blocks(w)?;
+        self.factorization = CondensedFactorization::new(&jacobian, self.t).ok();
+        Ok(self.factorization.is_some())
+    }
+
+    fn solve_in_place(&self, b: &mut [f64]) {
+        self.factorization
+            .as_ref()
+            .expect("factored before solving")
+            .solve_in_place(b);
+    }
+}
