@@ -215,10 +215,7 @@ fn orbit_point(problem: &PeriodicOrbitProblem<'_>, z: &[f64]) -> Result<OrbitPoi
     }
     let trivial = 1 + usize::from(problem.is_co_rotating());
     let mesh = problem.mesh();
-    let multipliers = Multipliers::of(
-        &monodromy(mesh, &problem.variational_matrices(z)?)?,
-        trivial,
-    )?;
+    let multipliers = Multipliers::of(&problem.monodromy(z)?, trivial)?;
     let integrity = integrity_multipliers(problem, z)?;
     let sizes = problem.field().partition().sizes().to_vec();
     let outside = |values: &[Complex<f64>]| {

@@ -13,6 +13,8 @@
 //! O(N (m n)^3 + (N n)^3): for 80 intervals of degree 4 in 4 dimensions, 64 times fewer
 //! operations.
 
+use std::sync::Arc;
+
 use crate::linalg::{DMatrix, LuFactorization};
 
 /// dG/dz of a periodic-orbit problem in its block form.
@@ -107,9 +109,6 @@ struct Elimination {
     count: usize,
     /// The row interchanged with row k at step k.
     pivots: Vec<usize>,
-    /// Per border row, gamma with gamma U = (the row's coefficients on the eliminated
-    /// unknowns): the row loses them as gamma (y - F x_rest).
-    gamma: Vec<Vec<f64>>,
 }
 
 impl Elimination {
@@ -155,7 +154,6 @@ impl Elimination {
             rows,
             count,
             pivots,
-            gamma: Vec::new(),
         })
     }
 
@@ -166,9 +164,9 @@ impl Elimination {
     }
 
     /// Takes a border row's coefficients on the eliminated unknowns (`eliminated`) out of it:
-    /// gamma U = eliminated is kept, and `rest[c]` (its coefficient on remaining column c)
-    /// loses gamma F.
-    fn reduce_border(&mut self, eliminated: &[f64], rest: &mut [f64]) {
+    /// `rest[c]` (its coefficient on remaining column c) loses gamma F, with gamma U =
+    /// eliminated; gamma is returned (the row's right-hand side loses gamma y_pivot).
+    fn reduce_border(&self, eliminated: &[f64], rest: &mut [f64]) -> Vec<f64> {
         let (k, height) = (self.count, self.rows.nrows());
         let a = self.rows.as_slice();
         let mut gamma = eliminated.to_vec();
@@ -186,13 +184,19 @@ impl Elimination {
             let column = &a[(k + c) * height..(k + c) * height + k];
             *r -= column.iter().zip(&gamma).map(|(f, g)| f * g).sum::<f64>();
         }
-        self.gamma.push(gamma);
+        gamma
     }
 
     /// Runs the elimination on a right-hand side `y` (one value per row): afterwards its first
     /// `count` values are those of the pivot rows and the rest those of the eliminated rows;
-    /// `border` (the border rows' right-hand sides) loses gamma y_pivot.
-    fn forward(&self, y: &mut [f64], border: &mut [f64]) {
+    /// `border` (the border rows' right-hand sides) loses gamma y_pivot, with each row's gamma
+    /// of this elimination from `gammas`.
+    fn forward<'g>(
+        &self,
+        y: &mut [f64],
+        border: &mut [f64],
+        gammas: impl Iterator<Item = &'g Vec<f64>>,
+    ) {
         let height = self.rows.nrows();
         let a = self.rows.as_slice();
         for k in 0..self.count {
@@ -207,7 +211,7 @@ impl Elimination {
                 }
             }
         }
-        for (b, gamma) in border.iter_mut().zip(&self.gamma) {
+        for (b, gamma) in border.iter_mut().zip(gammas) {
             *b -= gamma
                 .iter()
                 .zip(&y[..self.count])
@@ -241,8 +245,7 @@ impl Elimination {
     }
 }
 
-/// The factorization of the bordered collocation matrix [dG; a^T] (a the arclength row), ready
-/// to solve with, in two levels of elimination:
+/// The collocation blocks of dG/dz eliminated, in two levels:
 ///
 /// 1. each interval's (m - 1) n interior node values, from its own m n rows, leaving n rows in
 ///    its two mesh nodes and the scalars;
@@ -250,12 +253,13 @@ impl Elimination {
 ///    the next node and the scalars) and the next interval's, leaving n rows in mesh node 0
 ///    and the scalars.
 ///
-/// The border rows lose their coefficients on every eliminated unknown as it goes; the last
-/// n + q unknowns (mesh node 0 and the scalars) come from a dense (n + q) system. Every
-/// elimination pivots within the rows it works on, as banded Gaussian elimination with
-/// partial pivoting does, so the cost is O(N (m n)^3) and no N n x N n matrix is formed.
+/// Every elimination pivots within the rows it works on, as banded Gaussian elimination with
+/// partial pivoting does: O(N (m n)^3) work, no N n x N n matrix. The border rows (phase
+/// conditions, arclength) are not part of it: [`CondensedFactorization::bordered`] reduces
+/// them through these eliminations, so one set of blocks serves several borders (the tangent
+/// and the chord corrector after it).
 #[derive(Debug, Clone)]
-pub(crate) struct CondensedFactorization {
+pub(crate) struct CondensedBlocks {
     intervals: usize,
     degree: usize,
     dimension: usize,
@@ -264,36 +268,20 @@ pub(crate) struct CondensedFactorization {
     interiors: Vec<Elimination>,
     /// Level 2, per mesh node 1..N - 1: columns (that node, node 0, the next node, scalars).
     chain: Vec<Elimination>,
-    /// Mesh node 0 and the scalars.
-    last: LuFactorization,
+    /// The n rows left at the end, in (node 0, unused, scalars).
+    carried: DMatrix<f64>,
 }
 
-/// A zero pivot: the matrix is singular to working precision.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Singular;
-
-impl CondensedFactorization {
-    /// Factors [jacobian; arclength^T], the phase rows of `jacobian` and then `arclength` as
-    /// the border (q rows in all: the matrix is square).
-    pub fn new(jacobian: &CollocationJacobian, arclength: &[f64]) -> Result<Self, Singular> {
+impl CondensedBlocks {
+    /// Eliminates the blocks of `jacobian`.
+    pub fn new(jacobian: &CollocationJacobian) -> Result<Self, Singular> {
         let (big_n, m, n, q) = (
             jacobian.intervals,
             jacobian.degree,
             jacobian.dimension,
             jacobian.scalars,
         );
-        debug_assert_eq!(
-            jacobian.border.len() + 1,
-            q,
-            "the bordered matrix is square"
-        );
-        debug_assert_eq!(arclength.len(), jacobian.profile_length() + q);
         let interior = (m - 1) * n;
-        let profile = jacobian.profile_length();
-        let mut border: Vec<Vec<f64>> = jacobian.border.clone();
-        border.push(arclength.to_vec());
-        let node = |j: usize, c: usize| jacobian.node_index(j % big_n, 0, c);
-
         // Level 1: the interior nodes of each interval.
         let source: Vec<usize> = (1..m)
             .flat_map(|k| (0..n).map(move |c| k * n + c))
@@ -302,40 +290,10 @@ impl CondensedFactorization {
             .chain((0..q).map(|s| (m + 1) * n + s))
             .collect();
         let mut interiors = Vec::with_capacity(big_n);
-        for (j, block) in jacobian.blocks.iter().enumerate() {
+        for block in &jacobian.blocks {
             let rows = DMatrix::from_fn(m * n, source.len(), |r, c| block[(r, source[c])]);
-            let mut elimination = Elimination::new(rows, interior)?;
-            let outer: Vec<usize> = (0..n)
-                .map(|c| node(j, c))
-                .chain((0..n).map(|c| node(j + 1, c)))
-                .chain((0..q).map(|s| profile + s))
-                .collect();
-            for row in border.iter_mut() {
-                // the interior node values of interval j are contiguous in z
-                let first = jacobian.node_index(j, 1, 0);
-                let eliminated = &row[first..first + interior];
-                let mut rest: Vec<f64> = outer.iter().map(|&i| row[i]).collect();
-                // With one interval its right node is its left: count the row's coefficient
-                // once, and both nodes' updates into it.
-                let single = big_n == 1;
-                if single {
-                    rest[n..2 * n].fill(0.0);
-                }
-                elimination.reduce_border(eliminated, &mut rest);
-                if single {
-                    for c in 0..n {
-                        rest[c] += rest[n + c];
-                    }
-                }
-                for (c, (&i, value)) in outer.iter().zip(rest).enumerate() {
-                    if !(single && (n..2 * n).contains(&c)) {
-                        row[i] = value;
-                    }
-                }
-            }
-            interiors.push(elimination);
+            interiors.push(Elimination::new(rows, interior)?);
         }
-
         // Level 2: mesh nodes 1..N-1. `carried` holds n rows in (node 0, node j, scalars).
         let mut carried = DMatrix::zeros(n, 2 * n + q);
         for r in 0..n {
@@ -354,7 +312,7 @@ impl CondensedFactorization {
             carried.columns_mut(n, n).fill(0.0);
         }
         let mut chain = Vec::with_capacity(big_n.saturating_sub(1));
-        for j in 1..big_n {
+        for (j, interval) in interiors.iter().enumerate().skip(1) {
             // columns: node j, node 0, node j + 1 (node 0 again for the last), scalars
             let wraps = j + 1 == big_n;
             let mut rows = DMatrix::zeros(2 * n, 3 * n + q);
@@ -362,59 +320,19 @@ impl CondensedFactorization {
                 for c in 0..n {
                     rows[(r, c)] = carried[(r, n + c)];
                     rows[(r, n + c)] = carried[(r, c)];
-                    rows[(n + r, c)] = interiors[j].remaining(r, c);
+                    rows[(n + r, c)] = interval.remaining(r, c);
                     let right = if wraps { n + c } else { 2 * n + c };
-                    rows[(n + r, right)] += interiors[j].remaining(r, n + c);
+                    rows[(n + r, right)] += interval.remaining(r, n + c);
                 }
                 for s in 0..q {
                     rows[(r, 3 * n + s)] = carried[(r, 2 * n + s)];
-                    rows[(n + r, 3 * n + s)] = interiors[j].remaining(r, 2 * n + s);
+                    rows[(n + r, 3 * n + s)] = interval.remaining(r, 2 * n + s);
                 }
             }
-            let mut elimination = Elimination::new(rows, n)?;
-            let outer: Vec<usize> = (0..n)
-                .map(|c| node(0, c))
-                .chain((0..n).map(|c| node(j + 1, c)))
-                .chain((0..q).map(|s| profile + s))
-                .collect();
-            for row in border.iter_mut() {
-                let eliminated = &row[node(j, 0)..node(j, 0) + n];
-                let mut rest: Vec<f64> = outer.iter().map(|&i| row[i]).collect();
-                if wraps {
-                    // node j + 1 is node 0: its coefficients are already in the first n
-                    rest[n..2 * n].fill(0.0);
-                }
-                elimination.reduce_border(eliminated, &mut rest);
-                for (c, &i) in outer.iter().enumerate() {
-                    if !(wraps && (n..2 * n).contains(&c)) {
-                        row[i] = rest[c];
-                    }
-                }
-            }
+            let elimination = Elimination::new(rows, n)?;
             carried = DMatrix::from_fn(n, 2 * n + q, |r, c| elimination.remaining(r, c));
             chain.push(elimination);
         }
-
-        // The rest: mesh node 0 and the scalars.
-        let mut last = LuFactorization::new(n + q);
-        let a = last.matrix_mut();
-        for r in 0..n {
-            for c in 0..n {
-                a[(r, c)] = carried[(r, c)];
-            }
-            for s in 0..q {
-                a[(r, n + s)] = carried[(r, 2 * n + s)];
-            }
-        }
-        for (r, row) in border.iter().enumerate() {
-            for c in 0..n {
-                a[(n + r, c)] = row[node(0, c)];
-            }
-            for s in 0..q {
-                a[(n + r, n + s)] = row[profile + s];
-            }
-        }
-        last.factor().map_err(|_| Singular)?;
         Ok(Self {
             intervals: big_n,
             degree: m,
@@ -422,30 +340,209 @@ impl CondensedFactorization {
             scalars: q,
             interiors,
             chain,
+            carried,
+        })
+    }
+
+    /// The index in z of component c of mesh node j (node N is node 0).
+    fn node(&self, j: usize, c: usize) -> usize {
+        (j % self.intervals) * self.degree * self.dimension + c
+    }
+
+    /// Takes the coefficients of every eliminated unknown out of the border row `row` (over
+    /// all of z), in the order of the eliminations; returns the gamma of each.
+    fn reduce(&self, row: &mut [f64]) -> Vec<Vec<f64>> {
+        let (big_n, m, n, q) = (self.intervals, self.degree, self.dimension, self.scalars);
+        let interior = (m - 1) * n;
+        let profile = big_n * m * n;
+        let mut gammas = Vec::with_capacity(self.interiors.len() + self.chain.len());
+        let mut rest = vec![0.0; 2 * n + q];
+        // With one interval its right node is its left: the row's coefficient counts once,
+        // and both nodes' updates go into it. The chain's last node is node 0 likewise.
+        let mut reduce_one = |elimination: &Elimination,
+                              eliminated: usize,
+                              left: usize,
+                              right: usize,
+                              row: &mut [f64]| {
+            let same = left == right;
+            for c in 0..n {
+                rest[c] = row[left + c];
+                rest[n + c] = if same { 0.0 } else { row[right + c] };
+            }
+            rest[2 * n..].copy_from_slice(&row[profile..]);
+            let count = elimination.count;
+            let gamma = elimination.reduce_border(&row[eliminated..eliminated + count], &mut rest);
+            for c in 0..n {
+                if same {
+                    row[left + c] = rest[c] + rest[n + c];
+                } else {
+                    row[left + c] = rest[c];
+                    row[right + c] = rest[n + c];
+                }
+            }
+            row[profile..].copy_from_slice(&rest[2 * n..]);
+            gammas.push(gamma);
+        };
+        for (j, elimination) in self.interiors.iter().enumerate() {
+            let first_interior = self.node(j, 0) + n;
+            debug_assert_eq!(elimination.count, interior);
+            reduce_one(
+                elimination,
+                first_interior,
+                self.node(j, 0),
+                self.node(j + 1, 0),
+                row,
+            );
+        }
+        for (index, elimination) in self.chain.iter().enumerate() {
+            let j = index + 1;
+            reduce_one(
+                elimination,
+                self.node(j, 0),
+                self.node(0, 0),
+                self.node(j + 1, 0),
+                row,
+            );
+        }
+        gammas
+    }
+
+    /// The monodromy of the variational equation the collocation blocks discretise (the
+    /// field's Jacobian along the orbit, times T, in the frame of the problem): interval j's
+    /// n condensed rows S_L x_left + S_R x_right = 0 (the scalars held) give
+    /// x_right = -S_R^-1 S_L x_left, and M is the product of these over the period, the same
+    /// matrix as [`monodromy`](super::monodromy) from the variational matrices.
+    pub fn monodromy(&self) -> Result<DMatrix<f64>, Singular> {
+        let n = self.dimension;
+        let mut product = DMatrix::<f64>::identity(n, n);
+        let mut right = LuFactorization::new(n);
+        let mut column = vec![0.0; n];
+        for interval in &self.interiors {
+            let a = right.matrix_mut();
+            for r in 0..n {
+                for c in 0..n {
+                    a[(r, c)] = interval.remaining(r, n + c);
+                }
+            }
+            right.factor().map_err(|_| Singular)?;
+            let mut step = DMatrix::zeros(n, n);
+            for c in 0..n {
+                for (r, value) in column.iter_mut().enumerate() {
+                    *value = -interval.remaining(r, c);
+                }
+                right.solve_in_place(&mut column);
+                step.set_column(c, &nalgebra::DVector::from_column_slice(&column));
+            }
+            product = step * product;
+        }
+        Ok(product)
+    }
+}
+
+/// The factorization of the bordered collocation matrix [dG; a^T] (a the arclength row):
+/// eliminated blocks, the border rows reduced through them, and the dense (n + q) system in
+/// mesh node 0 and the scalars that is left.
+#[derive(Debug, Clone)]
+pub(crate) struct CondensedFactorization {
+    blocks: Arc<CondensedBlocks>,
+    /// Per border row, its gamma at each elimination (level 1 by interval, then the chain).
+    gammas: Vec<Vec<Vec<f64>>>,
+    last: LuFactorization,
+}
+
+/// A zero pivot: the matrix is singular to working precision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Singular;
+
+impl CondensedFactorization {
+    /// Factors [jacobian; arclength^T], the phase rows of `jacobian` and then `arclength` as
+    /// the border (q rows in all: the matrix is square).
+    pub fn new(jacobian: &CollocationJacobian, arclength: &[f64]) -> Result<Self, Singular> {
+        let blocks = Arc::new(CondensedBlocks::new(jacobian)?);
+        Self::bordered(blocks, &jacobian.border, arclength)
+    }
+
+    /// The factorization of eliminated `blocks` bordered by `phase_rows` and `arclength` (each
+    /// over all of z; q rows in all).
+    pub fn bordered(
+        blocks: Arc<CondensedBlocks>,
+        phase_rows: &[Vec<f64>],
+        arclength: &[f64],
+    ) -> Result<Self, Singular> {
+        let (n, q) = (blocks.dimension, blocks.scalars);
+        debug_assert_eq!(phase_rows.len() + 1, q, "the bordered matrix is square");
+        let profile = blocks.intervals * blocks.degree * n;
+        debug_assert_eq!(arclength.len(), profile + q);
+        let mut last = LuFactorization::new(n + q);
+        let a = last.matrix_mut();
+        for r in 0..n {
+            for c in 0..n {
+                a[(r, c)] = blocks.carried[(r, c)];
+            }
+            for s in 0..q {
+                a[(r, n + s)] = blocks.carried[(r, 2 * n + s)];
+            }
+        }
+        let mut gammas = Vec::with_capacity(q);
+        for (r, border) in phase_rows
+            .iter()
+            .map(Vec::as_slice)
+            .chain(std::iter::once(arclength))
+            .enumerate()
+        {
+            let mut row = border.to_vec();
+            gammas.push(blocks.reduce(&mut row));
+            for c in 0..n {
+                a[(n + r, c)] = row[blocks.node(0, c)];
+            }
+            for s in 0..q {
+                a[(n + r, n + s)] = row[profile + s];
+            }
+        }
+        last.factor().map_err(|_| Singular)?;
+        Ok(Self {
+            blocks,
+            gammas,
             last,
         })
+    }
+
+    /// The eliminated blocks, for another border.
+    pub fn blocks(&self) -> &Arc<CondensedBlocks> {
+        &self.blocks
     }
 
     /// Overwrites `b` (N m n collocation rows, then the q border rows) with the solution x of
     /// [dG; a^T] x = b.
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let (big_n, m, n, q) = (self.intervals, self.degree, self.dimension, self.scalars);
+        let blocks = &*self.blocks;
+        let (big_n, m, n, q) = (
+            blocks.intervals,
+            blocks.degree,
+            blocks.dimension,
+            blocks.scalars,
+        );
         let interior = (m - 1) * n;
         let profile = big_n * m * n;
         let mut border = b[profile..].to_vec();
+        let step = |index: usize| self.gammas.iter().map(move |g| &g[index]);
         // Level 1 forward: each interval's rows.
         let mut eliminated = b[..profile].to_vec();
-        for (j, elimination) in self.interiors.iter().enumerate() {
-            elimination.forward(&mut eliminated[j * m * n..(j + 1) * m * n], &mut border);
+        for (j, elimination) in blocks.interiors.iter().enumerate() {
+            elimination.forward(
+                &mut eliminated[j * m * n..(j + 1) * m * n],
+                &mut border,
+                step(j),
+            );
         }
         let condensed = |j: usize| &eliminated[j * m * n + interior..(j + 1) * m * n];
         // Level 2 forward: the chain of mesh nodes.
         let mut carried = condensed(0).to_vec();
-        let mut pivots = Vec::with_capacity(self.chain.len());
-        for (j, elimination) in self.chain.iter().enumerate() {
+        let mut pivots = Vec::with_capacity(blocks.chain.len());
+        for (index, elimination) in blocks.chain.iter().enumerate() {
             let mut y = carried.clone();
-            y.extend_from_slice(condensed(j + 1));
-            elimination.forward(&mut y, &mut border);
+            y.extend_from_slice(condensed(index + 1));
+            elimination.forward(&mut y, &mut border, step(big_n + index));
             carried = y[n..].to_vec();
             y.truncate(n);
             pivots.push(y);
@@ -458,7 +555,7 @@ impl CondensedFactorization {
         let mut mesh = vec![0.0; big_n * n];
         mesh[..n].copy_from_slice(first);
         let mut rest = vec![0.0; 2 * n + q];
-        for (index, elimination) in self.chain.iter().enumerate().rev() {
+        for (index, elimination) in blocks.chain.iter().enumerate().rev() {
             let j = index + 1;
             let next = ((j + 1) % big_n) * n;
             rest[..n].copy_from_slice(first);
@@ -469,7 +566,7 @@ impl CondensedFactorization {
         // Level 1 back: the interior nodes.
         let nodes = big_n * m;
         let mut x = vec![0.0; interior];
-        for (j, elimination) in self.interiors.iter().enumerate() {
+        for (j, elimination) in blocks.interiors.iter().enumerate() {
             let right = ((j + 1) % big_n) * n;
             rest[..n].copy_from_slice(&mesh[j * n..(j + 1) * n]);
             rest[n..2 * n].copy_from_slice(&mesh[right..right + n]);

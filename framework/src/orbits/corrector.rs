@@ -5,6 +5,8 @@
 use crate::continuation::arclength::{arclength_residual, unit_tangent, CurveEquations};
 use crate::continuation::ContinuationError;
 use crate::equilibria::{Newton, NewtonSystem};
+#[cfg(test)]
+use crate::linalg::DMatrix;
 use crate::model::FieldError;
 
 use super::condensation::CondensedFactorization;
@@ -23,6 +25,7 @@ impl CurveEquations for PeriodicOrbitProblem<'_> {
         let mut t = vec![0.0; z.len()];
         t[z.len() - 1] = 1.0;
         factorization.solve_in_place(&mut t);
+        self.remember(z, factorization.blocks().clone());
         Ok((unit_tangent(t, previous), f64::NAN))
     }
 
@@ -77,5 +80,42 @@ impl NewtonSystem for Corrector<'_, '_> {
             .as_ref()
             .expect("factored before solving")
             .solve_in_place(b);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::VectorField;
+    use crate::orbits::{monodromy, orbit_from_hopf, CollocationMesh};
+    use crate::reduce::ClusterField;
+    use crate::symmetry::Partition;
+    use crate::testing::models::{NormalForm, NormalFormKind};
+
+    /// The monodromy the tangent's factorization gives is the one of the variational matrices,
+    /// for an orbit whose multiplier is not 1.
+    #[test]
+    fn the_tangents_factorization_gives_the_monodromy_of_the_variational_equation() {
+        let model = NormalForm::new(NormalFormKind::Torus);
+        let field = ClusterField::new(&model, Partition::new(&[1]).unwrap()).unwrap();
+        let mesh = CollocationMesh::uniform(12, 3).unwrap();
+        let origin = vec![0.0; model.dimension()];
+        let mut problem = PeriodicOrbitProblem::new(field, 0, vec![0.0; 2], mesh, false);
+        let (z, t) = orbit_from_hopf(&mut problem, &origin, 0.0, 0.0, 0.3, 1e-11).unwrap();
+        let (tangent, _) = problem.tangent(&z, &t).unwrap();
+        assert!(tangent.iter().all(|v| v.is_finite()));
+        let kept = problem.monodromy(&z).unwrap();
+        let matrices = problem.variational_matrices(&z).unwrap();
+        let direct = monodromy(problem.mesh(), &matrices).unwrap();
+        let difference = (&kept - &direct).abs().max();
+        assert!(difference < 1e-10, "{kept} vs {direct}");
+        let identity = DMatrix::<f64>::identity(kept.nrows(), kept.ncols());
+        assert!((&direct - identity).abs().max() > 1e-2, "{direct}");
+        // at another point the kept factorization is not used
+        let mut other = z.clone();
+        other[0] += 1e-3;
+        let fresh = problem.monodromy(&other).unwrap();
+        let matrices = problem.variational_matrices(&other).unwrap();
+        assert_eq!(fresh, monodromy(problem.mesh(), &matrices).unwrap());
     }
 }

@@ -6,8 +6,12 @@ use crate::model::{FieldError, Model, VectorField};
 use crate::reduce::ClusterField;
 use crate::symmetry::phase_rotation;
 
-use super::condensation::CollocationJacobian;
+use std::sync::{Arc, Mutex};
+
+use super::condensation::{CollocationJacobian, CondensedBlocks};
+use super::floquet::monodromy;
 use super::mesh::CollocationMesh;
+use super::OrbitError;
 
 /// Periodic orbits y(t) = x(t / T) of `field` (a cluster reduction; the discrete partition for
 /// the whole system) as zeros of G(z) = 0, with x on the rescaled period tau in [0, 1]:
@@ -40,6 +44,20 @@ pub struct PeriodicOrbitProblem<'a> {
     reference_slope: Vec<f64>,
     /// R x_ref at the collocation points.
     reference_rotated: Vec<f64>,
+    /// The last tangent's factorization, whose blocks also give the multipliers there.
+    last_factorization: LastFactorization,
+}
+
+/// The point z and the collocation blocks there, eliminated, that the last tangent computed:
+/// the monodromy at z is a by-product of them, and the corrector of the next step uses them
+/// as its chord Jacobian. A clone starts empty.
+#[derive(Default)]
+struct LastFactorization(Mutex<Option<(Vec<f64>, Arc<CondensedBlocks>)>>);
+
+impl Clone for LastFactorization {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 impl<'a> PeriodicOrbitProblem<'a> {
@@ -66,6 +84,7 @@ impl<'a> PeriodicOrbitProblem<'a> {
             generator,
             reference_slope: vec![0.0; points],
             reference_rotated: vec![0.0; points],
+            last_factorization: LastFactorization::default(),
         }
     }
 
@@ -268,13 +287,13 @@ impl<'a> PeriodicOrbitProblem<'a> {
             scalars,
             1 + usize::from(self.rotating),
         );
+        blocks.border = self.phase_rows();
         let (period_column, lambda_column) = ((m + 1) * n, (m + 1) * n + scalars - 1);
         let (mut u, mut field, mut by_parameter) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut jacobian = DMatrix::zeros(n, n);
         for j in 0..self.mesh.intervals() {
             let h = self.mesh.width(j);
             for i in 0..m {
-                let at = (j * m + i) * n;
                 self.mesh.value_at_point(&profile, j, i, &mut u);
                 self.co_rotating_field(&u, &p, omega, &mut field)?;
                 self.field.jacobian(&u, &p, &mut jacobian)?;
@@ -283,22 +302,14 @@ impl<'a> PeriodicOrbitProblem<'a> {
                 }
                 self.field
                     .parameter_derivative(&u, &p, self.parameter, &mut by_parameter)?;
-                let w = h * self.mesh.weights()[i];
                 let block = &mut blocks.blocks[j];
                 for k in 0..=m {
-                    let node = self.mesh.node(j, k);
                     let (basis, slope) = (self.mesh.basis(i, k), self.mesh.slope(i, k) / h);
                     for r in 0..n {
                         for c in 0..n {
                             let identity = if r == c { slope } else { 0.0 };
                             block[(i * n + r, k * n + c)] +=
                                 (identity - period * basis * jacobian[(r, c)]) / s;
-                        }
-                        blocks.border[0][node * n + r] +=
-                            w * basis * self.reference_slope[at + r] / s;
-                        if self.rotating {
-                            blocks.border[1][node * n + r] +=
-                                w * basis * self.reference_rotated[at + r] / s;
                         }
                     }
                 }
@@ -315,6 +326,65 @@ impl<'a> PeriodicOrbitProblem<'a> {
             }
         }
         Ok(blocks)
+    }
+
+    /// The phase conditions' rows of dG/dz over all of z (they are linear: the same at every
+    /// z): integral_0^1 <x, x_ref'> and, co-rotating, integral_0^1 <x, R x_ref>, by the
+    /// collocation quadrature.
+    pub(crate) fn phase_rows(&self) -> Vec<Vec<f64>> {
+        let n = self.dimension();
+        let s = self.profile_scale();
+        let m = self.mesh.degree();
+        let length = self.profile_length() + 2 + usize::from(self.rotating);
+        let mut rows = vec![vec![0.0; length]; 1 + usize::from(self.rotating)];
+        for j in 0..self.mesh.intervals() {
+            let h = self.mesh.width(j);
+            for i in 0..m {
+                let at = (j * m + i) * n;
+                let w = h * self.mesh.weights()[i];
+                for k in 0..=m {
+                    let node = self.mesh.node(j, k);
+                    let basis = self.mesh.basis(i, k);
+                    for r in 0..n {
+                        rows[0][node * n + r] += w * basis * self.reference_slope[at + r] / s;
+                        if self.rotating {
+                            rows[1][node * n + r] += w * basis * self.reference_rotated[at + r] / s;
+                        }
+                    }
+                }
+            }
+        }
+        rows
+    }
+
+    /// Keeps `blocks`, eliminated at z, for [`monodromy`](Self::monodromy) there and the next
+    /// corrector.
+    pub(crate) fn remember(&self, z: &[f64], blocks: Arc<CondensedBlocks>) {
+        if let Ok(mut last) = self.last_factorization.0.lock() {
+            *last = Some((z.to_vec(), blocks));
+        }
+    }
+
+    /// The blocks the last tangent eliminated, and where.
+    pub(crate) fn remembered(&self) -> Option<(Vec<f64>, Arc<CondensedBlocks>)> {
+        self.last_factorization
+            .0
+            .lock()
+            .ok()
+            .and_then(|last| last.clone())
+    }
+
+    /// The monodromy of the orbit at z: from the factorization the tangent at z computed
+    /// where there is one, else from the variational matrices.
+    pub fn monodromy(&self, z: &[f64]) -> Result<DMatrix<f64>, OrbitError> {
+        let kept = self.remembered().filter(|(at, _)| at == z);
+        if let Some((_, blocks)) = kept {
+            if let Ok(product) = blocks.monodromy() {
+                return Ok(product);
+            }
+        }
+        let matrices = self.variational_matrices(z)?;
+        Ok(monodromy(&self.mesh, &matrices)?)
     }
 
     /// The matrices T (D f(x(c)) - omega R) of the variational equation at every collocation
