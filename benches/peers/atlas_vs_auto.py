@@ -22,63 +22,23 @@ Debian: apt-get install auto-07p gfortran make).
 Exits with status 1 if a fold differs by more than 1e-6 in beta, if a fold of one
 tool has no partner in the other, or if a run fails.
 """
-import csv
 import os
-import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
+
+from auto_peer import auto_core_seconds, read_csv, require_binary, run_auto, run_clusterfold
 
 TOLERANCE = 1e-6
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-AUTO_DIR = os.path.join(HERE, "auto")
 AUTO_FILES = ("sl2c.f90", "c.sl2c", "sl2c.auto")
 CONFIG = os.path.join("examples", "paper", "fig6_sixteen_oscillators.toml")
 ANALYSIS = "fig6-sixteen-oscillators"
-BINARY = os.path.join(ROOT, "target", "release", "clusterfold")
-
-
-def run_auto(scratch):
-    """One AUTO run in a fresh directory; returns (wall seconds, folds, log text)."""
-    work = tempfile.mkdtemp(prefix="auto-", dir=scratch)
-    for name in AUTO_FILES:
-        shutil.copy(os.path.join(AUTO_DIR, name), work)
-    command = os.environ.get("AUTO_07P", "auto-07p")
-    start = time.perf_counter()
-    proc = subprocess.run([command, "sl2c.auto"], cwd=work, capture_output=True, text=True)
-    elapsed = time.perf_counter() - start
-    log = proc.stdout + proc.stderr
-    folds_csv = os.path.join(work, "folds.csv")
-    if proc.returncode != 0 or not os.path.exists(folds_csv):
-        sys.stdout.write(log[-4000:])
-        sys.exit(f"AUTO run failed (exit status {proc.returncode}) in {work}")
-    folds = []
-    with open(folds_csv) as f:
-        for row in csv.DictReader(f):
-            folds.append((row["partition"], row["half"], float(row["beta"])))
-    return elapsed, folds, log
-
-
-def run_clusterfold(out):
-    """One clusterfold CLI run from the repository root; returns wall seconds."""
-    start = time.perf_counter()
-    proc = subprocess.run([BINARY, "run", "--quiet", "--out", out, CONFIG], cwd=ROOT,
-                          capture_output=True, text=True)
-    elapsed = time.perf_counter() - start
-    if proc.returncode != 0:
-        sys.stdout.write(proc.stdout + proc.stderr)
-        sys.exit(f"clusterfold run failed (exit status {proc.returncode})")
-    return elapsed
 
 
 def clusterfold_folds(out):
-    path = os.path.join(out, ANALYSIS, "special_points.csv")
-    with open(path) as f:
-        return [(row["partition"], int(row["branch"]), float(row["beta"]))
-                for row in csv.DictReader(f) if row["kind"] == "LP"]
+    return [(row["partition"], int(row["branch"]), float(row["beta"]))
+            for row in read_csv(os.path.join(out, ANALYSIS, "special_points.csv"))
+            if row["kind"] == "LP"]
 
 
 def partition_key(partition):
@@ -87,23 +47,20 @@ def partition_key(partition):
 
 def main():
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 5
-    if not os.access(BINARY, os.X_OK):
-        sys.exit(f"{BINARY} not found: build it first (cargo build --release)")
-    if shutil.which(os.environ.get("AUTO_07P", "auto-07p")) is None:
-        sys.exit("auto-07p not found (apt-get install auto-07p gfortran make, or set $AUTO_07P)")
+    require_binary()
 
     with tempfile.TemporaryDirectory(prefix="atlas-vs-auto-") as scratch:
         auto_times = []
         for _ in range(repeats):
-            elapsed, auto, log = run_auto(scratch)
+            elapsed, rows, log = run_auto(scratch, AUTO_FILES, "sl2c.auto", "folds.csv")
             auto_times.append(elapsed)
+        auto = [(row["partition"], row["half"], float(row["beta"])) for row in rows]
         driver_line = next((l.strip() for l in log.splitlines() if l.startswith("sl2c.auto:")), "")
-        # AUTO's executable reports its own computing time per run ("Total Time  0.452E-02")
-        core = [float(l.split()[2]) for l in log.splitlines() if l.strip().startswith("Total Time")]
+        core = auto_core_seconds(log)
 
         out = os.path.join(scratch, "clusterfold")
-        run_clusterfold(out)  # warm-up (page cache), untimed
-        ours_times = [run_clusterfold(out) for _ in range(repeats)]
+        run_clusterfold(CONFIG, out)  # warm-up (page cache), untimed
+        ours_times = [run_clusterfold(CONFIG, out) for _ in range(repeats)]
         ours = clusterfold_folds(out)
 
     auto_time = statistics.median(auto_times)
