@@ -575,3 +575,39 @@ fn the_brusselator_pairs_orbits_start_at_its_hopf_and_oscillatory_transverse_poi
         assert!(spread > 1e-5, "{row:?}");
     }
 }
+
+/// A third coordinate destabilised by the Hopf orbit, z' = (r^2 - 1/2) z - z^3: on the orbits
+/// r^2 = mu, z = 0 its multiplier exp(2 pi (mu - 1/2)) passes +1 at mu = 1/2 while the branch
+/// goes straight on: a branch point of cycles (BPC), not a fold, located to 1e-8.
+#[test]
+fn a_real_multiplier_through_plus_one_on_a_straight_branch_is_a_branch_point_of_cycles() {
+    let model = NormalForm::new(NormalFormKind::CycleBranchPoint);
+    let branch = hopf_branch(&model, (-0.5, 1.0), 20);
+    assert_eq!(branch.stop, OrbitStop::ParameterBound, "{:?}", branch.stop);
+    assert_eq!(branch.special.len(), 1, "{:?}", branch.special);
+    let bp = &branch.special[0];
+    assert_eq!(bp.kind, OrbitSpecialKind::BranchPoint);
+    assert_eq!(bp.kind.label(), "BPC");
+    assert_eq!(bp.refinement, Refinement::Converged);
+    assert!(
+        (bp.point.parameter - 0.5).abs() < 1e-8,
+        "BPC at {}",
+        bp.point.parameter
+    );
+    assert_eq!(bp.unstable, (0, 1));
+    for point in &branch.points {
+        let exact = (2.0 * PI * (point.parameter - 0.5)).exp();
+        let nearest = point
+            .multipliers
+            .values
+            .iter()
+            .map(|m| (m.re - exact).abs() + m.im.abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-7 * exact.max(1.0),
+            "mu {}: {:?}",
+            point.parameter,
+            point.multipliers.values
+        );
+    }
+}

@@ -2,7 +2,7 @@
 //! Hopf point of the computed branches, and at each oscillatory transverse point (an
 //! equivariant Hopf point: a complex pair of integrity exponents crosses, and the orbits born
 //! there split the cluster, in every partition with that cluster in two pieces), followed
-//! within the continuation's range, and its outputs: `orbits.csv` (one row per orbit), `orbit_special_points.csv` (LPC, PD, NS, T),
+//! within the continuation's range, and its outputs: `orbits.csv` (one row per orbit), `orbit_special_points.csv` (LPC, PD, BPC, NS, T),
 //! `orbits.npy` (the profiles), `orbit_times.npy` (their node times) and the orbits' largest
 //! and smallest values in the diagram. With `doublings`, the branches born at the period
 //! doublings of these are followed too.
@@ -426,7 +426,9 @@ pub(super) fn write(
                 OrbitSpecialKind::PeriodDoubling => {
                     (Cell::Number(std::f64::consts::PI), Cell::Empty)
                 }
-                OrbitSpecialKind::FoldOfCycles => (Cell::Number(0.0), Cell::Empty),
+                OrbitSpecialKind::FoldOfCycles | OrbitSpecialKind::BranchPoint => {
+                    (Cell::Number(0.0), Cell::Empty)
+                }
             };
             let point = &special.point;
             let mut row = vec![

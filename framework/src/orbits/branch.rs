@@ -4,6 +4,8 @@
 //!
 //! - fold of cycles (LPC): d lambda / ds changes sign;
 //! - period doubling (PD): a real multiplier passes through -1;
+//! - branch point of cycles (BPC): a real multiplier passes through +1 while d lambda / ds
+//!   keeps its sign (where it changes, the crossing is the fold's);
 //! - Neimark-Sacker (NS): a complex pair of multipliers crosses the unit circle;
 //! - transverse (T): an integrity multiplier of a cluster crosses the unit circle, and the
 //!   time-dependent cluster may split.
@@ -110,6 +112,10 @@ pub enum OrbitSpecialKind {
     /// Period doubling: a multiplier passes through -1.
     #[serde(rename = "PD")]
     PeriodDoubling,
+    /// Branch point of cycles: a non-trivial real multiplier passes through +1 where the
+    /// branch does not turn (a pitchfork or transcritical bifurcation of orbits).
+    #[serde(rename = "BPC")]
+    BranchPoint,
     /// Neimark-Sacker (torus) bifurcation: a complex pair e^(+- i theta) crosses the unit
     /// circle.
     #[serde(rename = "NS")]
@@ -129,11 +135,12 @@ pub enum OrbitSpecialKind {
 }
 
 impl OrbitSpecialKind {
-    /// The short label of outputs: LPC, PD, NS, T.
+    /// The short label of outputs: LPC, PD, BPC, NS, T.
     pub fn label(&self) -> &'static str {
         match self {
             Self::FoldOfCycles => "LPC",
             Self::PeriodDoubling => "PD",
+            Self::BranchPoint => "BPC",
             Self::NeimarkSacker { .. } => "NS",
             Self::Transverse { .. } => "T",
         }
@@ -282,13 +289,18 @@ fn integrity_multipliers(
 }
 
 /// Counts the detectors compare between two points.
-fn counts(point: &OrbitPoint) -> (usize, usize, Vec<usize>) {
+fn counts(point: &OrbitPoint) -> (usize, usize, Vec<usize>, usize) {
     let outside = |mu: &&Complex<f64>| mu.norm() > 1.0 + UNSTABLE_MULTIPLIER;
     let values = &point.multipliers.values;
     let flipped = values
         .iter()
         .filter(outside)
         .filter(|mu| is_real(mu) && mu.re < 0.0)
+        .count();
+    let rising = values
+        .iter()
+        .filter(outside)
+        .filter(|mu| is_real(mu) && mu.re > 0.0)
         .count();
     let complex = values
         .iter()
@@ -300,7 +312,7 @@ fn counts(point: &OrbitPoint) -> (usize, usize, Vec<usize>) {
         .iter()
         .map(|values| values.iter().filter(outside).count())
         .collect();
-    (flipped, complex, transverse)
+    (flipped, complex, transverse, rising)
 }
 
 /// |mu| - 1 of the multiplier among `values` selected by `keep` that lies nearest the unit
@@ -318,6 +330,7 @@ fn nearest_circle(values: &[Complex<f64>], keep: impl Fn(&Complex<f64>) -> bool)
 enum Test {
     Fold,
     PeriodDoubling,
+    BranchPoint,
     NeimarkSacker,
     Transverse(usize),
 }
@@ -336,7 +349,8 @@ impl Test {
     /// The test function, whose sign changes at the event: d lambda / ds for a fold;
     /// Re prod (mu + 1) = det(M + I) over the non-trivial multipliers for a period doubling (a
     /// complex pair contributes |mu + 1|^2 > 0, so only a real multiplier through -1 changes
-    /// its sign); prod (|mu| - 1) over the complex pairs, one factor each, for Neimark-Sacker;
+    /// its sign); prod (mu - 1) over the real positive multipliers for a branch point;
+    /// prod (|mu| - 1) over the complex pairs, one factor each, for Neimark-Sacker;
     /// prod (|mu| - 1) over a cluster's integrity multipliers, one factor per pair, for a
     /// transverse point.
     fn value(self, probe: &Probe) -> f64 {
@@ -350,6 +364,11 @@ impl Test {
                     .fold(Complex::new(1.0, 0.0), |product, mu| product * (mu + 1.0))
                     .re
             }
+            Self::BranchPoint => values
+                .iter()
+                .filter(|mu| is_real(mu) && mu.re > 0.0)
+                .map(outside)
+                .product(),
             Self::NeimarkSacker => values
                 .iter()
                 .filter(|mu| !is_real(mu) && mu.im > 0.0)
@@ -368,7 +387,7 @@ impl Test {
     fn angle(self, probe: &Probe) -> f64 {
         let values = &probe.point.multipliers.values;
         match self {
-            Self::Fold => 0.0,
+            Self::Fold | Self::BranchPoint => 0.0,
             Self::PeriodDoubling => nearest_circle(values, |mu| is_real(mu) && mu.re < 0.0).1,
             Self::NeimarkSacker => nearest_circle(values, |mu| !is_real(mu)).1,
             Self::Transverse(cluster) => {
@@ -379,10 +398,11 @@ impl Test {
 
     /// The count whose change triggers the test (the fold is not counted).
     fn count(self, probe: &Probe) -> usize {
-        let (flipped, complex, transverse) = counts(&probe.point);
+        let (flipped, complex, transverse, rising) = counts(&probe.point);
         match self {
             Self::Fold => usize::from(probe.lambda_slope > 0.0),
             Self::PeriodDoubling => flipped,
+            Self::BranchPoint => rising,
             Self::NeimarkSacker => complex,
             Self::Transverse(cluster) => transverse[cluster],
         }
@@ -395,6 +415,7 @@ impl Test {
         match self {
             Self::Fold => f64::INFINITY,
             Self::PeriodDoubling => nearest_circle(values, |mu| is_real(mu) && mu.re < 0.0).0,
+            Self::BranchPoint => nearest_circle(values, |mu| is_real(mu) && mu.re > 0.0).0,
             Self::NeimarkSacker => nearest_circle(values, |mu| !is_real(mu)).0,
             Self::Transverse(cluster) => {
                 nearest_circle(&probe.point.integrity[cluster], |_| true).0
@@ -407,6 +428,7 @@ impl Test {
         match self {
             Self::Fold => OrbitSpecialKind::FoldOfCycles,
             Self::PeriodDoubling => OrbitSpecialKind::PeriodDoubling,
+            Self::BranchPoint => OrbitSpecialKind::BranchPoint,
             Self::NeimarkSacker => OrbitSpecialKind::NeimarkSacker { angle: angle.abs() },
             Self::Transverse(cluster) => OrbitSpecialKind::Transverse {
                 cluster,
@@ -477,11 +499,16 @@ impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
     fn locate_events(&mut self, current: &Node<Probe>, next: &Node<Probe>, ds: f64) {
         let (a, b) = (counts(&current.data.point), counts(&next.data.point));
         let mut tests = Vec::new();
-        if current.data.lambda_slope * next.data.lambda_slope < 0.0 {
+        let turns = current.data.lambda_slope * next.data.lambda_slope < 0.0;
+        if turns {
             tests.push(Test::Fold);
         }
         if a.0 != b.0 {
             tests.push(Test::PeriodDoubling);
+        }
+        // At a fold of cycles a real multiplier passes +1 too: that is the fold.
+        if a.3 != b.3 && !turns {
+            tests.push(Test::BranchPoint);
         }
         if a.1 != b.1 {
             tests.push(Test::NeimarkSacker);
@@ -790,8 +817,15 @@ mod tests {
         );
         assert_eq!(Test::Fold.value(&p), -0.25);
         // the counts: outside the circle, real negative (-2 is in the integrity set, not here)
-        let (flipped, complex, transverse) = counts(&p.point);
-        assert_eq!((flipped, complex, transverse), (0, 2, vec![1, 0]));
+        let (flipped, complex, transverse, rising) = counts(&p.point);
+        assert_eq!(
+            (flipped, complex, transverse, rising),
+            (0, 2, vec![1, 0], 1)
+        );
+        // BPC: the real positive multipliers' mu - 1, here 2 - 1 alone
+        assert_eq!(Test::BranchPoint.value(&p), 1.0);
+        assert_eq!(Test::BranchPoint.count(&p), 1);
+        assert_eq!(Test::BranchPoint.angle(&p), 0.0);
         let q = probe(
             vec![
                 c(-1.5, 0.0),
@@ -803,9 +837,12 @@ mod tests {
         );
         assert_eq!(
             counts(&q.point),
-            (1, 0, vec![]),
+            (1, 0, vec![], 1),
             "5e-7 outside is within the margin"
         );
+        let bp = Test::BranchPoint.value(&q);
+        assert!((bp - 2e-6 * 5e-7).abs() < 1e-20, "{bp}");
+        assert!((Test::BranchPoint.distance(&q) - 5e-7).abs() < 1e-15);
         assert_eq!(Test::PeriodDoubling.count(&q), 1);
         assert_eq!(Test::NeimarkSacker.count(&p), 2);
         assert_eq!(Test::Transverse(0).count(&p), 1);

@@ -4,14 +4,16 @@
 //! of interval j involve only its m + 1 nodes (the last shared with interval j + 1, cyclically)
 //! and the q scalar unknowns (period, frame frequency, parameter); only the q border rows
 //! (phase conditions and the arclength row) are dense. Dense LU of the whole matrix costs
-//! (N m n)^3; here each interval first eliminates its (m - 1) n interior node values by
+//! (N m n)^3. Here each interval first eliminates its (m - 1) n interior node values by
 //! Gaussian elimination with partial pivoting over its own rows (AUTO-07p's condensation of
-//! parameters), the border rows are reduced the same way, and what remains is a system in the
-//! N mesh-node values and the q scalars: N n + q unknowns, factored densely. Solving then runs
-//! the eliminations on the right-hand side, solves the reduced system and recovers the
-//! interior values interval by interval. The cost falls from O((N m n)^3) to
-//! O(N (m n)^3 + (N n)^3): for 80 intervals of degree 4 in 4 dimensions, 64 times fewer
-//! operations.
+//! parameters); the mesh nodes 1..N-1 are then eliminated one after another along the cycle
+//! of intervals, and the border rows are reduced through the same eliminations. What remains
+//! is a dense system in mesh node 0 and the q scalars, n + q unknowns. Solving runs the
+//! eliminations on the right-hand side, solves that small system and recovers the mesh nodes
+//! and then the interior values. The cost falls from O((N m n)^3) to O(N (m n)^3).
+//!
+//! The eliminated blocks ([`CondensedBlocks`]) also give the monodromy matrix of the orbit
+//! (each interval's condensed rows map its left mesh node to its right one).
 
 use std::sync::Arc;
 
@@ -598,6 +600,14 @@ mod tests {
     ) -> (CollocationJacobian, Vec<f64>) {
         let mut jacobian =
             CollocationJacobian::zeros(intervals, degree, dimension, scalars, scalars - 1);
+        // one block per interval: m n rows, the m + 1 nodes' and the scalars' columns
+        assert_eq!(jacobian.blocks.len(), intervals);
+        for block in &jacobian.blocks {
+            assert_eq!(
+                block.shape(),
+                (degree * dimension, (degree + 1) * dimension + scalars)
+            );
+        }
         for block in &mut jacobian.blocks {
             for v in block.iter_mut() {
                 *v = rng.uniform_in(-1.0, 1.0);

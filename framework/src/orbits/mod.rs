@@ -7,6 +7,8 @@
 //!   cluster reduction, in the rest frame or co-rotating with the phase rotation (relative
 //!   periodic orbits), with the period (and the frame's frequency) as unknowns and integral
 //!   phase conditions;
+//! - the condensed solution of the bordered collocation systems (`condensation.rs`) and the
+//!   tangent and corrector on it (`corrector.rs`);
 //! - [`monodromy`] and [`Multipliers`] (`floquet.rs`): the monodromy matrix condensed from the
 //!   collocation of the variational equation, the multipliers with the trivial ones set
 //!   apart, and the integrity multipliers of a periodic cluster state (the transverse stability
@@ -15,8 +17,8 @@
 //! - [`orbit_from_period_doubling`] (`period_doubling.rs`): the first orbit of twice the period
 //!   born at a period doubling;
 //! - [`continue_orbits`] (`branch.rs`): the branch of orbits on the framework's
-//!   pseudo-arclength engine, with folds of cycles (LPC), period doublings (PD),
-//!   Neimark-Sacker points (NS) and transverse points of periodic cluster states (T) detected
+//!   pseudo-arclength engine, with folds of cycles (LPC), period doublings (PD), branch
+//!   points of cycles (BPC), Neimark-Sacker points (NS) and transverse points of periodic cluster states (T) detected
 //!   and located.
 
 mod branch;

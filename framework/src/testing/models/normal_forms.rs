@@ -53,11 +53,16 @@ pub enum NormalFormKind {
     /// w = 0.3. On the orbits r^2 = mu, u = v = 0 (period 2 pi) the (u, v) multipliers are
     /// exp(2 pi (mu - 1/2) +- 0.6 pi i): a Neimark-Sacker point at mu = 1/2, angle 0.6 pi.
     Torus,
+    /// The supercritical Hopf form in (x, y) with a third coordinate that it destabilises,
+    /// z' = (r^2 - 1/2) z - z^3: on the orbits r^2 = mu, z = 0 (period 2 pi) the z multiplier
+    /// exp(2 pi (mu - 1/2)) passes through +1 at mu = 1/2, a branch point of cycles (a
+    /// pitchfork: the orbits with z^2 = mu - 1/2 are born there), not a fold.
+    CycleBranchPoint,
 }
 
 impl NormalFormKind {
     /// Every kind, in the order of [`NormalFormKind::name`]s a plugin option lists.
-    pub const ALL: [Self; 10] = [
+    pub const ALL: [Self; 11] = [
         Self::Transcritical,
         Self::Pitchfork,
         Self::FoldBesidePitchfork,
@@ -68,6 +73,7 @@ impl NormalFormKind {
         Self::Hopf,
         Self::SubcriticalHopf,
         Self::Torus,
+        Self::CycleBranchPoint,
     ];
 
     /// The kind's name in kebab case (`fold-beside-pitchfork`), as a plugin option spells it.
@@ -83,6 +89,7 @@ impl NormalFormKind {
             Self::Hopf => "hopf",
             Self::SubcriticalHopf => "subcritical-hopf",
             Self::Torus => "torus",
+            Self::CycleBranchPoint => "cycle-branch-point",
         }
     }
 }
@@ -107,6 +114,7 @@ impl NormalForm {
             | NormalFormKind::Hopf
             | NormalFormKind::SubcriticalHopf => &["x", "y"],
             NormalFormKind::Torus => &["x", "y", "u", "v"],
+            NormalFormKind::CycleBranchPoint => &["x", "y", "z"],
             _ => &["x"],
         };
         Self {
@@ -195,6 +203,13 @@ impl VectorField for NormalForm {
                 dx[2] = driven * x[2] - TORUS_FREQUENCY * x[3];
                 dx[3] = TORUS_FREQUENCY * x[2] + driven * x[3];
             }
+            NormalFormKind::CycleBranchPoint => {
+                let r2 = x[0] * x[0] + x[1] * x[1];
+                let growth = lambda - a - r2;
+                dx[0] = growth * x[0] - x[1];
+                dx[1] = x[0] + growth * x[1];
+                dx[2] = (r2 - 0.5) * x[2] - x[2].powi(3);
+            }
         }
         if self.imperfect {
             dx[0] += p[2];
@@ -254,6 +269,21 @@ impl VectorField for NormalForm {
                         w - 2.0 * u * v,
                         driven - 2.0 * v * v,
                     ],
+                ];
+                for (i, row) in rows.iter().enumerate() {
+                    for (j, entry) in row.iter().enumerate() {
+                        out[(i, j)] = *entry;
+                    }
+                }
+            }
+            NormalFormKind::CycleBranchPoint => {
+                let (px, py, z) = (x[0], x[1], x[2]);
+                let r2 = px * px + py * py;
+                let growth = lambda - a - r2;
+                let rows = [
+                    [growth - 2.0 * px * px, -2.0 * px * py - 1.0, 0.0],
+                    [1.0 - 2.0 * px * py, growth - 2.0 * py * py, 0.0],
+                    [2.0 * px * z, 2.0 * py * z, r2 - 0.5 - 3.0 * z * z],
                 ];
                 for (i, row) in rows.iter().enumerate() {
                     for (j, entry) in row.iter().enumerate() {
