@@ -262,6 +262,32 @@ fn static_and_dynamic_agree(scratch_name: &str, body: &str, files: &[&str]) -> s
     )
 }
 
+/// Writes `text` as `dir/<name>.toml`, runs it through the CLI into `dir/<name>` and asserts
+/// that the run succeeded.
+fn run_cli(dir: &Path, name: &str, text: &str) {
+    let config = dir.join(format!("{name}.toml"));
+    std::fs::write(&config, text).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+        .args(["run", "--quiet", "--out"])
+        .arg(dir.join(name))
+        .arg(&config)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// A config whose model is loaded from `library`, followed by `body`.
+fn loaded_config(library: &Path, body: &str) -> String {
+    format!(
+        "[model]\npath = {:?}\n{body}",
+        library.display().to_string()
+    )
+}
+
 /// [`static_and_dynamic_agree`] for any built-in model (name, library crate name).
 fn models_agree(
     (plugin, library_name): (&str, &str),
@@ -270,33 +296,16 @@ fn models_agree(
     files: &[&str],
 ) -> std::path::PathBuf {
     let dir = scratch(scratch_name);
-    let library = library(library_name);
-    std::fs::write(
-        dir.join("static.toml"),
-        format!("[model]\nplugin = \"{plugin}\"\n{body}"),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("dynamic.toml"),
-        format!(
-            "[model]\npath = {:?}\n{body}",
-            library.display().to_string()
-        ),
-    )
-    .unwrap();
-    for name in ["static", "dynamic"] {
-        let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
-            .args(["run", "--quiet", "--out"])
-            .arg(dir.join(name))
-            .arg(dir.join(format!("{name}.toml")))
-            .output()
-            .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-    }
+    run_cli(
+        &dir,
+        "static",
+        &format!("[model]\nplugin = \"{plugin}\"\n{body}"),
+    );
+    run_cli(
+        &dir,
+        "dynamic",
+        &loaded_config(&library(library_name), body),
+    );
     for file in files {
         let a = std::fs::read(dir.join("static").join(file)).unwrap();
         let b = std::fs::read(dir.join("dynamic").join(file)).unwrap();
@@ -1109,25 +1118,7 @@ fn the_loaded_brusselator_and_its_periodic_orbits_are_the_static_ones_byte_for_b
     analysis::run(&config, &registry, &options, &Interrupt::new(), &mut |_| {}).unwrap();
 
     let library = library("clusterfold_brusselator_plugin");
-    std::fs::write(
-        dir.join("dynamic.toml"),
-        format!(
-            "[model]\npath = {:?}\n{body}",
-            library.display().to_string()
-        ),
-    )
-    .unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_clusterfold"))
-        .args(["run", "--quiet", "--out"])
-        .arg(dir.join("dynamic"))
-        .arg(dir.join("dynamic.toml"))
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    run_cli(&dir, "dynamic", &loaded_config(&library, body));
     for file in [
         "special_points.csv",
         "branches.csv",

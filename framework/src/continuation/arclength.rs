@@ -102,6 +102,18 @@ pub(crate) fn tangent<S: DenseCurve + ?Sized>(
     Ok((unit_tangent(t, previous), determinant))
 }
 
+/// The Newton iteration of every corrector: at most 12 iterations from the predicted point
+/// (a step that needs more is too long: the step control halves it), the chord method with
+/// `chord`.
+pub(crate) fn corrector_newton(tolerance: f64, chord: bool) -> Newton {
+    Newton {
+        tolerance,
+        max_iterations: 12,
+        reuse_jacobian: chord,
+        ..Newton::default()
+    }
+}
+
 /// `t` scaled to unit length and turned to the side of `previous`.
 pub(crate) fn unit_tangent(mut t: Vec<f64>, previous: &[f64]) -> Vec<f64> {
     let norm = t.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -133,12 +145,7 @@ pub(crate) fn correct<S: DenseCurve + ?Sized>(
 ) -> Option<(Vec<f64>, usize)> {
     let m = system.equations();
     let mut jacobian = DMatrix::zeros(m, m + 1);
-    let newton = Newton {
-        tolerance,
-        max_iterations: 12,
-        reuse_jacobian: chord,
-        ..Newton::default()
-    };
+    let newton = corrector_newton(tolerance, chord);
     let solution = newton
         .solve(predicted, |w, g, full| {
             system.residual(w, &mut g[..m]).map_err(newton_view)?;

@@ -2,9 +2,11 @@
 //! hyperplane, with the bordered collocation systems solved by condensation
 //! ([`CondensedFactorization`]) instead of dense LU.
 
-use crate::continuation::arclength::{arclength_residual, unit_tangent, CurveEquations};
+use crate::continuation::arclength::{
+    arclength_residual, corrector_newton, unit_tangent, CurveEquations,
+};
 use crate::continuation::ContinuationError;
-use crate::equilibria::{Newton, NewtonSystem};
+use crate::equilibria::NewtonSystem;
 #[cfg(test)]
 use crate::linalg::DMatrix;
 use crate::model::FieldError;
@@ -36,12 +38,7 @@ impl CurveEquations for PeriodicOrbitProblem<'_> {
         tolerance: f64,
         chord: bool,
     ) -> Option<(Vec<f64>, usize)> {
-        let newton = Newton {
-            tolerance,
-            max_iterations: 12,
-            reuse_jacobian: chord,
-            ..Newton::default()
-        };
+        let newton = corrector_newton(tolerance, chord);
         let mut system = Corrector {
             problem: self,
             predicted,
