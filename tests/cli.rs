@@ -1,5 +1,7 @@
 //! The command line end to end: default run, example configs, errors, interrupt.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -139,7 +141,29 @@ fn every_example_configuration_passes_check() {
             if path.extension().is_none_or(|e| e != "toml") {
                 continue;
             }
-            let output = binary().arg("check").arg(&path).output().unwrap();
+            // A benchmark config may load a test plugin from the release build; here it
+            // loads the same plugin as the tests build it.
+            let text = std::fs::read_to_string(&path).unwrap();
+            let release = "\"../../target/release/lib";
+            let checked_path = match text.find(release) {
+                Some(at) => {
+                    let name = &text[at + release.len()..];
+                    let name = &name[..name.find(".so\"").expect("a quoted .so path")];
+                    let copy = scratch("example-check").join(path.file_name().unwrap());
+                    let end = at + release.len() + name.len() + ".so\"".len();
+                    let library = support::library(name);
+                    let text = format!(
+                        "{}{:?}{}",
+                        &text[..at],
+                        library.display().to_string(),
+                        &text[end..]
+                    );
+                    std::fs::write(&copy, text).unwrap();
+                    copy
+                }
+                None => path.clone(),
+            };
+            let output = binary().arg("check").arg(&checked_path).output().unwrap();
             assert!(
                 output.status.success(),
                 "{}: {}",
