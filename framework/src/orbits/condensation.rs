@@ -258,8 +258,8 @@ impl Elimination {
 /// Every elimination pivots within the rows it works on, as banded Gaussian elimination with
 /// partial pivoting does: O(N (m n)^3) work, no N n x N n matrix. The border rows (phase
 /// conditions, arclength) are not part of it: [`CondensedFactorization::bordered`] reduces
-/// them through these eliminations, so one set of blocks serves several borders (the tangent
-/// and the chord corrector after it).
+/// them through these eliminations, and the blocks alone give the monodromy
+/// ([`monodromy`](Self::monodromy)).
 #[derive(Debug, Clone)]
 pub(crate) struct CondensedBlocks {
     intervals: usize,
@@ -509,7 +509,7 @@ impl CondensedFactorization {
         })
     }
 
-    /// The eliminated blocks, for another border.
+    /// The eliminated blocks (for the monodromy at the same point).
     pub fn blocks(&self) -> &Arc<CondensedBlocks> {
         &self.blocks
     }

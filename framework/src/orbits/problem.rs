@@ -49,8 +49,7 @@ pub struct PeriodicOrbitProblem<'a> {
 }
 
 /// The point z and the collocation blocks there, eliminated, that the last tangent computed:
-/// the monodromy at z is a by-product of them, and the corrector of the next step uses them
-/// as its chord Jacobian. A clone starts empty.
+/// the monodromy at z is a by-product of them. A clone starts empty.
 #[derive(Default)]
 struct LastFactorization(Mutex<Option<(Vec<f64>, Arc<CondensedBlocks>)>>);
 
@@ -357,28 +356,23 @@ impl<'a> PeriodicOrbitProblem<'a> {
         rows
     }
 
-    /// Keeps `blocks`, eliminated at z, for [`monodromy`](Self::monodromy) there and the next
-    /// corrector.
+    /// Keeps `blocks`, eliminated at z, for [`monodromy`](Self::monodromy) there.
     pub(crate) fn remember(&self, z: &[f64], blocks: Arc<CondensedBlocks>) {
         if let Ok(mut last) = self.last_factorization.0.lock() {
             *last = Some((z.to_vec(), blocks));
         }
     }
 
-    /// The blocks the last tangent eliminated, and where.
-    pub(crate) fn remembered(&self) -> Option<(Vec<f64>, Arc<CondensedBlocks>)> {
-        self.last_factorization
-            .0
-            .lock()
-            .ok()
-            .and_then(|last| last.clone())
-    }
-
     /// The monodromy of the orbit at z: from the factorization the tangent at z computed
     /// where there is one, else from the variational matrices.
     pub fn monodromy(&self, z: &[f64]) -> Result<DMatrix<f64>, OrbitError> {
-        let kept = self.remembered().filter(|(at, _)| at == z);
-        if let Some((_, blocks)) = kept {
+        // the blocks only, under the lock: z is compared in place, not copied out
+        let kept = self.last_factorization.0.lock().ok().and_then(|last| {
+            last.as_ref()
+                .filter(|(at, _)| at.as_slice() == z)
+                .map(|(_, blocks)| Arc::clone(blocks))
+        });
+        if let Some(blocks) = kept {
             if let Ok(product) = blocks.monodromy() {
                 return Ok(product);
             }
