@@ -44,6 +44,9 @@ pub struct PeriodicOrbitProblem<'a> {
     reference_slope: Vec<f64>,
     /// R x_ref at the collocation points.
     reference_rotated: Vec<f64>,
+    /// The phase conditions' rows of dG/dz, from the reference (linear in z: fixed until the
+    /// reference moves).
+    phase_rows: Vec<Vec<f64>>,
     /// The last tangent's factorization, whose blocks also give the multipliers there.
     last_factorization: LastFactorization,
 }
@@ -74,7 +77,7 @@ impl<'a> PeriodicOrbitProblem<'a> {
         let n = field.dimension();
         let generator = phase_rotation::generator_matrix(field.layout());
         let points = mesh.intervals() * mesh.degree() * n;
-        Self {
+        let mut problem = Self {
             field,
             parameter,
             base,
@@ -83,8 +86,11 @@ impl<'a> PeriodicOrbitProblem<'a> {
             generator,
             reference_slope: vec![0.0; points],
             reference_rotated: vec![0.0; points],
+            phase_rows: Vec::new(),
             last_factorization: LastFactorization::default(),
-        }
+        };
+        problem.phase_rows = problem.compute_phase_rows();
+        problem
     }
 
     /// The same problem on another mesh (the phase conditions' reference unset).
@@ -212,6 +218,7 @@ impl<'a> PeriodicOrbitProblem<'a> {
                 }
             }
         }
+        self.phase_rows = self.compute_phase_rows();
     }
 
     /// The co-rotating field f(u) - omega R u at u, into `out`.
@@ -274,63 +281,89 @@ impl<'a> PeriodicOrbitProblem<'a> {
     /// the scalar unknowns, and the dense phase-condition rows.
     pub(crate) fn jacobian_blocks(&self, z: &[f64]) -> Result<CollocationJacobian, FieldError> {
         let n = self.dimension();
-        let s = self.profile_scale();
         let profile = self.profile(z);
-        let (period, omega, p) = (self.period(z), self.frequency(z), self.parameters_at(z));
-        let m = self.mesh.degree();
+        let p = self.parameters_at(z);
         let scalars = z.len() - self.profile_length();
         let mut blocks = CollocationJacobian::zeros(
             self.mesh.intervals(),
-            m,
+            self.mesh.degree(),
             n,
             scalars,
             1 + usize::from(self.rotating),
         );
-        blocks.border = self.phase_rows();
+        blocks.border.clone_from_slice(&self.phase_rows);
+        // (In parallel over the intervals this was slower: a call is too short, about 0.1 ms
+        // for 80 intervals, for the threads' wake-up.)
+        let mut scratch = IntervalScratch::new(n);
+        for (j, block) in blocks.blocks.iter_mut().enumerate() {
+            self.interval_block(z, &profile, &p, j, block, &mut scratch)?;
+        }
+        Ok(blocks)
+    }
+
+    /// Interval j's rows of dG/dz into `block` (zero on entry): per collocation point c_i, the
+    /// n rows d/dx_(j,k) = ((l_k'(c_i) / h_j) I - T l_k(c_i) (df/dx - omega R)) / s, then
+    /// dG/dT = -(f - omega R x), dG/domega = T R x and dG/dlambda = -T df/dlambda.
+    fn interval_block(
+        &self,
+        z: &[f64],
+        profile: &[f64],
+        p: &[f64],
+        j: usize,
+        block: &mut DMatrix<f64>,
+        scratch: &mut IntervalScratch,
+    ) -> Result<(), FieldError> {
+        let (n, m, s) = (self.dimension(), self.mesh.degree(), self.profile_scale());
+        let (period, omega) = (self.period(z), self.frequency(z));
+        let scalars = z.len() - self.profile_length();
         let (period_column, lambda_column) = ((m + 1) * n, (m + 1) * n + scalars - 1);
-        let (mut u, mut field, mut by_parameter) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut jacobian = DMatrix::zeros(n, n);
-        for j in 0..self.mesh.intervals() {
-            let h = self.mesh.width(j);
-            for i in 0..m {
-                self.mesh.value_at_point(&profile, j, i, &mut u);
-                self.co_rotating_field(&u, &p, omega, &mut field)?;
-                self.field.jacobian(&u, &p, &mut jacobian)?;
-                if self.rotating {
-                    jacobian -= omega * &self.generator;
-                }
-                self.field
-                    .parameter_derivative(&u, &p, self.parameter, &mut by_parameter)?;
-                let block = &mut blocks.blocks[j];
-                for k in 0..=m {
-                    let (basis, slope) = (self.mesh.basis(i, k), self.mesh.slope(i, k) / h);
-                    for r in 0..n {
-                        for c in 0..n {
-                            let identity = if r == c { slope } else { 0.0 };
-                            block[(i * n + r, k * n + c)] +=
-                                (identity - period * basis * jacobian[(r, c)]) / s;
-                        }
-                    }
-                }
-                for r in 0..n {
-                    block[(i * n + r, period_column)] = -field[r];
-                    block[(i * n + r, lambda_column)] = -period * by_parameter[r];
-                }
-                if self.rotating {
-                    for r in 0..n {
-                        let rotated: f64 = (0..n).map(|c| self.generator[(r, c)] * u[c]).sum();
-                        block[(i * n + r, period_column + 1)] = period * rotated;
+        let IntervalScratch {
+            u,
+            field,
+            by_parameter,
+            jacobian,
+        } = scratch;
+        let h = self.mesh.width(j);
+        let height = m * n;
+        // Column-major: entry (row, column) at column height + row.
+        let a = block.as_mut_slice();
+        for i in 0..m {
+            self.mesh.value_at_point(profile, j, i, u);
+            self.co_rotating_field(u, p, omega, field)?;
+            self.field.jacobian(u, p, jacobian)?;
+            if self.rotating {
+                jacobian.zip_apply(&self.generator, |entry, g| *entry -= omega * g);
+            }
+            self.field
+                .parameter_derivative(u, p, self.parameter, by_parameter)?;
+            for k in 0..=m {
+                let (basis, slope) = (self.mesh.basis(i, k), self.mesh.slope(i, k) / h);
+                for c in 0..n {
+                    let column = &mut a[(k * n + c) * height + i * n..][..n];
+                    for (r, entry) in column.iter_mut().enumerate() {
+                        let identity = if r == c { slope } else { 0.0 };
+                        *entry += (identity - period * basis * jacobian[(r, c)]) / s;
                     }
                 }
             }
+            for r in 0..n {
+                a[period_column * height + i * n + r] = -field[r];
+                a[lambda_column * height + i * n + r] = -period * by_parameter[r];
+            }
+            if self.rotating {
+                for r in 0..n {
+                    let rotated: f64 = (0..n).map(|c| self.generator[(r, c)] * u[c]).sum();
+                    a[(period_column + 1) * height + i * n + r] = period * rotated;
+                }
+            }
         }
-        Ok(blocks)
+        Ok(())
     }
 
     /// The phase conditions' rows of dG/dz over all of z (they are linear: the same at every
     /// z): integral_0^1 <x, x_ref'> and, co-rotating, integral_0^1 <x, R x_ref>, by the
     /// collocation quadrature.
-    pub(crate) fn phase_rows(&self) -> Vec<Vec<f64>> {
+    fn compute_phase_rows(&self) -> Vec<Vec<f64>> {
         let n = self.dimension();
         let s = self.profile_scale();
         let m = self.mesh.degree();
@@ -422,3 +455,23 @@ impl<'a> PeriodicOrbitProblem<'a> {
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
+
+/// One worker's buffers for [`PeriodicOrbitProblem::interval_block`].
+struct IntervalScratch {
+    u: Vec<f64>,
+    field: Vec<f64>,
+    by_parameter: Vec<f64>,
+    jacobian: DMatrix<f64>,
+}
+
+impl IntervalScratch {
+    fn new(n: usize) -> Self {
+        Self {
+            u: vec![0.0; n],
+            field: vec![0.0; n],
+            by_parameter: vec![0.0; n],
+            jacobian: DMatrix::zeros(n, n),
+        }
+    }
+}
+
