@@ -1116,6 +1116,56 @@ fn a_saved_branch_point_of_the_anti_phase_branch_restarts_a_continuation() {
     for alpha in junctions {
         assert!((alpha - transverse).abs() < 1e-9, "{alpha} vs {transverse}");
     }
+
+    // By label (AUTO's IRS): the table has two BP rows, so `label` alone is ambiguous, a
+    // label it lacks is named with the ones it has, and label with row is row 1 again.
+    for (start, message) in [
+        ("label = \"BP\"", "`analysis[0].start.label` = \"BP\": "),
+        ("label = \"HB\"", "has no row of kind `HB` (its kinds: BP)"),
+        (
+            "label = \"BP\", row = 3",
+            "has rows 1 to 2 under its header, not row 3",
+        ),
+    ] {
+        let config = analysis(
+            "by-label",
+            &format!("{{ from = \"out/anti/special_points.csv\", {start} }}"),
+        );
+        let output = run_text(&dir, &config);
+        assert!(!output.status.success(), "{start}");
+        assert!(
+            stderr(&output).contains(message),
+            "{start}: {}",
+            stderr(&output)
+        );
+    }
+    let output = run_text(
+        &dir,
+        &analysis(
+            "by-label",
+            "{ from = \"out/anti/special_points.csv\", label = \"BP\" }",
+        ),
+    );
+    assert!(
+        stderr(&output).contains("2 rows of kind `BP` (rows 1, 2): give `row` as well"),
+        "{}",
+        stderr(&output)
+    );
+    let output = run_text(
+        &dir,
+        &analysis(
+            "by-label",
+            "{ from = \"out/anti/special_points.csv\", label = \"BP\", row = 1 }",
+        ),
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    for file in ["special_points.csv", "branches.csv"] {
+        assert_eq!(
+            std::fs::read(dir.join("out/by-label").join(file)).unwrap(),
+            std::fs::read(out.join(file)).unwrap(),
+            "{file}"
+        );
+    }
 }
 
 /// `[analysis.orbits]` follows the periodic orbits born at the Hopf point of the balanced

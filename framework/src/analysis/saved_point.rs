@@ -1,5 +1,6 @@
-//! `start = { from = "run/special_points.csv", row = N }`: a point an earlier run saved, read
-//! back as the start of an analysis (AUTO's restart from a labelled solution).
+//! `start = { from = "run/special_points.csv", row = N }` (or `label = "HB"`): a point an
+//! earlier run saved, read back as the start of an analysis (AUTO's restart from a labelled
+//! solution).
 //!
 //! Both tables a branch analysis writes can be read: `special_points.csv` (a row is a located
 //! special point, whose `kind` column says which) and `branches.csv` (a row is a point of a
@@ -44,6 +45,51 @@ pub enum SavedPointError {
         /// Its first line.
         header: String,
     },
+    /// No row of the table has the label asked for.
+    #[error("{} has no row of kind `{label}` (its kinds: {kinds})", path.display())]
+    NoSuchLabel {
+        /// The resolved path.
+        path: PathBuf,
+        /// The label asked for.
+        label: String,
+        /// The kinds the table has, comma-separated (`none` for none).
+        kinds: String,
+    },
+    /// Several rows have the label asked for, and no `row` says which.
+    #[error(
+        "{} has {} rows of kind `{label}` (rows {}): give `row` as well to say which",
+        path.display(),
+        rows.len(),
+        rows.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+    )]
+    AmbiguousLabel {
+        /// The resolved path.
+        path: PathBuf,
+        /// The label asked for.
+        label: String,
+        /// The rows that have it.
+        rows: Vec<usize>,
+    },
+    /// The row asked for has another label than the one asked for.
+    #[error("{}, row {row}, is of kind `{kind}`, not `{label}`", path.display())]
+    WrongLabel {
+        /// The resolved path.
+        path: PathBuf,
+        /// The row.
+        row: usize,
+        /// The label asked for.
+        label: String,
+        /// The row's own kind.
+        kind: String,
+    },
+    /// A label was asked of a table without labels (a `branches.csv`).
+    #[error("{} has no `kind` column to find label `{label}` in: labels are the kinds of a special_points.csv", path.display())]
+    Unlabelled {
+        /// The resolved path.
+        path: PathBuf,
+        /// The label asked for.
+        label: String,
+    },
     /// The row asked for is not in the file.
     #[error("{} has rows 1 to {rows} under its header, not row {row}", path.display())]
     NoSuchRow {
@@ -68,10 +114,34 @@ pub enum SavedPointError {
     },
 }
 
+/// Which row of a saved table to read: by number, by label (the `kind` of a special point,
+/// which must then be unique in the table), or both (the row, checked to have the label).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RowChoice<'a> {
+    /// The row, 1 being the first under the header.
+    pub row: Option<usize>,
+    /// The special point's kind, as in the table's `kind` column (`HB`, `LP`, `BP`, `T`).
+    pub label: Option<&'a str>,
+}
+
+impl From<usize> for RowChoice<'_> {
+    fn from(row: usize) -> Self {
+        Self {
+            row: Some(row),
+            label: None,
+        }
+    }
+}
+
 impl SavedPoint {
-    /// Reads row `row` (1: the first under the header) of the table at `path` as a state of
-    /// `model`.
-    pub fn read(path: &Path, row: usize, model: &dyn Model) -> Result<Self, SavedPointError> {
+    /// Reads the row `choice` names (a row number, 1 being the first under the header, and/or
+    /// a special point's label) of the table at `path` as a state of `model`.
+    pub fn read<'a>(
+        path: &Path,
+        choice: impl Into<RowChoice<'a>>,
+        model: &dyn Model,
+    ) -> Result<Self, SavedPointError> {
+        let choice = choice.into();
         let text = std::fs::read_to_string(path).map_err(|e| SavedPointError::Unreadable {
             path: path.to_path_buf(),
             message: e.to_string(),
@@ -86,6 +156,7 @@ impl SavedPoint {
             });
         }
         let rows: Vec<&str> = lines.filter(|l| !l.trim().is_empty()).collect();
+        let row = choose_row(path, &header, &rows, choice)?;
         let line =
             row.checked_sub(1)
                 .and_then(|i| rows.get(i))
@@ -158,12 +229,65 @@ impl SavedPoint {
     }
 }
 
+/// The row number `choice` names in a table of `rows` under `header`.
+fn choose_row(
+    path: &Path,
+    header: &[&str],
+    rows: &[&str],
+    choice: RowChoice<'_>,
+) -> Result<usize, SavedPointError> {
+    let Some(label) = choice.label else {
+        return Ok(choice.row.expect("a row choice names a row or a label"));
+    };
+    let Some(column) = header.iter().position(|h| *h == "kind") else {
+        return Err(SavedPointError::Unlabelled {
+            path: path.to_path_buf(),
+            label: label.to_string(),
+        });
+    };
+    let kind_of = |line: &str| line.split(',').nth(column).unwrap_or("").trim().to_string();
+    let labelled: Vec<usize> = (1..=rows.len())
+        .filter(|&r| kind_of(rows[r - 1]) == label)
+        .collect();
+    match (choice.row, labelled.as_slice()) {
+        (Some(row), _) if labelled.contains(&row) => Ok(row),
+        (Some(row), _) if row >= 1 && row <= rows.len() => Err(SavedPointError::WrongLabel {
+            path: path.to_path_buf(),
+            row,
+            label: label.to_string(),
+            kind: kind_of(rows[row - 1]),
+        }),
+        // out of the table: reported as such by the caller
+        (Some(row), _) => Ok(row),
+        (None, [row]) => Ok(*row),
+        (None, []) => {
+            let mut kinds: Vec<String> = rows.iter().map(|l| kind_of(l)).collect();
+            kinds.sort();
+            kinds.dedup();
+            Err(SavedPointError::NoSuchLabel {
+                path: path.to_path_buf(),
+                label: label.to_string(),
+                kinds: if kinds.is_empty() {
+                    "none".into()
+                } else {
+                    kinds.join(", ")
+                },
+            })
+        }
+        (None, several) => Err(SavedPointError::AmbiguousLabel {
+            path: path.to_path_buf(),
+            label: label.to_string(),
+            rows: several.to_vec(),
+        }),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::testing::models::{NormalForm, NormalFormKind};
 
-    fn saved(text: &str, row: usize) -> Result<SavedPoint, SavedPointError> {
+    fn saved<'a>(text: &str, row: impl Into<RowChoice<'a>>) -> Result<SavedPoint, SavedPointError> {
         // One file per call: the tests run in parallel.
         static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -213,6 +337,72 @@ mod tests {
         assert_eq!(point.kind, None);
         assert_eq!(point.guess.clusters, [0.1, 0.7]);
         assert_eq!(point.guess.frequency, Some(2.0));
+    }
+
+    fn by_label(label: &str, row: Option<usize>) -> Result<SavedPoint, SavedPointError> {
+        saved(
+            SPECIAL,
+            RowChoice {
+                row,
+                label: Some(label),
+            },
+        )
+    }
+
+    #[test]
+    fn a_row_is_found_by_its_label_which_must_be_unique_or_agree_with_the_row() {
+        assert_eq!(by_label("BP", None).unwrap(), saved(SPECIAL, 2).unwrap());
+        assert_eq!(by_label("LP", None).unwrap(), saved(SPECIAL, 1).unwrap());
+        assert_eq!(by_label("LP", Some(1)).unwrap(), saved(SPECIAL, 1).unwrap());
+        match by_label("HB", None) {
+            Err(SavedPointError::NoSuchLabel { label, kinds, .. }) => {
+                assert_eq!((label.as_str(), kinds.as_str()), ("HB", "BP, LP"));
+            }
+            other => panic!("{other:?}"),
+        }
+        match by_label("LP", Some(2)) {
+            Err(SavedPointError::WrongLabel { row, kind, .. }) => {
+                assert_eq!((row, kind.as_str()), (2, "BP"))
+            }
+            other => panic!("{other:?}"),
+        }
+        let twice = format!("{SPECIAL}0,1,LP,0.75,1,0,,,0.0,0.5\n");
+        let ambiguous = saved(
+            &twice,
+            RowChoice {
+                row: None,
+                label: Some("LP"),
+            },
+        );
+        match ambiguous {
+            Err(e @ SavedPointError::AmbiguousLabel { .. }) => {
+                assert!(
+                    e.to_string().contains("2 rows of kind `LP` (rows 1, 3)"),
+                    "{e}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        let third = saved(
+            &twice,
+            RowChoice {
+                row: Some(3),
+                label: Some("LP"),
+            },
+        );
+        assert_eq!(third.unwrap().parameter.1, 0.75);
+        let branch = "branch,partition,point,lambda,x (cluster 1),y (cluster 1)\n0,1,0,0.5,0,1\n";
+        let unlabelled = saved(
+            branch,
+            RowChoice {
+                row: None,
+                label: Some("LP"),
+            },
+        );
+        assert!(
+            matches!(unlabelled, Err(SavedPointError::Unlabelled { .. })),
+            "{unlabelled:?}"
+        );
     }
 
     #[test]

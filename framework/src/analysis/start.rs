@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::saved_point::{SavedPoint, SavedPointError};
+use super::saved_point::{RowChoice, SavedPoint, SavedPointError};
 use super::AnalysisError;
 use crate::config::{Config, ConfigError, StartSection};
 use crate::equilibria::{ClusterState, Newton};
@@ -69,20 +69,31 @@ pub fn cluster_guess(
     Ok(guess)
 }
 
-/// The point saved in the table `start.from` at `start.row` (validated present), read as a
-/// state of `model`; an error at `{key}.from` or `{key}.row` otherwise.
+/// The point saved in the table `start.from` at `start.row` and/or `start.label` (validated
+/// present), read as a state of `model`; an error at `{key}.from`, `{key}.row` or
+/// `{key}.label` otherwise.
 pub fn saved_point(
     start: &StartSection,
     key: &str,
     model: &dyn Model,
     config: &Config,
 ) -> Result<SavedPoint, AnalysisError> {
-    let (Some(from), Some(row)) = (&start.from, start.row) else {
-        unreachable!("validated: `from` comes with `row`")
+    let Some(from) = &start.from else {
+        unreachable!("validated: a saved start has `from`")
     };
-    SavedPoint::read(&config.resolve(Path::new(from)), row, model).map_err(|e| {
+    let choice = RowChoice {
+        row: start.row,
+        label: start.label.as_deref(),
+    };
+    SavedPoint::read(&config.resolve(Path::new(from)), choice, model).map_err(|e| {
+        let label = || format!("\"{}\"", start.label.as_deref().unwrap_or_default());
         let (field, value) = match e {
-            SavedPointError::NoSuchRow { .. } => ("row", row.to_string()),
+            SavedPointError::NoSuchRow { row, .. } | SavedPointError::WrongLabel { row, .. } => {
+                ("row", row.to_string())
+            }
+            SavedPointError::NoSuchLabel { .. }
+            | SavedPointError::AmbiguousLabel { .. }
+            | SavedPointError::Unlabelled { .. } => ("label", label()),
             _ => ("from", format!("\"{from}\"")),
         };
         config
@@ -105,6 +116,7 @@ pub fn synchronized_guess(
     let default = StartSection {
         from: None,
         row: None,
+        label: None,
         state: Some("sync".into()),
         partition: None,
         guess: None,

@@ -141,7 +141,7 @@ pub struct ClustersSection {
 ///
 /// Either `state`, a state the model knows by name (for Stuart-Landau `sync`, `anti-phase`,
 /// `balanced`, `balanced-other`), or `partition` with `guess`, one unit state per cluster, or
-/// `from` with `row`, a point an earlier run saved.
+/// `from` with `row` or `label`, a point an earlier run saved.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartSection {
@@ -150,6 +150,9 @@ pub struct StartSection {
     pub from: Option<String>,
     /// The row of `from` (1: the first under the header).
     pub row: Option<usize>,
+    /// The row of `from` by its special point's kind (`HB`, `LP`, `BP`, `T`; AUTO's restart
+    /// label): the only row of that kind, or, with `row`, a check that the row has it.
+    pub label: Option<String>,
     /// A named state.
     pub state: Option<String>,
     /// Cluster sizes, summing to the number of units.

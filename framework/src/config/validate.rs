@@ -421,7 +421,7 @@ fn initial(i: &InitialSection, path: &str, config: &Config) -> Result<(), Config
 }
 
 /// A `start = { ... }`; `saved`: whether this analysis can start from a saved point
-/// (`from` with `row`).
+/// (`from` with `row` or `label`).
 fn start(
     start: &StartSection,
     path: &str,
@@ -430,16 +430,32 @@ fn start(
 ) -> Result<(), ConfigError> {
     let source = &config.source;
     let key = |k: &str| format!("{path}.{k}");
-    if !saved && (start.from.is_some() || start.row.is_some()) {
+    let saved_keys = [
+        ("from", start.from.is_some()),
+        ("row", start.row.is_some()),
+        ("label", start.label.is_some()),
+    ];
+    let first_saved_key = saved_keys.iter().find(|(_, given)| *given).map(|(k, _)| *k);
+    if let (false, Some(given)) = (saved, first_saved_key) {
         return Err(source.invalid(
-            &key(if start.from.is_some() { "from" } else { "row" }),
+            &key(given),
             "(set)",
-            "a saved point (`from` with `row`) starts a `continuation` or a `stability` analysis",
+            "a saved point (`from` with `row` or `label`) starts a `continuation` or a \
+             `stability` analysis",
         ));
     }
-    match (&start.from, start.row) {
-        (Some(_), Some(row)) => {
-            if row == 0 {
+    if let Some(label) = &start.label {
+        if label.trim().is_empty() {
+            return Err(source.invalid(
+                &key("label"),
+                "\"\"",
+                "a label is the kind of a special_points.csv row: `HB`, `LP`, `BP`, `T`",
+            ));
+        }
+    }
+    match (&start.from, start.row, &start.label) {
+        (Some(_), row, label) if row.is_some() || label.is_some() => {
+            if row == Some(0) {
                 return Err(source.invalid(
                     &key("row"),
                     0,
@@ -457,27 +473,34 @@ fn start(
                     &key(other),
                     "(set)",
                     "a start `from` a saved point takes its state from the file: give `from` \
-                     and `row` alone",
+                     with `row` or `label` alone",
                 ));
             }
             return Ok(());
         }
-        (Some(_), None) => {
+        (Some(_), _, _) => {
             return Err(source.invalid(
                 &key("row"),
                 "(missing)",
                 "a start `from` a saved table needs the `row` to start from (1: the first \
-                 under the header)",
+                 under the header) or its `label` (a special point's kind: `HB`, `LP`, ...)",
             ))
         }
-        (None, Some(row)) => {
+        (None, Some(row), _) => {
             return Err(source.invalid(
                 &key("from"),
                 "(missing)",
                 format!("`row = {row}` needs `from`, the table it is a row of"),
             ))
         }
-        (None, None) => {}
+        (None, None, Some(label)) => {
+            return Err(source.invalid(
+                &key("from"),
+                "(missing)",
+                format!("`label = \"{label}\"` needs `from`, the table to find it in"),
+            ))
+        }
+        (None, None, None) => {}
     }
     match (&start.state, &start.partition, &start.guess) {
         (Some(_), None, None) => {}
