@@ -9,7 +9,7 @@ use clusterfold_framework::model::Model;
 use clusterfold_framework::model::VectorField;
 use clusterfold_framework::orbits::{
     continue_orbits, orbit_from_hopf, CollocationMesh, OrbitBranch, OrbitOptions, OrbitSpecialKind,
-    OrbitStop, PeriodicOrbitProblem,
+    OrbitStop, PeriodicOrbitProblem, ShootingProblem,
 };
 use clusterfold_framework::plugin::{BuiltinModel, Registry};
 use clusterfold_framework::reduce::ClusterField;
@@ -317,32 +317,38 @@ fn the_rossler_orbit_period_doubles_where_shooting_finds_a_multiplier_minus_one_
         .find(|o| (o.parameter - 3.2).abs() < 0.1)
         .unwrap();
     assert_eq!(between.unstable, 0);
-    let (closure, _) = shoot(
-        &model,
-        &between.profile[..3],
-        &[0.2, 0.2, between.parameter],
-        between.period,
-    );
-    assert!(closure < 1e-7, "{closure:e}");
-    let (half, _) = shoot(
-        &model,
-        &between.profile[..3],
-        &[0.2, 0.2, between.parameter],
-        0.5 * between.period,
-    );
+    // Shooting on the same problem, from the collocation orbit: the orbit closes under
+    // integration (RK4, 4 segments of 5000 steps) with the same period and start.
+    let shot = |problem: &PeriodicOrbitProblem<'_>, point: &OrbitPoint| {
+        let mut shooting = ShootingProblem::like(problem, 4, 5000).unwrap();
+        let guess = shooting.from_orbit(point, 4).unwrap();
+        let orbit = shooting.solve(&guess, 1e-10).unwrap();
+        let moved = (0..3)
+            .map(|i| (orbit.z[i] - guess[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            moved < 1e-7,
+            "the orbit does not close under integration: {moved:e}"
+        );
+        assert!((orbit.period - point.period).abs() < 1e-7);
+        orbit
+    };
+    shot(&doubled, between);
+    let halves = ShootingProblem::like(&doubled, 2, 1)
+        .unwrap()
+        .from_orbit(between, 4)
+        .unwrap();
+    let half = (0..3)
+        .map(|i| (halves[i] - halves[3 + i]).abs())
+        .fold(0.0, f64::max);
     assert!(
         half > 1e-2,
         "the doubled orbit is not the single one twice: {half:e}"
     );
-    // Shooting: x(0) from the orbit, integrate x and the variational matrix over one period.
-    let x0 = &pd.point.profile[..3];
-    let q = [0.2, 0.2, c];
-    let (closure, multipliers) = shoot(&model, x0, &q, pd.point.period);
-    assert!(
-        closure < 1e-7,
-        "the orbit does not close under integration: {closure:e}"
-    );
-    let near = multipliers
+    let at_doubling = shot(&problem, &pd.point);
+    let near = at_doubling
+        .multipliers
+        .values
         .iter()
         .min_by(|a, b| (*a + 1.0).norm().total_cmp(&(*b + 1.0).norm()))
         .unwrap();
@@ -353,75 +359,21 @@ fn the_rossler_orbit_period_doubles_where_shooting_finds_a_multiplier_minus_one_
         .iter()
         .find(|o| (o.parameter - 2.0).abs() < 0.2)
         .unwrap();
-    let (closure, shot) = shoot(
-        &model,
-        &before.profile[..3],
-        &[0.2, 0.2, before.parameter],
-        before.period,
-    );
-    assert!(closure < 1e-7);
+    let shot_before = shot(&problem, before);
+    let mut shot_values = shot_before.multipliers.values.clone();
+    shot_values.extend(shot_before.multipliers.trivial.iter().copied());
     let mut collocated: Vec<_> = before.multipliers.values.clone();
     collocated.extend(before.multipliers.trivial.iter().copied());
     for mu in &collocated {
-        let nearest = shot
+        let nearest = shot_values
             .iter()
             .map(|s| (s - mu).norm())
             .fold(f64::INFINITY, f64::min);
         assert!(
             nearest < 1e-6 * mu.norm().max(1.0),
-            "{mu} not among {shot:?}"
+            "{mu} not among {shot_values:?}"
         );
     }
-}
-
-/// Integrates x' = f(x) and Phi' = Df(x) Phi, Phi(0) = I, over one period with RK4 at 20000
-/// steps: max |x(T) - x(0)| and the eigenvalues of Phi(T).
-fn shoot(
-    model: &dyn Model,
-    x0: &[f64],
-    p: &[f64],
-    period: f64,
-) -> (f64, Vec<clusterfold_framework::linalg::Complex<f64>>) {
-    use clusterfold_framework::linalg::{eigenvalues, DMatrix};
-    let n = x0.len();
-    let rhs = |y: &[f64]| -> Vec<f64> {
-        let mut out = vec![0.0; n + n * n];
-        model.eval(&y[..n], p, &mut out[..n]).unwrap();
-        let mut a = DMatrix::zeros(n, n);
-        model.jacobian(&y[..n], p, &mut a).unwrap();
-        let phi = DMatrix::from_column_slice(n, n, &y[n..]);
-        let product = a * phi;
-        out[n..].copy_from_slice(product.as_slice());
-        out
-    };
-    let mut y: Vec<f64> = x0.to_vec();
-    y.extend(DMatrix::<f64>::identity(n, n).as_slice());
-    let steps = 20000;
-    let h = period / steps as f64;
-    for _ in 0..steps {
-        let k1 = rhs(&y);
-        let k2 = rhs(&y
-            .iter()
-            .zip(&k1)
-            .map(|(a, k)| a + 0.5 * h * k)
-            .collect::<Vec<_>>());
-        let k3 = rhs(&y
-            .iter()
-            .zip(&k2)
-            .map(|(a, k)| a + 0.5 * h * k)
-            .collect::<Vec<_>>());
-        let k4 = rhs(&y
-            .iter()
-            .zip(&k3)
-            .map(|(a, k)| a + h * k)
-            .collect::<Vec<_>>());
-        for i in 0..y.len() {
-            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-    }
-    let closure = (0..n).map(|i| (y[i] - x0[i]).abs()).fold(0.0, f64::max);
-    let monodromy = DMatrix::from_column_slice(n, n, &y[n..]);
-    (closure, eigenvalues(&monodromy).unwrap())
 }
 
 #[test]

@@ -19,6 +19,7 @@ pub use adams::AdamsBashforthMoulton;
 pub use dormand_prince::DormandPrince;
 pub use etdrk4::{Coefficients as Etdrk4Coefficients, Etdrk4, CONTOUR_POINTS};
 pub use rk4::Rk4;
+pub(crate) use rk4::Rk4Stages;
 pub use rosenbrock::Rosenbrock;
 pub use solve::{solve, Observer, Sampling, Solution, Status, Trajectory};
 

@@ -19,6 +19,21 @@ pub enum MeshError {
     /// The degree is outside 1..=7.
     #[error("the collocation degree must be 1 to 7, got {0}")]
     Degree(usize),
+    /// Node times that are not those of a mesh of this degree (m equally spaced nodes per
+    /// interval, the first at 0).
+    #[error(
+        "node {index} at tau = {value} is not a node of a mesh of degree {degree} (nodes: {nodes})"
+    )]
+    NodeTimes {
+        /// Index of the first bad node.
+        index: usize,
+        /// Its time.
+        value: f64,
+        /// The degree asked for.
+        degree: usize,
+        /// How many node times were given.
+        nodes: usize,
+    },
     /// Breakpoints that do not run strictly upwards from 0 to 1.
     #[error("mesh breakpoints must rise strictly from 0 to 1 (breakpoint {index} is {value})")]
     Breakpoints {
@@ -99,6 +114,33 @@ impl CollocationMesh {
             basis,
             slope,
         })
+    }
+
+    /// The mesh of degree `degree` whose N m node times are `times` (as an orbit's saved
+    /// times list them): every m-th node is a breakpoint, and the others must lie equally
+    /// spaced between them.
+    pub fn from_node_times(times: &[f64], degree: usize) -> Result<Self, MeshError> {
+        if !(1..=7).contains(&degree) {
+            return Err(MeshError::Degree(degree));
+        }
+        let bad = |index: usize| MeshError::NodeTimes {
+            index,
+            value: times.get(index).copied().unwrap_or(f64::NAN),
+            degree,
+            nodes: times.len(),
+        };
+        if !times.len().is_multiple_of(degree) {
+            return Err(bad(times.len() - times.len() % degree));
+        }
+        let mut breakpoints: Vec<f64> = times.iter().step_by(degree).copied().collect();
+        breakpoints.push(1.0);
+        let mesh = Self::new(breakpoints, degree)?;
+        for (index, &value) in times.iter().enumerate() {
+            if (mesh.node_time(index) - value).abs() > 1e-12 {
+                return Err(bad(index));
+            }
+        }
+        Ok(mesh)
     }
 
     /// N, the number of intervals.
@@ -383,6 +425,29 @@ fn lagrange_slope(nodes: &[f64], k: usize, s: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A non-uniform mesh comes back from its node times; times that are not a mesh's nodes
+    /// (or not a multiple of the degree in number) are refused, naming the node.
+    #[test]
+    fn a_mesh_is_rebuilt_from_its_node_times() {
+        let mesh = CollocationMesh::new(vec![0.0, 0.1, 0.45, 0.5, 1.0], 3).unwrap();
+        let times: Vec<f64> = (0..mesh.nodes()).map(|i| mesh.node_time(i)).collect();
+        assert_eq!(times.len(), 12);
+        let rebuilt = CollocationMesh::from_node_times(&times, 3).unwrap();
+        assert_eq!(rebuilt.breakpoints(), mesh.breakpoints());
+        assert_eq!(rebuilt, mesh);
+        let mut moved = times.clone();
+        moved[4] += 1e-6;
+        match CollocationMesh::from_node_times(&moved, 3) {
+            Err(MeshError::NodeTimes { index, .. }) => assert_eq!(index, 4),
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(
+            CollocationMesh::from_node_times(&times[..11], 3),
+            Err(MeshError::NodeTimes { index: 9, .. })
+        ));
+        assert!(CollocationMesh::from_node_times(&times, 4).is_err());
+    }
 
     #[test]
     fn gauss_legendre_integrates_polynomials_of_degree_2m_minus_1_exactly() {

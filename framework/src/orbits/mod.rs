@@ -16,6 +16,9 @@
 //! - [`orbit_from_hopf`] (`hopf.rs`): the first orbit of the branch born at a Hopf point;
 //! - [`orbit_from_period_doubling`] (`period_doubling.rs`): the first orbit of twice the period
 //!   born at a period doubling;
+//! - [`ShootingProblem`] (`shooting.rs`): the same orbits by multiple shooting (RK4 with the
+//!   variational equations along each segment), for systems where collocation fits poorly,
+//!   with the monodromy as the product of the segments' transition matrices;
 //! - [`continue_orbits`] (`branch.rs`): the branch of orbits on the framework's
 //!   pseudo-arclength engine, with folds of cycles (LPC), period doublings (PD), branch
 //!   points of cycles (BPC), Neimark-Sacker points (NS) and transverse points of periodic cluster states (T) detected
@@ -29,6 +32,7 @@ mod hopf;
 mod mesh;
 mod period_doubling;
 mod problem;
+mod shooting;
 
 pub use branch::{
     continue_orbits, OrbitBranch, OrbitOptions, OrbitPoint, OrbitSpecialKind, OrbitSpecialPoint,
@@ -39,6 +43,7 @@ pub use hopf::orbit_from_hopf;
 pub use mesh::{CollocationMesh, MeshError};
 pub use period_doubling::orbit_from_period_doubling;
 pub use problem::PeriodicOrbitProblem;
+pub use shooting::{ShootingProblem, ShootingStop, ShotOrbit};
 
 use crate::continuation::arclength::CurveEquations;
 use crate::continuation::ContinuationError;
@@ -75,6 +80,9 @@ pub enum OrbitError {
         /// What failed.
         reason: String,
     },
+    /// The shooting discretisation cannot work with these settings.
+    #[error("{0}")]
+    Shooting(String),
     /// No orbit could be started at the Hopf point.
     #[error("no periodic orbit could be started at the Hopf point at {lambda}: {reason}")]
     HopfStart {

@@ -127,6 +127,11 @@ impl<'a> PeriodicOrbitProblem<'a> {
         &self.mesh
     }
 
+    /// The parameter values held (the continued one's entry is replaced by lambda).
+    pub fn base(&self) -> &[f64] {
+        &self.base
+    }
+
     /// Index of the continued parameter.
     pub fn parameter(&self) -> usize {
         self.parameter
