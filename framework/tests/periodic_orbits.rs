@@ -14,7 +14,7 @@ use clusterfold_framework::orbits::{
 use clusterfold_framework::plugin::{BuiltinModel, Registry};
 use clusterfold_framework::reduce::ClusterField;
 use clusterfold_framework::symmetry::Partition;
-use clusterfold_framework::testing::models::{Brusselator, NormalForm, NormalFormKind};
+use clusterfold_framework::testing::models::{Brusselator, NormalForm, NormalFormKind, Rossler};
 
 use std::f64::consts::PI;
 
@@ -413,7 +413,170 @@ fn brusselator_registry() -> Registry {
         parameters: || Brusselator::new(1).parameters().to_vec(),
         create: |spec| Ok(Box::new(Brusselator::new(spec.required_units()?))),
     });
+    registry.register(BuiltinModel {
+        name: "rossler",
+        version: "test",
+        description: "the Rossler system",
+        parameters: || Rossler::new().parameters().to_vec(),
+        create: |_| Ok(Box::new(Rossler::new())),
+    });
     registry
+}
+
+/// Runs `config` (written to `dir/run.toml`) with the test models, outputs under `dir/out`.
+fn run_config(dir: &std::path::Path, config: &str) -> Result<(), String> {
+    std::fs::create_dir_all(dir).unwrap();
+    let file = dir.join("run.toml");
+    std::fs::write(&file, config).unwrap();
+    let config = Config::load(&file).map_err(|e| e.to_string())?;
+    let options = RunOptions {
+        output_directory: dir.join("out"),
+        show_progress: false,
+        plots: false,
+    };
+    analysis::run(
+        &config,
+        &brusselator_registry(),
+        &options,
+        &Interrupt::new(),
+        &mut |_| {},
+    )
+    .map(|_| ())
+    .map_err(|e| e.to_string())
+}
+
+/// The Rossler system's orbits from its Hopf point, saved; a second run restarts from the
+/// saved period doubling by its label (AUTO's IRS at a PD) and follows the doubled branch,
+/// which starts at twice the period and doubles again at c = 3.8374 (where the library-level
+/// test finds it); a run from a saved orbit row goes on along the first branch.
+#[test]
+fn a_saved_period_doubling_restarts_the_doubled_branch_of_the_rossler_orbit() {
+    let dir = std::env::temp_dir().join(format!("clusterfold-rossler-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let model = "[model]\nplugin = \"rossler\"\nunits = 1\nparameters = { a = 0.2, b = 0.2 }\n";
+    let continuation = |name: &str, c: f64, range: &str, start: &str, direction: &str| {
+        format!(
+            "{model}[[analysis]]\nkind = \"continuation\"\nname = \"{name}\"\n\
+             parameters = {{ c = {c} }}\nparameter = \"c\"\nrange = {range}\n\
+             start = {start}\ndirection = \"{direction}\"\n\
+             [analysis.orbits]\nintervals = 40\nmax_step = 0.2\nmax_points = 400\n"
+        )
+    };
+    run_config(
+        &dir,
+        &continuation(
+            "first",
+            0.5,
+            "[0.3, 3.0]",
+            "{ partition = [1], guess = [[0.1, -0.5, 0.5]] }",
+            "down",
+        ),
+    )
+    .unwrap();
+    let special = csv_rows(&dir.join("out/first/orbit_special_points.csv"));
+    let doublings: Vec<&Vec<String>> = special.iter().filter(|r| r[1] == "PD").collect();
+    assert_eq!(doublings.len(), 1, "{special:?}");
+    let (c_pd, period_pd): (f64, f64) = (
+        doublings[0][2].parse().unwrap(),
+        doublings[0][3].parse().unwrap(),
+    );
+    assert!((c_pd - 2.8324450).abs() < 1e-6, "{c_pd}");
+    let restart = |start: &str| {
+        continuation(
+            "restart",
+            1.0,
+            "[2.0, 4.0]",
+            &format!("{{ from = \"out/first/orbit_special_points.csv\", {start} }}"),
+            "up",
+        )
+    };
+    run_config(&dir, &restart("label = \"PD\"")).unwrap();
+    let out = dir.join("out/restart");
+    let orbits = csv_rows(&out.join("orbits.csv"));
+    assert!(orbits.iter().all(|r| r[1] == "PD"), "{orbits:?}");
+    let first_period: f64 = orbits[0][5].parse().unwrap();
+    assert!(
+        (first_period - 2.0 * period_pd).abs() < 1e-5,
+        "{first_period} vs {period_pd}"
+    );
+    let second: Vec<f64> = csv_rows(&out.join("orbit_special_points.csv"))
+        .iter()
+        .filter(|r| r[1] == "PD")
+        .map(|r| r[2].parse().unwrap())
+        .collect();
+    assert_eq!(second.len(), 1, "{second:?}");
+    assert!(
+        (second[0] - 3.8373582).abs() < 1e-6,
+        "second PD at {}",
+        second[0]
+    );
+    // the saved parameter, not this analysis's c = 1, is where the branch starts
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("record.json")).unwrap()).unwrap();
+    assert_eq!(record["details"]["start"]["saved_value"], c_pd);
+
+    // a label the table lacks, and an orbit without [analysis.orbits], are refused
+    let error = run_config(&dir, &restart("label = \"NS\"")).unwrap_err();
+    assert!(
+        error.contains("has no row of kind `NS` (its kinds: PD)"),
+        "{error}"
+    );
+    let without_orbits = restart("label = \"PD\"").replace("[analysis.orbits]", "[unused]");
+    let without_orbits = without_orbits.split("[unused]").next().unwrap().to_string();
+    let error = run_config(&dir, &without_orbits).unwrap_err();
+    assert!(error.contains("add `[analysis.orbits]`"), "{error}");
+
+    // a saved orbit of the first branch, row 10, goes on along that branch: the same
+    // orbits, so its period doubling comes back where the first run located it
+    let row = continuation(
+        "row",
+        1.0,
+        "[0.3, 3.0]",
+        "{ from = \"out/first/orbits.csv\", row = 10 }",
+        "up",
+    );
+    run_config(&dir, &row).unwrap();
+    let again: Vec<f64> = csv_rows(&dir.join("out/row/orbit_special_points.csv"))
+        .iter()
+        .filter(|r| r[1] == "PD")
+        .map(|r| r[2].parse().unwrap())
+        .collect();
+    assert_eq!(again.len(), 1, "{again:?}");
+    assert!((again[0] - c_pd).abs() < 1e-8, "{} vs {c_pd}", again[0]);
+    let saved_rows = csv_rows(&dir.join("out/first/orbits.csv"));
+    let restarted = csv_rows(&dir.join("out/row/orbits.csv"));
+    assert_eq!(
+        restarted[0][4], saved_rows[9][4],
+        "the saved parameter value"
+    );
+    let (saved_period, period): (f64, f64) = (
+        saved_rows[9][5].parse().unwrap(),
+        restarted[0][5].parse().unwrap(),
+    );
+    assert!(
+        (saved_period - period).abs() < 1e-9,
+        "{saved_period} vs {period}"
+    );
+
+    // refused: another degree than the saved mesh's, a stability analysis, a missing profile
+    let error = run_config(&dir, &row.replace("intervals = 40", "degree = 3")).unwrap_err();
+    assert!(error.contains("are not a mesh of degree 3"), "{error}");
+    let stability = format!(
+        "{model}[[analysis]]\nkind = \"stability\"\n\
+         start = {{ from = \"out/first/orbits.csv\", row = 10 }}\n"
+    );
+    let error = run_config(&dir, &stability).unwrap_err();
+    assert!(
+        error.contains("a saved orbit (a row of orbits.csv"),
+        "{error}"
+    );
+    std::fs::remove_file(dir.join("out/first/orbit_times.npy")).unwrap();
+    let error = run_config(&dir, &row).unwrap_err();
+    assert!(
+        error.contains("the profile of") && error.contains("orbit_times.npy"),
+        "{error}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Rows of a CSV under its header, split at commas.

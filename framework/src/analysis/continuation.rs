@@ -6,7 +6,8 @@
 use serde_json::json;
 
 use super::record::RecordBuilder;
-use super::start::{cluster_guess, saved_point};
+use super::saved_point::SavedOrbit;
+use super::start::{cluster_guess, saved_orbit, saved_point};
 use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
 use crate::continuation::{
@@ -29,6 +30,8 @@ pub struct Plan<'a> {
     /// The special-point label of a start from a saved `special_points.csv` row (`Some("")`
     /// for a saved `branches.csv` row); `None` for a start from a state or a guess.
     saved: Option<String>,
+    /// A start from a saved orbit: the run follows its branch of orbits alone.
+    orbit: Option<SavedOrbit>,
     stops: BranchStops,
 }
 
@@ -133,7 +136,35 @@ pub fn prepare<'a>(
         )
     })?;
     let start_key = format!("{key}.start");
-    let (guess, saved) = if section.start.from.is_some() {
+    let orbit = saved_orbit(&section.start, &start_key, model, config)?;
+    let from_value = || format!("\"{}\"", section.start.from.as_deref().unwrap_or_default());
+    let (guess, saved) = if let Some(orbit) = &orbit {
+        let refuse = |reason: &str| -> AnalysisError {
+            config
+                .source
+                .invalid(&format!("{start_key}.from"), from_value(), reason)
+                .into()
+        };
+        if section.orbits.is_none() {
+            return Err(refuse(
+                "a saved orbit restarts a branch of periodic orbits: add `[analysis.orbits]` \
+                 to this continuation",
+            ));
+        }
+        if section.second_parameter.is_some() {
+            return Err(refuse(
+                "curves in two parameters start from the special points of equilibria, not \
+                 from a saved orbit: drop `second_parameter`",
+            ));
+        }
+        let d = model.layout().unit_dimension * orbit.partition.clusters();
+        let guess = ClusterGuess {
+            partition: orbit.partition.clone(),
+            clusters: orbit.profile[..d].to_vec(),
+            frequency: orbit.frequency,
+        };
+        (guess, None)
+    } else if section.start.from.is_some() {
         let saved = saved_point(&section.start, &start_key, model, config)?;
         if saved.parameter.0 != section.parameter {
             return Err(config
@@ -176,6 +207,7 @@ pub fn prepare<'a>(
         second,
         guess,
         saved,
+        orbit,
         stops,
     })
 }
@@ -201,8 +233,119 @@ pub(super) fn options(
     options
 }
 
+/// The branch directions a section asks for: +1 up, -1 down.
+fn directions(section: &ContinuationSection) -> &'static [f64] {
+    match section.direction.as_deref().unwrap_or("both") {
+        "up" => &[1.0],
+        "down" => &[-1.0],
+        _ => &[1.0, -1.0],
+    }
+}
+
+/// The continuation options of a section, with the start value checked to lie in its range.
+fn checked_options(
+    section: &ContinuationSection,
+    lambda: f64,
+    context: &Context<'_>,
+) -> Result<Continuation, AnalysisError> {
+    let options = Continuation {
+        // One branch, studied on its own: where it ends on a more symmetric state, say where.
+        record_junctions: true,
+        ..options(
+            section.range,
+            section.step,
+            section.max_step,
+            section.max_points,
+        )
+    };
+    if lambda < options.bounds.0 || lambda > options.bounds.1 {
+        return Err(context
+            .config
+            .source
+            .invalid(
+                &context.key("range"),
+                format!("{:?}", section.range),
+                format!(
+                    "the start value {} = {lambda} lies outside the range",
+                    section.parameter
+                ),
+            )
+            .into());
+    }
+    Ok(options)
+}
+
+/// Runs a continuation from a saved orbit: its branch of orbits (or, from a period doubling,
+/// the doubled one), no equilibria.
+fn run_from_orbit(
+    plan: &Plan<'_>,
+    saved: &SavedOrbit,
+    context: &Context<'_>,
+) -> Result<AnalysisReport, AnalysisError> {
+    let mut record = RecordBuilder::start(context, "continuation");
+    let section = plan.section;
+    let model = context.model;
+    let lambda = context.parameters.values()[plan.parameter];
+    let options = checked_options(section, lambda, context)?;
+    let orbits_section = section.orbits.as_ref().expect("prepare requires it");
+    let computed = orbits::follow_saved(
+        orbits_section,
+        context,
+        plan.parameter,
+        saved,
+        options.bounds,
+        directions(section),
+    )?;
+    let (curves, marks, summary) =
+        orbits::write(&mut record, context, &section.parameter, &computed)?;
+    let title = format!(
+        "{} ({} units): {} orbits in {} from a saved orbit",
+        model.info().name,
+        model.layout().units,
+        saved.partition,
+        section.parameter
+    );
+    branches::write(
+        &mut record,
+        &context.directory,
+        context.name,
+        model,
+        &section.parameter,
+        &[],
+        context.options.plots,
+        &title,
+        (&curves, &marks),
+    )?;
+    let orbits: usize = computed.born.iter().map(|b| b.branch.points.len()).sum();
+    let special: usize = computed.born.iter().map(|b| b.branch.special.len()).sum();
+    record.details(json!({
+        "parameter": section.parameter,
+        "range": section.range,
+        "partition": saved.partition.label(),
+        "start": {
+            "from": section.start.from,
+            "row": section.start.row,
+            "label": section.start.label,
+            "kind": saved.kind,
+            "saved_parameter": saved.parameter.0,
+            "saved_value": saved.parameter.1,
+        },
+        "branches": [],
+        "orbits": summary,
+    }));
+    branches::complete(
+        record,
+        context,
+        "continuation",
+        format!("{orbits} orbits, {special} special points of orbits"),
+    )
+}
+
 /// Runs the continuation.
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+    if let Some(orbit) = &plan.orbit {
+        return run_from_orbit(&plan, orbit, context);
+    }
     let mut record = RecordBuilder::start(context, "continuation");
     let section = plan.section;
     let model = context.model;
@@ -225,36 +368,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             plan.guess.partition
         ))
     })?;
-    let options = Continuation {
-        // One branch, studied on its own: where it ends on a more symmetric state, say where.
-        record_junctions: true,
-        ..options(
-            section.range,
-            section.step,
-            section.max_step,
-            section.max_points,
-        )
-    };
     let lambda = p[plan.parameter];
-    if lambda < options.bounds.0 || lambda > options.bounds.1 {
-        return Err(context
-            .config
-            .source
-            .invalid(
-                &context.key("range"),
-                format!("{:?}", section.range),
-                format!(
-                    "the start value {} = {lambda} lies outside the range",
-                    section.parameter
-                ),
-            )
-            .into());
-    }
-    let directions: &[f64] = match section.direction.as_deref().unwrap_or("both") {
-        "up" => &[1.0],
-        "down" => &[-1.0],
-        _ => &[1.0, -1.0],
-    };
+    let options = checked_options(section, lambda, context)?;
+    let directions = directions(section);
     let field =
         ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
     let derivative = field.derivative();

@@ -232,9 +232,8 @@ fn prepare<'a>(
         };
         if let Some(start) = saved_start.filter(|s| s.from.is_some()) {
             let key = format!("{key}.start");
-            let saved = start::saved_point(start, &key, model, config)?;
-            let (name, value) = &saved.parameter;
-            parameters.set(name, *value).map_err(|e| {
+            let (name, value) = start::saved_parameter(start, &key, model, config)?;
+            parameters.set(&name, value).map_err(|e| {
                 config.source.invalid(
                     &format!("{key}.from"),
                     format!("\"{}\"", start.from.as_deref().unwrap_or_default()),

@@ -12,14 +12,16 @@ use serde_json::{json, Value};
 use super::branches::plotted;
 use super::progress::RangeProgress;
 use super::record::RecordBuilder;
+use super::saved_point::SavedOrbit;
 use super::{AnalysisError, Context};
 use crate::config::OrbitsSection;
+use crate::continuation::arclength::CurveEquations;
 use crate::continuation::switching::split_partitions;
 use crate::continuation::{Branch, Refinement, SpecialKind};
 use crate::model::Model;
 use crate::orbits::{
     continue_orbits, orbit_from_hopf, orbit_from_period_doubling, CollocationMesh, OrbitBranch,
-    OrbitOptions, OrbitSpecialKind, OrbitSpecialPoint, PeriodicOrbitProblem,
+    OrbitOptions, OrbitPoint, OrbitSpecialKind, OrbitSpecialPoint, PeriodicOrbitProblem,
 };
 use crate::output::csv::{self, Cell};
 use crate::output::npy;
@@ -137,74 +139,74 @@ fn options(section: &OrbitsSection, bounds: (f64, f64)) -> OrbitOptions {
     options
 }
 
-/// Follows the orbits born at every Hopf point and oscillatory transverse point of
-/// `branches`, in the co-rotating frame when the model has the phase rotation. A point where
-/// no orbit starts is noted, not fatal.
-pub(super) fn follow(
-    section: &OrbitsSection,
-    context: &Context<'_>,
-    parameter: usize,
-    branches: &[&Branch],
-    bounds: (f64, f64),
-) -> Result<PeriodicBranches, AnalysisError> {
-    let mesh =
-        CollocationMesh::uniform(section.intervals.unwrap_or(40), section.degree.unwrap_or(4))
-            .map_err(|e| context.failure(e.to_string()))?;
-    let options = options(section, bounds);
-    let amplitude = section.amplitude.unwrap_or(1e-3);
-    let p = context.parameters.values();
-    let model = context.model;
-    let mut born: Vec<BornOrbits> = Vec::new();
-    let mut failures = Vec::new();
-    let progress = RangeProgress::new(context.options.show_progress, "orbits", bounds.0, bounds.1);
-    for start in starts(model, branches) {
-        if context.interrupt.is_requested() {
-            break;
+/// What every branch of orbits of one analysis shares: its options and its progress bar.
+struct Follower<'c, 'a> {
+    section: &'c OrbitsSection,
+    context: &'c Context<'a>,
+    options: OrbitOptions,
+    amplitude: f64,
+    progress: RangeProgress,
+}
+
+impl Follower<'_, '_> {
+    fn new<'c, 'a>(
+        section: &'c OrbitsSection,
+        context: &'c Context<'a>,
+        bounds: (f64, f64),
+    ) -> Follower<'c, 'a> {
+        Follower {
+            section,
+            context,
+            options: options(section, bounds),
+            amplitude: section.amplitude.unwrap_or(1e-3),
+            progress: RangeProgress::new(
+                context.options.show_progress,
+                "orbits",
+                bounds.0,
+                bounds.1,
+            ),
         }
-        let field = ClusterField::new(model, start.partition.clone())
-            .map_err(|e| context.failure(e.to_string()))?;
-        let mut problem =
-            PeriodicOrbitProblem::new(field, parameter, p.to_vec(), mesh.clone(), true);
-        let first = orbit_from_hopf(
-            &mut problem,
-            &start.clusters,
-            start.frequency,
-            start.parameter,
-            amplitude,
-            options.continuation.tolerance,
-        );
-        let (z, tangent) = match first {
-            Ok(first) => first,
-            Err(e) => {
-                failures.push((start.parameter, e.to_string()));
-                continue;
-            }
-        };
-        let label = format!(
-            "{} orbits from {} at {:.6}",
-            start.partition, start.origin, start.parameter
-        );
+    }
+
+    /// The branch of `problem` from its orbit z along t (`origin` at `parameter`, born at
+    /// `born_at`), then the branches born at its period doublings, and at theirs, to the
+    /// section's depth; each appended to `computed`.
+    #[allow(clippy::too_many_arguments)]
+    fn branch_and_doublings(
+        &self,
+        computed: &mut PeriodicBranches,
+        problem: PeriodicOrbitProblem<'_>,
+        z: &[f64],
+        t: &[f64],
+        origin: &'static str,
+        born_at: (usize, usize),
+        parameter: f64,
+        partition: &Partition,
+    ) {
         let follow_one = |problem: &PeriodicOrbitProblem<'_>, z: &[f64], t: &[f64]| {
-            continue_orbits(problem, z, t, &options, |point| {
-                progress.update(point.parameter, || {
+            let label = format!("{partition} orbits from {origin} at {parameter:.6}");
+            continue_orbits(problem, z, t, &self.options, |point| {
+                self.progress.update(point.parameter, || {
                     format!("{label}: T = {:.4}", point.period)
                 });
-                !context.interrupt.is_requested()
+                !self.context.interrupt.is_requested()
             })
         };
+        let born = &mut computed.born;
         let first = born.len();
         born.push(BornOrbits {
-            born_at: start.born_at,
-            origin: start.origin,
-            parameter: start.parameter,
-            partition: start.partition.clone(),
-            branch: follow_one(&problem, &z, &tangent),
+            born_at,
+            origin,
+            parameter,
+            partition: partition.clone(),
+            branch: follow_one(&problem, z, t),
         });
         // The period doublings of this branch, and of the doubled ones, to the chosen depth:
         // (index of the branch, its problem, depth of the doublings that led to it).
         let mut queue = vec![(first, problem, 0)];
         while let Some((parent, problem, depth)) = queue.pop() {
-            if depth >= section.doublings.unwrap_or(0) || context.interrupt.is_requested() {
+            if depth >= self.section.doublings.unwrap_or(0) || self.context.interrupt.is_requested()
+            {
                 continue;
             }
             let doublings: Vec<(usize, OrbitSpecialPoint)> = born[parent]
@@ -220,8 +222,8 @@ pub(super) fn follow(
                 match orbit_from_period_doubling(
                     &problem,
                     &point,
-                    amplitude,
-                    options.continuation.tolerance,
+                    self.amplitude,
+                    self.options.continuation.tolerance,
                 ) {
                     Ok((doubled, z, t)) => {
                         let branch = follow_one(&doubled, &z, &t);
@@ -229,18 +231,197 @@ pub(super) fn follow(
                             born_at: (parent, k),
                             origin: "PD",
                             parameter: lambda,
-                            partition: start.partition.clone(),
+                            partition: partition.clone(),
                             branch,
                         });
                         queue.push((born.len() - 1, doubled, depth + 1));
                     }
-                    Err(e) => failures.push((lambda, e.to_string())),
+                    Err(e) => computed.failures.push((lambda, e.to_string())),
                 }
             }
         }
     }
-    progress.finish(&format!("{} branches of orbits", born.len()));
-    Ok(PeriodicBranches { born, failures })
+}
+
+/// Follows the orbits born at every Hopf point and oscillatory transverse point of
+/// `branches`, in the co-rotating frame when the model has the phase rotation. A point where
+/// no orbit starts is noted, not fatal.
+pub(super) fn follow(
+    section: &OrbitsSection,
+    context: &Context<'_>,
+    parameter: usize,
+    branches: &[&Branch],
+    bounds: (f64, f64),
+) -> Result<PeriodicBranches, AnalysisError> {
+    let mesh =
+        CollocationMesh::uniform(section.intervals.unwrap_or(40), section.degree.unwrap_or(4))
+            .map_err(|e| context.failure(e.to_string()))?;
+    let follower = Follower::new(section, context, bounds);
+    let p = context.parameters.values();
+    let model = context.model;
+    let mut computed = PeriodicBranches {
+        born: Vec::new(),
+        failures: Vec::new(),
+    };
+    for start in starts(model, branches) {
+        if context.interrupt.is_requested() {
+            break;
+        }
+        let field = ClusterField::new(model, start.partition.clone())
+            .map_err(|e| context.failure(e.to_string()))?;
+        let mut problem =
+            PeriodicOrbitProblem::new(field, parameter, p.to_vec(), mesh.clone(), true);
+        let first = orbit_from_hopf(
+            &mut problem,
+            &start.clusters,
+            start.frequency,
+            start.parameter,
+            follower.amplitude,
+            follower.options.continuation.tolerance,
+        );
+        let (z, tangent) = match first {
+            Ok(first) => first,
+            Err(e) => {
+                computed.failures.push((start.parameter, e.to_string()));
+                continue;
+            }
+        };
+        follower.branch_and_doublings(
+            &mut computed,
+            problem,
+            &z,
+            &tangent,
+            start.origin,
+            start.born_at,
+            start.parameter,
+            &start.partition,
+        );
+    }
+    follower
+        .progress
+        .finish(&format!("{} branches of orbits", computed.born.len()));
+    Ok(computed)
+}
+
+/// Follows the branch of orbits through a saved orbit, in continued parameter number
+/// `parameter` (the context's parameters hold the saved one's value): on the saved mesh (its
+/// node times, with the section's degree), corrected onto the collocation equations at the
+/// start value, then along the branch in each of `directions` (+1: the parameter rising at
+/// the start). From a saved period doubling (`PD`) the branch of twice the period is followed
+/// instead, along the Floquet mode of its multiplier -1. Period doublings met on the way are
+/// followed to the section's `doublings` depth, as for orbits born at Hopf points.
+pub(super) fn follow_saved(
+    section: &OrbitsSection,
+    context: &Context<'_>,
+    parameter: usize,
+    saved: &SavedOrbit,
+    bounds: (f64, f64),
+    directions: &[f64],
+) -> Result<PeriodicBranches, AnalysisError> {
+    let degree = section.degree.unwrap_or(4);
+    let mesh = CollocationMesh::from_node_times(&saved.times, degree).map_err(|e| {
+        context.failure(format!(
+            "the saved orbit's {} nodes are not a mesh of degree {degree} (set `degree` as in \
+             the run that saved it): {e}",
+            saved.times.len()
+        ))
+    })?;
+    let follower = Follower::new(section, context, bounds);
+    let p = context.parameters.values();
+    let model = context.model;
+    let field = ClusterField::new(model, saved.partition.clone())
+        .map_err(|e| context.failure(e.to_string()))?;
+    let mut problem = PeriodicOrbitProblem::new(field, parameter, p.to_vec(), mesh, true);
+    if problem.is_co_rotating() != saved.frequency.is_some() {
+        return Err(context.failure(
+            "the saved orbit has no frame frequency, but this model's orbits are sought in \
+             the co-rotating frame (or the other way round): it was saved by another model"
+                .into(),
+        ));
+    }
+    let lambda = p[parameter];
+    let guess = problem.pack(
+        &saved.profile,
+        saved.period,
+        saved.frequency.unwrap_or(0.0),
+        lambda,
+    );
+    problem.set_reference(&guess);
+    let tolerance = follower.options.continuation.tolerance;
+    let axis = |k: usize| {
+        let mut axis = vec![0.0; guess.len()];
+        axis[k] = 1.0;
+        axis
+    };
+    let lambda_axis = axis(guess.len() - 1);
+    let (z, _) = problem
+        .correct(&guess, &lambda_axis, tolerance, false)
+        .ok_or_else(|| {
+            context.failure(format!(
+                "the saved orbit does not solve the collocation equations at {} = {lambda} \
+                 (Newton did not converge from it)",
+                saved.parameter.0
+            ))
+        })?;
+    problem.set_reference(&z);
+    let mut computed = PeriodicBranches {
+        born: Vec::new(),
+        failures: Vec::new(),
+    };
+    let partition = &saved.partition;
+    if saved.kind.as_deref() == Some("PD") {
+        let point = OrbitSpecialPoint {
+            kind: OrbitSpecialKind::PeriodDoubling,
+            point: OrbitPoint::at(&problem, &z).map_err(|e| context.failure(e.to_string()))?,
+            unstable: (0, 0),
+            z: z.clone(),
+            mesh: problem.mesh().clone(),
+            refinement: Refinement::Converged,
+        };
+        let (doubled, z2, t2) =
+            orbit_from_period_doubling(&problem, &point, follower.amplitude, tolerance)
+                .map_err(|e| context.failure(format!("at the saved period doubling: {e}")))?;
+        follower.branch_and_doublings(
+            &mut computed,
+            doubled,
+            &z2,
+            &t2,
+            "PD",
+            (0, 0),
+            lambda,
+            partition,
+        );
+    } else {
+        // The tangent at the point; at a fold of cycles, where the parameter axis is normal
+        // to the branch, the bordered matrix with it is singular and the period axis serves.
+        let tangent = problem
+            .tangent(&z, &lambda_axis)
+            .or_else(|_| problem.tangent(&z, &axis(problem.profile_length())))
+            .map_err(|e| context.failure(format!("no tangent at the saved orbit: {e}")))?
+            .0;
+        let rising = if tangent[tangent.len() - 1] < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        for &sign in directions {
+            let hint: Vec<f64> = tangent.iter().map(|v| sign * rising * v).collect();
+            follower.branch_and_doublings(
+                &mut computed,
+                problem.clone(),
+                &z,
+                &hint,
+                "saved",
+                (0, 0),
+                lambda,
+                partition,
+            );
+        }
+    }
+    follower
+        .progress
+        .finish(&format!("{} branches of orbits", computed.born.len()));
+    Ok(computed)
 }
 
 /// The columns of the orbits' coordinates: `max x (cluster 1)`, `min x (cluster 1)`, ...
@@ -264,6 +445,27 @@ fn coordinate_cells(maximum: &[f64], minimum: &[f64], width: usize) -> Vec<Cell>
         .collect();
     cells.resize(2 * width, Cell::Empty);
     cells
+}
+
+/// Appends the orbit's profile (`nodes` x `n`, NaN beyond its own nodes and coordinates) and
+/// its node times (NaN beyond its own) to the arrays of `orbits.npy` and `orbit_times.npy`.
+fn push_profile(
+    point: &OrbitPoint,
+    (nodes, n): (usize, usize),
+    profiles: &mut Vec<f64>,
+    times: &mut Vec<f64>,
+) {
+    let own = point.maximum.len();
+    for node in point.profile.chunks_exact(own) {
+        profiles.extend_from_slice(node);
+        profiles.extend(std::iter::repeat_n(f64::NAN, n - own));
+    }
+    profiles.extend(std::iter::repeat_n(
+        f64::NAN,
+        (nodes - point.times.len()) * n,
+    ));
+    times.extend_from_slice(&point.times);
+    times.extend(std::iter::repeat_n(f64::NAN, nodes - point.times.len()));
 }
 
 /// The multiplier of largest modulus (NaN without one).
@@ -358,17 +560,8 @@ pub(super) fn write(
             }
             row.extend(coordinate_cells(&point.maximum, &point.minimum, n));
             rows.push(row);
+            push_profile(point, (nodes, n), &mut profiles, &mut times);
             let own = point.maximum.len();
-            for node in point.profile.chunks_exact(own) {
-                profiles.extend_from_slice(node);
-                profiles.extend(std::iter::repeat_n(f64::NAN, n - own));
-            }
-            profiles.extend(std::iter::repeat_n(
-                f64::NAN,
-                (nodes - point.times.len()) * n,
-            ));
-            times.extend_from_slice(&point.times);
-            times.extend(std::iter::repeat_n(f64::NAN, nodes - point.times.len()));
             let along: Vec<f64> = point
                 .profile
                 .chunks_exact(own)
@@ -415,6 +608,7 @@ pub(super) fn write(
     .collect();
     special_header.extend(coordinate_header(model, clusters));
     let mut special_rows = Vec::new();
+    let (mut special_profiles, mut special_times) = (Vec::new(), Vec::new());
     let mut marks = Vec::new();
     for (k, born) in computed.born.iter().enumerate() {
         for special in &born.branch.special {
@@ -453,6 +647,7 @@ pub(super) fn write(
             ];
             row.extend(coordinate_cells(&point.maximum, &point.minimum, n));
             special_rows.push(row);
+            push_profile(point, (nodes, n), &mut special_profiles, &mut special_times);
             let top = point
                 .profile
                 .chunks_exact(point.maximum.len())
@@ -484,11 +679,25 @@ pub(super) fn write(
         &times,
     )
     .map_err(write_error)?;
+    npy::write(
+        &directory.join("orbit_special_points.npy"),
+        &[special_rows.len() as u64, nodes as u64, n as u64],
+        &special_profiles,
+    )
+    .map_err(write_error)?;
+    npy::write(
+        &directory.join("orbit_special_times.npy"),
+        &[special_rows.len() as u64, nodes as u64],
+        &special_times,
+    )
+    .map_err(write_error)?;
     for file in [
         "orbits.csv",
         "orbit_special_points.csv",
         "orbits.npy",
         "orbit_times.npy",
+        "orbit_special_points.npy",
+        "orbit_special_times.npy",
     ] {
         record.file(file);
     }

@@ -11,6 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::model::{ClusterGuess, Model};
+use crate::output::npy;
 use crate::symmetry::Partition;
 
 /// A point read back from a saved table.
@@ -38,7 +39,7 @@ pub enum SavedPointError {
         message: String,
     },
     /// The file is not a table a branch analysis writes.
-    #[error("{} is not a branches.csv or special_points.csv (its header is `{header}`)", path.display())]
+    #[error("{} is not a branches.csv, special_points.csv, orbits.csv or orbit_special_points.csv (its header is `{header}`)", path.display())]
     NotABranchTable {
         /// The resolved path.
         path: PathBuf,
@@ -83,12 +84,22 @@ pub enum SavedPointError {
         kind: String,
     },
     /// A label was asked of a table without labels (a `branches.csv`).
-    #[error("{} has no `kind` column to find label `{label}` in: labels are the kinds of a special_points.csv", path.display())]
+    #[error("{} has no `kind` column to find label `{label}` in: labels are the kinds of a special_points.csv or an orbit_special_points.csv", path.display())]
     Unlabelled {
         /// The resolved path.
         path: PathBuf,
         /// The label asked for.
         label: String,
+    },
+    /// The profile of a saved orbit is missing or does not fit its table.
+    #[error("the profile of {}, row {row}: {message}", path.display())]
+    Profile {
+        /// The resolved path of the table.
+        path: PathBuf,
+        /// The row.
+        row: usize,
+        /// What is wrong (the array's own path included).
+        message: String,
     },
     /// The row asked for is not in the file.
     #[error("{} has rows 1 to {rows} under its header, not row {row}", path.display())]
@@ -133,6 +144,133 @@ impl From<usize> for RowChoice<'_> {
     }
 }
 
+/// A saved table: its header and its non-empty rows.
+struct Table {
+    path: PathBuf,
+    header: Vec<String>,
+    rows: Vec<String>,
+}
+
+/// One row of a [`Table`], read by column name.
+struct Row<'t> {
+    table: &'t Table,
+    /// 1 for the first under the header.
+    number: usize,
+    cells: Vec<&'t str>,
+}
+
+impl Table {
+    fn read(path: &Path) -> Result<Self, SavedPointError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SavedPointError::Unreadable {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap_or_default()
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let rows = lines
+            .filter(|l| !l.trim().is_empty())
+            .map(str::to_string)
+            .collect();
+        Ok(Self {
+            path: path.to_path_buf(),
+            header,
+            rows,
+        })
+    }
+
+    /// Whether the header starts with these columns.
+    fn starts_with(&self, columns: &[&str]) -> bool {
+        self.header.len() > columns.len() && self.header.iter().zip(columns).all(|(h, c)| h == c)
+    }
+
+    fn not_a_branch_table(&self) -> SavedPointError {
+        SavedPointError::NotABranchTable {
+            path: self.path.clone(),
+            header: self.header.join(","),
+        }
+    }
+
+    /// The row `choice` names.
+    fn row(&self, choice: RowChoice<'_>) -> Result<Row<'_>, SavedPointError> {
+        let header: Vec<&str> = self.header.iter().map(String::as_str).collect();
+        let rows: Vec<&str> = self.rows.iter().map(String::as_str).collect();
+        let number = choose_row(&self.path, &header, &rows, choice)?;
+        let line =
+            number
+                .checked_sub(1)
+                .and_then(|i| rows.get(i))
+                .ok_or(SavedPointError::NoSuchRow {
+                    path: self.path.clone(),
+                    row: number,
+                    rows: rows.len(),
+                })?;
+        Ok(Row {
+            table: self,
+            number,
+            cells: line.split(',').collect(),
+        })
+    }
+}
+
+impl Row<'_> {
+    fn problem(&self, column: &str, problem: String) -> SavedPointError {
+        SavedPointError::Cell {
+            path: self.table.path.clone(),
+            row: self.number,
+            column: column.to_string(),
+            problem,
+        }
+    }
+
+    fn cell(&self, column: &str) -> Result<&str, SavedPointError> {
+        let index = self
+            .table
+            .header
+            .iter()
+            .position(|h| h == column)
+            .ok_or_else(|| self.problem(column, "the table has no such column".into()))?;
+        Ok(self.cells.get(index).copied().unwrap_or("").trim())
+    }
+
+    /// The number in `column`; `None` for an empty cell.
+    fn number(&self, column: &str) -> Result<Option<f64>, SavedPointError> {
+        let text = self.cell(column)?;
+        if text.is_empty() {
+            return Ok(None);
+        }
+        text.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .map(Some)
+            .ok_or_else(|| self.problem(column, format!("`{text}` is not a finite number")))
+    }
+
+    /// The number in `column`, which must not be empty (`what` names it).
+    fn required(&self, column: &str, what: &str) -> Result<f64, SavedPointError> {
+        self.number(column)?
+            .ok_or_else(|| self.problem(column, format!("the {what} is empty")))
+    }
+
+    /// The partition in column `partition`, of the model's units.
+    fn partition(&self, model: &dyn Model) -> Result<Partition, SavedPointError> {
+        let label = self.cell("partition")?;
+        let sizes: Vec<usize> = label
+            .split('-')
+            .map(|s| s.parse::<usize>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                self.problem("partition", format!("`{label}` is not a partition label"))
+            })?;
+        Partition::of(model.layout().units, &sizes)
+            .map_err(|e| self.problem("partition", format!("`{label}`: {e}")))
+    }
+}
+
 impl SavedPoint {
     /// Reads the row `choice` names (a row number, 1 being the first under the header, and/or
     /// a special point's label) of the table at `path` as a state of `model`.
@@ -141,79 +279,23 @@ impl SavedPoint {
         choice: impl Into<RowChoice<'a>>,
         model: &dyn Model,
     ) -> Result<Self, SavedPointError> {
-        let choice = choice.into();
-        let text = std::fs::read_to_string(path).map_err(|e| SavedPointError::Unreadable {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        let mut lines = text.lines();
-        let header_line = lines.next().unwrap_or_default();
-        let header: Vec<&str> = header_line.split(',').collect();
-        if header.len() < 4 || header[0] != "branch" || header[1] != "partition" {
-            return Err(SavedPointError::NotABranchTable {
-                path: path.to_path_buf(),
-                header: header_line.to_string(),
-            });
+        let table = Table::read(path)?;
+        if !table.starts_with(&["branch", "partition"]) || table.header.len() < 4 {
+            return Err(table.not_a_branch_table());
         }
-        let rows: Vec<&str> = lines.filter(|l| !l.trim().is_empty()).collect();
-        let row = choose_row(path, &header, &rows, choice)?;
-        let line =
-            row.checked_sub(1)
-                .and_then(|i| rows.get(i))
-                .ok_or(SavedPointError::NoSuchRow {
-                    path: path.to_path_buf(),
-                    row,
-                    rows: rows.len(),
-                })?;
-        let cells: Vec<&str> = line.split(',').collect();
-        let problem = |column: &str, problem: String| SavedPointError::Cell {
-            path: path.to_path_buf(),
-            row,
-            column: column.to_string(),
-            problem,
-        };
-        let cell = |column: &str| -> Result<&str, SavedPointError> {
-            let index = header
-                .iter()
-                .position(|h| *h == column)
-                .ok_or_else(|| problem(column, "the table has no such column".into()))?;
-            Ok(cells.get(index).copied().unwrap_or("").trim())
-        };
-        let number = |column: &str| -> Result<Option<f64>, SavedPointError> {
-            let text = cell(column)?;
-            if text.is_empty() {
-                return Ok(None);
-            }
-            text.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .map(Some)
-                .ok_or_else(|| problem(column, format!("`{text}` is not a finite number")))
-        };
-        let label = cell("partition")?;
-        let sizes: Vec<usize> = label
-            .split('-')
-            .map(|s| s.parse::<usize>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| problem("partition", format!("`{label}` is not a partition label")))?;
+        let row = table.row(choice.into())?;
+        let partition = row.partition(model)?;
         let layout = model.layout();
-        let partition = Partition::of(layout.units, &sizes)
-            .map_err(|e| problem("partition", format!("`{label}`: {e}")))?;
-        let parameter = header[3].to_string();
-        let value = number(&parameter)?
-            .ok_or_else(|| problem(&parameter, "the parameter value is empty".into()))?;
+        let parameter = table.header[3].clone();
+        let value = row.required(&parameter, "parameter value")?;
         let mut clusters = Vec::with_capacity(partition.clusters() * layout.unit_dimension);
         for c in 1..=partition.clusters() {
             for name in &layout.component_names {
-                let column = format!("{name} (cluster {c})");
-                clusters.push(
-                    number(&column)?
-                        .ok_or_else(|| problem(&column, "the coordinate is empty".into()))?,
-                );
+                clusters.push(row.required(&format!("{name} (cluster {c})"), "coordinate")?);
             }
         }
-        let kind = if header.contains(&"kind") {
-            Some(cell("kind")?.to_string())
+        let kind = if table.header.iter().any(|h| h == "kind") {
+            Some(row.cell("kind")?.to_string())
         } else {
             None
         };
@@ -223,8 +305,148 @@ impl SavedPoint {
             guess: ClusterGuess {
                 partition,
                 clusters,
-                frequency: number("frequency")?,
+                frequency: row.number("frequency")?,
             },
+        })
+    }
+}
+
+/// A periodic orbit read back from a saved `orbits.csv` or `orbit_special_points.csv` row,
+/// with its profile from the arrays written beside the table (`orbits.npy` and
+/// `orbit_times.npy`, or `orbit_special_points.npy` and `orbit_special_times.npy`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SavedOrbit {
+    /// The special point's label (`LPC`, `PD`, `NS`, `BPC`, `T`) of an
+    /// `orbit_special_points.csv` row; `None` for a row of `orbits.csv`.
+    pub kind: Option<String>,
+    /// The continued parameter of the run that saved it and its value on the row.
+    pub parameter: (String, f64),
+    /// The partition the orbit lives in.
+    pub partition: Partition,
+    /// The period.
+    pub period: f64,
+    /// The frame's frequency (relative periodic orbits; for a special point, that of the
+    /// nearest orbit of its branch, a guess the correction refines).
+    pub frequency: Option<f64>,
+    /// The orbit's values at its mesh nodes, one cluster state per node.
+    pub profile: Vec<f64>,
+    /// The rescaled times of the nodes.
+    pub times: Vec<f64>,
+}
+
+impl SavedOrbit {
+    /// Whether the table at `path` is one of the orbit tables (its header starts with
+    /// `orbit_branch`); false for any other file or a missing one.
+    pub fn is_orbit_table(path: &Path) -> bool {
+        std::fs::read_to_string(path)
+            .map(|text| text.starts_with("orbit_branch,"))
+            .unwrap_or(false)
+    }
+
+    /// Reads the row `choice` names of the orbit table at `path`, with its profile, as an
+    /// orbit of `model`.
+    pub fn read<'a>(
+        path: &Path,
+        choice: impl Into<RowChoice<'a>>,
+        model: &dyn Model,
+    ) -> Result<Self, SavedPointError> {
+        let table = Table::read(path)?;
+        let orbits = table.starts_with(&["orbit_branch", "born_at", "partition", "point"]);
+        let special = table.starts_with(&["orbit_branch", "kind"]);
+        if !(orbits && table.header.len() > 6 || special && table.header.len() > 3) {
+            return Err(table.not_a_branch_table());
+        }
+        let row = table.row(choice.into())?;
+        let directory = path.parent().unwrap_or(Path::new("."));
+        let (parameter, kind, partition, frequency, arrays) = if orbits {
+            let parameter = table.header[4].clone();
+            let value = row.required(&parameter, "parameter value")?;
+            (
+                (parameter, value),
+                None,
+                row.partition(model)?,
+                row.number("frequency")?,
+                ("orbits.npy", "orbit_times.npy"),
+            )
+        } else {
+            let parameter = table.header[2].clone();
+            let value = row.required(&parameter, "parameter value")?;
+            // The partition and the frame's frequency are those of the special point's branch
+            // in the orbits.csv beside it (the orbit nearest in the parameter).
+            let branch = row.cell("orbit_branch")?.to_string();
+            let others = Table::read(&directory.join("orbits.csv"))?;
+            let nearest = (1..=others.rows.len())
+                .filter_map(|r| others.row(RowChoice::from(r)).ok())
+                .filter(|r| r.cell("orbit_branch").is_ok_and(|b| b == branch))
+                .filter_map(|r| Some((r.number(&parameter).ok()??, r)))
+                .min_by(|a, b| (a.0 - value).abs().total_cmp(&(b.0 - value).abs()))
+                .map(|(_, r)| r)
+                .ok_or_else(|| {
+                    row.problem(
+                        "orbit_branch",
+                        format!(
+                            "orbits.csv beside it has no orbit of branch {branch} in `{parameter}`"
+                        ),
+                    )
+                })?;
+            (
+                (parameter, value),
+                Some(row.cell("kind")?.to_string()),
+                nearest.partition(model)?,
+                nearest.number("frequency")?,
+                ("orbit_special_points.npy", "orbit_special_times.npy"),
+            )
+        };
+        let profile_error = |message: String| SavedPointError::Profile {
+            path: path.to_path_buf(),
+            row: row.number,
+            message,
+        };
+        let array = |name: &str| {
+            let file = directory.join(name);
+            npy::read(&file).map_err(|e| profile_error(e.to_string()))
+        };
+        let ((profile_shape, profiles), (times_shape, all_times)) =
+            (array(arrays.0)?, array(arrays.1)?);
+        let rows = table.rows.len() as u64;
+        if profile_shape.len() != 3
+            || times_shape.len() != 2
+            || profile_shape[0] != rows
+            || times_shape[..2] != profile_shape[..2]
+        {
+            return Err(profile_error(format!(
+                "{} has shape {profile_shape:?} and {} {times_shape:?}: not (rows, nodes, \
+                 coordinates) and (rows, nodes) for the table's {rows} rows",
+                arrays.0, arrays.1
+            )));
+        }
+        let (nodes, width) = (profile_shape[1] as usize, profile_shape[2] as usize);
+        let own = partition.clusters() * model.layout().unit_dimension;
+        let index = row.number - 1;
+        let times: Vec<f64> = all_times[index * nodes..(index + 1) * nodes]
+            .iter()
+            .copied()
+            .take_while(|t| !t.is_nan())
+            .collect();
+        let mut profile = Vec::with_capacity(times.len() * own);
+        for node in 0..times.len() {
+            let at = (index * nodes + node) * width;
+            profile.extend_from_slice(&profiles[at..at + own.min(width)]);
+        }
+        if own > width || times.is_empty() || profile.iter().any(|v| !v.is_finite()) {
+            return Err(profile_error(format!(
+                "{} holds no complete orbit of {own} coordinates for this row",
+                arrays.0
+            )));
+        }
+        Ok(Self {
+            kind,
+            parameter,
+            partition,
+            period: row.required("period", "period")?,
+            frequency,
+            profile,
+            times,
         })
     }
 }

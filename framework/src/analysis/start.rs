@@ -1,8 +1,8 @@
 //! Resolving `start = { ... }` into a cluster state guess for a model.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use super::saved_point::{RowChoice, SavedPoint, SavedPointError};
+use super::saved_point::{RowChoice, SavedOrbit, SavedPoint, SavedPointError};
 use super::AnalysisError;
 use crate::config::{Config, ConfigError, StartSection};
 use crate::equilibria::{ClusterState, Newton};
@@ -20,7 +20,17 @@ pub fn cluster_guess(
 ) -> Result<ClusterGuess, AnalysisError> {
     let source = &config.source;
     let layout = model.layout();
-    if start.from.is_some() {
+    if let Some(from) = &start.from {
+        if saved_orbit(start, key, model, config)?.is_some() {
+            return Err(source
+                .invalid(
+                    &format!("{key}.from"),
+                    format!("\"{from}\""),
+                    "a saved orbit (a row of orbits.csv or orbit_special_points.csv) starts a \
+                     branch of periodic orbits: a `continuation` with `[analysis.orbits]`",
+                )
+                .into());
+        }
         return Ok(saved_point(start, key, model, config)?.guess);
     }
     let mut guess = match (&start.state, &start.partition, &start.guess) {
@@ -78,29 +88,82 @@ pub fn saved_point(
     model: &dyn Model,
     config: &Config,
 ) -> Result<SavedPoint, AnalysisError> {
+    let (path, choice) = saved_row(start, config);
+    SavedPoint::read(&path, choice, model).map_err(|e| saved_error(e, start, key, config))
+}
+
+/// The saved orbit `start` names, when `start.from` is an orbit table (`orbits.csv`,
+/// `orbit_special_points.csv`); `None` for any other start.
+pub fn saved_orbit(
+    start: &StartSection,
+    key: &str,
+    model: &dyn Model,
+    config: &Config,
+) -> Result<Option<SavedOrbit>, AnalysisError> {
+    if start.from.is_none() {
+        return Ok(None);
+    }
+    let (path, choice) = saved_row(start, config);
+    if !SavedOrbit::is_orbit_table(&path) {
+        return Ok(None);
+    }
+    SavedOrbit::read(&path, choice, model)
+        .map(Some)
+        .map_err(|e| saved_error(e, start, key, config))
+}
+
+/// The continued parameter of the branch `start.from` was saved on, and its value on the row:
+/// of a saved point or a saved orbit.
+pub fn saved_parameter(
+    start: &StartSection,
+    key: &str,
+    model: &dyn Model,
+    config: &Config,
+) -> Result<(String, f64), AnalysisError> {
+    match saved_orbit(start, key, model, config)? {
+        Some(orbit) => Ok(orbit.parameter),
+        None => Ok(saved_point(start, key, model, config)?.parameter),
+    }
+}
+
+/// The resolved path and the row choice of a saved start (`from` validated present).
+fn saved_row<'s>(start: &'s StartSection, config: &Config) -> (PathBuf, RowChoice<'s>) {
     let Some(from) = &start.from else {
         unreachable!("validated: a saved start has `from`")
     };
-    let choice = RowChoice {
-        row: start.row,
-        label: start.label.as_deref(),
+    (
+        config.resolve(Path::new(from)),
+        RowChoice {
+            row: start.row,
+            label: start.label.as_deref(),
+        },
+    )
+}
+
+/// A saved start's error, at the key it concerns.
+fn saved_error(
+    e: SavedPointError,
+    start: &StartSection,
+    key: &str,
+    config: &Config,
+) -> AnalysisError {
+    let label = || format!("\"{}\"", start.label.as_deref().unwrap_or_default());
+    let (field, value) = match e {
+        SavedPointError::NoSuchRow { row, .. } | SavedPointError::WrongLabel { row, .. } => {
+            ("row", row.to_string())
+        }
+        SavedPointError::NoSuchLabel { .. }
+        | SavedPointError::AmbiguousLabel { .. }
+        | SavedPointError::Unlabelled { .. } => ("label", label()),
+        _ => (
+            "from",
+            format!("\"{}\"", start.from.as_deref().unwrap_or_default()),
+        ),
     };
-    SavedPoint::read(&config.resolve(Path::new(from)), choice, model).map_err(|e| {
-        let label = || format!("\"{}\"", start.label.as_deref().unwrap_or_default());
-        let (field, value) = match e {
-            SavedPointError::NoSuchRow { row, .. } | SavedPointError::WrongLabel { row, .. } => {
-                ("row", row.to_string())
-            }
-            SavedPointError::NoSuchLabel { .. }
-            | SavedPointError::AmbiguousLabel { .. }
-            | SavedPointError::Unlabelled { .. } => ("label", label()),
-            _ => ("from", format!("\"{from}\"")),
-        };
-        config
-            .source
-            .invalid(&format!("{key}.{field}"), value, e.to_string())
-            .into()
-    })
+    config
+        .source
+        .invalid(&format!("{key}.{field}"), value, e.to_string())
+        .into()
 }
 
 /// The guess of the synchronized state from an optional `start` (default `{ state = "sync" }`),
