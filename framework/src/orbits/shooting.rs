@@ -132,22 +132,10 @@ impl<'a> ShootingProblem<'a> {
         )
     }
 
-    /// The unknowns of this problem for the collocation solution `z` of `collocation`: the
-    /// orbit sampled at tau = k / K, its period, frequency and parameter.
-    pub fn from_collocation(&self, collocation: &PeriodicOrbitProblem<'_>, z: &[f64]) -> Vec<f64> {
-        let n = self.dimension();
-        let profile = collocation.profile(z);
-        let mut shot = vec![0.0; self.segments * n];
-        for (k, state) in shot.chunks_exact_mut(n).enumerate() {
-            let tau = k as f64 / self.segments as f64;
-            collocation.mesh().interpolate(&profile, tau, state);
-        }
-        shot.extend_from_slice(&z[collocation.profile_length()..]);
-        shot
-    }
-
     /// The unknowns of this problem for an orbit of a collocation branch, `point`, on a mesh
-    /// of degree `degree` (its node times give the mesh).
+    /// of degree `degree` (its node times give the mesh): the orbit sampled at tau = k / K,
+    /// its period, frequency and parameter. (For a collocation solution z of a problem,
+    /// [`OrbitPoint::at`] gives the point.)
     pub fn from_orbit(&self, point: &OrbitPoint, degree: usize) -> Result<Vec<f64>, OrbitError> {
         let n = self.dimension();
         let mesh = CollocationMesh::from_node_times(&point.times, degree)?;
