@@ -525,6 +525,15 @@ fn a_saved_period_doubling_restarts_the_doubled_branch_of_the_rossler_orbit() {
     let without_orbits = without_orbits.split("[unused]").next().unwrap().to_string();
     let error = run_config(&dir, &without_orbits).unwrap_err();
     assert!(error.contains("add `[analysis.orbits]`"), "{error}");
+    let switching = restart("label = \"PD\"").replace(
+        "direction = \"up\"\n",
+        "direction = \"up\"\nswitch_depth = 1\n",
+    );
+    let error = run_config(&dir, &switching).unwrap_err();
+    assert!(
+        error.contains("switch_depth") && error.contains("applies to branches of equilibria"),
+        "{error}"
+    );
 
     // a saved orbit of the first branch, row 10, goes on along that branch: the same
     // orbits, so its period doubling comes back where the first run located it

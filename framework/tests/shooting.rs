@@ -55,6 +55,9 @@ fn shooting_finds_and_follows_the_hopf_normal_forms_orbits_in_closed_form() {
     let orbit = problem.solve(&guess, 1e-12).unwrap();
     assert_eq!(orbit.parameter, mu);
     assert_normal_form_orbit(&orbit, segments, 1e-8);
+    // the tolerance is Newton's: a loose one stops early, off the orbit
+    let rough = problem.solve(&guess, 1e-2).unwrap();
+    assert!((rough.period - 2.0 * PI).abs() > 1e-7, "{}", rough.period);
 
     // the branch by shooting on the pseudo-arclength engine, up in mu
     let mut options = Continuation::within(0.1, 0.6);
@@ -160,5 +163,84 @@ fn shooting_and_collocation_agree_on_the_period_and_the_multipliers_of_the_bruss
         assert_same_multipliers(&orbit, &collocated, 1e-9);
         // the transverse multipliers are there: two units in step can drift apart
         assert_eq!(orbit.multipliers.values.len(), 3);
+    }
+}
+
+/// dG/dz of the shooting equations against central differences of G, every column (states,
+/// period, frame frequency, parameter), at arbitrary points in the rest frame (two
+/// Brusselators) and in the co-rotating frame (a ring of three Stuart-Landau units, where the
+/// frame frequency is an unknown): RK4 with the variational equations is the exact derivative
+/// of the discrete flow, so they agree to the differences' own error.
+#[test]
+fn the_shooting_jacobian_is_the_derivative_of_its_residual_in_both_frames() {
+    use clusterfold_framework::linalg::DMatrix;
+    use clusterfold_framework::model::VectorField;
+    use clusterfold_framework::testing::models::StuartLandauRing;
+    let brusselators = Brusselator::new(2);
+    let ring = StuartLandauRing::new(3);
+    let ring_p: Vec<f64> = ring.parameters().iter().map(|s| s.default).collect();
+    let cases = [
+        (
+            ClusterField::new(&brusselators, Partition::new(&[1, 1]).unwrap()).unwrap(),
+            1,
+            vec![1.0, 2.3, -0.5, 0.0],
+            false,
+            vec![1.1, 2.0, 0.8, 2.4, 0.9, 1.9, 1.2, 2.2, 6.1, 2.3],
+        ),
+        (
+            ClusterField::new(&ring, Partition::new(&[1, 1, 1]).unwrap()).unwrap(),
+            0,
+            ring_p,
+            true,
+            vec![
+                0.9, -0.2, 0.1, 0.7, -0.5, 0.3, 0.8, 0.1, -0.3, 0.6, 0.4, 0.5, 1.7, -0.4, 1.3,
+            ],
+        ),
+    ];
+    for (field, parameter, base, co_rotating, z) in cases {
+        let mut problem = ShootingProblem::new(field, parameter, base, co_rotating, 2, 60).unwrap();
+        assert_eq!(problem.is_co_rotating(), co_rotating);
+        let m = problem.equations();
+        assert_eq!(z.len(), m + 1);
+        let mut reference = z.clone();
+        reference[0] += 0.05;
+        problem.set_reference(&reference).unwrap();
+        let (mut g, mut jacobian) = (vec![0.0; m], DMatrix::zeros(m, m + 1));
+        problem
+            .residual_and_jacobian(&z, &mut g, &mut jacobian)
+            .unwrap();
+        let mut plain = vec![0.0; m];
+        problem.residual(&z, &mut plain).unwrap();
+        assert_eq!(g, plain);
+        let h = 1e-6;
+        for column in 0..=m {
+            let (mut up, mut down) = (z.clone(), z.clone());
+            up[column] += h;
+            down[column] -= h;
+            let (mut g_up, mut g_down) = (vec![0.0; m], vec![0.0; m]);
+            problem.residual(&up, &mut g_up).unwrap();
+            problem.residual(&down, &mut g_down).unwrap();
+            for row in 0..m {
+                let differenced = (g_up[row] - g_down[row]) / (2.0 * h);
+                assert!(
+                    (jacobian[(row, column)] - differenced).abs() < 1e-6,
+                    "co-rotating {co_rotating}: dG_{row}/dz_{column} = {} vs {differenced}",
+                    jacobian[(row, column)]
+                );
+            }
+        }
+        // the phase rows are the conditions' values: x_0 off the reference by 0.05 in its
+        // first coordinate gives -0.05 times the reference's flow direction there
+        let n = problem.dimension();
+        let k = problem.segments() * n;
+        assert!((g[k] + 0.05 * jacobian[(k, 0)]).abs() < 1e-12, "{}", g[k]);
+        if co_rotating {
+            assert!(
+                (g[k + 1] + 0.05 * jacobian[(k + 1, 0)]).abs() < 1e-12,
+                "{}",
+                g[k + 1]
+            );
+        }
+        assert!(jacobian[(k, 0)].abs() > 1e-3);
     }
 }

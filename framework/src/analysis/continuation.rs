@@ -157,6 +157,22 @@ pub fn prepare<'a>(
                  from a saved orbit: drop `second_parameter`",
             ));
         }
+        let equilibrium_options = [
+            ("stop_at", !section.stop_at.is_empty()),
+            ("stop_after", !section.stop_after.is_empty()),
+            ("switch_depth", section.switch_depth.is_some()),
+        ];
+        if let Some((option, _)) = equilibrium_options.iter().find(|(_, given)| *given) {
+            return Err(config
+                .source
+                .invalid(
+                    &format!("{key}.{option}"),
+                    "(set)",
+                    "applies to branches of equilibria; a start from a saved orbit follows \
+                     orbits only",
+                )
+                .into());
+        }
         let d = model.layout().unit_dimension * orbit.partition.clusters();
         let guess = ClusterGuess {
             partition: orbit.partition.clone(),
