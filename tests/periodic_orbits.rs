@@ -14,7 +14,7 @@ use clusterfold::framework::linalg::{eigenvalues, Complex, DMatrix};
 use clusterfold::framework::model::{Model, Parameters, VectorField};
 use clusterfold::framework::orbits::{
     continue_orbits, orbit_from_hopf, solve_orbit, CollocationMesh, OrbitOptions, OrbitPoint,
-    OrbitStop, PeriodicOrbitProblem,
+    OrbitStop, PeriodicOrbitProblem, ShootingProblem,
 };
 use clusterfold::framework::reduce::ClusterField;
 use clusterfold::framework::symmetry::{phase_rotation, Partition};
@@ -194,6 +194,23 @@ fn balanced_hopf<'a>(model: &'a StuartLandau, p: &[f64]) -> (ClusterField<'a>, S
 /// in a supercritical Hopf bifurcation at beta = 1.71811 (paper Fig. 3c): the relative periodic
 /// orbits born there start with the period 2 pi / omega_HB, are stable, and each closes on
 /// itself in a direct simulation in the co-rotating frame.
+/// The first orbit of amplitude `amplitude` off the Hopf point `hopf`, with its tangent.
+fn orbit_from_hopf_point(
+    problem: &mut PeriodicOrbitProblem<'_>,
+    hopf: &SpecialPoint,
+    amplitude: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    orbit_from_hopf(
+        problem,
+        &hopf.state.clusters,
+        hopf.state.frequency.unwrap(),
+        hopf.parameter,
+        amplitude,
+        1e-11,
+    )
+    .unwrap()
+}
+
 #[test]
 fn orbits_born_at_the_balanced_states_hopf_point_match_onset_and_a_direct_simulation() {
     let model = StuartLandau::new(2);
@@ -209,15 +226,7 @@ fn orbits_born_at_the_balanced_states_hopf_point_match_onset_and_a_direct_simula
     );
     let mesh = CollocationMesh::uniform(40, 4).unwrap();
     let mut problem = PeriodicOrbitProblem::new(field, 2, p.clone(), mesh, true);
-    let (z, tangent) = orbit_from_hopf(
-        &mut problem,
-        &hopf.state.clusters,
-        hopf.state.frequency.unwrap(),
-        hopf.parameter,
-        1e-4,
-        1e-11,
-    )
-    .unwrap();
+    let (z, tangent) = orbit_from_hopf_point(&mut problem, &hopf, 1e-4);
     let onset = OrbitPoint::at(&problem, &z).unwrap();
     assert!(
         (onset.period - 2.0 * PI / frequency).abs() < 1e-6,
@@ -305,15 +314,7 @@ fn an_adapted_mesh_keeps_the_orbits_accurate_towards_the_homoclinic_end() {
     let defect_at_period_20 = |adapt_every: usize| {
         let mesh = CollocationMesh::uniform(40, 4).unwrap();
         let mut problem = PeriodicOrbitProblem::new(field.clone(), 2, p.clone(), mesh, true);
-        let (z, t) = orbit_from_hopf(
-            &mut problem,
-            &hopf.state.clusters,
-            hopf.state.frequency.unwrap(),
-            hopf.parameter,
-            1e-3,
-            1e-11,
-        )
-        .unwrap();
+        let (z, t) = orbit_from_hopf_point(&mut problem, &hopf, 1e-3);
         let mut options = OrbitOptions::within(1.0, 2.4);
         options.continuation.max_step = 0.5;
         options.max_period = 20.0;
@@ -332,4 +333,53 @@ fn an_adapted_mesh_keeps_the_orbits_accurate_towards_the_homoclinic_end() {
         adapted < 1e-2 * uniform,
         "uniform {uniform:e}, adapted {adapted:e}"
     );
+}
+
+/// The paper's relative periodic orbits (Fig. 3c) by collocation and by shooting in the
+/// co-rotating frame at beta = 1.65: the same period, frame frequency and multipliers (to 1e-9;
+/// seen: 8e-11, 1e-12 and 6e-12, with one segment of 8000 RK4 steps or four of 2000).
+#[test]
+fn collocation_and_shooting_agree_on_the_relative_periodic_orbits_of_fig_3c() {
+    let model = StuartLandau::new(2);
+    let p = parameters(&model, 1.0, -0.25, 2.0);
+    let (field, hopf) = balanced_hopf(&model, &p);
+    let mesh = CollocationMesh::uniform(80, 4).unwrap();
+    let mut problem = PeriodicOrbitProblem::new(field, 2, p.clone(), mesh, true);
+    assert!(problem.is_co_rotating());
+    let (z, t) = orbit_from_hopf_point(&mut problem, &hopf, 1e-3);
+    let mut options = OrbitOptions::within(1.65, 1.8);
+    options.continuation.max_step = 0.05;
+    let orbits = continue_orbits(&problem, &z, &t, &options, |_| true);
+    let orbit = orbits
+        .points
+        .iter()
+        .rev()
+        .find(|o| o.parameter >= 1.65)
+        .unwrap();
+    assert!(orbit.parameter < 1.68, "{}", orbit.parameter);
+    let mut collocated = orbit.multipliers.values.clone();
+    collocated.extend(orbit.multipliers.trivial.iter().copied());
+    assert_eq!(collocated.len(), 4);
+    for segments in [1, 4] {
+        let mut shooting = ShootingProblem::like(&problem, segments, 8000 / segments).unwrap();
+        assert!(shooting.is_co_rotating());
+        let guess = shooting.from_orbit(orbit, 4).unwrap();
+        let shot = shooting.solve(&guess, 1e-12).unwrap();
+        assert!(
+            (shot.period - orbit.period).abs() < 1e-9,
+            "{segments} segments: period {} vs {}",
+            shot.period,
+            orbit.period
+        );
+        let frequency = shot.frequency.unwrap();
+        assert!(
+            (frequency - orbit.frequency.unwrap()).abs() < 1e-9,
+            "frame frequency {frequency} vs {:?}",
+            orbit.frequency
+        );
+        assert_eq!(shot.multipliers.trivial.len(), 2);
+        let mut values = shot.multipliers.values.clone();
+        values.extend(shot.multipliers.trivial.iter().copied());
+        same_values(&values, &collocated, 1e-9);
+    }
 }

@@ -609,29 +609,13 @@ fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
 fn the_brusselator_pairs_orbits_start_at_its_hopf_and_oscillatory_transverse_points() {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("brusselator-orbits");
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("sync.toml");
-    std::fs::write(
-        &file,
+    run_config(
+        &dir,
         "[model]\nplugin = \"brusselator\"\nunits = 2\n\
          parameters = { a = 1.3, b = 1.8, kx = -0.5, ky = 0.0 }\n\
          [[analysis]]\nkind = \"continuation\"\nname = \"sync\"\nparameter = \"b\"\n\
          range = [1.8, 3.0]\nstart = { state = \"sync\" }\ndirection = \"up\"\n\
          [analysis.orbits]\nintervals = 20\nmax_points = 30\namplitude = 1e-4\n",
-    )
-    .unwrap();
-    let config = Config::load(&file).unwrap();
-    let options = RunOptions {
-        output_directory: dir.join("out"),
-        show_progress: false,
-        plots: false,
-    };
-    analysis::run(
-        &config,
-        &brusselator_registry(),
-        &options,
-        &Interrupt::new(),
-        &mut |_| {},
     )
     .unwrap();
     let out = dir.join("out/sync");

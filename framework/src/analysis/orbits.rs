@@ -667,30 +667,25 @@ pub(super) fn write(
         &special_rows,
     )
     .map_err(write_error)?;
-    npy::write(
-        &directory.join("orbits.npy"),
-        &[rows.len() as u64, nodes as u64, n as u64],
-        &profiles,
-    )
-    .map_err(write_error)?;
-    npy::write(
-        &directory.join("orbit_times.npy"),
-        &[rows.len() as u64, nodes as u64],
-        &times,
-    )
-    .map_err(write_error)?;
-    npy::write(
-        &directory.join("orbit_special_points.npy"),
-        &[special_rows.len() as u64, nodes as u64, n as u64],
-        &special_profiles,
-    )
-    .map_err(write_error)?;
-    npy::write(
-        &directory.join("orbit_special_times.npy"),
-        &[special_rows.len() as u64, nodes as u64],
-        &special_times,
-    )
-    .map_err(write_error)?;
+    let (orbit_rows, special_count) = (rows.len() as u64, special_rows.len() as u64);
+    let (nodes, n) = (nodes as u64, n as u64);
+    let arrays: [(&str, &[u64], &[f64]); 4] = [
+        ("orbits.npy", &[orbit_rows, nodes, n], &profiles),
+        ("orbit_times.npy", &[orbit_rows, nodes], &times),
+        (
+            "orbit_special_points.npy",
+            &[special_count, nodes, n],
+            &special_profiles,
+        ),
+        (
+            "orbit_special_times.npy",
+            &[special_count, nodes],
+            &special_times,
+        ),
+    ];
+    for (name, shape, data) in arrays {
+        npy::write(&directory.join(name), shape, data).map_err(write_error)?;
+    }
     for file in [
         "orbits.csv",
         "orbit_special_points.csv",

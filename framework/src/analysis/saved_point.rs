@@ -582,6 +582,10 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+        match by_label("LP", Some(5)) {
+            Err(SavedPointError::NoSuchRow { row, rows, .. }) => assert_eq!((row, rows), (5, 2)),
+            other => panic!("{other:?}"),
+        }
         match by_label("LP", Some(2)) {
             Err(SavedPointError::WrongLabel { row, kind, .. }) => {
                 assert_eq!((row, kind.as_str()), (2, "BP"))
