@@ -566,6 +566,20 @@ fn a_saved_period_doubling_restarts_the_doubled_branch_of_the_rossler_orbit() {
         (saved_period - period).abs() < 1e-9,
         "{saved_period} vs {period}"
     );
+    // and it is the saved orbit itself, node by node (the saved profile is the guess, and its
+    // phase the reference: a profile read from the wrong place converges elsewhere in phase)
+    use clusterfold_framework::output::npy;
+    let (shape, saved_profiles) = npy::read(&dir.join("out/first/orbits.npy")).unwrap();
+    let (_, restarted_profiles) = npy::read(&dir.join("out/row/orbits.npy")).unwrap();
+    let length = (shape[1] * shape[2]) as usize;
+    let saved_orbit = &saved_profiles[9 * length..10 * length];
+    let moved = saved_orbit
+        .iter()
+        .zip(&restarted_profiles[..length])
+        .filter(|(a, _)| !a.is_nan())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(moved < 1e-8, "the restarted orbit moved by {moved:e}");
 
     // refused: another degree than the saved mesh's, a stability analysis, a missing profile
     let error = run_config(&dir, &row.replace("intervals = 40", "degree = 3")).unwrap_err();
@@ -579,7 +593,19 @@ fn a_saved_period_doubling_restarts_the_doubled_branch_of_the_rossler_orbit() {
         error.contains("a saved orbit (a row of orbits.csv"),
         "{error}"
     );
-    std::fs::remove_file(dir.join("out/first/orbit_times.npy")).unwrap();
+    let times = dir.join("out/first/orbit_times.npy");
+    let (times_shape, saved_times) = npy::read(&times).unwrap();
+    npy::write(&times, &[3, 2], &[0.0; 6]).unwrap();
+    let error = run_config(&dir, &row).unwrap_err();
+    assert!(error.contains("has shape"), "{error}");
+    npy::write(&times, &times_shape, &saved_times).unwrap();
+    let profiles = dir.join("out/first/orbits.npy");
+    let mut holed = saved_profiles.clone();
+    holed[9 * length] = f64::NAN;
+    npy::write(&profiles, &shape, &holed).unwrap();
+    let error = run_config(&dir, &row).unwrap_err();
+    assert!(error.contains("holds no complete orbit"), "{error}");
+    std::fs::remove_file(&times).unwrap();
     let error = run_config(&dir, &row).unwrap_err();
     assert!(
         error.contains("the profile of") && error.contains("orbit_times.npy"),
