@@ -236,9 +236,7 @@ impl<'a> PeriodicOrbitProblem<'a> {
     ) -> Result<(), FieldError> {
         self.field.eval(u, p, out)?;
         if self.rotating {
-            for (o, row) in out.iter_mut().zip(self.generator.row_iter()) {
-                *o -= omega * row.iter().zip(u).map(|(a, b)| a * b).sum::<f64>();
-            }
+            subtract_rotation(&self.generator, omega, u, out);
         }
         Ok(())
     }
@@ -459,6 +457,14 @@ impl<'a> PeriodicOrbitProblem<'a> {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// out -= omega R u: a field value taken into the frame rotating with frequency omega
+/// (generator R), for collocation and shooting alike.
+pub(super) fn subtract_rotation(generator: &DMatrix<f64>, omega: f64, u: &[f64], out: &mut [f64]) {
+    for (o, row) in out.iter_mut().zip(generator.row_iter()) {
+        *o -= omega * row.iter().zip(u).map(|(a, b)| a * b).sum::<f64>();
+    }
 }
 
 /// One worker's buffers for [`PeriodicOrbitProblem::interval_block`].

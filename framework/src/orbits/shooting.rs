@@ -42,7 +42,7 @@ use crate::symmetry::phase_rotation;
 use super::branch::OrbitPoint;
 use super::floquet::Multipliers;
 use super::mesh::CollocationMesh;
-use super::problem::PeriodicOrbitProblem;
+use super::problem::{subtract_rotation, PeriodicOrbitProblem};
 use super::OrbitError;
 
 /// Periodic orbits of a cluster reduction by multiple shooting (see the module's equations).
@@ -221,9 +221,7 @@ impl<'a> ShootingProblem<'a> {
     ) -> Result<(), FieldError> {
         self.field.eval(x, p, out)?;
         if self.rotating {
-            for (o, rx) in out.iter_mut().zip(self.rotated(x)) {
-                *o -= omega * rx;
-            }
+            subtract_rotation(&self.generator, omega, x, out);
         }
         Ok(())
     }
