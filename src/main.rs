@@ -4,9 +4,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context as _;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use clusterfold::framework::analysis::{self, Interrupt, RunOptions, RunStatus};
-use clusterfold::framework::config::Config;
+use clusterfold::framework::config::{Config, Override};
 use clusterfold::framework::plugin::abi::ABI_VERSION;
 use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory};
 
@@ -39,11 +39,24 @@ enum Command {
         /// Hide progress bars.
         #[arg(long)]
         quiet: bool,
+        /// Override a config value, e.g. `--set model.parameters.beta=-1.9` or
+        /// `--set analysis.fig6.range=[-3,-1]` (an analysis by name, or `analysis[0]`); the
+        /// value is TOML, a bare word is a string. Repeatable; recorded in record.json.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        overrides: Vec<Override>,
     },
     /// Validate a config file without running it.
     Check {
         /// The TOML config.
         file: PathBuf,
+        /// Override a config value, as for `run`.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        overrides: Vec<Override>,
+    },
+    /// Print a shell completion script, e.g. `clusterfold completions bash > ~/.local/share/bash-completion/completions/clusterfold`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
     },
     /// List the built-in models with their parameters and defaults.
     Models,
@@ -88,12 +101,26 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             println!("running the built-in quick start (examples/quickstart.toml) into ./clusterfold-out/");
             execute(&config, None, false)
         }
-        Some(Command::Run { file, out, quiet }) => {
-            let config = Config::load(&file)?;
+        Some(Command::Run {
+            file,
+            out,
+            quiet,
+            overrides,
+        }) => {
+            let config = Config::load_with_overrides(&file, &overrides)?;
             execute(&config, out, quiet)
         }
-        Some(Command::Check { file }) => {
-            let config = Config::load(&file)?;
+        Some(Command::Completions { shell }) => {
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "clusterfold",
+                &mut std::io::stdout(),
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Check { file, overrides }) => {
+            let config = Config::load_with_overrides(&file, &overrides)?;
             analysis::check(&config, &clusterfold::builtin_registry())?;
             println!(
                 "{}: valid ({} analyses: {})",

@@ -1393,3 +1393,90 @@ fn a_period_doubling_of_periodic_cluster_states_starts_the_doubled_branch() {
     let details = &record(&out)["details"]["orbits"]["branches"];
     assert_eq!(details.as_array().unwrap().len(), 3, "{details}");
 }
+
+#[test]
+fn set_overrides_change_the_run_and_are_recorded() {
+    let dir = scratch("overrides");
+    let config = repository("examples/two_cluster_simulation.toml");
+    let overrides = [
+        "model.parameters.beta=-1.5",
+        "analysis.two-cluster.t_end=2.5",
+        "analysis[0].samples=11",
+        "analysis.two-cluster.initial.seed=8",
+    ];
+    let mut command = binary();
+    command
+        .args(["run", "--quiet", "--out"])
+        .arg(&dir)
+        .arg(&config);
+    for item in overrides {
+        command.args(["--set", item]);
+    }
+    let output = command.output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("two-cluster");
+    let record = record(&out);
+    assert_eq!(record["model"]["parameters"]["beta"], -1.5);
+    assert_eq!(record["details"]["final_time"], 2.5);
+    assert_eq!(record["seed"], 8);
+    assert_eq!(npy_shape(&out.join("trajectory.npy")), vec![11, 32]);
+    let recorded: Vec<&str> = record["overrides"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(recorded, overrides);
+    // The file's text is recorded as it is, with its absolute path.
+    assert_eq!(
+        record["config"].as_str().unwrap(),
+        std::fs::read_to_string(&config).unwrap()
+    );
+    assert_eq!(
+        record["config_path"].as_str().unwrap(),
+        std::fs::canonicalize(&config)
+            .unwrap()
+            .display()
+            .to_string()
+    );
+
+    // Errors name the argument, and where in it a value is wrong.
+    let check = |item: &str| {
+        let output = binary()
+            .args(["check", "--set", item])
+            .arg(&config)
+            .output()
+            .unwrap();
+        assert!(!output.status.success(), "{item} was accepted");
+        stderr(&output)
+    };
+    let message = check("analysis.two-cluster.dt=-1");
+    assert!(
+        message.contains("--set analysis.two-cluster.dt=-1:1:")
+            && message.contains("`analysis[0].dt` = -1"),
+        "{message}"
+    );
+    let message = check("analysis.fig7.t_end=1");
+    assert!(
+        message.contains("no analysis is called `fig7`")
+            && message.contains("two-cluster [simulate] (analysis[0])"),
+        "{message}"
+    );
+    let message = check("model.units.size=3");
+    assert!(
+        message.contains("`model.units` is not a table but a value of type integer"),
+        "{message}"
+    );
+    let message = check("model.parameters.beta=[1");
+    assert!(message.contains("is not TOML"), "{message}");
+    let message = check("model.parameters.gamma=1");
+    assert!(message.contains("unknown parameter `gamma`"), "{message}");
+}
+
+#[test]
+fn completions_are_printed_for_a_shell() {
+    let output = binary().args(["completions", "bash"]).output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let script = String::from_utf8(output.stdout).unwrap();
+    assert!(script.contains("clusterfold") && script.contains("--set"));
+}

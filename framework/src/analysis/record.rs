@@ -47,8 +47,12 @@ pub struct Record {
     pub kind: String,
     /// The config file's path as given.
     pub config_file: String,
+    /// The config file's absolute path, when it is a file on disk (not the built-in default).
+    pub config_path: Option<String>,
     /// The config file's full text.
     pub config: String,
+    /// Command-line overrides (`--set PATH=VALUE`) applied on top of `config`, in order.
+    pub overrides: Vec<String>,
     /// The model.
     pub model: ModelRecord,
     /// The seed of every random number used, when there were any.
@@ -87,7 +91,11 @@ impl RecordBuilder {
                 analysis: context.name.to_string(),
                 kind: kind.to_string(),
                 config_file: context.config.source.file().display().to_string(),
+                config_path: std::fs::canonicalize(context.config.source.file())
+                    .ok()
+                    .map(|path| path.display().to_string()),
                 config: context.config.text.clone(),
+                overrides: context.config.overrides.clone(),
                 model: ModelRecord {
                     name: model.info().name.clone(),
                     version: model.info().version.clone(),

@@ -35,13 +35,21 @@ pub enum ConfigError {
         /// What is wrong and what would be right.
         message: String,
     },
+    /// A command-line override (`--set PATH=VALUE`) that cannot be applied.
+    #[error("--set {argument}: {message}")]
+    Override {
+        /// The argument as given.
+        argument: String,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 impl ConfigError {
     /// The location in the file, when there is one.
     pub fn location(&self) -> Option<&Location> {
         match self {
-            Self::Io { .. } => None,
+            Self::Io { .. } | Self::Override { .. } => None,
             Self::Syntax { location, .. } | Self::Invalid { location, .. } => Some(location),
         }
     }

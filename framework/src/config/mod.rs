@@ -17,6 +17,7 @@
 //! dimension) happen when the analysis builds it, through the same [`SourceMap`].
 
 mod error;
+mod overrides;
 mod schema;
 mod source;
 mod validate;
@@ -24,6 +25,7 @@ mod validate;
 use std::path::{Path, PathBuf};
 
 pub use error::ConfigError;
+pub use overrides::Override;
 pub use schema::{
     AcrossSection, AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection,
     ExponentsSection, InitialKind, InitialSection, Method, ModelSection, OrbitsSection,
@@ -143,6 +145,8 @@ pub struct Config {
     pub analyses: Vec<AnalysisSection>,
     /// The text as read, recorded with every result.
     pub text: String,
+    /// The command-line overrides applied on top of `text`, as given (`PATH=VALUE`), in order.
+    pub overrides: Vec<String>,
     /// Locations of every key, for errors found later (for example by the model).
     pub source: SourceMap,
 }
@@ -157,10 +161,35 @@ impl Config {
         Self::parse(&text, path)
     }
 
+    /// Reads a config file, applies command-line overrides in order, and validates the result.
+    pub fn load_with_overrides(path: &Path, overrides: &[Override]) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse_with_overrides(&text, path, overrides)
+    }
+
     /// Parses and validates config text; `file` names it in errors and anchors relative paths.
     pub fn parse(text: &str, file: &Path) -> Result<Self, ConfigError> {
-        let root = DeTable::parse(text).map_err(|e| syntax_error(file, text, &e))?;
-        let source = SourceMap::new(file, text, &root);
+        Self::parse_with_overrides(text, file, &[])
+    }
+
+    /// Parses config text, applies command-line overrides in order (each replaces or adds one
+    /// key, see [`Override`]), and validates the result as if the values had been written in
+    /// the file; errors in an overridden value name the `--set` argument.
+    pub fn parse_with_overrides(
+        text: &str,
+        file: &Path,
+        overrides: &[Override],
+    ) -> Result<Self, ConfigError> {
+        let (combined, regions) = overrides::combined_text(text, overrides);
+        let mut root =
+            DeTable::parse(&combined[..text.len()]).map_err(|e| syntax_error(file, text, &e))?;
+        for (item, region) in overrides.iter().zip(&regions) {
+            overrides::apply(root.get_mut(), item, &combined, region)?;
+        }
+        let source = SourceMap::with_overrides(file, &combined, &root, regions);
         let table = root.get_ref();
 
         for (key, _) in table.iter() {
@@ -213,6 +242,7 @@ impl Config {
             output,
             analyses,
             text: text.to_string(),
+            overrides: overrides.iter().map(|o| o.argument().to_string()).collect(),
             source,
         };
         validate::config(&config)?;

@@ -8,6 +8,8 @@ use serde::Serialize;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
+use super::overrides::OverrideRegion;
+
 /// A position in a config file, 1-based.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Location {
@@ -31,6 +33,8 @@ pub struct SourceMap {
     file: PathBuf,
     text: String,
     spans: BTreeMap<String, Range<usize>>,
+    /// Command-line override values, which follow the file's text in `text`.
+    overrides: Vec<OverrideRegion>,
 }
 
 impl SourceMap {
@@ -43,6 +47,22 @@ impl SourceMap {
             file: file.to_path_buf(),
             text: text.to_string(),
             spans,
+            overrides: Vec::new(),
+        }
+    }
+
+    /// Indexes a document parsed from `text`, the file's text followed by the values of
+    /// command-line overrides at `overrides`; a location inside one of those values names the
+    /// `--set` argument instead of the file.
+    pub(crate) fn with_overrides(
+        file: &Path,
+        text: &str,
+        root: &Spanned<DeTable<'_>>,
+        overrides: Vec<OverrideRegion>,
+    ) -> Self {
+        Self {
+            overrides,
+            ..Self::new(file, text, root)
         }
     }
 
@@ -78,6 +98,19 @@ impl SourceMap {
     /// The location of a byte offset.
     pub fn location_of(&self, offset: usize) -> Location {
         let offset = offset.min(self.text.len());
+        if let Some(region) = self
+            .overrides
+            .iter()
+            .find(|r| r.span.start <= offset && offset <= r.span.end)
+        {
+            return Location {
+                file: PathBuf::from(format!("--set {}", region.argument)),
+                line: 1,
+                column: region.argument[..region.value_offset].chars().count()
+                    + self.text[region.span.start..offset].chars().count()
+                    + 1,
+            };
+        }
         let before = &self.text[..offset];
         let line = before.matches('\n').count() + 1;
         let line_start = before.rfind('\n').map_or(0, |i| i + 1);
