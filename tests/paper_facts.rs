@@ -268,8 +268,21 @@ fn corrected_closed_forms_of_appendix_a_and_the_anti_phase_state_are_exact() {
         (0.0, -0.1, 0.5),
         (0.0, 0.3, 0.4),
         (1.0, 0.8, -1.2),
+        // On the line where the quadratic for R1^2 + R2^2 degenerates (its leading coefficient
+        // beta (1 - c2^2) - 2 alpha c2 vanishes: beta = -4 alpha / 3 at c2 = 2), exactly and
+        // to rounding; u_1 exists there (the Fig. 4 maps cross it).
+        (2.0, 0.75, -1.0),
+        (2.0, 0.9, -1.2000000000000002),
+        (2.0, 1.05, -1.4),
     ] {
         let p = point(&model, c2, alpha, beta);
+        let degenerate = beta * (1.0 - c2 * c2) - 2.0 * alpha * c2;
+        if degenerate.abs() < 1e-12 {
+            assert!(
+                model.named_state("balanced", &p).is_ok(),
+                "u_1 is missing at {p:?}"
+            );
+        }
         for name in ["balanced", "balanced-other", "anti-phase"] {
             let Ok(guess) = model.named_state(name, &p) else {
                 continue;
@@ -299,7 +312,7 @@ fn corrected_closed_forms_of_appendix_a_and_the_anti_phase_state_are_exact() {
             checked += 1;
         }
     }
-    assert!(checked >= 8, "only {checked} closed forms existed");
+    assert!(checked >= 11, "only {checked} closed forms existed");
 }
 
 #[test]

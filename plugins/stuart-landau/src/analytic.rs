@@ -84,14 +84,30 @@ pub fn balanced_states(c2: f64, alpha: f64, beta: f64) -> [Option<BalancedState>
     let discriminant = balanced_discriminant(c2, alpha, beta);
     let (a, b) = (alpha / 2.0, beta / 2.0);
     let denominator = 2.0 * b - 4.0 * a * c2 - 2.0 * b * c2 * c2;
-    if discriminant < 0.0 || denominator == 0.0 || a == 0.0 || b == 0.0 || b * b == c2 * a * b {
+    if discriminant < 0.0 || a == 0.0 || b == 0.0 || b * b == c2 * a * b {
         return states;
     }
     let one = 1.0 - a;
+    // gamma = (P + s b sqrt(D)) / Q for s = +1, -1, with Q the denominator. Where Q is small
+    // one root cancels (0/0 on the line Q = 0, where the other root runs off to infinity), so
+    // that root is taken from the product of the roots instead: gamma_1 gamma_2 = K / Q with
+    // K = (P^2 - b^2 D) / Q = -4 (a c2 - b) ((1 - a)^2 + b^2), a polynomial. Without this the
+    // states along that line (beta = -4 alpha / 3 at c2 = 2) were reported missing.
+    let p = one * (3.0 * b - 4.0 * a * c2 - b * c2 * c2);
+    let k = -4.0 * (a * c2 - b) * (one * one + b * b);
+    let root = discriminant.sqrt();
+    // The sign for which P and s b sqrt(D) add without cancelling.
+    let adding = if (p >= 0.0) == (b >= 0.0) { 1.0 } else { -1.0 };
     let mut found = 0;
     for sign in [1.0, -1.0] {
-        let gamma = (one * (3.0 * b - 4.0 * a * c2 - b * c2 * c2) + sign * b * discriminant.sqrt())
-            / denominator;
+        let gamma = if sign == adding {
+            (p + sign * b * root) / denominator
+        } else {
+            k / (p + adding * b * root)
+        };
+        if !gamma.is_finite() {
+            continue;
+        }
         let rho2 =
             2.0 * (a * a + b * b) / (b * b - c2 * a * b) * (one - gamma) * gamma + gamma * gamma;
         if !(gamma > 0.0 && rho2 > 0.0 && rho2 < gamma * gamma) {
