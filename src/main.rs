@@ -99,7 +99,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             )
             .context("the built-in default config is invalid")?;
             println!("running the built-in quick start (examples/quickstart.toml) into ./clusterfold-out/");
-            execute(&config, None, false)
+            let code = execute(&config, None, false)?;
+            println!("{QUICK_START_GUIDE}");
+            Ok(code)
         }
         Some(Command::Run {
             file,
@@ -153,6 +155,21 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
     }
 }
+
+/// Printed after the built-in quick start: what its files show and where to go next.
+const QUICK_START_GUIDE: &str = "
+What the quick start computed (16 Stuart-Landau oscillators, c2 = 2, alpha = 1.12):
+  clusterfold-out/atlas/bifurcation.png       every two-cluster branch N-x, x in beta: solid
+                                              stable, dashed unstable; LP folds, T transverse
+                                              points (the paper's Fig. 6); the numbers in
+                                              branches.csv and special_points.csv
+  clusterfold-out/stability-map/map.png       unstable directions of the balanced 8-8 state over
+                                              (beta, alpha), with the sync boundary and the
+                                              cluster singularity's curves; grid.csv
+  clusterfold-out/simulation/trajectory.png   a random start at beta = -2 settling into the
+                                              cluster state named above; clusters.csv per sample
+Every analysis also writes record.json (config, versions, seed, timings).
+Next: clusterfold run examples/paper/<figure>.toml (docs/paper.md lists them), docs/config.md.";
 
 fn print_factory(factory: &dyn ModelFactory) {
     println!(

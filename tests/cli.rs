@@ -39,33 +39,72 @@ fn no_arguments_runs_the_built_in_quick_start() {
     let dir = scratch("default");
     let output = binary().current_dir(&dir).output().unwrap();
     assert!(output.status.success(), "{}", stderr(&output));
-    let out = dir.join("clusterfold-out/quickstart");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let out = dir.join("clusterfold-out");
     for file in [
-        "trajectory.npy",
-        "times.npy",
-        "final_state.csv",
-        "record.json",
-        "trajectory.png",
+        "atlas/branches.csv",
+        "atlas/special_points.csv",
+        "atlas/bifurcation.png",
+        "stability-map/grid.csv",
+        "stability-map/map.png",
+        "simulation/trajectory.npy",
+        "simulation/times.npy",
+        "simulation/final_state.csv",
+        "simulation/clusters.csv",
+        "simulation/trajectory.png",
     ] {
         assert!(out.join(file).is_file(), "missing {file}");
     }
-    assert_eq!(npy_shape(&out.join("trajectory.npy")), vec![2001, 32]);
-    assert_eq!(npy_shape(&out.join("times.npy")), vec![2001]);
-    let record = record(&out);
-    assert_eq!(record["status"], "completed");
+    for analysis in ["atlas", "stability-map", "simulation"] {
+        assert_eq!(record(&out.join(analysis))["status"], "completed");
+        assert!(
+            stdout.contains(&format!("-> clusterfold-out/{analysis}")),
+            "{stdout}"
+        );
+    }
+    // The atlas of Fig. 6: the branches 15-1, ..., 8-8 from the sync state's T points.
+    let atlas = record(&out.join("atlas"));
+    assert_eq!(atlas["model"]["units"], 16);
+    // The simulation names the state it ends in, and its clusters.csv says the same: the
+    // seeded random start at beta = -2 settles into two clusters of 11 and 5 oscillators.
+    let simulation = out.join("simulation");
+    assert_eq!(
+        npy_shape(&simulation.join("trajectory.npy")),
+        vec![2001, 32]
+    );
+    let record = record(&simulation);
     assert_eq!(record["seed"], 1);
     assert_eq!(record["model"]["parameters"]["beta"], -2.0);
     assert_eq!(record["details"]["final_time"], 200.0);
-    let csv = std::fs::read_to_string(out.join("final_state.csv")).unwrap();
+    assert_eq!(
+        record["details"]["final_clusters"],
+        "2 clusters of sizes 11-5"
+    );
+    assert!(
+        stdout.contains("ends in 2 clusters of sizes 11-5"),
+        "{stdout}"
+    );
+    let clusters = std::fs::read_to_string(simulation.join("clusters.csv")).unwrap();
+    let last: Vec<&str> = clusters.lines().last().unwrap().split(',').collect();
+    assert_eq!((last[0], last[1], last[2]), ("200.0", "2", "0.6875"));
+    assert_eq!(last[4], "0.3125");
+    let csv = std::fs::read_to_string(simulation.join("final_state.csv")).unwrap();
     assert_eq!(csv.lines().next(), Some("unit,Re W,Im W"));
     assert_eq!(csv.lines().count(), 17);
+    // The closing guide names the files to look at.
+    assert!(
+        stdout.contains("clusterfold-out/atlas/bifurcation.png"),
+        "{stdout}"
+    );
     // No temporary files left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-        .collect();
-    assert!(leftovers.is_empty());
+    for analysis in ["atlas", "stability-map", "simulation"] {
+        let leftovers: Vec<_> = std::fs::read_dir(out.join(analysis))
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+            .collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+    }
 }
 
 #[test]

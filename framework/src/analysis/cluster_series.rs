@@ -49,6 +49,7 @@ pub fn detection(section: Option<&ClustersSection>, field: bool) -> ClusterDetec
 /// One row: time, number of clusters, (fraction, amplitude) of the first listed, walls.
 struct Row {
     t: f64,
+    units: usize,
     count: usize,
     listed: Vec<(f64, f64)>,
     walls: Option<f64>,
@@ -102,6 +103,42 @@ impl<'a> ClusterSeries<'a> {
         }))
     }
 
+    /// The clusters of the last sample in words: on an ensemble their sizes (`2 clusters of
+    /// sizes 11-5`, `1 cluster (synchrony)`), on a field their shares of the domain; `None`
+    /// before any sample.
+    pub fn describe_last(&self) -> Option<String> {
+        let row = self.rows.last()?;
+        let more = row.count.saturating_sub(row.listed.len());
+        let etc = if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        };
+        Some(match (self.domain, row.count) {
+            (None, 1) => "1 cluster (synchrony)".to_string(),
+            (None, count) => {
+                let sizes: Vec<String> = row
+                    .listed
+                    .iter()
+                    .map(|&(fraction, _)| format!("{}", (fraction * row.units as f64).round()))
+                    .collect();
+                format!("{count} clusters of sizes {}{etc}", sizes.join("-"))
+            }
+            (Some(_), count) => {
+                let shares: Vec<String> = row
+                    .listed
+                    .iter()
+                    .map(|&(fraction, _)| format!("{fraction:.2}"))
+                    .collect();
+                let plural = if count == 1 { "" } else { "s" };
+                format!(
+                    "{count} cluster{plural}, shares of the domain {}{etc}",
+                    shares.join("/")
+                )
+            }
+        })
+    }
+
     /// The share of cluster `j` (0 = the first listed) in row `row`.
     pub fn fraction(&self, row: usize, j: usize) -> Option<f64> {
         self.rows.get(row)?.listed.get(j).map(|l| l.0)
@@ -138,6 +175,7 @@ impl<'a> ClusterSeries<'a> {
         };
         self.rows.push(Row {
             t,
+            units: x.len() / self.unit_dimension.max(1),
             count: found.clusters.len(),
             listed: found
                 .clusters
@@ -228,5 +266,38 @@ mod tests {
                 );
             }
         }
+    }
+    #[test]
+    fn the_last_sample_is_described_by_its_cluster_sizes_or_shares() {
+        let mut series = ClusterSeries::new(detection(None, false), 2, None);
+        assert_eq!(series.describe_last(), None);
+        series.push(0.0, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(series.describe_last().unwrap(), "1 cluster (synchrony)");
+        // Three units at one point, one at another: sizes, largest first.
+        series.push(1.0, &[0.2, 0.9, 1.0, 0.0, 0.2, 0.9, 0.2, 0.9]);
+        assert_eq!(series.describe_last().unwrap(), "2 clusters of sizes 3-1");
+        // Ten units all apart: the first eight sizes and how many more.
+        let apart: Vec<f64> = (0..10)
+            .flat_map(|k| [(0.6 * k as f64).cos(), (0.6 * k as f64).sin()])
+            .collect();
+        series.push(2.0, &apart);
+        assert_eq!(
+            series.describe_last().unwrap(),
+            "10 clusters of sizes 1-1-1-1-1-1-1-1 and 2 more"
+        );
+        // A field: shares of the domain, largest amplitude first.
+        let domain = Domain {
+            shape: vec![8],
+            length: 1.0,
+        };
+        let mut field = ClusterSeries::new(detection(None, true), 2, Some(&domain));
+        let x: Vec<f64> = (0..8)
+            .flat_map(|j| if j < 6 { [1.0, 0.0] } else { [0.0, 0.5] })
+            .collect();
+        field.push(0.0, &x);
+        assert_eq!(
+            field.describe_last().unwrap(),
+            "2 clusters, shares of the domain 0.75/0.25"
+        );
     }
 }

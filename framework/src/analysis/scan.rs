@@ -390,6 +390,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     };
     progress.finish(if complete { "done" } else { "interrupted" });
     let exists = counts.iter().filter(|c| c.is_some()).count() + stability_failed;
+    let stable = counts.iter().filter(|c| **c == Some(0)).count();
     record.file("grid.csv");
     if context.options.plots {
         let x_range = (xs[0], xs[xs.len() - 1]);
@@ -450,6 +451,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "x": { "parameter": section.x.parameter, "range": section.x.range, "points": section.x.points },
         "y": { "parameter": section.y.parameter, "range": section.y.range, "points": section.y.points },
         "points_with_state": exists,
+        "points_stable": stable,
         "points_whose_stability_failed": stability_failed,
         "rows_completed": rows_completed,
         "curves": plan.curves,
@@ -462,7 +464,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         directory: directory.clone(),
         status,
         summary: format!(
-            "{exists} of {} grid points have the state",
+            "{exists} of {} grid points have the state, {stable} of them stable",
             xs.len() * ys.len()
         ),
         final_state: None,

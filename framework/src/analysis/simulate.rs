@@ -365,6 +365,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             record.file("snapshots.png");
         }
     }
+    let mut final_clusters = None;
     let samples = match watch.sink {
         Sink::Memory(trajectory) => {
             let samples = trajectory.times.len();
@@ -387,6 +388,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 for (k, &t) in trajectory.times.iter().enumerate() {
                     series.push(t, trajectory.state(k));
                 }
+                final_clusters = series.describe_last();
                 series
                     .write(&directory.join("clusters.csv"))
                     .map_err(write)?;
@@ -437,6 +439,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             write_times(directory, &times).map_err(write)?;
             record.file("times.npy");
             if let Some(series) = clusters {
+                final_clusters = series.describe_last();
                 series
                     .write(&directory.join("clusters.csv"))
                     .map_err(write)?;
@@ -483,6 +486,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "samples": samples,
         "streamed": streamed,
         "counters": counters,
+        "final_clusters": final_clusters,
     }));
     record.write(directory, status, error).map_err(write)?;
 
@@ -497,8 +501,11 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             directory: directory.clone(),
             status,
             summary: format!(
-                "t = {final_time} reached, {samples} samples, {} steps",
-                counters.map_or(0, |c| c.steps)
+                "t = {final_time} reached, {samples} samples, {} steps{}",
+                counters.map_or(0, |c| c.steps),
+                final_clusters
+                    .as_ref()
+                    .map_or(String::new(), |c| format!("; ends in {c}"))
             ),
             final_state: Some(final_state),
         }),
