@@ -28,8 +28,14 @@ pub use clusterfold_framework as framework;
 pub use clusterfold_ginzburg_landau as ginzburg_landau;
 pub use clusterfold_stuart_landau as stuart_landau;
 
-/// The names most programs need.
+/// The names most programs need: models and their parameters, integrators, cluster states and
+/// their stability, continuation and the atlas.
 pub mod prelude {
+    pub use clusterfold_framework::continuation::{
+        atlas, continue_branch, Atlas, AtlasOptions, Branch, BranchPoint, ClusterBranchProblem,
+        Continuation, SpecialKind, SpecialPoint, StopReason,
+    };
+    pub use clusterfold_framework::equilibria::{ClusterStability, ClusterState, Newton};
     pub use clusterfold_framework::integrate::{
         solve, AdamsBashforthMoulton, DormandPrince, Etdrk4, Integrator, Observer, Rk4, Rosenbrock,
         Sampling, Solution, Trajectory,
@@ -37,8 +43,16 @@ pub mod prelude {
     pub use clusterfold_framework::model::{
         Model, ParameterSpec, Parameters, StateLayout, System, VectorField,
     };
-    pub use clusterfold_framework::symmetry::{GroupElement, GroupFactor, SymmetryGroup};
+    pub use clusterfold_framework::reduce::ClusterField;
+    pub use clusterfold_framework::symmetry::{
+        GroupElement, GroupFactor, Partition, SymmetryGroup,
+    };
 }
+
+/// The Rust example of README.md, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExample;
 
 /// The built-in config run by `clusterfold` with no arguments: 16 Stuart-Landau oscillators at
 /// the paper's parameters (c2 = 2, alpha = 1.12, beta = -2), from a seeded random state.

@@ -3,7 +3,7 @@
 //! Each row (one value of the `y` parameter) is swept along `x`, carrying the solution from
 //! one grid point to the next; rows are independent and run in parallel, so the result is the
 //! same for any number of threads. At every point
-//! [`GridPointSolver`](crate::equilibria::GridPointSolver) solves for the state from the start
+//! [`GridPointSolver`] solves for the state from the start
 //! guess and the carried solution (in the order and with the acceptance rules it documents)
 //! and computes its full stability. Writes `grid.csv`, `map.png` (unstable directions, grey
 //! where the state does not exist, closed-form curves on top) and `record.json`.

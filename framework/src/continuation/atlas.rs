@@ -46,6 +46,41 @@ pub struct Atlas {
 
 /// Computes the atlas of `model` along parameter `parameter` over `options.continuation.bounds`,
 /// from the synchronized state `sync` (one cluster) at the lower bound, other parameters at `p`.
+///
+/// Four oscillators (the paper's Fig. 5): from sync, the two-cluster branches 3-1 and 2-2 born
+/// at its transverse points, with no guess for either.
+///
+/// ```
+/// use clusterfold_framework::continuation::{atlas, AtlasOptions, Continuation};
+/// use clusterfold_framework::equilibria::{ClusterState, Newton};
+/// use clusterfold_stuart_landau::StuartLandau;
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let system = StuartLandau::ensemble(4)
+///     .with("c2", 2.0)?
+///     .with("alpha", 1.12)?
+///     .with("beta", -4.0)?;
+/// let p = system.parameters.values().to_vec();
+/// let beta = system.parameters.index_of("beta")?;
+/// let sync = ClusterState::solve_named(&system.model, "sync", &p, &Newton::default())?;
+/// let options = AtlasOptions {
+///     continuation: Continuation::within(-4.0, -0.8),
+///     perturbation: 1e-3,
+///     max_clusters: 2,
+/// };
+/// let found = atlas(&system.model, beta, &p, &sync, &options);
+///
+/// // Branch 0 is sync; every other one bifurcated from a branch found before it.
+/// assert!(found.branches[0].parent.is_none());
+/// let mut partitions: Vec<Vec<usize>> = found.branches[1..]
+///     .iter()
+///     .map(|b| b.branch.points[0].state.partition.sizes().to_vec())
+///     .collect();
+/// partitions.sort();
+/// partitions.dedup();
+/// assert_eq!(partitions, vec![vec![2, 2], vec![3, 1]]);
+/// # Ok(()) }
+/// ```
 pub fn atlas(
     model: &dyn Model,
     parameter: usize,

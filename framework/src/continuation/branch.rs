@@ -323,6 +323,49 @@ impl CurveKind for Following<'_, '_> {
 /// Options that fail [`Continuation::validate`] give an empty branch whose stop reason names
 /// the bad option. A closed branch ends when it has been traced once
 /// ([`BranchStops::closed_branches`]); [`continue_branch_until`] takes other stops.
+///
+/// The synchronized state of 16 Stuart-Landau oscillators followed in beta: its transverse
+/// points T are where the closed form of the paper's sync boundary vanishes.
+///
+/// ```
+/// use clusterfold_framework::continuation::{
+///     continue_branch, ClusterBranchProblem, Continuation, SpecialKind,
+/// };
+/// use clusterfold_framework::equilibria::{ClusterState, Newton};
+/// use clusterfold_framework::reduce::ClusterField;
+/// use clusterfold_stuart_landau::{analytic, StuartLandau};
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let system = StuartLandau::ensemble(16)
+///     .with("c2", 2.0)?
+///     .with("alpha", 1.12)?
+///     .with("beta", -4.0)?;
+/// let p = system.parameters.values().to_vec();
+/// let beta = system.parameters.index_of("beta")?;
+/// let sync = ClusterState::solve_named(&system.model, "sync", &p, &Newton::default())?;
+///
+/// // Unknowns z = (y, omega, beta); start at beta = -4 and go up to -0.8.
+/// let field = ClusterField::new(&system.model, sync.partition.clone())?;
+/// let mut problem = ClusterBranchProblem::new(field, beta, p.clone(), &sync.clusters);
+/// let start = problem.pack(&sync, -4.0);
+/// let mut up = vec![0.0; start.len()];
+/// *up.last_mut().unwrap() = 1.0;
+/// let branch = continue_branch(&mut problem, &start, &up, &Continuation::within(-4.0, -0.8));
+///
+/// let transverse: Vec<f64> = branch
+///     .special
+///     .iter()
+///     .filter(|s| matches!(s.kind, SpecialKind::Transverse { .. }))
+///     .map(|s| s.parameter)
+///     .collect();
+/// assert_eq!(transverse.len(), 2); // beta_1 ~ -2.71 and beta_2 ~ -1.29
+/// for beta in transverse {
+///     assert!(analytic::sync_transverse(2.0, 1.12, beta).abs() < 1e-8);
+/// }
+/// // Stable (no unstable direction) below beta_1, unstable between the two.
+/// assert_eq!(branch.points[0].unstable, 0);
+/// # Ok(()) }
+/// ```
 pub fn continue_branch(
     problem: &mut ClusterBranchProblem<'_>,
     start: &[f64],

@@ -15,6 +15,55 @@ use crate::symmetry::{phase_rotation, Partition};
 
 /// A cluster state: units in each cluster of `partition` share one value; for models with the
 /// phase rotation a relative equilibrium rotating at `frequency`, otherwise an equilibrium.
+///
+/// Solved in the reduction to the partition's fixed subspace (k clusters: k d unknowns, not
+/// N d), its stability in the full ensemble comes from the system-orbit exponents (the reduced
+/// Jacobian) and each cluster's integrity exponents (perturbations that split it):
+///
+/// ```
+/// use clusterfold_framework::equilibria::{ClusterState, Newton};
+/// use clusterfold_framework::model::VectorField as _;
+/// use clusterfold_framework::reduce::ClusterField;
+/// use clusterfold_framework::symmetry::Partition;
+/// use clusterfold_stuart_landau::StuartLandau;
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// // 16 mean-coupled Stuart-Landau oscillators at the paper's c2 = 2, alpha = 1.12.
+/// let system = StuartLandau::ensemble(16)
+///     .with("c2", 2.0)?
+///     .with("alpha", 1.12)?
+///     .with("beta", -2.0)?;
+/// let p = system.parameters.values();
+/// let newton = Newton::default();
+///
+/// // Synchrony, W_k = e^{-i c2 t}: a relative equilibrium rotating at omega = -c2.
+/// let sync = ClusterState::solve_named(&system.model, "sync", p, &newton)?;
+/// assert!((sync.frequency.unwrap() + 2.0).abs() < 1e-12);
+/// // At beta = -2, between the transverse bifurcations of sync (beta ~ -2.71 and -1.29),
+/// // its one cluster is unstable to splitting, with multiplicity N - 1 = 15 per exponent.
+/// let field = ClusterField::new(&system.model, sync.partition.clone())?;
+/// let stability = sync.stability(&field, p, 1e-9)?;
+/// assert_eq!(stability.unstable_reduced, 0);
+/// assert_eq!(stability.unstable_integrity, 15);
+///
+/// // A two-cluster state 12-4 from a guess, one unit state per cluster: stable at beta = -2
+/// // (a worse guess can converge to the trivial state W = 0, where the clusters coincide).
+/// let state = ClusterState::solve(
+///     &system.model,
+///     Partition::new(&[12, 4])?,
+///     &[0.82, 0.24, 1.10, -0.22],
+///     None,
+///     p,
+///     &newton,
+/// )?;
+/// assert!(state.residual < 1e-10 && state.cluster_separation(2) > 0.1);
+/// let field = ClusterField::new(&system.model, state.partition.clone())?;
+/// assert_eq!(state.stability(&field, p, 1e-9)?.unstable, 0);
+/// let full = state.full_state(2); // back to the 32 coordinates of the ensemble
+/// assert_eq!(full.len(), system.model.dimension());
+/// assert_eq!(&full[..2], &state.clusters[..2]);
+/// # Ok(()) }
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClusterState {
     /// Which units cluster together.

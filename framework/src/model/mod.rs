@@ -2,7 +2,7 @@
 //!
 //! A [`VectorField`] states the mathematics x' = f(x; p). A [`Model`] adds what the
 //! framework derives everything else from: the state layout, the declared
-//! [`SymmetryGroup`](crate::symmetry::SymmetryGroup). A field may also expose structure that
+//! [`SymmetryGroup`]. A field may also expose structure that
 //! algorithms exploit: [`MeanField`] (mean-coupled units: weighted cluster reduction, fused
 //! integrators) and [`SemilinearField`] (a diagonal linear part: exponential integrators).
 //! A [`System`] is a model at one point in parameter space, the form most callers hold.

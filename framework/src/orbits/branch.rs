@@ -156,7 +156,7 @@ pub struct OrbitSpecialPoint {
     pub point: OrbitPoint,
     /// Unstable directions just before and just after it (in the direction of continuation).
     pub unstable: (usize, usize),
-    /// z there (scaled profile, period, [frequency,] parameter), for restarts.
+    /// z there (scaled profile, period, \[frequency,\] parameter), for restarts.
     pub z: Vec<f64>,
     /// The mesh z is on.
     pub mesh: CollocationMesh,

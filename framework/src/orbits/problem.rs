@@ -28,7 +28,7 @@ use super::OrbitError;
 /// rest frame (no omega, one phase condition) a relative equilibrium is itself a periodic
 /// orbit of period 2 pi / omega.
 ///
-/// The unknowns z = (s x_nodes, T, [omega,] lambda) carry the node values scaled by
+/// The unknowns z = (s x_nodes, T, \[omega,\] lambda) carry the node values scaled by
 /// s = 1 / sqrt(N m), so that the Euclidean norm of z's profile part is the L2 norm of the
 /// orbit over its period: the continuation's step length means the same on any mesh.
 #[derive(Clone)]

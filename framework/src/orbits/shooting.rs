@@ -68,7 +68,7 @@ pub struct ShootingProblem<'a> {
 /// One orbit found by shooting.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShotOrbit {
-    /// The unknowns (x_0, ..., x_(K-1), T, [omega,] lambda).
+    /// The unknowns (x_0, ..., x_(K-1), T, \[omega,\] lambda).
     pub z: Vec<f64>,
     /// The parameter lambda.
     pub parameter: f64,

@@ -1,7 +1,7 @@
 //! The plugin side of the ABI: the shims behind [`export_plugin!`](crate::export_plugin).
 //!
 //! A plugin crate implements the ordinary traits ([`Model`], and optionally
-//! [`MeanField`](crate::model::MeanField)), describes itself with a
+//! [`MeanField`]), describes itself with a
 //! [`BuiltinModel`], and calls `export_plugin!(factory())`. Every shim here runs its body
 //! inside `catch_unwind` and reports failures through the status code and error buffer.
 

@@ -17,7 +17,7 @@ impl Permutation {
         }
     }
 
-    /// The permutation k -> image[k]; `None` unless `image` is a bijection of 0..len.
+    /// The permutation k -> `image[k]`; `None` unless `image` is a bijection of 0..len.
     pub fn from_images(image: Vec<usize>) -> Option<Self> {
         let mut seen = vec![false; image.len()];
         for &i in &image {

@@ -6,8 +6,8 @@
 //! dW/dt = W - (1 + i c2) |W|^2 W + d Lap(W) + (alpha + i beta) (<W> - W),   d = d_re + i d_im,
 //! ```
 //!
-//! with <W> the spatial mean of W. With `coupling = "integral"` the global term is the
-//! paper's (alpha + i beta)(integral of W dx - W) = (alpha + i beta)(L^D <W> - W), which is the
+//! with `<W>` the spatial mean of W. With `coupling = "integral"` the global term is the
+//! paper's (alpha + i beta)(integral of W dx - W) = (alpha + i beta)(L^D `<W>` - W), which is the
 //! same when the domain has measure L^D = 1.
 //!
 //! **Discretisation.** Pseudo-spectral on n points per axis: W is stored at the grid points,
@@ -67,9 +67,9 @@ const NAMED_STATES: [(&str, &str); 1] = [("uniform", "W = e^{-i c2 t} everywhere
 /// How the global coupling is normalised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GlobalCoupling {
-    /// kappa (<W> - W), <W> the spatial mean (the default).
+    /// kappa (`<W>` - W), `<W>` the spatial mean (the default).
     Mean,
-    /// kappa (integral of W dx - W) = kappa (L^D <W> - W), the paper's form.
+    /// kappa (integral of W dx - W) = kappa (L^D `<W>` - W), the paper's form.
     Integral,
 }
 

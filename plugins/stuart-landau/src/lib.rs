@@ -12,7 +12,7 @@
 //!
 //! **Symmetry.** S_N x S^1: permuting the oscillators and rotating all phases together.
 //!
-//! **Observable.** `mean-field`, |<W>|, invariant under the whole group.
+//! **Observable.** `mean-field`, `|<W>|`, invariant under the whole group.
 //!
 //! Evaluation is O(N): the mean field is computed once, then every unit is updated.
 
@@ -288,7 +288,7 @@ fn coupling_matrix(p: &[f64]) -> [[f64; 2]; 2] {
     [[alpha, -beta], [beta, alpha]]
 }
 
-/// phi(W) = W: the ensemble couples through the plain mean <W>.
+/// phi(W) = W: the ensemble couples through the plain mean `<W>`.
 impl MeanField for StuartLandau {
     fn unit_dimension(&self) -> usize {
         2

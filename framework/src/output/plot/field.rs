@@ -73,8 +73,8 @@ fn subsample(n: usize, most: usize) -> Vec<usize> {
 }
 
 /// The plot of a field of one complex value per grid point (`states`: samples x 2 points).
-/// In 1D: |W|(x, t) and arg(W / <W>)(x, t) as maps, and the last sample in the complex
-/// plane coloured by x. In 2D: |W| and arg(W / <W>) of the last sample as images, and the
+/// In 1D: |W|(x, t) and `arg(W / <W>)`(x, t) as maps, and the last sample in the complex
+/// plane coloured by x. In 2D: |W| and `arg(W / <W>)` of the last sample as images, and the
 /// same complex plane.
 pub fn field(
     path: &Path,
@@ -227,7 +227,7 @@ pub fn field(
 }
 
 /// The states `picked` ((time, state) pairs of complex units) in the complex plane, one panel
-/// each, in the frame of their mean field (every W multiplied by conj(<W>) / |<W>|, so the
+/// each, in the frame of their mean field (every W multiplied by `conj(<W>) / |<W>|`, so the
 /// panels are comparable although the state rotates), points coloured by their index (the
 /// position x on a 1D field: `colour` names it).
 pub fn snapshots(

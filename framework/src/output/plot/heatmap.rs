@@ -40,7 +40,7 @@ pub struct Curve {
     pub segments: Vec<[(f64, f64); 2]>,
 }
 
-/// Draws `counts[j * xs.len() + i]` at (xs[i], ys[j]) as coloured cells (`None` grey), with
+/// Draws `counts[j * xs.len() + i]` at (`xs[i]`, `ys[j]`) as coloured cells (`None` grey), with
 /// `curves` on top and a legend.
 pub fn heatmap(
     path: &Path,

@@ -16,7 +16,7 @@ use crate::symmetry::{GroupFactor, SymmetryGroup};
 /// with parameters `a` (default -1000, the stiff transverse rate) and `b` (default 999).
 /// Its Jacobian has the eigenvalue a on the N - 1 dimensional subspace sum_k v_k = 0 (the
 /// integrity exponent of every cluster) and a + b on the synchronous direction (default -1),
-/// and the exact solution is x(t) = e^{a t} (x0 - <x0>) + e^{(a + b) t} <x0>. Symmetric under
+/// and the exact solution is x(t) = e^{a t} (x0 - `<x0>`) + e^{(a + b) t} `<x0>`. Symmetric under
 /// S_N, with the mean-field structure g(y, m) = a y + b m, phi(y) = y.
 #[derive(Debug, Clone)]
 pub struct CoupledLinear {

@@ -1,5 +1,5 @@
 //! The mean-coupled Brusselator ensemble
-//! ([`Brusselator`](clusterfold_framework::testing::models::Brusselator), a framework test
+//! ([`Brusselator`], a framework test
 //! model) as a plugin library: `[model] path = ".../libclusterfold_brusselator_plugin.so"`,
 //! `units = N`. The periodic-orbit benchmark against AUTO-07p (`benches/peers/orbits_vs_auto.py`)
 //! runs it through the CLI; the statically linked model is the reference it is checked against.

@@ -5,7 +5,7 @@
 //! `"pitchfork"`, `"fold-beside-pitchfork"`, `"isola"`, `"isolated-point"`,
 //! `"tilted-transcritical"`, `"joined-pitchforks"`, `"hopf"`, `"subcritical-hopf"`, `"torus"`,
 //! `"cycle-branch-point"`; see
-//! [`NormalFormKind`](clusterfold_framework::testing::models::NormalFormKind)); `imperfect = true`
+//! [`NormalFormKind`]); `imperfect = true`
 //! unfolds it with a third parameter `epsilon`. The models are the framework's test models,
 //! so the statically linked forms are the reference the loaded ones are checked against.
 
