@@ -8,7 +8,7 @@ use clap::{CommandFactory, Parser, Subcommand};
 use clusterfold::framework::analysis::{self, Interrupt, RunOptions, RunStatus};
 use clusterfold::framework::config::{Config, Override};
 use clusterfold::framework::plugin::abi::ABI_VERSION;
-use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory};
+use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory, ModelSpec};
 
 /// The CLI's runs allocate many small, short-lived vectors on two threads (a 400 x 400 scan
 /// builds one cluster state per grid point); mimalloc serves them several times faster than
@@ -183,6 +183,34 @@ fn print_factory(factory: &dyn ModelFactory) {
             p.name, p.default, p.description
         );
     }
+    // Named states and closed-form curves belong to a built model: build one with the
+    // default options (an ensemble with two units, when it needs `units`).
+    let spec = |units| ModelSpec {
+        units,
+        options: Default::default(),
+    };
+    let Ok(model) = factory
+        .create(&spec(None))
+        .or_else(|_| factory.create(&spec(Some(2))))
+    else {
+        return;
+    };
+    let list = |title: &str, entries: Vec<(String, String)>| {
+        if !entries.is_empty() {
+            println!("  {title}:");
+            for (name, description) in entries {
+                println!("    {name:<24} {description}");
+            }
+        }
+    };
+    list(
+        "named states (`start = { state = ... }`)",
+        model.named_states(),
+    );
+    list(
+        "closed-form curves (`curves = [...]` of a scan)",
+        model.analytic_conditions(),
+    );
 }
 
 fn execute(config: &Config, out: Option<PathBuf>, quiet: bool) -> anyhow::Result<ExitCode> {

@@ -282,6 +282,26 @@ fn models_lists_parameters_with_defaults() {
     ] {
         assert!(text.contains(line), "{text}");
     }
+    // The named states and closed-form curves a config can ask for, as docs/config.md says.
+    for name in [
+        "sync",
+        "anti-phase",
+        "balanced",
+        "balanced-other",
+        "uniform",
+    ] {
+        assert!(text.contains(&format!("    {name:<24} ")), "{name}: {text}");
+    }
+    for curve in [
+        "sync-transverse",
+        "unbalanced-saddle-node",
+        "balanced-existence",
+    ] {
+        assert!(
+            text.contains(&format!("    {curve:<24} ")),
+            "{curve}: {text}"
+        );
+    }
 }
 
 /// `clusterfold run --quiet --out dir file`, sent SIGINT after `milliseconds`.

@@ -274,6 +274,10 @@ fn corrected_closed_forms_of_appendix_a_and_the_anti_phase_state_are_exact() {
         (2.0, 0.75, -1.0),
         (2.0, 0.9, -1.2000000000000002),
         (2.0, 1.05, -1.4),
+        // Where both roots give a state (u_1 and u_2).
+        (0.5, -0.2, 0.4),
+        (2.0, 0.4, -0.2),
+        (1.0, 0.15, -0.133),
     ] {
         let p = point(&model, c2, alpha, beta);
         let degenerate = beta * (1.0 - c2 * c2) - 2.0 * alpha * c2;
@@ -282,6 +286,19 @@ fn corrected_closed_forms_of_appendix_a_and_the_anti_phase_state_are_exact() {
                 model.named_state("balanced", &p).is_ok(),
                 "u_1 is missing at {p:?}"
             );
+        }
+        if [(0.5, -0.2), (2.0, 0.4), (1.0, 0.15)].contains(&(c2, alpha)) {
+            let u1 = model.named_state("balanced", &p).expect("u_1 exists here");
+            let u2 = model
+                .named_state("balanced-other", &p)
+                .expect("u_2 exists here");
+            let apart = u1
+                .clusters
+                .iter()
+                .zip(&u2.clusters)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(apart > 1e-3, "u_1 and u_2 coincide at {p:?}");
         }
         for name in ["balanced", "balanced-other", "anti-phase"] {
             let Ok(guess) = model.named_state(name, &p) else {
@@ -312,7 +329,7 @@ fn corrected_closed_forms_of_appendix_a_and_the_anti_phase_state_are_exact() {
             checked += 1;
         }
     }
-    assert!(checked >= 11, "only {checked} closed forms existed");
+    assert!(checked >= 17, "only {checked} closed forms existed");
 }
 
 #[test]
