@@ -10,6 +10,15 @@ use clusterfold::framework::config::{Config, Override};
 use clusterfold::framework::plugin::abi::ABI_VERSION;
 use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory, ModelSpec};
 
+/// `println!` that ignores a closed stdout (`clusterfold run cfg.toml | head -1`): the run
+/// goes on and finishes its files instead of panicking on the broken pipe.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 /// The CLI's runs allocate many small, short-lived vectors on two threads (a 400 x 400 scan
 /// builds one cluster state per grid point); mimalloc serves them several times faster than
 /// the system allocator. The library leaves the choice to whoever embeds it.
@@ -98,9 +107,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 Path::new("<built-in quickstart>"),
             )
             .context("the built-in default config is invalid")?;
-            println!("running the built-in quick start (examples/quickstart.toml) into ./clusterfold-out/");
+            say!("running the built-in quick start (examples/quickstart.toml) into ./clusterfold-out/");
             let code = execute(&config, None, false)?;
-            println!("{QUICK_START_GUIDE}");
+            say!("{QUICK_START_GUIDE}");
             Ok(code)
         }
         Some(Command::Run {
@@ -124,7 +133,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Check { file, overrides }) => {
             let config = Config::load_with_overrides(&file, &overrides)?;
             analysis::check(&config, &clusterfold::builtin_registry())?;
-            println!(
+            say!(
                 "{}: valid ({} analyses: {})",
                 file.display(),
                 config.analyses.len(),
@@ -145,11 +154,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Some(Command::Inspect { path }) => {
             let plugin = DynamicPlugin::load(&path)?;
-            println!(
+            say!(
                 "plugin {} (ABI version {ABI_VERSION})",
                 plugin.path().display()
             );
-            println!("version {}", plugin.version());
+            say!("version {}", plugin.version());
             print_factory(&plugin);
             Ok(ExitCode::SUCCESS)
         }
@@ -172,15 +181,17 @@ Every analysis also writes record.json (config, versions, seed, timings).
 Next: clusterfold run examples/paper/<figure>.toml (docs/paper.md lists them), docs/config.md.";
 
 fn print_factory(factory: &dyn ModelFactory) {
-    println!(
+    say!(
         "{}\n  {}\n  parameters (with the default options):",
         factory.name(),
         factory.description()
     );
     for p in factory.parameters() {
-        println!(
+        say!(
             "    {:<8} default {:<8} {}",
-            p.name, p.default, p.description
+            p.name,
+            p.default,
+            p.description
         );
     }
     // Named states and closed-form curves belong to a built model: build one with the
@@ -197,9 +208,9 @@ fn print_factory(factory: &dyn ModelFactory) {
     };
     let list = |title: &str, entries: Vec<(String, String)>| {
         if !entries.is_empty() {
-            println!("  {title}:");
+            say!("  {title}:");
             for (name, description) in entries {
-                println!("    {name:<24} {description}");
+                say!("    {name:<24} {description}");
             }
         }
     };
@@ -247,7 +258,7 @@ fn execute(config: &Config, out: Option<PathBuf>, quiet: bool) -> anyhow::Result
             }
             RunStatus::Failed => "failed",
         };
-        println!(
+        say!(
             "{} [{}]: {status}: {} -> {}",
             report.name,
             report.kind,

@@ -1539,3 +1539,64 @@ fn completions_are_printed_for_a_shell() {
     let script = String::from_utf8(output.stdout).unwrap();
     assert!(script.contains("clusterfold") && script.contains("--set"));
 }
+
+#[test]
+fn outputs_describe_themselves_with_one_numbering_and_one_column_order() {
+    let dir = scratch("self-describing");
+    let config = "[model]\nplugin = \"stuart-landau\"\nunits = 4\n\
+        parameters = { c2 = 2.0, alpha = 1.12, beta = -1.5 }\n\
+        [[analysis]]\nkind = \"scan\"\nname = \"map\"\nstart = { state = \"balanced\" }\n\
+        x = { parameter = \"beta\", range = [-1.6, -1.4], points = 3 }\n\
+        y = { parameter = \"alpha\", range = [1.1, 1.12], points = 2 }\n\
+        [[analysis]]\nkind = \"stability\"\nname = \"point\"\nstart = { state = \"balanced\" }\n\
+        [[analysis]]\nkind = \"continuation\"\nname = \"curve\"\nparameter = \"beta\"\n\
+        range = [-2.6, -1.0]\nsecond_parameter = \"alpha\"\nsecond_range = [0.9, 1.5]\nstart = { state = \"balanced\" }\n\
+        [[analysis]]\nkind = \"simulate\"\nname = \"sim\"\nt_end = 0.1\ninitial = { kind = \"sync\" }\n";
+    let output = run_text(&dir, config);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.join("out");
+    // A scan's record: the fixed parameters only, its axes, and the state it followed.
+    let scan = record(&out.join("map"));
+    let fixed: Vec<&String> = scan["model"]["parameters"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .collect();
+    assert_eq!(fixed, ["c2"]);
+    assert_eq!(scan["details"]["x"]["parameter"], "beta");
+    assert_eq!(
+        scan["details"]["start"],
+        serde_json::json!({ "state": "balanced" })
+    );
+    // Clusters count from 1 in stability.json as in the CSV headers; units in final_state.csv.
+    let stability: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("point/stability.json")).unwrap()).unwrap();
+    let clusters: Vec<u64> = stability["eigenvalues"]["integrity"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["cluster"].as_u64().unwrap())
+        .collect();
+    assert_eq!(clusters, [1, 2]);
+    let state = std::fs::read_to_string(out.join("sim/final_state.csv")).unwrap();
+    let units: Vec<&str> = state
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(units, ["1", "2", "3", "4"]);
+    // curves.csv lists the frequency before the state, as branches.csv does.
+    let header = |file: &str| {
+        let text = std::fs::read_to_string(out.join("curve").join(file)).unwrap();
+        let first = text.lines().next().unwrap().to_string();
+        first
+    };
+    let branches = header("branches.csv");
+    let curves = header("curves.csv");
+    let tail = |h: &str| h[h.find("frequency").unwrap()..].to_string();
+    assert_eq!(tail(&curves), tail(&branches));
+    assert!(
+        curves.starts_with("curve,kind,point,beta,alpha,frequency,"),
+        "{curves}"
+    );
+}

@@ -483,23 +483,21 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         let second_name = section.second_parameter.as_deref().unwrap_or_default();
         let d = model.layout().unit_dimension;
         let clusters = start.partition.clusters();
-        let mut state_header = Vec::new();
+        // The frequency, then the state, as in branches.csv.
+        let mut state_header = vec!["frequency".to_string()];
         for c in 0..clusters {
             for name in &model.layout().component_names {
                 state_header.push(format!("{name} (cluster {})", c + 1));
             }
         }
-        state_header.push("frequency".to_string());
         let state_cells = |state: &ClusterState| {
-            let mut cells: Vec<Cell> = (0..clusters * d)
-                .map(|i| {
-                    state
-                        .clusters
-                        .get(i)
-                        .map_or(Cell::Empty, |&v| Cell::Number(v))
-                })
-                .collect();
-            cells.push(state.frequency.map_or(Cell::Empty, Cell::Number));
+            let mut cells = vec![state.frequency.map_or(Cell::Empty, Cell::Number)];
+            cells.extend((0..clusters * d).map(|i| {
+                state
+                    .clusters
+                    .get(i)
+                    .map_or(Cell::Empty, |&v| Cell::Number(v))
+            }));
             cells
         };
         let rows: Vec<Vec<Cell>> = curves

@@ -120,6 +120,15 @@ impl RecordBuilder {
         }
     }
 
+    /// Takes the parameters an analysis varies (a scan's axes) out of `model.parameters`,
+    /// which then holds only the fixed ones; the analysis records their ranges in `details`.
+    pub fn varied(&mut self, names: &[&str]) {
+        self.record
+            .model
+            .parameters
+            .retain(|name, _| !names.contains(&name.as_str()));
+    }
+
     /// Records the seed.
     pub fn seed(&mut self, seed: Option<u64>) {
         self.record.seed = seed;

@@ -152,6 +152,7 @@ impl Plan<'_> {
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "scan");
     let section = plan.section;
+    record.varied(&[&section.x.parameter, &section.y.parameter]);
     let seed = section.seed.unwrap_or(0);
     record.seed(section.multistart.filter(|&m| m > 0).map(|_| seed));
     let model = context.model;
@@ -450,6 +451,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     record.details(json!({
         "x": { "parameter": section.x.parameter, "range": section.x.range, "points": section.x.points },
         "y": { "parameter": section.y.parameter, "range": section.y.range, "points": section.y.points },
+        "start": section.start,
         "points_with_state": exists,
         "points_stable": stable,
         "points_whose_stability_failed": stability_failed,

@@ -152,9 +152,11 @@ pub fn run(plan: Plan, context: &Context<'_>) -> Result<AnalysisReport, Analysis
         directory: directory.clone(),
         status: RunStatus::Completed,
         summary: format!(
-            "{} state, frequency {:?}: {} unstable ({} reduced + {} integrity)",
+            "{} state{}: {} unstable ({} reduced + {} integrity)",
             state.partition.label(),
-            state.frequency,
+            state
+                .frequency
+                .map_or(String::new(), |omega| format!(", frequency {omega:.10}")),
             stability.unstable,
             stability.unstable_reduced,
             stability.unstable_integrity

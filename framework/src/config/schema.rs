@@ -147,19 +147,26 @@ pub struct ClustersSection {
 pub struct StartSection {
     /// A `special_points.csv` or `branches.csv` an earlier run wrote (relative to the config
     /// file): the state and the continued parameter's value are read from row `row`.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub from: Option<String>,
     /// The row of `from` (1: the first under the header).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub row: Option<usize>,
     /// The row of `from` by its special point's kind (`HB`, `LP`, `BP`, `T`; AUTO's restart
     /// label): the only row of that kind, or, with `row`, a check that the row has it.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
     /// A named state.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub state: Option<String>,
     /// Cluster sizes, summing to the number of units.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub partition: Option<Vec<usize>>,
     /// One unit state per cluster.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub guess: Option<Vec<Vec<f64>>>,
     /// A guess of the rotation frequency (default: estimated from the guess).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub frequency: Option<f64>,
 }
 

@@ -79,7 +79,9 @@ pub struct ClusterState {
 /// Integrity exponents of one cluster.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClusterIntegrity {
-    /// Cluster index.
+    /// Cluster index, counting from 0 (written counting from 1, as every output numbers
+    /// clusters: `cluster` in special_points.csv, `Re W (cluster 1)` in headers).
+    #[serde(serialize_with = "counting_from_one")]
     pub cluster: usize,
     /// Its size n_j.
     pub size: usize,
@@ -341,6 +343,14 @@ impl ClusterState {
         }
         Ok((reduced, integrity))
     }
+}
+
+/// Writes a 0-based index counting from 1.
+fn counting_from_one<S: serde::Serializer>(
+    index: &usize,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.serialize_u64(*index as u64 + 1)
 }
 
 /// [`ClusterState::related_clusters`] for unit states `clusters` of clusters of `sizes`,

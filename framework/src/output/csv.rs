@@ -147,7 +147,8 @@ pub fn write_state(
         .chunks(d.max(1))
         .enumerate()
         .map(|(k, unit)| {
-            let mut row = vec![Cell::Integer(k as i64)];
+            // Units count from 1, as clusters do in every output.
+            let mut row = vec![Cell::Integer(k as i64 + 1)];
             row.extend(unit.iter().map(|&v| Cell::Number(v)));
             row
         })
