@@ -19,6 +19,20 @@ macro_rules! say {
     }};
 }
 
+/// The end of `--help`: analysis kinds, exit codes, where the docs are.
+const AFTER_HELP: &str = "\
+A bare `clusterfold` runs the built-in quick start (examples/quickstart.toml: the N = 16
+atlas, a stability map and a simulation) into ./clusterfold-out/.
+
+Analysis kinds ([[analysis]] kind = ...): simulate, stability, scan, continuation, atlas,
+singularity, relative-equilibrium, sweep, exponents, windows.
+
+Exit codes: 0 done; 1 an error (the message names the file, line, key and value); 130
+interrupted by Ctrl-C (finished work is saved, record.json says `interrupted`).
+
+Docs: docs/config.md (every key), docs/concepts.md, docs/plugins.md, docs/paper.md (the
+paper's figures, one config each).";
+
 /// The CLI's runs allocate many small, short-lived vectors on two threads (a 400 x 400 scan
 /// builds one cluster state per grid point); mimalloc serves them several times faster than
 /// the system allocator. The library leaves the choice to whoever embeds it.
@@ -30,7 +44,7 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 /// With no command, runs the built-in quick start (16 Stuart-Landau oscillators) into
 /// ./clusterfold-out/.
 #[derive(Parser)]
-#[command(name = "clusterfold", version, about, long_about = None)]
+#[command(name = "clusterfold", version, about, after_help = AFTER_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

@@ -1600,3 +1600,128 @@ fn outputs_describe_themselves_with_one_numbering_and_one_column_order() {
         "{curves}"
     );
 }
+
+#[test]
+fn sizes_over_the_limits_are_refused_before_anything_is_allocated() {
+    let dir = scratch("limits");
+    let check = |name: &str, text: &str| {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let output = binary().arg("check").arg(&file).output().unwrap();
+        (output.status.success(), stderr(&output))
+    };
+    let model = |units: &str| format!("[model]\nplugin = \"stuart-landau\"\nunits = {units}\n");
+    let simulate = "[[analysis]]\nkind = \"simulate\"\nt_end = 1\ninitial = { kind = \"sync\" }\n";
+    // Each case: the config, and the exact message after the file's name.
+    let cases = [
+        (
+            format!("{}{simulate}samples = 1000000000000\n", model("4")),
+            ":8:11: `analysis[0].samples` = 1000000000000: the times of 1000000000000 samples \
+             would take 8.0 TB of memory, over the limit of 8.0 GB (`[limits] memory_gb`): \
+             lower `samples` (or raise `sample_every`), or raise the limit",
+        ),
+        (
+            format!("{}{simulate}", model("18446744073709551615")),
+            ":3:9: `model.units` = 18446744073709551615: the states of 18446744073709551615 \
+             units would take 2361 EB of memory, over the limit of 8.0 GB (`[limits] \
+             memory_gb`): lower `units`, or raise the limit",
+        ),
+        (
+            format!("{}{simulate}samples = 10000000\n", model("1000")),
+            ":8:11: `analysis[0].samples` = 10000000: a trajectory of 10000000 samples of \
+             dimension 2000 would take 160 GB of disk, over the limit of 100 GB (`[limits] \
+             disk_gb`): lower `samples` (or raise `sample_every`), or raise the limit",
+        ),
+        (
+            format!(
+                "{}[[analysis]]\nkind = \"scan\"\nstart = {{ state = \"sync\" }}\n\
+                 x = {{ parameter = \"beta\", range = [-2, -1], points = 100000 }}\n\
+                 y = {{ parameter = \"alpha\", range = [1, 1.2], points = 100000 }}\n",
+                model("4")
+            ),
+            ":7:54: `analysis[0].x.points` = 100000: a grid of 100000 x 100000 points would \
+             take 2.6 TB of memory, over the limit of 8.0 GB (`[limits] memory_gb`): lower \
+             `x.points` or `y.points`, or raise the limit",
+        ),
+        (
+            format!(
+                "{}[[analysis]]\nkind = \"continuation\"\nparameter = \"beta\"\n\
+                 range = [-3, -1]\nmax_points = 1000000000000\nstart = {{ state = \"sync\" }}\n",
+                model("4")
+            ),
+            ":8:14: `analysis[0].max_points` = 1000000000000: a branch of 2000000000000 points \
+             would take 640 TB of memory, over the limit of 8.0 GB (`[limits] memory_gb`): \
+             lower `max_points`, or raise the limit",
+        ),
+    ];
+    for (k, (text, message)) in cases.iter().enumerate() {
+        let name = format!("case{k}.toml");
+        let (ok, error) = check(&name, text);
+        assert!(!ok, "{name} passed");
+        assert!(
+            error.contains(&format!("{name}{message}")),
+            "{name}: {error}"
+        );
+    }
+    // The documented way out: a higher limit lets the same config through.
+    let (ok, error) = check(
+        "raised.toml",
+        &format!(
+            "{}[limits]\ndisk_gb = 200\n{simulate}samples = 10000000\n",
+            model("1000")
+        ),
+    );
+    assert!(ok, "{error}");
+    let (ok, error) = check(
+        "bad-limit.toml",
+        &format!("{}[limits]\nmemory_gb = -1\n{simulate}", model("4")),
+    );
+    assert!(
+        !ok && error.contains("`limits.memory_gb` = -1: a limit must be a positive"),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_long_value_is_shown_cut_in_an_error() {
+    let dir = scratch("long-value");
+    let junk = vec!["1.5"; 200_000].join(",");
+    let file = dir.join("long.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "[model]\nplugin = \"stuart-landau\"\nunits = 4\noptions = {{ junk = [{junk}] }}\n\
+             [[analysis]]\nkind = \"simulate\"\nt_end = 1\ninitial = {{ kind = \"sync\" }}\n"
+        ),
+    )
+    .unwrap();
+    let output = binary().arg("check").arg(&file).output().unwrap();
+    assert!(!output.status.success());
+    let message = stderr(&output);
+    assert!(
+        message.contains(
+            "long.toml:4:20: `model.options.junk` = [1.5, 1.5, 1.5, ..., 1.5, 1.5] (200000 elements): this model takes no options"
+        ),
+        "{}",
+        &message[..message.len().min(500)]
+    );
+    assert!(message.len() < 300, "{} characters", message.len());
+}
+
+#[test]
+fn help_says_what_a_bare_run_does_and_lists_kinds_and_exit_codes() {
+    let output = binary().arg("--help").output().unwrap();
+    assert!(output.status.success());
+    let text = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        text.contains("A bare `clusterfold` runs the built-in quick start"),
+        "{text}"
+    );
+    for kind in clusterfold::framework::config::ANALYSIS_KINDS {
+        assert!(text.contains(kind), "{kind} is not listed: {text}");
+    }
+    for code in ["0 done", "1 an error", "130"] {
+        assert!(text.contains(code), "{code}: {text}");
+    }
+    assert!(text.contains("docs/config.md"));
+}

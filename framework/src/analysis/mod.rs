@@ -7,6 +7,7 @@
 
 pub mod atlas;
 mod branches;
+pub mod budget;
 mod cluster_series;
 pub mod continuation;
 pub mod exponents;
@@ -29,6 +30,7 @@ pub mod windows;
 
 use std::path::{Path, PathBuf};
 
+pub use budget::{Budget, Resource};
 pub use initial_state::initial_state;
 pub use interrupt::Interrupt;
 pub use progress::RangeProgress;
@@ -192,6 +194,8 @@ fn prepare<'a>(
     config: &'a Config,
     registry: &Registry,
 ) -> Result<(Vec<Built>, Vec<Prepared<'a>>), AnalysisError> {
+    let budget = Budget::of(config);
+    budget::check_units(&budget, config, config.model.units, "model.units")?;
     let (model, parameters) = build_model(config, registry)?;
     let mut models = vec![Built {
         units: config.model.units,
@@ -205,6 +209,7 @@ fn prepare<'a>(
         let m = match models.iter().position(|b| b.units == units) {
             Some(m) => m,
             None => {
+                budget::check_units(&budget, config, units, &format!("{key}.units"))?;
                 let (model, parameters) =
                     build_model_with_units(config, registry, units, &format!("{key}.units"))?;
                 models.push(Built {
@@ -224,6 +229,7 @@ fn prepare<'a>(
             })?;
         }
         let model = models[m].model.as_ref();
+        budget::check_section(&budget, config, section, &key, model)?;
         // A start from a saved point sets the continued parameter of the run that saved it.
         let saved_start = match section {
             AnalysisSection::Stability(s) => Some(&s.start),

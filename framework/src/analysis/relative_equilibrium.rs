@@ -249,9 +249,14 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     }
     let mut status = RunStatus::Completed;
     let mut summary = format!(
-        "{} = {:?}, residual {:.1e}, {unstable} of {} leading eigenvalues unstable",
+        "{} = {}, residual {:.1e}, {unstable} of {} leading eigenvalues unstable",
         names.join(", "),
-        solution.frequencies,
+        solution
+            .frequencies
+            .iter()
+            .map(|v| format!("{v:.10}"))
+            .collect::<Vec<_>>()
+            .join(", "),
         solution.residual,
         values.len()
     );

@@ -146,13 +146,21 @@ fn write_times(
 }
 
 /// The number of samples a run will take, where it is known in advance.
-fn expected_samples(section: &SimulateSection) -> Option<f64> {
+pub(crate) fn expected_samples(section: &SimulateSection) -> Option<f64> {
     match (section.sample_every, section.samples) {
         (Some(k), _) => section
             .dt
             .map(|dt| (section.t_end - section.t_start) / dt / k as f64 + 2.0),
         (None, samples) => Some(samples.unwrap_or(1001) as f64),
     }
+}
+
+/// Whether a simulation of a model of dimension `n` streams its samples to disk: as asked
+/// (`stream`), else when its trajectory would be larger than [`STREAM_FROM_BYTES`].
+pub(crate) fn streams(section: &SimulateSection, n: usize) -> bool {
+    section.stream.unwrap_or_else(|| {
+        expected_samples(section).is_some_and(|s| s * n as f64 * 8.0 > STREAM_FROM_BYTES)
+    })
 }
 
 /// A simulation checked against the model and ready to run.
@@ -245,9 +253,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let domain = field_domain(model);
     let field = domain.as_ref();
     let n = model.dimension();
-    let streamed = section.stream.unwrap_or_else(|| {
-        expected_samples(section).is_some_and(|s| s * n as f64 * 8.0 > STREAM_FROM_BYTES)
-    });
+    let streamed = streams(section, n);
     let detect = field.is_some() || section.clusters.is_some();
     let detection = cluster_series::detection(section.clusters.as_ref(), field.is_some());
     let directory = &context.directory;

@@ -28,10 +28,10 @@ pub use error::ConfigError;
 pub use overrides::Override;
 pub use schema::{
     AcrossSection, AtlasSection, AxisSection, BranchSection, ClustersSection, ContinuationSection,
-    ExponentsSection, InitialKind, InitialSection, Method, ModelSection, OrbitsSection,
-    OutputSection, RelativeEquilibriumSection, ScanSection, SimulateSection, SingularitySection,
-    StabilitySection, StartSection, StationarySection, SweepPathSection, SweepSection,
-    WindowsSection, ANALYSIS_KINDS,
+    ExponentsSection, InitialKind, InitialSection, LimitsSection, Method, ModelSection,
+    OrbitsSection, OutputSection, RelativeEquilibriumSection, ScanSection, SimulateSection,
+    SingularitySection, StabilitySection, StartSection, StationarySection, SweepPathSection,
+    SweepSection, WindowsSection, ANALYSIS_KINDS,
 };
 pub use source::{Location, SourceMap};
 pub use validate::DEFAULT_CAP_FACTOR;
@@ -141,6 +141,8 @@ pub struct Config {
     pub model: ModelSection,
     /// `[output]`.
     pub output: OutputSection,
+    /// `[limits]`.
+    pub limits: LimitsSection,
     /// The `[[analysis]]` entries in file order.
     pub analyses: Vec<AnalysisSection>,
     /// The text as read, recorded with every result.
@@ -194,11 +196,11 @@ impl Config {
 
         for (key, _) in table.iter() {
             let key = key.get_ref();
-            if !["model", "output", "analysis"].contains(&key.as_ref()) {
+            if !["model", "output", "limits", "analysis"].contains(&key.as_ref()) {
                 return Err(source.invalid(
                     key,
                     "(table)",
-                    "unknown top-level key; expected `model`, `output` or `analysis`",
+                    "unknown top-level key; expected `model`, `output`, `limits` or `analysis`",
                 ));
             }
         }
@@ -211,6 +213,11 @@ impl Config {
         let output = match table.get("output") {
             Some(value) => deserialize(value, &source)?,
             None => OutputSection::default(),
+        };
+
+        let limits = match table.get("limits") {
+            Some(value) => deserialize(value, &source)?,
+            None => LimitsSection::default(),
         };
 
         let mut analyses = Vec::new();
@@ -240,6 +247,7 @@ impl Config {
         let config = Self {
             model,
             output,
+            limits,
             analyses,
             text: text.to_string(),
             overrides: overrides.iter().map(|o| o.argument().to_string()).collect(),
@@ -279,10 +287,53 @@ impl SourceMap {
         ConfigError::Invalid {
             location: self.locate(key),
             key: key.to_string(),
-            value: value.to_string(),
+            value: abbreviated(value.to_string()),
             message: message.into(),
         }
     }
+}
+
+/// Values longer than this many characters are shown cut in errors.
+const LONGEST_SHOWN_VALUE: usize = 100;
+
+/// `value` as an error shows it: whole when short; an array as its first three and last two
+/// elements with its length (`[1, 2, 3, ..., 9, 10] (10 elements)`); any other long text as
+/// its beginning and end with its length.
+fn abbreviated(value: String) -> String {
+    let length = value.chars().count();
+    if length <= LONGEST_SHOWN_VALUE {
+        return value;
+    }
+    if let Some(inner) = value.strip_prefix('[').and_then(|v| v.strip_suffix(']')) {
+        // Split at the commas outside nested brackets, braces and quotes.
+        let (mut depth, mut quoted, mut start) = (0i32, false, 0);
+        let mut elements = Vec::new();
+        for (i, c) in inner.char_indices() {
+            match c {
+                '"' => quoted = !quoted,
+                '[' | '{' if !quoted => depth += 1,
+                ']' | '}' if !quoted => depth -= 1,
+                ',' if !quoted && depth == 0 => {
+                    elements.push(inner[start..i].trim());
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        elements.push(inner[start..].trim());
+        let short = elements.iter().all(|e| e.chars().count() <= 20);
+        if elements.len() > 5 && short {
+            let count = elements.len();
+            return format!(
+                "[{}, ..., {}] ({count} elements)",
+                elements[..3].join(", "),
+                elements[count - 2..].join(", ")
+            );
+        }
+    }
+    let head: String = value.chars().take(60).collect();
+    let tail: String = value.chars().skip(length - 20).collect();
+    format!("{head} ... {tail} ({length} characters)")
 }
 
 fn syntax_error(file: &Path, text: &str, error: &toml::de::Error) -> ConfigError {
@@ -360,5 +411,36 @@ fn analysis(
                 ANALYSIS_KINDS.join(", ")
             ),
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::abbreviated;
+
+    #[test]
+    fn long_values_are_cut_with_their_length() {
+        assert_eq!(abbreviated("[1, 2]".into()), "[1, 2]");
+        let array = format!(
+            "[{}]",
+            (1..=40)
+                .map(|k| format!("{k}.5"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        assert_eq!(
+            abbreviated(array),
+            "[1.5, 2.5, 3.5, ..., 39.5, 40.5] (40 elements)"
+        );
+        let nested = format!("[{}]", vec!["[1, 2]"; 30].join(", "));
+        assert_eq!(
+            abbreviated(nested),
+            "[[1, 2], [1, 2], [1, 2], ..., [1, 2], [1, 2]] (30 elements)"
+        );
+        let text = "x".repeat(150);
+        assert_eq!(
+            abbreviated(format!("\"{text}\"")),
+            format!("\"{} ... {}\" (152 characters)", &text[..59], &text[..19])
+        );
     }
 }

@@ -35,6 +35,18 @@ pub struct OutputSection {
     pub plots: Option<bool>,
 }
 
+/// `[limits]`: how much memory and disk a run may plan to use. Every analysis estimates what
+/// it would hold and write before it allocates, and is refused with the estimate when that
+/// exceeds a limit.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSection {
+    /// Memory in GB (10^9 bytes; default 8).
+    pub memory_gb: Option<f64>,
+    /// Disk in GB for the files an analysis writes (default 100).
+    pub disk_gb: Option<f64>,
+}
+
 /// Integration methods by config name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]

@@ -31,6 +31,14 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
     if model.units == Some(0) {
         return Err(source.invalid("model.units", 0, "an ensemble needs units >= 1"));
     }
+    for (key, value) in [
+        ("limits.memory_gb", config.limits.memory_gb),
+        ("limits.disk_gb", config.limits.disk_gb),
+    ] {
+        if let Some(value) = value.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(source.invalid(key, value, "a limit must be a positive number of GB"));
+        }
+    }
     for (name, value) in &model.parameters {
         if !value.is_finite() {
             return Err(source.invalid(
