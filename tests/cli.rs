@@ -1725,3 +1725,77 @@ fn help_says_what_a_bare_run_does_and_lists_kinds_and_exit_codes() {
     }
     assert!(text.contains("docs/config.md"));
 }
+
+#[test]
+fn configs_that_gave_silent_wrong_output_are_refused_or_work() {
+    let dir = scratch("silent");
+    let check = |name: &str, text: &str| {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let output = binary().arg("check").arg(&file).output().unwrap();
+        (output.status.success(), stderr(&output))
+    };
+    let model = "[model]\nplugin = \"stuart-landau\"\nunits = 4\n";
+    // A scan of a state the model does not know (it used to complete with an empty map).
+    let (ok, error) = check(
+        "scan.toml",
+        &format!(
+            "{model}[[analysis]]\nkind = \"scan\"\nstart = {{ state = \"nonexistent\" }}\n\
+             x = {{ parameter = \"beta\", range = [-2, -1], points = 3 }}\n\
+             y = {{ parameter = \"alpha\", range = [1, 1.2], points = 3 }}\n"
+        ),
+    );
+    assert!(!ok);
+    assert!(
+        error.contains("scan.toml:6:19: `analysis[0].start.state` = \"nonexistent\": unknown state `nonexistent` (this model knows: sync, anti-phase, balanced, balanced-other)"),
+        "{error}"
+    );
+    // A second parameter equal to the first (it used to write two contradictory columns).
+    let (ok, error) = check(
+        "curves.toml",
+        &format!(
+            "{model}[[analysis]]\nkind = \"continuation\"\nparameter = \"beta\"\n\
+             range = [-3, -1]\nsecond_parameter = \"beta\"\nsecond_range = [-3, -1]\n\
+             start = {{ state = \"sync\" }}\n"
+        ),
+    );
+    assert!(!ok);
+    assert!(
+        error.contains("curves.toml:8:20: `analysis[0].second_parameter` = \"beta\": the second parameter must differ from `parameter`"),
+        "{error}"
+    );
+    // A plugin path that is a directory.
+    std::fs::create_dir_all(dir.join("plugins")).unwrap();
+    let (ok, error) = check(
+        "plugin.toml",
+        "[model]\npath = \"plugins\"\nunits = 4\n[[analysis]]\nkind = \"simulate\"\n\
+         t_end = 1\ninitial = { kind = \"sync\" }\n",
+    );
+    assert!(!ok);
+    assert!(
+        error.contains("is a directory, not a shared library file"),
+        "{error}"
+    );
+
+    // The cluster singularity of the eps -> 0 limit does not depend on N: 16 units give the
+    // closed form of Appendix B as 2 do (it used to work only with 2).
+    let config = std::fs::read_to_string(repository("examples/paper/cluster_singularity.toml"))
+        .unwrap()
+        .replace("units = 2", "units = 16");
+    let output = run_text(&dir, &config);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let found: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(dir.join("out/singularity-c2-2/singularity.json")).unwrap(),
+    )
+    .unwrap();
+    let root3 = 3f64.sqrt();
+    let (alpha, beta) = ((2.0 * root3 - 1.0) / 2.0, -(2.0 + root3) / 2.0);
+    assert!(
+        (found["alpha"].as_f64().unwrap() - alpha).abs() < 1e-8,
+        "{found}"
+    );
+    assert!(
+        (found["beta"].as_f64().unwrap() - beta).abs() < 1e-8,
+        "{found}"
+    );
+}

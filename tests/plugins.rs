@@ -592,6 +592,32 @@ fn missing_file_non_library_and_missing_symbol_are_told_apart() {
         DynamicPlugin::load(&libc).unwrap_err(),
         PluginError::MissingEntry { path: libc }
     );
+    // A directory and a device have their own messages, not "does not exist".
+    let error = DynamicPlugin::load(&dir).unwrap_err();
+    assert_eq!(
+        error,
+        PluginError::NotAFile {
+            path: dir.clone(),
+            what: "a directory"
+        }
+    );
+    assert!(error
+        .to_string()
+        .ends_with("is a directory, not a shared library file"));
+    assert!(matches!(
+        DynamicPlugin::load(Path::new("/dev/null")).unwrap_err(),
+        PluginError::NotAFile {
+            what: "a device, socket or FIFO",
+            ..
+        }
+    ));
+    // A relative path is opened as that file (made absolute), never looked up on the
+    // loader's search path: the error names the absolute path.
+    let relative = Path::new("no-such-dir-here/libmodel.so");
+    let PluginError::NotFound { path } = DynamicPlugin::load(relative).unwrap_err() else {
+        panic!("a missing relative path is not NotFound");
+    };
+    assert!(path.is_absolute() && path.ends_with(relative), "{path:?}");
 }
 
 #[test]

@@ -101,7 +101,21 @@ pub fn prepare<'a>(
         config,
     );
     // A named state may not exist at the base parameters yet exist elsewhere on the grid; only
-    // a malformed start (wrong partition or guess) is an error here.
+    // a name the model does not know, or a malformed start (wrong partition or guess), is an
+    // error here.
+    if let Some(name) = &section.start.state {
+        if let Err(error @ crate::model::ModelError::UnknownState { .. }) =
+            model.named_state(name, parameters.values())
+        {
+            return Err(source
+                .invalid(
+                    &format!("{key}.start.state"),
+                    format!("\"{name}\""),
+                    error.to_string(),
+                )
+                .into());
+        }
+    }
     let start = match (start, &section.start.state) {
         (Ok(guess), _) => guess,
         (Err(_), Some(_)) => ClusterGuess {

@@ -97,6 +97,14 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             AnalysisSection::Continuation(s) => {
                 start(&s.start, &format!("{path}.start"), config, true)?;
                 match (&s.second_parameter, s.second_range) {
+                    (Some(second), _) if *second == s.parameter => {
+                        return Err(source.invalid(
+                            &format!("{path}.second_parameter"),
+                            format!("\"{second}\""),
+                            "the second parameter must differ from `parameter`: curves are \
+                             followed in the plane of the two",
+                        ))
+                    }
                     (Some(_), Some(r)) => range(r, &format!("{path}.second_range"), config)?,
                     (None, None) => {}
                     (Some(_), None) => {

@@ -113,7 +113,14 @@ impl Conditions<'_> {
         )
         .map_err(|e| Self::fail(format!("sync at first = {b}, second = {a}: {e}")))?;
         self.sync = (sync.clusters.clone(), sync.frequency);
-        let field = ClusterField::new(self.model, Partition::new(&[1, 1]).map_err(Self::fail)?)
+        // Two clusters of any sizes: the cluster fraction eps replaces their weights, so the
+        // ensemble size does not enter (the singularity is that of the eps -> 0 limit).
+        let partition = Partition::new(&[units.saturating_sub(1), 1]).map_err(|_| {
+            Self::fail(format!(
+                "the cluster singularity needs two clusters, so at least 2 units; the model has {units}"
+            ))
+        })?;
+        let field = ClusterField::new(self.model, partition)
             .and_then(|f| f.with_cluster_fraction())
             .map_err(Self::fail)?;
         let mut base = p.clone();

@@ -26,6 +26,14 @@ pub enum PluginError {
         /// The path given.
         path: PathBuf,
     },
+    /// Something is at the path, but not a regular file.
+    #[error("plugin path {} is {what}, not a shared library file", path.display())]
+    NotAFile {
+        /// The path given.
+        path: PathBuf,
+        /// What is there: `a directory`, `a device, socket or FIFO`.
+        what: &'static str,
+    },
     /// The file is not a loadable shared library.
     #[error("{} is not a loadable shared library: {message}", path.display())]
     NotALibrary {
@@ -95,9 +103,24 @@ unsafe fn text(pointer: *const c_char) -> Option<String> {
 impl DynamicPlugin {
     /// Loads the plugin library at `path` and checks its ABI version and table size.
     pub fn load(path: &Path) -> Result<Self, PluginError> {
-        let path = path.to_path_buf();
-        if !path.is_file() {
-            return Err(PluginError::NotFound { path });
+        // Absolute, so the dynamic loader opens this file: a bare name (`libmodel.so`) would
+        // otherwise be searched for on the system's library path.
+        let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+        match std::fs::metadata(&path) {
+            Err(_) => return Err(PluginError::NotFound { path }),
+            Ok(meta) if meta.is_dir() => {
+                return Err(PluginError::NotAFile {
+                    path,
+                    what: "a directory",
+                })
+            }
+            Ok(meta) if !meta.is_file() => {
+                return Err(PluginError::NotAFile {
+                    path,
+                    what: "a device, socket or FIFO",
+                })
+            }
+            Ok(_) => {}
         }
         // SAFETY: loading a library runs its initialisers; a clusterfold plugin has none that
         // matter, and we accept that risk for any library the user names.
