@@ -200,3 +200,42 @@ fn missing_file_is_an_io_error() {
         .to_string()
         .starts_with("cannot read config file /nonexistent/run.toml:"));
 }
+
+#[test]
+fn a_step_limit_is_positive_and_only_for_the_adaptive_method() {
+    let body = "t_end = 1\ninitial = { kind = \"sync\" }\n";
+    assert_eq!(
+        error(&simulate(&format!(
+            "{body}method = \"dormand-prince\"\nmax_steps = 0\n"
+        ))),
+        "bad.toml:10:13: `analysis[0].max_steps` = 0: need at least one step"
+    );
+    assert!(error(&simulate(&format!("{body}max_steps = 10\n"))).starts_with(
+        "bad.toml:9:13: `analysis[0].max_steps` = 10: a step limit applies only to method = \"dormand-prince\""
+    ));
+    let text = simulate(&format!(
+        "{body}method = \"dormand-prince\"\nmax_steps = 10\n"
+    ));
+    assert!(Config::parse(&text, Path::new("good.toml")).is_ok());
+}
+
+#[test]
+fn limits_are_positive_numbers_of_gigabytes() {
+    let text = format!(
+        "{MODEL}[limits]\ndisk_gb = 0\n[[analysis]]\nkind = \"simulate\"\nt_end = 1\n\
+         initial = {{ kind = \"sync\" }}\n"
+    );
+    assert_eq!(
+        error(&text),
+        "bad.toml:5:11: `limits.disk_gb` = 0: a limit must be a positive number of GB"
+    );
+    let text = format!(
+        "{MODEL}[limits]\nswap_gb = 1\n[[analysis]]\nkind = \"simulate\"\nt_end = 1\n\
+         initial = {{ kind = \"sync\" }}\n"
+    );
+    assert!(
+        error(&text).contains("unknown field `swap_gb`"),
+        "{}",
+        error(&text)
+    );
+}

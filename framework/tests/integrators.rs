@@ -301,3 +301,46 @@ fn invalid_options_are_rejected_with_their_name() {
         "invalid integrator option `dt` = -0.1: the step must be positive and finite"
     );
 }
+
+#[test]
+fn dormand_prince_stops_on_a_stiff_problem_and_at_its_step_limit() {
+    // Eigenvalues -1 and -1e4: after the fast transient the steps are held by the stability
+    // region (h ~ 3.3e-4), not by accuracy; the method says so instead of creeping on.
+    let field = StiffLinear { stiffness: 1e4 };
+    let run = |integrator: &DormandPrince, field: &dyn VectorField, x0: &[f64]| {
+        solve(
+            field,
+            &[],
+            integrator,
+            0.0,
+            30.0,
+            x0,
+            &Sampling::Final,
+            &mut Trajectory::default(),
+        )
+    };
+    let stiff = run(&DormandPrince::new(1e-6, 1e-8), &field, &[1.0, 0.0]);
+    let Err(IntegrationError::Stiff { time, step }) = stiff else {
+        panic!("{stiff:?}");
+    };
+    assert!(time > 0.0 && time < 30.0, "{time}");
+    // At the edge of the stability region: h |lambda| near 3.3.
+    assert!(
+        (step * 1e4 - 3.3).abs() < 0.5,
+        "h |lambda| = {}",
+        step * 1e4
+    );
+    // The same field with its stiffness removed is integrated to the end.
+    let mild = StiffLinear { stiffness: 2.0 };
+    assert!(run(&DormandPrince::new(1e-6, 1e-8), &mild, &[1.0, 0.0]).is_ok());
+    // The step limit counts accepted and rejected steps.
+    let limited = DormandPrince {
+        max_steps: 40,
+        ..DormandPrince::new(1e-10, 1e-12)
+    };
+    let stopped = run(&limited, &mild, &[1.0, 0.0]);
+    assert!(
+        matches!(stopped, Err(IntegrationError::StepLimit { steps: 40, time }) if time > 0.0 && time < 30.0),
+        "{stopped:?}"
+    );
+}

@@ -20,20 +20,32 @@ use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{InitialKind, Method, SimulateSection};
 use crate::integrate::{
     solve, AdamsBashforthMoulton, DormandPrince, Etdrk4, Integrator, Observer, Rk4, Rosenbrock,
-    Sampling, Status, Trajectory,
+    Sampling, Status, Trajectory, DEFAULT_MAX_STEPS,
 };
 use crate::output::{csv, npy, plot};
 
 /// The integrator a section asks for, with defaults applied.
 pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
-    integrator_from((section.method, section.dt, section.rtol, section.atol))
+    integrator_with_limit(
+        (section.method, section.dt, section.rtol, section.atol),
+        section.max_steps,
+    )
 }
 
 /// The integrator of the keys `method`, `dt`, `rtol`, `atol` (of any section that
 /// simulates), with defaults applied: Adams-Bashforth-Moulton, dt = 0.01, rtol = 1e-8,
 /// atol = 1e-10.
 pub fn integrator_from(
+    keys: (Option<Method>, Option<f64>, Option<f64>, Option<f64>),
+) -> Box<dyn Integrator> {
+    integrator_with_limit(keys, None)
+}
+
+/// [`integrator_from`] with the step limit of an adaptive method (default
+/// [`DEFAULT_MAX_STEPS`]).
+fn integrator_with_limit(
     (method, dt, rtol, atol): (Option<Method>, Option<f64>, Option<f64>, Option<f64>),
+    max_steps: Option<u64>,
 ) -> Box<dyn Integrator> {
     let dt = dt.unwrap_or(0.01);
     match method.unwrap_or(Method::AdamsBashforthMoulton) {
@@ -41,10 +53,10 @@ pub fn integrator_from(
         Method::AdamsBashforthMoulton => Box::new(AdamsBashforthMoulton::new(dt)),
         Method::Rosenbrock => Box::new(Rosenbrock::new(dt)),
         Method::Etdrk4 => Box::new(Etdrk4::new(dt)),
-        Method::DormandPrince => Box::new(DormandPrince::new(
-            rtol.unwrap_or(1e-8),
-            atol.unwrap_or(1e-10),
-        )),
+        Method::DormandPrince => Box::new(DormandPrince {
+            max_steps: max_steps.unwrap_or(DEFAULT_MAX_STEPS),
+            ..DormandPrince::new(rtol.unwrap_or(1e-8), atol.unwrap_or(1e-10))
+        }),
     }
 }
 

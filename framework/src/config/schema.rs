@@ -124,6 +124,9 @@ pub struct SimulateSection {
     pub atol: Option<f64>,
     /// Number of equally spaced samples from t_start to t_end (default 1001).
     pub samples: Option<usize>,
+    /// Most integration steps (default 10^8): an adaptive method stops with an error there, a
+    /// fixed-step run that would need more is refused before it starts.
+    pub max_steps: Option<u64>,
     /// Sample every k steps instead of at equally spaced times.
     pub sample_every: Option<usize>,
     /// The initial state.

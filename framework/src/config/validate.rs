@@ -275,6 +275,17 @@ fn simulate(s: &SimulateSection, path: &str, config: &Config) -> Result<(), Conf
         path,
         config,
     )?;
+    match s.max_steps {
+        Some(0) => return Err(source.invalid(&key("max_steps"), 0, "need at least one step")),
+        Some(limit) if s.method != Some(Method::DormandPrince) => {
+            return Err(source.invalid(
+                &key("max_steps"),
+                limit,
+                "a step limit applies only to method = \"dormand-prince\"; a fixed-step run takes (t_end - t_start) / dt steps",
+            ))
+        }
+        _ => {}
+    }
     if let (Some(_), Some(_)) = (s.samples, s.sample_every) {
         return Err(source.invalid(
             &key("sample_every"),

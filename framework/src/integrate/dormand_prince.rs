@@ -20,7 +20,24 @@ pub struct DormandPrince {
     pub initial_step: Option<f64>,
     /// Largest allowed step; `None` for no limit.
     pub max_step: Option<f64>,
+    /// Most steps (accepted and rejected) before the integration stops with
+    /// [`IntegrationError::StepLimit`].
+    pub max_steps: u64,
 }
+
+/// The default step limit of [`DormandPrince`]: far more than any run of the paper takes
+/// (10^5 to 10^7 steps), few enough that a runaway run stops within minutes.
+pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
+
+/// Hairer's stiffness test: an accepted step with h |lambda| above this (the estimate of the
+/// dominant eigenvalue times the step) lies at the edge of the method's stability region.
+const STIFF_PRODUCT: f64 = 3.25;
+
+/// Accepted steps in a row at the stability edge before the problem is called stiff.
+const STIFF_STEPS: u32 = 15;
+
+/// Steps off the edge that clear the count of steps on it.
+const NON_STIFF_STEPS: u32 = 6;
 
 impl DormandPrince {
     /// Tolerances `rtol`, `atol`; initial and largest step chosen automatically.
@@ -30,6 +47,7 @@ impl DormandPrince {
             atol,
             initial_step: None,
             max_step: None,
+            max_steps: DEFAULT_MAX_STEPS,
         }
     }
 }
@@ -100,6 +118,9 @@ struct DormandPrinceStepper {
     /// Dense-output coefficients of the last accepted step.
     dense: [Vec<f64>; 4],
     counters: Counters,
+    /// Accepted steps in a row at the edge of the stability region, and off it.
+    stiff: u32,
+    non_stiff: u32,
 }
 
 impl Integrator for DormandPrince {
@@ -160,6 +181,8 @@ impl Integrator for DormandPrince {
             candidate: zeros(),
             dense: [x0.to_vec(), zeros(), zeros(), zeros()],
             counters: Counters::default(),
+            stiff: 0,
+            non_stiff: 0,
         };
         evaluate(field, x0, p, t0, &mut stepper.k[0])?;
         stepper.counters.evaluations = 1;
@@ -261,6 +284,13 @@ impl Stepper for DormandPrinceStepper {
         t_max: f64,
     ) -> Result<(), IntegrationError> {
         loop {
+            let taken = self.counters.steps + self.counters.rejected;
+            if taken >= self.options.max_steps {
+                return Err(IntegrationError::StepLimit {
+                    time: self.t,
+                    steps: taken,
+                });
+            }
             let mut h = self.h;
             if let Some(max) = self.options.max_step {
                 h = h.min(max);
@@ -300,9 +330,10 @@ impl Stepper for DormandPrinceStepper {
                 self.t = if last { t_max } else { self.t + h };
                 self.counters.steps += 1;
                 self.finish_dense(h);
+                let stiff = self.stiffness(h);
                 self.k.swap(0, 6);
                 self.h = if last { self.h.max(h) } else { h * factor };
-                return Ok(());
+                return stiff;
             }
             self.counters.rejected += 1;
             self.h = h * factor.min(1.0);
@@ -349,6 +380,49 @@ impl Stepper for DormandPrinceStepper {
 }
 
 impl DormandPrinceStepper {
+    /// Hairer's stiffness test after an accepted step of size `h`, every 1000th step and at
+    /// every step while the last ones were at the edge: h |lambda| is estimated by
+    /// h |k7 - k6| / |x_(n+1) - x_stage6| (stages 6 and 7 share t + h). At the edge of the
+    /// stability region for [`STIFF_STEPS`] steps in a row the problem is stiff: an explicit
+    /// method would only creep on.
+    fn stiffness(&mut self, h: f64) -> Result<(), IntegrationError> {
+        if !self.counters.steps.is_multiple_of(1000) && self.stiff == 0 {
+            return Ok(());
+        }
+        // Called after acceptance: `x_previous` is the step's start, `x` its end, and k still
+        // holds its stages; the sixth stage's state is rebuilt (it is not kept).
+        let (mut change, mut gap) = (0.0, 0.0);
+        for i in 0..self.x.len() {
+            let mut sum = 0.0;
+            for (j, a) in A[5][..5].iter().enumerate() {
+                sum += a * self.k[j][i];
+            }
+            let sixth = self.x_previous[i] + h * sum;
+            gap += (self.x[i] - sixth) * (self.x[i] - sixth);
+            change += (self.k[6][i] - self.k[5][i]) * (self.k[6][i] - self.k[5][i]);
+        }
+        if gap <= 0.0 {
+            return Ok(());
+        }
+        let product = h * (change / gap).sqrt();
+        if product > STIFF_PRODUCT {
+            self.non_stiff = 0;
+            self.stiff += 1;
+            if self.stiff == STIFF_STEPS {
+                return Err(IntegrationError::Stiff {
+                    time: self.t,
+                    step: h,
+                });
+            }
+        } else {
+            self.non_stiff += 1;
+            if self.non_stiff == NON_STIFF_STEPS {
+                self.stiff = 0;
+            }
+        }
+        Ok(())
+    }
+
     /// The fifth dense-output coefficient h sum_j d_j k_j, stored in `stage` (free after an
     /// accepted step, and overwritten only by the next attempt).
     fn finish_dense(&mut self, h: f64) {

@@ -16,7 +16,7 @@ mod rosenbrock;
 mod solve;
 
 pub use adams::AdamsBashforthMoulton;
-pub use dormand_prince::DormandPrince;
+pub use dormand_prince::{DormandPrince, DEFAULT_MAX_STEPS};
 pub use etdrk4::{Coefficients as Etdrk4Coefficients, Etdrk4, CONTOUR_POINTS};
 pub use rk4::Rk4;
 pub(crate) use rk4::Rk4Stages;
@@ -124,6 +124,23 @@ pub enum IntegrationError {
         /// Time reached.
         time: f64,
         /// The step size that was too small.
+        step: f64,
+    },
+    /// The step limit was reached before the end time.
+    #[error("stopped at t = {time} after {steps} steps, the step limit (`max_steps`): shorten the run, or raise the limit")]
+    StepLimit {
+        /// Time reached.
+        time: f64,
+        /// Steps taken, accepted and rejected.
+        steps: u64,
+    },
+    /// An explicit method found the problem stiff: its steps sit at the edge of its stability
+    /// region, so it would only creep on.
+    #[error("the problem is stiff at t = {time} (Dormand-Prince's estimate of h |lambda| stayed above 3.25 for 15 steps, the last of size {step:e}): use `method = \"rosenbrock\"`")]
+    Stiff {
+        /// Time reached.
+        time: f64,
+        /// The last step size.
         step: f64,
     },
     /// The field could not be evaluated.
