@@ -1601,15 +1601,18 @@ fn outputs_describe_themselves_with_one_numbering_and_one_column_order() {
     );
 }
 
+/// `clusterfold check` of `text` written to `dir/name`: whether it passed, and its stderr.
+fn check_text(dir: &Path, name: &str, text: &str) -> (bool, String) {
+    let file = dir.join(name);
+    std::fs::write(&file, text).unwrap();
+    let output = binary().arg("check").arg(&file).output().unwrap();
+    (output.status.success(), stderr(&output))
+}
+
 #[test]
 fn sizes_over_the_limits_are_refused_before_anything_is_allocated() {
     let dir = scratch("limits");
-    let check = |name: &str, text: &str| {
-        let file = dir.join(name);
-        std::fs::write(&file, text).unwrap();
-        let output = binary().arg("check").arg(&file).output().unwrap();
-        (output.status.success(), stderr(&output))
-    };
+    let check = |name: &str, text: &str| check_text(&dir, name, text);
     let model = |units: &str| format!("[model]\nplugin = \"stuart-landau\"\nunits = {units}\n");
     let simulate = "[[analysis]]\nkind = \"simulate\"\nt_end = 1\ninitial = { kind = \"sync\" }\n";
     // Each case: the config, and the exact message after the file's name.
@@ -1729,12 +1732,7 @@ fn help_says_what_a_bare_run_does_and_lists_kinds_and_exit_codes() {
 #[test]
 fn configs_that_gave_silent_wrong_output_are_refused_or_work() {
     let dir = scratch("silent");
-    let check = |name: &str, text: &str| {
-        let file = dir.join(name);
-        std::fs::write(&file, text).unwrap();
-        let output = binary().arg("check").arg(&file).output().unwrap();
-        (output.status.success(), stderr(&output))
-    };
+    let check = |name: &str, text: &str| check_text(&dir, name, text);
     let model = "[model]\nplugin = \"stuart-landau\"\nunits = 4\n";
     // A scan of a state the model does not know (it used to complete with an empty map).
     let (ok, error) = check(

@@ -255,7 +255,7 @@ mod tests {
         let message = check(2.1e9, Resource::Memory).unwrap_err().to_string();
         assert_eq!(
             message,
-            "run.toml:7:11: `analysis[0].samples` = 10: the samples would take 2.1 GB of \
+            "run.toml:9:11: `analysis[0].samples` = 10: the samples would take 2.1 GB of \
              memory, over the limit of 2.0 GB (`[limits] memory_gb`): lower `samples`, or \
              raise the limit"
         );
