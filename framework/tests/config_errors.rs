@@ -78,7 +78,7 @@ fn unknown_top_level_key() {
     let text = format!("{MODEL}[modle]\nx = 1\n");
     assert_eq!(
         error(&text),
-        "bad.toml:4:1: `modle` = (table): unknown top-level key; expected `model`, `output` or `analysis`"
+        "bad.toml:4:1: `modle` = (table): unknown top-level key; expected `model`, `output`, `limits` or `analysis`"
     );
 }
 
