@@ -343,4 +343,16 @@ fn dormand_prince_stops_on_a_stiff_problem_and_at_its_step_limit() {
         matches!(stopped, Err(IntegrationError::StepLimit { steps: 40, time }) if time > 0.0 && time < 30.0),
         "{stopped:?}"
     );
+    // Rejected steps count too: a first step far too long is rejected three times over, and
+    // a limit of three stops the run where it began.
+    let rejecting = DormandPrince {
+        max_steps: 3,
+        initial_step: Some(30.0),
+        ..DormandPrince::new(1e-10, 1e-12)
+    };
+    let stopped = run(&rejecting, &mild, &[1.0, 0.0]);
+    assert!(
+        matches!(stopped, Err(IntegrationError::StepLimit { steps: 3, time }) if time == 0.0),
+        "{stopped:?}"
+    );
 }
