@@ -135,6 +135,19 @@ impl Integrator for DormandPrince {
         t0: f64,
         x0: &[f64],
     ) -> Result<Box<dyn Stepper>, IntegrationError> {
+        Ok(Box::new(self.concrete_stepper(field, p, t0, x0)?))
+    }
+}
+
+impl DormandPrince {
+    /// The stepper itself (the trait hands it out boxed).
+    fn concrete_stepper(
+        &self,
+        field: &dyn VectorField,
+        p: &[f64],
+        t0: f64,
+        x0: &[f64],
+    ) -> Result<DormandPrinceStepper, IntegrationError> {
         for (option, value) in [("rtol", self.rtol), ("atol", self.atol)] {
             if !(value.is_finite() && value > 0.0 && value < 1.0) {
                 return Err(IntegrationError::InvalidOption {
@@ -190,7 +203,7 @@ impl Integrator for DormandPrince {
             Some(h) => h,
             None => stepper.initial_step(field, p)?,
         };
-        Ok(Box::new(stepper))
+        Ok(stepper)
     }
 }
 
@@ -390,21 +403,10 @@ impl DormandPrinceStepper {
             return Ok(());
         }
         // Called after acceptance: `x_previous` is the step's start, `x` its end, and k still
-        // holds its stages; the sixth stage's state is rebuilt (it is not kept).
-        let (mut change, mut gap) = (0.0, 0.0);
-        for i in 0..self.x.len() {
-            let mut sum = 0.0;
-            for (j, a) in A[5][..5].iter().enumerate() {
-                sum += a * self.k[j][i];
-            }
-            let sixth = self.x_previous[i] + h * sum;
-            gap += (self.x[i] - sixth) * (self.x[i] - sixth);
-            change += (self.k[6][i] - self.k[5][i]) * (self.k[6][i] - self.k[5][i]);
-        }
-        if gap <= 0.0 {
+        // holds its stages.
+        let Some(product) = stiffness_product(h, &self.x_previous, &self.x, &self.k) else {
             return Ok(());
-        }
-        let product = h * (change / gap).sqrt();
+        };
         if product > STIFF_PRODUCT {
             self.non_stiff = 0;
             self.stiff += 1;
@@ -432,6 +434,63 @@ impl DormandPrinceStepper {
                 sum += d * self.k[j][i];
             }
             self.stage[i] = h * sum;
+        }
+    }
+}
+
+/// h |lambda| as Hairer estimates it for the step of size `h` from `start` to `end` with
+/// stages `k`: h |k7 - k6| / |end - x6|, where x6 = start + h sum_j A[5][j] k_j is the sixth
+/// stage's state (rebuilt, it is not kept); stages 6 and 7 both sit at t + h, so for a linear
+/// field the ratio is the gain of the Jacobian on end - x6. `None` when end = x6.
+fn stiffness_product(h: f64, start: &[f64], end: &[f64], k: &[Vec<f64>; 7]) -> Option<f64> {
+    let (mut change, mut gap) = (0.0, 0.0);
+    for i in 0..start.len() {
+        let mut sum = 0.0;
+        for (j, a) in A[5][..5].iter().enumerate() {
+            sum += a * k[j][i];
+        }
+        let sixth = start[i] + h * sum;
+        gap += (end[i] - sixth) * (end[i] - sixth);
+        change += (k[6][i] - k[5][i]) * (k[6][i] - k[5][i]);
+    }
+    (gap > 0.0).then(|| h * (change / gap).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{FieldError, ParameterSpec};
+
+    /// x' = lambda x, one coordinate.
+    struct Decay(f64);
+
+    impl VectorField for Decay {
+        fn dimension(&self) -> usize {
+            1
+        }
+        fn parameters(&self) -> &[ParameterSpec] {
+            &[]
+        }
+        fn eval(&self, x: &[f64], _p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+            dx[0] = self.0 * x[0];
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_stiffness_estimate_of_a_linear_field_is_h_times_its_rate() {
+        for (rate, h) in [(-50.0, 0.01), (-3.0, 0.7), (-1e4, 3.3e-4)] {
+            let field = Decay(rate);
+            let mut stepper = DormandPrince::new(1e-6, 1e-8)
+                .concrete_stepper(&field, &[], 0.0, &[1.3])
+                .unwrap();
+            stepper.attempt(&field, &[], h).unwrap();
+            let product = stiffness_product(h, &stepper.x, &stepper.candidate, &stepper.k).unwrap();
+            let exact = h * rate.abs();
+            assert!(
+                (product - exact).abs() < 1e-9 * exact,
+                "rate {rate}, h {h}: {product} against {exact}"
+            );
         }
     }
 }
