@@ -142,7 +142,9 @@ pub fn check_section(
                 Some(k) => (format!("{key}.sample_every"), k.to_string()),
                 None => (
                     format!("{key}.samples"),
-                    s.samples.unwrap_or(1001).to_string(),
+                    s.samples
+                        .unwrap_or(super::simulate::DEFAULT_SAMPLES)
+                        .to_string(),
                 ),
             };
             let lower = "lower `samples` (or raise `sample_every`)";
@@ -191,12 +193,15 @@ pub fn check_section(
             )?;
         }
         AnalysisSection::Continuation(s) => {
-            // Both directions, each up to `max_points`.
-            let points = 2.0 * s.max_points.unwrap_or(5000) as f64;
+            // Both directions, each up to `max_points` (the continuation's default when unset).
+            let per_direction = s.max_points.unwrap_or(
+                crate::continuation::Continuation::within(s.range[0], s.range[1]).max_points,
+            );
+            let points = 2.0 * per_direction as f64;
             budget.check(
                 config,
                 &format!("{key}.max_points"),
-                s.max_points.unwrap_or(5000),
+                per_direction,
                 Resource::Memory,
                 points * (state + BYTES_PER_BRANCH_POINT),
                 &format!("a branch of {points:.0} points"),

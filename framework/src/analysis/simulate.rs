@@ -157,13 +157,16 @@ fn write_times(
     npy::write(&directory.join("times.npy"), &[times.len() as u64], times)
 }
 
+/// Samples of a run that gives neither `samples` nor `sample_every`.
+pub const DEFAULT_SAMPLES: usize = 1001;
+
 /// The number of samples a run will take, where it is known in advance.
 pub(crate) fn expected_samples(section: &SimulateSection) -> Option<f64> {
     match (section.sample_every, section.samples) {
         (Some(k), _) => section
             .dt
             .map(|dt| (section.t_end - section.t_start) / dt / k as f64 + 2.0),
-        (None, samples) => Some(samples.unwrap_or(1001) as f64),
+        (None, samples) => Some(samples.unwrap_or(DEFAULT_SAMPLES) as f64),
     }
 }
 
@@ -221,7 +224,7 @@ pub fn prepare<'a>(
             None => Sampling::uniform(
                 section.t_start,
                 section.t_end,
-                section.samples.unwrap_or(1001),
+                section.samples.unwrap_or(DEFAULT_SAMPLES),
             ),
         },
     })

@@ -124,13 +124,10 @@ pub(crate) fn apply<'i>(
             unreachable!("segments() puts indices after keys")
         };
         if walked.is_empty() && key == "analysis" {
-            let Some(Segment::Key(_) | Segment::Index(_)) = parents.peek() else {
-                return Err(item.error("`analysis` needs an analysis: `analysis.NAME.KEY`"));
-            };
             let index = match parents.next() {
                 Some(Segment::Index(i)) => *i,
                 Some(Segment::Key(name)) => analysis_named(table, name, item)?,
-                None => unreachable!("peeked"),
+                None => return Err(item.error("`analysis` needs an analysis: `analysis.NAME.KEY`")),
             };
             table = analysis_entry(table, index, item)?;
             walked = format!("analysis[{index}]");
