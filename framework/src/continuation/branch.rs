@@ -15,10 +15,10 @@ use super::{
 use crate::linalg::null_vectors;
 use crate::tolerance::{JUNCTION, MERGED_ALONG_BRANCH as MERGED, UNREFINED_NEAR_JUNCTION};
 
-/// True when some pair of clusters swapped sides between two points: the branch passed through
-/// a state in which they coincide (a transcritical crossing of sync, say) within one step.
-fn crossed_merger(a: &[f64], b: &[f64], d: usize, unknowns: usize) -> bool {
-    let k = (unknowns - unknowns % d) / d;
+/// True when some pair of the `k` clusters (of `d` coordinates each, first in a and b) swapped
+/// sides between two points: the branch passed through a state in which they coincide (a
+/// transcritical crossing of sync, say) within one step.
+fn crossed_merger(a: &[f64], b: &[f64], d: usize, k: usize) -> bool {
     let cluster = |z: &[f64], i: usize| z[i * d..(i + 1) * d].to_vec();
     for i in 0..k {
         for j in i + 1..k {
@@ -275,7 +275,13 @@ impl CurveKind for Following<'_, '_> {
         }
         let separation = problem.state(&next.z).cluster_separation(d);
         if !self.merged_at_start
-            && (separation < MERGED || crossed_merger(&current.z, &next.z, d, problem.unknowns()))
+            && (separation < MERGED
+                || crossed_merger(
+                    &current.z,
+                    &next.z,
+                    d,
+                    problem.field().partition().clusters(),
+                ))
         {
             if self.options.record_junctions {
                 // The last point before the merger, or this one if it is closer to it.
