@@ -28,7 +28,8 @@ Analysis kinds ([[analysis]] kind = ...): simulate, stability, scan, continuatio
 singularity, relative-equilibrium, sweep, exponents, windows.
 
 Exit codes: 0 done; 1 an error (the message names the file, line, key and value); 130
-interrupted by Ctrl-C (finished work is saved, record.json says `interrupted`).
+interrupted by Ctrl-C or SIGTERM (finished work is saved, record.json says `interrupted`).
+Each analysis' files replace its previous ones only as a whole set, once written.
 
 Docs: docs/config.md (every key), docs/concepts.md, docs/plugins.md, docs/paper.md (the
 paper's figures, one config each).";
@@ -72,6 +73,9 @@ enum Command {
     Check {
         /// The TOML config.
         file: PathBuf,
+        /// The output directory `run` would use, checked to be usable.
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Override a config value, as for `run`.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         overrides: Vec<Override>,
@@ -144,9 +148,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Some(Command::Check { file, overrides }) => {
+        Some(Command::Check {
+            file,
+            out,
+            overrides,
+        }) => {
             let config = Config::load_with_overrides(&file, &overrides)?;
             analysis::check(&config, &clusterfold::builtin_registry())?;
+            analysis::check_output_directory(&output_directory(&config, out), &config)?;
             say!(
                 "{}: valid ({} analyses: {})",
                 file.display(),
@@ -238,18 +247,24 @@ fn print_factory(factory: &dyn ModelFactory) {
     );
 }
 
+/// Where results go: `--out`, else the config's `[output] directory`, else ./clusterfold-out.
+fn output_directory(config: &Config, out: Option<PathBuf>) -> PathBuf {
+    out.or_else(|| config.output.directory.clone())
+        .unwrap_or_else(|| PathBuf::from("clusterfold-out"))
+}
+
 fn execute(config: &Config, out: Option<PathBuf>, quiet: bool) -> anyhow::Result<ExitCode> {
     let registry = clusterfold::builtin_registry();
-    let directory = out
-        .or_else(|| config.output.directory.clone())
-        .unwrap_or_else(|| PathBuf::from("clusterfold-out"));
     let options = RunOptions {
-        output_directory: directory,
+        output_directory: output_directory(config, out),
         show_progress: !quiet,
         plots: config.output.plots.unwrap_or(true),
     };
     let interrupt = Interrupt::new();
     let handler = interrupt.clone();
+    // Ctrl-C, SIGTERM (a batch system's stop) and SIGHUP alike: the current step finishes
+    // and the analysis' files are saved; a second signal aborts, leaving the previous set of
+    // the running analysis in place (its staging directory is removed by the next run).
     ctrlc::set_handler(move || {
         if handler.is_requested() {
             eprintln!("\nsecond interrupt: aborting");

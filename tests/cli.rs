@@ -307,6 +307,13 @@ fn models_lists_parameters_with_defaults() {
 /// `clusterfold run --quiet --out dir file`, sent SIGINT after `milliseconds`.
 #[cfg(unix)]
 fn interrupted_run(dir: &Path, file: &Path, milliseconds: u64) -> Output {
+    signalled_run(dir, file, milliseconds, "INT")
+}
+
+/// `clusterfold run --quiet --out dir file`, sent `signal` (`INT`, `TERM`) after
+/// `milliseconds`.
+#[cfg(unix)]
+fn signalled_run(dir: &Path, file: &Path, milliseconds: u64, signal: &str) -> Output {
     let child = binary()
         .args(["run", "--quiet", "--out"])
         .arg(dir)
@@ -315,7 +322,7 @@ fn interrupted_run(dir: &Path, file: &Path, milliseconds: u64) -> Output {
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(milliseconds));
     let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(status.success());
@@ -342,6 +349,106 @@ fn interrupt_stops_cleanly_and_keeps_what_was_computed() {
     assert!(shape[0] >= 2 && shape[1] == 128, "{shape:?}");
     let final_time = record["details"]["final_time"].as_f64().unwrap();
     assert!(final_time > 0.0 && final_time < 1e7);
+}
+
+/// The entries of a directory, sorted.
+fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
+    let dir = scratch("output-sets");
+    let file = dir.join("st.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 2\n[[analysis]]\nkind = \"stability\"\n\
+         name = \"st\"\nstart = { state = \"sync\" }\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let run = |extra: &[&str]| {
+        binary()
+            .args(["run", "--quiet", "--out"])
+            .arg(&out)
+            .arg(&file)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let first = run(&[]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert_eq!(
+        entries(&out.join("st")),
+        ["record.json", "spectrum.png", "stability.json"]
+    );
+    // What a killed run leaves: its lock (of a pid no process can have), its staging
+    // directory, a half-written file in a finished set.
+    std::fs::write(out.join(".clusterfold.lock"), "4294967295\n").unwrap();
+    std::fs::create_dir_all(out.join(".st.staging-4294967295/inner")).unwrap();
+    std::fs::write(out.join("st/.record.json.partial-4294967295"), "{").unwrap();
+    // A rerun without plots replaces the set whole: the old plot goes with it, and the
+    // leftovers are cleaned.
+    let second = run(&["--set", "output.plots=false"]);
+    assert!(second.status.success(), "{}", stderr(&second));
+    assert_eq!(entries(&out), ["st"]);
+    assert_eq!(entries(&out.join("st")), ["record.json", "stability.json"]);
+    assert_eq!(record(&out.join("st"))["status"], "completed");
+    // A rerun that fails (Newton lands on W = 0, where the two clusters coincide) replaces the
+    // completed set too: no older "completed" record stays in place looking current.
+    let failed = run(&[
+        "--set",
+        "analysis[0].start={ partition = [1, 1], guess = [[1.0, 0.0], [0.3, 0.4]] }",
+        "--set",
+        "model.parameters.c2=0",
+        "--set",
+        "model.parameters.beta=2.5",
+        "--set",
+        "model.parameters.alpha=2.5",
+    ]);
+    assert_eq!(failed.status.code(), Some(1));
+    let message = "no 1-1 cluster state near the guess: the solution has clusters 1 and 2 merged";
+    assert!(stderr(&failed).contains(message), "{}", stderr(&failed));
+    let record_of_failure = record(&out.join("st"));
+    assert_eq!(record_of_failure["status"], "failed");
+    assert!(record_of_failure["error"]
+        .as_str()
+        .unwrap()
+        .contains(message));
+    assert_eq!(entries(&out.join("st")), ["record.json"]);
+    // A directory another live process writes into (pid 1 always runs) is refused and left
+    // alone.
+    std::fs::write(out.join(".clusterfold.lock"), "1\n").unwrap();
+    let locked = run(&[]);
+    assert_eq!(locked.status.code(), Some(1));
+    assert!(
+        stderr(&locked).contains("another clusterfold run (pid 1) is writing into this directory"),
+        "{}",
+        stderr(&locked)
+    );
+    assert_eq!(record(&out.join("st"))["status"], "failed");
+    std::fs::remove_file(out.join(".clusterfold.lock")).unwrap();
+    // `check` refuses an output directory that `run` could not use.
+    let taken = dir.join("taken");
+    std::fs::write(&taken, "a file").unwrap();
+    let check = binary()
+        .args(["check", "--out"])
+        .arg(&taken)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(check.status.code(), Some(1));
+    assert!(
+        stderr(&check).contains("taken: exists and is not a directory"),
+        "{}",
+        stderr(&check)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[cfg(unix)]
@@ -872,7 +979,8 @@ fn an_interrupted_sweep_keeps_the_points_it_finished() {
         ),
     )
     .unwrap();
-    let output = interrupted_run(&dir, &file, 1500);
+    // SIGTERM (what a batch system sends at the end of a job's time) is handled like Ctrl-C.
+    let output = signalled_run(&dir, &file, 1500, "TERM");
     assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
     let out = dir.join("long");
     let record = record(&out);
@@ -1727,6 +1835,88 @@ fn help_says_what_a_bare_run_does_and_lists_kinds_and_exit_codes() {
         assert!(text.contains(code), "{code}: {text}");
     }
     assert!(text.contains("docs/config.md"));
+}
+
+#[test]
+fn check_refuses_what_run_refuses_with_the_same_message() {
+    let dir = scratch("check-as-run");
+    let model = |units: usize| format!("[model]\nplugin = \"stuart-landau\"\nunits = {units}\n");
+    let simulate = "[[analysis]]\nkind = \"simulate\"\nt_end = 1\ninitial = { kind = \"sync\" }\n";
+    let long_name = "a".repeat(201);
+    // Each case: the config and the message after the file's name; `check` used to pass
+    // them all and `run` to refuse them (the Rosenbrock limit and the range only after
+    // building everything, the name at the first file it wrote).
+    let cases = [
+        (
+            format!("{}{simulate}method = \"rosenbrock\"\n", model(3000)),
+            ":8:10: `analysis[0].method` = \"rosenbrock\": the dense Rosenbrock method factors a \
+             6000 x 6000 matrix per step and is limited to 4096 dimensions; use an explicit \
+             method (rk4, adams-bashforth-moulton, dormand-prince)",
+        ),
+        (
+            format!("{}{simulate}name = \"{long_name}\"\n", model(4)),
+            ":8:8: `analysis[0].name` = \"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa \
+             ... aaaaaaaaaaaaaaaaaaa\" (203 characters): names become directory names: at most \
+             200 characters (201 given)",
+        ),
+        (
+            format!(
+                "{}[[analysis]]\nkind = \"continuation\"\nparameter = \"beta\"\n\
+                 range = [0.0, 1.0]\nstart = {{ state = \"sync\" }}\n",
+                model(2)
+            ),
+            ":7:9: `analysis[0].range` = [0.0, 1.0]: the start value beta = -2 lies outside the \
+             range",
+        ),
+        // Steps the continuation cannot take, and no points: each branch used to "complete"
+        // with 0 points.
+        (
+            format!(
+                "{}[[analysis]]\nkind = \"continuation\"\nparameter = \"beta\"\n\
+                 range = [-3.0, 0.0]\nstart = {{ state = \"sync\" }}\nstep = 1e-300\n\
+                 max_step = 1e-300\n",
+                model(2)
+            ),
+            ":10:12: `analysis[0].max_step` = 1e-300: below the smallest step the continuation \
+             takes (min_step = 1e-7): steps this short cannot advance along a branch",
+        ),
+        (
+            format!(
+                "{}[[analysis]]\nkind = \"atlas\"\nparameter = \"beta\"\n\
+                 range = [-3.0, 0.0]\nstep = 1e-9\n",
+                model(4)
+            ),
+            ":8:8: `analysis[0].step` = 1e-9: below the smallest step the continuation takes \
+             (min_step = 1e-7): steps this short cannot advance along a branch",
+        ),
+        (
+            format!(
+                "{}[[analysis]]\nkind = \"continuation\"\nparameter = \"beta\"\n\
+                 range = [-3.0, 0.0]\nstart = {{ state = \"sync\" }}\nmax_points = 0\n",
+                model(2)
+            ),
+            ":9:14: `analysis[0].max_points` = 0: a branch needs at least its start point",
+        ),
+    ];
+    for (k, (text, message)) in cases.iter().enumerate() {
+        let file = dir.join(format!("case{k}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let expected = format!("error: {}{message}\n", file.display());
+        let check = binary().arg("check").arg(&file).output().unwrap();
+        assert_eq!(check.status.code(), Some(1));
+        assert_eq!(stderr(&check), expected);
+        let run = binary()
+            .args(["run", "--quiet", "--out"])
+            .arg(dir.join("out"))
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(1));
+        assert_eq!(stderr(&run), expected);
+    }
+    // Nothing was written by the refused runs.
+    assert!(!dir.join("out").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -22,9 +22,11 @@ pub const STABILITY: f64 = 1e-8;
 /// complex one near a Bogdanov-Takens point passes through imaginary parts of this size.
 pub const REAL_EIGENVALUE: f64 = 1e-6;
 
-/// Clusters of a solved state closer than this (largest coordinate difference) have merged: the
-/// state lies in a fixed subspace of larger isotropy, and a scan does not count it as the
-/// cluster state asked for. Newton's accuracy (1e-10) is far below.
+/// Clusters of a solved state closer than this (Euclidean distance of their unit states) have
+/// merged: the state lies in a fixed subspace of larger isotropy, and `ClusterState::solve`
+/// refuses it as the cluster state asked for. With the phase rotation, a state within this of
+/// the origin (largest coordinate) is refused too: the rotation fixes it. Newton's accuracy
+/// (1e-10) is far below.
 pub const MERGED_STATE: f64 = 1e-6;
 
 /// Clusters closer than this along a branch have merged: continuation stops there, at a state

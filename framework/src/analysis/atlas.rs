@@ -12,7 +12,7 @@ use super::record::RecordBuilder;
 use super::start::synchronized_branch_start;
 use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
 use crate::config::{AtlasSection, Config};
-use crate::continuation::{atlas, AtlasOptions};
+use crate::continuation::{atlas, AtlasOptions, Continuation};
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 
@@ -21,6 +21,7 @@ pub struct Plan<'a> {
     section: &'a AtlasSection,
     parameter: usize,
     guess: ClusterGuess,
+    continuation: Continuation,
 }
 
 /// Resolves the parameter and the synchronized start (at the first value of the range).
@@ -38,10 +39,19 @@ pub fn prepare<'a>(
         parameters,
         config,
     )?;
+    let continuation = options(
+        section.range,
+        section.step,
+        section.max_step,
+        None,
+        key,
+        config,
+    )?;
     Ok(Plan {
         section,
         parameter,
         guess,
+        continuation,
     })
 }
 
@@ -68,7 +78,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         ),
     })?;
     let atlas_options = AtlasOptions {
-        continuation: options(section.range, section.step, section.max_step, None),
+        continuation: plan.continuation,
         perturbation: 1e-3,
         max_clusters: section.clusters.unwrap_or(2),
     };

@@ -12,8 +12,8 @@ use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
 use crate::continuation::{
     branches_through_branch_point, continue_branch_until, continue_through_branch_points,
-    special_curve, tangent_through, BranchStops, ClusterBranchProblem, Continuation, Refinement,
-    SpecialCurve, SpecialKind,
+    special_curve, tangent_through, BranchStops, ClusterBranchProblem, Continuation,
+    ContinuationOptionsError, Refinement, SpecialCurve, SpecialKind,
 };
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
@@ -33,6 +33,8 @@ pub struct Plan<'a> {
     /// A start from a saved orbit: the run follows its branch of orbits alone.
     orbit: Option<SavedOrbit>,
     stops: BranchStops,
+    /// The continuation options, the start value checked to lie in the range.
+    options: Continuation,
 }
 
 /// The index in a cluster state of `name`: a component name (of cluster 1) or
@@ -217,6 +219,7 @@ pub fn prepare<'a>(
         None => None,
     };
     let stops = stops(section, key, model, guess.partition.clusters(), config)?;
+    let options = checked_options(section, parameters.values()[parameter], key, config)?;
     Ok(Plan {
         section,
         parameter,
@@ -225,16 +228,21 @@ pub fn prepare<'a>(
         saved,
         orbit,
         stops,
+        options,
     })
 }
 
-/// The continuation options of a section.
+/// The continuation options of a section's keys `range`, `step`, `max_step`, `max_points`
+/// (under `key`), checked: steps the engine cannot take, an empty range or no points are
+/// refused at their keys, before anything runs.
 pub(super) fn options(
     range: [f64; 2],
     step: Option<f64>,
     max_step: Option<f64>,
     max_points: Option<usize>,
-) -> Continuation {
+    key: &str,
+    config: &Config,
+) -> Result<Continuation, AnalysisError> {
     let mut options = Continuation::within(range[0], range[1]);
     if let Some(step) = step {
         options.step = step;
@@ -246,7 +254,42 @@ pub(super) fn options(
     if let Some(points) = max_points {
         options.max_points = points;
     }
-    options
+    let refuse = |name: &str, value: String, reason: String| -> AnalysisError {
+        config
+            .source
+            .invalid(&format!("{key}.{name}"), value, reason)
+            .into()
+    };
+    match options.validate() {
+        Ok(()) => Ok(options),
+        Err(ContinuationOptionsError::StepOrder { min_step, .. }) => {
+            // The first step is at most max_step, so whichever of the two was given small.
+            let (name, value) = match (step, max_step) {
+                (_, Some(max)) if max < min_step => ("max_step", max),
+                _ => ("step", options.step),
+            };
+            Err(refuse(
+                name,
+                crate::config::shown_number(value),
+                format!(
+                    "below the smallest step the continuation takes (min_step = {min_step:e}): steps this short cannot advance along a branch"
+                ),
+            ))
+        }
+        Err(ContinuationOptionsError::NoPoints) => Err(refuse(
+            "max_points",
+            "0".into(),
+            "a branch needs at least its start point".into(),
+        )),
+        Err(e @ ContinuationOptionsError::Bounds { .. }) => {
+            Err(refuse("range", format!("{range:?}"), e.to_string()))
+        }
+        Err(e) => Err(refuse(
+            "step",
+            crate::config::shown_number(options.step),
+            e.to_string(),
+        )),
+    }
 }
 
 /// The branch directions a section asks for: +1 up, -1 down.
@@ -262,7 +305,8 @@ fn directions(section: &ContinuationSection) -> &'static [f64] {
 fn checked_options(
     section: &ContinuationSection,
     lambda: f64,
-    context: &Context<'_>,
+    key: &str,
+    config: &Config,
 ) -> Result<Continuation, AnalysisError> {
     let options = Continuation {
         // One branch, studied on its own: where it ends on a more symmetric state, say where.
@@ -272,22 +316,17 @@ fn checked_options(
             section.step,
             section.max_step,
             section.max_points,
-        )
+            key,
+            config,
+        )?
     };
-    if lambda < options.bounds.0 || lambda > options.bounds.1 {
-        return Err(context
-            .config
-            .source
-            .invalid(
-                &context.key("range"),
-                format!("{:?}", section.range),
-                format!(
-                    "the start value {} = {lambda} lies outside the range",
-                    section.parameter
-                ),
-            )
-            .into());
-    }
+    super::start::check_start_in_range(
+        &section.parameter,
+        lambda,
+        section.range,
+        &format!("{key}.range"),
+        config,
+    )?;
     Ok(options)
 }
 
@@ -301,8 +340,7 @@ fn run_from_orbit(
     let mut record = RecordBuilder::start(context, "continuation");
     let section = plan.section;
     let model = context.model;
-    let lambda = context.parameters.values()[plan.parameter];
-    let options = checked_options(section, lambda, context)?;
+    let options = plan.options;
     let orbits_section = section.orbits.as_ref().expect("prepare requires it");
     let computed = orbits::follow_saved(
         orbits_section,
@@ -385,7 +423,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         ))
     })?;
     let lambda = p[plan.parameter];
-    let options = checked_options(section, lambda, context)?;
+    let options = plan.options;
     let directions = directions(section);
     let field =
         ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;

@@ -62,6 +62,7 @@ pub fn prepare<'a>(
     let layout = model.layout();
     let d = layout.unit_dimension;
     let n = model.dimension();
+    super::simulate::check_method(section.method, n, key, config)?;
     let (start, clusters) = match &section.start {
         Some(cluster) => {
             let state = solved_cluster_state(

@@ -41,6 +41,7 @@ pub use start::cluster_guess;
 use crate::config::{AnalysisSection, Config, ConfigError};
 use crate::integrate::IntegrationError;
 use crate::model::{Model, Parameters};
+use crate::output::set::{DirectoryLock, Staging};
 use crate::output::OutputError;
 use crate::plugin::Registry;
 
@@ -151,6 +152,9 @@ pub enum AnalysisError {
         /// What failed, and where.
         message: String,
     },
+    /// The output directory cannot be used: another run holds it, or it is not a directory.
+    #[error("output directory {0}")]
+    OutputDirectory(OutputError),
     /// A result file could not be written.
     #[error("analysis `{analysis}`: writing results: {source}")]
     Output {
@@ -166,7 +170,7 @@ enum Plan<'a> {
     Simulate(simulate::Plan<'a>),
     Stability(stability::Plan),
     Scan(scan::Plan<'a>),
-    Continuation(continuation::Plan<'a>),
+    Continuation(Box<continuation::Plan<'a>>),
     Atlas(atlas::Plan<'a>),
     Singularity(singularity::Plan<'a>),
     RelativeEquilibrium(relative_equilibrium::Plan<'a>),
@@ -257,9 +261,9 @@ fn prepare<'a>(
             AnalysisSection::Scan(s) => {
                 Plan::Scan(scan::prepare(s, &key, model, &parameters, config)?)
             }
-            AnalysisSection::Continuation(s) => {
-                Plan::Continuation(continuation::prepare(s, &key, model, &parameters, config)?)
-            }
+            AnalysisSection::Continuation(s) => Plan::Continuation(Box::new(
+                continuation::prepare(s, &key, model, &parameters, config)?,
+            )),
             AnalysisSection::Atlas(s) => {
                 Plan::Atlas(atlas::prepare(s, &key, model, &parameters, config)?)
             }
@@ -294,6 +298,34 @@ pub fn check(config: &Config, registry: &Registry) -> Result<(), AnalysisError> 
     prepare(config, registry).map(|_| ())
 }
 
+/// Checks that the analyses of `config` can write into `directory` without creating
+/// anything: the directory, or its nearest existing ancestor, is a directory, and no analysis'
+/// set name is taken by a file.
+pub fn check_output_directory(directory: &Path, config: &Config) -> Result<(), AnalysisError> {
+    let not_a_directory = |path: &Path| {
+        AnalysisError::OutputDirectory(OutputError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other("exists and is not a directory"),
+        })
+    };
+    let existing = directory
+        .ancestors()
+        .find(|path| path.as_os_str().is_empty() || path.exists());
+    match existing {
+        Some(path) if !path.as_os_str().is_empty() && !path.is_dir() => {
+            return Err(not_a_directory(path))
+        }
+        _ => {}
+    }
+    for section in &config.analyses {
+        let set = directory.join(section.name());
+        if set.exists() && !set.is_dir() {
+            return Err(not_a_directory(&set));
+        }
+    }
+    Ok(())
+}
+
 /// Runs every analysis of `config`, in order, handing each report to `on_report` as soon as
 /// it is written. Every analysis is prepared (and so checked) before the first one runs.
 pub fn run(
@@ -304,49 +336,90 @@ pub fn run(
     on_report: &mut dyn FnMut(&AnalysisReport),
 ) -> Result<Vec<AnalysisReport>, AnalysisError> {
     let (models, prepared) = prepare(config, registry)?;
+    let _lock = DirectoryLock::acquire(&options.output_directory)
+        .map_err(AnalysisError::OutputDirectory)?;
     let mut reports = Vec::new();
     for ((index, section), prepared) in config.analyses.iter().enumerate().zip(prepared) {
         if interrupt.is_requested() {
             break;
         }
         let name = section.name();
-        let directory = options.output_directory.join(name);
-        create_directory(&directory, name)?;
+        let staging = Staging::begin(&options.output_directory, name).map_err(|source| {
+            AnalysisError::Output {
+                analysis: name.to_string(),
+                source,
+            }
+        })?;
         let context = Context {
             config,
             model: models[prepared.model].model.as_ref(),
             parameters: &prepared.parameters,
             index,
             name,
-            directory,
+            directory: staging.path().to_path_buf(),
             options,
             interrupt,
             earlier: &reports,
         };
-        let report = match prepared.plan {
-            Plan::Simulate(plan) => simulate::run(plan, &context)?,
-            Plan::Stability(plan) => stability::run(plan, &context)?,
-            Plan::Scan(plan) => scan::run(plan, &context)?,
-            Plan::Continuation(plan) => continuation::run(plan, &context)?,
-            Plan::Atlas(plan) => atlas::run(plan, &context)?,
-            Plan::Singularity(plan) => singularity::run(plan, &context)?,
-            Plan::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, &context)?,
-            Plan::Sweep(plan) => sweep::run(plan, &context)?,
-            Plan::Exponents(plan) => exponents::run(plan, &context)?,
-            Plan::Windows(plan) => windows::run(plan, &context)?,
+        let result = match prepared.plan {
+            Plan::Simulate(plan) => simulate::run(plan, &context),
+            Plan::Stability(plan) => stability::run(plan, &context),
+            Plan::Scan(plan) => scan::run(plan, &context),
+            Plan::Continuation(plan) => continuation::run(*plan, &context),
+            Plan::Atlas(plan) => atlas::run(plan, &context),
+            Plan::Singularity(plan) => singularity::run(plan, &context),
+            Plan::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, &context),
+            Plan::Sweep(plan) => sweep::run(plan, &context),
+            Plan::Exponents(plan) => exponents::run(plan, &context),
+            Plan::Windows(plan) => windows::run(plan, &context),
         };
-        on_report(&report);
-        reports.push(report);
+        let commit = |staging: Staging| {
+            staging
+                .commit()
+                .map_err(|source| context.output_failure(source))
+        };
+        match result {
+            Ok(mut report) => {
+                report.directory = commit(staging)?;
+                on_report(&report);
+                reports.push(report);
+            }
+            Err(error) => {
+                // The failed set replaces the previous one, so no older "completed" record
+                // stays in place looking current: what the analysis wrote before it failed,
+                // and a record saying why (unless the analysis wrote its own).
+                record_failure(&context, section.kind(), &error);
+                commit(staging)?;
+                return Err(error);
+            }
+        }
     }
     Ok(reports)
 }
 
-fn create_directory(directory: &Path, name: &str) -> Result<(), AnalysisError> {
-    std::fs::create_dir_all(directory).map_err(|source| AnalysisError::Output {
-        analysis: name.to_string(),
-        source: OutputError::Io {
-            path: directory.to_path_buf(),
-            source,
-        },
-    })
+/// Writes a `failed` record.json for an analysis that returned `error`, listing the files it
+/// wrote before; keeps a record the analysis wrote itself.
+fn record_failure(context: &Context<'_>, kind: &str, error: &AnalysisError) {
+    let path = context.directory.join("record.json");
+    if path.exists() {
+        return;
+    }
+    let mut record = record::RecordBuilder::start(context, kind);
+    let mut files: Vec<String> = std::fs::read_dir(&context.directory)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|entry| entry.file_name().to_string_lossy().into_owned())
+        .filter(|name| !name.starts_with('.'))
+        .collect();
+    files.sort();
+    for file in files {
+        record.file(&file);
+    }
+    // Best effort: the analysis' own error is the one to report.
+    let _ = record.write(
+        &context.directory,
+        RunStatus::Failed,
+        Some(error.to_string()),
+    );
 }

@@ -69,21 +69,13 @@ pub fn prepare<'a>(
                     e.to_string(),
                 )
             })?;
-            let value = parameters.values()[index];
-            let [low, high] = branch.range;
-            if !(low..=high).contains(&value) {
-                return Err(config
-                    .source
-                    .invalid(
-                        &format!("{key}.continuation.range"),
-                        format!("{:?}", branch.range),
-                        format!(
-                            "the start value {} = {value} lies outside the range",
-                            branch.parameter
-                        ),
-                    )
-                    .into());
-            }
+            super::start::check_start_in_range(
+                &branch.parameter,
+                parameters.values()[index],
+                branch.range,
+                &format!("{key}.continuation.range"),
+                config,
+            )?;
             Some(index)
         }
         None => None,

@@ -60,6 +60,30 @@ fn integrator_with_limit(
     }
 }
 
+/// Refuses, at `{key}.method`, a method that cannot integrate a system of `dimension`
+/// coordinates (the dense Rosenbrock method beyond its limit), before anything runs.
+pub fn check_method(
+    method: Option<Method>,
+    dimension: usize,
+    key: &str,
+    config: &crate::config::Config,
+) -> Result<(), AnalysisError> {
+    let limit = crate::integrate::ROSENBROCK_MAX_DIMENSION;
+    if method == Some(Method::Rosenbrock) && dimension > limit {
+        return Err(config
+            .source
+            .invalid(
+                &format!("{key}.method"),
+                "\"rosenbrock\"",
+                format!(
+                    "the dense Rosenbrock method factors a {dimension} x {dimension} matrix per step and is limited to {limit} dimensions; use an explicit method (rk4, adams-bashforth-moulton, dormand-prince)"
+                ),
+            )
+            .into());
+    }
+    Ok(())
+}
+
 /// Trajectories of more bytes than this are streamed to disk instead of held in memory.
 pub const STREAM_FROM_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
 
@@ -196,6 +220,7 @@ pub fn prepare<'a>(
     config: &crate::config::Config,
 ) -> Result<Plan<'a>, AnalysisError> {
     let x0 = initial_state(&section.initial, &format!("{key}.initial"), layout, config)?;
+    check_method(section.method, x0.len(), key, config)?;
     if let Some(times) = &section.snapshots {
         if !(layout.unit_dimension == 2 && layout.is_all_complex()) {
             return Err(config

@@ -139,13 +139,6 @@ pub fn run(plan: Plan, context: &Context<'_>) -> Result<AnalysisReport, Analysis
     record
         .write(directory, RunStatus::Completed, None)
         .map_err(write)?;
-    if separation < crate::tolerance::MERGED_STATE {
-        eprintln!(
-            "warning: analysis `{}`: two clusters of the {} state coincide (separation {separation:e}); the state has a larger isotropy subgroup",
-            context.name,
-            state.partition.label()
-        );
-    }
     Ok(AnalysisReport {
         name: context.name.to_string(),
         kind: "stability",

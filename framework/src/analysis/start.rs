@@ -261,3 +261,26 @@ pub(super) fn synchronized_branch_start(
     let guess = synchronized_guess(start, &format!("{key}.start"), model, &p, config)?;
     Ok((parameter, guess))
 }
+
+/// Refuses, at `range_key`, a branch whose start value `parameter = value` lies outside its
+/// `range`.
+pub fn check_start_in_range(
+    parameter: &str,
+    value: f64,
+    range: [f64; 2],
+    range_key: &str,
+    config: &Config,
+) -> Result<(), AnalysisError> {
+    let [low, high] = range;
+    if !(low..=high).contains(&value) {
+        return Err(config
+            .source
+            .invalid(
+                range_key,
+                format!("{range:?}"),
+                format!("the start value {parameter} = {value} lies outside the range"),
+            )
+            .into());
+    }
+    Ok(())
+}

@@ -64,6 +64,7 @@ pub fn prepare<'a>(
     config: &Config,
 ) -> Result<Plan<'a>, AnalysisError> {
     let source = &config.source;
+    super::simulate::check_method(section.method, model.dimension(), key, config)?;
     let index =
         |at: &str, name: &str| parameter_index(parameters, name, &format!("{key}.{at}"), config);
     let step_error = |e: crate::sweep::SweepError| {

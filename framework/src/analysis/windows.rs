@@ -18,7 +18,7 @@ use super::record::{RecordBuilder, RunStatus};
 use super::start::synchronized_branch_start;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, WindowsSection};
-use crate::continuation::{stability_windows, Fraction, FractionWindows};
+use crate::continuation::{stability_windows, Continuation, Fraction, FractionWindows};
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv::{self, Cell};
@@ -29,6 +29,7 @@ pub struct Plan<'a> {
     section: &'a WindowsSection,
     parameter: usize,
     guess: ClusterGuess,
+    continuation: Continuation,
 }
 
 /// Resolves the parameter, the curves and the synchronized start.
@@ -76,10 +77,19 @@ pub fn prepare<'a>(
         parameters,
         config,
     )?;
+    let continuation = options(
+        section.range,
+        section.step,
+        section.max_step,
+        None,
+        key,
+        config,
+    )?;
     Ok(Plan {
         section,
         parameter,
         guess,
+        continuation,
     })
 }
 
@@ -120,7 +130,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             fractions.len() - 1
         });
     }
-    let continuation = options(section.range, section.step, section.max_step, None);
+    let continuation = plan.continuation;
     let windows = stability_windows(model, plan.parameter, &p, &sync, &fractions, &continuation)
         .map_err(|e| failed(e.to_string()))?;
     let of = |n: usize, x: usize| -> &FractionWindows { &windows[distinct[&key(n, x)]] };

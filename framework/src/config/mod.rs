@@ -156,20 +156,12 @@ pub struct Config {
 impl Config {
     /// Reads and validates a config file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        Self::parse(&text, path)
+        Self::parse(&read_text(path)?, path)
     }
 
     /// Reads a config file, applies command-line overrides in order, and validates the result.
     pub fn load_with_overrides(path: &Path, overrides: &[Override]) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        Self::parse_with_overrides(&text, path, overrides)
+        Self::parse_with_overrides(&read_text(path)?, path, overrides)
     }
 
     /// Parses and validates config text; `file` names it in errors and anchors relative paths.
@@ -293,6 +285,16 @@ impl SourceMap {
     }
 }
 
+/// A number as an error shows it: in exponent form when very small or very large (Rust's
+/// `Display` writes 1e-300 as a 0 and 300 digits), else as written.
+pub fn shown_number(value: f64) -> String {
+    if value != 0.0 && (value.abs() < 1e-4 || value.abs() >= 1e16) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
+}
+
 /// Values longer than this many characters are shown cut in errors.
 const LONGEST_SHOWN_VALUE: usize = 100;
 
@@ -334,6 +336,27 @@ fn abbreviated(value: String) -> String {
     let head: String = value.chars().take(60).collect();
     let tail: String = value.chars().skip(length - 20).collect();
     format!("{head} ... {tail} ({length} characters)")
+}
+
+/// The text of a config file; a byte sequence that is not UTF-8 is refused at its line and
+/// column (TOML files are UTF-8).
+fn read_text(path: &Path) -> Result<String, ConfigError> {
+    let bytes = std::fs::read(path).map_err(|source| ConfigError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        let bad = e.utf8_error().valid_up_to();
+        let valid = String::from_utf8_lossy(&e.as_bytes()[..bad]).into_owned();
+        let root = Spanned::new(0..0, DeTable::default());
+        ConfigError::Syntax {
+            location: SourceMap::new(path, &valid, &root).location_of(bad),
+            message: format!(
+                "byte 0x{:02x} is not valid UTF-8 (a TOML file is UTF-8 text)",
+                e.as_bytes()[bad]
+            ),
+        }
+    })
 }
 
 fn syntax_error(file: &Path, text: &str, error: &toml::de::Error) -> ConfigError {

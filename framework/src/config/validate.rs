@@ -49,6 +49,9 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
         }
     }
 
+    /// Longest analysis name: a directory name, with room for the staging suffix within the
+    /// usual 255-byte limit of a file name.
+    const MAX_NAME_LENGTH: usize = 200;
     let mut names = BTreeSet::new();
     for (i, analysis) in config.analyses.iter().enumerate() {
         let path = format!("analysis[{i}]");
@@ -70,6 +73,16 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
                 &format!("{path}.name"),
                 format!("\"{name}\""),
                 "names become directory names: use letters, digits, '-', '_' and '.'",
+            ));
+        }
+        if name.len() > MAX_NAME_LENGTH {
+            return Err(source.invalid(
+                &format!("{path}.name"),
+                format!("\"{name}\""),
+                format!(
+                    "names become directory names: at most {MAX_NAME_LENGTH} characters ({} given)",
+                    name.len()
+                ),
             ));
         }
         if analysis.units() == Some(0) {

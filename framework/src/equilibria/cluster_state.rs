@@ -46,8 +46,21 @@ use crate::symmetry::{phase_rotation, Partition};
 /// assert_eq!(stability.unstable_reduced, 0);
 /// assert_eq!(stability.unstable_integrity, 15);
 ///
-/// // A two-cluster state 12-4 from a guess, one unit state per cluster: stable at beta = -2
-/// // (a worse guess can converge to the trivial state W = 0, where the clusters coincide).
+/// // A two-cluster state 12-4 from a guess, one unit state per cluster: stable at beta = -2.
+/// // A worse guess converges to the trivial state W = 0, where the clusters coincide: a state
+/// // of larger symmetry, which `solve` refuses.
+/// let worse = ClusterState::solve(
+///     &system.model,
+///     Partition::new(&[12, 4])?,
+///     &[1.0, 0.0, -0.6, 0.5],
+///     None,
+///     p,
+///     &newton,
+/// );
+/// assert!(matches!(
+///     worse,
+///     Err(clusterfold_framework::equilibria::EquilibriumError::MergedClusters { first: 1, second: 2, .. })
+/// ));
 /// let state = ClusterState::solve(
 ///     &system.model,
 ///     Partition::new(&[12, 4])?,
@@ -158,23 +171,55 @@ impl ClusterState {
         newton: &Newton,
     ) -> Result<Self, EquilibriumError> {
         let partition = field.partition().clone();
-        if field.symmetry().has_phase_rotation() {
+        let rotating = field.symmetry().has_phase_rotation();
+        let state = if rotating {
             let state = RelativeEquilibrium::solve(field, p, guess, frequency_guess, newton)?;
-            Ok(Self {
+            Self {
                 partition,
                 clusters: state.state,
                 frequency: Some(state.frequency),
                 residual: state.residual,
-            })
+            }
         } else {
             let state = Equilibrium::solve(field, p, guess, newton)?;
-            Ok(Self {
+            Self {
                 partition,
                 clusters: state.state,
                 frequency: None,
                 residual: state.residual,
-            })
+            }
+        };
+        state.check_isotropy(field.layout().unit_dimension, rotating)?;
+        Ok(state)
+    }
+
+    /// A solution is the state asked for only if no two clusters coincide and, with the phase
+    /// rotation, it is not the origin (which the rotation fixes): both within
+    /// [`MERGED_STATE`](crate::tolerance::MERGED_STATE).
+    fn check_isotropy(
+        &self,
+        unit_dimension: usize,
+        rotating: bool,
+    ) -> Result<(), EquilibriumError> {
+        use crate::tolerance::MERGED_STATE;
+        if let Some((first, second, distance)) = self.closest_clusters(unit_dimension) {
+            if distance < MERGED_STATE {
+                return Err(EquilibriumError::MergedClusters {
+                    partition: self.partition.label(),
+                    first: first + 1,
+                    second: second + 1,
+                    distance,
+                });
+            }
         }
+        let size = self.clusters.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if rotating && size < MERGED_STATE {
+            return Err(EquilibriumError::AtTheOrigin {
+                partition: self.partition.label(),
+                size,
+            });
+        }
+        Ok(())
     }
 
     /// The full N-unit state.
@@ -186,11 +231,19 @@ impl ClusterState {
     }
 
     /// The smallest distance between two clusters' unit states: near zero when the state has
-    /// collapsed onto a state of larger isotropy (for example two clusters merged into sync).
+    /// collapsed onto a state of larger isotropy (for example two clusters merged into sync);
+    /// infinite for one cluster.
     pub fn cluster_separation(&self, unit_dimension: usize) -> f64 {
+        self.closest_clusters(unit_dimension)
+            .map_or(f64::INFINITY, |(_, _, distance)| distance)
+    }
+
+    /// The two nearest clusters (numbered from 0) and their Euclidean distance; `None` for one
+    /// cluster.
+    fn closest_clusters(&self, unit_dimension: usize) -> Option<(usize, usize, f64)> {
         let unit = |k: usize| &self.clusters[k * unit_dimension..(k + 1) * unit_dimension];
         let clusters = self.clusters.len() / unit_dimension;
-        let mut smallest = f64::INFINITY;
+        let mut closest: Option<(usize, usize, f64)> = None;
         for i in 0..clusters {
             for j in i + 1..clusters {
                 let distance = unit(i)
@@ -199,10 +252,12 @@ impl ClusterState {
                     .map(|(a, b)| (a - b).powi(2))
                     .sum::<f64>()
                     .sqrt();
-                smallest = smallest.min(distance);
+                if closest.is_none_or(|(_, _, d)| distance < d) {
+                    closest = Some((i, j, distance));
+                }
             }
         }
-        smallest
+        closest
     }
 
     /// Pairs of equal-size clusters whose unit states are related by a symmetry of the unit
@@ -412,3 +467,67 @@ pub fn related_clusters(
 type IntegrityMatrix = (usize, usize, DMatrix<f64>, usize, IntegrityRoute);
 
 use crate::model::VectorField as _;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::models::Brusselator;
+
+    #[test]
+    fn a_solution_of_larger_symmetry_than_asked_is_refused() {
+        // The Brusselator has no phase rotation: equal clusters of a 1-1 guess at the
+        // synchronized equilibrium solve the reduced equations at once, but they are sync.
+        let model = Brusselator::new(2);
+        let p: Vec<f64> = model.parameters().iter().map(|s| s.default).collect();
+        let [x, y] = Brusselator::equilibrium(&p);
+        let newton = Newton::default();
+        let merged = ClusterState::solve(
+            &model,
+            Partition::new(&[1, 1]).unwrap(),
+            &[x, y, x, y],
+            None,
+            &p,
+            &newton,
+        );
+        match merged {
+            Err(EquilibriumError::MergedClusters {
+                first: 1,
+                second: 2,
+                distance,
+                ..
+            }) => assert!(distance < 1e-12),
+            other => panic!("expected merged clusters, got {other:?}"),
+        }
+        // The threshold: clusters 2e-6 apart pass, 5e-7 apart do not (MERGED_STATE = 1e-6).
+        let apart = ClusterState {
+            partition: Partition::new(&[1, 1]).unwrap(),
+            clusters: vec![x, y, x + 2e-6, y],
+            frequency: None,
+            residual: 0.0,
+        };
+        assert!(apart.check_isotropy(2, false).is_ok());
+        let closer = ClusterState {
+            clusters: vec![x, y, x + 5e-7, y],
+            ..apart.clone()
+        };
+        assert!(closer.check_isotropy(2, false).is_err());
+        // With the phase rotation, the origin is fixed by it: refused, whatever the
+        // partition; a state just off it is not.
+        let origin = ClusterState {
+            partition: Partition::new(&[2]).unwrap(),
+            clusters: vec![5e-7, -5e-7],
+            frequency: Some(0.0),
+            residual: 0.0,
+        };
+        match origin.check_isotropy(2, true) {
+            Err(EquilibriumError::AtTheOrigin { size, .. }) => assert_eq!(size, 5e-7),
+            other => panic!("expected the origin, got {other:?}"),
+        }
+        assert!(origin.check_isotropy(2, false).is_ok());
+        let off = ClusterState {
+            clusters: vec![2e-6, 0.0],
+            ..origin
+        };
+        assert!(off.check_isotropy(2, true).is_ok());
+    }
+}

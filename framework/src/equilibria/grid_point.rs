@@ -13,7 +13,7 @@ use super::{related_clusters, ClusterState, EquilibriumError, Newton, DEFAULT_TO
 use crate::model::{ClusterGuess, Model};
 use crate::random::Random;
 use crate::reduce::{ClusterField, ReductionError};
-use crate::tolerance::{LARGEST_JUMP, MERGED_STATE, RELATED};
+use crate::tolerance::{LARGEST_JUMP, RELATED};
 
 /// Where a sweep's start guess comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,7 +93,6 @@ impl GridPointSolver<'_> {
         rng: &mut Random,
         field: &mut Option<ClusterField<'f>>,
     ) -> Result<GridPoint, Absence> {
-        let d = self.model.layout().unit_dimension;
         let (start, named) = match &self.start {
             StartGuess::Named { name, frequency } => (
                 self.model.named_state(name, p).ok().map(|mut guess| {
@@ -115,12 +114,12 @@ impl GridPointSolver<'_> {
         // A guess that already solves the equations comes back unchanged (Newton takes no
         // step, as at every point of a named state's closed form): it cannot have jumped or
         // changed its symmetry type.
+        // (A solve that merged clusters is an error: `ClusterState::solve_reduced` refuses it.)
         let accept = |state: &ClusterState, from: &[f64]| {
-            state.cluster_separation(d) > MERGED_STATE
-                && (state.clusters == from
-                    || Self::distance(&state.clusters, from) < LARGEST_JUMP
-                        && state.related_clusters(self.model, RELATED)
-                            == related_clusters(self.model, state.partition.sizes(), from, RELATED))
+            state.clusters == from
+                || Self::distance(&state.clusters, from) < LARGEST_JUMP
+                    && state.related_clusters(self.model, RELATED)
+                        == related_clusters(self.model, state.partition.sizes(), from, RELATED)
         };
         let start_candidate = start.as_ref().map(|s| (s.clusters.as_slice(), s.frequency));
         let neighbour_candidate = neighbour.map(|c| (c.clusters.as_slice(), c.frequency));
@@ -150,9 +149,7 @@ impl GridPointSolver<'_> {
                 .map(|_| rng.uniform_in(-1.5, 1.5))
                 .collect();
             if let Ok(state) = ClusterState::solve_reduced(field, &guess, None, p, &self.newton) {
-                if state.cluster_separation(d) > MERGED_STATE {
-                    found = Some(state);
-                }
+                found = Some(state);
             }
         }
         let state = found.ok_or(Absence::NotFound)?;

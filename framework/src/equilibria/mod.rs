@@ -72,6 +72,34 @@ pub enum EquilibriumError {
         /// Length given.
         found: usize,
     },
+    /// Newton converged, but to a state of larger isotropy than the partition asks for: two of
+    /// its clusters coincide (the state lies in the fixed subspace of a coarser partition).
+    #[error(
+        "the solution has clusters {first} and {second} merged (distance {distance:.1e}): a state \
+         of larger symmetry than the {partition} state asked for; try another guess"
+    )]
+    MergedClusters {
+        /// The partition asked for.
+        partition: String,
+        /// The two clusters, numbered from 1.
+        first: usize,
+        /// The second cluster, numbered from 1.
+        second: usize,
+        /// Their distance.
+        distance: f64,
+    },
+    /// Newton converged to the origin, which the phase rotation fixes: an equilibrium with the
+    /// whole rotation group as isotropy, not a relative equilibrium with a frequency.
+    #[error(
+        "the solution is the origin (largest coordinate {size:.1e}), which the phase rotation \
+         fixes: not a rotating {partition} state; try another guess"
+    )]
+    AtTheOrigin {
+        /// The partition asked for.
+        partition: String,
+        /// The largest |coordinate| of the solution.
+        size: f64,
+    },
     /// A relative equilibrium needs the phase rotation.
     #[error("model `{0}` has no phase rotation, so it has no relative equilibria to solve for")]
     NoPhaseRotation(String),

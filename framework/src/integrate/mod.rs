@@ -20,7 +20,7 @@ pub use dormand_prince::{DormandPrince, DEFAULT_MAX_STEPS};
 pub use etdrk4::{Coefficients as Etdrk4Coefficients, Etdrk4, CONTOUR_POINTS};
 pub use rk4::Rk4;
 pub(crate) use rk4::Rk4Stages;
-pub use rosenbrock::Rosenbrock;
+pub use rosenbrock::{Rosenbrock, MAX_DIMENSION as ROSENBROCK_MAX_DIMENSION};
 pub use solve::{solve, Observer, Sampling, Solution, Status, Trajectory};
 
 use crate::model::{FieldError, VectorField};

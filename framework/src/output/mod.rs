@@ -2,13 +2,15 @@
 //!
 //! Every writer goes through [`atomic`]: the data is written to a temporary file in the same
 //! directory and renamed into place, so a file either exists complete or not at all, even if
-//! the run is interrupted or fails half way.
+//! the run is interrupted or fails half way; and every analysis' set of files goes through
+//! [`set`]: staged beside the previous set and put in its place whole.
 
 pub mod atomic;
 pub mod csv;
 pub mod npy;
 pub mod plot;
 pub mod record;
+pub mod set;
 
 use std::path::PathBuf;
 
@@ -30,6 +32,19 @@ pub enum OutputError {
         path: PathBuf,
         /// What went wrong.
         message: String,
+    },
+    /// Another run, still running, writes into the output directory.
+    #[error(
+        "{}: another clusterfold run (pid {pid}) is writing into this directory; wait for it, \
+         choose another with --out, or remove {} if that process is not a clusterfold run",
+        directory.display(),
+        directory.join(set::LOCK_FILE).display()
+    )]
+    Locked {
+        /// The output directory.
+        directory: PathBuf,
+        /// The process holding its lock.
+        pid: u32,
     },
     /// An input array file with unusable contents.
     #[error("{}: {message}", path.display())]
