@@ -63,6 +63,10 @@ enum Command {
         /// Hide progress bars.
         #[arg(long)]
         quiet: bool,
+        /// Continue the scans an earlier run of this config into the same directory left
+        /// unfinished (killed or interrupted), from the rows it finished.
+        #[arg(long)]
+        resume: bool,
         /// Override a config value, e.g. `--set model.parameters.beta=-1.9` or
         /// `--set analysis.fig6.range=[-3,-1]` (an analysis by name, or `analysis[0]`); the
         /// value is TOML, a bare word is a string. Repeatable; recorded in record.json.
@@ -126,7 +130,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             )
             .context("the built-in default config is invalid")?;
             say!("running the built-in quick start (examples/quickstart.toml) into ./clusterfold-out/");
-            let code = execute(&config, None, false)?;
+            let code = execute(&config, None, false, false)?;
             say!("{QUICK_START_GUIDE}");
             Ok(code)
         }
@@ -134,10 +138,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             file,
             out,
             quiet,
+            resume,
             overrides,
         }) => {
             let config = Config::load_with_overrides(&file, &overrides)?;
-            execute(&config, out, quiet)
+            execute(&config, out, quiet, resume)
         }
         Some(Command::Completions { shell }) => {
             clap_complete::generate(
@@ -253,12 +258,18 @@ fn output_directory(config: &Config, out: Option<PathBuf>) -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("clusterfold-out"))
 }
 
-fn execute(config: &Config, out: Option<PathBuf>, quiet: bool) -> anyhow::Result<ExitCode> {
+fn execute(
+    config: &Config,
+    out: Option<PathBuf>,
+    quiet: bool,
+    resume: bool,
+) -> anyhow::Result<ExitCode> {
     let registry = clusterfold::builtin_registry();
     let options = RunOptions {
         output_directory: output_directory(config, out),
         show_progress: !quiet,
         plots: config.output.plots.unwrap_or(true),
+        resume,
     };
     let interrupt = Interrupt::new();
     let handler = interrupt.clone();

@@ -104,9 +104,9 @@ fn scan_output_is_identical_with_one_and_two_threads() {
     let run_in = |threads: usize| {
         let out = dir.join(format!("threads-{threads}"));
         let options = RunOptions {
-            output_directory: out.clone(),
             show_progress: false,
             plots: threads == 2,
+            ..RunOptions::new(out.clone())
         };
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

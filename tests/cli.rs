@@ -453,6 +453,78 @@ fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
 
 #[cfg(unix)]
 #[test]
+fn a_killed_and_an_interrupted_scan_resume_to_the_table_of_an_uninterrupted_run() {
+    // A 3-1 state from an explicit guess (so the rows are filled across at the end) with 200
+    // random starts where it is not found: about 4 s here in a release build.
+    let dir = scratch("resume");
+    let file = dir.join("mixed.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 4\nparameters = { c2 = 2.0 }\n\
+         [output]\nplots = false\n[[analysis]]\nkind = \"scan\"\nname = \"mixed\"\n\
+         start = { partition = [3, 1], guess = [[0.9, 0.2], [-0.5, 0.6]] }\nmultistart = 200\n\
+         x = { parameter = \"beta\", range = [-3.0, 1.0], points = 100 }\n\
+         y = { parameter = \"alpha\", range = [0.0, 2.0], points = 100 }\n",
+    )
+    .unwrap();
+    let run = |out: &Path, extra: &[&str]| {
+        let output = binary()
+            .args(["run", "--quiet", "--out"])
+            .arg(out)
+            .arg(&file)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+    };
+    let reference = dir.join("reference");
+    run(&reference, &[]);
+    let expected = std::fs::read(reference.join("mixed/grid.csv")).unwrap();
+    // Killed (SIGKILL: no handler runs) at a moment that differs from run to run.
+    let out = dir.join("out");
+    let moment = 800
+        + std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .subsec_millis() as u64
+            % 1500;
+    signalled_run(&out, &file, moment, "KILL");
+    // Resumed, and that run interrupted in turn (Ctrl-C): its set keeps the checkpoint.
+    let interrupted = std::process::Command::new(env!("CARGO_BIN_EXE_clusterfold"))
+        .args(["run", "--quiet", "--resume", "--out"])
+        .arg(&out)
+        .arg(&file)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let _ = Command::new("kill")
+        .args(["-INT", &interrupted.id().to_string()])
+        .status();
+    let status = interrupted.wait_with_output().unwrap().status;
+    let first_part = record(&out.join("mixed"));
+    // Resumed to the end.
+    run(&out, &["--resume"]);
+    let last = record(&out.join("mixed"));
+    assert_eq!(last["status"], "completed");
+    assert_eq!(
+        std::fs::read(out.join("mixed/grid.csv")).unwrap(),
+        expected,
+        "the resumed table differs (killed at {moment} ms)"
+    );
+    if status.code() == Some(130) {
+        // The interrupted resume left a complete first part, which the last run took over.
+        let done = first_part["details"]["rows_completed"].as_u64().unwrap();
+        assert!(done > 0 && done < 100, "{done}");
+        assert_eq!(last["details"]["rows_resumed"].as_u64().unwrap(), done);
+    }
+    // No checkpoint and no leftover of the killed run stays behind.
+    assert_eq!(entries(&out), ["mixed"]);
+    assert_eq!(entries(&out.join("mixed")), ["grid.csv", "record.json"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[cfg(unix)]
+#[test]
 fn an_interrupted_scan_keeps_a_complete_first_part_of_the_grid() {
     // A state that exists nowhere on the grid, searched for with 100 random starts per point:
     // about 30 ms per row of 100 points and 6 s in all with two threads (release build).

@@ -1137,9 +1137,9 @@ fn the_loaded_brusselator_and_its_periodic_orbits_are_the_static_ones_byte_for_b
     });
     let config = Config::load(&dir.join("static.toml")).unwrap();
     let options = RunOptions {
-        output_directory: dir.join("static"),
         show_progress: false,
         plots: false,
+        ..RunOptions::new(dir.join("static"))
     };
     analysis::run(&config, &registry, &options, &Interrupt::new(), &mut |_| {}).unwrap();
 

@@ -430,9 +430,9 @@ fn run_config(dir: &std::path::Path, config: &str) -> Result<(), String> {
     std::fs::write(&file, config).unwrap();
     let config = Config::load(&file).map_err(|e| e.to_string())?;
     let options = RunOptions {
-        output_directory: dir.join("out"),
         show_progress: false,
         plots: false,
+        ..RunOptions::new(dir.join("out"))
     };
     analysis::run(
         &config,

@@ -8,6 +8,7 @@
 pub mod atlas;
 mod branches;
 pub mod budget;
+mod checkpoint;
 mod cluster_series;
 pub mod continuation;
 pub mod exponents;
@@ -54,6 +55,10 @@ pub struct RunOptions {
     pub show_progress: bool,
     /// Draw PNG plots.
     pub plots: bool,
+    /// Continue analyses that an earlier run of the same config left unfinished (killed or
+    /// interrupted) from their checkpoints; today scans. The result is the one an
+    /// uninterrupted run gives.
+    pub resume: bool,
 }
 
 impl RunOptions {
@@ -63,6 +68,7 @@ impl RunOptions {
             output_directory: directory.into(),
             show_progress: true,
             plots: true,
+            resume: false,
         }
     }
 }
@@ -336,7 +342,8 @@ pub fn run(
     on_report: &mut dyn FnMut(&AnalysisReport),
 ) -> Result<Vec<AnalysisReport>, AnalysisError> {
     let (models, prepared) = prepare(config, registry)?;
-    let _lock = DirectoryLock::acquire(&options.output_directory)
+    // A resumed run reads the leftovers of killed runs (their checkpoints) before they go.
+    let _lock = DirectoryLock::acquire(&options.output_directory, !options.resume)
         .map_err(AnalysisError::OutputDirectory)?;
     let mut reports = Vec::new();
     for ((index, section), prepared) in config.analyses.iter().enumerate().zip(prepared) {
@@ -393,6 +400,10 @@ pub fn run(
                 return Err(error);
             }
         }
+    }
+    if options.resume {
+        crate::output::set::remove_leftovers(&options.output_directory)
+            .map_err(AnalysisError::OutputDirectory)?;
     }
     Ok(reports)
 }

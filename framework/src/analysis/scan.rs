@@ -12,12 +12,16 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::json;
 
+use super::checkpoint::{self, Checkpoint};
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::start::cluster_guess;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{AxisSection, Config, ScanSection};
-use crate::equilibria::{Absence, GridPoint, GridPointSolver, Newton, StartGuess};
+use crate::equilibria::{
+    Absence, ClusterState, EquilibriumError, GridPoint, GridPointSolver, Newton, StartGuess,
+};
+use crate::linalg::EigenvalueFailure;
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv;
 use crate::output::csv::RowWriter;
@@ -333,6 +337,23 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         source,
     };
     let directory = &context.directory;
+    // `run --resume`: the raw rows (before any filling across rows) an earlier, unfinished
+    // attempt at this scan completed, read back from its checkpoint; every row this run
+    // completes goes to its own checkpoint, in order.
+    let identity = checkpoint::identity(context, "scan");
+    let resumed = if context.options.resume {
+        checkpoint::earlier_pieces(&context.options.output_directory, context.name, &identity)
+            .map(|body| {
+                let expected = |j: usize, i: usize| (x_text[i].as_slice(), text(ys[j]));
+                read_rows(&body, xs.len(), ys.len(), expected, &plan.start.partition)
+            })
+            .unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    let resumed_rows = resumed.len();
+    let mut checkpoint = Checkpoint::create(directory, &identity).map_err(write)?;
+    done.store(resumed_rows, Ordering::Relaxed);
     // Rows are dealt out in order, one at a time, to every thread of the pool; this thread
     // writes them in order as they arrive, holding back the few that finish ahead of a slower
     // one. No thread waits for the others between rows, and an interrupted run stops dealing
@@ -340,7 +361,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     csv::write_streamed(&directory.join("grid.csv"), &header, |w| {
         let threads = rayon::current_num_threads().max(1);
         let (sender, receiver) = std::sync::mpsc::sync_channel(2 * threads);
-        let next_row = AtomicUsize::new(0);
+        let next_row = AtomicUsize::new(resumed_rows);
         std::thread::scope(|scope| {
             let (solve_row, next_row) = (&solve_row, &next_row);
             scope.spawn(move || {
@@ -365,19 +386,21 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 stability_failed += failed;
                 counts[j * xs.len()..(j + 1) * xs.len()].copy_from_slice(&row_counts);
                 rows_completed += 1;
-                w.write_all(&text)
+                w.write_all(&text).map(|()| text)
             };
             // Rows in order; with filling across rows they are kept until every row is in
             // (the states of a 400 x 400 grid take tens of megabytes), else written at once.
             let mut kept: Vec<Vec<Result<GridPoint, Absence>>> = Vec::new();
             let mut next = 0;
-            for (j, row) in receiver {
+            for (j, row) in resumed.into_iter().enumerate().chain(receiver) {
                 waiting.insert(j, row);
                 while let Some(points) = waiting.remove(&next) {
+                    // The checkpoint holds the raw rows; without filling that is the table's.
                     if fill {
+                        checkpoint.append(&format_row(next, &points).0)?;
                         kept.push(points);
                     } else {
-                        emit(next, &points)?;
+                        checkpoint.append(&emit(next, &points)?)?;
                     }
                     next += 1;
                 }
@@ -398,6 +421,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     })
     .map_err(write)?;
     let complete = rows_completed == ys.len();
+    if complete {
+        checkpoint.remove().map_err(write)?;
+    }
     let status = if complete {
         RunStatus::Completed
     } else {
@@ -470,6 +496,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "points_stable": stable,
         "points_whose_stability_failed": stability_failed,
         "rows_completed": rows_completed,
+        "rows_resumed": resumed_rows,
         "curves": plan.curves,
         "threads": rayon::current_num_threads(),
     }));
@@ -485,4 +512,78 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         ),
         final_state: None,
     })
+}
+
+/// The whole rows at the start of a checkpoint's `body` (`columns` points each, at most
+/// `rows`), read back as grid points; a row stops the reading where one of its lines is not
+/// at the grid point `expected(j, i)` gives (x and y as the table writes them) or does not
+/// parse, so a checkpoint of another grid gives nothing. The states come back with the
+/// values the table holds (shortest round-trip text: the same numbers) in `partition`; a
+/// stability that failed comes back failed.
+fn read_rows<'x>(
+    body: &[u8],
+    columns: usize,
+    rows: usize,
+    expected: impl Fn(usize, usize) -> (&'x [u8], Vec<u8>),
+    partition: &crate::symmetry::Partition,
+) -> Vec<Vec<Result<GridPoint, Absence>>> {
+    let lines: Vec<&[u8]> = body.split(|&b| b == b'\n').collect();
+    let mut read = Vec::new();
+    for (j, chunk) in lines.chunks_exact(columns).take(rows).enumerate() {
+        let row: Option<Vec<_>> = chunk
+            .iter()
+            .enumerate()
+            .map(|(i, line)| {
+                let (x, y) = expected(j, i);
+                let line = std::str::from_utf8(line).ok()?;
+                let fields: Vec<&str> = line.split(',').collect();
+                if fields.len() < 7 || fields[0].as_bytes() != x || fields[1].as_bytes() != y {
+                    return None;
+                }
+                read_point(&fields, partition)
+            })
+            .collect();
+        match row {
+            Some(row) => read.push(row),
+            None => break,
+        }
+    }
+    read
+}
+
+/// One grid point from its table fields (x, y, exists, unstable_reduced, unstable_integrity,
+/// unstable, frequency, cluster values...).
+fn read_point(
+    fields: &[&str],
+    partition: &crate::symmetry::Partition,
+) -> Option<Result<GridPoint, Absence>> {
+    match fields[2] {
+        "0" => Some(Err(Absence::NotFound)),
+        "1" => {
+            let number = |text: &str| text.parse::<f64>().ok();
+            let clusters: Option<Vec<f64>> = fields[7..].iter().map(|v| number(v)).collect();
+            let frequency = match fields[6] {
+                "" => None,
+                text => Some(number(text)?),
+            };
+            let clusters = clusters?;
+            let unstable = match (fields[3].parse(), fields[4].parse()) {
+                (Ok(reduced), Ok(integrity)) => Ok((reduced, integrity)),
+                // The earlier attempt's stability failed here: only the failure is kept.
+                _ => Err(EquilibriumError::Eigenvalues(EigenvalueFailure {
+                    dimension: clusters.len(),
+                })),
+            };
+            Some(Ok(GridPoint {
+                state: ClusterState {
+                    partition: partition.clone(),
+                    clusters,
+                    frequency,
+                    residual: 0.0,
+                },
+                unstable,
+            }))
+        }
+        _ => None,
+    }
 }

@@ -36,9 +36,10 @@ pub struct DirectoryLock {
 impl DirectoryLock {
     /// Creates `directory` if needed and takes its lock. A lock held by a live process is
     /// refused with [`OutputError::Locked`]; one left by a process that no longer runs is
-    /// taken over. With the lock held, every staging directory and partial file of earlier,
-    /// killed runs is removed (see [`remove_leftovers`]).
-    pub fn acquire(directory: &Path) -> Result<Self, OutputError> {
+    /// taken over. With the lock held and `clean`, every staging directory and partial file of
+    /// earlier, killed runs is removed (see [`remove_leftovers`]); a run that resumes from
+    /// them removes them itself when done.
+    pub fn acquire(directory: &Path, clean: bool) -> Result<Self, OutputError> {
         std::fs::create_dir_all(directory).map_err(io_error(directory))?;
         let path = directory.join(LOCK_FILE);
         let ours = std::process::id();
@@ -72,7 +73,9 @@ impl DirectoryLock {
             }
         }
         let lock = Self { path };
-        remove_leftovers(directory)?;
+        if clean {
+            remove_leftovers(directory)?;
+        }
         Ok(lock)
     }
 }
@@ -83,13 +86,20 @@ impl Drop for DirectoryLock {
     }
 }
 
-/// Whether a process with this id runs (on Linux, from /proc; elsewhere every process is
-/// assumed to run, so a stale lock must be removed by hand, as its error says).
+/// Whether a process with this id runs (on Linux, from /proc: a process that is gone, or
+/// killed and not yet reaped (a zombie), does not; elsewhere every process is assumed to run,
+/// so a stale lock must be removed by hand, as its error says).
 fn process_is_running(pid: u32) -> bool {
-    if cfg!(target_os = "linux") {
-        Path::new("/proc").join(pid.to_string()).exists()
-    } else {
-        true
+    if !cfg!(target_os = "linux") {
+        return true;
+    }
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // `pid (command) state ...`: the state follows the command's closing parenthesis.
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.trim_start().chars().next())
+            .is_some_and(|state| !matches!(state, 'Z' | 'X')),
+        Err(_) => false,
     }
 }
 
@@ -298,7 +308,7 @@ mod tests {
         let out = scratch("lock");
         // A lock of a process that runs: pid 1.
         std::fs::write(out.join(LOCK_FILE), "1\n").unwrap();
-        match DirectoryLock::acquire(&out) {
+        match DirectoryLock::acquire(&out, true) {
             Err(OutputError::Locked { pid: 1, directory }) => assert_eq!(directory, out),
             other => panic!("expected a refusal, got {other:?}"),
         }
@@ -310,7 +320,7 @@ mod tests {
         std::fs::write(out.join("scan/.grid.csv.partial-123"), "half").unwrap();
         std::fs::write(out.join("scan/grid.csv"), "whole").unwrap();
         std::fs::write(out.join(".notes.partial-x"), "not ours").unwrap();
-        let lock = DirectoryLock::acquire(&out).unwrap();
+        let lock = DirectoryLock::acquire(&out, true).unwrap();
         let held = std::fs::read_to_string(out.join(LOCK_FILE)).unwrap();
         assert_eq!(held.trim(), std::process::id().to_string());
         assert!(!out.join(".scan.staging-123").exists());
