@@ -7,7 +7,6 @@
 
 use serde_json::json;
 
-use super::continuation::options;
 use super::record::RecordBuilder;
 use super::start::synchronized_branch_start;
 use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
@@ -32,19 +31,17 @@ pub fn prepare<'a>(
     parameters: &Parameters,
     config: &Config,
 ) -> Result<Plan<'a>, AnalysisError> {
-    let (parameter, guess) = synchronized_branch_start(
-        (&section.parameter, section.range[0], section.start.as_ref()),
+    let (parameter, guess, continuation) = synchronized_branch_start(
+        (
+            &section.parameter,
+            section.range,
+            section.start.as_ref(),
+            section.step,
+            section.max_step,
+        ),
         key,
         model,
         parameters,
-        config,
-    )?;
-    let continuation = options(
-        section.range,
-        section.step,
-        section.max_step,
-        None,
-        key,
         config,
     )?;
     Ok(Plan {

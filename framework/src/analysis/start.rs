@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use super::saved_point::{RowChoice, SavedOrbit, SavedPoint, SavedPointError};
 use super::AnalysisError;
 use crate::config::{Config, ConfigError, StartSection};
+use crate::continuation::Continuation;
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::symmetry::Partition;
@@ -245,21 +246,28 @@ pub(super) fn parameter_index(
     })
 }
 
-/// The continued parameter `name` (key `{key}.parameter`) and the synchronized state's guess
-/// at the start `value` of its range: how the analyses that follow branches out of sync
-/// (`atlas`, `windows`) begin.
+/// The continued parameter `name` (key `{key}.parameter`), the synchronized state's guess
+/// at the start of its `range`, and the continuation options of `range`, `step`, `max_step`:
+/// how the analyses that follow branches out of sync (`atlas`, `windows`) begin.
 pub(super) fn synchronized_branch_start(
-    (name, value, start): (&str, f64, Option<&StartSection>),
+    (name, range, start, step, max_step): (
+        &str,
+        [f64; 2],
+        Option<&StartSection>,
+        Option<f64>,
+        Option<f64>,
+    ),
     key: &str,
     model: &dyn Model,
     parameters: &Parameters,
     config: &Config,
-) -> Result<(usize, ClusterGuess), AnalysisError> {
+) -> Result<(usize, ClusterGuess, Continuation), AnalysisError> {
     let parameter = parameter_index(parameters, name, &format!("{key}.parameter"), config)?;
     let mut p = parameters.values().to_vec();
-    p[parameter] = value;
+    p[parameter] = range[0];
     let guess = synchronized_guess(start, &format!("{key}.start"), model, &p, config)?;
-    Ok((parameter, guess))
+    let continuation = super::continuation::options(range, step, max_step, None, key, config)?;
+    Ok((parameter, guess, continuation))
 }
 
 /// Refuses, at `range_key`, a branch whose start value `parameter = value` lies outside its

@@ -13,7 +13,6 @@ use std::collections::HashMap;
 
 use serde_json::json;
 
-use super::continuation::options;
 use super::record::{RecordBuilder, RunStatus};
 use super::start::synchronized_branch_start;
 use super::{AnalysisError, AnalysisReport, Context};
@@ -70,19 +69,17 @@ pub fn prepare<'a>(
             )
             .into());
     }
-    let (parameter, guess) = synchronized_branch_start(
-        (&section.parameter, section.range[0], section.start.as_ref()),
+    let (parameter, guess, continuation) = synchronized_branch_start(
+        (
+            &section.parameter,
+            section.range,
+            section.start.as_ref(),
+            section.step,
+            section.max_step,
+        ),
         key,
         model,
         parameters,
-        config,
-    )?;
-    let continuation = options(
-        section.range,
-        section.step,
-        section.max_step,
-        None,
-        key,
         config,
     )?;
     Ok(Plan {
