@@ -619,3 +619,23 @@ fn the_reduction_of_a_ring_to_its_discrete_partition_is_the_ring() {
         "{assembled} {differenced}"
     );
 }
+
+/// A branch stops at its point limit with exactly that many points, said as the reason (the
+/// mutation run found `full` untested on cluster branches).
+#[test]
+fn a_branch_stops_at_its_point_limit_with_exactly_that_many_points() {
+    let lorenz = Lorenz::new();
+    let (mut trivial, z) = problem(&lorenz, &[0.0; 3], &[10.0, 0.5, 8.0 / 3.0], 1);
+    for max_points in [1, 2, 7] {
+        let options = Continuation {
+            max_points,
+            ..Continuation::within(0.0, 30.0)
+        };
+        let branch = continue_branch(&mut trivial, &z, &along_parameter(4, 1.0), &options);
+        assert_eq!(branch.points.len(), max_points);
+        assert_eq!(
+            branch.stop,
+            clusterfold_framework::continuation::StopReason::PointLimit
+        );
+    }
+}

@@ -149,7 +149,10 @@ pub fn mutate(text: &str, random: &mut Random) -> (Vec<u8>, Vec<Mutation>) {
             }
             Mutation::RenameKey => {
                 if let Some(at) = lines[line].find('=') {
-                    lines[line].insert_str(at.saturating_sub(1), "_unknown");
+                    // Right after the key's last character (a char boundary: the text may
+                    // hold multi-byte replacement characters of earlier noise).
+                    let key_end = lines[line][..at].trim_end().len();
+                    lines[line].insert_str(key_end, "_unknown");
                 }
             }
             Mutation::SwapLines => {
