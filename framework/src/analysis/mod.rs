@@ -368,6 +368,9 @@ pub fn run(
             interrupt,
             earlier: &reports,
         };
+        // Started with the analysis, for the record of a failure (an analysis that fails
+        // before writing its own record).
+        let failure_record = record::RecordBuilder::start(&context, section.kind());
         let result = match prepared.plan {
             Plan::Simulate(plan) => simulate::run(plan, &context),
             Plan::Stability(plan) => stability::run(plan, &context),
@@ -395,8 +398,10 @@ pub fn run(
                 // The failed set replaces the previous one, so no older "completed" record
                 // stays in place looking current: what the analysis wrote before it failed,
                 // and a record saying why (unless the analysis wrote its own).
-                record_failure(&context, section.kind(), &error);
-                commit(staging)?;
+                record_failure(failure_record, &context.directory, &error);
+                // The analysis' own error is the one to report, even if the set could not
+                // be put in place (the staging directory is then removed).
+                let _ = commit(staging);
                 return Err(error);
             }
         }
@@ -410,13 +415,11 @@ pub fn run(
 
 /// Writes a `failed` record.json for an analysis that returned `error`, listing the files it
 /// wrote before; keeps a record the analysis wrote itself.
-fn record_failure(context: &Context<'_>, kind: &str, error: &AnalysisError) {
-    let path = context.directory.join("record.json");
-    if path.exists() {
+fn record_failure(mut record: record::RecordBuilder, directory: &Path, error: &AnalysisError) {
+    if directory.join("record.json").exists() {
         return;
     }
-    let mut record = record::RecordBuilder::start(context, kind);
-    let mut files: Vec<String> = std::fs::read_dir(&context.directory)
+    let mut files: Vec<String> = std::fs::read_dir(directory)
         .into_iter()
         .flatten()
         .flatten()
@@ -428,9 +431,5 @@ fn record_failure(context: &Context<'_>, kind: &str, error: &AnalysisError) {
         record.file(&file);
     }
     // Best effort: the analysis' own error is the one to report.
-    let _ = record.write(
-        &context.directory,
-        RunStatus::Failed,
-        Some(error.to_string()),
-    );
+    let _ = record.write(directory, RunStatus::Failed, Some(error.to_string()));
 }
