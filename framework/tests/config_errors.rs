@@ -136,7 +136,7 @@ fn unknown_integration_method() {
 fn tolerance_given_to_a_fixed_step_method() {
     assert_eq!(
         error(&simulate("t_end = 1\nmethod = \"rk4\"\nrtol = 1e-6\ninitial = { kind = \"sync\" }\n")),
-        "bad.toml:9:8: `analysis[0].rtol` = 0.000001: tolerances apply only to method = \"dormand-prince\"; fixed-step methods use `dt`"
+        "bad.toml:9:8: `analysis[0].rtol` = 1e-6: tolerances apply only to method = \"dormand-prince\"; fixed-step methods use `dt`"
     );
 }
 

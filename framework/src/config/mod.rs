@@ -302,6 +302,16 @@ const LONGEST_SHOWN_VALUE: usize = 100;
 /// elements with its length (`[1, 2, 3, ..., 9, 10] (10 elements)`); any other long text as
 /// its beginning and end with its length.
 fn abbreviated(value: String) -> String {
+    // A float `Display` wrote out in full (1e-12 as 0.000000000001, 1e300 as 301 digits)
+    // reads better in exponent form; integers that fit 64 bits stay exact.
+    if value.contains('.') || value.len() > 20 {
+        if let Ok(number) = value.parse::<f64>() {
+            let shown = shown_number(number);
+            if shown.len() < value.len() {
+                return shown;
+            }
+        }
+    }
     let length = value.chars().count();
     if length <= LONGEST_SHOWN_VALUE {
         return value;
@@ -464,6 +474,14 @@ mod tests {
         assert_eq!(
             abbreviated(format!("\"{text}\"")),
             format!("\"{} ... {}\" (152 characters)", &text[..59], &text[..19])
+        );
+        // Floats written out in full come back in exponent form; integers stay exact.
+        assert_eq!(abbreviated(1e-12.to_string()), "1e-12");
+        assert_eq!(abbreviated(1e300.to_string()), "1e300");
+        assert_eq!(abbreviated(0.25.to_string()), "0.25");
+        assert_eq!(
+            abbreviated(u64::MAX.to_string()),
+            "18446744073709551615"
         );
     }
 }
