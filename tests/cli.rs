@@ -1992,6 +1992,49 @@ fn check_refuses_what_run_refuses_with_the_same_message() {
 }
 
 #[test]
+fn a_fixed_step_too_large_for_the_method_is_warned_about() {
+    // The issue's case: Rosenbrock at dt = 3 "completed" at |W| = 0.70 where the state has
+    // |W| = 1, without a word.
+    let dir = scratch("step-check");
+    let file = dir.join("coarse.toml");
+    let run = |dt: f64| {
+        std::fs::write(
+            &file,
+            format!(
+                "[model]\nplugin = \"stuart-landau\"\nunits = 4\n[output]\nplots = false\n\
+                 [[analysis]]\nkind = \"simulate\"\nname = \"s\"\nt_end = 30\n\
+                 method = \"rosenbrock\"\ndt = {dt}\ninitial = {{ kind = \"sync\" }}\n"
+            ),
+        )
+        .unwrap();
+        let output = binary()
+            .args(["run", "--quiet", "--out"])
+            .arg(dir.join("out"))
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+        (
+            stderr(&output),
+            record(&dir.join("out/s"))["details"]["step_check"].clone(),
+        )
+    };
+    let (warned, check) = run(3.0);
+    assert!(
+        warned.contains("warning: analysis `s`: dt = 3 looks too large for rosenbrock"),
+        "{warned}"
+    );
+    assert!(check["defect"].as_f64().unwrap() > 1e-2);
+    assert!(check["warning"].is_string());
+    let (quiet, check) = run(0.01);
+    assert!(!quiet.contains("warning"), "{quiet}");
+    // ROS2 is of order 2: at dt = 0.01 its local defect here is about 2e-5.
+    assert!(check["defect"].as_f64().unwrap() < 1e-4, "{check}");
+    assert!(check["warning"].is_null());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn configs_that_gave_silent_wrong_output_are_refused_or_work() {
     let dir = scratch("silent");
     let check = |name: &str, text: &str| check_text(&dir, name, text);

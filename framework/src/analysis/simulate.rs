@@ -32,6 +32,9 @@ pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
     )
 }
 
+/// The step of fixed-step methods when `dt` is not given.
+pub const DEFAULT_DT: f64 = 0.01;
+
 /// The integrator of the keys `method`, `dt`, `rtol`, `atol` (of any section that
 /// simulates), with defaults applied: Adams-Bashforth-Moulton, dt = 0.01, rtol = 1e-8,
 /// atol = 1e-10.
@@ -47,7 +50,7 @@ fn integrator_with_limit(
     (method, dt, rtol, atol): (Option<Method>, Option<f64>, Option<f64>, Option<f64>),
     max_steps: Option<u64>,
 ) -> Box<dyn Integrator> {
-    let dt = dt.unwrap_or(0.01);
+    let dt = dt.unwrap_or(DEFAULT_DT);
     match method.unwrap_or(Method::AdamsBashforthMoulton) {
         Method::Rk4 => Box::new(Rk4::new(dt)),
         Method::AdamsBashforthMoulton => Box::new(AdamsBashforthMoulton::new(dt)),
@@ -82,6 +85,48 @@ pub fn check_method(
             .into());
     }
     Ok(())
+}
+
+/// For a fixed-step method: one step of `dt` from the initial state against two of dt / 2
+/// ([`step_doubling_defect`](crate::integrate::step_doubling_defect)), warned about on stderr
+/// above [`DEFECT_WARNING`](crate::integrate::DEFECT_WARNING); the record's `step_check`.
+fn fixed_step_check(
+    section: &SimulateSection,
+    model: &dyn crate::model::Model,
+    context: &Context<'_>,
+    x0: &[f64],
+) -> serde_json::Value {
+    let method = section.method.unwrap_or(Method::AdamsBashforthMoulton);
+    if method == Method::DormandPrince {
+        return serde_json::Value::Null;
+    }
+    let dt = section.dt.unwrap_or(DEFAULT_DT);
+    let keys = |dt| (Some(method), Some(dt), section.rtol, section.atol);
+    let (full, half) = (integrator_from(keys(dt)), integrator_from(keys(0.5 * dt)));
+    let p = context.parameters.values();
+    let defect = crate::integrate::step_doubling_defect(
+        (full.as_ref(), half.as_ref()),
+        model,
+        p,
+        (section.t_start, dt),
+        x0,
+    );
+    let Ok(Some(defect)) = defect else {
+        // The run itself reports a step that fails.
+        return serde_json::Value::Null;
+    };
+    let warning = (defect > crate::integrate::DEFECT_WARNING).then(|| {
+        format!(
+            "dt = {dt} looks too large for {}: one step from the initial state and two half \
+             steps differ by {defect:.1e} (relative), so the method is outside its stability \
+             region or far from its accuracy; try a dt ten times smaller or dormand-prince",
+            full.name()
+        )
+    });
+    if let Some(warning) = &warning {
+        eprintln!("warning: analysis `{}`: {warning}", context.name);
+    }
+    json!({ "dt": dt, "defect": defect, "warning": warning })
 }
 
 /// Trajectories of more bytes than this are streamed to disk instead of held in memory.
@@ -336,6 +381,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         context,
         steps: 0,
     };
+    let step_check = fixed_step_check(section, model, context, &x0);
     let outcome = solve(
         model,
         context.parameters.values(),
@@ -533,6 +579,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "streamed": streamed,
         "counters": counters,
         "final_clusters": final_clusters,
+        "step_check": step_check,
     }));
     record.write(directory, status, error).map_err(write)?;
 

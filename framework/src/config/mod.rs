@@ -479,9 +479,6 @@ mod tests {
         assert_eq!(abbreviated(1e-12.to_string()), "1e-12");
         assert_eq!(abbreviated(1e300.to_string()), "1e300");
         assert_eq!(abbreviated(0.25.to_string()), "0.25");
-        assert_eq!(
-            abbreviated(u64::MAX.to_string()),
-            "18446744073709551615"
-        );
+        assert_eq!(abbreviated(u64::MAX.to_string()), "18446744073709551615");
     }
 }

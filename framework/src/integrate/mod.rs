@@ -14,6 +14,7 @@ mod hermite;
 mod rk4;
 mod rosenbrock;
 mod solve;
+mod step_check;
 
 pub use adams::AdamsBashforthMoulton;
 pub use dormand_prince::{DormandPrince, DEFAULT_MAX_STEPS};
@@ -22,6 +23,7 @@ pub use rk4::Rk4;
 pub(crate) use rk4::Rk4Stages;
 pub use rosenbrock::{Rosenbrock, MAX_DIMENSION as ROSENBROCK_MAX_DIMENSION};
 pub use solve::{solve, Observer, Sampling, Solution, Status, Trajectory};
+pub use step_check::{step_doubling_defect, DEFECT_WARNING};
 
 use crate::model::{FieldError, VectorField};
 
