@@ -239,3 +239,28 @@ fn limits_are_positive_numbers_of_gigabytes() {
         error(&text)
     );
 }
+
+#[test]
+fn a_file_too_large_for_a_config_is_refused_before_it_is_read() {
+    let dir = std::env::temp_dir().join(format!("clusterfold-config-size-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("huge.toml");
+    let valid = simulate("t_end = 1\ninitial = { kind = \"sync\" }\n");
+    // Exactly at the limit: read (and found valid); one byte more: refused.
+    let padding = clusterfold_framework::config::MAX_CONFIG_BYTES as usize - valid.len();
+    let at_limit = format!("{valid}{}", "#".repeat(padding - 1) + "\n");
+    std::fs::write(&file, &at_limit).unwrap();
+    if let Err(e) = Config::load(&file) {
+        panic!("at the limit: {e}");
+    }
+    std::fs::write(&file, format!("{at_limit}#")).unwrap();
+    let message = Config::load(&file).unwrap_err().to_string();
+    assert!(
+        message.ends_with(
+            "huge.toml: 4.0 MB is larger than a config can be (4.0 MB); put large data in an \
+             .npy or .csv file and name it in the config"
+        ),
+        "{message}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

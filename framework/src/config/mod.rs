@@ -348,13 +348,28 @@ fn abbreviated(value: String) -> String {
     format!("{head} ... {tail} ({length} characters)")
 }
 
+/// The largest config file read: 4 MB.
+pub const MAX_CONFIG_BYTES: u64 = 4_000_000;
+
 /// The text of a config file; a byte sequence that is not UTF-8 is refused at its line and
 /// column (TOML files are UTF-8).
 fn read_text(path: &Path) -> Result<String, ConfigError> {
-    let bytes = std::fs::read(path).map_err(|source| ConfigError::Io {
+    let io = |source| ConfigError::Io {
         file: path.to_path_buf(),
         source,
-    })?;
+    };
+    // A config is a page of keys; a file far larger is data (a million-element array takes
+    // gigabytes once parsed) or the wrong file: refused before it is read.
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_CONFIG_BYTES {
+        return Err(io(std::io::Error::other(format!(
+            "{} is larger than a config can be ({}); put large data in an .npy or .csv file \
+             and name it in the config",
+            crate::analysis::budget::human(size as f64),
+            crate::analysis::budget::human(MAX_CONFIG_BYTES as f64)
+        ))));
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
     String::from_utf8(bytes).map_err(|e| {
         let bad = e.utf8_error().valid_up_to();
         let valid = String::from_utf8_lossy(&e.as_bytes()[..bad]).into_owned();
