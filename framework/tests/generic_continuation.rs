@@ -210,6 +210,25 @@ fn a_branch_point_and_a_fold_in_one_step() {
     let kinds: Vec<&str> = branch.special.iter().map(|s| s.kind.label()).collect();
     assert_eq!(kinds, ["BP"], "{:?}", branch.special);
     assert!((branch.special[0].parameter - a * a).abs() < 1e-10);
+
+    // The mirror: from the lower half y = -sqrt(lambda) at lambda = 1e-5 down, the fold comes
+    // first and the branch point after it, on the way back up, in one step; with the upper
+    // bound between them only the fold is reported (the mutation run found the upper bound's
+    // test unchecked).
+    let start = [0.0, -(1e-5_f64).sqrt()];
+    let (mut lower, z) = problem(&model, &start, &[1e-5, a], 0);
+    let below = Continuation {
+        bounds: (-1.0, 0.5 * a * a),
+        ..options
+    };
+    let branch = continue_branch(&mut lower, &z, &along_parameter(3, -1.0), &below);
+    let kinds: Vec<&str> = branch.special.iter().map(|s| s.kind.label()).collect();
+    assert_eq!(kinds, ["LP"], "{:?}", branch.special);
+    assert!(branch.special[0].parameter.abs() < 1e-12);
+    let (mut lower, z) = problem(&model, &start, &[1e-5, a], 0);
+    let branch = continue_branch(&mut lower, &z, &along_parameter(3, -1.0), &options);
+    let kinds: Vec<&str> = branch.special.iter().map(|s| s.kind.label()).collect();
+    assert_eq!(kinds, ["LP", "BP"], "{:?}", branch.special);
 }
 
 /// Stops: where x reaches a value (at the located crossing), at the first branch point, where
