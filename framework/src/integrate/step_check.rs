@@ -50,48 +50,37 @@ mod tests {
     #[test]
     fn the_defect_is_the_local_error_for_a_held_step_and_large_for_a_coarse_one() {
         // x' = -x (one unit, a = -1, b = 0): RK4's one step is the degree-4 Taylor
-        // polynomial of e^-dt.
+        // polynomial T of e^-dt, so the defect is |T(dt) - T(dt/2)^2| / max(1, |x|).
         let field = CoupledLinear::new(1);
         let p = [-1.0, 0.0];
+        let defect = |full: &dyn Integrator, half: &dyn Integrator, dt: f64, x0: f64| {
+            step_doubling_defect((full, half), &field, &p, (0.0, dt), &[x0])
+                .unwrap()
+                .unwrap()
+        };
         let taylor = |h: f64| 1.0 - h + h * h / 2.0 - h.powi(3) / 6.0 + h.powi(4) / 24.0;
         for dt in [0.01, 0.1] {
-            let defect = step_doubling_defect(
-                (&Rk4::new(dt), &Rk4::new(dt / 2.0)),
-                &field,
-                &p,
-                (0.0, dt),
-                &[1.0],
-            )
-            .unwrap()
-            .unwrap();
-            let expected = (taylor(dt) - taylor(dt / 2.0).powi(2)).abs();
+            let (full, half) = (Rk4::new(dt), Rk4::new(dt / 2.0));
+            let difference = (taylor(dt) - taylor(dt / 2.0).powi(2)).abs();
+            let unit = defect(&full, &half, dt, 1.0);
             assert!(
-                (defect - expected).abs() <= 1e-15,
-                "{dt}: {defect} vs {expected}"
+                (unit - difference).abs() <= 1e-15,
+                "{dt}: {unit} vs {difference}"
             );
-            assert!(defect < DEFECT_WARNING);
+            assert!(unit < DEFECT_WARNING);
+            // Relative to the state's size once it exceeds 1.
+            let large = defect(&full, &half, dt, 10.0);
+            let relative = difference / taylor(dt / 2.0).powi(2);
+            assert!(
+                (large - relative).abs() <= 2e-15,
+                "{dt}: {large} vs {relative}"
+            );
         }
-        // dt = 3 is outside RK4's stability interval (-2.785, 0) for x' = -x.
-        let coarse = step_doubling_defect(
-            (&Rk4::new(3.0), &Rk4::new(1.5)),
-            &field,
-            &p,
-            (0.0, 3.0),
-            &[1.0],
-        )
-        .unwrap()
-        .unwrap();
+        // dt = 3 is outside RK4's stability interval (-2.785, 0) for x' = -x; Rosenbrock is
+        // stable there but inaccurate: both warned about.
+        let coarse = defect(&Rk4::new(3.0), &Rk4::new(1.5), 3.0, 1.0);
         assert!(coarse > DEFECT_WARNING, "{coarse}");
-        // Rosenbrock at dt = 3 is stable but inaccurate: warned about too.
-        let rosenbrock = step_doubling_defect(
-            (&Rosenbrock::new(3.0), &Rosenbrock::new(1.5)),
-            &field,
-            &p,
-            (0.0, 3.0),
-            &[1.0],
-        )
-        .unwrap()
-        .unwrap();
+        let rosenbrock = defect(&Rosenbrock::new(3.0), &Rosenbrock::new(1.5), 3.0, 1.0);
         assert!(rosenbrock > DEFECT_WARNING, "{rosenbrock}");
     }
 }
