@@ -308,28 +308,17 @@ pub fn check(config: &Config, registry: &Registry) -> Result<(), AnalysisError> 
 /// anything: the directory, or its nearest existing ancestor, is a directory, and no analysis'
 /// set name is taken by a file.
 pub fn check_output_directory(directory: &Path, config: &Config) -> Result<(), AnalysisError> {
-    let not_a_directory = |path: &Path| {
-        AnalysisError::OutputDirectory(OutputError::Io {
-            path: path.to_path_buf(),
-            source: std::io::Error::other("exists and is not a directory"),
-        })
-    };
     let existing = directory
         .ancestors()
-        .find(|path| path.as_os_str().is_empty() || path.exists());
-    match existing {
-        Some(path) if !path.as_os_str().is_empty() && !path.is_dir() => {
-            return Err(not_a_directory(path))
-        }
-        _ => {}
-    }
-    for section in &config.analyses {
-        let set = directory.join(section.name());
-        if set.exists() && !set.is_dir() {
-            return Err(not_a_directory(&set));
-        }
-    }
-    Ok(())
+        .find(|path| path.as_os_str().is_empty() || path.exists())
+        .filter(|path| !path.as_os_str().is_empty());
+    let sets = config.analyses.iter().map(|a| directory.join(a.name()));
+    existing
+        .map(Path::to_path_buf)
+        .into_iter()
+        .chain(sets)
+        .try_for_each(|path| crate::output::set::check_writable(&path))
+        .map_err(AnalysisError::OutputDirectory)
 }
 
 /// Runs every analysis of `config`, in order, handing each report to `on_report` as soon as

@@ -141,6 +141,18 @@ fn is_leftover(name: &str, marker: &str) -> bool {
             .is_some_and(|(_, pid)| pid.bytes().next().is_some_and(|b| b.is_ascii_digit()))
 }
 
+/// Refuses a path that exists and is not a directory: an output directory, or the place of
+/// an analysis' set, that a file (or a device) already takes.
+pub fn check_writable(path: &Path) -> Result<(), OutputError> {
+    if path.exists() && !path.is_dir() {
+        return Err(OutputError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other("exists and is not a directory"),
+        });
+    }
+    Ok(())
+}
+
 /// One analysis' files being written: a staging directory that becomes `target` on
 /// [`Staging::commit`], or disappears when dropped uncommitted (the previous set stays).
 #[derive(Debug)]
@@ -155,12 +167,7 @@ impl Staging {
     /// must be a directory (the previous set).
     pub fn begin(parent: &Path, name: &str) -> Result<Self, OutputError> {
         let target = parent.join(name);
-        if target.exists() && !target.is_dir() {
-            return Err(OutputError::Io {
-                path: target,
-                source: std::io::Error::other("exists and is not a directory"),
-            });
-        }
+        check_writable(&target)?;
         let staging = parent.join(format!(".{name}.staging-{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(io_error(&staging))?;
