@@ -711,7 +711,8 @@ fn a_simulated_two_wall_field_is_refined_followed_and_restarts_a_simulation() {
     assert_eq!(json["clusters"]["clusters"], 2);
     assert_eq!(json["clusters"]["walls"], 2.0);
     assert_eq!(npy_shape(&out.join("state.npy")), vec![256, 2]);
-    // The branch crosses the range both ways, in order of beta, stable, in one table.
+    // The branch spans the range both ways, in order of beta, stable, in one table, from
+    // bound to bound exactly.
     let branch = std::fs::read_to_string(out.join("branch.csv")).unwrap();
     let header: Vec<&str> = branch.lines().next().unwrap().split(',').collect();
     assert_eq!(
@@ -724,7 +725,7 @@ fn a_simulated_two_wall_field_is_refined_followed_and_restarts_a_simulation() {
         .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
         .collect();
     assert!(betas.windows(2).all(|w| w[0] < w[1]), "{betas:?}");
-    assert!(betas[0] < -1.72 && *betas.last().unwrap() > -1.68);
+    assert_eq!((betas[0], *betas.last().unwrap()), (-1.72, -1.68));
     assert!(betas.contains(&-1.7), "the start point once");
     let stops = &record(&out)["details"]["branch"]["stops"];
     assert_eq!(

@@ -658,3 +658,55 @@ fn a_branch_stops_at_its_point_limit_with_exactly_that_many_points() {
         );
     }
 }
+
+/// A branch ends on its range bound exactly, with the state solved there, never past it: on
+/// the circle x^2 + (lambda - a)^2 = 1, from (0.6, a + 0.8) up to the bound a + 0.9 the last
+/// point is x = sqrt(1 - 0.81) at lambda = a + 0.9, and with the upper bound beyond the fold
+/// at a + 1, the branch turns there and ends at the lower bound a - 0.55 on the lower half,
+/// x = -sqrt(1 - 0.55^2); a start on its bound
+/// that leaves it at once is the whole branch.
+#[test]
+fn branches_end_exactly_on_their_range_bounds() {
+    use clusterfold_framework::continuation::StopReason;
+    let a = 0.37;
+    let model = NormalForm::new(NormalFormKind::Isola);
+    for (bounds, direction, end) in [
+        ((a - 1.5, a + 0.9), 1.0, (a + 0.9, 0.19_f64.sqrt())),
+        (
+            (a - 0.55, a + 1.5),
+            1.0,
+            (a - 0.55, -(1.0 - 0.55_f64.powi(2)).sqrt()),
+        ),
+    ] {
+        let (mut circle, z) = problem(&model, &[0.6], &[a + 0.8, a], 0);
+        let options = Continuation {
+            step: 0.04,
+            max_points: 500,
+            bounds,
+            ..Continuation::within(-1.0, 1.0)
+        };
+        let branch = continue_branch(&mut circle, &z, &along_parameter(2, direction), &options);
+        assert_eq!(branch.stop, StopReason::ParameterBound, "{bounds:?}");
+        let last = branch.points.last().unwrap();
+        assert_eq!(last.parameter, end.0, "{bounds:?}");
+        assert!((last.state.clusters[0] - end.1).abs() < 1e-10, "{last:?}");
+        assert!(
+            branch
+                .points
+                .iter()
+                .all(|p| (bounds.0..=bounds.1).contains(&p.parameter)),
+            "{bounds:?}"
+        );
+        // No point is repeated at the end: the step before it was strictly inside.
+        let before = &branch.points[branch.points.len() - 2];
+        assert!(before.parameter != end.0, "{before:?}");
+    }
+    let (mut circle, z) = problem(&model, &[0.6], &[a + 0.8, a], 0);
+    let options = Continuation {
+        bounds: (a + 0.8, a + 0.9),
+        ..Continuation::within(-1.0, 1.0)
+    };
+    let branch = continue_branch(&mut circle, &z, &along_parameter(2, -1.0), &options);
+    assert_eq!(branch.stop, StopReason::ParameterBound);
+    assert_eq!(branch.points.len(), 1);
+}

@@ -69,12 +69,9 @@ fn supercritical_hopf_orbits_have_radius_sqrt_mu_period_2_pi_and_multiplier_exp_
         assert!(point.multipliers.trivial_defect() < 1e-8);
         assert_eq!(point.unstable, 0);
     }
+    // The last orbit lies on the bound, solved there (its radius checked above).
     let last = branch.points.last().unwrap();
-    assert!(
-        last.parameter > 1.0,
-        "ended past the bound at {}",
-        last.parameter
-    );
+    assert_eq!(last.parameter, 1.0, "ended on the bound");
 }
 
 #[test]

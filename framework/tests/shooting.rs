@@ -135,16 +135,9 @@ fn shooting_and_collocation_agree_on_the_period_and_the_multipliers_of_the_bruss
     options.continuation.max_step = 0.05;
     let branch = continue_orbits(&problem, &z, &t, &options, |_| true);
     assert_eq!(branch.stop, OrbitStop::ParameterBound, "{:?}", branch.stop);
-    let last = branch.points.last().unwrap();
-    assert!(last.parameter > 2.3, "{}", last.parameter);
-    // the collocation orbit at b = 2.3 exactly: solved with the parameter held
-    let near = branch
-        .points
-        .iter()
-        .rev()
-        .find(|o| o.parameter <= 2.3)
-        .unwrap();
-    assert!((near.parameter - 2.3).abs() < 0.06);
+    // The branch ends on its bound: the collocation orbit at b = 2.3 exactly, solved there.
+    let near = branch.points.last().unwrap();
+    assert_eq!(near.parameter, 2.3);
     let mut collocated = Vec::new();
     collocated.extend(near.multipliers.values.iter().copied());
     collocated.extend(near.multipliers.trivial.iter().copied());

@@ -251,6 +251,78 @@ pub(crate) trait CurveKind {
     fn step_too_small(&mut self) -> Self::Stop;
     /// Marching ends: the curve is full.
     fn point_limit(&mut self) -> Self::Stop;
+    /// The coordinates of z (of `length` entries) held within bounds, each with its
+    /// (low, high): the continuation parameter, and both parameters of a two-parameter
+    /// curve. A step that leaves them is cut at the bound (see [`march`]).
+    fn bounds(&self, length: usize) -> Vec<(usize, (f64, f64))>;
+    /// Marching ends: the curve reached a bound, on which its last point lies.
+    fn parameter_bound(&mut self) -> Self::Stop;
+}
+
+/// Where the step from `a` to `b` leaves `bounds`: the coordinate and the bound b lies
+/// beyond (the first one along the secant where b is beyond two), and whether `a` lies on
+/// that bound itself; `None` while b is inside.
+fn first_crossing(
+    bounds: &[(usize, (f64, f64))],
+    a: &[f64],
+    b: &[f64],
+) -> Option<(usize, f64, bool)> {
+    let mut first: Option<(usize, f64, f64)> = None;
+    for &(coordinate, (low, high)) in bounds {
+        let bound = if b[coordinate] < low {
+            low
+        } else if b[coordinate] > high {
+            high
+        } else {
+            continue;
+        };
+        let s = (bound - a[coordinate]) / (b[coordinate] - a[coordinate]);
+        if first.is_none_or(|(_, _, earlier)| s < earlier) {
+            first = Some((coordinate, bound, s));
+        }
+    }
+    first.map(|(coordinate, bound, _)| (coordinate, bound, a[coordinate] == bound))
+}
+
+/// The point of the curve with z[coordinate] = bound exactly, on the step of length `ds`
+/// from `a` to `b` (which lies beyond the bound), with its tangent, data and its arclength
+/// theta from `a` along the step: the crossing is located along the secant as events are
+/// (the step may pass a fold before it crosses), then corrected onto the bound's hyperplane.
+/// `None` where either fails (a fold lying on the bound itself).
+fn on_bound<K: CurveKind>(
+    kind: &mut K,
+    (a, b): (&Node<K::Data>, &Node<K::Data>),
+    ds: f64,
+    (coordinate, bound): (usize, f64),
+    control: &StepControl,
+) -> Option<(Node<K::Data>, f64)> {
+    let equations = kind.equations();
+    // The point at theta along the secant, corrected on its hyperplane as the step's end was.
+    let along = |theta: f64| -> Option<Vec<f64>> {
+        if theta == 0.0 || theta == ds {
+            return Some(if theta == 0.0 { &a.z } else { &b.z }.clone());
+        }
+        let predicted: Vec<f64> = a.z.iter().zip(&a.t).map(|(z, t)| z + theta * t).collect();
+        equations
+            .correct(&predicted, &a.t, control.tolerance, control.chord)
+            .map(|(z, _)| z)
+    };
+    let theta = match bracketed_zero(ds, 1e-6 * ds, |theta| {
+        along(theta).map(|z| z[coordinate] - bound)
+    })? {
+        ZeroSearch::Found(theta) => theta,
+        ZeroSearch::Stopped { nearest, .. } => nearest,
+    };
+    let mut predicted = along(theta)?;
+    predicted[coordinate] = bound;
+    let mut normal = vec![0.0; predicted.len()];
+    normal[coordinate] = 1.0;
+    let (mut z, _) = equations.correct(&predicted, &normal, control.tolerance, false)?;
+    // Newton keeps the hyperplane to rounding; the bound is meant exactly.
+    z[coordinate] = bound;
+    let (t, determinant) = equations.tangent(&z, &a.t).ok()?;
+    let data = kind.data(&z, &t, determinant).ok()?;
+    Some((Node { z, t, data }, theta))
 }
 
 /// Follows the curve of `kind` through its solution `start`, leaving along the tangent closest
@@ -302,6 +374,22 @@ pub(crate) fn march<K: CurveKind>(
             Err(stop) => return stop,
         };
         let next = Node { z, t, data };
+        if let Some((coordinate, bound, on_it)) =
+            first_crossing(&kind.bounds(current.z.len()), &current.z, &next.z)
+        {
+            // A curve that starts on its bound and leaves it at once has nothing to add.
+            if on_it {
+                return kind.parameter_bound();
+            }
+            // The step is cut at the bound: the curve ends there, with what lies before it.
+            // Where the point on the bound cannot be found, the step's own end stands.
+            let (end, ds) = on_bound(kind, (&current, &next), ds, (coordinate, bound), control)
+                .unwrap_or((next, ds));
+            if let Flow::Stop(stop) = kind.advance(&current, &end, ds) {
+                return stop;
+            }
+            return kind.parameter_bound();
+        }
         if let Flow::Stop(stop) = kind.advance(&current, &next, ds) {
             return stop;
         }

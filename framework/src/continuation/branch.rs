@@ -268,11 +268,7 @@ impl CurveKind for Following<'_, '_> {
             .special
             .extend(found.into_iter().map(|(_, p)| p));
         let problem = &*self.problem;
-        let lambda = next.z[next.z.len() - 1];
         self.branch.points.push(point(problem, next));
-        if lambda < self.options.bounds.0 || lambda > self.options.bounds.1 {
-            return Flow::Stop(StopReason::ParameterBound);
-        }
         let separation = problem.state(&next.z).cluster_separation(d);
         if !self.merged_at_start
             && (separation < MERGED
@@ -320,6 +316,14 @@ impl CurveKind for Following<'_, '_> {
 
     fn point_limit(&mut self) -> StopReason {
         StopReason::PointLimit
+    }
+
+    fn bounds(&self, length: usize) -> Vec<(usize, (f64, f64))> {
+        vec![(length - 1, self.options.bounds)]
+    }
+
+    fn parameter_bound(&mut self) -> StopReason {
+        StopReason::ParameterBound
     }
 }
 

@@ -665,8 +665,6 @@ impl CurveKind for Tracing<'_, '_, '_> {
         let n = start.len();
         let first = n - 2;
         let ended = meetings_between(self.system, current, next, ds, &mut self.followed.meetings);
-        let inside = (self.bounds[0].0..=self.bounds[0].1).contains(&next.z[first])
-            && (self.bounds[1].0..=self.bounds[1].1).contains(&next.z[n - 1]);
         // A curve that turns back on itself in the parameter plane has passed through a state
         // of larger symmetry (a balanced state meeting the symmetric state it bifurcates
         // from) and continues as the mirror image of what it traced: stop there.
@@ -697,9 +695,6 @@ impl CurveKind for Tracing<'_, '_, '_> {
             return Flow::Stop(());
         }
         points.push(next.z.clone());
-        if !inside {
-            return Flow::Stop(());
-        }
         Flow::Continue
     }
 
@@ -712,6 +707,12 @@ impl CurveKind for Tracing<'_, '_, '_> {
     fn step_too_small(&mut self) {}
 
     fn point_limit(&mut self) {}
+
+    fn bounds(&self, length: usize) -> Vec<(usize, (f64, f64))> {
+        vec![(length - 2, self.bounds[0]), (length - 1, self.bounds[1])]
+    }
+
+    fn parameter_bound(&mut self) {}
 }
 
 /// Follows the curve through the solution `start` of the extended system, leaving towards

@@ -257,7 +257,7 @@ pub struct SpecialPoint {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopReason {
-    /// The parameter left its bounds.
+    /// The parameter reached its bound: the last point lies on it.
     ParameterBound,
     /// The step fell below the minimum (the corrector kept failing).
     StepTooSmall,

@@ -428,11 +428,6 @@ impl<M: Model + ?Sized> CurveKind for Following<'_, '_, M> {
         let point = self.point(&next.z, &next.data);
         let go_on = (self.on_point)(&point);
         self.branch.points.push(point);
-        let lambda = next.z[next.z.len() - 1];
-        let (low, high) = self.options.continuation.bounds;
-        if lambda < low || lambda > high {
-            return Flow::Stop(StopReason::ParameterBound);
-        }
         if !go_on {
             return Flow::Stop(StopReason::Interrupted);
         }
@@ -453,6 +448,14 @@ impl<M: Model + ?Sized> CurveKind for Following<'_, '_, M> {
 
     fn point_limit(&mut self) -> StopReason {
         StopReason::PointLimit
+    }
+
+    fn bounds(&self, length: usize) -> Vec<(usize, (f64, f64))> {
+        vec![(length - 1, self.options.continuation.bounds)]
+    }
+
+    fn parameter_bound(&mut self) -> StopReason {
+        StopReason::ParameterBound
     }
 }
 

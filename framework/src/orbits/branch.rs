@@ -168,7 +168,7 @@ pub struct OrbitSpecialPoint {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OrbitStop {
-    /// The parameter left its bounds.
+    /// The parameter reached its bound: the last point lies on it.
     ParameterBound,
     /// The period exceeded `max_period`.
     PeriodBound,
@@ -646,6 +646,14 @@ impl<F: FnMut(&OrbitPoint) -> bool> CurveKind for Following<'_, '_, F> {
     fn point_limit(&mut self) -> Ended {
         Ended::Branch(OrbitStop::PointLimit)
     }
+
+    fn bounds(&self, length: usize) -> Vec<(usize, (f64, f64))> {
+        vec![(length - 1, self.options.continuation.bounds)]
+    }
+
+    fn parameter_bound(&mut self) -> Ended {
+        Ended::Branch(OrbitStop::ParameterBound)
+    }
 }
 
 impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
@@ -656,10 +664,6 @@ impl<F: FnMut(&OrbitPoint) -> bool> Following<'_, '_, F> {
         let go_on = (self.on_point)(point);
         self.branch.points.push(point.clone());
         self.problem.set_reference(&next.z);
-        let (low, high) = self.options.continuation.bounds;
-        if !(low..=high).contains(&point.parameter) {
-            return Some(OrbitStop::ParameterBound);
-        }
         if point.period > self.options.max_period {
             return Some(OrbitStop::PeriodBound);
         }

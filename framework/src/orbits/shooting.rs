@@ -413,9 +413,12 @@ impl<'a> ShootingProblem<'a> {
             error: None,
         };
         let stop = march(&mut following, start, direction, &step_control(options));
-        match following.error {
-            Some(e) => Err(e),
-            None => Ok((following.orbits, stop)),
+        // An orbit that failed where the engine could do without it (the point on a bound,
+        // which then falls back to the step's end) leaves its error behind: only a branch
+        // that ended on a failure is one.
+        match (stop, following.error) {
+            (ShootingStop::Failure(_), Some(e)) => Err(e),
+            (stop, _) => Ok((following.orbits, stop)),
         }
     }
 }
@@ -436,7 +439,7 @@ impl DenseCurve for ShootingProblem<'_> {
 /// Why a branch followed by shooting ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ShootingStop {
-    /// The parameter left its bounds.
+    /// The parameter reached its bound: the last point lies on it.
     ParameterBound,
     /// The branch has its most points.
     PointLimit,
@@ -454,36 +457,37 @@ struct Following<'p, 'a> {
 }
 
 impl CurveKind for Following<'_, '_> {
-    type Data = ();
+    type Data = ShotOrbit;
     type Stop = ShootingStop;
 
     fn equations(&self) -> &dyn CurveEquations {
         &self.problem
     }
 
-    fn data(&mut self, z: &[f64], _t: &[f64], _determinant: f64) -> Result<(), ShootingStop> {
-        match self.problem.orbit(z) {
-            Ok(orbit) => {
-                self.orbits.push(orbit);
-                Ok(())
-            }
-            Err(e) => {
-                let message = e.to_string();
-                self.error = Some(e);
-                Err(ShootingStop::Failure(message))
-            }
-        }
+    fn data(
+        &mut self,
+        z: &[f64],
+        _t: &[f64],
+        _determinant: f64,
+    ) -> Result<ShotOrbit, ShootingStop> {
+        self.problem.orbit(z).map_err(|e| {
+            let message = e.to_string();
+            self.error = Some(e);
+            ShootingStop::Failure(message)
+        })
     }
 
-    fn begin(&mut self, _first: &Node<()>) {}
+    fn begin(&mut self, first: &Node<ShotOrbit>) {
+        self.orbits.push(first.data.clone());
+    }
 
-    fn advance(&mut self, _current: &Node<()>, next: &Node<()>, _ds: f64) -> Flow<ShootingStop> {
-        let lambda = next.z[next.z.len() - 1];
-        let (low, high) = self.options.bounds;
-        if !(low..=high).contains(&lambda) {
-            self.orbits.pop();
-            return Flow::Stop(ShootingStop::ParameterBound);
-        }
+    fn advance(
+        &mut self,
+        _current: &Node<ShotOrbit>,
+        next: &Node<ShotOrbit>,
+        _ds: f64,
+    ) -> Flow<ShootingStop> {
+        self.orbits.push(next.data.clone());
         if let Err(e) = self.problem.set_reference(&next.z) {
             return Flow::Stop(ShootingStop::Failure(e.to_string()));
         }
@@ -504,6 +508,14 @@ impl CurveKind for Following<'_, '_> {
 
     fn point_limit(&mut self) -> ShootingStop {
         ShootingStop::PointLimit
+    }
+
+    fn bounds(&self, length: usize) -> Vec<(usize, (f64, f64))> {
+        vec![(length - 1, self.options.bounds)]
+    }
+
+    fn parameter_bound(&mut self) -> ShootingStop {
+        ShootingStop::ParameterBound
     }
 }
 
