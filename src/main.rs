@@ -63,8 +63,9 @@ enum Command {
         /// Hide progress bars.
         #[arg(long)]
         quiet: bool,
-        /// Continue the scans an earlier run of this config into the same directory left
-        /// unfinished (killed or interrupted), from the rows it finished.
+        /// Continue the scans and sweeps an earlier run of this config into the same
+        /// directory left unfinished (killed or interrupted), from the rows or points they
+        /// finished.
         #[arg(long)]
         resume: bool,
         /// Override a config value, e.g. `--set model.parameters.beta=-1.9` or

@@ -451,6 +451,70 @@ fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Runs `file` once uninterrupted (into `dir/reference`), then into `dir/out` killed
+/// (SIGKILL: no handler runs) at a moment in `moments` (ms) that differs from run to run,
+/// resumed and that run interrupted in turn (Ctrl-C after 700 ms), and resumed to the end:
+/// analysis `name`'s `tables` must be byte-identical to the reference's. Returns the output
+/// directory, the interrupted resume's record and the last one's, and the interrupted
+/// resume's exit status (130 when the interrupt came before it finished).
+#[cfg(unix)]
+fn killed_and_resumed(
+    dir: &Path,
+    file: &Path,
+    name: &str,
+    tables: &[&str],
+    moments: std::ops::Range<u64>,
+) -> (
+    PathBuf,
+    serde_json::Value,
+    serde_json::Value,
+    std::process::ExitStatus,
+) {
+    let run = |out: &Path, extra: &[&str]| {
+        let output = binary()
+            .args(["run", "--quiet", "--out"])
+            .arg(out)
+            .arg(file)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+    };
+    let reference = dir.join("reference");
+    run(&reference, &[]);
+    let out = dir.join("out");
+    let moment = moments.start
+        + std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .subsec_millis() as u64
+            % (moments.end - moments.start);
+    signalled_run(&out, file, moment, "KILL");
+    let interrupted = binary()
+        .args(["run", "--quiet", "--resume", "--out"])
+        .arg(&out)
+        .arg(file)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let _ = Command::new("kill")
+        .args(["-INT", &interrupted.id().to_string()])
+        .status();
+    let status = interrupted.wait_with_output().unwrap().status;
+    let first_part = record(&out.join(name));
+    run(&out, &["--resume"]);
+    let last = record(&out.join(name));
+    assert_eq!(last["status"], "completed");
+    for table in tables {
+        assert_eq!(
+            std::fs::read(out.join(name).join(table)).unwrap(),
+            std::fs::read(reference.join(name).join(table)).unwrap(),
+            "the resumed {table} differs (killed at {moment} ms)"
+        );
+    }
+    (out, first_part, last, status)
+}
+
 #[cfg(unix)]
 #[test]
 fn a_killed_and_an_interrupted_scan_resume_to_the_table_of_an_uninterrupted_run() {
@@ -467,50 +531,8 @@ fn a_killed_and_an_interrupted_scan_resume_to_the_table_of_an_uninterrupted_run(
          y = { parameter = \"alpha\", range = [0.0, 2.0], points = 100 }\n",
     )
     .unwrap();
-    let run = |out: &Path, extra: &[&str]| {
-        let output = binary()
-            .args(["run", "--quiet", "--out"])
-            .arg(out)
-            .arg(&file)
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(output.status.success(), "{}", stderr(&output));
-    };
-    let reference = dir.join("reference");
-    run(&reference, &[]);
-    let expected = std::fs::read(reference.join("mixed/grid.csv")).unwrap();
-    // Killed (SIGKILL: no handler runs) at a moment that differs from run to run.
-    let out = dir.join("out");
-    let moment = 800
-        + std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .unwrap()
-            .subsec_millis() as u64
-            % 1500;
-    signalled_run(&out, &file, moment, "KILL");
-    // Resumed, and that run interrupted in turn (Ctrl-C): its set keeps the checkpoint.
-    let interrupted = std::process::Command::new(env!("CARGO_BIN_EXE_clusterfold"))
-        .args(["run", "--quiet", "--resume", "--out"])
-        .arg(&out)
-        .arg(&file)
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    let _ = Command::new("kill")
-        .args(["-INT", &interrupted.id().to_string()])
-        .status();
-    let status = interrupted.wait_with_output().unwrap().status;
-    let first_part = record(&out.join("mixed"));
-    // Resumed to the end.
-    run(&out, &["--resume"]);
-    let last = record(&out.join("mixed"));
-    assert_eq!(last["status"], "completed");
-    assert_eq!(
-        std::fs::read(out.join("mixed/grid.csv")).unwrap(),
-        expected,
-        "the resumed table differs (killed at {moment} ms)"
-    );
+    let (out, first_part, last, status) =
+        killed_and_resumed(&dir, &file, "mixed", &["grid.csv"], 800..2300);
     if status.code() == Some(130) {
         // The interrupted resume left a complete first part, which the last run took over.
         let done = first_part["details"]["rows_completed"].as_u64().unwrap();
@@ -1069,6 +1091,51 @@ fn an_interrupted_sweep_keeps_the_points_it_finished() {
         assert!((beta - (-3.0 + 0.001 * k as f64)).abs() < 1e-12, "{row:?}");
     }
     assert!(out.join("final_state.csv").exists());
+}
+
+/// A noisy adaptive sweep in two copies (their points interleave in the checkpoint), killed
+/// and resumed: every table and final state as an uninterrupted run writes them, so the noise
+/// stream and the adaptive mode's refined states are replayed, not drawn or found anew.
+#[cfg(unix)]
+#[test]
+fn a_killed_and_an_interrupted_sweep_resume_to_the_tables_of_an_uninterrupted_run() {
+    let dir = scratch("resume-sweep");
+    let file = dir.join("adaptive.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{SIXTEEN}[output]\nplots = false\n[[analysis]]\nkind = \"sweep\"\nname = \"adaptive\"\n\
+             parameter = \"beta\"\nrange = [-3.0, -0.8]\nstep = 0.025\ndirection = \"up-down\"\n\
+             settle = 300\nmode = \"adaptive\"\nnoise = 1e-5\nseed = 3\n\
+             across = {{ parameter = \"alpha\", values = [1.1, 1.12] }}\n\
+             initial = {{ kind = \"sync\" }}\n"
+        ),
+    )
+    .unwrap();
+    let tables = [
+        "sweep.csv",
+        "transitions.csv",
+        "refined.csv",
+        "final_state_0.csv",
+        "final_state_1.csv",
+    ];
+    let (out, first_part, last, status) =
+        killed_and_resumed(&dir, &file, "adaptive", &tables, 300..1300);
+    let (_, rows) = table(&out.join("adaptive/sweep.csv"));
+    assert_eq!(rows.len(), 2 * 2 * 89);
+    assert!(rows.iter().any(|r| r[13] == "stationary"));
+    if status.code() == Some(130) {
+        let done = first_part["details"]["finished"].as_u64().unwrap();
+        assert!(done > 0 && done < 356, "{done}");
+        assert_eq!(last["details"]["points_resumed"].as_u64().unwrap(), done);
+    }
+    // No checkpoint and no leftover of the killed run stays behind.
+    let mut expected = vec!["record.json"];
+    expected.extend(tables);
+    expected.sort();
+    assert_eq!(entries(&out.join("adaptive")), expected);
+    assert_eq!(entries(&out), ["adaptive"]);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -14,11 +14,14 @@
 //! parameter plane with the transitions marked. After an interrupt or a failed simulation
 //! the finished points are written.
 
+use std::collections::VecDeque;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 use serde_json::json;
 
+use super::checkpoint::{self, Checkpoint};
 use super::cluster_series;
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
@@ -33,7 +36,8 @@ use crate::model::{Model, Parameters};
 use crate::output::csv::{self, Cell};
 use crate::output::plot::{self, DiagramBranch, DiagramMark};
 use crate::sweep::{
-    LeftState, Protocol, SettleMode, Sweep, SweepObserver, SweepPath, SweepStep, Transition,
+    LeftState, Protocol, SettleMode, SettledPoint, StepEnd, Sweep, SweepObserver, SweepPath,
+    SweepStep, Transition,
 };
 
 /// A sweep ready to run.
@@ -206,8 +210,9 @@ fn solved_start(
     Ok(state.full_state(model.layout().unit_dimension))
 }
 
-/// Takes one copy's finished points as they come: progress, interrupts, and a copy for the
-/// tables (so that a failed sweep still writes what it finished).
+/// Takes one copy's finished points as they come: progress, interrupts, a copy for the
+/// tables (so that a failed sweep still writes what it finished), and the checkpoint line of
+/// each point; hands out the points an earlier attempt finished, for `run --resume`.
 struct Watch<'a> {
     interrupt: &'a Interrupt,
     progress: &'a RangeProgress,
@@ -216,9 +221,33 @@ struct Watch<'a> {
     steps: Vec<SweepStep>,
     transitions: Vec<Transition>,
     last_state: Option<Vec<f64>>,
+    /// This copy's index, and the checkpoint all copies append to.
+    copy: usize,
+    checkpoint: &'a Mutex<Option<Checkpoint>>,
+    checkpoint_failure: Option<std::io::Error>,
+    /// The points to replay, in path order, and how many were.
+    replay: VecDeque<SettledPoint>,
+    replayed: usize,
 }
 
 impl SweepObserver for Watch<'_> {
+    fn replayed(&mut self) -> Option<SettledPoint> {
+        let point = self.replay.pop_front()?;
+        self.replayed += 1;
+        Some(point)
+    }
+
+    fn settled(&mut self, point: &SettledPoint) {
+        if self.checkpoint_failure.is_some() {
+            return;
+        }
+        let line = settled_line(self.copy, point);
+        let mut checkpoint = self.checkpoint.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(Err(e)) = checkpoint.as_mut().map(|c| c.append(&line)) {
+            self.checkpoint_failure = Some(e);
+        }
+    }
+
     fn transition(&mut self, transition: &Transition) {
         self.transitions.push(transition.clone());
     }
@@ -275,9 +304,28 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         (path.len() * copies.len()) as f64,
     );
     let finished = AtomicUsize::new(0);
-    let mut watches: Vec<Watch> = copies
-        .iter()
-        .map(|_| Watch {
+    let directory = &context.directory;
+    // `run --resume`: how the points an earlier, unfinished attempt at this sweep finished
+    // ended, per copy, replayed instead of simulated; every point this run finishes goes to
+    // its own checkpoint.
+    let identity = checkpoint::identity(context, "sweep");
+    let mut resumed = context
+        .options
+        .resume
+        .then(|| {
+            checkpoint::earlier_pieces(&context.options.output_directory, context.name, &identity)
+        })
+        .flatten()
+        .map(|body| read_settled(&body, copies.len(), model.dimension()))
+        .unwrap_or_default();
+    resumed.resize_with(copies.len(), VecDeque::new);
+    let checkpoint = Mutex::new(Some(
+        Checkpoint::create(directory, &identity).map_err(write)?,
+    ));
+    let mut watches: Vec<Watch> = resumed
+        .into_iter()
+        .enumerate()
+        .map(|(copy, replay)| Watch {
             interrupt: context.interrupt,
             progress: &progress,
             finished: &finished,
@@ -285,9 +333,21 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             steps: Vec::new(),
             transitions: Vec::new(),
             last_state: None,
+            copy,
+            checkpoint: &checkpoint,
+            checkpoint_failure: None,
+            replay,
+            replayed: 0,
         })
         .collect();
     let outcomes = sweep.run_each(model, &copies, &path, integrator.as_ref(), &mut watches);
+    if let Some(source) = watches.iter_mut().find_map(|w| w.checkpoint_failure.take()) {
+        return Err(write(crate::output::OutputError::Io {
+            path: directory.join(checkpoint::FILE),
+            source,
+        }));
+    }
+    let resumed_points: usize = watches.iter().map(|w| w.replayed).sum();
     let error = outcomes
         .iter()
         .find_map(|o| o.as_ref().err().map(|e| e.to_string()));
@@ -316,7 +376,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             transitions: &w.transitions,
         })
         .collect();
-    let directory = &context.directory;
     csv::write(
         &directory.join("sweep.csv"),
         &sweep_header(across, &names, &tables),
@@ -395,8 +454,15 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "noise": sweep.noise,
         "simulated_time": simulated,
         "refined_points": refined,
+        "points_resumed": resumed_points,
         "transitions": transitions,
     }));
+    if status == RunStatus::Completed {
+        let taken = checkpoint.lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(checkpoint) = taken {
+            checkpoint.remove().map_err(write)?;
+        }
+    }
     record
         .write(directory, status, error.clone())
         .map_err(write)?;
@@ -512,7 +578,7 @@ fn sweep_rows(tables: &[Table]) -> Vec<Vec<Cell>> {
             row.push(Cell::Number(s.residual));
             row.push(Cell::Integer(i64::from(s.resting)));
             row.push(Cell::Number(s.time));
-            row.push(Cell::Text(end_label(s).into()));
+            row.push(Cell::Text(s.end.label().into()));
             match &s.refined {
                 Some(r) => {
                     row.push(Cell::Integer(r.unstable() as i64));
@@ -577,16 +643,6 @@ fn refined_rows(tables: &[Table]) -> Vec<Vec<Cell>> {
         }
     }
     rows
-}
-
-fn end_label(step: &SweepStep) -> &'static str {
-    use crate::sweep::StepEnd;
-    match step.end {
-        StepEnd::Settled => "settled",
-        StepEnd::Stationary => "stationary",
-        StepEnd::Cap => "cap",
-        StepEnd::Interrupted => "interrupted",
-    }
 }
 
 fn transition_header(across: Option<&str>, names: &[String]) -> Vec<String> {
@@ -682,4 +738,126 @@ fn plot_sweep(
         &branches,
         &marks,
     )
+}
+
+/// A point's checkpoint line: `copy end time x_1 ... x_n`, then `| y_1 ... y_n` with the state
+/// the adaptive mode refined; numbers in shortest round-trip exponent form, so they read back
+/// as the same bits.
+fn settled_line(copy: usize, point: &SettledPoint) -> Vec<u8> {
+    use std::fmt::Write;
+    let mut line = format!("{copy} {} {:e}", point.end.label(), point.time);
+    for v in &point.state {
+        let _ = write!(line, " {v:e}");
+    }
+    if let Some(look) = &point.refined_from {
+        line.push_str(" |");
+        for v in look {
+            let _ = write!(line, " {v:e}");
+        }
+    }
+    line.push('\n');
+    line.into_bytes()
+}
+
+/// The points of a checkpoint's `body` ([`settled_line`]s), per copy in order, for `copies`
+/// copies of a field of `dimension` numbers; reading stops at the first line that does not
+/// parse or does not fit (a checkpoint of another model gives nothing).
+fn read_settled(body: &[u8], copies: usize, dimension: usize) -> Vec<VecDeque<SettledPoint>> {
+    let mut read = vec![VecDeque::new(); copies];
+    let parse = |line: &str| -> Option<(usize, SettledPoint)> {
+        let mut tokens = line.split(' ');
+        let copy: usize = tokens.next()?.parse().ok().filter(|&k| k < copies)?;
+        let end = StepEnd::from_label(tokens.next()?).filter(|&e| e != StepEnd::Interrupted)?;
+        let time: f64 = tokens.next()?.parse().ok()?;
+        let rest: Vec<&str> = tokens.collect();
+        let (state, look) = match rest.iter().position(|&t| t == "|") {
+            Some(bar) => (&rest[..bar], Some(&rest[bar + 1..])),
+            None => (&rest[..], None),
+        };
+        let numbers = |tokens: &[&str]| -> Option<Vec<f64>> {
+            let values: Option<Vec<f64>> = tokens.iter().map(|t| t.parse().ok()).collect();
+            values.filter(|v| v.len() == dimension)
+        };
+        let refined_from = match look {
+            Some(look) => Some(numbers(look)?),
+            None => None,
+        };
+        Some((
+            copy,
+            SettledPoint {
+                state: numbers(state)?,
+                time,
+                end,
+                refined_from,
+            },
+        ))
+    };
+    for line in body.split(|&b| b == b'\n').filter(|l| !l.is_empty()) {
+        let Some((copy, point)) = std::str::from_utf8(line).ok().and_then(parse) else {
+            break;
+        };
+        read[copy].push_back(point);
+    }
+    read
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Checkpoint lines read back as the same bits (NaN, infinities, subnormals, -0 included),
+    /// per copy in order; reading stops at the first line that is cut, mis-sized, of another
+    /// copy count, or of an interrupted point.
+    #[test]
+    fn checkpoint_lines_read_back_bit_for_bit_and_stop_at_the_first_bad_one() {
+        let point = |state: Vec<f64>, look: Option<Vec<f64>>| SettledPoint {
+            state,
+            time: 1.0 / 3.0,
+            end: StepEnd::Stationary,
+            refined_from: look,
+        };
+        let odd = vec![f64::NAN, f64::NEG_INFINITY, 5e-324, -0.0, 0.1 + 0.2, 1e300];
+        let points = [
+            (1, point(odd.clone(), None)),
+            (0, point(vec![1.0; 6], Some(odd.clone()))),
+            (
+                1,
+                SettledPoint {
+                    end: StepEnd::Cap,
+                    ..point(vec![-2.5; 6], None)
+                },
+            ),
+        ];
+        let mut body: Vec<u8> = points
+            .iter()
+            .flat_map(|(copy, p)| settled_line(*copy, p))
+            .collect();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let read = read_settled(&body, 2, 6);
+        assert_eq!(read[0].len(), 1);
+        assert_eq!(read[1].len(), 2);
+        assert_eq!(bits(&read[1][0].state), bits(&odd));
+        assert_eq!(bits(read[0][0].refined_from.as_ref().unwrap()), bits(&odd));
+        assert_eq!(read[1][0].time.to_bits(), (1.0f64 / 3.0).to_bits());
+        assert_eq!(read[1][1].end, StepEnd::Cap);
+        assert_eq!(read[1][1].state, vec![-2.5; 6]);
+        // Another field size or copy count: nothing fits.
+        assert!(read_settled(&body, 2, 5).iter().all(VecDeque::is_empty));
+        assert!(read_settled(&body, 1, 6).iter().all(VecDeque::is_empty));
+        // A bad line ends the reading, whatever follows.
+        for bad in [
+            "0 stationary 1e0 1 2 3\n",
+            "0 interrupted 1e0 1 1 1 1 1 1\n",
+            "0 stationary 1e0 1 1 1 1 1 1 | 1\n",
+            "0 resting 1e0 1 1 1 1 1 1\n",
+            "0 stationary x 1 1 1 1 1 1\n",
+        ] {
+            let mut spoilt = settled_line(0, &points[1].1);
+            spoilt.extend(bad.as_bytes());
+            spoilt.extend(settled_line(0, &points[1].1));
+            assert_eq!(read_settled(&spoilt, 1, 6)[0].len(), 1, "{bad}");
+        }
+        body.clear();
+        assert!(read_settled(&body, 2, 6).iter().all(VecDeque::is_empty));
+    }
 }

@@ -23,7 +23,7 @@ mod settle;
 
 pub use path::{Leg, Protocol, SweepPath};
 pub use refine::{follow, refine, Refined};
-pub use settle::StepEnd;
+pub use settle::{SettledPoint, StepEnd};
 
 use std::ops::ControlFlow;
 
@@ -240,6 +240,21 @@ pub trait SweepObserver {
     fn stop_requested(&self) -> bool {
         false
     }
+
+    /// The next point's simulation as an earlier, unfinished run of the same sweep ended it
+    /// (from what that run's observer saw in [`settled`](Self::settled)), taken instead of
+    /// simulating it again; `None` (the default) simulates. The points are asked for in path
+    /// order, so a run that replays the first points of an earlier one gives its outcome bit
+    /// for bit.
+    fn replayed(&mut self) -> Option<SettledPoint> {
+        None
+    }
+
+    /// How each point's simulation ended (replayed or simulated), before the point is
+    /// recorded: what a checkpoint keeps to replay it.
+    fn settled(&mut self, point: &SettledPoint) {
+        let _ = point;
+    }
 }
 
 /// An observer that takes everything and never stops.
@@ -408,20 +423,25 @@ impl Sweep {
                         *c += self.noise * random.normal();
                     }
                 }
-                let stop = || observer.stop_requested();
-                let settled =
-                    settle::settle(self, model, &q, &generators, phase, integrator, &x, &stop)
-                        .map_err(|source| SweepError::Integration {
+                let settled = match observer.replayed() {
+                    Some(point) => settle::replay(self, model, &q, &generators, phase, point),
+                    None => {
+                        let stop = || observer.stop_requested();
+                        settle::settle(self, model, &q, &generators, phase, integrator, &x, &stop)
+                            .map_err(|source| SweepError::Integration {
                             direction,
                             step,
                             values: values.clone(),
                             source: Box::new(source),
-                        })?;
-                if settled.end == StepEnd::Interrupted {
+                        })?
+                    }
+                };
+                if settled.point.end == StepEnd::Interrupted {
                     outcome.interrupted = true;
                     break 'legs;
                 }
-                x = settled.state;
+                observer.settled(&settled.point);
+                x.clone_from(&settled.point.state);
                 let clusters = self.detection.detect(&x, d)?;
                 let fit = co_moving_fit(model, &q, &generators, &x).map_err(|source| {
                     SweepError::Field {
@@ -440,8 +460,8 @@ impl Sweep {
                     direction,
                     step,
                     values: values.clone(),
-                    time: settled.time,
-                    end: settled.end,
+                    time: settled.point.time,
+                    end: settled.point.end,
                     order_parameter: order_parameter(layout, &x),
                     unit_amplitude: x[..d].iter().map(|v| v * v).sum::<f64>().sqrt(),
                     clusters,

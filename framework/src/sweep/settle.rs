@@ -24,11 +24,49 @@ pub enum StepEnd {
     Interrupted,
 }
 
+impl StepEnd {
+    /// The name the tables and checkpoints write.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Settled => "settled",
+            Self::Stationary => "stationary",
+            Self::Cap => "cap",
+            Self::Interrupted => "interrupted",
+        }
+    }
+
+    /// The end named `label` ([`label`](Self::label)'s inverse).
+    pub fn from_label(label: &str) -> Option<Self> {
+        [
+            Self::Settled,
+            Self::Stationary,
+            Self::Cap,
+            Self::Interrupted,
+        ]
+        .into_iter()
+        .find(|end| end.label() == label)
+    }
+}
+
+/// What one point's simulation ended with: enough to replay the point without simulating it
+/// again (`clusterfold run --resume`), since everything else a point records is computed from
+/// it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SettledPoint {
+    /// The state at the end.
+    pub state: Vec<f64>,
+    /// The time simulated.
+    pub time: f64,
+    /// How the simulation ended.
+    pub end: StepEnd,
+    /// In the adaptive mode, the sampled state whose refined cluster state, stable, stopped
+    /// the simulation (`state` is the state at the end of that integration step).
+    pub refined_from: Option<Vec<f64>>,
+}
+
 /// The end of one point's simulation.
 pub(super) struct Settled {
-    pub state: Vec<f64>,
-    pub time: f64,
-    pub end: StepEnd,
+    pub point: SettledPoint,
     /// The stable cluster state the adaptive mode stopped on.
     pub refined: Option<Refined>,
 }
@@ -43,7 +81,21 @@ struct Looks<'a> {
     watch: StationarityWatch,
     stop: &'a dyn Fn() -> bool,
     done: Option<StepEnd>,
-    refined: Option<Refined>,
+    refined: Option<(Refined, Vec<f64>)>,
+}
+
+/// In the adaptive mode, the refined cluster state near the sampled state `x` (of `clusters`,
+/// fitted by `fit`) when it is stable: what ends the point's simulation.
+fn stable_refinement(
+    sweep: &Sweep,
+    model: &dyn Model,
+    p: &[f64],
+    phase: Option<usize>,
+    clusters: &crate::clusters::DetectedClusters,
+    fit: &crate::clusters::CoMovingFit,
+) -> Option<Refined> {
+    let frequency = phase.map(|j| fit.rates[j]);
+    refine(model, p, clusters, frequency, &sweep.newton).filter(|state| state.unstable() == 0)
 }
 
 impl Observer for Looks<'_> {
@@ -64,14 +116,10 @@ impl Observer for Looks<'_> {
         match self.sweep.mode {
             SettleMode::Fixed { .. } => self.done = Some(StepEnd::Stationary),
             SettleMode::Adaptive { .. } => {
-                let frequency = self.phase.map(|j| fit.rates[j]);
-                if let Some(state) =
-                    refine(self.model, self.p, &clusters, frequency, &self.sweep.newton)
-                {
-                    if state.unstable() == 0 {
-                        self.done = Some(StepEnd::Stationary);
-                        self.refined = Some(state);
-                    }
+                let (sweep, model, p, phase) = (self.sweep, self.model, self.p, self.phase);
+                if let Some(state) = stable_refinement(sweep, model, p, phase, &clusters, &fit) {
+                    self.done = Some(StepEnd::Stationary);
+                    self.refined = Some((state, x.to_vec()));
                 }
             }
         }
@@ -136,10 +184,34 @@ pub(super) fn settle(
         Some(end) => end,
         None => ran_out,
     };
+    let (refined, refined_from) = looks.refined.unzip();
     Ok(Settled {
-        state: solution.state,
-        time: solution.time,
-        end,
-        refined: looks.refined,
+        point: SettledPoint {
+            state: solution.state,
+            time: solution.time,
+            end,
+            refined_from,
+        },
+        refined,
     })
+}
+
+/// A point an earlier run simulated, taken as it ended: its refined cluster state, if the
+/// adaptive mode stopped on one, computed again from the state it was found at (the same
+/// computation on the same numbers as when the point was simulated).
+pub(super) fn replay(
+    sweep: &Sweep,
+    model: &dyn Model,
+    p: &[f64],
+    generators: &[Generator],
+    phase: Option<usize>,
+    point: SettledPoint,
+) -> Settled {
+    let d = model.layout().unit_dimension;
+    let refined = point.refined_from.as_ref().and_then(|x| {
+        let clusters = sweep.detection.detect(x, d).ok()?;
+        let fit = co_moving_fit(model, p, generators, x).ok()?;
+        stable_refinement(sweep, model, p, phase, &clusters, &fit)
+    });
+    Settled { point, refined }
 }

@@ -9,7 +9,7 @@ use clusterfold_framework::integrate::AdamsBashforthMoulton;
 use clusterfold_framework::model::{Model, System};
 use clusterfold_framework::reduce::ClusterField;
 use clusterfold_framework::sweep::{
-    LeftState, Protocol, SettleMode, Sweep, SweepOutcome, SweepPath,
+    LeftState, Protocol, SettleMode, SettledPoint, Sweep, SweepObserver, SweepOutcome, SweepPath,
 };
 use clusterfold_stuart_landau::StuartLandau;
 
@@ -327,5 +327,74 @@ fn near_the_cluster_singularity_the_clusters_merge_across_it_and_shed_beside_it(
     assert!(
         larger[..4].iter().zip(51..).all(|(&n, m)| n <= m + 1),
         "{larger:?}"
+    );
+}
+
+/// Records how each point's simulation ended, and hands out points to replay.
+#[derive(Default)]
+struct Replaying {
+    replay: std::collections::VecDeque<SettledPoint>,
+    settled: Vec<SettledPoint>,
+}
+
+impl SweepObserver for Replaying {
+    fn replayed(&mut self) -> Option<SettledPoint> {
+        self.replay.pop_front()
+    }
+
+    fn settled(&mut self, point: &SettledPoint) {
+        self.settled.push(point.clone());
+    }
+}
+
+/// `run --resume` for sweeps: replaying the first points of a noisy adaptive sweep across
+/// sync's loss of stability (what its observer saw them end with) gives that sweep's outcome
+/// exactly, refined states included, and reports the replayed points like simulated ones; a
+/// replayed point is taken as given (a changed one changes the outcome), not simulated again.
+#[test]
+fn a_sweep_replaying_its_first_points_gives_the_uninterrupted_outcome() {
+    let system = sixteen();
+    let beta = system.parameters.index_of("beta").unwrap();
+    let path = SweepPath::line(beta, [-2.76, -2.62], STEP, Protocol::Up).unwrap();
+    let sweep = Sweep {
+        seed: 5,
+        noise: 1e-5,
+        mode: SettleMode::Adaptive { cap: 1200.0 },
+        ..Sweep::fixed(300.0)
+    };
+    let run = |observer: &mut Replaying| {
+        sweep
+            .run(
+                &system.model,
+                system.parameters.values(),
+                &path,
+                &synchronized(),
+                &AdamsBashforthMoulton::new(0.01),
+                observer,
+            )
+            .unwrap()
+    };
+    let mut first = Replaying::default();
+    let uninterrupted = run(&mut first);
+    assert_eq!(first.settled.len(), 8);
+    assert!(first.settled.iter().any(|p| p.refined_from.is_some()));
+    for k in [1, 5] {
+        let mut resumed = Replaying {
+            replay: first.settled[..k].iter().cloned().collect(),
+            ..Replaying::default()
+        };
+        assert_eq!(run(&mut resumed), uninterrupted, "{k} replayed");
+        assert_eq!(resumed.settled, first.settled);
+    }
+    let mut changed = first.settled[0].clone();
+    changed.state.iter_mut().for_each(|v| *v *= 1.01);
+    let mut resumed = Replaying {
+        replay: [changed].into(),
+        ..Replaying::default()
+    };
+    let outcome = run(&mut resumed);
+    assert_ne!(
+        outcome.steps[0].unit_amplitude,
+        uninterrupted.steps[0].unit_amplitude
     );
 }
