@@ -710,3 +710,36 @@ fn branches_end_exactly_on_their_range_bounds() {
     assert_eq!(branch.stop, StopReason::ParameterBound);
     assert_eq!(branch.points.len(), 1);
 }
+
+/// A located branch point carries the direction of the branch that met it (what branch
+/// switching tells the followed branch from the crossing one by): on the crossing branch
+/// x = lambda - a of x' = (lambda - a) x - x^2, followed up through the branch point at
+/// lambda = a, it is (1, 1) / sqrt 2, a unit vector, whatever the step (the mutation run found
+/// the secant's arithmetic unchecked: on the trivial branch x = 0, (0, 1), any sum or scale of
+/// two points' z points the same way).
+#[test]
+fn a_branch_point_carries_the_unit_direction_of_the_branch_that_met_it() {
+    let a = 0.37;
+    let model = NormalForm::new(NormalFormKind::Transcritical);
+    for step in [0.01, 0.03] {
+        let (mut crossing, z) = problem(&model, &[-0.2], &[a - 0.2, a], 0);
+        let options = Continuation {
+            step,
+            ..Continuation::within(a - 0.3, a + 0.3)
+        };
+        let branch = continue_branch(&mut crossing, &z, &along_parameter(2, 1.0), &options);
+        let points: Vec<_> = branch
+            .special
+            .iter()
+            .filter(|s| s.kind.label() == "BP")
+            .collect();
+        assert_eq!(points.len(), 1, "{:?}", branch.special);
+        assert!((points[0].parameter - a).abs() < 1e-10);
+        let t = &points[0].tangent;
+        let half = 0.5f64.sqrt();
+        assert!(
+            (t[0] - half).abs() < 1e-6 && (t[1] - half).abs() < 1e-6,
+            "step {step}: {t:?}"
+        );
+    }
+}
