@@ -63,8 +63,8 @@ enum Command {
         /// Hide progress bars.
         #[arg(long)]
         quiet: bool,
-        /// Continue the scans and sweeps an earlier run of this config into the same
-        /// directory left unfinished (killed or interrupted), from the rows or points they
+        /// Continue the scans, sweeps and `windows` runs an earlier run of this config into
+        /// the same directory left unfinished (killed or interrupted), from what they
         /// finished.
         #[arg(long)]
         resume: bool,

@@ -1227,6 +1227,47 @@ fn the_exponents_example_splits_the_spectrum_and_bad_keys_are_located() {
     }
 }
 
+/// The stability windows of every two-cluster state of 16 to 2000 units (1003 distinct
+/// fractions), killed and resumed: the table an uninterrupted run writes; an interrupted run's
+/// table holds the states whose fraction was finished, and the last run takes every fraction
+/// the interrupted one finished from its checkpoint.
+#[cfg(unix)]
+#[test]
+fn killed_and_interrupted_windows_resume_to_the_table_of_an_uninterrupted_run() {
+    let dir = scratch("resume-windows");
+    let file = dir.join("windows.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{SIXTEEN}[output]\nplots = false\n[[analysis]]\nkind = \"windows\"\n\
+             name = \"growing\"\nparameter = \"beta\"\nrange = [-5.0, -0.8]\n\
+             ensembles = [16, 100, 1000, 2000]\n"
+        ),
+    )
+    .unwrap();
+    let (out, first_part, last, status) =
+        killed_and_resumed(&dir, &file, "growing", &["windows.csv"], 300..1500);
+    let branches = last["details"]["branches"].as_u64().unwrap();
+    assert_eq!(
+        last["details"]["branches_completed"].as_u64(),
+        Some(branches)
+    );
+    if status.code() == Some(130) {
+        assert_eq!(first_part["status"], "interrupted");
+        let done = first_part["details"]["branches_completed"]
+            .as_u64()
+            .unwrap();
+        assert!(done > 0 && done < branches, "{done} of {branches}");
+        assert_eq!(last["details"]["branches_resumed"].as_u64().unwrap(), done);
+    }
+    assert_eq!(entries(&out), ["growing"]);
+    assert_eq!(
+        entries(&out.join("growing")),
+        ["record.json", "windows.csv"]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn stability_windows_are_shared_by_equal_fractions_and_match_the_atlas_cut() {
     let dir = scratch("windows");

@@ -1,10 +1,11 @@
 //! Checkpoints for `clusterfold run --resume`: an analysis that computes in pieces (a scan's
-//! rows, a sweep's points) appends each finished piece to a hidden `.checkpoint` file in its
-//! staging directory, flushed piece by piece, so a run that is killed or interrupted leaves
-//! what it finished behind. A resumed run of the *same* analysis (same config text, same
-//! overrides, same name and kind: the checkpoint's first line) reads the pieces back and
-//! computes only the rest. The checkpoint is removed when the analysis completes; an interrupted set keeps
-//! it, and a killed run's staging directory holds it until the next run.
+//! rows, a sweep's points, a `windows` run's fractions) appends each finished piece to a
+//! hidden `.checkpoint` file in its staging directory, flushed piece by piece, so a run that is
+//! killed or interrupted leaves what it finished behind. A resumed run of the *same* analysis
+//! (same config text, same overrides, same name and kind: the checkpoint's first line) reads
+//! the pieces back and computes only the rest. The checkpoint is removed when the analysis
+//! completes; an interrupted set keeps it, and a killed run's staging directory holds it until
+//! the next run.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};

@@ -7,17 +7,25 @@
 //! `low_kind`, `high_kind`: one row per window; a state stable nowhere in the range has one row
 //! with `window` = 0 and empty bounds), `windows.png` (each window as a segment at height eps,
 //! one colour per N, the zeros of the named closed-form conditions marked on the axis) and
-//! `record.json`.
+//! `record.json`. Progress counts the fractions; an interrupt leaves out the fractions not yet
+//! started, and each finished one goes to the checkpoint `run --resume` takes them from.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 use serde_json::json;
 
+use super::checkpoint::{self, Checkpoint};
+use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::start::synchronized_branch_start;
-use super::{AnalysisError, AnalysisReport, Context};
+use super::{AnalysisError, AnalysisReport, Context, Interrupt};
 use crate::config::{Config, WindowsSection};
-use crate::continuation::{stability_windows, Continuation, Fraction, FractionWindows};
+use crate::continuation::{
+    observed_stability_windows, Continuation, Fraction, FractionWindows, StabilityWindow,
+    WindowsObserver,
+};
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv::{self, Cell};
@@ -128,9 +136,80 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         });
     }
     let continuation = plan.continuation;
-    let windows = stability_windows(model, plan.parameter, &p, &sync, &fractions, &continuation)
-        .map_err(|e| failed(e.to_string()))?;
-    let of = |n: usize, x: usize| -> &FractionWindows { &windows[distinct[&key(n, x)]] };
+    let directory = &context.directory;
+    // `run --resume`: the fractions an earlier, unfinished attempt finished, taken as found;
+    // every fraction this run finishes goes to its own checkpoint.
+    let identity = checkpoint::identity(context, "windows");
+    let mut known = context
+        .options
+        .resume
+        .then(|| {
+            checkpoint::earlier_pieces(&context.options.output_directory, context.name, &identity)
+        })
+        .flatten()
+        .map(|body| read_windows(&body, &fractions))
+        .unwrap_or_default();
+    known.resize(fractions.len(), None);
+    let resumed = known.iter().flatten().count();
+    let progress = RangeProgress::new(
+        context.options.show_progress,
+        context.name,
+        0.0,
+        fractions.len() as f64,
+    );
+    let watch = Watch {
+        interrupt: context.interrupt,
+        progress: &progress,
+        finished: AtomicUsize::new(0),
+        known,
+        checkpoint: Mutex::new(Some(
+            Checkpoint::create(directory, &identity).map_err(write)?,
+        )),
+        failure: Mutex::new(None),
+    };
+    let windows = observed_stability_windows(
+        model,
+        plan.parameter,
+        &p,
+        &sync,
+        &fractions,
+        &continuation,
+        &watch,
+    )
+    .map_err(|e| failed(e.to_string()))?;
+    if let Some(source) = watch
+        .failure
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .take()
+    {
+        return Err(write(crate::output::OutputError::Io {
+            path: directory.join(checkpoint::FILE),
+            source,
+        }));
+    }
+    let completed = windows.iter().flatten().count();
+    let status = if completed == fractions.len() {
+        let taken = watch
+            .checkpoint
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        if let Some(checkpoint) = taken {
+            checkpoint.remove().map_err(write)?;
+        }
+        RunStatus::Completed
+    } else {
+        RunStatus::Interrupted
+    };
+    progress.finish(match status {
+        RunStatus::Completed => "done",
+        _ => "interrupted",
+    });
+    // After an interrupt, the states whose fraction was finished.
+    let of =
+        |n: usize, x: usize| -> Option<&FractionWindows> { windows[distinct[&key(n, x)]].as_ref() };
+    let windows: Vec<FractionWindows> = windows.iter().flatten().cloned().collect();
 
     let header: Vec<String> = [
         "units",
@@ -148,7 +227,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     .collect();
     let mut rows = Vec::new();
     for &(n, x) in &states {
-        let found = of(n, x);
+        let Some(found) = of(n, x) else {
+            continue;
+        };
         let lead = |w: usize| {
             vec![
                 Cell::Integer(n as i64),
@@ -174,7 +255,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             rows.push(row);
         }
     }
-    let directory = &context.directory;
     csv::write(&directory.join("windows.csv"), &header, &rows).map_err(write)?;
     record.file("windows.csv");
 
@@ -200,8 +280,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         let branches: Vec<DiagramBranch> = states
             .iter()
             .rev()
-            .flat_map(|&(n, x)| {
-                let found = of(n, x);
+            .filter_map(|&(n, x)| Some((n, of(n, x)?)))
+            .flat_map(|(n, found)| {
                 found.windows.iter().map(move |w| DiagramBranch {
                     label: format!("N = {n}"),
                     points: vec![
@@ -239,25 +319,143 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "ensembles": section.ensembles,
         "states": states.len(),
         "branches": fractions.len(),
+        "branches_completed": completed,
+        "branches_resumed": resumed,
         "points": points,
         "zeros": roots.iter().map(|(n, r)| json!({ "curve": n, "at": r })).collect::<Vec<_>>(),
     }));
-    record
-        .write(directory, RunStatus::Completed, None)
-        .map_err(write)?;
-    Ok(AnalysisReport {
-        name: context.name.to_string(),
-        kind: "windows",
-        directory: directory.clone(),
-        status: RunStatus::Completed,
-        summary: format!(
+    record.write(directory, status, None).map_err(write)?;
+    let summary = if status == RunStatus::Completed {
+        format!(
             "{} states of {} ensemble sizes from {} branches ({points} points)",
             states.len(),
             section.ensembles.len(),
             fractions.len()
-        ),
+        )
+    } else {
+        format!("{completed} of {} branches", fractions.len())
+    };
+    Ok(AnalysisReport {
+        name: context.name.to_string(),
+        kind: "windows",
+        directory: directory.clone(),
+        status,
+        summary,
         final_state: None,
     })
+}
+
+/// Takes each fraction's windows as they are found: progress, interrupts, the checkpoint
+/// line; hands out those an earlier attempt found, for `run --resume`.
+struct Watch<'a> {
+    interrupt: &'a Interrupt,
+    progress: &'a RangeProgress,
+    finished: AtomicUsize,
+    known: Vec<Option<FractionWindows>>,
+    checkpoint: Mutex<Option<Checkpoint>>,
+    failure: Mutex<Option<std::io::Error>>,
+}
+
+impl WindowsObserver for Watch<'_> {
+    fn known(&self, index: usize) -> Option<FractionWindows> {
+        self.known.get(index).cloned().flatten()
+    }
+
+    fn found(&self, index: usize, windows: &FractionWindows) {
+        let line = windows_line(index, windows);
+        let mut checkpoint = self.checkpoint.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(Err(e)) = checkpoint.as_mut().map(|c| c.append(&line)) {
+            self.failure
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .get_or_insert(e);
+        }
+        drop(checkpoint);
+        let finished = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
+        self.progress.update(finished as f64, || {
+            format!("eps = {:.4}", windows.fraction.eps)
+        });
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.interrupt.is_requested()
+    }
+}
+
+/// A fraction's checkpoint line: `index eps single points count`, then `low high low_kind
+/// high_kind` per window; numbers in shortest round-trip exponent form.
+fn windows_line(index: usize, found: &FractionWindows) -> Vec<u8> {
+    use std::fmt::Write;
+    let fraction = found.fraction;
+    let mut line = format!(
+        "{index} {:e} {} {} {}",
+        fraction.eps,
+        u8::from(fraction.single),
+        found.points,
+        found.windows.len()
+    );
+    for w in &found.windows {
+        let _ = write!(
+            line,
+            " {:e} {:e} {} {}",
+            w.low, w.high, w.low_kind, w.high_kind
+        );
+    }
+    line.push('\n');
+    line.into_bytes()
+}
+
+/// The fractions' windows a checkpoint's `body` holds ([`windows_line`]s), by index into
+/// `fractions`; reading stops at the first line that does not parse or whose fraction is not
+/// `fractions`' at its index.
+fn read_windows(body: &[u8], fractions: &[Fraction]) -> Vec<Option<FractionWindows>> {
+    let mut read = vec![None; fractions.len()];
+    let parse = |line: &str| -> Option<(usize, FractionWindows)> {
+        let tokens: Vec<&str> = line.split(' ').collect();
+        let index: usize = tokens.first()?.parse().ok()?;
+        let fraction = Fraction {
+            eps: tokens.get(1)?.parse().ok()?,
+            single: match *tokens.get(2)? {
+                "0" => false,
+                "1" => true,
+                _ => return None,
+            },
+        };
+        if fractions.get(index) != Some(&fraction) {
+            return None;
+        }
+        let points: usize = tokens.get(3)?.parse().ok()?;
+        let count: usize = tokens.get(4)?.parse().ok()?;
+        if tokens.len() != 5 + 4 * count {
+            return None;
+        }
+        let windows: Option<Vec<StabilityWindow>> = tokens[5..]
+            .chunks_exact(4)
+            .map(|w| {
+                Some(StabilityWindow {
+                    low: w[0].parse().ok()?,
+                    high: w[1].parse().ok()?,
+                    low_kind: StabilityWindow::end_kind(w[2])?,
+                    high_kind: StabilityWindow::end_kind(w[3])?,
+                })
+            })
+            .collect();
+        Some((
+            index,
+            FractionWindows {
+                fraction,
+                windows: windows?,
+                points,
+            },
+        ))
+    };
+    for line in body.split(|&b| b == b'\n').filter(|l| !l.is_empty()) {
+        let Some((index, found)) = std::str::from_utf8(line).ok().and_then(parse) else {
+            break;
+        };
+        read[index] = Some(found);
+    }
+    read
 }
 
 fn gcd(a: usize, b: usize) -> usize {
@@ -306,5 +504,79 @@ mod tests {
         assert!(zeros(|v| v * v + 1.0, [-1.0, 1.0]).is_empty());
         assert_eq!(gcd(10000, 625), 625);
         assert_eq!(gcd(16, 3), 1);
+    }
+}
+
+#[cfg(test)]
+mod checkpoint_tests {
+    use super::*;
+
+    /// Windows lines read back as the same bits, each at its fraction's index; reading stops
+    /// at the first line that is cut, of a kind not known, or of a fraction not at its index.
+    #[test]
+    fn windows_lines_read_back_bit_for_bit_and_stop_at_the_first_bad_one() {
+        let fractions = [
+            Fraction::of(16, 1),
+            Fraction::of(16, 3),
+            Fraction::of(100, 7),
+        ];
+        let found = |k: usize, windows: Vec<StabilityWindow>| FractionWindows {
+            fraction: fractions[k],
+            windows,
+            points: 40 + k,
+        };
+        let w = |low: f64, high: f64, low_kind, high_kind| StabilityWindow {
+            low,
+            high,
+            low_kind,
+            high_kind,
+        };
+        let entries = [
+            (2, found(2, vec![w(-2.0 / 3.0, 0.1 + 0.2, "T", "LP")])),
+            (0, found(0, Vec::new())),
+            (
+                1,
+                found(
+                    1,
+                    vec![w(-5.0, -4.0, "end", "HB"), w(-3.5, -1e-300, "BP", "end")],
+                ),
+            ),
+        ];
+        let body: Vec<u8> = entries
+            .iter()
+            .flat_map(|(k, f)| windows_line(*k, f))
+            .collect();
+        let read = read_windows(&body, &fractions);
+        for (k, f) in &entries {
+            assert_eq!(read[*k].as_ref(), Some(f), "{k}");
+            for (a, b) in read[*k].as_ref().unwrap().windows.iter().zip(&f.windows) {
+                assert_eq!(
+                    (a.low.to_bits(), a.high.to_bits()),
+                    (b.low.to_bits(), b.high.to_bits())
+                );
+            }
+        }
+        // Another list of fractions whose first entry differs: the reading stops at the first
+        // line of that fraction.
+        let others = [
+            Fraction::of(16, 2),
+            Fraction::of(16, 3),
+            Fraction::of(100, 7),
+        ];
+        let read = read_windows(&body, &others);
+        assert!(read[2].is_some() && read[0].is_none() && read[1].is_none());
+        for bad in [
+            "0 6.25e-2 1 40 1 -1e0 1e0 T\n",
+            "0 6.25e-2 1 40 1 -1e0 1e0 T XX\n",
+            "0 6.25e-2 0 40 0\n",
+            "3 6.25e-2 1 40 0\n",
+            "0 6.25e-2 1 forty 0\n",
+        ] {
+            let mut spoilt = windows_line(2, &entries[0].1);
+            spoilt.extend(bad.as_bytes());
+            spoilt.extend(windows_line(0, &entries[1].1));
+            let read = read_windows(&spoilt, &fractions);
+            assert!(read[2].is_some() && read[0].is_none(), "{bad}");
+        }
     }
 }

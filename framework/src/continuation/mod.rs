@@ -55,7 +55,8 @@ pub use relative_equilibria::{
 };
 pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
 pub use windows::{
-    stability_windows, windows_of, Fraction, FractionWindows, StabilityWindow, WindowsError,
+    observed_stability_windows, stability_windows, windows_of, Fraction, FractionWindows,
+    StabilityWindow, WindowsError, WindowsObserver,
 };
 
 use serde::Serialize;

@@ -55,6 +55,17 @@ pub struct StabilityWindow {
     pub high_kind: &'static str,
 }
 
+impl StabilityWindow {
+    /// The kinds a window's end can have: the special points where stability changes, and
+    /// `end` where the branch ended while stable.
+    pub const END_KINDS: [&'static str; 5] = ["LP", "BP", "HB", "T", "end"];
+
+    /// The end kind written `text` (one of [`END_KINDS`](Self::END_KINDS)).
+    pub fn end_kind(text: &str) -> Option<&'static str> {
+        Self::END_KINDS.into_iter().find(|kind| *kind == text)
+    }
+}
+
 /// The stability windows of one fraction's branch.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FractionWindows {
@@ -77,6 +88,30 @@ pub enum WindowsError {
     Reduction(String),
 }
 
+/// Sees each fraction's windows as they are found (from the worker threads), may hand out
+/// those an earlier run found, and may stop the computation.
+pub trait WindowsObserver: Sync {
+    /// The windows of fraction number `index` as an earlier run found them (from its
+    /// checkpoint), taken instead of computing them again; `None` (the default) computes.
+    fn known(&self, index: usize) -> Option<FractionWindows> {
+        let _ = index;
+        None
+    }
+
+    /// Fraction number `index`'s windows, computed or known.
+    fn found(&self, index: usize, windows: &FractionWindows) {
+        let _ = (index, windows);
+    }
+
+    /// Polled before each fraction; true leaves the fractions not yet started out.
+    fn stop_requested(&self) -> bool {
+        false
+    }
+}
+
+/// An observer that takes everything and never stops.
+impl WindowsObserver for () {}
+
 /// The windows of every fraction in `fractions`, along parameter `parameter` (over
 /// `options.bounds`) with the other parameters at `p`, from the synchronized state `sync` at
 /// the lower bound. Fractions are followed in parallel; the result is in their order and does
@@ -89,6 +124,27 @@ pub fn stability_windows(
     fractions: &[Fraction],
     options: &Continuation,
 ) -> Result<Vec<FractionWindows>, WindowsError> {
+    let found = observed_stability_windows(model, parameter, p, sync, fractions, options, &())?;
+    Ok(found
+        .into_iter()
+        .map(|windows| windows.expect("nothing stops without an observer"))
+        .collect())
+}
+
+/// [`stability_windows`] under `observer`: each fraction's windows are taken from it where it
+/// knows them and reported to it as they are found; a fraction left out because it asked to
+/// stop is `None`. A fraction's windows do not depend on the others', so any mix of known
+/// and computed ones gives what computing all of them gives.
+#[allow(clippy::too_many_arguments)]
+pub fn observed_stability_windows(
+    model: &dyn Model,
+    parameter: usize,
+    p: &[f64],
+    sync: &ClusterState,
+    fractions: &[Fraction],
+    options: &Continuation,
+    observer: &dyn WindowsObserver,
+) -> Result<Vec<Option<FractionWindows>>, WindowsError> {
     let d = model.layout().unit_dimension;
     let units = model.layout().units;
     let (low, _) = options.bounds;
@@ -126,55 +182,64 @@ pub fn stability_windows(
     }
     representative(true)?;
     let y = &transverse.state.clusters[..d];
+    let compute = |fraction: Fraction| {
+        let field = representative(fraction.single).expect("checked above");
+        let eps = fraction.eps;
+        let mut q = base.clone();
+        q.push(1.0 - eps);
+        // The two clusters leave sync's value apart along v, keeping their mean.
+        let clusters: Vec<f64> = y.iter().chain(y).copied().collect();
+        let state = ClusterState {
+            partition: field.partition().clone(),
+            clusters: clusters.clone(),
+            frequency: transverse.state.frequency,
+            residual: 0.0,
+        };
+        // A fresh problem per half: continuing moves the problem's phase reference.
+        let fresh = || ClusterBranchProblem::new(field.clone(), parameter, q.clone(), &clusters);
+        let z0 = fresh().pack(&state, transverse.parameter);
+        let mut direction = vec![0.0; z0.len()];
+        for c in 0..d {
+            direction[c] = eps * v[c];
+            direction[d + c] = -(1.0 - eps) * v[c];
+        }
+        let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
+        direction.iter_mut().for_each(|x| *x /= norm);
+        // At eps = 1/2 (a pitchfork) the second half is the first with the clusters swapped.
+        let signs: &[f64] = if (eps - 0.5).abs() < 1e-12 {
+            &[1.0]
+        } else {
+            &[1.0, -1.0]
+        };
+        let mut halves = Vec::new();
+        for &sign in signs {
+            let along: Vec<f64> = direction.iter().map(|x| sign * x).collect();
+            let mut problem = fresh();
+            if let Some(start) = step_onto_branch(&problem, &z0, &along, 1e-3, options) {
+                problem.set_reference(&start);
+                halves.push(continue_branch(&mut problem, &start, &along, options));
+            }
+        }
+        let points = halves.iter().map(|b| b.points.len()).sum();
+        let mut windows: Vec<StabilityWindow> = halves.iter().flat_map(windows_of).collect();
+        windows.sort_by(|a, b| a.low.total_cmp(&b.low));
+        FractionWindows {
+            fraction,
+            windows,
+            points,
+        }
+    };
     Ok(fractions
         .par_iter()
-        .map(|&fraction| {
-            let field = representative(fraction.single).expect("checked above");
-            let eps = fraction.eps;
-            let mut q = base.clone();
-            q.push(1.0 - eps);
-            // The two clusters leave sync's value apart along v, keeping their mean.
-            let clusters: Vec<f64> = y.iter().chain(y).copied().collect();
-            let state = ClusterState {
-                partition: field.partition().clone(),
-                clusters: clusters.clone(),
-                frequency: transverse.state.frequency,
-                residual: 0.0,
+        .enumerate()
+        .map(|(index, &fraction)| {
+            let found = match observer.known(index) {
+                Some(known) => known,
+                None if observer.stop_requested() => return None,
+                None => compute(fraction),
             };
-            // A fresh problem per half: continuing moves the problem's phase reference.
-            let fresh =
-                || ClusterBranchProblem::new(field.clone(), parameter, q.clone(), &clusters);
-            let z0 = fresh().pack(&state, transverse.parameter);
-            let mut direction = vec![0.0; z0.len()];
-            for c in 0..d {
-                direction[c] = eps * v[c];
-                direction[d + c] = -(1.0 - eps) * v[c];
-            }
-            let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
-            direction.iter_mut().for_each(|x| *x /= norm);
-            // At eps = 1/2 (a pitchfork) the second half is the first with the clusters swapped.
-            let signs: &[f64] = if (eps - 0.5).abs() < 1e-12 {
-                &[1.0]
-            } else {
-                &[1.0, -1.0]
-            };
-            let mut halves = Vec::new();
-            for &sign in signs {
-                let along: Vec<f64> = direction.iter().map(|x| sign * x).collect();
-                let mut problem = fresh();
-                if let Some(start) = step_onto_branch(&problem, &z0, &along, 1e-3, options) {
-                    problem.set_reference(&start);
-                    halves.push(continue_branch(&mut problem, &start, &along, options));
-                }
-            }
-            let points = halves.iter().map(|b| b.points.len()).sum();
-            let mut windows: Vec<StabilityWindow> = halves.iter().flat_map(windows_of).collect();
-            windows.sort_by(|a, b| a.low.total_cmp(&b.low));
-            FractionWindows {
-                fraction,
-                windows,
-                points,
-            }
+            observer.found(index, &found);
+            Some(found)
         })
         .collect())
 }
