@@ -542,3 +542,43 @@ pub(crate) fn locate_zero<D>(
         .filter(|located| located.refinement == super::Refinement::Converged)
         .map(|located| (located.theta, located.z, located.data))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A step beyond two bounds is cut at the one its secant crosses first; a step whose
+    /// start lies on the bound it leaves says so; a step inside, or one landing on a bound,
+    /// is not cut.
+    #[test]
+    fn a_step_is_cut_at_the_first_bound_its_secant_crosses() {
+        let bounds = [(0, (0.0, 1.0)), (2, (-1.0, 1.0))];
+        let a = [0.5, 7.0, 0.5];
+        // x reaches 1 at s = 1/2, y at s = 5/7.
+        assert_eq!(
+            first_crossing(&bounds, &a, &[1.5, 0.0, 1.2]),
+            Some((0, 1.0, false))
+        );
+        // y reaches 1 at s = 5/14, x at s = 5/7 (`/` as `*` or `%` would choose x).
+        assert_eq!(
+            first_crossing(&bounds, &a, &[1.2, 0.0, 1.9]),
+            Some((2, 1.0, false))
+        );
+        // The lower bounds: y at s = 5/6 before x at 10/11, then x at 5/11 before y.
+        assert_eq!(
+            first_crossing(&bounds, &a, &[-0.05, 0.0, -1.3]),
+            Some((2, -1.0, false))
+        );
+        assert_eq!(
+            first_crossing(&bounds, &a, &[-0.6, 0.0, -1.3]),
+            Some((0, 0.0, false))
+        );
+        assert_eq!(
+            first_crossing(&bounds, &[1.0, 0.0, 0.0], &[1.3, 0.0, 0.2]),
+            Some((0, 1.0, true))
+        );
+        // Coordinate 1 is not bounded; ending on a bound is inside.
+        assert_eq!(first_crossing(&bounds, &a, &[1.0, 99.0, -1.0]), None);
+        assert_eq!(first_crossing(&[], &a, &[5.0, 5.0, 5.0]), None);
+    }
+}
