@@ -531,6 +531,17 @@ fn a_saved_period_doubling_restarts_the_doubled_branch_of_the_rossler_orbit() {
         error.contains("switch_depth") && error.contains("applies to branches of equilibria"),
         "{error}"
     );
+    // a `stability` does not start from a saved orbit
+    let stability = format!(
+        "{model}[[analysis]]\nkind = \"stability\"\n\
+         start = {{ from = \"out/first/orbit_special_points.csv\", label = \"PD\" }}\n"
+    );
+    let error = run_config(&dir, &stability).unwrap_err();
+    assert!(
+        error.contains("analysis[0].start.from")
+            && error.contains("starts a branch of periodic orbits"),
+        "{error}"
+    );
 
     // a saved orbit of the first branch, row 10, goes on along that branch: the same
     // orbits, so its period doubling comes back where the first run located it

@@ -7,7 +7,7 @@ use serde_json::json;
 
 use super::record::RecordBuilder;
 use super::saved_point::SavedOrbit;
-use super::start::{cluster_guess, saved_orbit, saved_point};
+use super::start::{cluster_guess, SavedStart};
 use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
 use crate::continuation::{
@@ -122,13 +122,15 @@ fn stops(
     })
 }
 
-/// Resolves the parameter and the start state.
+/// Resolves the parameter and the start state (a `saved` start, read by the run, gives its
+/// own).
 pub fn prepare<'a>(
     section: &'a ContinuationSection,
     key: &str,
     model: &dyn Model,
     parameters: &Parameters,
     config: &Config,
+    saved: Option<SavedStart>,
 ) -> Result<Plan<'a>, AnalysisError> {
     let parameter = parameters.index_of(&section.parameter).map_err(|e| {
         config.source.invalid(
@@ -138,7 +140,11 @@ pub fn prepare<'a>(
         )
     })?;
     let start_key = format!("{key}.start");
-    let orbit = saved_orbit(&section.start, &start_key, model, config)?;
+    let (point, orbit) = match saved {
+        Some(SavedStart::Point(point)) => (Some(point), None),
+        Some(SavedStart::Orbit(orbit)) => (None, Some(orbit)),
+        None => (None, None),
+    };
     let from_value = || format!("\"{}\"", section.start.from.as_deref().unwrap_or_default());
     let (guess, saved) = if let Some(orbit) = &orbit {
         let refuse = |reason: &str| -> AnalysisError {
@@ -182,8 +188,7 @@ pub fn prepare<'a>(
             frequency: orbit.frequency,
         };
         (guess, None)
-    } else if section.start.from.is_some() {
-        let saved = saved_point(&section.start, &start_key, model, config)?;
+    } else if let Some(saved) = point {
         if saved.parameter.0 != section.parameter {
             return Err(config
                 .source

@@ -246,10 +246,14 @@ fn prepare<'a>(
             AnalysisSection::Continuation(s) => Some(&s.start),
             _ => None,
         };
-        if let Some(start) = saved_start.filter(|s| s.from.is_some()) {
+        let saved = match saved_start {
+            Some(start) => start::read_saved_start(start, &format!("{key}.start"), model, config)?,
+            None => None,
+        };
+        if let (Some(start), Some(saved)) = (saved_start, &saved) {
             let key = format!("{key}.start");
-            let (name, value) = start::saved_parameter(start, &key, model, config)?;
-            parameters.set(&name, value).map_err(|e| {
+            let (name, value) = saved.parameter();
+            parameters.set(name, *value).map_err(|e| {
                 config.source.invalid(
                     &format!("{key}.from"),
                     format!("\"{}\"", start.from.as_deref().unwrap_or_default()),
@@ -261,14 +265,19 @@ fn prepare<'a>(
             AnalysisSection::Simulate(s) => {
                 Plan::Simulate(simulate::prepare(s, &key, model.layout(), config)?)
             }
-            AnalysisSection::Stability(s) => {
-                Plan::Stability(stability::prepare(s, &key, model, &parameters, config)?)
-            }
+            AnalysisSection::Stability(s) => Plan::Stability(stability::prepare(
+                s,
+                &key,
+                model,
+                &parameters,
+                config,
+                saved,
+            )?),
             AnalysisSection::Scan(s) => {
                 Plan::Scan(scan::prepare(s, &key, model, &parameters, config)?)
             }
             AnalysisSection::Continuation(s) => Plan::Continuation(Box::new(
-                continuation::prepare(s, &key, model, &parameters, config)?,
+                continuation::prepare(s, &key, model, &parameters, config, saved)?,
             )),
             AnalysisSection::Atlas(s) => {
                 Plan::Atlas(atlas::prepare(s, &key, model, &parameters, config)?)

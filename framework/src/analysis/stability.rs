@@ -6,7 +6,7 @@
 use serde_json::json;
 
 use super::record::{RecordBuilder, RunStatus};
-use super::start::cluster_guess;
+use super::start::{cluster_guess, SavedStart};
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, StabilitySection};
 use crate::equilibria::{ClusterState, Newton, DEFAULT_TOLERANCE};
@@ -19,23 +19,22 @@ pub struct Plan {
     guess: ClusterGuess,
 }
 
-/// Resolves the start state (named states are evaluated at the analysis' parameters).
+/// Resolves the start state (named states are evaluated at the analysis' parameters; a
+/// `saved` start, read by the run, gives its own).
 pub fn prepare(
     section: &StabilitySection,
     key: &str,
     model: &dyn Model,
     parameters: &Parameters,
     config: &Config,
+    saved: Option<SavedStart>,
 ) -> Result<Plan, AnalysisError> {
-    Ok(Plan {
-        guess: cluster_guess(
-            &section.start,
-            &format!("{key}.start"),
-            model,
-            parameters.values(),
-            config,
-        )?,
-    })
+    let key = format!("{key}.start");
+    let guess = match saved {
+        Some(saved) => saved.point_guess(&section.start, &key, config)?,
+        None => cluster_guess(&section.start, &key, model, parameters.values(), config)?,
+    };
+    Ok(Plan { guess })
 }
 
 /// Explains the neutral modes removed from the count.

@@ -22,17 +22,15 @@ pub fn cluster_guess(
     let source = &config.source;
     let layout = model.layout();
     if let Some(from) = &start.from {
-        if saved_orbit(start, key, model, config)?.is_some() {
-            return Err(source
-                .invalid(
-                    &format!("{key}.from"),
-                    format!("\"{from}\""),
-                    "a saved orbit (a row of orbits.csv or orbit_special_points.csv) starts a \
-                     branch of periodic orbits: a `continuation` with `[analysis.orbits]`",
-                )
-                .into());
-        }
-        return Ok(saved_point(start, key, model, config)?.guess);
+        // The run reads a saved start once ([`read_saved_start`]) and hands it to the two
+        // analyses that take one; validation refuses `from` everywhere else.
+        return Err(source
+            .invalid(
+                &format!("{key}.from"),
+                format!("\"{from}\""),
+                "only a `stability` or `continuation` starts from a saved row",
+            )
+            .into());
     }
     let mut guess = match (&start.state, &start.partition, &start.guess) {
         (Some(name), _, _) => model.named_state(name, p).map_err(|e| {
@@ -80,51 +78,70 @@ pub fn cluster_guess(
     Ok(guess)
 }
 
-/// The point saved in the table `start.from` at `start.row` and/or `start.label` (validated
-/// present), read as a state of `model`; an error at `{key}.from`, `{key}.row` or
-/// `{key}.label` otherwise.
-pub fn saved_point(
-    start: &StartSection,
-    key: &str,
-    model: &dyn Model,
-    config: &Config,
-) -> Result<SavedPoint, AnalysisError> {
-    let (path, choice) = saved_row(start, config);
-    SavedPoint::read(&path, choice, model).map_err(|e| saved_error(e, start, key, config))
+/// A start read from a table an earlier run saved: a point of a branch of equilibria
+/// (`special_points.csv`, `branches.csv`) or a periodic orbit (`orbits.csv`,
+/// `orbit_special_points.csv`). Read once per run, before the analysis is prepared, so the
+/// parameter it sets and the state it starts from come from one reading of the file.
+#[derive(Debug, Clone)]
+pub enum SavedStart {
+    /// A saved point of a branch of equilibria.
+    Point(SavedPoint),
+    /// A saved periodic orbit.
+    Orbit(SavedOrbit),
 }
 
-/// The saved orbit `start` names, when `start.from` is an orbit table (`orbits.csv`,
-/// `orbit_special_points.csv`); `None` for any other start.
-pub fn saved_orbit(
+impl SavedStart {
+    /// The continued parameter of the branch it was saved on, and its value on the row.
+    pub fn parameter(&self) -> &(String, f64) {
+        match self {
+            Self::Point(point) => &point.parameter,
+            Self::Orbit(orbit) => &orbit.parameter,
+        }
+    }
+
+    /// The cluster state guess of a saved point; a saved orbit is refused at `{key}.from`
+    /// (it starts a branch of periodic orbits, which `stability` does not follow).
+    pub fn point_guess(
+        &self,
+        start: &StartSection,
+        key: &str,
+        config: &Config,
+    ) -> Result<ClusterGuess, AnalysisError> {
+        match self {
+            Self::Point(point) => Ok(point.guess.clone()),
+            Self::Orbit(_) => Err(config
+                .source
+                .invalid(
+                    &format!("{key}.from"),
+                    format!("\"{}\"", start.from.as_deref().unwrap_or_default()),
+                    "a saved orbit (a row of orbits.csv or orbit_special_points.csv) starts a \
+                     branch of periodic orbits: a `continuation` with `[analysis.orbits]`",
+                )
+                .into()),
+        }
+    }
+}
+
+/// The start `start.from` names at `start.row` and/or `start.label`, read as a state of
+/// `model`: a saved orbit when the table is an orbit table, else a saved point; `None` without
+/// `from`. An error at `{key}.from`, `{key}.row` or `{key}.label` otherwise.
+pub fn read_saved_start(
     start: &StartSection,
     key: &str,
     model: &dyn Model,
     config: &Config,
-) -> Result<Option<SavedOrbit>, AnalysisError> {
+) -> Result<Option<SavedStart>, AnalysisError> {
     if start.from.is_none() {
         return Ok(None);
     }
     let (path, choice) = saved_row(start, config);
-    if !SavedOrbit::is_orbit_table(&path) {
-        return Ok(None);
-    }
-    SavedOrbit::read(&path, choice, model)
-        .map(Some)
+    let read = if SavedOrbit::is_orbit_table(&path) {
+        SavedOrbit::read(&path, choice, model).map(SavedStart::Orbit)
+    } else {
+        SavedPoint::read(&path, choice, model).map(SavedStart::Point)
+    };
+    read.map(Some)
         .map_err(|e| saved_error(e, start, key, config))
-}
-
-/// The continued parameter of the branch `start.from` was saved on, and its value on the row:
-/// of a saved point or a saved orbit.
-pub fn saved_parameter(
-    start: &StartSection,
-    key: &str,
-    model: &dyn Model,
-    config: &Config,
-) -> Result<(String, f64), AnalysisError> {
-    match saved_orbit(start, key, model, config)? {
-        Some(orbit) => Ok(orbit.parameter),
-        None => Ok(saved_point(start, key, model, config)?.parameter),
-    }
 }
 
 /// The resolved path and the row choice of a saved start (`from` validated present).
