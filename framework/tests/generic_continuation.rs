@@ -677,6 +677,12 @@ fn branches_end_exactly_on_their_range_bounds() {
             1.0,
             (a - 0.55, -(1.0 - 0.55_f64.powi(2)).sqrt()),
         ),
+        // Near the lower fold the bound meets the circle at x = +-0.31: the lower half's.
+        (
+            (a - 0.95, a + 1.5),
+            1.0,
+            (a - 0.95, -(1.0 - 0.95_f64.powi(2)).sqrt()),
+        ),
     ] {
         let (mut circle, z) = problem(&model, &[0.6], &[a + 0.8, a], 0);
         let options = Continuation {
@@ -742,4 +748,40 @@ fn a_branch_point_carries_the_unit_direction_of_the_branch_that_met_it() {
             "step {step}: {t:?}"
         );
     }
+}
+
+/// A branch that ends where its field's domain ends: x' = sqrt(lambda - a) - x, followed down
+/// the half parabola lambda = a + x^2 towards its end (0, a), where every corrector past it
+/// fails (no solution, or lambda < a where the field is undefined): the step halves until it
+/// is below the smallest, or the branch comes so close to the end that the tangent's
+/// difference in lambda steps past it, and it stops there with that reason, every point on
+/// the parabola, the last next to the end (the mutation run found the halving unchecked:
+/// grown instead, the step never ends).
+#[test]
+fn a_branch_ends_where_the_field_is_undefined() {
+    use clusterfold_framework::continuation::{ContinuationError, StopReason};
+    use clusterfold_framework::model::FieldError;
+    let a = 0.37;
+    let model = NormalForm::new(NormalFormKind::DomainEnd);
+    let (mut half, z) = problem(&model, &[0.5], &[a + 0.25, a], 0);
+    let options = Continuation {
+        min_step: 1e-6,
+        ..Continuation::within(a - 1.0, a + 1.0)
+    };
+    let branch = continue_branch(&mut half, &z, &along_parameter(2, -1.0), &options);
+    assert!(
+        matches!(
+            &branch.stop,
+            StopReason::StepTooSmall
+                | StopReason::Failure(ContinuationError::Field(FieldError::Domain(_)))
+        ),
+        "{:?}",
+        branch.stop
+    );
+    for point in &branch.points {
+        let (x, mu) = (point.state.clusters[0], point.parameter - a);
+        assert!(mu >= 0.0 && (x - mu.sqrt()).abs() < 1e-9, "{point:?}");
+    }
+    let last = branch.points.last().unwrap();
+    assert!(last.state.clusters[0] < 1e-2, "{last:?}");
 }

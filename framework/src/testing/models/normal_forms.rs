@@ -58,11 +58,15 @@ pub enum NormalFormKind {
     /// exp(2 pi (mu - 1/2)) passes through +1 at mu = 1/2, a branch point of cycles (a
     /// pitchfork: the orbits with z^2 = mu - 1/2 are born there), not a fold.
     CycleBranchPoint,
+    /// x' = sqrt(lambda - a) - x, defined for lambda >= a only (a domain error below): the
+    /// branch x = sqrt(lambda - a), the half parabola lambda = a + x^2, ends at (0, a), where
+    /// no corrector can go on and the step shrinks below its smallest.
+    DomainEnd,
 }
 
 impl NormalFormKind {
     /// Every kind, in the order of [`NormalFormKind::name`]s a plugin option lists.
-    pub const ALL: [Self; 11] = [
+    pub const ALL: [Self; 12] = [
         Self::Transcritical,
         Self::Pitchfork,
         Self::FoldBesidePitchfork,
@@ -74,6 +78,7 @@ impl NormalFormKind {
         Self::SubcriticalHopf,
         Self::Torus,
         Self::CycleBranchPoint,
+        Self::DomainEnd,
     ];
 
     /// The kind's name in kebab case (`fold-beside-pitchfork`), as a plugin option spells it.
@@ -90,6 +95,7 @@ impl NormalFormKind {
             Self::SubcriticalHopf => "subcritical-hopf",
             Self::Torus => "torus",
             Self::CycleBranchPoint => "cycle-branch-point",
+            Self::DomainEnd => "domain-end",
         }
     }
 }
@@ -182,6 +188,15 @@ impl VectorField for NormalForm {
             }
             NormalFormKind::Isola => dx[0] = 1.0 - x[0] * x[0] - (lambda - a).powi(2),
             NormalFormKind::IsolatedPoint => dx[0] = -(x[0] * x[0] + 2.0 * (lambda - a).powi(2)),
+            NormalFormKind::DomainEnd => {
+                if lambda < a {
+                    return Err(FieldError::Domain(format!(
+                        "sqrt(lambda - a) needs lambda >= a, got lambda - a = {:e}",
+                        lambda - a
+                    )));
+                }
+                dx[0] = (lambda - a).sqrt() - x[0];
+            }
             NormalFormKind::TiltedTranscritical => {
                 let u = x[0] - 0.5 * lambda;
                 dx[0] = (lambda - a) * u - u * u;
@@ -220,6 +235,7 @@ impl VectorField for NormalForm {
     fn jacobian(&self, x: &[f64], p: &[f64], out: &mut DMatrix<f64>) -> Result<(), FieldError> {
         let (lambda, a) = (p[0], p[1]);
         match self.kind {
+            NormalFormKind::DomainEnd => out[(0, 0)] = -1.0,
             NormalFormKind::Transcritical => out[(0, 0)] = lambda - a - 2.0 * x[0],
             NormalFormKind::Pitchfork => out[(0, 0)] = lambda - a - 3.0 * x[0] * x[0],
             NormalFormKind::FoldBesidePitchfork => {

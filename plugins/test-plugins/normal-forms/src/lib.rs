@@ -4,7 +4,7 @@
 //! `[model.options] form` picks the normal form (`"transcritical"`, the default,
 //! `"pitchfork"`, `"fold-beside-pitchfork"`, `"isola"`, `"isolated-point"`,
 //! `"tilted-transcritical"`, `"joined-pitchforks"`, `"hopf"`, `"subcritical-hopf"`, `"torus"`,
-//! `"cycle-branch-point"`; see
+//! `"cycle-branch-point"`, `"domain-end"`; see
 //! [`NormalFormKind`]); `imperfect = true`
 //! unfolds it with a third parameter `epsilon`. The models are the framework's test models,
 //! so the statically linked forms are the reference the loaded ones are checked against.
