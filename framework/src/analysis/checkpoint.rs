@@ -10,6 +10,7 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use super::Context;
 use crate::output::OutputError;
@@ -64,6 +65,76 @@ impl Checkpoint {
             path: self.path.clone(),
             source,
         })
+    }
+}
+
+/// The identity of the analysis of `context` of kind `kind`, and under `run --resume` the
+/// pieces an earlier, unfinished attempt at it left ([`earlier_pieces`]).
+pub fn earlier_attempt(context: &Context<'_>, kind: &str) -> (String, Option<Vec<u8>>) {
+    let identity = identity(context, kind);
+    let body = if context.options.resume {
+        earlier_pieces(&context.options.output_directory, context.name, &identity)
+    } else {
+        None
+    };
+    (identity, body)
+}
+
+/// A checkpoint appended to from several threads (each piece whole): the first append that
+/// fails is kept and the others skipped, to be reported by [`finish`](Self::finish) once the
+/// computation is over.
+#[derive(Debug)]
+pub struct SharedCheckpoint {
+    path: PathBuf,
+    checkpoint: Mutex<Option<Checkpoint>>,
+    failure: Mutex<Option<std::io::Error>>,
+}
+
+impl SharedCheckpoint {
+    /// Starts the checkpoint of the analysis writing into `directory`.
+    pub fn create(directory: &Path, identity: &str) -> Result<Self, OutputError> {
+        Ok(Self {
+            path: directory.join(FILE),
+            checkpoint: Mutex::new(Some(Checkpoint::create(directory, identity)?)),
+            failure: Mutex::new(None),
+        })
+    }
+
+    /// Appends one finished piece (nothing after a failed append).
+    pub fn append(&self, piece: &[u8]) {
+        let mut failure = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+        if failure.is_some() {
+            return;
+        }
+        let mut checkpoint = self.checkpoint.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(Err(e)) = checkpoint.as_mut().map(|c| c.append(piece)) {
+            *failure = Some(e);
+        }
+    }
+
+    /// The first failed append as an error; else, when the analysis is `complete`, removes
+    /// the checkpoint.
+    pub fn finish(&self, complete: bool) -> Result<(), OutputError> {
+        if let Some(source) = self
+            .failure
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+        {
+            return Err(OutputError::Io {
+                path: self.path.clone(),
+                source,
+            });
+        }
+        let taken = self
+            .checkpoint
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        match taken {
+            Some(checkpoint) if complete => checkpoint.remove(),
+            _ => Ok(()),
+        }
     }
 }
 
@@ -134,6 +205,27 @@ mod tests {
         );
         checkpoint.remove().unwrap();
         assert!(!out.join("scan").join(FILE).exists());
+        // Shared between threads: pieces whole, kept by an unfinished analysis, removed by a
+        // complete one.
+        for complete in [false, true] {
+            let shared = SharedCheckpoint::create(&out.join("scan"), "me").unwrap();
+            std::thread::scope(|scope| {
+                for k in 0..4 {
+                    let shared = &shared;
+                    scope.spawn(move || shared.append(format!("piece {k}\n").as_bytes()));
+                }
+            });
+            let mut pieces: Vec<String> =
+                String::from_utf8(earlier_pieces(&out, "scan", "me").unwrap())
+                    .unwrap()
+                    .lines()
+                    .map(str::to_string)
+                    .collect();
+            pieces.sort();
+            assert_eq!(pieces, ["piece 0", "piece 1", "piece 2", "piece 3"]);
+            shared.finish(complete).unwrap();
+            assert_eq!(out.join("scan").join(FILE).exists(), !complete);
+        }
         std::fs::remove_dir_all(&out).unwrap();
     }
 }

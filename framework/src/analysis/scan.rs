@@ -340,17 +340,13 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     // `run --resume`: the raw rows (before any filling across rows) an earlier, unfinished
     // attempt at this scan completed, read back from its checkpoint; every row this run
     // completes goes to its own checkpoint, in order.
-    let identity = checkpoint::identity(context, "scan");
-    let resumed = if context.options.resume {
-        checkpoint::earlier_pieces(&context.options.output_directory, context.name, &identity)
-            .map(|body| {
-                let expected = |j: usize, i: usize| (x_text[i].as_slice(), text(ys[j]));
-                read_rows(&body, xs.len(), ys.len(), expected, &plan.start.partition)
-            })
-            .unwrap_or_default()
-    } else {
-        Vec::new()
-    };
+    let (identity, earlier) = checkpoint::earlier_attempt(context, "scan");
+    let resumed = earlier
+        .map(|body| {
+            let expected = |j: usize, i: usize| (x_text[i].as_slice(), text(ys[j]));
+            read_rows(&body, xs.len(), ys.len(), expected, &plan.start.partition)
+        })
+        .unwrap_or_default();
     let resumed_rows = resumed.len();
     let mut checkpoint = Checkpoint::create(directory, &identity).map_err(write)?;
     done.store(resumed_rows, Ordering::Relaxed);

@@ -17,11 +17,10 @@
 use std::collections::VecDeque;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use serde_json::json;
 
-use super::checkpoint::{self, Checkpoint};
+use super::checkpoint::{self, SharedCheckpoint};
 use super::cluster_series;
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
@@ -223,8 +222,7 @@ struct Watch<'a> {
     last_state: Option<Vec<f64>>,
     /// This copy's index, and the checkpoint all copies append to.
     copy: usize,
-    checkpoint: &'a Mutex<Option<Checkpoint>>,
-    checkpoint_failure: Option<std::io::Error>,
+    checkpoint: &'a SharedCheckpoint,
     /// The points to replay, in path order, and how many were.
     replay: VecDeque<SettledPoint>,
     replayed: usize,
@@ -238,14 +236,7 @@ impl SweepObserver for Watch<'_> {
     }
 
     fn settled(&mut self, point: &SettledPoint) {
-        if self.checkpoint_failure.is_some() {
-            return;
-        }
-        let line = settled_line(self.copy, point);
-        let mut checkpoint = self.checkpoint.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(Err(e)) = checkpoint.as_mut().map(|c| c.append(&line)) {
-            self.checkpoint_failure = Some(e);
-        }
+        self.checkpoint.append(&settled_line(self.copy, point));
     }
 
     fn transition(&mut self, transition: &Transition) {
@@ -308,20 +299,12 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     // `run --resume`: how the points an earlier, unfinished attempt at this sweep finished
     // ended, per copy, replayed instead of simulated; every point this run finishes goes to
     // its own checkpoint.
-    let identity = checkpoint::identity(context, "sweep");
-    let mut resumed = context
-        .options
-        .resume
-        .then(|| {
-            checkpoint::earlier_pieces(&context.options.output_directory, context.name, &identity)
-        })
-        .flatten()
+    let (identity, earlier) = checkpoint::earlier_attempt(context, "sweep");
+    let mut resumed = earlier
         .map(|body| read_settled(&body, copies.len(), model.dimension()))
         .unwrap_or_default();
     resumed.resize_with(copies.len(), VecDeque::new);
-    let checkpoint = Mutex::new(Some(
-        Checkpoint::create(directory, &identity).map_err(write)?,
-    ));
+    let checkpoint = SharedCheckpoint::create(directory, &identity).map_err(write)?;
     let mut watches: Vec<Watch> = resumed
         .into_iter()
         .enumerate()
@@ -335,18 +318,11 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             last_state: None,
             copy,
             checkpoint: &checkpoint,
-            checkpoint_failure: None,
             replay,
             replayed: 0,
         })
         .collect();
     let outcomes = sweep.run_each(model, &copies, &path, integrator.as_ref(), &mut watches);
-    if let Some(source) = watches.iter_mut().find_map(|w| w.checkpoint_failure.take()) {
-        return Err(write(crate::output::OutputError::Io {
-            path: directory.join(checkpoint::FILE),
-            source,
-        }));
-    }
     let resumed_points: usize = watches.iter().map(|w| w.replayed).sum();
     let error = outcomes
         .iter()
@@ -457,12 +433,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "points_resumed": resumed_points,
         "transitions": transitions,
     }));
-    if status == RunStatus::Completed {
-        let taken = checkpoint.lock().unwrap_or_else(|e| e.into_inner()).take();
-        if let Some(checkpoint) = taken {
-            checkpoint.remove().map_err(write)?;
-        }
-    }
+    checkpoint
+        .finish(status == RunStatus::Completed)
+        .map_err(write)?;
     record
         .write(directory, status, error.clone())
         .map_err(write)?;

@@ -12,11 +12,10 @@
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use serde_json::json;
 
-use super::checkpoint::{self, Checkpoint};
+use super::checkpoint::{self, SharedCheckpoint};
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::start::synchronized_branch_start;
@@ -139,14 +138,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let directory = &context.directory;
     // `run --resume`: the fractions an earlier, unfinished attempt finished, taken as found;
     // every fraction this run finishes goes to its own checkpoint.
-    let identity = checkpoint::identity(context, "windows");
-    let mut known = context
-        .options
-        .resume
-        .then(|| {
-            checkpoint::earlier_pieces(&context.options.output_directory, context.name, &identity)
-        })
-        .flatten()
+    let (identity, earlier) = checkpoint::earlier_attempt(context, "windows");
+    let mut known = earlier
         .map(|body| read_windows(&body, &fractions))
         .unwrap_or_default();
     known.resize(fractions.len(), None);
@@ -162,10 +155,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         progress: &progress,
         finished: AtomicUsize::new(0),
         known,
-        checkpoint: Mutex::new(Some(
-            Checkpoint::create(directory, &identity).map_err(write)?,
-        )),
-        failure: Mutex::new(None),
+        checkpoint: SharedCheckpoint::create(directory, &identity).map_err(write)?,
     };
     let windows = observed_stability_windows(
         model,
@@ -177,31 +167,16 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         &watch,
     )
     .map_err(|e| failed(e.to_string()))?;
-    if let Some(source) = watch
-        .failure
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .take()
-    {
-        return Err(write(crate::output::OutputError::Io {
-            path: directory.join(checkpoint::FILE),
-            source,
-        }));
-    }
     let completed = windows.iter().flatten().count();
     let status = if completed == fractions.len() {
-        let taken = watch
-            .checkpoint
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .take();
-        if let Some(checkpoint) = taken {
-            checkpoint.remove().map_err(write)?;
-        }
         RunStatus::Completed
     } else {
         RunStatus::Interrupted
     };
+    watch
+        .checkpoint
+        .finish(status == RunStatus::Completed)
+        .map_err(write)?;
     progress.finish(match status {
         RunStatus::Completed => "done",
         _ => "interrupted",
@@ -352,8 +327,7 @@ struct Watch<'a> {
     progress: &'a RangeProgress,
     finished: AtomicUsize,
     known: Vec<Option<FractionWindows>>,
-    checkpoint: Mutex<Option<Checkpoint>>,
-    failure: Mutex<Option<std::io::Error>>,
+    checkpoint: SharedCheckpoint,
 }
 
 impl WindowsObserver for Watch<'_> {
@@ -362,15 +336,7 @@ impl WindowsObserver for Watch<'_> {
     }
 
     fn found(&self, index: usize, windows: &FractionWindows) {
-        let line = windows_line(index, windows);
-        let mut checkpoint = self.checkpoint.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(Err(e)) = checkpoint.as_mut().map(|c| c.append(&line)) {
-            self.failure
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .get_or_insert(e);
-        }
-        drop(checkpoint);
+        self.checkpoint.append(&windows_line(index, windows));
         let finished = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
         self.progress.update(finished as f64, || {
             format!("eps = {:.4}", windows.fraction.eps)

@@ -27,21 +27,26 @@ fn synchronized() -> Vec<f64> {
     (0..16).flat_map(|_| [1.0, 0.0]).collect()
 }
 
-/// beta from -3 up to -0.8 and back down, from sync, with the paper's integrator.
-fn hysteresis_loop(sweep: &Sweep) -> SweepOutcome {
+/// `sweep` along `path` from sync, with the paper's integrator, seen by `observer`.
+fn from_sync(sweep: &Sweep, path: &SweepPath, observer: &mut dyn SweepObserver) -> SweepOutcome {
     let system = sixteen();
-    let beta = system.parameters.index_of("beta").unwrap();
-    let path = SweepPath::line(beta, [-3.0, -0.8], STEP, Protocol::UpDown).unwrap();
     sweep
         .run(
             &system.model,
             system.parameters.values(),
-            &path,
+            path,
             &synchronized(),
             &AdamsBashforthMoulton::new(0.01),
-            &mut (),
+            observer,
         )
         .unwrap()
+}
+
+/// beta from -3 up to -0.8 and back down, from sync, with the paper's integrator.
+fn hysteresis_loop(sweep: &Sweep) -> SweepOutcome {
+    let beta = sixteen().parameters.index_of("beta").unwrap();
+    let path = SweepPath::line(beta, [-3.0, -0.8], STEP, Protocol::UpDown).unwrap();
+    from_sync(sweep, &path, &mut ())
 }
 
 /// Where the cluster state `state`, stable at beta = `at`, first loses stability going up
@@ -190,16 +195,7 @@ fn a_sweep_is_reproducible_from_its_seed() {
             seed,
             ..Sweep::fixed(300.0)
         };
-        sweep
-            .run(
-                &system.model,
-                system.parameters.values(),
-                &path,
-                &synchronized(),
-                &AdamsBashforthMoulton::new(0.01),
-                &mut (),
-            )
-            .unwrap()
+        from_sync(&sweep, &path, &mut ())
     };
     let (first, again, other) = (run(7), run(7), run(8));
     assert_eq!(first, again);
@@ -362,18 +358,7 @@ fn a_sweep_replaying_its_first_points_gives_the_uninterrupted_outcome() {
         mode: SettleMode::Adaptive { cap: 1200.0 },
         ..Sweep::fixed(300.0)
     };
-    let run = |observer: &mut Replaying| {
-        sweep
-            .run(
-                &system.model,
-                system.parameters.values(),
-                &path,
-                &synchronized(),
-                &AdamsBashforthMoulton::new(0.01),
-                observer,
-            )
-            .unwrap()
-    };
+    let run = |observer: &mut Replaying| from_sync(&sweep, &path, observer);
     let mut first = Replaying::default();
     let uninterrupted = run(&mut first);
     assert_eq!(first.settled.len(), 8);
