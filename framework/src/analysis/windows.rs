@@ -143,7 +143,6 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         .map(|body| read_windows(&body, &fractions))
         .unwrap_or_default();
     known.resize(fractions.len(), None);
-    let resumed = known.iter().flatten().count();
     let progress = RangeProgress::new(
         context.options.show_progress,
         context.name,
@@ -155,6 +154,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         progress: &progress,
         finished: AtomicUsize::new(0),
         known,
+        taken: AtomicUsize::new(0),
         checkpoint: SharedCheckpoint::create(directory, &identity).map_err(write)?,
     };
     let windows = observed_stability_windows(
@@ -295,7 +295,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "states": states.len(),
         "branches": fractions.len(),
         "branches_completed": completed,
-        "branches_resumed": resumed,
+        "branches_resumed": watch.taken.load(Ordering::Relaxed),
         "points": points,
         "zeros": roots.iter().map(|(n, r)| json!({ "curve": n, "at": r })).collect::<Vec<_>>(),
     }));
@@ -327,12 +327,16 @@ struct Watch<'a> {
     progress: &'a RangeProgress,
     finished: AtomicUsize,
     known: Vec<Option<FractionWindows>>,
+    /// How many of `known` were taken.
+    taken: AtomicUsize,
     checkpoint: SharedCheckpoint,
 }
 
 impl WindowsObserver for Watch<'_> {
     fn known(&self, index: usize) -> Option<FractionWindows> {
-        self.known.get(index).cloned().flatten()
+        let known = self.known.get(index).cloned().flatten()?;
+        self.taken.fetch_add(1, Ordering::Relaxed);
+        Some(known)
     }
 
     fn found(&self, index: usize, windows: &FractionWindows) {
