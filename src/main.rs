@@ -63,9 +63,9 @@ enum Command {
         /// Hide progress bars.
         #[arg(long)]
         quiet: bool,
-        /// Continue the scans, sweeps and `windows` runs an earlier run of this config into
-        /// the same directory left unfinished (killed or interrupted), from what they
-        /// finished.
+        /// Continue the scans, sweeps, atlases and `windows` runs an earlier run of this
+        /// config into the same directory left unfinished (killed or interrupted), from what
+        /// they finished.
         #[arg(long)]
         resume: bool,
         /// Override a config value, e.g. `--set model.parameters.beta=-1.9` or

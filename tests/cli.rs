@@ -1268,6 +1268,82 @@ fn killed_and_interrupted_windows_resume_to_the_table_of_an_uninterrupted_run() 
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[cfg(unix)]
+#[test]
+fn a_killed_and_an_interrupted_atlas_resume_to_the_tables_of_an_uninterrupted_run() {
+    // 64 oscillators with their three-cluster branches: 3846 branches in about 3.5 s here.
+    let dir = scratch("resume-atlas");
+    let file = dir.join("atlas.toml");
+    std::fs::write(
+        &file,
+        "[model]\nplugin = \"stuart-landau\"\nunits = 64\n\
+         parameters = { c2 = 2.0, alpha = 1.12 }\n[output]\nplots = false\n\
+         [[analysis]]\nkind = \"atlas\"\nname = \"tree\"\nparameter = \"beta\"\n\
+         range = [-4.0, -0.8]\nclusters = 3\n",
+    )
+    .unwrap();
+    let (out, first_part, last, status) = killed_and_resumed(
+        &dir,
+        &file,
+        "tree",
+        &["branches.csv", "special_points.csv"],
+        300..1500,
+    );
+    let branches = last["details"]["branches"].as_array().unwrap().len();
+    if status.code() == Some(130) {
+        assert_eq!(first_part["status"], "interrupted");
+        // The interrupted run's branches: the finished ones, then those the interrupt ended.
+        let found = first_part["details"]["branches"].as_array().unwrap();
+        let finished = found.iter().filter(|b| b["stop"] != "interrupted").count();
+        assert!(finished > 1 && finished < found.len() && found.len() < branches);
+        // Starts with no branch are resumed too, so at least the finished branches are.
+        let resumed = last["details"]["branches_resumed"].as_u64().unwrap() as usize;
+        assert!(resumed >= finished, "{resumed} resumed of {finished}");
+    }
+    assert!(last["details"]["branches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|b| b["stop"] != "interrupted"));
+    assert_eq!(entries(&out), ["tree"]);
+    assert_eq!(
+        entries(&out.join("tree")),
+        ["branches.csv", "record.json", "special_points.csv"]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_continuation_keeps_its_branch_and_says_so() {
+    let dir = scratch("interrupt-continuation");
+    let file = dir.join("slow.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{SIXTEEN}[output]\nplots = false\n[[analysis]]\nkind = \"continuation\"\n\
+             name = \"slow\"\nparameter = \"beta\"\nrange = [-4.0, 4.0]\n\
+             start = {{ state = \"sync\" }}\nstep = 1e-6\nmax_step = 1e-6\n\
+             max_points = 1000000\n"
+        ),
+    )
+    .unwrap();
+    let output = signalled_run(&dir.join("out"), &file, 700, "INT");
+    assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
+    let record = record(&dir.join("out/slow"));
+    assert_eq!(record["status"], "interrupted");
+    let stops: Vec<&str> = record["details"]["branches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["stop"].as_str().unwrap())
+        .collect();
+    assert_eq!(stops[0], "interrupted");
+    let (_, rows) = table(&dir.join("out/slow/branches.csv"));
+    assert!(rows.len() > 10, "{} rows", rows.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn stability_windows_are_shared_by_equal_fractions_and_match_the_atlas_cut() {
     let dir = scratch("windows");

@@ -14,6 +14,7 @@
 //! - [`sweep`]: persistence sweeps, a simulated state carried along a parameter path;
 //! - [`testing`]: models with exact answers shared by tests and benchmarks;
 //! - [`config`]: the TOML schema and its validation;
+//! - [`interrupt`]: the cooperative stop flag long computations poll (Ctrl-C);
 //! - [`analysis`]: the runner turning each `[[analysis]]` into calls of the modules above;
 //! - [`output`]: writers (NPY, CSV, JSON) and plots.
 //!
@@ -29,6 +30,7 @@ pub mod continuation;
 pub mod equilibria;
 pub mod exponents;
 pub mod integrate;
+pub mod interrupt;
 pub mod linalg;
 pub mod model;
 pub mod orbits;

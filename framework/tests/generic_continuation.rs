@@ -278,7 +278,7 @@ fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
     assert_eq!(
         branch.stop,
         StopReason::SpecialPointCount {
-            kind: "BP",
+            kind: "BP".into(),
             count: 1
         }
     );
@@ -316,7 +316,7 @@ fn branches_stop_on_a_state_value_a_special_point_count_and_closing() {
     assert_eq!(
         branch.stop,
         StopReason::SpecialPointCount {
-            kind: "LP",
+            kind: "LP".into(),
             count: 2
         }
     );

@@ -209,15 +209,17 @@ pub fn write(
     })
 }
 
-/// Writes `record.json` for a completed branch analysis and its report.
+/// Writes `record.json` for a finished branch analysis (completed, or interrupted with the
+/// branches found so far) and its report.
 pub fn complete(
     record: super::record::RecordBuilder,
     context: &super::Context<'_>,
     kind: &'static str,
+    status: super::RunStatus,
     summary: String,
 ) -> Result<super::AnalysisReport, AnalysisError> {
     record
-        .write(&context.directory, super::RunStatus::Completed, None)
+        .write(&context.directory, status, None)
         .map_err(|source| AnalysisError::Output {
             analysis: context.name.to_string(),
             source,
@@ -226,8 +228,18 @@ pub fn complete(
         name: context.name.to_string(),
         kind,
         directory: context.directory.clone(),
-        status: super::RunStatus::Completed,
+        status,
         summary,
         final_state: None,
     })
+}
+
+/// Interrupted when a stop was asked for during the run (the branches and orbits then end
+/// where they were), completed otherwise.
+pub fn status_after(context: &super::Context<'_>) -> super::RunStatus {
+    if context.interrupt.is_requested() {
+        super::RunStatus::Interrupted
+    } else {
+        super::RunStatus::Completed
+    }
 }

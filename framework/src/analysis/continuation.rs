@@ -119,6 +119,7 @@ fn stops(
         observables,
         special_points,
         closed: true,
+        interrupt: None,
     })
 }
 
@@ -396,6 +397,7 @@ fn run_from_orbit(
         record,
         context,
         "continuation",
+        branches::status_after(context),
         format!("{orbits} orbits, {special} special points of orbits"),
     )
 }
@@ -429,6 +431,10 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     })?;
     let lambda = p[plan.parameter];
     let options = plan.options;
+    let stops = BranchStops {
+        interrupt: Some(context.interrupt.clone()),
+        ..plan.stops.clone()
+    };
     let directions = directions(section);
     let field =
         ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
@@ -438,7 +444,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let z = first_problem.pack(&start, lambda);
     let first = match plan.saved.as_deref() {
         // A saved branch point: every branch through it (its tangent was not saved).
-        Some("BP") => branches_through_branch_point(&first_problem, &z, &options, &plan.stops)
+        Some("BP") => branches_through_branch_point(&first_problem, &z, &options, &stops)
             .map_err(|e| failed(format!("switching at the saved branch point: {e}")))?,
         saved => {
             // From a saved point (a fold, say, where the parameter direction is normal to
@@ -457,7 +463,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 .map(|&sign| {
                     let mut problem = first_problem.clone();
                     let direction: Vec<f64> = axis.iter().map(|v| sign * v).collect();
-                    continue_branch_until(&mut problem, &z, &direction, &options, &plan.stops)
+                    continue_branch_until(&mut problem, &z, &direction, &options, &stops)
                 })
                 .collect()
         }
@@ -467,11 +473,13 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         first,
         section.switch_depth.unwrap_or(0),
         &options,
-        &plan.stops,
+        &stops,
     );
     let computed: Vec<_> = switched.iter().map(|s| s.branch.clone()).collect();
     let refs: Vec<_> = computed.iter().collect();
-    if let (Some(second), Some(range)) = (plan.second, section.second_range) {
+    // After an interrupt the branches end where they were; nothing new is started from them.
+    let interrupted = context.interrupt.is_requested();
+    if let (Some(second), Some(range), false) = (plan.second, section.second_range, interrupted) {
         let field =
             ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
         let problem = ClusterBranchProblem::new(field, plan.parameter, p.to_vec(), &start.clusters);
@@ -644,7 +652,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         }
     }
     let periodic = match &section.orbits {
-        Some(orbits_section) => {
+        Some(orbits_section) if !interrupted => {
             let computed = orbits::follow(
                 orbits_section,
                 context,
@@ -659,7 +667,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 &computed,
             )?)
         }
-        None => None,
+        _ => None,
     };
     let (periodic_curves, periodic_marks, periodic_summary) = match periodic {
         Some((curves, marks, summary)) => (curves, marks, Some(summary)),
@@ -719,6 +727,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         record,
         context,
         "continuation",
+        branches::status_after(context),
         format!(
             "{} points, {} special points",
             written.counts.0, written.counts.1

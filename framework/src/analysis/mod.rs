@@ -13,7 +13,6 @@ mod cluster_series;
 pub mod continuation;
 pub mod exponents;
 mod initial_state;
-mod interrupt;
 mod orbits;
 mod progress;
 pub mod record;
@@ -31,9 +30,9 @@ pub mod windows;
 
 use std::path::{Path, PathBuf};
 
+pub use crate::interrupt::Interrupt;
 pub use budget::{Budget, Resource};
 pub use initial_state::initial_state;
-pub use interrupt::Interrupt;
 pub use progress::RangeProgress;
 pub use record::RunStatus;
 pub use setup::{build_model, build_model_with_units};
@@ -56,7 +55,7 @@ pub struct RunOptions {
     /// Draw PNG plots.
     pub plots: bool,
     /// Continue analyses that an earlier run of the same config left unfinished (killed or
-    /// interrupted) from their checkpoints; today scans. The result is the one an
+    /// interrupted) from their checkpoints: scans, sweeps, `windows` and atlases. The result is the one an
     /// uninterrupted run gives.
     pub resume: bool,
 }

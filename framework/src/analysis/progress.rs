@@ -48,3 +48,38 @@ impl RangeProgress {
         self.bar.finish_with_message(message.to_string());
     }
 }
+
+/// A counter of finished pieces whose total is not known in advance (the branches of an
+/// atlas): a spinner with the count.
+#[derive(Debug)]
+pub struct CountProgress {
+    bar: ProgressBar,
+}
+
+impl CountProgress {
+    /// A counter labelled `label` (shown only when `visible`).
+    pub fn new(visible: bool, label: &str) -> Self {
+        let bar = if visible {
+            ProgressBar::new_spinner()
+        } else {
+            ProgressBar::hidden()
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>16} {spinner} {pos} {msg} ({elapsed})")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        bar.set_prefix(label.to_string());
+        Self { bar }
+    }
+
+    /// Sets the count to `count`, with a short message such as `branches, last 3-1`.
+    pub fn update(&self, count: usize, message: impl FnOnce() -> String) {
+        self.bar.set_position(count as u64);
+        self.bar.set_message(message());
+    }
+
+    /// Removes the spinner, leaving a final line.
+    pub fn finish(&self, message: &str) {
+        self.bar.finish_with_message(message.to_string());
+    }
+}

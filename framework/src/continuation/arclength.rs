@@ -400,7 +400,7 @@ pub(crate) fn march<K: CurveKind>(
 }
 
 /// Why a point along a step could not be evaluated while a special point was located.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Unevaluable {
     /// The corrector did not converge onto the curve there (next to a branch point, the

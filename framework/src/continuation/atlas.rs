@@ -5,10 +5,11 @@ use rayon::prelude::*;
 
 use super::switching::{splits, Split};
 use super::{
-    continue_branch, step_onto_branch, Branch, ClusterBranchProblem, Continuation, SpecialKind,
-    SpecialPoint,
+    continue_branch_until, step_onto_branch, Branch, BranchStops, ClusterBranchProblem,
+    Continuation, SpecialKind, SpecialPoint, StopReason,
 };
 use crate::equilibria::ClusterState;
+use crate::interrupt::Interrupt;
 use crate::model::Model;
 use crate::reduce::ClusterField;
 
@@ -42,7 +43,38 @@ pub struct AtlasBranch {
 pub struct Atlas {
     /// Branch 0 is the synchronized state; the rest in the order found.
     pub branches: Vec<AtlasBranch>,
+    /// True when the computation stopped at the observer's interrupt: the branches found so
+    /// far, the last ones ending [`StopReason::Interrupted`], the rest never started.
+    pub interrupted: bool,
 }
+
+/// What an atlas computation asks of and tells its caller, by start: start 0 is the
+/// synchronized branch, then every (split, direction) leaving each branch's transverse
+/// points, numbered in the order the atlas meets them (which does not depend on the thread
+/// count).
+pub trait AtlasObserver: Sync {
+    /// The branch of start `start` when it is already known (`Some(None)`: no branch leaves
+    /// there), taken instead of computed; `None` computes it.
+    fn known(&self, start: usize) -> Option<Option<Branch>> {
+        let _ = start;
+        None
+    }
+
+    /// The branch of start `start` (`None`: none leaves there) once finished, computed or
+    /// known; branches ended by the interrupt are not reported.
+    fn found(&self, start: usize, branch: Option<&Branch>) {
+        let _ = (start, branch);
+    }
+
+    /// The flag every branch polls after each point: once set, the branches under way end
+    /// there and no new one starts.
+    fn interrupt(&self) -> Option<&Interrupt> {
+        None
+    }
+}
+
+/// An observer that knows nothing and never stops.
+impl AtlasObserver for () {}
 
 /// Computes the atlas of `model` along parameter `parameter` over `options.continuation.bounds`,
 /// from the synchronized state `sync` (one cluster) at the lower bound, other parameters at `p`.
@@ -88,25 +120,68 @@ pub fn atlas(
     sync: &ClusterState,
     options: &AtlasOptions,
 ) -> Atlas {
+    observed_atlas(model, parameter, p, sync, options, &())
+}
+
+/// [`atlas`] under `observer`: each start's branch is taken from it where it knows it and
+/// reported to it once finished, and its interrupt stops the computation. A branch depends
+/// only on its start (the transverse point of its parent branch), so any mix of known and
+/// computed branches gives the atlas that computing all of them gives.
+pub fn observed_atlas(
+    model: &dyn Model,
+    parameter: usize,
+    p: &[f64],
+    sync: &ClusterState,
+    options: &AtlasOptions,
+    observer: &dyn AtlasObserver,
+) -> Atlas {
     let mut branches = Vec::new();
+    let stops = BranchStops {
+        interrupt: observer.interrupt().cloned(),
+        ..BranchStops::closed_branches()
+    };
     let (low, _) = options.continuation.bounds;
     let mut base = p.to_vec();
     base[parameter] = low;
     let Ok(field) = ClusterField::new(model, sync.partition.clone()) else {
-        return Atlas { branches };
+        return Atlas {
+            branches,
+            interrupted: false,
+        };
     };
-    let mut problem = ClusterBranchProblem::new(field, parameter, base.clone(), &sync.clusters);
-    let z = problem.pack(sync, low);
-    let mut up = vec![0.0; z.len()];
-    up[z.len() - 1] = 1.0;
-    let branch = continue_branch(&mut problem, &z, &up, &options.continuation);
-    branches.push(AtlasBranch {
+    // A branch of `start`: known to the observer or computed, then reported when finished.
+    let take = |start: usize, compute: &dyn Fn() -> Option<Branch>| {
+        let branch = observer.known(start).unwrap_or_else(compute);
+        if branch
+            .as_ref()
+            .is_none_or(|b| b.stop != StopReason::Interrupted)
+        {
+            observer.found(start, branch.as_ref());
+        }
+        branch
+    };
+    let synchronized = take(0, &|| {
+        let mut problem =
+            ClusterBranchProblem::new(field.clone(), parameter, base.clone(), &sync.clusters);
+        let z = problem.pack(sync, low);
+        let mut up = vec![0.0; z.len()];
+        up[z.len() - 1] = 1.0;
+        Some(continue_branch_until(
+            &mut problem,
+            &z,
+            &up,
+            &options.continuation,
+            &stops,
+        ))
+    });
+    branches.extend(synchronized.map(|branch| AtlasBranch {
         branch,
         parent: None,
         origin: None,
-    });
+    }));
+    let mut started = 1;
     let mut next = 0;
-    while next < branches.len() {
+    while next < branches.len() && !stops.interrupted() {
         let parent = next;
         next += 1;
         let clusters = branches[parent]
@@ -134,12 +209,15 @@ pub fn atlas(
             if parent != 0 && special.state.cluster_separation(d) < DEGENERATE {
                 continue;
             }
+            if stops.interrupted() {
+                break;
+            }
             seen_clusters.push(cluster);
             let mut point_parameters = base.clone();
             point_parameters[parameter] = special.parameter;
             // Every split and direction is an independent branch: follow them in parallel,
             // keeping the order (and so the output) independent of the thread count.
-            let starts: Vec<(Split, f64)> =
+            let starts: Vec<(usize, Split, f64)> =
                 splits(model, &special.state, &point_parameters, cluster)
                     .into_iter()
                     .flat_map(|split| {
@@ -150,11 +228,18 @@ pub fn atlas(
                         };
                         signs.iter().map(move |&sign| (split.clone(), sign))
                     })
+                    .enumerate()
+                    .map(|(i, (split, sign))| (started + i, split, sign))
                     .collect();
+            started += starts.len();
             let born: Vec<Option<Branch>> = starts
                 .par_iter()
-                .map(|(split, sign)| {
-                    follow_split(model, parameter, &base, &special, split, *sign, options)
+                .map(|(start, split, sign)| {
+                    take(*start, &|| {
+                        follow_split(
+                            model, parameter, &base, &special, split, *sign, options, &stops,
+                        )
+                    })
                 })
                 .collect();
             branches.extend(born.into_iter().flatten().map(|branch| AtlasBranch {
@@ -164,11 +249,15 @@ pub fn atlas(
             }));
         }
     }
-    Atlas { branches }
+    Atlas {
+        branches,
+        interrupted: stops.interrupted(),
+    }
 }
 
 /// The branch of `split` leaving the transverse point `special` along `sign` times the split's
 /// direction; `None` when no point next to the branch point converges.
+#[allow(clippy::too_many_arguments)]
 fn follow_split(
     model: &dyn Model,
     parameter: usize,
@@ -177,6 +266,7 @@ fn follow_split(
     split: &Split,
     sign: f64,
     options: &AtlasOptions,
+    stops: &BranchStops,
 ) -> Option<Branch> {
     let field = ClusterField::new(model, split.partition.clone()).ok()?;
     let state = ClusterState {
@@ -199,10 +289,11 @@ fn follow_split(
         &options.continuation,
     )?;
     problem.set_reference(&start);
-    Some(continue_branch(
+    Some(continue_branch_until(
         &mut problem,
         &start,
         &direction,
         &options.continuation,
+        stops,
     ))
 }

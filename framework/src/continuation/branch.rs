@@ -119,7 +119,10 @@ impl Following<'_, '_> {
                         consider(
                             *theta,
                             None,
-                            StopReason::SpecialPointCount { kind: label, count },
+                            StopReason::SpecialPointCount {
+                                kind: label.to_string(),
+                                count,
+                            },
                         );
                         break;
                     }
@@ -297,6 +300,9 @@ impl CurveKind for Following<'_, '_> {
         }
         if self.closes(current, next, ds) {
             return Flow::Stop(StopReason::ClosedBranch);
+        }
+        if self.stops.interrupted() {
+            return Flow::Stop(StopReason::Interrupted);
         }
         self.problem.set_reference(&next.z);
         Flow::Continue

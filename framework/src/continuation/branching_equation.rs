@@ -272,7 +272,7 @@ pub fn continue_through_branch_points(
     let mut visited: Vec<Vec<f64>> = Vec::new();
     let mut failures = Vec::new();
     let mut next = 0;
-    while next < branches.len() {
+    while next < branches.len() && !stops.interrupted() {
         let (at_depth, points) = (branches[next].depth, branches[next].branch.special.clone());
         if at_depth < depth {
             for (index, point) in points.iter().enumerate() {

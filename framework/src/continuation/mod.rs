@@ -39,7 +39,7 @@ pub mod switching;
 mod windows;
 
 pub use arclength::Unevaluable;
-pub use atlas::{atlas, Atlas, AtlasBranch, AtlasOptions};
+pub use atlas::{atlas, observed_atlas, Atlas, AtlasBranch, AtlasObserver, AtlasOptions};
 pub(crate) use branch::step_control;
 pub use branch::{continue_branch, continue_branch_until, step_onto_branch, tangent_through};
 pub use branching_equation::{
@@ -59,7 +59,7 @@ pub use windows::{
     StabilityWindow, WindowsError, WindowsObserver,
 };
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::equilibria::ClusterState;
 
@@ -150,6 +150,9 @@ pub struct BranchStops {
     /// Stop when the branch returns to its first point (a closed branch is traced once). On
     /// by default in [`BranchStops::closed_branches`].
     pub closed: bool,
+    /// Stop after the point at which this flag is found set ([`StopReason::Interrupted`]),
+    /// keeping the points found so far: Ctrl-C in the CLI.
+    pub interrupt: Option<crate::interrupt::Interrupt>,
 }
 
 impl BranchStops {
@@ -160,10 +163,15 @@ impl BranchStops {
             ..Self::default()
         }
     }
+
+    /// True once the [`BranchStops::interrupt`] flag is set.
+    pub fn interrupted(&self) -> bool {
+        self.interrupt.as_ref().is_some_and(|i| i.is_requested())
+    }
 }
 
 /// Kinds of special points.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind")]
 pub enum SpecialKind {
     /// Limit point (saddle node): the branch turns back in the parameter.
@@ -201,7 +209,7 @@ impl SpecialKind {
 }
 
 /// One point of a branch.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BranchPoint {
     /// The parameter value.
     pub parameter: f64,
@@ -216,7 +224,7 @@ pub struct BranchPoint {
 }
 
 /// How precisely a special point was located.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "refinement", rename_all = "kebab-case")]
 pub enum Refinement {
     /// To the location tolerance in arclength.
@@ -233,7 +241,7 @@ pub enum Refinement {
 }
 
 /// A located special point.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpecialPoint {
     /// What happens there.
     pub kind: SpecialKind,
@@ -254,8 +262,9 @@ pub struct SpecialPoint {
     pub refinement: Refinement,
 }
 
-/// Why a branch ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Why a branch ended. Read back from JSON except for a [`StopReason::Failure`], whose error
+/// JSON cannot give back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopReason {
     /// The parameter reached its bound: the last point lies on it.
@@ -288,7 +297,7 @@ pub enum StopReason {
     /// step that holds it.
     SpecialPointCount {
         /// The kind's label (LP, BP, HB, T).
-        kind: &'static str,
+        kind: String,
         /// How many of them.
         count: usize,
     },
@@ -296,11 +305,13 @@ pub enum StopReason {
     ClosedBranch,
     /// The branch could not be continued: a state left the domain, a tangent did not exist,
     /// or the stability could not be computed.
+    #[serde(skip_deserializing)]
     Failure(ContinuationError),
 }
 
-/// A computed branch.
-#[derive(Debug, Clone, PartialEq)]
+/// A computed branch. As JSON (serde) it reads back equal, bit for bit, when every number in
+/// it is finite and it did not end in a [`StopReason::Failure`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Branch {
     /// Points in order of arclength.
     pub points: Vec<BranchPoint>,

@@ -77,7 +77,7 @@ use crate::symmetry::{phase_rotation, Partition};
 /// assert_eq!(&full[..2], &state.clusters[..2]);
 /// # Ok(()) }
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ClusterState {
     /// Which units cluster together.
     pub partition: Partition,

@@ -254,6 +254,21 @@ impl Partition {
     }
 }
 
+/// As the list of cluster sizes, `[3, 1]`.
+impl serde::Serialize for Partition {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.sizes())
+    }
+}
+
+/// From the list of cluster sizes, refused as [`Partition::new`] refuses it.
+impl<'de> serde::Deserialize<'de> for Partition {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let sizes = Vec::<usize>::deserialize(deserializer)?;
+        Self::new(&sizes).map_err(serde::de::Error::custom)
+    }
+}
+
 impl fmt::Display for Partition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.label())

@@ -4,9 +4,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 /// A shared stop flag. The CLI sets it on Ctrl-C; analyses check it between steps, stop,
-/// and write what they have computed, marked as interrupted.
+/// and write what they have computed, marked as interrupted. Clones share one flag; two
+/// flags are equal when they are the same flag.
 #[derive(Debug, Clone, Default)]
 pub struct Interrupt(Arc<AtomicBool>);
+
+impl PartialEq for Interrupt {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
 
 impl Interrupt {
     /// A flag that is not set.
