@@ -1313,6 +1313,33 @@ fn a_killed_and_an_interrupted_atlas_resume_to_the_tables_of_an_uninterrupted_ru
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn an_atlas_over_its_memory_limit_fails_with_the_branches_it_found() {
+    // The 16-oscillator tree with three clusters holds 4267 points; 1 MB holds 3205.
+    let dir = scratch("atlas-limit");
+    let config = format!(
+        "{SIXTEEN}[limits]\nmemory_gb = 0.001\n[output]\nplots = false\n[[analysis]]\n\
+         kind = \"atlas\"\nname = \"tree\"\nparameter = \"beta\"\nrange = [-4.0, -0.8]\n\
+         clusters = 3\n"
+    );
+    let output = run_text(&dir, &config);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert!(
+        message.contains("over the 3205 that `[limits] memory_gb` = 1.0 MB allows"),
+        "{message}"
+    );
+    let record = record(&dir.join("out/tree"));
+    assert_eq!(record["status"], "failed");
+    let (_, rows) = table(&dir.join("out/tree/branches.csv"));
+    assert!(
+        rows.len() >= 3205 && rows.len() < 4267,
+        "{} rows",
+        rows.len()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[cfg(unix)]
 #[test]
 fn an_interrupted_continuation_keeps_its_branch_and_says_so() {

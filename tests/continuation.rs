@@ -31,9 +31,8 @@ fn atlas_at(model: &StuartLandau, mut p: Vec<f64>, low: f64, high: f64, clusters
     p[2] = low;
     let sync = ClusterState::solve_named(model, "sync", &p, &Newton::default()).unwrap();
     let options = AtlasOptions {
-        continuation: Continuation::within(low, high),
-        perturbation: 1e-3,
         max_clusters: clusters,
+        ..AtlasOptions::within(low, high)
     };
     atlas(model, 2, &p, &sync, &options)
 }
@@ -853,11 +852,7 @@ fn a_branch_point_whose_search_slides_onto_the_crossing_branch_is_reported_on_it
         .to_vec();
     p[1] = -1.0;
     let sync = ClusterState::solve_named(&model, "sync", &p, &Newton::default()).unwrap();
-    let options = AtlasOptions {
-        continuation: Continuation::within(-1.0, 1.0),
-        perturbation: 1e-3,
-        max_clusters: 2,
-    };
+    let options = AtlasOptions::within(-1.0, 1.0);
     let found = atlas(&model, 1, &p, &sync, &options);
     let points: Vec<_> = found
         .branches

@@ -31,3 +31,21 @@ impl Interrupt {
         self.0.load(Ordering::Relaxed)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Interrupt;
+
+    /// Clones share one flag and are equal; a flag made apart is another one.
+    #[test]
+    fn clones_share_the_flag_and_only_they_are_equal() {
+        let flag = Interrupt::new();
+        let clone = flag.clone();
+        let other = Interrupt::new();
+        assert_eq!(flag, clone);
+        assert_ne!(flag, other);
+        assert!(!clone.is_requested());
+        flag.request();
+        assert!(clone.is_requested() && !other.is_requested());
+    }
+}

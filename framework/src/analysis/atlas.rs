@@ -12,13 +12,16 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::json;
 
+use super::budget::{self, Budget};
 use super::checkpoint::{self, SharedCheckpoint};
 use super::progress::CountProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::start::synchronized_branch_start;
 use super::{branches, orbits, AnalysisError, AnalysisReport, Context, Interrupt};
 use crate::config::{AtlasSection, Config};
-use crate::continuation::{observed_atlas, AtlasObserver, AtlasOptions, Branch, Continuation};
+use crate::continuation::{
+    observed_atlas, AtlasEnd, AtlasObserver, AtlasOptions, Branch, Continuation,
+};
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 
@@ -81,10 +84,16 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             section.parameter, section.range[0]
         ),
     })?;
+    // The branches' count grows with the units (N for two clusters, N^2 for three): all of
+    // them together may hold what `[limits] memory_gb` allows.
+    let max_clusters = section.clusters.unwrap_or(2);
+    let budget = Budget::of(context.config);
+    let state_bytes = 8.0 * (max_clusters * model.layout().unit_dimension + 1) as f64;
     let atlas_options = AtlasOptions {
         continuation: plan.continuation,
-        perturbation: 1e-3,
-        max_clusters: section.clusters.unwrap_or(2),
+        max_clusters,
+        max_total_points: budget.branch_points(state_bytes),
+        ..AtlasOptions::within(section.range[0], section.range[1])
     };
     // `run --resume`: the branches an earlier, unfinished attempt finished, by start; every
     // branch this run finishes goes to its own checkpoint.
@@ -100,10 +109,10 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             .map_err(|source| context.output_failure(source))?,
     };
     let result = observed_atlas(model, plan.parameter, &p, &sync, &atlas_options, &watch);
-    let status = if result.interrupted {
-        RunStatus::Interrupted
-    } else {
-        RunStatus::Completed
+    let status = match result.end {
+        AtlasEnd::Completed => RunStatus::Completed,
+        AtlasEnd::Interrupted => RunStatus::Interrupted,
+        AtlasEnd::PointLimit => RunStatus::Failed,
     };
     watch
         .checkpoint
@@ -111,7 +120,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         .map_err(|source| context.output_failure(source))?;
     progress.finish(match status {
         RunStatus::Completed => "branches: done",
-        _ => "branches: interrupted",
+        RunStatus::Interrupted => "branches: interrupted",
+        _ => "branches: at the memory limit",
     });
     let refs: Vec<_> = result.branches.iter().map(|b| &b.branch).collect();
     let title = format!(
@@ -156,6 +166,22 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         "orbits": periodic_summary,
         "branches_resumed": watch.taken.load(Ordering::Relaxed),
     }));
+    if result.end == AtlasEnd::PointLimit {
+        let message = format!(
+            "the atlas's {} branches hold {} points, over the {} that `[limits] memory_gb` = \
+             {} allows ({} per point): the branches not yet started are left out; lower the \
+             units or `clusters`, or raise the limit",
+            result.branches.len(),
+            written.counts.0,
+            atlas_options.max_total_points,
+            budget::human(budget.memory_bytes()),
+            budget::human(state_bytes + budget::BYTES_PER_BRANCH_POINT),
+        );
+        record
+            .write(&context.directory, RunStatus::Failed, Some(message.clone()))
+            .map_err(|source| context.output_failure(source))?;
+        return Err(context.failure(message));
+    }
     let status = match status {
         RunStatus::Completed => branches::status_after(context),
         interrupted => interrupted,
@@ -297,12 +323,7 @@ mod checkpoint_tests {
                         reason: Unevaluable::OtherBranch,
                     },
                 ),
-                special(
-                    SpecialKind::Hopf {
-                        frequency: 0.7,
-                    },
-                    Refinement::Converged,
-                ),
+                special(SpecialKind::Hopf { frequency: 0.7 }, Refinement::Converged),
                 special(
                     SpecialKind::Transverse {
                         cluster: 1,

@@ -86,6 +86,20 @@ impl Budget {
     }
 }
 
+impl Budget {
+    /// The most branch points the memory limit holds, each with a state of `state_bytes`
+    /// besides its [`BYTES_PER_BRANCH_POINT`] (an atlas's limit on the points of all its
+    /// branches).
+    pub fn branch_points(&self, state_bytes: f64) -> usize {
+        (self.memory_bytes / (state_bytes + BYTES_PER_BRANCH_POINT)) as usize
+    }
+
+    /// The memory limit in bytes.
+    pub fn memory_bytes(&self) -> f64 {
+        self.memory_bytes
+    }
+}
+
 /// Refuses `units` (the value of config key `key`) before a model of that many units is built:
 /// each unit has at least one coordinate, kept [`STATE_COPIES`] times.
 pub fn check_units(

@@ -1,6 +1,8 @@
 //! The atlas of cluster branches: from the synchronized state, every branch that bifurcates
 //! at its transverse points, without guesses.
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
 use rayon::prelude::*;
 
 use super::switching::{splits, Split};
@@ -25,6 +27,37 @@ pub struct AtlasOptions {
     /// Most clusters: 2 follows the two-cluster branches from sync; 3 also the three-cluster
     /// branches born at transverse points of the two-cluster branches.
     pub max_clusters: usize,
+    /// Most points held over all branches (the number of branches grows with the units, as
+    /// N for two clusters and N^2 for three): once reached, no new branch starts and the
+    /// atlas ends [`AtlasEnd::PointLimit`]. Branches under way finish, so the atlas may hold
+    /// up to one branch's `continuation.max_points` per thread more.
+    pub max_total_points: usize,
+}
+
+impl AtlasOptions {
+    /// The atlas over parameter values in [low, high]: two clusters, switched branches
+    /// starting 1e-3 from their branch point, at most 10^7 points in all.
+    pub fn within(low: f64, high: f64) -> Self {
+        Self {
+            continuation: Continuation::within(low, high),
+            perturbation: 1e-3,
+            max_clusters: 2,
+            max_total_points: 10_000_000,
+        }
+    }
+}
+
+/// How an atlas computation ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AtlasEnd {
+    /// Every branch was followed.
+    Completed,
+    /// The observer's interrupt stopped it: the branches under way end
+    /// [`StopReason::Interrupted`], the others were never started.
+    Interrupted,
+    /// The branches held [`AtlasOptions::max_total_points`] points: the branches not yet
+    /// started were left out.
+    PointLimit,
 }
 
 /// One branch of the atlas and where it came from.
@@ -43,9 +76,8 @@ pub struct AtlasBranch {
 pub struct Atlas {
     /// Branch 0 is the synchronized state; the rest in the order found.
     pub branches: Vec<AtlasBranch>,
-    /// True when the computation stopped at the observer's interrupt: the branches found so
-    /// far, the last ones ending [`StopReason::Interrupted`], the rest never started.
-    pub interrupted: bool,
+    /// Whether every branch was followed.
+    pub end: AtlasEnd,
 }
 
 /// What an atlas computation asks of and tells its caller, by start: start 0 is the
@@ -83,7 +115,7 @@ impl AtlasObserver for () {}
 /// at its transverse points, with no guess for either.
 ///
 /// ```
-/// use clusterfold_framework::continuation::{atlas, AtlasOptions, Continuation};
+/// use clusterfold_framework::continuation::{atlas, AtlasEnd, AtlasOptions};
 /// use clusterfold_framework::equilibria::{ClusterState, Newton};
 /// use clusterfold_stuart_landau::StuartLandau;
 ///
@@ -95,12 +127,9 @@ impl AtlasObserver for () {}
 /// let p = system.parameters.values().to_vec();
 /// let beta = system.parameters.index_of("beta")?;
 /// let sync = ClusterState::solve_named(&system.model, "sync", &p, &Newton::default())?;
-/// let options = AtlasOptions {
-///     continuation: Continuation::within(-4.0, -0.8),
-///     perturbation: 1e-3,
-///     max_clusters: 2,
-/// };
+/// let options = AtlasOptions::within(-4.0, -0.8);
 /// let found = atlas(&system.model, beta, &p, &sync, &options);
+/// assert_eq!(found.end, AtlasEnd::Completed);
 ///
 /// // Branch 0 is sync; every other one bifurcated from a branch found before it.
 /// assert!(found.branches[0].parent.is_none());
@@ -146,17 +175,28 @@ pub fn observed_atlas(
     let Ok(field) = ClusterField::new(model, sync.partition.clone()) else {
         return Atlas {
             branches,
-            interrupted: false,
+            end: AtlasEnd::Completed,
         };
     };
-    // A branch of `start`: known to the observer or computed, then reported when finished.
+    // The points held, and whether a branch was left out for the limit on them.
+    let held = AtomicUsize::new(0);
+    let limited = AtomicBool::new(false);
+    // A branch of `start`: known to the observer or computed, then reported when finished;
+    // none once the branches hold the most points allowed.
     let take = |start: usize, compute: &dyn Fn() -> Option<Branch>| {
+        if held.load(Ordering::Relaxed) >= options.max_total_points {
+            limited.store(true, Ordering::Relaxed);
+            return None;
+        }
         let branch = observer.known(start).unwrap_or_else(compute);
         if branch
             .as_ref()
             .is_none_or(|b| b.stop != StopReason::Interrupted)
         {
             observer.found(start, branch.as_ref());
+        }
+        if let Some(b) = &branch {
+            held.fetch_add(b.points.len(), Ordering::Relaxed);
         }
         branch
     };
@@ -181,7 +221,8 @@ pub fn observed_atlas(
     }));
     let mut started = 1;
     let mut next = 0;
-    while next < branches.len() && !stops.interrupted() {
+    let stopped = || stops.interrupted() || limited.load(Ordering::Relaxed);
+    while next < branches.len() && !stopped() {
         let parent = next;
         next += 1;
         let clusters = branches[parent]
@@ -209,7 +250,7 @@ pub fn observed_atlas(
             if parent != 0 && special.state.cluster_separation(d) < DEGENERATE {
                 continue;
             }
-            if stops.interrupted() {
+            if stopped() {
                 break;
             }
             seen_clusters.push(cluster);
@@ -249,10 +290,14 @@ pub fn observed_atlas(
             }));
         }
     }
-    Atlas {
-        branches,
-        interrupted: stops.interrupted(),
-    }
+    let end = if stops.interrupted() {
+        AtlasEnd::Interrupted
+    } else if limited.into_inner() {
+        AtlasEnd::PointLimit
+    } else {
+        AtlasEnd::Completed
+    };
+    Atlas { branches, end }
 }
 
 /// The branch of `split` leaving the transverse point `special` along `sign` times the split's

@@ -39,7 +39,7 @@ pub mod switching;
 mod windows;
 
 pub use arclength::Unevaluable;
-pub use atlas::{atlas, observed_atlas, Atlas, AtlasBranch, AtlasObserver, AtlasOptions};
+pub use atlas::{atlas, observed_atlas, Atlas, AtlasBranch, AtlasEnd, AtlasObserver, AtlasOptions};
 pub(crate) use branch::step_control;
 pub use branch::{continue_branch, continue_branch_until, step_onto_branch, tangent_through};
 pub use branching_equation::{

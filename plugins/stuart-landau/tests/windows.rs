@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use clusterfold_framework::continuation::{
-    atlas, observed_atlas, stability_windows, windows_of, AtlasObserver, AtlasOptions, Branch,
-    Continuation, Fraction, StabilityWindow, StopReason,
+    atlas, observed_atlas, stability_windows, windows_of, AtlasEnd, AtlasObserver, AtlasOptions,
+    Branch, Continuation, Fraction, StabilityWindow, StopReason,
 };
 use clusterfold_framework::equilibria::{ClusterState, Newton};
 use clusterfold_framework::interrupt::Interrupt;
@@ -52,8 +52,7 @@ fn windows_from_the_cluster_fraction_are_the_atlas_windows_of_integer_partitions
         &sync,
         &AtlasOptions {
             continuation: options,
-            perturbation: 1e-3,
-            max_clusters: 2,
+            ..AtlasOptions::within(-4.0, -0.8)
         },
     );
     // The paper's staircases: every unbalanced state is stable in two windows, the balanced
@@ -143,13 +142,12 @@ fn an_atlas_from_known_branches_or_interrupted_agrees_with_the_whole_atlas() {
     let (system, beta, sync) = sixteen();
     let p = system.parameters.values();
     let options = AtlasOptions {
-        continuation: Continuation::within(-4.0, -0.8),
-        perturbation: 1e-3,
         max_clusters: 3,
+        ..AtlasOptions::within(-4.0, -0.8)
     };
     let whole = Observer::new(HashMap::new(), usize::MAX);
     let computed = observed_atlas(&system.model, beta, p, &sync, &options, &whole);
-    assert!(!computed.interrupted);
+    assert_eq!(computed.end, AtlasEnd::Completed);
     assert_eq!(computed, atlas(&system.model, beta, p, &sync, &options));
     let found = whole.found.into_inner().unwrap();
     // Every start reported once, numbered from 0 without gaps; a few give no branch.
@@ -185,7 +183,7 @@ fn an_atlas_from_known_branches_or_interrupted_agrees_with_the_whole_atlas() {
     // Interrupted once 5 starts were reported.
     let interrupted = Observer::new(HashMap::new(), 5);
     let cut = observed_atlas(&system.model, beta, p, &sync, &options, &interrupted);
-    assert!(cut.interrupted);
+    assert_eq!(cut.end, AtlasEnd::Interrupted);
     assert!(cut.branches.len() < computed.branches.len());
     let reported = interrupted.found.into_inner().unwrap();
     assert!(reported.len() >= 5);
@@ -203,4 +201,57 @@ fn an_atlas_from_known_branches_or_interrupted_agrees_with_the_whole_atlas() {
         .branches
         .iter()
         .any(|b| b.branch.stop == StopReason::Interrupted));
+}
+
+/// The limit on the points of all branches: once the branches hold it, no new branch starts
+/// and the atlas says so; below it, the atlas is the whole one.
+#[test]
+fn an_atlas_stops_starting_branches_at_its_point_limit() {
+    let (system, beta, sync) = sixteen();
+    let p = system.parameters.values();
+    let options = AtlasOptions {
+        max_clusters: 3,
+        ..AtlasOptions::within(-4.0, -0.8)
+    };
+    let whole = atlas(&system.model, beta, p, &sync, &options);
+    let points = |a: &clusterfold_framework::continuation::Atlas| -> usize {
+        a.branches.iter().map(|b| b.branch.points.len()).sum()
+    };
+    let total = points(&whole);
+    let enough = AtlasOptions {
+        max_total_points: total,
+        ..options
+    };
+    // Every branch starts while fewer than the limit are held: the last one may reach it.
+    assert_eq!(atlas(&system.model, beta, p, &sync, &enough), whole);
+    let limit = total / 4;
+    let limited = atlas(
+        &system.model,
+        beta,
+        p,
+        &sync,
+        &AtlasOptions {
+            max_total_points: limit,
+            ..options
+        },
+    );
+    assert_eq!(limited.end, AtlasEnd::PointLimit);
+    assert!(limited.branches.len() < whole.branches.len());
+    // Each branch that started was below the limit: at most one branch per thread over it.
+    let longest = whole
+        .branches
+        .iter()
+        .map(|b| b.branch.points.len())
+        .max()
+        .unwrap();
+    let held = points(&limited);
+    assert!(
+        held >= limit && held < limit + rayon_threads() * longest,
+        "{held} of {limit}"
+    );
+    assert_eq!(limited.branches[0], whole.branches[0]);
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
