@@ -363,6 +363,12 @@ mod checkpoint_tests {
             body.extend(branch_line(start + 1, Some(&branch(stop.clone()))).unwrap());
         }
         body.extend(branch_line(0, None).unwrap());
+        // Clusters count from 1 in the JSON, as in every output: cluster 1 is written 2.
+        let text = String::from_utf8(body.clone()).unwrap();
+        assert!(text.contains(r#"{"kind":"T","cluster":2,"frequency":0.0}"#));
+        assert!(
+            read_branches(text.replace(r#""cluster":2"#, r#""cluster":0"#).as_bytes()).is_empty()
+        );
         let read = read_branches(&body);
         assert_eq!(read.len(), stops.len() + 1);
         assert_eq!(read[&0], None);

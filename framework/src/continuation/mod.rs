@@ -189,7 +189,9 @@ pub enum SpecialKind {
     /// Transverse (integrity) bifurcation of one cluster.
     #[serde(rename = "T")]
     Transverse {
-        /// The cluster whose integrity exponent crosses zero.
+        /// The cluster whose integrity exponent crosses zero (written counting from 1, as
+        /// every output numbers clusters).
+        #[serde(with = "crate::symmetry::cluster_number")]
         cluster: usize,
         /// Imaginary part of the crossing exponent (0 for a real crossing).
         frequency: f64,

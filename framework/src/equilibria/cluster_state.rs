@@ -94,7 +94,7 @@ pub struct ClusterState {
 pub struct ClusterIntegrity {
     /// Cluster index, counting from 0 (written counting from 1, as every output numbers
     /// clusters: `cluster` in special_points.csv, `Re W (cluster 1)` in headers).
-    #[serde(serialize_with = "counting_from_one")]
+    #[serde(serialize_with = "crate::symmetry::cluster_number::serialize")]
     pub cluster: usize,
     /// Its size n_j.
     pub size: usize,
@@ -398,14 +398,6 @@ impl ClusterState {
         }
         Ok((reduced, integrity))
     }
-}
-
-/// Writes a 0-based index counting from 1.
-fn counting_from_one<S: serde::Serializer>(
-    index: &usize,
-    serializer: S,
-) -> Result<S::Ok, S::Error> {
-    serializer.serialize_u64(*index as u64 + 1)
 }
 
 /// [`ClusterState::related_clusters`] for unit states `clusters` of clusters of `sizes`,

@@ -20,7 +20,7 @@ pub use equivariance::{check_equivariance, EquivarianceViolation};
 pub use generator::{continuous_generators, moving_generators, Generator, Translation};
 pub use lattice::Lattice;
 pub use membership::Membership;
-pub use partition::{FixedSubspace, Partition, PartitionError};
+pub use partition::{cluster_number, FixedSubspace, Partition, PartitionError};
 pub use permutation::Permutation;
 pub use twisted::TwistedPair;
 

@@ -254,6 +254,25 @@ impl Partition {
     }
 }
 
+/// A cluster index (0-based in the code) as every output writes it, counting from 1, and read
+/// back: `#[serde(with = "cluster_number")]` on a field holding one.
+pub mod cluster_number {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Writes index `index` as `index + 1`.
+    pub fn serialize<S: Serializer>(index: &usize, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_u64(*index as u64 + 1)
+    }
+
+    /// Reads a cluster number (1 or more) back as its index.
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
+        let number = usize::deserialize(deserializer)?;
+        number
+            .checked_sub(1)
+            .ok_or_else(|| serde::de::Error::custom("clusters are numbered from 1"))
+    }
+}
+
 /// As the list of cluster sizes, `[3, 1]`.
 impl serde::Serialize for Partition {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
