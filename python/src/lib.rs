@@ -32,8 +32,9 @@ create_exception!(
     "A config, model or computation clusterfold refused, with the message the CLI prints."
 );
 
-/// An error and its causes, as the CLI prints them: `outer: inner: innermost`.
-fn refused(error: &dyn std::error::Error) -> PyErr {
+/// An error and its causes as the CLI prints them, `outer: inner: innermost`, leaving out a
+/// cause whose text the message already holds (a transparent wrapper's).
+pub fn error_message(error: &dyn std::error::Error) -> String {
     let mut message = error.to_string();
     let mut source = error.source();
     while let Some(cause) = source {
@@ -44,7 +45,12 @@ fn refused(error: &dyn std::error::Error) -> PyErr {
         }
         source = cause.source();
     }
-    ClusterfoldError::new_err(message)
+    message
+}
+
+/// `error` as a `ClusterfoldError` with its [`error_message`].
+fn refused(error: &dyn std::error::Error) -> PyErr {
+    ClusterfoldError::new_err(error_message(error))
 }
 
 /// Runs every analysis of the config `text` (read from, or standing for, the file `file`,
