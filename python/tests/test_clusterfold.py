@@ -67,6 +67,22 @@ def test_a_config_given_as_text_and_its_errors_carry_the_cli_message(cli, tmp_pa
         clusterfold.Model("stuart-landau", units=4).eval([1.0, 2.0, 3.0])
 
 
+def test_results_go_where_the_cli_puts_them_and_json_outputs_are_read(tmp_path, monkeypatch):
+    # `[output] directory` is relative to the working directory, as for the CLI.
+    monkeypatch.chdir(tmp_path)
+    text = (
+        '[model]\nplugin = "stuart-landau"\nunits = 4\n[output]\ndirectory = "relative-out"\n'
+        'plots = false\n[[analysis]]\nkind = "stability"\nname = "sync"\n'
+        'start = { state = "sync" }\n'
+    )
+    (result,) = clusterfold.run(text).values()
+    assert result.directory.resolve() == (tmp_path / "relative-out" / "sync").resolve()
+    stability = result["stability"]
+    assert stability == clusterfold.read_results(tmp_path / "relative-out/sync").extra["stability"]
+    with pytest.raises(KeyError, match="wrote"):
+        result["branches"]
+
+
 def test_the_field_is_the_stuart_landau_equation_and_the_jacobian_its_derivative():
     model = clusterfold.Model("stuart-landau", units=3, parameters=PAPER)
     assert model.parameters == PAPER and model.dimension == 6 and model.units == 3

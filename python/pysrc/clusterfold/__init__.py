@@ -159,7 +159,7 @@ def run(
     """
     text, file = _config_text(config)
     if out is None:
-        out = _configured_directory(text, file) or tempfile.mkdtemp(prefix="clusterfold-")
+        out = _configured_directory(text) or tempfile.mkdtemp(prefix="clusterfold-")
     reports = _native.run(text, str(file), str(out), list(overrides), resume, progress)
     results: Dict[str, AnalysisResult] = {}
     for report in reports:
@@ -182,7 +182,7 @@ def _config_text(config: Union[str, os.PathLike]) -> Tuple[str, Path]:
     return str(config), Path("<config>.toml")
 
 
-def _configured_directory(text: str, file: Path) -> Optional[Path]:
+def _configured_directory(text: str) -> Optional[Path]:
     try:
         import tomllib  # Python >= 3.11
     except ImportError:  # pragma: no cover - older Pythons take a temporary directory
@@ -191,9 +191,8 @@ def _configured_directory(text: str, file: Path) -> Optional[Path]:
         directory = tomllib.loads(text).get("output", {}).get("directory")
     except tomllib.TOMLDecodeError:
         return None  # the run reports the error with its place
-    if directory is None:
-        return None
-    return file.parent / directory
+    # Relative to the working directory, as for the CLI (not to the config file).
+    return None if directory is None else Path(directory)
 
 
 @dataclass
