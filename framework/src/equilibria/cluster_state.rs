@@ -465,6 +465,32 @@ mod tests {
     use super::*;
     use crate::testing::models::Brusselator;
 
+    /// The nearest pair of clusters, counted from 0, the first of equally near pairs (in the
+    /// order i < j): the pair a merged-clusters error names.
+    #[test]
+    fn the_closest_clusters_are_the_nearest_pair_and_the_first_of_equals() {
+        let state = |sizes: &[usize], clusters: Vec<f64>| ClusterState {
+            partition: Partition::new(sizes).unwrap(),
+            clusters,
+            frequency: None,
+            residual: 0.0,
+        };
+        // Units (0, 0), (3, 4), (3, 4.5): pair (1, 2) at 0.5, the others at 5 and 5.41.
+        let three = state(&[1, 1, 1], vec![0.0, 0.0, 3.0, 4.0, 3.0, 4.5]);
+        assert_eq!(three.closest_clusters(2), Some((1, 2, 0.5)));
+        assert_eq!(three.cluster_separation(2), 0.5);
+        // Nearest first: (0, 0), (3, 4.5), (3, 4) puts the near pair last as well.
+        let reordered = state(&[1, 1, 1], vec![3.0, 4.0, 0.0, 0.0, 3.0, 4.5]);
+        assert_eq!(reordered.closest_clusters(2), Some((0, 2, 0.5)));
+        // On a line at 0, 1, 2: (0, 1) and (1, 2) are both 1 apart; the first is named.
+        let line = state(&[1, 1, 1], vec![0.0, 0.0, 1.0, 0.0, 2.0, 0.0]);
+        assert_eq!(line.closest_clusters(2), Some((0, 1, 1.0)));
+        // One cluster has no pair.
+        let one = state(&[3], vec![1.0, 2.0]);
+        assert_eq!(one.closest_clusters(2), None);
+        assert_eq!(one.cluster_separation(2), f64::INFINITY);
+    }
+
     #[test]
     fn a_solution_of_larger_symmetry_than_asked_is_refused() {
         // The Brusselator has no phase rotation: equal clusters of a 1-1 guess at the
