@@ -785,3 +785,105 @@ fn a_branch_ends_where_the_field_is_undefined() {
     let last = branch.points.last().unwrap();
     assert!(last.state.clusters[0] < 1e-2, "{last:?}");
 }
+
+/// Three units whose (2, 1) branch is the straight line (y_1, y_2) = (alpha, -2 alpha) into
+/// the synchronized state at alpha = 0 (`StraightMerger`, c = 20). One step of fixed length from
+/// alpha = 0.02 lands at alpha = 1e-6, the clusters 3e-6 apart but not yet past each other: the
+/// branch ends there, merged, without a step beyond. The junction is located from that end;
+/// from the other (alpha = 0.02) a Newton search runs to sync's second transverse point at
+/// alpha = 1 / (2 c) = 0.025. On the way the branch point alpha = 1 / (4 c) is found.
+#[test]
+fn a_step_landing_on_a_merger_ends_the_branch_and_its_junction_is_found_from_that_end() {
+    use clusterfold_framework::continuation::StopReason;
+    use clusterfold_framework::testing::models::StraightMerger;
+    let model = StraightMerger::new(3);
+    let (alpha, c) = (0.02, 20.0);
+    let p = [alpha, 0.0, c];
+    let partition = Partition::new(&[2, 1]).unwrap();
+    let field = ClusterField::new(&model, partition.clone()).unwrap();
+    let start = ClusterState {
+        partition,
+        clusters: vec![alpha, -2.0 * alpha],
+        frequency: None,
+        residual: 0.0,
+    };
+    let mut line = ClusterBranchProblem::new(field, 0, p.to_vec(), &start.clusters);
+    let z = line.pack(&start, alpha);
+    assert_eq!(z.len(), 3);
+    let landing = 1e-6;
+    let step = (alpha - landing) * 6f64.sqrt();
+    let options = Continuation {
+        step,
+        min_step: step,
+        max_step: step,
+        record_junctions: true,
+        ..Continuation::within(-1.0, 1.0)
+    };
+    let branch = continue_branch(&mut line, &z, &along_parameter(3, -1.0), &options);
+    assert_eq!(branch.stop, StopReason::ClustersMerged, "{branch:?}");
+    assert_eq!(branch.points.len(), 2, "{:?}", branch.points);
+    let last = &branch.points[1];
+    assert!((last.parameter - landing).abs() < 1e-12, "{last:?}");
+    let branch_points = located(&branch, "BP");
+    assert_eq!(branch_points.len(), 2, "{:?}", branch.special);
+    assert!(
+        (branch_points[0] - 1.0 / (4.0 * c)).abs() < 1e-9,
+        "{branch_points:?}"
+    );
+    assert!(
+        branch_points[1].abs() < 1e-10,
+        "junction at {branch_points:?}"
+    );
+}
+
+/// The transcritical form with a hole of half-width 1e-9 about its branch point lambda = a,
+/// where the field cannot be evaluated: the branch point's search runs into the hole, so the
+/// point is kept, marked unrefined with the reason, at the nearest point evaluated (one
+/// cluster: no junction is near, so nothing explains the failure away).
+#[test]
+fn a_branch_point_inside_a_hole_of_the_domain_is_reported_unrefined_beside_it() {
+    use clusterfold_framework::continuation::Unevaluable;
+    use clusterfold_framework::testing::models::HOLE;
+    let a = 0.3;
+    let model = NormalForm::new(NormalFormKind::HoledTranscritical);
+    let (mut trivial, z) = problem(&model, &[0.0], &[a - 0.4, a], 0);
+    let options = Continuation::within(a - 0.5, a + 0.5);
+    let branch = continue_branch(&mut trivial, &z, &along_parameter(2, 1.0), &options);
+    assert!(
+        branch.points.last().unwrap().parameter > a + 0.4,
+        "{:?}",
+        branch.stop
+    );
+    let points: Vec<_> = branch
+        .special
+        .iter()
+        .filter(|s| s.kind == SpecialKind::BranchPoint)
+        .collect();
+    assert_eq!(points.len(), 1, "{:?}", branch.special);
+    let point = points[0];
+    assert!(
+        matches!(
+            point.refinement,
+            Refinement::Unrefined {
+                reason: Unevaluable::Corrector,
+                ..
+            }
+        ),
+        "{:?}",
+        point.refinement
+    );
+    // The search stopped at its first point in the hole: the nearer end of the step that
+    // holds a (linear test function: the secant's first root is a itself).
+    let after = branch.points.iter().position(|q| q.parameter > a).unwrap();
+    let ends = [&branch.points[after - 1], &branch.points[after]];
+    let nearer = ends
+        .iter()
+        .min_by(|p, q| (p.parameter - a).abs().total_cmp(&(q.parameter - a).abs()))
+        .unwrap();
+    assert_eq!(point.parameter, nearer.parameter, "{ends:?}");
+    assert!((point.parameter - a).abs() >= HOLE);
+    let Refinement::Unrefined { bracket, .. } = point.refinement else {
+        unreachable!()
+    };
+    assert!((point.parameter - a).abs() <= bracket, "bracket {bracket}");
+}

@@ -4,6 +4,7 @@
 mod brusselator;
 mod linear;
 mod lorenz;
+mod merger;
 mod normal_forms;
 mod ring;
 mod rossler;
@@ -11,6 +12,7 @@ mod rossler;
 pub use brusselator::Brusselator;
 pub use linear::CoupledLinear;
 pub use lorenz::Lorenz;
-pub use normal_forms::{NormalForm, NormalFormKind};
+pub use merger::StraightMerger;
+pub use normal_forms::{NormalForm, NormalFormKind, HOLE};
 pub use ring::StuartLandauRing;
 pub use rossler::Rossler;

@@ -62,11 +62,29 @@ pub enum NormalFormKind {
     /// branch x = sqrt(lambda - a), the half parabola lambda = a + x^2, ends at (0, a), where
     /// no corrector can go on and the step shrinks below its smallest.
     DomainEnd,
+    /// x' = (lambda - a) x - x^2 as [`NormalFormKind::Transcritical`], but undefined (a domain
+    /// error) within [`HOLE`] of lambda = a: the branch point's search meets points it cannot
+    /// evaluate, so the point can only be reported unrefined, next to the hole.
+    HoledTranscritical,
+}
+
+/// Half the width of [`NormalFormKind::HoledTranscritical`]'s hole about lambda = a.
+pub const HOLE: f64 = 1e-9;
+
+/// The domain error of [`NormalFormKind::HoledTranscritical`] inside its hole.
+fn outside_hole(lambda: f64, a: f64) -> Result<(), FieldError> {
+    if (lambda - a).abs() < HOLE {
+        return Err(FieldError::Domain(format!(
+            "undefined within {HOLE:e} of lambda = a, got lambda - a = {:e}",
+            lambda - a
+        )));
+    }
+    Ok(())
 }
 
 impl NormalFormKind {
     /// Every kind, in the order of [`NormalFormKind::name`]s a plugin option lists.
-    pub const ALL: [Self; 12] = [
+    pub const ALL: [Self; 13] = [
         Self::Transcritical,
         Self::Pitchfork,
         Self::FoldBesidePitchfork,
@@ -79,6 +97,7 @@ impl NormalFormKind {
         Self::Torus,
         Self::CycleBranchPoint,
         Self::DomainEnd,
+        Self::HoledTranscritical,
     ];
 
     /// The kind's name in kebab case (`fold-beside-pitchfork`), as a plugin option spells it.
@@ -96,6 +115,7 @@ impl NormalFormKind {
             Self::Torus => "torus",
             Self::CycleBranchPoint => "cycle-branch-point",
             Self::DomainEnd => "domain-end",
+            Self::HoledTranscritical => "holed-transcritical",
         }
     }
 }
@@ -181,6 +201,10 @@ impl VectorField for NormalForm {
         let (lambda, a) = (p[0], p[1]);
         match self.kind {
             NormalFormKind::Transcritical => dx[0] = (lambda - a) * x[0] - x[0] * x[0],
+            NormalFormKind::HoledTranscritical => {
+                outside_hole(lambda, a)?;
+                dx[0] = (lambda - a) * x[0] - x[0] * x[0];
+            }
             NormalFormKind::Pitchfork => dx[0] = (lambda - a) * x[0] - x[0].powi(3),
             NormalFormKind::FoldBesidePitchfork => {
                 dx[0] = (x[1] - a) * x[0] - x[0].powi(3);
@@ -237,6 +261,10 @@ impl VectorField for NormalForm {
         match self.kind {
             NormalFormKind::DomainEnd => out[(0, 0)] = -1.0,
             NormalFormKind::Transcritical => out[(0, 0)] = lambda - a - 2.0 * x[0],
+            NormalFormKind::HoledTranscritical => {
+                outside_hole(lambda, a)?;
+                out[(0, 0)] = lambda - a - 2.0 * x[0];
+            }
             NormalFormKind::Pitchfork => out[(0, 0)] = lambda - a - 3.0 * x[0] * x[0],
             NormalFormKind::FoldBesidePitchfork => {
                 out.fill(0.0);
