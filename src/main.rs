@@ -5,8 +5,10 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{CommandFactory, Parser, Subcommand};
+use clusterfold::framework::analysis::replot::{replot, Replot};
 use clusterfold::framework::analysis::{self, Interrupt, RunOptions, RunStatus};
 use clusterfold::framework::config::{Config, Override};
+use clusterfold::framework::output::plot::PlotFormat;
 use clusterfold::framework::plugin::abi::ABI_VERSION;
 use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory, ModelSpec};
 
@@ -89,6 +91,25 @@ enum Command {
     Completions {
         /// The shell.
         shell: clap_complete::Shell,
+    },
+    /// Redraw the bifurcation diagram of a finished `continuation` or `atlas` from its saved
+    /// files (DIR is the analysis's directory, or a run's output directory: every analysis in
+    /// it with a diagram is redrawn).
+    Plot {
+        /// The analysis directory (with record.json, branches.csv, special_points.csv).
+        dir: PathBuf,
+        /// What to plot against the parameter: `norm` (RMS over the units), `|W|` or
+        /// `|W| (cluster 2)` (a complex component's modulus), `x (cluster 1)` or
+        /// `Re W (cluster 2)` (one component; cluster 1 unless given). Default: |W| of cluster
+        /// 1 for a complex component, else cluster 1's first component that varies.
+        #[arg(long, short = 'y')]
+        coordinate: Option<String>,
+        /// Image format: png, svg or pdf.
+        #[arg(long, default_value = "png")]
+        format: String,
+        /// The file to write (one analysis only); default `<DIR>/bifurcation.<format>`.
+        #[arg(long, short = 'o')]
+        output: Option<PathBuf>,
     },
     /// List the built-in models with their parameters and defaults.
     Models,
@@ -173,6 +194,32 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     .collect::<Vec<_>>()
                     .join(", ")
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Plot {
+            dir,
+            coordinate,
+            format,
+            output,
+        }) => {
+            let format = PlotFormat::parse(&format).with_context(|| {
+                format!("--format `{format}`: not a format plot writes (png, svg, pdf)")
+            })?;
+            let options = Replot {
+                coordinate: coordinate.as_deref().map(str::parse).transpose()?,
+                format,
+                output,
+            };
+            let written = replot(&dir, &options)?;
+            if written.is_empty() {
+                anyhow::bail!(
+                    "{}: no analysis in it has a bifurcation diagram to redraw (`plot` redraws `continuation` and `atlas`)",
+                    dir.display()
+                );
+            }
+            for file in written {
+                say!("wrote {}", file.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Models) => {
@@ -267,10 +314,9 @@ fn execute(
 ) -> anyhow::Result<ExitCode> {
     let registry = clusterfold::builtin_registry();
     let options = RunOptions {
-        output_directory: output_directory(config, out),
         show_progress: !quiet,
-        plots: config.output.plots.unwrap_or(true),
         resume,
+        ..RunOptions::for_config(config, output_directory(config, out))
     };
     let interrupt = Interrupt::new();
     let handler = interrupt.clone();

@@ -78,10 +78,9 @@ fn run(
         Config::parse_with_overrides(text, Path::new(file), &overrides).map_err(|e| refused(&e))?;
     let registry = clusterfold::builtin_registry();
     let options = RunOptions {
-        output_directory: PathBuf::from(out),
         show_progress: progress,
-        plots: config.output.plots.unwrap_or(true),
         resume,
+        ..RunOptions::for_config(&config, PathBuf::from(out))
     };
     let interrupt = Interrupt::new();
     let mut signalled = false;

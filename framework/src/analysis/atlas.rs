@@ -130,15 +130,15 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         model.layout().units,
         section.parameter
     );
-    let (periodic_curves, periodic_marks, periodic_summary) = match &section.orbits {
+    let (periodic, periodic_summary) = match &section.orbits {
         Some(orbits_section) if status == RunStatus::Completed => {
             let bounds = atlas_options.continuation.bounds;
             let computed = orbits::follow(orbits_section, context, plan.parameter, &refs, bounds)?;
-            let (curves, marks, summary) =
+            let (orbits, summary) =
                 orbits::write(&mut record, context, &section.parameter, &computed)?;
-            (curves, marks, Some(summary))
+            (Some(orbits), Some(summary))
         }
-        _ => (Vec::new(), Vec::new(), None),
+        _ => (None, None),
     };
     let written = branches::write(
         &mut record,
@@ -147,9 +147,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         model,
         &section.parameter,
         &refs,
-        context.options.plots,
+        context.options,
         &title,
-        (&periodic_curves, &periodic_marks),
+        periodic.as_ref(),
     )?;
     record.details(json!({
         "parameter": section.parameter,

@@ -2,11 +2,13 @@
 
 use std::path::Path;
 
+use super::replot::{self, PlotRecord, WrittenOrbits, WrittenTable};
 use super::AnalysisError;
 use crate::continuation::{Branch, SpecialKind};
 use crate::model::Model;
 use crate::output::csv::{self, Cell};
-use crate::output::plot::{self, DiagramBranch, DiagramMark};
+use crate::output::plot;
+use crate::output::OutputError;
 
 /// What was written.
 pub struct Written {
@@ -14,19 +16,9 @@ pub struct Written {
     pub counts: (usize, usize),
 }
 
-/// The plotted coordinate of a cluster state: |W| of the first complex coordinate of the
-/// first cluster (the largest, for partitions in non-increasing order), or its first real
-/// coordinate for models without complex coordinates.
-pub(super) fn plotted(model: &dyn Model, clusters: &[f64]) -> f64 {
-    match model.layout().complex_offsets.first() {
-        Some(&o) => clusters[o].hypot(clusters[o + 1]),
-        None => clusters[0],
-    }
-}
-
 /// Writes `branches.csv`, `special_points.csv` and `bifurcation.png` for `branches`, noting
-/// each file in `record`; the diagram also draws `periodic`, curves of periodic orbits (their
-/// largest and smallest values) with their marks.
+/// each file in `record`; the diagram also draws the `periodic` branches (the largest and
+/// smallest value of its coordinate along each orbit) with their special points.
 #[allow(clippy::too_many_arguments)]
 pub fn write(
     record: &mut super::record::RecordBuilder,
@@ -35,9 +27,9 @@ pub fn write(
     model: &dyn Model,
     parameter: &str,
     branches: &[&Branch],
-    plots: bool,
+    options: &super::RunOptions,
     title: &str,
-    periodic: (&[DiagramBranch], &[DiagramMark]),
+    periodic: Option<&WrittenOrbits>,
 ) -> Result<Written, AnalysisError> {
     let write_error = |source| AnalysisError::Output {
         analysis: analysis.to_string(),
@@ -45,6 +37,18 @@ pub fn write(
     };
     let layout = model.layout();
     let d = layout.unit_dimension;
+    // The title names the parameters held fixed, so that a figure says where it was drawn.
+    let fixed: Vec<String> = record
+        .parameters()
+        .iter()
+        .filter(|(name, _)| name.as_str() != parameter)
+        .map(|(name, value)| format!("{name} = {value}"))
+        .collect();
+    let title = if fixed.is_empty() {
+        title.to_string()
+    } else {
+        format!("{title} at {}", fixed.join(", "))
+    };
     let clusters = branches
         .iter()
         .flat_map(|b| b.points.first())
@@ -112,8 +116,8 @@ pub fn write(
     .map(|s| s.to_string())
     .collect();
     state_columns(&mut header);
+    let special_header = header;
     let mut special_rows = Vec::new();
-    let mut marks = Vec::new();
     for (b, branch) in branches.iter().enumerate() {
         for special in &branch.special {
             let (frequency, cluster) = match special.kind {
@@ -135,13 +139,9 @@ pub fn write(
             ];
             state_cells(&mut row, &special.state.clusters);
             special_rows.push(row);
-            marks.push(DiagramMark {
-                label: special.kind.label().to_string(),
-                at: (special.parameter, plotted(model, &special.state.clusters)),
-            });
         }
     }
-    let mut files = vec!["branches.csv", "special_points.csv"];
+    let files = ["branches.csv", "special_points.csv"];
     // The tables and the diagram are independent: write them side by side (the diagram takes
     // as long as the tables and the computation of a small atlas together).
     let tables = || -> Result<(), AnalysisError> {
@@ -149,57 +149,60 @@ pub fn write(
             .map_err(write_error)?;
         csv::write(
             &directory.join("special_points.csv"),
-            &header,
+            &special_header,
             &special_rows,
         )
         .map_err(write_error)
     };
-    let diagram = || -> Result<(), AnalysisError> {
-        if !plots {
-            return Ok(());
+    let diagram = || -> Result<Option<(String, PlotRecord)>, AnalysisError> {
+        if !options.plots {
+            return Ok(None);
         }
-        let mut marks = marks.clone();
-        marks.extend(periodic.1.iter().cloned());
-        let diagram: Vec<DiagramBranch> = branches
-            .iter()
-            .filter(|b| !b.points.is_empty())
-            .map(|b| DiagramBranch {
-                label: b.points[0].state.partition.label(),
-                points: b
-                    .points
-                    .iter()
-                    .map(|p| {
-                        (
-                            p.parameter,
-                            plotted(model, &p.state.clusters),
-                            p.unstable == 0,
-                        )
-                    })
-                    .collect(),
+        let file = format!("bifurcation.{}", options.diagram_format.extension());
+        let failed = |e: replot::PlotError| {
+            write_error(OutputError::Plot {
+                path: directory.join(&file),
+                message: e.to_string(),
             })
-            .chain(periodic.0.iter().cloned())
-            .collect();
-        let y_label = match layout.complex_offsets.first() {
-            Some(&o) => format!(
-                "|{}| of cluster 1",
-                layout.component_names[o].trim_start_matches("Re ")
-            ),
-            None => format!("{} of cluster 1", layout.component_names[0]),
+        };
+        let (mut diagram, mut marks, coordinate) = replot::diagram(
+            &WrittenTable {
+                header: &branches_header,
+                rows: &rows,
+            },
+            &WrittenTable {
+                header: &special_header,
+                rows: &special_rows,
+            },
+            options.diagram_coordinate.as_ref(),
+        )
+        .map_err(failed)?;
+        if let Some(orbits) = periodic {
+            let (curves, orbit_marks) = orbits.curves(parameter, &coordinate).map_err(failed)?;
+            diagram.extend(curves);
+            marks.extend(orbit_marks);
+        }
+        let drawn = PlotRecord {
+            title: title.clone(),
+            x: parameter.to_string(),
+            y: coordinate.label(),
         };
         plot::bifurcation(
-            &directory.join("bifurcation.png"),
-            title,
-            (parameter, &y_label),
+            &directory.join(&file),
+            &drawn.title,
+            (&drawn.x, &drawn.y),
             &diagram,
             &marks,
         )
-        .map_err(write_error)
+        .map_err(write_error)?;
+        Ok(Some((file, drawn)))
     };
     let (tables, diagram) = rayon::join(tables, diagram);
     tables?;
-    diagram?;
-    if plots {
-        files.push("bifurcation.png");
+    let mut files: Vec<String> = files.into_iter().map(str::to_string).collect();
+    if let Some((file, drawn)) = diagram? {
+        record.plot("bifurcation", drawn);
+        files.push(file);
     }
     for file in &files {
         record.file(file);

@@ -356,8 +356,7 @@ fn run_from_orbit(
         options.bounds,
         directions(section),
     )?;
-    let (curves, marks, summary) =
-        orbits::write(&mut record, context, &section.parameter, &computed)?;
+    let (orbits, summary) = orbits::write(&mut record, context, &section.parameter, &computed)?;
     let title = format!(
         "{} ({} units): {} orbits in {} from a saved orbit",
         model.info().name,
@@ -372,9 +371,9 @@ fn run_from_orbit(
         model,
         &section.parameter,
         &[],
-        context.options.plots,
+        context.options,
         &title,
-        (&curves, &marks),
+        Some(&orbits),
     )?;
     let orbits: usize = computed.born.iter().map(|b| b.branch.points.len()).sum();
     let special: usize = computed.born.iter().map(|b| b.branch.special.len()).sum();
@@ -669,9 +668,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         }
         _ => None,
     };
-    let (periodic_curves, periodic_marks, periodic_summary) = match periodic {
-        Some((curves, marks, summary)) => (curves, marks, Some(summary)),
-        None => (Vec::new(), Vec::new(), None),
+    let (periodic, periodic_summary) = match periodic {
+        Some((orbits, summary)) => (Some(orbits), Some(summary)),
+        None => (None, None),
     };
     let title = format!(
         "{} ({} units): {} branch in {}",
@@ -687,9 +686,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         model,
         &section.parameter,
         &refs,
-        context.options.plots,
+        context.options,
         &title,
-        (&periodic_curves, &periodic_marks),
+        periodic.as_ref(),
     )?;
     record.details(json!({
         "parameter": section.parameter,

@@ -17,6 +17,7 @@ mod orbits;
 mod progress;
 pub mod record;
 pub mod relative_equilibrium;
+pub mod replot;
 pub mod saved_point;
 pub mod scan;
 mod setup;
@@ -52,8 +53,12 @@ pub struct RunOptions {
     pub output_directory: PathBuf,
     /// Show progress bars on the terminal.
     pub show_progress: bool,
-    /// Draw PNG plots.
+    /// Draw plots.
     pub plots: bool,
+    /// The image format of the bifurcation diagrams.
+    pub diagram_format: crate::output::plot::PlotFormat,
+    /// What the bifurcation diagrams plot; their default when `None`.
+    pub diagram_coordinate: Option<replot::Coordinate>,
     /// Continue analyses that an earlier run of the same config left unfinished (killed or
     /// interrupted) from their checkpoints: scans, sweeps, `windows` and atlases. The result is the one an
     /// uninterrupted run gives.
@@ -67,7 +72,28 @@ impl RunOptions {
             output_directory: directory.into(),
             show_progress: true,
             plots: true,
+            diagram_format: crate::output::plot::PlotFormat::Png,
+            diagram_coordinate: None,
             resume: false,
+        }
+    }
+
+    /// Results into `directory`, plots as the config's `[output]` says (a validated config:
+    /// a value that does not parse falls back to its default).
+    pub fn for_config(config: &Config, directory: impl Into<PathBuf>) -> Self {
+        let output = &config.output;
+        Self {
+            plots: output.plots.unwrap_or(true),
+            diagram_format: output
+                .diagram_format
+                .as_deref()
+                .and_then(crate::output::plot::PlotFormat::parse)
+                .unwrap_or(crate::output::plot::PlotFormat::Png),
+            diagram_coordinate: output
+                .diagram_coordinate
+                .as_deref()
+                .and_then(|c| c.parse().ok()),
+            ..Self::new(directory)
         }
     }
 }

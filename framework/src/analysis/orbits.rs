@@ -9,9 +9,9 @@
 
 use serde_json::{json, Value};
 
-use super::branches::plotted;
 use super::progress::RangeProgress;
 use super::record::RecordBuilder;
+use super::replot::{self, WrittenOrbits};
 use super::saved_point::SavedOrbit;
 use super::{AnalysisError, Context};
 use crate::config::OrbitsSection;
@@ -25,7 +25,6 @@ use crate::orbits::{
 };
 use crate::output::csv::{self, Cell};
 use crate::output::npy;
-use crate::output::plot::{DiagramBranch, DiagramMark};
 use crate::reduce::ClusterField;
 use crate::symmetry::Partition;
 use crate::tolerance::REAL_EIGENVALUE;
@@ -481,7 +480,7 @@ pub(super) fn write(
     context: &Context<'_>,
     parameter_name: &str,
     computed: &PeriodicBranches,
-) -> Result<(Vec<DiagramBranch>, Vec<DiagramMark>, Value), AnalysisError> {
+) -> Result<(WrittenOrbits, Value), AnalysisError> {
     let model = context.model;
     let write_error = |source| AnalysisError::Output {
         analysis: context.name.to_string(),
@@ -531,10 +530,7 @@ pub(super) fn write(
     let nodes = computed.nodes();
     let mut profiles = Vec::new();
     let mut times = Vec::new();
-    let mut diagram = Vec::new();
     for (k, born) in computed.born.iter().enumerate() {
-        let mut upper = Vec::new();
-        let mut lower = Vec::new();
         for (i, point) in born.branch.points.iter().enumerate() {
             let mut row = vec![
                 Cell::Integer(k as i64),
@@ -561,36 +557,7 @@ pub(super) fn write(
             row.extend(coordinate_cells(&point.maximum, &point.minimum, n));
             rows.push(row);
             push_profile(point, (nodes, n), &mut profiles, &mut times);
-            let own = point.maximum.len();
-            let along: Vec<f64> = point
-                .profile
-                .chunks_exact(own)
-                .map(|x| plotted(model, x))
-                .collect();
-            let stable = point.unstable == 0;
-            upper.push((
-                point.parameter,
-                along.iter().copied().fold(f64::NAN, f64::max),
-                stable,
-            ));
-            lower.push((
-                point.parameter,
-                along.iter().copied().fold(f64::NAN, f64::min),
-                stable,
-            ));
         }
-        let label = format!(
-            "{} orbits from {} at {:.4} (max, min)",
-            born.partition, born.origin, born.parameter
-        );
-        diagram.push(DiagramBranch {
-            label: label.clone(),
-            points: upper,
-        });
-        diagram.push(DiagramBranch {
-            label,
-            points: lower,
-        });
     }
     let mut special_header: Vec<String> = [
         "orbit_branch",
@@ -609,7 +576,6 @@ pub(super) fn write(
     special_header.extend(coordinate_header(model, clusters));
     let mut special_rows = Vec::new();
     let (mut special_profiles, mut special_times) = (Vec::new(), Vec::new());
-    let mut marks = Vec::new();
     for (k, born) in computed.born.iter().enumerate() {
         for special in &born.branch.special {
             let (angle, cluster) = match special.kind {
@@ -648,15 +614,6 @@ pub(super) fn write(
             row.extend(coordinate_cells(&point.maximum, &point.minimum, n));
             special_rows.push(row);
             push_profile(point, (nodes, n), &mut special_profiles, &mut special_times);
-            let top = point
-                .profile
-                .chunks_exact(point.maximum.len())
-                .map(|x| plotted(model, x))
-                .fold(f64::NAN, f64::max);
-            marks.push(DiagramMark {
-                label: special.kind.label().to_string(),
-                at: (point.parameter, top),
-            });
         }
     }
     let directory = &context.directory;
@@ -712,5 +669,23 @@ pub(super) fn write(
             "reason": reason,
         })).collect::<Vec<_>>(),
     });
-    Ok((diagram, marks, summary))
+    let labels = computed
+        .born
+        .iter()
+        .map(|o| replot::orbit_label(&o.partition.label(), o.origin, o.parameter))
+        .collect();
+    Ok((
+        WrittenOrbits {
+            header,
+            rows,
+            special_header,
+            special_rows,
+            profiles,
+            special_profiles,
+            nodes: nodes as usize,
+            width: n as usize,
+            labels,
+        },
+        summary,
+    ))
 }

@@ -69,6 +69,10 @@ pub struct Record {
     pub details: serde_json::Value,
     /// Files written, relative to the analysis directory.
     pub files: Vec<String>,
+    /// How the plots that `clusterfold plot` can redraw were drawn (title, axes), by plot
+    /// (`bifurcation`).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub plots: BTreeMap<String, super::replot::PlotRecord>,
 }
 
 /// Collects a record while an analysis runs.
@@ -115,6 +119,7 @@ impl RecordBuilder {
                 error: None,
                 details: serde_json::Value::Null,
                 files: Vec::new(),
+                plots: BTreeMap::new(),
             },
             clock: Instant::now(),
         }
@@ -127,6 +132,11 @@ impl RecordBuilder {
             .model
             .parameters
             .retain(|name, _| !names.contains(&name.as_str()));
+    }
+
+    /// The model's parameter values as recorded (for a scan, the fixed ones only).
+    pub fn parameters(&self) -> &BTreeMap<String, f64> {
+        &self.record.model.parameters
     }
 
     /// Records the seed.
@@ -142,6 +152,11 @@ impl RecordBuilder {
     /// Notes a file written.
     pub fn file(&mut self, name: &str) {
         self.record.files.push(name.to_string());
+    }
+
+    /// Notes how a plot `clusterfold plot` can redraw was drawn.
+    pub fn plot(&mut self, name: &str, plot: super::replot::PlotRecord) {
+        self.record.plots.insert(name.to_string(), plot);
     }
 
     /// The finished record.

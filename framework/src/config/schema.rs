@@ -31,8 +31,15 @@ pub struct ModelSection {
 pub struct OutputSection {
     /// Output directory (relative to the working directory); `--out` overrides it.
     pub directory: Option<PathBuf>,
-    /// Write PNG plots (default true).
+    /// Write plots (default true).
     pub plots: Option<bool>,
+    /// The image format of the bifurcation diagrams of `continuation` and `atlas`: `png`
+    /// (default), `svg` or `pdf`.
+    pub diagram_format: Option<String>,
+    /// What those diagrams plot against the parameter, as `clusterfold plot --coordinate`
+    /// takes it (`norm`, `|W| (cluster 2)`, `x (cluster 1)`); default: |W| of cluster 1 for a
+    /// complex component, else cluster 1's first component that varies.
+    pub diagram_coordinate: Option<String>,
 }
 
 /// `[limits]`: how much memory and disk a run may plan to use. Every analysis estimates what
