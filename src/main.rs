@@ -246,8 +246,10 @@ const QUICK_START_GUIDE: &str = "
 What the quick start computed (16 Stuart-Landau oscillators, c2 = 2, alpha = 1.12):
   clusterfold-out/atlas/bifurcation.png       every two-cluster branch N-x, x in beta: solid
                                               stable, dashed unstable; LP folds, T transverse
-                                              points (the paper's Fig. 6); the numbers in
-                                              branches.csv and special_points.csv
+                                              points, T1/T2 the cluster that splits (the
+                                              paper's Fig. 6); the numbers in branches.csv and
+                                              special_points.csv; redraw it as PDF with
+                                              clusterfold plot clusterfold-out/atlas --format pdf
   clusterfold-out/stability-map/map.png       unstable directions of the balanced 8-8 state over
                                               (beta, alpha), with the sync boundary and the
                                               cluster singularity's curves; grid.csv

@@ -196,4 +196,16 @@ fn the_output_section_chooses_the_diagrams_format_and_coordinate() {
         message.contains("output.diagram_format") && message.contains("`pdf`"),
         "{message}"
     );
+    std::fs::write(
+        &config,
+        format!("{text}\n[output]\ndiagram_coordinate = \"x\"\n"),
+    )
+    .unwrap();
+    let output = binary().arg("check").arg(&config).output().unwrap();
+    let message = stderr(&output);
+    assert!(!output.status.success());
+    assert!(
+        message.contains("output.diagram_coordinate") && message.contains("`Re W`"),
+        "{message}"
+    );
 }

@@ -382,6 +382,42 @@ fn version() -> &'static str {
     env!("CARGO_PKG_VERSION")
 }
 
+/// Redraws the bifurcation diagram of the finished analysis in `directory` (or of every
+/// `continuation` and `atlas` in a run's directory) from its saved files, as
+/// `clusterfold plot` does; returns the files written.
+#[pyfunction]
+#[pyo3(signature = (directory, coordinate = None, format = "png", output = None))]
+fn plot(
+    py: Python<'_>,
+    directory: &str,
+    coordinate: Option<&str>,
+    format: &str,
+    output: Option<&str>,
+) -> PyResult<Vec<String>> {
+    use clusterfold::framework::analysis::replot::{replot, Replot};
+    use clusterfold::framework::output::plot::PlotFormat;
+    let format = PlotFormat::parse(format).ok_or_else(|| {
+        ClusterfoldError::new_err(format!(
+            "format `{format}`: not a format plot writes (png, svg, pdf)"
+        ))
+    })?;
+    let options = Replot {
+        coordinate: coordinate
+            .map(str::parse)
+            .transpose()
+            .map_err(|e| refused(&e))?,
+        format,
+        output: output.map(PathBuf::from),
+    };
+    let written = py
+        .detach(|| replot(Path::new(directory), &options))
+        .map_err(|e| refused(&e))?;
+    Ok(written
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect())
+}
+
 /// The names of the built-in models.
 #[pyfunction]
 fn models() -> Vec<String> {
@@ -395,6 +431,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add_function(wrap_pyfunction!(models, m)?)?;
+    m.add_function(wrap_pyfunction!(plot, m)?)?;
     m.add_class::<NativeModel>()?;
     Ok(())
 }

@@ -142,3 +142,16 @@ def test_the_fig6_example_redraws_the_diagram(root, tmp_path):
     environment = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": str(package)}
     subprocess.run([sys.executable, script, out], check=True, cwd=root, env=environment)
     assert out.stat().st_size > 10_000
+
+
+def test_plot_redraws_a_diagram_as_the_cli_does_and_refuses_a_bad_coordinate(root, cli, tmp_path):
+    results = clusterfold.run(root / FIG5, tmp_path / "run")
+    directory = results["fig5a-four-oscillators"].directory
+    written = clusterfold.plot(directory, coordinate="norm", format="svg")
+    assert written == [directory / "bifurcation.svg"]
+    ours = written[0].read_bytes()
+    subprocess.run([cli, "plot", directory, "-y", "norm", "--format", "svg"], check=True)
+    assert written[0].read_bytes() == ours
+    assert b"norm per unit" in ours
+    with pytest.raises(clusterfold.ClusterfoldError, match="has no such column"):
+        clusterfold.plot(directory, coordinate="x")

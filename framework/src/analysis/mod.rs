@@ -78,8 +78,9 @@ impl RunOptions {
         }
     }
 
-    /// Results into `directory`, plots as the config's `[output]` says (a validated config:
-    /// a value that does not parse falls back to its default).
+    /// Results into `directory`, plots as the config's `[output]` says. A value there that
+    /// does not parse falls back to its default here; [`run`] and [`check`] refuse it, with
+    /// its place in the file, before anything runs.
     pub fn for_config(config: &Config, directory: impl Into<PathBuf>) -> Self {
         let output = &config.output;
         Self {
@@ -232,6 +233,7 @@ fn prepare<'a>(
     let budget = Budget::of(config);
     budget::check_units(&budget, config, config.model.units, "model.units")?;
     let (model, parameters) = build_model(config, registry)?;
+    replot::diagram_choice(config, model.as_ref())?;
     let mut models = vec![Built {
         units: config.model.units,
         model,

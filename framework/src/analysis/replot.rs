@@ -9,6 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use crate::config::{Config, ConfigError};
+use crate::model::Model;
 use crate::output::csv::Cell;
 use crate::output::plot::{self, DiagramBranch, DiagramMark, PlotFormat};
 use crate::output::OutputError;
@@ -654,6 +656,56 @@ fn mark_label(table: &dyn Cells, row: usize, kind: usize, cluster: Option<usize>
         }
     }
     label
+}
+
+/// The diagrams' format and coordinate of `config`'s `[output]` (`diagram_format`,
+/// `diagram_coordinate`), checked against the components of `model`.
+pub(crate) fn diagram_choice(
+    config: &Config,
+    model: &dyn Model,
+) -> Result<(PlotFormat, Option<Coordinate>), ConfigError> {
+    let output = &config.output;
+    let format = match &output.diagram_format {
+        None => PlotFormat::Png,
+        Some(name) => PlotFormat::parse(name).ok_or_else(|| {
+            config.source.invalid(
+                "output.diagram_format",
+                name,
+                "a diagram is written as `png`, `svg` or `pdf`",
+            )
+        })?,
+    };
+    let Some(text) = &output.diagram_coordinate else {
+        return Ok((format, None));
+    };
+    let invalid = |message: String| {
+        config
+            .source
+            .invalid("output.diagram_coordinate", text, message)
+    };
+    let coordinate: Coordinate = text
+        .parse()
+        .map_err(|e: PlotError| invalid(e.to_string()))?;
+    let names = &model.layout().component_names;
+    let has = |name: &str| names.iter().any(|n| n == name);
+    let known = match &coordinate {
+        Coordinate::Norm => true,
+        Coordinate::Component { name, .. } => has(name),
+        Coordinate::Modulus { name, .. } => {
+            has(&format!("Re {name}")) && has(&format!("Im {name}"))
+        }
+    };
+    if !known {
+        return Err(invalid(format!(
+            "the model's components are {}; a modulus |W| needs `Re W` and `Im W`, or give `norm`",
+            names
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    Ok((format, Some(coordinate)))
 }
 
 /// How a plot was drawn, as `record.json` keeps it (`plots`), for a redraw.

@@ -39,20 +39,6 @@ pub(super) fn config(config: &Config) -> Result<(), ConfigError> {
             return Err(source.invalid(key, value, "a limit must be a positive number of GB"));
         }
     }
-    if let Some(format) = &config.output.diagram_format {
-        if crate::output::plot::PlotFormat::parse(format).is_none() {
-            return Err(source.invalid(
-                "output.diagram_format",
-                format,
-                "a diagram is written as `png`, `svg` or `pdf`",
-            ));
-        }
-    }
-    if let Some(coordinate) = &config.output.diagram_coordinate {
-        if let Err(e) = coordinate.parse::<crate::analysis::replot::Coordinate>() {
-            return Err(source.invalid("output.diagram_coordinate", coordinate, e.to_string()));
-        }
-    }
     for (name, value) in &model.parameters {
         if !value.is_finite() {
             return Err(source.invalid(

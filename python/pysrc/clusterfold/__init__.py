@@ -39,6 +39,7 @@ __all__ = [
     "read_results",
     "read_table",
     "models",
+    "plot",
     "__version__",
 ]
 
@@ -48,6 +49,29 @@ __version__ = _native.version()
 def models() -> List[str]:
     """The names of the built-in models (`stuart-landau`, `ginzburg-landau`)."""
     return list(_native.models())
+
+
+def plot(
+    directory: Union[str, os.PathLike],
+    coordinate: Optional[str] = None,
+    format: str = "png",
+    output: Optional[Union[str, os.PathLike]] = None,
+) -> List[Path]:
+    """Redraws the bifurcation diagram of a finished `continuation` or `atlas` from its saved
+    files, as `clusterfold plot` does, and returns the files written.
+
+    `directory` is an analysis's directory or a run's (every diagram in it is redrawn);
+    `coordinate` is what is plotted against the parameter (`"norm"`, `"|W| (cluster 2)"`,
+    `"Re W (cluster 1)"`; the diagram's default when None); `format` is `"png"`, `"svg"` or
+    `"pdf"`; `output` a file for one analysis (default `<directory>/bifurcation.<format>`).
+    """
+    written = _native.plot(
+        os.fspath(directory),
+        coordinate,
+        format,
+        None if output is None else os.fspath(output),
+    )
+    return [Path(p) for p in written]
 
 
 def read_table(path: Union[str, os.PathLike]) -> Dict[str, np.ndarray]:
