@@ -1075,4 +1075,81 @@ mod tests {
         .to_string();
         assert!(missing.contains("`x (cluster 1)`"), "{missing}");
     }
+
+    #[test]
+    fn periodic_branches_are_their_orbits_extremes_and_marks_sit_on_the_top() {
+        let nan = f64::NAN;
+        let orbits = table(
+            "orbit_branch,born_at,partition,point,b,stable,max x (cluster 1),min x (cluster 1),max y (cluster 1),min y (cluster 1)\n\
+             0,HB,3,0,1.0,1,,,,\n\
+             0,HB,3,1,1.1,0,,,,\n\
+             1,T,3,0,2.0,1,,,,\n",
+        );
+        // Three nodes of (x, y) per orbit; the second orbit has two nodes (the third is NaN).
+        let profiles = [
+            1.0, 0.0, 0.0, 1.0, -1.0, 0.0, //
+            2.0, 0.0, 0.0, 2.0, nan, nan, //
+            0.5, 0.5, 0.25, 0.0, 0.75, -3.0,
+        ];
+        let special = table("orbit_branch,kind,b,period,cluster\n0,T,1.05,6.28,2\n1,PD,2.0,1.0,\n");
+        let special_profiles = [0.5, 0.0, 3.0, 0.0, nan, nan, 0.0, 0.0, -1.0, 0.0, 0.5, 9.0];
+        let labels = ["first".to_string(), "second".to_string()];
+        let drawing = OrbitDrawing {
+            orbits: &orbits,
+            profiles: Profiles {
+                values: &profiles,
+                nodes: 3,
+                width: 2,
+            },
+            special: &special,
+            special_profiles: Profiles {
+                values: &special_profiles,
+                nodes: 3,
+                width: 2,
+            },
+            labels: &labels,
+        };
+        let x = Coordinate::Component {
+            name: "x".into(),
+            cluster: 1,
+        };
+        let (curves, marks) = periodic("b", &drawing, &x).unwrap();
+        assert_eq!(curves.len(), 4);
+        assert_eq!(curves[0].label, "first");
+        assert_eq!(curves[0].points, [(1.0, 1.0, true), (1.1, 2.0, false)]);
+        assert_eq!(curves[1].points, [(1.0, -1.0, true), (1.1, 0.0, false)]);
+        assert_eq!(curves[2].label, "second");
+        assert_eq!(curves[2].points, [(2.0, 0.75, true)]);
+        assert_eq!(curves[3].points, [(2.0, 0.25, true)]);
+        assert_eq!(marks.len(), 2);
+        assert_eq!((marks[0].label.as_str(), marks[0].at), ("T2", (1.05, 3.0)));
+        assert_eq!((marks[1].label.as_str(), marks[1].at), ("PD", (2.0, 0.5)));
+        // The norm per unit of a one-cluster orbit is the length of (x, y).
+        let (curves, marks) = periodic("b", &drawing, &Coordinate::Norm).unwrap();
+        assert_eq!(curves[0].points[1], (1.1, 2.0, false));
+        assert_eq!(curves[1].points[1], (1.1, 2.0, false));
+        assert_eq!(curves[2].points[0].1, 3.0f64.hypot(0.75));
+        assert_eq!(curves[3].points[0].1, 0.25);
+        assert_eq!(marks[1].at.1, 9.0f64.hypot(0.5));
+    }
+
+    #[test]
+    fn a_modulus_is_read_from_its_real_and_imaginary_columns() {
+        let branches = table(
+            "branch,partition,point,beta,stable,Re W (cluster 1),Im W (cluster 1)\n\
+             0,2,0,-1.0,1,3.0,4.0\n\
+             0,2,1,-0.5,1,3.0,4.0\n",
+        );
+        let special = table("branch,partition,kind,beta,cluster\n");
+        let (drawn, marks, coordinate) = diagram(&branches, &special, None).unwrap();
+        // |W| is the same on every row, Re W too: the first that varies is none, so the norm,
+        // which is |W| per unit here.
+        assert_eq!(coordinate, Coordinate::Norm);
+        assert_eq!(drawn[0].points, [(-1.0, 5.0, true), (-0.5, 5.0, true)]);
+        assert!(marks.is_empty());
+        let modulus = "|W|".parse::<Coordinate>().unwrap();
+        let (drawn, _, _) = diagram(&branches, &special, Some(&modulus)).unwrap();
+        assert_eq!(drawn[0].points[0].1, 5.0);
+        assert_eq!(modulus.label(), "|W| (cluster 1)");
+    }
 }
