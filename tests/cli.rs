@@ -385,7 +385,12 @@ fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
     assert!(first.status.success(), "{}", stderr(&first));
     assert_eq!(
         entries(&out.join("st")),
-        ["record.json", "spectrum.png", "stability.json"]
+        [
+            "parameters.csv",
+            "record.json",
+            "spectrum.png",
+            "stability.json"
+        ]
     );
     // What a killed run leaves: its lock (of a pid no process can have), its staging
     // directory, a half-written file in a finished set.
@@ -397,7 +402,10 @@ fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
     let second = run(&["--set", "output.plots=false"]);
     assert!(second.status.success(), "{}", stderr(&second));
     assert_eq!(entries(&out), ["st"]);
-    assert_eq!(entries(&out.join("st")), ["record.json", "stability.json"]);
+    assert_eq!(
+        entries(&out.join("st")),
+        ["parameters.csv", "record.json", "stability.json"]
+    );
     assert_eq!(record(&out.join("st"))["status"], "completed");
     // A rerun that fails (Newton lands on W = 0, where the two clusters coincide) replaces the
     // completed set too: no older "completed" record stays in place looking current.
@@ -420,7 +428,7 @@ fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
         .as_str()
         .unwrap()
         .contains(message));
-    assert_eq!(entries(&out.join("st")), ["record.json"]);
+    assert_eq!(entries(&out.join("st")), ["parameters.csv", "record.json"]);
     // A directory another live process writes into (pid 1 always runs) is refused and left
     // alone.
     std::fs::write(out.join(".clusterfold.lock"), "1\n").unwrap();
@@ -541,7 +549,10 @@ fn a_killed_and_an_interrupted_scan_resume_to_the_table_of_an_uninterrupted_run(
     }
     // No checkpoint and no leftover of the killed run stays behind.
     assert_eq!(entries(&out), ["mixed"]);
-    assert_eq!(entries(&out.join("mixed")), ["grid.csv", "record.json"]);
+    assert_eq!(
+        entries(&out.join("mixed")),
+        ["grid.csv", "parameters.csv", "record.json"]
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -1130,7 +1141,7 @@ fn a_killed_and_an_interrupted_sweep_resume_to_the_tables_of_an_uninterrupted_ru
         assert_eq!(last["details"]["points_resumed"].as_u64().unwrap(), done);
     }
     // No checkpoint and no leftover of the killed run stays behind.
-    let mut expected = vec!["record.json"];
+    let mut expected = vec!["parameters.csv", "record.json"];
     expected.extend(tables);
     expected.sort();
     assert_eq!(entries(&out.join("adaptive")), expected);
@@ -1263,7 +1274,7 @@ fn killed_and_interrupted_windows_resume_to_the_table_of_an_uninterrupted_run() 
     assert_eq!(entries(&out), ["growing"]);
     assert_eq!(
         entries(&out.join("growing")),
-        ["record.json", "windows.csv"]
+        ["parameters.csv", "record.json", "windows.csv"]
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -1308,7 +1319,12 @@ fn a_killed_and_an_interrupted_atlas_resume_to_the_tables_of_an_uninterrupted_ru
     assert_eq!(entries(&out), ["tree"]);
     assert_eq!(
         entries(&out.join("tree")),
-        ["branches.csv", "record.json", "special_points.csv"]
+        [
+            "branches.csv",
+            "parameters.csv",
+            "record.json",
+            "special_points.csv"
+        ]
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -1955,6 +1971,17 @@ fn outputs_describe_themselves_with_one_numbering_and_one_column_order() {
         .keys()
         .collect();
     assert_eq!(fixed, ["c2"]);
+    // Beside every table, the parameters held fixed: not a scan's axes, not a continuation's
+    // parameter.
+    let fixed = |analysis: &str| {
+        std::fs::read_to_string(out.join(analysis).join("parameters.csv")).unwrap()
+    };
+    assert_eq!(fixed("map"), "parameter,value\nc2,2.0\n");
+    assert_eq!(fixed("curve"), "parameter,value\nalpha,1.12\nc2,2.0\n");
+    assert_eq!(
+        fixed("sim"),
+        "parameter,value\nalpha,1.12\nbeta,-1.5\nc2,2.0\n"
+    );
     assert_eq!(scan["details"]["x"]["parameter"], "beta");
     assert_eq!(
         scan["details"]["start"],

@@ -66,6 +66,7 @@ pub fn prepare<'a>(
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "atlas");
     let section = plan.section;
+    record.continued(&[&section.parameter]);
     let model = context.model;
     let mut p = context.parameters.values().to_vec();
     p[plan.parameter] = section.range[0];

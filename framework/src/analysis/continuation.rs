@@ -343,8 +343,9 @@ fn run_from_orbit(
     saved: &SavedOrbit,
     context: &Context<'_>,
 ) -> Result<AnalysisReport, AnalysisError> {
-    let mut record = RecordBuilder::start(context, "continuation");
     let section = plan.section;
+    let mut record = RecordBuilder::start(context, "continuation");
+    record.continued(&[&section.parameter]);
     let model = context.model;
     let options = plan.options;
     let orbits_section = section.orbits.as_ref().expect("prepare requires it");
@@ -406,8 +407,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     if let Some(orbit) = &plan.orbit {
         return run_from_orbit(&plan, orbit, context);
     }
-    let mut record = RecordBuilder::start(context, "continuation");
     let section = plan.section;
+    let mut record = RecordBuilder::start(context, "continuation");
+    record.continued(&[&section.parameter]);
     let model = context.model;
     let p = context.parameters.values();
     let failed = |message: String| AnalysisError::Numerics {

@@ -80,6 +80,9 @@ pub struct Record {
 pub struct RecordBuilder {
     record: Record,
     clock: Instant,
+    /// Parameters the analysis moves (recorded at their start values): not fixed, so not in
+    /// `parameters.csv`.
+    continued: Vec<String>,
 }
 
 impl RecordBuilder {
@@ -122,6 +125,7 @@ impl RecordBuilder {
                 plots: BTreeMap::new(),
             },
             clock: Instant::now(),
+            continued: Vec::new(),
         }
     }
 
@@ -137,6 +141,12 @@ impl RecordBuilder {
     /// The model's parameter values as recorded (for a scan, the fixed ones only).
     pub fn parameters(&self) -> &BTreeMap<String, f64> {
         &self.record.model.parameters
+    }
+
+    /// Names the parameters the analysis moves (a continuation's, a sweep's path): they keep
+    /// their start values in `model.parameters` and are left out of `parameters.csv`.
+    pub fn continued(&mut self, names: &[&str]) {
+        self.continued.extend(names.iter().map(|n| n.to_string()));
     }
 
     /// Records the seed.
@@ -167,14 +177,30 @@ impl RecordBuilder {
         self.record
     }
 
-    /// The last step of every analysis: lists `record.json` among its files, finishes the
-    /// record and writes it (atomically) into `directory`.
+    /// The last step of every analysis: writes `parameters.csv` (the parameters held fixed,
+    /// one per row: `parameter,value`, beside every table of the analysis) and `record.json`,
+    /// each atomically into `directory`, and lists them among its files.
     pub fn write(
         mut self,
         directory: &std::path::Path,
         status: RunStatus,
         error: Option<String>,
     ) -> Result<(), crate::output::OutputError> {
+        use crate::output::csv::{self, Cell};
+        let fixed: Vec<Vec<Cell>> = self
+            .record
+            .model
+            .parameters
+            .iter()
+            .filter(|(name, _)| !self.continued.contains(name))
+            .map(|(name, value)| vec![Cell::Text(name.clone()), Cell::Number(*value)])
+            .collect();
+        csv::write(
+            &directory.join("parameters.csv"),
+            &["parameter".to_string(), "value".to_string()],
+            &fixed,
+        )?;
+        self.file("parameters.csv");
         self.file("record.json");
         crate::output::record::write(&directory.join("record.json"), &self.finish(status, error))
     }

@@ -124,6 +124,9 @@ fn pairs(values: &[Complex<f64>]) -> Vec<[f64; 2]> {
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let section = plan.section;
     let mut record = RecordBuilder::start(context, "relative-equilibrium");
+    if let Some(branch) = &section.continuation {
+        record.continued(&[&branch.parameter]);
+    }
     let model = context.model;
     let layout = model.layout();
     let p = context.parameters.values();

@@ -64,6 +64,7 @@ pub fn prepare<'a>(
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "singularity");
     let section = plan.section;
+    record.continued(&[&section.first, &section.second]);
     let model = context.model;
     let failed = |message: String| AnalysisError::Numerics {
         analysis: context.name.to_string(),

@@ -278,6 +278,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         copies,
         start,
     } = plan;
+    record.continued(&names.iter().map(String::as_str).collect::<Vec<_>>());
     let values: Vec<Option<f64>> = copies.iter().map(|c| c.0).collect();
     let copies: Vec<(Vec<f64>, Vec<f64>)> = match start {
         Start::Solved(states) => copies.into_iter().map(|c| c.1).zip(states).collect(),

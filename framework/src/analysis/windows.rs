@@ -101,6 +101,7 @@ pub fn prepare<'a>(
 pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
     let mut record = RecordBuilder::start(context, "windows");
     let section = plan.section;
+    record.continued(&[&section.parameter]);
     let model = context.model;
     let failed = |message: String| context.failure(message);
     let write = |source: crate::output::OutputError| context.output_failure(source);
