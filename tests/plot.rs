@@ -184,26 +184,19 @@ fn the_output_section_chooses_the_diagrams_format_and_coordinate() {
     assert!(output.status.success(), "{}", stderr(&output));
     assert!(std::fs::read(analysis.join("bifurcation.pdf")).unwrap() == pdf);
 
-    std::fs::write(
-        &config,
-        format!("{text}\n[output]\ndiagram_format = \"eps\"\n"),
-    )
-    .unwrap();
-    let output = binary().arg("check").arg(&config).output().unwrap();
-    let message = stderr(&output);
-    assert!(!output.status.success());
+    // `check` refuses a bad choice at its key, saying what would do.
+    let refused = |output_section: &str| {
+        std::fs::write(&config, format!("{text}\n[output]\n{output_section}\n")).unwrap();
+        let output = binary().arg("check").arg(&config).output().unwrap();
+        assert!(!output.status.success(), "{output_section} accepted");
+        stderr(&output)
+    };
+    let message = refused("diagram_format = \"eps\"");
     assert!(
         message.contains("output.diagram_format") && message.contains("`pdf`"),
         "{message}"
     );
-    std::fs::write(
-        &config,
-        format!("{text}\n[output]\ndiagram_coordinate = \"x\"\n"),
-    )
-    .unwrap();
-    let output = binary().arg("check").arg(&config).output().unwrap();
-    let message = stderr(&output);
-    assert!(!output.status.success());
+    let message = refused("diagram_coordinate = \"x\"");
     assert!(
         message.contains("output.diagram_coordinate") && message.contains("`Re W`"),
         "{message}"

@@ -1083,7 +1083,7 @@ mod tests {
             "orbit_branch,born_at,partition,point,b,stable,max x (cluster 1),min x (cluster 1),max y (cluster 1),min y (cluster 1)\n\
              0,HB,3,0,1.0,1,,,,\n\
              0,HB,3,1,1.1,0,,,,\n\
-             1,T,3,0,2.0,1,,,,\n",
+             1,T,2-1,0,2.0,1,,,,\n",
         );
         // Three nodes of (x, y) per orbit; the second orbit has two nodes (the third is NaN).
         let profiles = [
@@ -1124,13 +1124,17 @@ mod tests {
         assert_eq!(marks.len(), 2);
         assert_eq!((marks[0].label.as_str(), marks[0].at), ("T2", (1.05, 3.0)));
         assert_eq!((marks[1].label.as_str(), marks[1].at), ("PD", (2.0, 0.5)));
-        // The norm per unit of a one-cluster orbit is the length of (x, y).
+        // The norm per unit of a one-cluster orbit is the length of (x, y); the second branch
+        // is of (2, 1) states with only its first cluster in the profiles, so 2/3 of its
+        // square. A special point takes the partition of its own branch.
         let (curves, marks) = periodic("b", &drawing, &Coordinate::Norm).unwrap();
         assert_eq!(curves[0].points[1], (1.1, 2.0, false));
         assert_eq!(curves[1].points[1], (1.1, 2.0, false));
-        assert_eq!(curves[2].points[0].1, 3.0f64.hypot(0.75));
-        assert_eq!(curves[3].points[0].1, 0.25);
-        assert_eq!(marks[1].at.1, 9.0f64.hypot(0.5));
+        let two_thirds = |square: f64| (2.0 * square / 3.0).sqrt();
+        assert_eq!(curves[2].points[0].1, two_thirds(0.75 * 0.75 + 9.0));
+        assert_eq!(curves[3].points[0].1, two_thirds(0.25 * 0.25));
+        assert_eq!(marks[0].at.1, 3.0);
+        assert_eq!(marks[1].at.1, two_thirds(81.0 + 0.25));
     }
 
     #[test]
@@ -1151,5 +1155,36 @@ mod tests {
         let (drawn, _, _) = diagram(&branches, &special, Some(&modulus)).unwrap();
         assert_eq!(drawn[0].points[0].1, 5.0);
         assert_eq!(modulus.label(), "|W| (cluster 1)");
+    }
+
+    #[test]
+    fn a_change_within_rounding_of_the_values_size_is_not_a_variation() {
+        // x moves by 1.0005e-6 at 1000: under 1e-9 (1 + 1000), so x counts as constant and y,
+        // which moves, is drawn.
+        let branches = table(
+            "branch,partition,point,b,stable,x (cluster 1),y (cluster 1)\n\
+             0,3,0,1.0,1,1000.0,0.0\n\
+             0,3,1,2.0,1,1000.0000010005,1.0\n",
+        );
+        assert_eq!(
+            Coordinate::default_for(&branches),
+            Coordinate::Component {
+                name: "y".into(),
+                cluster: 1
+            }
+        );
+        // 1.002e-6 is over it.
+        let moved = table(
+            "branch,partition,point,b,stable,x (cluster 1),y (cluster 1)\n\
+             0,3,0,1.0,1,1000.0,0.0\n\
+             0,3,1,2.0,1,1000.000001002,1.0\n",
+        );
+        assert_eq!(
+            Coordinate::default_for(&moved),
+            Coordinate::Component {
+                name: "x".into(),
+                cluster: 1
+            }
+        );
     }
 }

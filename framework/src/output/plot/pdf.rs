@@ -62,6 +62,15 @@ impl<'a> PdfBackend<'a> {
         }
     }
 
+    /// Sets up a filled (`fill`) or stroked shape of `style`; `false` when it is invisible.
+    fn paint<S: BackendStyle>(&mut self, style: &S, fill: bool) -> bool {
+        if fill {
+            self.colour(style.color(), "rg")
+        } else {
+            self.stroke(style)
+        }
+    }
+
     fn stroke<S: BackendStyle>(&mut self, style: &S) -> bool {
         if !self.colour(style.color(), "RG") {
             return false;
@@ -140,12 +149,7 @@ impl DrawingBackend for PdfBackend<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        let visible = if fill {
-            self.colour(style.color(), "rg")
-        } else {
-            self.stroke(style)
-        };
-        if visible {
+        if self.paint(style, fill) {
             let (x0, y0) = self.point(upper_left);
             let (x1, y1) = self.point(bottom_right);
             let _ = writeln!(
@@ -179,12 +183,7 @@ impl DrawingBackend for PdfBackend<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        let visible = if fill {
-            self.colour(style.color(), "rg")
-        } else {
-            self.stroke(style)
-        };
-        if visible {
+        if self.paint(style, fill) {
             // Four cubic Bezier quarters, control points at kappa = 4 (sqrt 2 - 1) / 3.
             let (cx, cy) = self.point(center);
             let r = f64::from(radius) * SCALE;
