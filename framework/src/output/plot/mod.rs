@@ -1,5 +1,5 @@
 //! Plots drawn with plotters and a bundled font (no system packages needed): PNG, and SVG or
-//! PDF for the figures that implement [`Figure`] (the bifurcation diagram).
+//! PDF for the bifurcation diagram (a figure any plotters backend draws).
 
 mod bifurcation;
 pub mod contour;

@@ -28,7 +28,7 @@ use crate::model::{
 };
 use crate::symmetry::{GroupFactor, Partition, SymmetryGroup};
 
-/// The ensemble of [`the module documentation`](self).
+/// The ensemble x_k' = alpha u_k + u_k^2 - 2 alpha^2 - m + c u_k m of the module documentation.
 #[derive(Debug, Clone)]
 pub struct StraightMerger {
     parameters: Vec<ParameterSpec>,
