@@ -465,6 +465,12 @@ fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
 /// analysis `name`'s `tables` must be byte-identical to the reference's. Returns the output
 /// directory, the interrupted resume's record and the last one's, and the interrupted
 /// resume's exit status (130 when the interrupt came before it finished).
+/// The kill-and-resume tests run one at a time: each times its signals in wall-clock
+/// milliseconds, and two heavy processes side by side on two cores shift what each one sees
+/// (an interrupted atlas resume once had one branch done at 700 ms instead of dozens).
+#[cfg(unix)]
+static KILL_AND_RESUME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[cfg(unix)]
 fn killed_and_resumed(
     dir: &Path,
@@ -478,6 +484,10 @@ fn killed_and_resumed(
     serde_json::Value,
     std::process::ExitStatus,
 ) {
+    let _one_at_a_time = KILL_AND_RESUME.lock().unwrap_or_else(|e| e.into_inner());
+    // Nor beside the cargo build of the test plugins (a fresh clone's first minutes), which
+    // another test starts: wait for it to end.
+    let _ = support::plugin_directory();
     let run = |out: &Path, extra: &[&str]| {
         let output = binary()
             .args(["run", "--quiet", "--out"])
@@ -1306,7 +1316,11 @@ fn a_killed_and_an_interrupted_atlas_resume_to_the_tables_of_an_uninterrupted_ru
         // The interrupted run's branches: the finished ones, then those the interrupt ended.
         let found = first_part["details"]["branches"].as_array().unwrap();
         let finished = found.iter().filter(|b| b["stop"] != "interrupted").count();
-        assert!(finished > 1 && finished < found.len() && found.len() < branches);
+        assert!(
+            finished > 1 && finished < found.len() && found.len() < branches,
+            "finished {finished}, found {}, branches {branches}",
+            found.len()
+        );
         // Starts with no branch are resumed too, so at least the finished branches are.
         let resumed = last["details"]["branches_resumed"].as_u64().unwrap() as usize;
         assert!(resumed >= finished, "{resumed} resumed of {finished}");
