@@ -12,6 +12,9 @@ use clusterfold::framework::output::plot::PlotFormat;
 use clusterfold::framework::plugin::abi::ABI_VERSION;
 use clusterfold::framework::plugin::{DynamicPlugin, ModelFactory, ModelSpec};
 
+#[cfg(feature = "mpi")]
+mod mpi_ranks;
+
 /// `println!` that ignores a closed stdout (`clusterfold run cfg.toml | head -1`): the run
 /// goes on and finishes its files instead of panicking on the broken pipe.
 macro_rules! say {
@@ -315,9 +318,23 @@ fn execute(
     resume: bool,
 ) -> anyhow::Result<ExitCode> {
     let registry = clusterfold::builtin_registry();
+    // Under `mpirun` (the `mpi` build): this process's rank; the universe lives to the end.
+    #[cfg(feature = "mpi")]
+    let (_universe, ranks) = if mpi_ranks::launched_by_mpi() {
+        let (universe, ranks) = mpi_ranks::MpiRanks::initialize()?;
+        let ranks: std::sync::Arc<dyn analysis::distributed::Ranks> = std::sync::Arc::new(ranks);
+        (Some(universe), Some(ranks))
+    } else {
+        (None, None)
+    };
+    #[cfg(not(feature = "mpi"))]
+    let ranks: Option<std::sync::Arc<dyn analysis::distributed::Ranks>> = None;
+    // Rank 0 speaks for the run; the others compute quietly.
+    let rank = ranks.as_ref().map_or(0, |r| r.rank());
     let options = RunOptions {
-        show_progress: !quiet,
+        show_progress: !quiet && rank == 0,
         resume,
+        ranks: ranks.clone(),
         ..RunOptions::for_config(config, output_directory(config, out))
     };
     let interrupt = Interrupt::new();
@@ -338,7 +355,7 @@ fn execute(
     .context("installing the Ctrl-C handler")?;
 
     let mut interrupted = false;
-    analysis::run(config, &registry, &options, &interrupt, &mut |report| {
+    let run = analysis::run(config, &registry, &options, &interrupt, &mut |report| {
         let status = match report.status {
             RunStatus::Completed => "completed",
             RunStatus::Interrupted => {
@@ -354,7 +371,15 @@ fn execute(
             report.summary,
             report.directory.display()
         );
-    })?;
+    });
+    // Another rank's own failure is named with its rank (rank 0 reports it too, with the
+    // piece it failed at).
+    if let (Err(error), Some(ranks)) = (&run, &ranks) {
+        if rank > 0 {
+            anyhow::bail!("rank {rank} of {}: {error}", ranks.size());
+        }
+    }
+    run?;
     Ok(if interrupted {
         ExitCode::from(130)
     } else {

@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
+pub mod distributed;
+
 /// The profile directory the tests run from (`target/debug` or `target/release`).
 fn profile_directory() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");

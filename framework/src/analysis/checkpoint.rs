@@ -68,11 +68,15 @@ impl Checkpoint {
     }
 }
 
-/// The identity of the analysis of `context` of kind `kind`, and under `run --resume` the
-/// pieces an earlier, unfinished attempt at it left ([`earlier_pieces`]).
+/// The identity of the analysis of `context` of kind `kind`, and the pieces it takes instead
+/// of computing them: in a distributed run's rank 0, those the ranks computed
+/// (`super::distributed`); under `run --resume`, those an earlier, unfinished attempt at it
+/// left ([`earlier_pieces`]).
 pub fn earlier_attempt(context: &Context<'_>, kind: &str) -> (String, Option<Vec<u8>>) {
     let identity = identity(context, kind);
-    let body = if context.options.resume {
+    let body = if let Some(gathered) = context.gathered {
+        Some(gathered.to_vec())
+    } else if context.options.resume {
         earlier_pieces(&context.options.output_directory, context.name, &identity)
     } else {
         None

@@ -144,6 +144,7 @@ fn read_state(path: &Path, layout: &StateLayout) -> Result<Vec<f64>, String> {
 /// Where an analysis' state comes from: the final state of an earlier analysis of the same
 /// run (`from`, taken when that analysis has run, never from an older output), or a state
 /// built at preparation from an `initial` description.
+#[derive(Clone)]
 pub(super) enum StartState {
     /// The final state of the earlier analysis of this name.
     Earlier(String),

@@ -11,6 +11,7 @@ pub mod budget;
 mod checkpoint;
 mod cluster_series;
 pub mod continuation;
+pub mod distributed;
 pub mod exponents;
 mod initial_state;
 mod orbits;
@@ -30,6 +31,7 @@ pub mod sweep;
 pub mod windows;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 pub use crate::interrupt::Interrupt;
 pub use budget::{Budget, Resource};
@@ -45,6 +47,7 @@ use crate::model::{Model, Parameters};
 use crate::output::set::{DirectoryLock, Staging};
 use crate::output::OutputError;
 use crate::plugin::Registry;
+use distributed::{Gathered, Ranks, Share, Verdict};
 
 /// How to run: where results go and what to show.
 #[derive(Debug, Clone)]
@@ -63,6 +66,10 @@ pub struct RunOptions {
     /// interrupted) from their checkpoints: scans, sweeps, `windows` and atlases. The result is the one an
     /// uninterrupted run gives.
     pub resume: bool,
+    /// The processes this run is shared among, for a distributed run (`mpirun -np K`): every
+    /// rank calls [`run`] with its own, rank 0 writes the files ([`distributed`]). `None` (or
+    /// one rank) is a single process.
+    pub ranks: Option<Arc<dyn Ranks>>,
 }
 
 impl RunOptions {
@@ -75,6 +82,7 @@ impl RunOptions {
             diagram_format: crate::output::plot::PlotFormat::Png,
             diagram_coordinate: None,
             resume: false,
+            ranks: None,
         }
     }
 
@@ -137,9 +145,44 @@ pub struct Context<'a> {
     pub interrupt: &'a Interrupt,
     /// The reports of the analyses that ran before this one, in order.
     pub earlier: &'a [AnalysisReport],
+    /// In a distributed run's first step, this rank's share: the analysis computes only the
+    /// pieces the share deals it, hands their checkpoint text to it, and writes no file.
+    pub share: Option<&'a Share>,
+    /// In a distributed run's rank 0, the checkpoint body of the pieces every rank computed:
+    /// the analysis takes them as a resumed run takes its checkpoint's.
+    pub gathered: Option<&'a [u8]>,
+    /// When the analysis began (in a distributed run, its ranks' step, which its record's
+    /// wall time includes).
+    pub began: std::time::Instant,
 }
 
-impl Context<'_> {
+impl<'a> Context<'a> {
+    /// This context with another directory, share and gathered pieces.
+    fn with<'b>(
+        &self,
+        directory: PathBuf,
+        share: Option<&'b Share>,
+        gathered: Option<&'b [u8]>,
+    ) -> Context<'b>
+    where
+        'a: 'b,
+    {
+        Context {
+            config: self.config,
+            model: self.model,
+            parameters: self.parameters,
+            index: self.index,
+            name: self.name,
+            directory,
+            options: self.options,
+            interrupt: self.interrupt,
+            earlier: self.earlier,
+            share,
+            gathered,
+            began: self.began,
+        }
+    }
+
     /// The key path of one of this analysis' keys, for located errors.
     pub fn key(&self, key: &str) -> String {
         format!("analysis[{}].{key}", self.index)
@@ -187,6 +230,18 @@ pub enum AnalysisError {
     /// The output directory cannot be used: another run holds it, or it is not a directory.
     #[error("output directory {0}")]
     OutputDirectory(OutputError),
+    /// Another rank of a distributed run failed at its share of the analysis.
+    #[error("analysis `{analysis}`: rank {rank}{}: {message}", piece.as_ref().map(|p| format!(", {p}")).unwrap_or_default())]
+    Rank {
+        /// The analysis name.
+        analysis: String,
+        /// The rank that failed.
+        rank: usize,
+        /// The piece it failed at (`path 3`), when the failure belongs to one.
+        piece: Option<String>,
+        /// What went wrong there.
+        message: String,
+    },
     /// A result file could not be written.
     #[error("analysis `{analysis}`: writing results: {source}")]
     Output {
@@ -209,6 +264,35 @@ enum Plan<'a> {
     Sweep(sweep::Plan<'a>),
     Exponents(exponents::Plan<'a>),
     Windows(windows::Plan<'a>),
+}
+
+impl<'a> Plan<'a> {
+    /// A copy of the plan of an analysis whose pieces a distributed run shares out (the
+    /// ranks' step and rank 0's whole run each take one); `None` for the other kinds.
+    fn shared_copy(&self) -> Option<Self> {
+        match self {
+            Self::Scan(plan) => Some(Self::Scan(plan.clone())),
+            Self::Sweep(plan) => Some(Self::Sweep(plan.clone())),
+            Self::Windows(plan) => Some(Self::Windows(plan.clone())),
+            _ => None,
+        }
+    }
+
+    /// Runs the analysis.
+    fn run(self, context: &Context<'_>) -> Result<AnalysisReport, AnalysisError> {
+        match self {
+            Self::Simulate(plan) => simulate::run(plan, context),
+            Self::Stability(plan) => stability::run(plan, context),
+            Self::Scan(plan) => scan::run(plan, context),
+            Self::Continuation(plan) => continuation::run(*plan, context),
+            Self::Atlas(plan) => atlas::run(plan, context),
+            Self::Singularity(plan) => singularity::run(plan, context),
+            Self::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, context),
+            Self::Sweep(plan) => sweep::run(plan, context),
+            Self::Exponents(plan) => exponents::run(plan, context),
+            Self::Windows(plan) => windows::run(plan, context),
+        }
+    }
 }
 
 /// A model built for one or more analyses (they differ only by `units`).
@@ -359,6 +443,11 @@ pub fn check_output_directory(directory: &Path, config: &Config) -> Result<(), A
 
 /// Runs every analysis of `config`, in order, handing each report to `on_report` as soon as
 /// it is written. Every analysis is prepared (and so checked) before the first one runs.
+///
+/// In a distributed run (`options.ranks` of more than one rank) every rank calls this with
+/// its own options: rank 0 writes the files and reports, as a single process would; the
+/// others compute their shares of the analyses that have independent pieces and return the
+/// reports rank 0 handed them ([`distributed`]).
 pub fn run(
     config: &Config,
     registry: &Registry,
@@ -367,75 +456,250 @@ pub fn run(
     on_report: &mut dyn FnMut(&AnalysisReport),
 ) -> Result<Vec<AnalysisReport>, AnalysisError> {
     let (models, prepared) = prepare(config, registry)?;
-    // A resumed run reads the leftovers of killed runs (their checkpoints) before they go.
-    let _lock = DirectoryLock::acquire(&options.output_directory, !options.resume)
-        .map_err(AnalysisError::OutputDirectory)?;
-    let mut reports = Vec::new();
-    for ((index, section), prepared) in config.analyses.iter().enumerate().zip(prepared) {
-        if interrupt.is_requested() {
-            break;
+    let ranks = options.ranks.as_deref().filter(|r| r.size() > 1);
+    match ranks {
+        Some(ranks) if ranks.rank() > 0 => {
+            let run = Run {
+                config,
+                models: &models,
+                options,
+                interrupt,
+                ranks: Some(ranks),
+            };
+            run.follow(ranks, prepared)
         }
-        let name = section.name();
-        let staging = Staging::begin(&options.output_directory, name).map_err(|source| {
-            AnalysisError::Output {
-                analysis: name.to_string(),
-                source,
+        _ => {
+            let run = Run {
+                config,
+                models: &models,
+                options,
+                interrupt,
+                ranks,
+            };
+            let result = run.lead(prepared, on_report);
+            if let Some(ranks) = ranks {
+                ranks.broadcast(Verdict::Stop.encode());
             }
-        })?;
-        let context = Context {
-            config,
-            model: models[prepared.model].model.as_ref(),
-            parameters: &prepared.parameters,
+            result
+        }
+    }
+}
+
+/// What every analysis of one run shares.
+struct Run<'a> {
+    config: &'a Config,
+    models: &'a [Built],
+    options: &'a RunOptions,
+    interrupt: &'a Interrupt,
+    /// The other ranks of a distributed run.
+    ranks: Option<&'a dyn Ranks>,
+}
+
+impl Run<'_> {
+    /// The context of analysis `index` (writing into `directory`), after `earlier`.
+    fn context<'c>(
+        &'c self,
+        index: usize,
+        (model, parameters): (usize, &'c Parameters),
+        directory: PathBuf,
+        earlier: &'c [AnalysisReport],
+    ) -> Context<'c> {
+        Context {
+            config: self.config,
+            model: self.models[model].model.as_ref(),
+            parameters,
             index,
-            name,
-            directory: staging.path().to_path_buf(),
-            options,
-            interrupt,
-            earlier: &reports,
-        };
-        // Started with the analysis, for the record of a failure (an analysis that fails
-        // before writing its own record).
-        let failure_record = record::RecordBuilder::start(&context, section.kind());
-        let result = match prepared.plan {
-            Plan::Simulate(plan) => simulate::run(plan, &context),
-            Plan::Stability(plan) => stability::run(plan, &context),
-            Plan::Scan(plan) => scan::run(plan, &context),
-            Plan::Continuation(plan) => continuation::run(*plan, &context),
-            Plan::Atlas(plan) => atlas::run(plan, &context),
-            Plan::Singularity(plan) => singularity::run(plan, &context),
-            Plan::RelativeEquilibrium(plan) => relative_equilibrium::run(plan, &context),
-            Plan::Sweep(plan) => sweep::run(plan, &context),
-            Plan::Exponents(plan) => exponents::run(plan, &context),
-            Plan::Windows(plan) => windows::run(plan, &context),
-        };
-        let commit = |staging: Staging| {
-            staging
-                .commit()
-                .map_err(|source| context.output_failure(source))
-        };
-        match result {
-            Ok(mut report) => {
-                report.directory = commit(staging)?;
-                on_report(&report);
-                reports.push(report);
-            }
-            Err(error) => {
-                // The failed set replaces the previous one, so no older "completed" record
-                // stays in place looking current: what the analysis wrote before it failed,
-                // and a record saying why (unless the analysis wrote its own).
-                record_failure(failure_record, &context.directory, &error);
-                // The analysis' own error is the one to report, even if the set could not
-                // be put in place (the staging directory is then removed).
-                let _ = commit(staging);
-                return Err(error);
-            }
+            name: self.config.analyses[index].name(),
+            directory,
+            options: self.options,
+            interrupt: self.interrupt,
+            earlier,
+            share: None,
+            gathered: None,
+            began: std::time::Instant::now(),
         }
     }
-    if options.resume {
-        crate::output::set::remove_leftovers(&options.output_directory)
+
+    /// The run of a single process, or of a distributed run's rank 0: every analysis in
+    /// order, each set written whole.
+    fn lead(
+        &self,
+        prepared: Vec<Prepared<'_>>,
+        on_report: &mut dyn FnMut(&AnalysisReport),
+    ) -> Result<Vec<AnalysisReport>, AnalysisError> {
+        let options = self.options;
+        // A resumed run reads the leftovers of killed runs (their checkpoints) before they go.
+        let _lock = DirectoryLock::acquire(&options.output_directory, !options.resume)
             .map_err(AnalysisError::OutputDirectory)?;
+        let mut reports: Vec<AnalysisReport> = Vec::new();
+        for ((index, section), prepared) in self.config.analyses.iter().enumerate().zip(prepared) {
+            if self.interrupt.is_requested() {
+                break;
+            }
+            let name = section.name();
+            let staging = Staging::begin(&options.output_directory, name).map_err(|source| {
+                AnalysisError::Output {
+                    analysis: name.to_string(),
+                    source,
+                }
+            })?;
+            // Told once nothing can fail before the gather the others then take part in.
+            if let Some(ranks) = self.ranks {
+                let previous = reports.last().map(|r| (r.status, r.final_state.clone()));
+                ranks.broadcast(Verdict::Go { previous }.encode());
+            }
+            let Prepared {
+                model,
+                parameters,
+                plan,
+            } = prepared;
+            let directory = staging.path().to_path_buf();
+            let context = self.context(index, (model, &parameters), directory, &reports);
+            // Started with the analysis, for the record of a failure (an analysis that fails
+            // before writing its own record).
+            let failure_record = record::RecordBuilder::start(&context, section.kind());
+            let result = match (self.ranks, plan.shared_copy()) {
+                (Some(ranks), Some(copy)) => {
+                    shared(ranks, copy, &context).and_then(|gathered| {
+                        let gathered = gathered.unwrap_or_default();
+                        let body = gathered.body();
+                        let whole = context.with(context.directory.clone(), None, Some(&body));
+                        let report = plan.run(&whole);
+                        // What the analysis gives without the failed share is written; the
+                        // rank's failure is the error.
+                        match gathered.failure {
+                            Some((rank, failure)) => Err(AnalysisError::Rank {
+                                analysis: name.to_string(),
+                                rank,
+                                piece: failure.piece.map(|p| {
+                                    let kind = distributed::piece_name(section.kind());
+                                    format!("{} {}", kind.unwrap_or("piece"), p + 1)
+                                }),
+                                message: failure.message,
+                            }),
+                            None => report,
+                        }
+                    })
+                }
+                _ => plan.run(&context),
+            };
+            let commit = |staging: Staging| {
+                staging
+                    .commit()
+                    .map_err(|source| context.output_failure(source))
+            };
+            match result {
+                Ok(mut report) => {
+                    report.directory = commit(staging)?;
+                    on_report(&report);
+                    reports.push(report);
+                }
+                Err(error) => {
+                    // The failed set replaces the previous one, so no older "completed" record
+                    // stays in place looking current: what the analysis wrote before it failed,
+                    // and a record saying why (unless the analysis wrote its own).
+                    record_failure(failure_record, &context.directory, &error);
+                    // The analysis' own error is the one to report, even if the set could not
+                    // be put in place (the staging directory is then removed).
+                    let _ = commit(staging);
+                    return Err(error);
+                }
+            }
+        }
+        if options.resume {
+            crate::output::set::remove_leftovers(&options.output_directory)
+                .map_err(AnalysisError::OutputDirectory)?;
+        }
+        Ok(reports)
     }
-    Ok(reports)
+}
+
+/// A distributed run's first step of an analysis with pieces, on every rank: this rank's share
+/// computed in a scratch directory of its own (removed after), then gathered. Rank 0 gets
+/// every rank's pieces; the others `None`. A failure of this rank's share goes to rank 0 with
+/// the share (every rank takes part in the gather whatever happened), and is returned too.
+fn shared(
+    ranks: &dyn Ranks,
+    plan: Plan<'_>,
+    context: &Context<'_>,
+) -> Result<Option<Gathered>, AnalysisError> {
+    let share = Share::new(ranks.rank(), ranks.size());
+    let scratch = std::env::temp_dir().join(format!(
+        "clusterfold-{}-rank{}-{}",
+        std::process::id(),
+        ranks.rank(),
+        context.name
+    ));
+    let own = std::fs::create_dir_all(&scratch)
+        .map_err(|source| {
+            context.output_failure(OutputError::Io {
+                path: scratch.clone(),
+                source,
+            })
+        })
+        .and_then(|()| plan.run(&context.with(scratch.clone(), Some(&share), None)));
+    let _ = std::fs::remove_dir_all(&scratch);
+    if let Err(error) = &own {
+        share.fail(None, error.to_string());
+    }
+    let messages = ranks.gather(share.encode());
+    own?;
+    if ranks.rank() > 0 {
+        return Ok(None);
+    }
+    Gathered::decode(&messages)
+        .map(Some)
+        .map_err(|rank| AnalysisError::Rank {
+            analysis: context.name.to_string(),
+            rank,
+            piece: None,
+            message: "its share arrived cut short or malformed".into(),
+        })
+}
+
+impl Run<'_> {
+    /// A distributed run on a rank other than 0: for each analysis rank 0 says to run, this
+    /// rank's share of its pieces if it has them (the rest is rank 0's alone), and the
+    /// reports of the analyses before, as rank 0 hands them on (their states, for later
+    /// analyses that start from them). Returns when rank 0 says stop, with this rank's first
+    /// failure if it had one. An interrupt ends this rank's share early; rank 0 computes
+    /// what it did not finish.
+    fn follow(
+        &self,
+        ranks: &dyn Ranks,
+        prepared: Vec<Prepared<'_>>,
+    ) -> Result<Vec<AnalysisReport>, AnalysisError> {
+        let config = self.config;
+        let directory = &self.options.output_directory;
+        let mut reports: Vec<AnalysisReport> = Vec::new();
+        let mut failure = None;
+        let mut analyses = prepared.into_iter().enumerate();
+        let mut last: Option<&AnalysisSection> = None;
+        while let Some(Verdict::Go { previous }) = Verdict::decode(&ranks.broadcast(Vec::new())) {
+            if let (Some(section), Some((status, final_state))) = (last, previous) {
+                reports.push(AnalysisReport {
+                    name: section.name().to_string(),
+                    kind: section.kind(),
+                    directory: directory.join(section.name()),
+                    status,
+                    summary: String::new(),
+                    final_state,
+                });
+            }
+            let Some((index, prepared)) = analyses.next() else {
+                break;
+            };
+            last = Some(&config.analyses[index]);
+            if let Some(copy) = prepared.plan.shared_copy() {
+                let at = (prepared.model, &prepared.parameters);
+                let context = self.context(index, at, directory.clone(), &reports);
+                if let Err(error) = shared(ranks, copy, &context) {
+                    failure.get_or_insert(error);
+                }
+            }
+        }
+        failure.map_or(Ok(reports), Err)
+    }
 }
 
 /// Writes a `failed` record.json for an analysis that returned `error`, listing the files it

@@ -73,6 +73,9 @@ pub struct Record {
     /// (`bifurcation`).
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub plots: BTreeMap<String, super::replot::PlotRecord>,
+    /// How many processes shared the run (a distributed run: `mpirun -np K`); absent for one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ranks: Option<usize>,
 }
 
 /// Collects a record while an analysis runs.
@@ -86,10 +89,15 @@ pub struct RecordBuilder {
 }
 
 impl RecordBuilder {
-    /// Starts the clock for the analysis of `context`.
+    /// The record of the analysis of `context`, its clock running from when the analysis
+    /// began.
     pub fn start(context: &Context<'_>, kind: &str) -> Self {
         let model = context.model;
-        let started = SystemTime::now()
+        let began = context.began;
+        let now = SystemTime::now();
+        let started = now
+            .checked_sub(began.elapsed())
+            .unwrap_or(now)
             .duration_since(UNIX_EPOCH)
             .map_or(0.0, |d| d.as_secs_f64());
         Self {
@@ -123,8 +131,14 @@ impl RecordBuilder {
                 details: serde_json::Value::Null,
                 files: Vec::new(),
                 plots: BTreeMap::new(),
+                ranks: context
+                    .options
+                    .ranks
+                    .as_ref()
+                    .map(|r| r.size())
+                    .filter(|&k| k > 1),
             },
-            clock: Instant::now(),
+            clock: began,
             continued: Vec::new(),
         }
     }

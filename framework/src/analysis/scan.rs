@@ -12,6 +12,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::json;
 
+use rayon::prelude::*;
+
 use super::checkpoint::{self, Checkpoint};
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
@@ -29,6 +31,7 @@ use crate::output::plot::{self, contour, Curve};
 use crate::random::Random;
 
 /// A scan ready to run.
+#[derive(Clone)]
 pub struct Plan<'a> {
     section: &'a ScanSection,
     x_index: usize,
@@ -348,6 +351,39 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         })
         .unwrap_or_default();
     let resumed_rows = resumed.len();
+    if let Some(share) = context.share {
+        // A distributed run's first step: this rank's rows, raw (rank 0 fills across rows),
+        // as the checkpoint text rank 0 resumes from; no file.
+        let mine: Vec<usize> = (0..ys.len()).filter(|&j| share.computes(j)).collect();
+        mine.par_iter().for_each(|&j| {
+            if context.interrupt.is_requested() {
+                return;
+            }
+            let solved;
+            let points = match resumed.get(j) {
+                Some(points) => points,
+                None => {
+                    solved = solve_row(j, ys[j]);
+                    &solved
+                }
+            };
+            share.record(j, &format_row(j, points).0);
+        });
+        let status = if context.interrupt.is_requested() {
+            RunStatus::Interrupted
+        } else {
+            RunStatus::Completed
+        };
+        progress.finish("shared");
+        return Ok(AnalysisReport {
+            name: context.name.to_string(),
+            kind: "scan",
+            directory: directory.clone(),
+            status,
+            summary: format!("{} of {} rows", mine.len(), ys.len()),
+            final_state: None,
+        });
+    }
     let mut checkpoint = Checkpoint::create(directory, &identity).map_err(write)?;
     done.store(resumed_rows, Ordering::Relaxed);
     // Rows are dealt out in order, one at a time, to every thread of the pool; this thread

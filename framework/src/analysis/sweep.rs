@@ -22,6 +22,7 @@ use serde_json::json;
 
 use super::checkpoint::{self, SharedCheckpoint};
 use super::cluster_series;
+use super::distributed::Share;
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
@@ -40,6 +41,7 @@ use crate::sweep::{
 };
 
 /// A sweep ready to run.
+#[derive(Clone)]
 pub struct Plan<'a> {
     section: &'a SweepSection,
     path: SweepPath,
@@ -51,6 +53,7 @@ pub struct Plan<'a> {
 }
 
 /// Where the copies start.
+#[derive(Clone)]
 enum Start {
     /// All from one state (`from` or `initial`).
     Shared(StartState),
@@ -223,6 +226,8 @@ struct Watch<'a> {
     /// This copy's index, and the checkpoint all copies append to.
     copy: usize,
     checkpoint: &'a SharedCheckpoint,
+    /// A distributed run's share, which takes the settled points of this rank's paths.
+    share: Option<&'a Share>,
     /// The points to replay, in path order, and how many were.
     replay: VecDeque<SettledPoint>,
     replayed: usize,
@@ -236,7 +241,11 @@ impl SweepObserver for Watch<'_> {
     }
 
     fn settled(&mut self, point: &SettledPoint) {
-        self.checkpoint.append(&settled_line(self.copy, point));
+        let line = settled_line(self.copy, point);
+        self.checkpoint.append(&line);
+        if let Some(share) = self.share {
+            share.record(self.copy, &line);
+        }
     }
 
     fn transition(&mut self, transition: &Transition) {
@@ -260,7 +269,8 @@ impl SweepObserver for Watch<'_> {
     }
 
     fn stop_requested(&self) -> bool {
-        self.interrupt.is_requested()
+        // In a distributed run's first step, a path of another rank is left at once.
+        self.interrupt.is_requested() || self.share.is_some_and(|s| !s.computes(self.copy))
     }
 }
 
@@ -319,11 +329,38 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             last_state: None,
             copy,
             checkpoint: &checkpoint,
-            replay,
+            share: context.share,
+            // Another rank replays the paths it computes.
+            replay: match context.share {
+                Some(share) if !share.computes(copy) => VecDeque::new(),
+                _ => replay,
+            },
             replayed: 0,
         })
         .collect();
     let outcomes = sweep.run_each(model, &copies, &path, integrator.as_ref(), &mut watches);
+    if let Some(share) = context.share {
+        // A distributed run's first step: the points went to the share; rank 0 writes.
+        for (copy, outcome) in outcomes.iter().enumerate() {
+            if let Err(error) = outcome {
+                share.fail(Some(copy), error.to_string());
+            }
+        }
+        progress.finish("shared");
+        let mine = (0..copies.len()).filter(|&k| share.computes(k)).count();
+        return Ok(AnalysisReport {
+            name: context.name.to_string(),
+            kind: "sweep",
+            directory: directory.clone(),
+            status: if context.interrupt.is_requested() {
+                RunStatus::Interrupted
+            } else {
+                RunStatus::Completed
+            },
+            summary: format!("{mine} of {} paths", copies.len()),
+            final_state: None,
+        });
+    }
     let resumed_points: usize = watches.iter().map(|w| w.replayed).sum();
     let error = outcomes
         .iter()

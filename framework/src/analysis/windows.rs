@@ -16,6 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use serde_json::json;
 
 use super::checkpoint::{self, SharedCheckpoint};
+use super::distributed::Share;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::start::synchronized_branch_start;
@@ -31,6 +32,7 @@ use crate::output::csv::{self, Cell};
 use crate::output::plot::{self, DiagramBranch, DiagramMark};
 
 /// A windows analysis ready to run.
+#[derive(Clone)]
 pub struct Plan<'a> {
     section: &'a WindowsSection,
     parameter: usize,
@@ -157,6 +159,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         known,
         taken: AtomicUsize::new(0),
         checkpoint: SharedCheckpoint::create(directory, &identity).map_err(write)?,
+        share: context.share,
     };
     let windows = observed_stability_windows(
         model,
@@ -169,6 +172,22 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     )
     .map_err(|e| failed(e.to_string()))?;
     let completed = windows.iter().flatten().count();
+    if context.share.is_some() {
+        // A distributed run's first step: the fractions went to the share; rank 0 writes.
+        progress.finish("shared");
+        return Ok(AnalysisReport {
+            name: context.name.to_string(),
+            kind: "windows",
+            directory: directory.clone(),
+            status: if context.interrupt.is_requested() {
+                RunStatus::Interrupted
+            } else {
+                RunStatus::Completed
+            },
+            summary: format!("{completed} of {} fractions", fractions.len()),
+            final_state: None,
+        });
+    }
     let status = if completed == fractions.len() {
         RunStatus::Completed
     } else {
@@ -331,6 +350,8 @@ struct Watch<'a> {
     /// How many of `known` were taken.
     taken: AtomicUsize,
     checkpoint: SharedCheckpoint,
+    /// A distributed run's share: which fractions this rank follows, and where they go.
+    share: Option<&'a Share>,
 }
 
 impl WindowsObserver for Watch<'_> {
@@ -340,8 +361,16 @@ impl WindowsObserver for Watch<'_> {
         Some(known)
     }
 
+    fn computes(&self, index: usize) -> bool {
+        self.share.is_none_or(|s| s.computes(index))
+    }
+
     fn found(&self, index: usize, windows: &FractionWindows) {
-        self.checkpoint.append(&windows_line(index, windows));
+        let line = windows_line(index, windows);
+        self.checkpoint.append(&line);
+        if let Some(share) = self.share {
+            share.record(index, &line);
+        }
         let finished = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
         self.progress.update(finished as f64, || {
             format!("eps = {:.4}", windows.fraction.eps)

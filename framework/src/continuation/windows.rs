@@ -98,6 +98,13 @@ pub trait WindowsObserver: Sync {
         None
     }
 
+    /// Whether fraction number `index` is followed here at all (`false` leaves it out: in a
+    /// distributed run another process follows it); the default follows every fraction.
+    fn computes(&self, index: usize) -> bool {
+        let _ = index;
+        true
+    }
+
     /// Fraction number `index`'s windows, computed or known.
     fn found(&self, index: usize, windows: &FractionWindows) {
         let _ = (index, windows);
@@ -233,6 +240,9 @@ pub fn observed_stability_windows(
         .par_iter()
         .enumerate()
         .map(|(index, &fraction)| {
+            if !observer.computes(index) {
+                return None;
+            }
             let found = match observer.known(index) {
                 Some(known) => known,
                 None if observer.stop_requested() => return None,

@@ -1,0 +1,166 @@
+//! Distributed runs: a run shared among ranks (here threads of one process, joined by
+//! channels: `InProcessRanks`) writes the files of a single-process run, byte for byte, and a
+//! rank's failure comes back with its rank and its piece. The same runner under MPI is
+//! checked by tests/mpi.rs (feature `mpi`, under `mpirun`).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use clusterfold::framework::analysis::distributed::{InProcessRanks, Ranks};
+use clusterfold::framework::analysis::{
+    self, AnalysisError, AnalysisReport, Interrupt, RunOptions,
+};
+use clusterfold::framework::config::Config;
+
+mod support;
+
+use support::distributed::{files, FAILING_SECOND_PATH, SHARED_RUN};
+use support::scratch;
+
+/// Runs `config` shared among `size` in-process ranks into `out`; rank 0's result, and every
+/// other rank's.
+#[allow(clippy::type_complexity)]
+fn distributed(
+    config: &Config,
+    out: &Path,
+    size: usize,
+) -> (
+    Result<Vec<AnalysisReport>, AnalysisError>,
+    Vec<Result<Vec<AnalysisReport>, AnalysisError>>,
+) {
+    let mut results: Vec<_> = std::thread::scope(|scope| {
+        let handles: Vec<_> = InProcessRanks::new(size)
+            .into_iter()
+            .map(|ranks| {
+                let ranks: Arc<dyn Ranks> = ranks;
+                let options = RunOptions {
+                    show_progress: false,
+                    ranks: Some(ranks),
+                    ..RunOptions::for_config(config, out)
+                };
+                scope.spawn(move || {
+                    let registry = clusterfold::builtin_registry();
+                    analysis::run(config, &registry, &options, &Interrupt::new(), &mut |_| {})
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let root = results.remove(0);
+    (root, results)
+}
+
+fn single(config: &Config, out: &Path) -> Vec<AnalysisReport> {
+    let options = RunOptions {
+        show_progress: false,
+        ..RunOptions::for_config(config, out)
+    };
+    let registry = clusterfold::builtin_registry();
+    analysis::run(config, &registry, &options, &Interrupt::new(), &mut |_| {}).unwrap()
+}
+
+#[test]
+fn a_run_shared_among_two_or_three_ranks_writes_the_files_of_one_process() {
+    let dir = scratch("same");
+    let config = Config::parse(SHARED_RUN, Path::new("distributed.toml")).unwrap();
+    let reference = dir.join("single");
+    let reports = single(&config, &reference);
+    assert_eq!(reports.len(), 4);
+    let expected = files(&reference);
+    // Tables, plots, NPY and records of all four analyses.
+    for name in [
+        "paths/sweep.csv",
+        "paths/final_state_2.csv",
+        "map/grid.csv",
+        "map/map.png",
+        "windows/windows.csv",
+        "warm/record.json",
+    ] {
+        assert!(expected.iter().any(|(n, _)| n == name), "no {name}");
+    }
+    for size in [2, 3] {
+        let out = dir.join(format!("ranks-{size}"));
+        let (root, others) = distributed(&config, &out, size);
+        let root = root.unwrap();
+        assert_eq!(
+            root.iter().map(|r| r.summary.as_str()).collect::<Vec<_>>(),
+            reports
+                .iter()
+                .map(|r| r.summary.as_str())
+                .collect::<Vec<_>>()
+        );
+        for other in others {
+            // The others hold the reports rank 0 handed them: names and states.
+            let other = other.unwrap();
+            assert_eq!(other.len(), 3, "the last analysis needs no handing on");
+            assert_eq!(other[0].final_state, reports[0].final_state);
+        }
+        let got = files(&out);
+        assert_eq!(
+            got.iter().map(|f| &f.0).collect::<Vec<_>>(),
+            expected.iter().map(|f| &f.0).collect::<Vec<_>>()
+        );
+        for ((name, bytes), (_, want)) in got.iter().zip(&expected) {
+            assert!(bytes == want, "{size} ranks: {name} differs");
+        }
+        let record: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("map/record.json")).unwrap()).unwrap();
+        assert_eq!(record["ranks"], size);
+        // No scratch directory of a rank, nor a checkpoint, stays behind.
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with('.') && n != ".clusterfold.lock")
+            .collect();
+        assert!(left.is_empty(), "{left:?}");
+        assert!(!out.join("map/.checkpoint").exists());
+    }
+}
+
+#[test]
+fn a_path_that_fails_on_another_rank_is_reported_with_its_rank_and_path() {
+    // The second path, rank 1's of two, fails.
+    let dir = scratch("failure");
+    let config = Config::parse(FAILING_SECOND_PATH, Path::new("failing.toml")).unwrap();
+    let options = RunOptions {
+        show_progress: false,
+        ..RunOptions::for_config(&config, dir.join("single"))
+    };
+    let registry = clusterfold::builtin_registry();
+    let alone = analysis::run(&config, &registry, &options, &Interrupt::new(), &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    let (root, others) = distributed(&config, &dir.join("ranks"), 2);
+    let error = root.unwrap_err();
+    match &error {
+        AnalysisError::Rank {
+            analysis,
+            rank,
+            piece,
+            message,
+        } => {
+            assert_eq!((analysis.as_str(), *rank), ("paths", 1));
+            assert_eq!(piece.as_deref(), Some("path 2"));
+            // The rank's own words: those of the single process's failure.
+            assert!(alone.contains(message.as_str()), "{alone} / {message}");
+        }
+        other => panic!("not a rank's failure: {other}"),
+    }
+    assert!(
+        error
+            .to_string()
+            .starts_with("analysis `paths`: rank 1, path 2: "),
+        "{error}"
+    );
+    // The failed rank's share was handed over; it ended without an error of its own.
+    assert!(others[0].is_ok());
+    // Rank 0 wrote what a single process writes: the failed set, its record saying why.
+    for file in ["sweep.csv", "transitions.csv"] {
+        assert_eq!(
+            std::fs::read(dir.join("ranks/paths").join(file)).unwrap(),
+            std::fs::read(dir.join("single/paths").join(file)).unwrap(),
+            "{file}"
+        );
+    }
+}
