@@ -4,14 +4,14 @@
 //! (`clusterfold::framework::analysis::distributed`).
 //!
 //! Only the CLI's main thread calls MPI (`Threading::Funneled`): the runner gathers and
-//! broadcasts between analyses' steps, never from its worker threads. The shares travel as
-//! one point-to-point message per rank to rank 0; a verdict as a broadcast of its length and
-//! then its bytes.
+//! broadcasts between analyses' steps, never from its worker threads. A share travels as one
+//! point-to-point message from its rank to rank 0, a verdict as one from rank 0 to each rank
+//! (not a collective broadcast, so that a waiting rank can poll instead of spinning).
 
 use anyhow::Context as _;
 use clusterfold::framework::analysis::distributed::Ranks;
 use mpi::environment::Universe;
-use mpi::topology::SimpleCommunicator;
+use mpi::topology::{Process, SimpleCommunicator};
 use mpi::traits::*;
 
 /// The world communicator's ranks, as the runner needs them.
@@ -50,6 +50,21 @@ impl MpiRanks {
     }
 }
 
+/// The tag of a rank's share sent to rank 0, and of rank 0's verdicts.
+const SHARE_TAG: i32 = 1;
+const VERDICT_TAG: i32 = 2;
+
+/// The next message tagged `tag` from `source`, waited for by polling every few milliseconds
+/// rather than in a blocking receive: MPI libraries spin in a blocking wait, and the other
+/// ranks wait for a verdict as long as rank 0 runs the analyses it runs alone, where a
+/// spinning rank would take a core from rank 0's threads on a shared node.
+fn wait_for(source: &Process<'_>, tag: i32) -> Vec<u8> {
+    while source.immediate_probe_with_tag(tag).is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    source.receive_vec_with_tag::<u8>(tag).0
+}
+
 /// A rank's index as MPI's integer (a world has far fewer than 2^31 ranks).
 fn mpi_rank(rank: usize) -> i32 {
     i32::try_from(rank).unwrap_or(i32::MAX)
@@ -67,28 +82,29 @@ impl Ranks for MpiRanks {
     fn gather(&self, message: Vec<u8>) -> Vec<Vec<u8>> {
         let world = SimpleCommunicator::world();
         if self.rank != 0 {
-            world.process_at_rank(0).send(&message[..]);
+            world
+                .process_at_rank(0)
+                .send_with_tag(&message[..], SHARE_TAG);
             return Vec::new();
         }
         let mut messages = vec![message];
         for rank in 1..self.size {
-            let (message, _status) = world.process_at_rank(mpi_rank(rank)).receive_vec::<u8>();
-            messages.push(message);
+            let source = world.process_at_rank(mpi_rank(rank));
+            messages.push(wait_for(&source, SHARE_TAG));
         }
         messages
     }
 
     fn broadcast(&self, message: Vec<u8>) -> Vec<u8> {
         let world = SimpleCommunicator::world();
-        let root = world.process_at_rank(0);
-        let mut length = message.len() as u64;
-        root.broadcast_into(&mut length);
-        let mut buffer = if self.rank == 0 {
-            message
-        } else {
-            vec![0; usize::try_from(length).unwrap_or(0)]
-        };
-        root.broadcast_into(&mut buffer[..]);
-        buffer
+        if self.rank != 0 {
+            return wait_for(&world.process_at_rank(0), VERDICT_TAG);
+        }
+        for rank in 1..self.size {
+            world
+                .process_at_rank(mpi_rank(rank))
+                .send_with_tag(&message[..], VERDICT_TAG);
+        }
+        message
     }
 }

@@ -1313,11 +1313,13 @@ fn a_killed_and_an_interrupted_atlas_resume_to_the_tables_of_an_uninterrupted_ru
     let branches = last["details"]["branches"].as_array().unwrap().len();
     if status.code() == Some(130) {
         assert_eq!(first_part["status"], "interrupted");
-        // The interrupted run's branches: the finished ones, then those the interrupt ended.
+        // The interrupted run's branches: the finished ones, then those the interrupt ended
+        // (none, when it came while the killed run's branches were being taken over, before
+        // a branch was under way: seen once, 1676 of 1676 finished).
         let found = first_part["details"]["branches"].as_array().unwrap();
         let finished = found.iter().filter(|b| b["stop"] != "interrupted").count();
         assert!(
-            finished > 1 && finished < found.len() && found.len() < branches,
+            finished > 1 && finished <= found.len() && found.len() < branches,
             "finished {finished}, found {}, branches {branches}",
             found.len()
         );

@@ -484,13 +484,14 @@ mod tests {
             let message = verdict.encode();
             let back = Verdict::decode(&message).unwrap();
             assert_eq!(back, verdict);
-            if let Verdict::Go {
-                previous: Some((_, Some(s))),
-            } = &back
-            {
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(s), bits(&state));
-            }
+            // Bits, not values: -0.0 == 0.0 would pass a sign lost on the way.
+            let bits = |v: &Verdict| match v {
+                Verdict::Go {
+                    previous: Some((_, Some(s))),
+                } => s.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                _ => Vec::new(),
+            };
+            assert_eq!(bits(&back), bits(&verdict));
             assert_eq!(Verdict::decode(&message[..message.len() - 1]), None);
         }
         assert_eq!(Verdict::decode(&[7]), None);
