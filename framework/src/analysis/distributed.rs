@@ -51,17 +51,6 @@ pub trait Ranks: Send + Sync + fmt::Debug {
     fn broadcast(&self, message: Vec<u8>) -> Vec<u8>;
 }
 
-/// The analysis kinds whose pieces are shared among ranks, and what one piece is called in
-/// messages.
-pub fn piece_name(kind: &str) -> Option<&'static str> {
-    match kind {
-        "scan" => Some("row"),
-        "sweep" => Some("path"),
-        "windows" => Some("fraction"),
-        _ => None,
-    }
-}
-
 /// One rank's part of a distributed analysis: the pieces it computes (every `size`-th from
 /// its rank) and the checkpoint text of those it finished. Filled from the analysis's worker
 /// threads.

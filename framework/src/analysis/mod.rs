@@ -268,12 +268,13 @@ enum Plan<'a> {
 
 impl<'a> Plan<'a> {
     /// A copy of the plan of an analysis whose pieces a distributed run shares out (the
-    /// ranks' step and rank 0's whole run each take one); `None` for the other kinds.
-    fn shared_copy(&self) -> Option<Self> {
+    /// ranks' step and rank 0's whole run each take one), with what one piece is called in
+    /// messages; `None` for the kinds rank 0 runs alone.
+    fn shared_copy(&self) -> Option<(Self, &'static str)> {
         match self {
-            Self::Scan(plan) => Some(Self::Scan(plan.clone())),
-            Self::Sweep(plan) => Some(Self::Sweep(plan.clone())),
-            Self::Windows(plan) => Some(Self::Windows(plan.clone())),
+            Self::Scan(plan) => Some((Self::Scan(plan.clone()), "row")),
+            Self::Sweep(plan) => Some((Self::Sweep(plan.clone()), "path")),
+            Self::Windows(plan) => Some((Self::Windows(plan.clone()), "fraction")),
             _ => None,
         }
     }
@@ -559,7 +560,7 @@ impl Run<'_> {
             // before writing its own record).
             let failure_record = record::RecordBuilder::start(&context, section.kind());
             let result = match (self.ranks, plan.shared_copy()) {
-                (Some(ranks), Some(copy)) => {
+                (Some(ranks), Some((copy, piece))) => {
                     shared(ranks, copy, &context).and_then(|gathered| {
                         let gathered = gathered.unwrap_or_default();
                         let body = gathered.body();
@@ -571,10 +572,7 @@ impl Run<'_> {
                             Some((rank, failure)) => Err(AnalysisError::Rank {
                                 analysis: name.to_string(),
                                 rank,
-                                piece: failure.piece.map(|p| {
-                                    let kind = distributed::piece_name(section.kind());
-                                    format!("{} {}", kind.unwrap_or("piece"), p + 1)
-                                }),
+                                piece: failure.piece.map(|p| format!("{piece} {}", p + 1)),
                                 message: failure.message,
                             }),
                             None => report,
@@ -690,7 +688,7 @@ impl Run<'_> {
                 break;
             };
             last = Some(&config.analyses[index]);
-            if let Some(copy) = prepared.plan.shared_copy() {
+            if let Some((copy, _)) = prepared.plan.shared_copy() {
                 let at = (prepared.model, &prepared.parameters);
                 let context = self.context(index, at, directory.clone(), &reports);
                 if let Err(error) = shared(ranks, copy, &context) {
