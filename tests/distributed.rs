@@ -11,6 +11,7 @@ use clusterfold::framework::analysis::{
     self, AnalysisError, AnalysisReport, Interrupt, RunOptions,
 };
 use clusterfold::framework::config::Config;
+use clusterfold::framework::plugin::Registry;
 
 mod support;
 
@@ -28,6 +29,20 @@ fn distributed(
     Result<Vec<AnalysisReport>, AnalysisError>,
     Vec<Result<Vec<AnalysisReport>, AnalysisError>>,
 ) {
+    distributed_with(config, out, size, |_| clusterfold::builtin_registry())
+}
+
+/// As [`distributed`], rank r's models from `registry(r)`.
+#[allow(clippy::type_complexity)]
+fn distributed_with(
+    config: &Config,
+    out: &Path,
+    size: usize,
+    registry: impl Fn(usize) -> Registry + Sync,
+) -> (
+    Result<Vec<AnalysisReport>, AnalysisError>,
+    Vec<Result<Vec<AnalysisReport>, AnalysisError>>,
+) {
     let mut results: Vec<_> = std::thread::scope(|scope| {
         let handles: Vec<_> = InProcessRanks::new(size)
             .into_iter()
@@ -38,8 +53,9 @@ fn distributed(
                     ranks: Some(ranks),
                     ..RunOptions::for_config(config, out)
                 };
+                let registry = &registry;
                 scope.spawn(move || {
-                    let registry = clusterfold::builtin_registry();
+                    let registry = registry(options.ranks.as_ref().unwrap().rank());
                     analysis::run(config, &registry, &options, &Interrupt::new(), &mut |_| {})
                 })
             })
@@ -163,4 +179,29 @@ fn a_path_that_fails_on_another_rank_is_reported_with_its_rank_and_path() {
             "{file}"
         );
     }
+}
+
+#[test]
+fn a_rank_that_cannot_build_the_model_stops_every_rank_before_anything_runs() {
+    let dir = scratch("setup");
+    let config = Config::parse(SHARED_RUN, Path::new("distributed.toml")).unwrap();
+    // Rank 1 has no built-in models, as a node without the plugin library would.
+    let (root, others) = distributed_with(&config, &dir.join("out"), 3, |rank| {
+        if rank == 1 {
+            Registry::new()
+        } else {
+            clusterfold::builtin_registry()
+        }
+    });
+    match root.unwrap_err() {
+        AnalysisError::RankSetup { rank, message } => {
+            assert_eq!(rank, 1);
+            assert!(message.contains("stuart-landau"), "{message}");
+        }
+        other => panic!("not rank 1's setup failure: {other}"),
+    }
+    // Rank 1 fails with its own error, rank 2 is told to stop; nothing was written.
+    assert!(!matches!(others[0], Err(AnalysisError::Stopped) | Ok(_)));
+    assert!(matches!(others[1], Err(AnalysisError::Stopped)));
+    assert!(!dir.join("out").exists());
 }

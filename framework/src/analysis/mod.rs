@@ -242,6 +242,19 @@ pub enum AnalysisError {
         /// What went wrong there.
         message: String,
     },
+    /// Another rank of a distributed run could not prepare the run (build its models, load
+    /// its plugins, read its initial states); nothing ran.
+    #[error("rank {rank} could not prepare the run: {message}")]
+    RankSetup {
+        /// The rank that failed.
+        rank: usize,
+        /// Its error.
+        message: String,
+    },
+    /// Rank 0 of a distributed run stopped it before it began, because another rank could
+    /// not prepare it (rank 0 reports which, and why).
+    #[error("stopped by rank 0: another rank could not prepare the run (rank 0 says which)")]
+    Stopped,
     /// A result file could not be written.
     #[error("analysis `{analysis}`: writing results: {source}")]
     Output {
@@ -456,8 +469,12 @@ pub fn run(
     interrupt: &Interrupt,
     on_report: &mut dyn FnMut(&AnalysisReport),
 ) -> Result<Vec<AnalysisReport>, AnalysisError> {
-    let (models, prepared) = prepare(config, registry)?;
     let ranks = options.ranks.as_deref().filter(|r| r.size() > 1);
+    let (models, prepared) = match ranks {
+        None => prepare(config, registry)?,
+        // Every rank prepares (its models, its plugin libraries); all go on only if all could.
+        Some(ranks) => agree(ranks, prepare(config, registry))?,
+    };
     match ranks {
         Some(ranks) if ranks.rank() > 0 => {
             let run = Run {
@@ -483,6 +500,38 @@ pub fn run(
             }
             result
         }
+    }
+}
+
+/// A distributed run's start: every rank hands rank 0 whether it could prepare the run, and
+/// rank 0 says go on or stop to all. The first rank (in rank order) that could not is the
+/// error, on rank 0 as [`AnalysisError::RankSetup`], on itself as its own error.
+fn agree<T>(ranks: &dyn Ranks, prepared: Result<T, AnalysisError>) -> Result<T, AnalysisError> {
+    let own = match &prepared {
+        Ok(_) => Vec::new(),
+        Err(error) => error.to_string().into_bytes(),
+    };
+    let messages = ranks.gather(own);
+    let failed = messages
+        .iter()
+        .enumerate()
+        .skip(1)
+        .find(|(_, message)| !message.is_empty());
+    let go = prepared.is_ok() && failed.is_none();
+    let verdict = if go {
+        Verdict::Go { previous: None }
+    } else {
+        Verdict::Stop
+    };
+    let told = Verdict::decode(&ranks.broadcast(verdict.encode()));
+    let prepared = prepared?;
+    match (failed, told) {
+        (Some((rank, message)), _) => Err(AnalysisError::RankSetup {
+            rank,
+            message: String::from_utf8_lossy(message).into_owned(),
+        }),
+        (None, Some(Verdict::Go { .. })) => Ok(prepared),
+        (None, _) => Err(AnalysisError::Stopped),
     }
 }
 
