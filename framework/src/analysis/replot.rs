@@ -77,14 +77,15 @@ pub struct SavedTable {
 impl SavedTable {
     /// Reads `path`.
     pub fn read(path: &Path) -> Result<Self, PlotError> {
-        let text = std::fs::read_to_string(path).map_err(|e| PlotError::Unreadable {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-        let split = |line: &str| line.split(',').map(|c| c.trim().to_string()).collect();
-        let header = lines.next().map(split).unwrap_or_default();
-        let rows = lines.map(split).collect();
+        let (header, lines) =
+            crate::output::csv::read_lines(path).map_err(|e| PlotError::Unreadable {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        let rows = lines
+            .iter()
+            .map(|l| crate::output::csv::split_cells(l))
+            .collect();
         Ok(Self { header, rows })
     }
 }

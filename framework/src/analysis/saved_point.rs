@@ -161,21 +161,11 @@ struct Row<'t> {
 
 impl Table {
     fn read(path: &Path) -> Result<Self, SavedPointError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SavedPointError::Unreadable {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        let mut lines = text.lines();
-        let header = lines
-            .next()
-            .unwrap_or_default()
-            .split(',')
-            .map(str::to_string)
-            .collect();
-        let rows = lines
-            .filter(|l| !l.trim().is_empty())
-            .map(str::to_string)
-            .collect();
+        let (header, rows) =
+            crate::output::csv::read_lines(path).map_err(|e| SavedPointError::Unreadable {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
         Ok(Self {
             path: path.to_path_buf(),
             header,

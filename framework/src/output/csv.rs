@@ -7,6 +7,21 @@ use rayon::prelude::*;
 
 use super::{atomic, OutputError};
 
+/// Reads back a table this module wrote: the header's cells and the non-empty lines under
+/// it, each still whole. Cells are split at every comma: the tables read back (branches,
+/// special points, orbits) hold numbers, partition labels and kinds, never quoted text.
+pub fn read_lines(path: &Path) -> std::io::Result<(Vec<String>, Vec<String>)> {
+    let text = std::fs::read_to_string(path)?;
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header = lines.next().map(split_cells).unwrap_or_default();
+    Ok((header, lines.map(str::to_string).collect()))
+}
+
+/// A line's cells, split at commas and trimmed.
+pub fn split_cells(line: &str) -> Vec<String> {
+    line.split(',').map(|c| c.trim().to_string()).collect()
+}
+
 /// One cell of a table.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Cell {
