@@ -6,6 +6,7 @@
 //! back from their shortest round-trip text), so a redraw with the defaults is the analysis's
 //! own `bifurcation.png`, byte for byte.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -23,8 +24,9 @@ pub(crate) trait Cells {
     fn rows(&self) -> usize;
     /// The number in a cell; `None` for an empty cell or text.
     fn number(&self, row: usize, column: usize) -> Option<f64>;
-    /// The text of a cell (a number's as written); `None` for an empty cell.
-    fn text(&self, row: usize, column: usize) -> Option<String>;
+    /// The text of a cell (a number's as written); `None` for an empty cell. Borrowed where
+    /// the table holds the text as written (a partition label of every row of an atlas).
+    fn text(&self, row: usize, column: usize) -> Option<Cow<'_, str>>;
 
     /// The index of a column.
     fn column(&self, name: &str) -> Option<usize> {
@@ -55,13 +57,15 @@ impl Cells for WrittenTable<'_> {
         }
     }
 
-    fn text(&self, row: usize, column: usize) -> Option<String> {
+    fn text(&self, row: usize, column: usize) -> Option<Cow<'_, str>> {
         match self.rows[row].get(column)? {
             Cell::Empty => None,
+            // Written unquoted, as it stands.
+            Cell::Text(text) if !text.contains([',', '"']) => Some(Cow::Borrowed(text)),
             cell => {
                 let mut out = Vec::new();
                 cell.write_to(&mut out);
-                String::from_utf8(out).ok()
+                String::from_utf8(out).ok().map(Cow::Owned)
             }
         }
     }
@@ -103,8 +107,9 @@ impl Cells for SavedTable {
         self.rows[row].get(column)?.parse().ok()
     }
 
-    fn text(&self, row: usize, column: usize) -> Option<String> {
-        Some(self.rows[row].get(column)?.clone()).filter(|t| !t.is_empty())
+    fn text(&self, row: usize, column: usize) -> Option<Cow<'_, str>> {
+        let text = self.rows[row].get(column)?;
+        (!text.is_empty()).then_some(Cow::Borrowed(text.as_str()))
     }
 }
 
@@ -383,7 +388,10 @@ pub(crate) fn diagram(
         if current != Some(number) || drawn.is_empty() {
             current = Some(number);
             drawn.push(DiagramBranch {
-                label: branches.text(row, partition).unwrap_or_default(),
+                label: branches
+                    .text(row, partition)
+                    .map(Cow::into_owned)
+                    .unwrap_or_default(),
                 points: Vec::new(),
             });
         }
@@ -438,7 +446,7 @@ pub(crate) fn orbit_label(partition: &str, origin: &str, parameter: f64) -> Stri
 struct Node<'a> {
     header: &'a [String],
     values: &'a [f64],
-    partition: Option<String>,
+    partition: Option<&'a str>,
 }
 
 impl Cells for Node<'_> {
@@ -454,10 +462,11 @@ impl Cells for Node<'_> {
         self.values.get(column).copied().filter(|v| !v.is_nan())
     }
 
-    fn text(&self, _row: usize, column: usize) -> Option<String> {
+    fn text(&self, _row: usize, column: usize) -> Option<Cow<'_, str>> {
         (column == self.values.len())
-            .then(|| self.partition.clone())
+            .then_some(self.partition)
             .flatten()
+            .map(Cow::Borrowed)
     }
 }
 
@@ -477,7 +486,7 @@ fn node_header(orbits: &dyn Cells) -> Vec<String> {
 /// The largest and smallest value of `coordinate` along orbit `row` of `profiles`, an orbit
 /// of clusters `partition`.
 fn extremes(
-    (row, partition): (usize, Option<String>),
+    (row, partition): (usize, Option<&str>),
     profiles: &Profiles<'_>,
     (header, coordinate): (&[String], &Resolved),
 ) -> (f64, f64) {
@@ -488,7 +497,7 @@ fn extremes(
         let node = Node {
             header,
             values: &values[..header.len() - 1],
-            partition: partition.clone(),
+            partition,
         };
         if let Some(v) = coordinate.value(&node, 0) {
             high = high.max(v);
@@ -624,7 +633,7 @@ pub(crate) fn periodic(
         };
         let is_stable = orbits.number(row, stable) == Some(1.0);
         let partition = orbits.text(row, partition);
-        let (high, low) = extremes((row, partition), profiles, (&header, &along));
+        let (high, low) = extremes((row, partition.as_deref()), profiles, (&header, &along));
         let last = curves.len();
         curves[last - 2].points.push((p, high, is_stable));
         curves[last - 1].points.push((p, low, is_stable));
@@ -638,7 +647,11 @@ pub(crate) fn periodic(
                 continue;
             };
             let partition = partition_of(special.number(row, of_branch));
-            let (top, _) = extremes((row, partition), special_profiles, (&header, &along));
+            let (top, _) = extremes(
+                (row, partition.as_deref()),
+                special_profiles,
+                (&header, &along),
+            );
             marks.push(DiagramMark {
                 label: mark_label(special, row, kind, cluster),
                 at: (p, top),
@@ -650,7 +663,10 @@ pub(crate) fn periodic(
 
 /// A mark's label: its kind, and for a transverse point the cluster that splits (`T2`).
 fn mark_label(table: &dyn Cells, row: usize, kind: usize, cluster: Option<usize>) -> String {
-    let mut label = table.text(row, kind).unwrap_or_default();
+    let mut label = table
+        .text(row, kind)
+        .map(Cow::into_owned)
+        .unwrap_or_default();
     if label == "T" {
         if let Some(c) = cluster.and_then(|c| table.text(row, c)) {
             label.push_str(&c);
@@ -932,6 +948,7 @@ fn saved_orbits(
             let text = |column: Option<usize>| {
                 row.zip(column)
                     .and_then(|(r, c)| orbits.text(r, c))
+                    .map(Cow::into_owned)
                     .unwrap_or_default()
             };
             orbit_label(
