@@ -177,16 +177,6 @@ impl Gathered {
     pub fn body(&self) -> Vec<u8> {
         self.pieces.values().flatten().copied().collect()
     }
-
-    /// How many pieces were gathered.
-    pub fn len(&self) -> usize {
-        self.pieces.len()
-    }
-
-    /// Whether no piece was gathered.
-    pub fn is_empty(&self) -> bool {
-        self.pieces.is_empty()
-    }
 }
 
 /// Rank 0's word to the others before each analysis: go on (with how the previous analysis
@@ -418,7 +408,6 @@ mod tests {
         shares[2].fail(Some(2), "a later failure".into());
         let messages: Vec<Vec<u8>> = shares.into_iter().map(Share::encode).collect();
         let gathered = Gathered::decode(&messages).unwrap();
-        assert_eq!(gathered.len(), 8);
         let expected: String = (0..8).map(|p| format!("{p}a\n{p}b\n")).collect();
         assert_eq!(String::from_utf8(gathered.body()).unwrap(), expected);
         assert_eq!(
