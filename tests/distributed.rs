@@ -15,7 +15,7 @@ use clusterfold::framework::plugin::Registry;
 
 mod support;
 
-use support::distributed::{files, FAILING_SECOND_PATH, SHARED_RUN};
+use support::distributed::{assert_same_files, files, FAILING_SECOND_PATH, SHARED_RUN};
 use support::scratch;
 
 /// Runs `config` shared among `size` in-process ranks into `out`; rank 0's result, and every
@@ -111,14 +111,7 @@ fn a_run_shared_among_two_or_three_ranks_writes_the_files_of_one_process() {
             assert_eq!(other.len(), 3, "the last analysis needs no handing on");
             assert_eq!(other[0].final_state, reports[0].final_state);
         }
-        let got = files(&out);
-        assert_eq!(
-            got.iter().map(|f| &f.0).collect::<Vec<_>>(),
-            expected.iter().map(|f| &f.0).collect::<Vec<_>>()
-        );
-        for ((name, bytes), (_, want)) in got.iter().zip(&expected) {
-            assert!(bytes == want, "{size} ranks: {name} differs");
-        }
+        assert_same_files(&files(&out), &expected, &format!("{size} ranks"));
         let record: serde_json::Value =
             serde_json::from_slice(&std::fs::read(out.join("map/record.json")).unwrap()).unwrap();
         assert_eq!(record["ranks"], size);

@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 
 mod support;
 
-use support::distributed::{files, FAILING_SECOND_PATH, SHARED_RUN};
+use support::distributed::{assert_same_files, files, FAILING_SECOND_PATH, SHARED_RUN};
 use support::scratch;
 
 const BINARY: &str = env!("CARGO_BIN_EXE_clusterfold");
@@ -61,13 +61,7 @@ fn mpirun_with_two_ranks_writes_the_files_of_one_process() {
     );
     let (expected, got) = (files(&dir.join("alone")), files(&dir.join("shared")));
     assert!(expected.len() > 20, "{}", expected.len());
-    assert_eq!(
-        got.iter().map(|f| &f.0).collect::<Vec<_>>(),
-        expected.iter().map(|f| &f.0).collect::<Vec<_>>()
-    );
-    for ((name, bytes), (_, want)) in got.iter().zip(&expected) {
-        assert!(bytes == want, "{name} differs");
-    }
+    assert_same_files(&got, &expected, "mpirun -np 2");
     let record: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("shared/map/record.json")).unwrap())
             .unwrap();

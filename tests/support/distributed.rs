@@ -115,3 +115,16 @@ pub fn files(out: &Path) -> Vec<(String, Vec<u8>)> {
     found.sort();
     found
 }
+
+/// Asserts that two runs' [`files`] are the same files with the same bytes (`what` names the
+/// run compared, in the message).
+pub fn assert_same_files(got: &[(String, Vec<u8>)], expected: &[(String, Vec<u8>)], what: &str) {
+    assert_eq!(
+        got.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        expected.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        "{what}: not the same files"
+    );
+    for ((name, bytes), (_, want)) in got.iter().zip(expected) {
+        assert!(bytes == want, "{what}: {name} differs");
+    }
+}

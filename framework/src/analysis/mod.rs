@@ -196,6 +196,23 @@ impl<'a> Context<'a> {
         }
     }
 
+    /// The report of a distributed run's step in which this rank computed its share of an
+    /// analysis of kind `kind` (`summary`: how much of it), interrupted or completed.
+    pub fn shared_report(&self, kind: &'static str, summary: String) -> AnalysisReport {
+        AnalysisReport {
+            name: self.name.to_string(),
+            kind,
+            directory: self.directory.clone(),
+            status: if self.interrupt.is_requested() {
+                RunStatus::Interrupted
+            } else {
+                RunStatus::Completed
+            },
+            summary,
+            final_state: None,
+        }
+    }
+
     /// A result file of this analysis that could not be written.
     pub fn output_failure(&self, source: OutputError) -> AnalysisError {
         AnalysisError::Output {

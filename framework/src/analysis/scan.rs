@@ -369,20 +369,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             };
             share.record(j, &format_row(j, points).0);
         });
-        let status = if context.interrupt.is_requested() {
-            RunStatus::Interrupted
-        } else {
-            RunStatus::Completed
-        };
         progress.finish("shared");
-        return Ok(AnalysisReport {
-            name: context.name.to_string(),
-            kind: "scan",
-            directory: directory.clone(),
-            status,
-            summary: format!("{} of {} rows", mine.len(), ys.len()),
-            final_state: None,
-        });
+        let summary = format!("{} of {} rows", mine.len(), ys.len());
+        return Ok(context.shared_report("scan", summary));
     }
     let mut checkpoint = Checkpoint::create(directory, &identity).map_err(write)?;
     done.store(resumed_rows, Ordering::Relaxed);

@@ -348,18 +348,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         }
         progress.finish("shared");
         let mine = (0..copies.len()).filter(|&k| share.computes(k)).count();
-        return Ok(AnalysisReport {
-            name: context.name.to_string(),
-            kind: "sweep",
-            directory: directory.clone(),
-            status: if context.interrupt.is_requested() {
-                RunStatus::Interrupted
-            } else {
-                RunStatus::Completed
-            },
-            summary: format!("{mine} of {} paths", copies.len()),
-            final_state: None,
-        });
+        let summary = format!("{mine} of {} paths", copies.len());
+        return Ok(context.shared_report("sweep", summary));
     }
     let resumed_points: usize = watches.iter().map(|w| w.replayed).sum();
     let error = outcomes

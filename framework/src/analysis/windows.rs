@@ -175,18 +175,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     if context.share.is_some() {
         // A distributed run's first step: the fractions went to the share; rank 0 writes.
         progress.finish("shared");
-        return Ok(AnalysisReport {
-            name: context.name.to_string(),
-            kind: "windows",
-            directory: directory.clone(),
-            status: if context.interrupt.is_requested() {
-                RunStatus::Interrupted
-            } else {
-                RunStatus::Completed
-            },
-            summary: format!("{completed} of {} fractions", fractions.len()),
-            final_state: None,
-        });
+        let summary = format!("{completed} of {} fractions", fractions.len());
+        return Ok(context.shared_report("windows", summary));
     }
     let status = if completed == fractions.len() {
         RunStatus::Completed
