@@ -300,3 +300,111 @@ fn window(a: f64, a_kind: &'static str, b: f64, b_kind: &'static str) -> Stabili
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::continuation::{BranchPoint, Refinement, SpecialPoint, StopReason};
+
+    fn state() -> ClusterState {
+        ClusterState {
+            partition: Partition::of(4, &[2, 2]).unwrap(),
+            clusters: vec![0.0; 4],
+            frequency: None,
+            residual: 0.0,
+        }
+    }
+
+    fn point(parameter: f64, unstable: usize) -> BranchPoint {
+        BranchPoint {
+            parameter,
+            state: state(),
+            unstable_reduced: 0,
+            unstable_integrity: unstable,
+            unstable,
+        }
+    }
+
+    fn special(kind: SpecialKind, parameter: f64, before: usize, after: usize) -> SpecialPoint {
+        SpecialPoint {
+            kind,
+            parameter,
+            state: state(),
+            unstable_before: before,
+            unstable_after: after,
+            z: Vec::new(),
+            tangent: Vec::new(),
+            refinement: Refinement::Converged,
+        }
+    }
+
+    fn branch(points: &[(f64, usize)], special: Vec<SpecialPoint>) -> Branch {
+        Branch {
+            points: points.iter().map(|&(p, u)| point(p, u)).collect(),
+            special,
+            stop: StopReason::ParameterBound,
+        }
+    }
+
+    fn ends(windows: &[StabilityWindow]) -> Vec<(f64, f64, &'static str, &'static str)> {
+        windows
+            .iter()
+            .map(|w| (w.low, w.high, w.low_kind, w.high_kind))
+            .collect()
+    }
+
+    #[test]
+    fn windows_open_and_close_where_the_unstable_count_leaves_and_returns_to_zero() {
+        // Stable from the start to a fold (0 -> 1), unstable 1 -> 2 at a branch point (no
+        // window), stable again after a transverse point (2 -> 0) to the end, which is stable.
+        let stable_ends = branch(
+            &[(0.0, 0), (1.0, 1), (2.0, 2), (3.0, 0), (4.0, 0)],
+            vec![
+                special(SpecialKind::Fold, 0.5, 0, 1),
+                special(SpecialKind::BranchPoint, 1.5, 1, 2),
+                special(
+                    SpecialKind::Transverse {
+                        frequency: 0.0,
+                        cluster: 0,
+                    },
+                    2.5,
+                    2,
+                    0,
+                ),
+            ],
+        );
+        assert_eq!(
+            ends(&windows_of(&stable_ends)),
+            vec![(0.0, 0.5, "end", "LP"), (2.5, 4.0, "T", "end")]
+        );
+        // Unstable at both ends: the only window is between the two special points, read in
+        // either direction of the parameter.
+        let unstable_ends = branch(
+            &[(4.0, 1), (3.0, 0), (2.0, 0), (1.0, 3)],
+            vec![
+                special(SpecialKind::BranchPoint, 3.5, 1, 0),
+                special(SpecialKind::Fold, 1.5, 0, 3),
+            ],
+        );
+        assert_eq!(
+            ends(&windows_of(&unstable_ends)),
+            vec![(1.5, 3.5, "LP", "BP")]
+        );
+        // A count that goes 0 -> 0 at a special point neither opens nor closes a window.
+        let through = branch(
+            &[(0.0, 0), (1.0, 0)],
+            vec![special(SpecialKind::BranchPoint, 0.5, 0, 0)],
+        );
+        assert_eq!(ends(&windows_of(&through)), vec![(0.0, 1.0, "end", "end")]);
+        assert!(windows_of(&branch(&[], Vec::new())).is_empty());
+    }
+
+    #[test]
+    fn end_kinds_are_read_back_from_their_labels_only() {
+        for kind in StabilityWindow::END_KINDS {
+            assert_eq!(StabilityWindow::end_kind(kind), Some(kind));
+        }
+        assert_eq!(StabilityWindow::end_kind("PD"), None);
+        assert_eq!(StabilityWindow::end_kind(""), None);
+    }
+}
