@@ -95,11 +95,13 @@ enum Command {
         /// The shell.
         shell: clap_complete::Shell,
     },
-    /// Redraw the bifurcation diagram of a finished `continuation` or `atlas` from its saved
-    /// files (DIR is the analysis's directory, or a run's output directory: every analysis in
-    /// it with a diagram is redrawn).
+    /// Redraw the diagrams of a finished analysis from its saved files: the bifurcation
+    /// diagram of a `continuation` or `atlas` from its branch tables, and the diagrams saved
+    /// with their data (`curves`, `exponents`, `sweep`, `windows`, `branch`: each from its
+    /// `<name>_diagram.csv`). DIR is the analysis's directory, or a run's output directory:
+    /// every analysis in it with a diagram is redrawn.
     Plot {
-        /// The analysis directory (with record.json, branches.csv, special_points.csv).
+        /// The analysis directory (with record.json), or a run's output directory.
         dir: PathBuf,
         /// What to plot against the parameter: `norm` (RMS over the units), `|W|` or
         /// `|W| (cluster 2)` (a complex component's modulus), `x (cluster 1)` or
@@ -110,7 +112,11 @@ enum Command {
         /// Image format: png, svg or pdf.
         #[arg(long, default_value = "png")]
         format: String,
-        /// The file to write (one analysis only); default `<DIR>/bifurcation.<format>`.
+        /// Only the plot of this name: `bifurcation`, `curves`, `exponents`, `sweep`,
+        /// `windows` or `branch`.
+        #[arg(long)]
+        only: Option<String>,
+        /// The file to write (one plot only); default `<DIR>/<plot>.<format>`.
         #[arg(long, short = 'o')]
         output: Option<PathBuf>,
     },
@@ -203,6 +209,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             dir,
             coordinate,
             format,
+            only,
             output,
         }) => {
             let format = PlotFormat::parse(&format).with_context(|| {
@@ -211,13 +218,19 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let options = Replot {
                 coordinate: coordinate.as_deref().map(str::parse).transpose()?,
                 format,
+                only,
                 output,
             };
             let written = replot(&dir, &options)?;
             if written.is_empty() {
                 anyhow::bail!(
-                    "{}: no analysis in it has a bifurcation diagram to redraw (`plot` redraws `continuation` and `atlas`)",
-                    dir.display()
+                    "{}: no analysis in it has a diagram to redraw{}",
+                    dir.display(),
+                    options
+                        .only
+                        .as_ref()
+                        .map(|name| format!(" named `{name}`"))
+                        .unwrap_or_default()
                 );
             }
             for file in written {

@@ -783,10 +783,17 @@ fn a_simulated_two_wall_field_is_refined_followed_and_restarts_a_simulation() {
         "branch_clusters.csv",
         "events.csv",
         "branch.png",
+        "branch_diagram.csv",
         "spectrum.png",
     ] {
         assert!(out.join(file).exists(), "{file}");
     }
+    // The branch's diagram redraws from its data to the run's own bytes.
+    let drawn = std::fs::read(out.join("branch.png")).unwrap();
+    std::fs::remove_file(out.join("branch.png")).unwrap();
+    let redraw = binary().arg("plot").arg(&out).output().unwrap();
+    assert!(redraw.status.success(), "{}", stderr(&redraw));
+    assert!(std::fs::read(out.join("branch.png")).unwrap() == drawn);
     // state.csv starts a simulation that only rotates the field: |W| stays put.
     let restart = format!(
         "[model]\nplugin = \"ginzburg-landau\"\n\

@@ -37,19 +37,45 @@ fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
-/// Every `bifurcation.png` below `dir`.
+/// Every diagram below `dir`: each `bifurcation.png`, and each `<name>.png` saved with its
+/// data (`<name>_diagram.csv`).
 fn diagrams(dir: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
         if path.is_dir() {
             found.extend(diagrams(&path));
-        } else if path.file_name().is_some_and(|n| n == "bifurcation.png") {
+        } else if name == "bifurcation.png" {
             found.push(path);
+        } else if let Some(stem) = name.strip_suffix("_diagram.csv") {
+            found.push(path.with_file_name(format!("{stem}.png")));
         }
     }
     found.sort();
     found
+}
+
+/// Removes every diagram below `dir`, redraws them with `plot dir` and asserts that each is
+/// back, byte for byte.
+fn assert_redrawn_byte_for_byte(dir: &Path, what: &str) -> Vec<PathBuf> {
+    let drawn = diagrams(dir);
+    assert!(!drawn.is_empty(), "{what} drew no diagram");
+    let before: Vec<Vec<u8>> = drawn.iter().map(|p| std::fs::read(p).unwrap()).collect();
+    for p in &drawn {
+        std::fs::remove_file(p).unwrap();
+    }
+    let output = plot(&[dir.to_str().unwrap()]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(diagrams(dir), drawn, "{what}: not every diagram redrawn");
+    for (path, bytes) in drawn.iter().zip(&before) {
+        assert!(
+            std::fs::read(path).unwrap() == *bytes,
+            "{} differs from the run's own",
+            path.display()
+        );
+    }
+    drawn
 }
 
 /// An atlas (Fig. 5), continuations of two states (Fig. 2) and a continuation with periodic
@@ -65,27 +91,186 @@ fn plot_redraws_the_examples_diagrams_byte_for_byte() {
     ] {
         let out = dir.join(example.trim_end_matches(".toml"));
         run_example(example, &out);
-        let drawn = diagrams(&out);
-        assert!(!drawn.is_empty(), "{example} drew no diagram");
-        let before: Vec<Vec<u8>> = drawn.iter().map(|p| std::fs::read(p).unwrap()).collect();
-        for p in &drawn {
-            std::fs::remove_file(p).unwrap();
-        }
-        let output = plot(&[out.to_str().unwrap()]);
-        assert!(output.status.success(), "{}", stderr(&output));
-        assert_eq!(
-            diagrams(&out),
-            drawn,
-            "{example}: not every diagram redrawn"
-        );
-        for (path, bytes) in drawn.iter().zip(&before) {
-            assert!(
-                std::fs::read(path).unwrap() == *bytes,
-                "{} differs from the run's own",
-                path.display()
-            );
-        }
+        assert_redrawn_byte_for_byte(&out, example);
     }
+}
+
+/// Every kind of diagram that is saved with its data: a continuation's curves in two
+/// parameters (with the cluster singularity marked), running exponents, a sweep, stability
+/// windows. Each is redrawn from its `<name>_diagram.csv` to the run's own bytes, in SVG too;
+/// the cluster singularities are found where the paper's closed form puts them.
+const DIAGRAMS: &str = "\
+[model]
+plugin = \"stuart-landau\"
+units = 4
+parameters = { c2 = 2.0, alpha = 1.12, beta = -1.6 }
+
+[[analysis]]
+kind = \"continuation\"
+name = \"curves\"
+parameter = \"beta\"
+range = [-2.6, -1.0]
+start = { state = \"balanced\" }
+second_parameter = \"alpha\"
+second_range = [0.9, 1.5]
+
+[[analysis]]
+kind = \"continuation\"
+name = \"sync-curves\"
+parameters = { c2 = 0.0, alpha = -0.5, beta = 0.0 }
+parameter = \"beta\"
+range = [-2.0, 2.0]
+start = { state = \"sync\" }
+second_parameter = \"alpha\"
+second_range = [-1.5, 0.99]
+
+[[analysis]]
+kind = \"exponents\"
+name = \"exponents\"
+initial = { kind = \"partition\", sizes = [2, 2], values = [[1.0, 0.0], [-0.5, 0.6]] }
+transient = 20
+duration = 40
+method = \"rk4\"
+dt = 0.01
+
+[[analysis]]
+kind = \"sweep\"
+name = \"sweep\"
+parameter = \"beta\"
+range = [-2.76, -2.7]
+step = 0.02
+settle = 40
+noise = 1e-5
+seed = 3
+initial = { kind = \"sync\" }
+across = { parameter = \"alpha\", values = [1.1, 1.14] }
+
+[[analysis]]
+kind = \"windows\"
+name = \"windows\"
+parameter = \"beta\"
+range = [-5.0, -0.8]
+ensembles = [8, 12]
+";
+
+#[test]
+fn every_diagram_saved_with_its_data_redraws_and_the_cluster_singularity_is_marked() {
+    let dir = scratch("saved-diagrams");
+    let config = dir.join("diagrams.toml");
+    std::fs::write(&config, DIAGRAMS).unwrap();
+    let out = dir.join("out");
+    let output = binary()
+        .args(["run", "--quiet"])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let drawn = assert_redrawn_byte_for_byte(&out, "the diagrams config");
+    let names: Vec<String> = drawn
+        .iter()
+        .map(|p| {
+            let analysis = p.parent().unwrap().file_name().unwrap().to_string_lossy();
+            format!("{analysis}/{}", p.file_name().unwrap().to_string_lossy())
+        })
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "curves/bifurcation.png",
+            "curves/curves.png",
+            "exponents/exponents.png",
+            "sweep/sweep.png",
+            "sync-curves/bifurcation.png",
+            "sync-curves/curves.png",
+            "windows/windows.png",
+        ]
+    );
+
+    // The paper's Eqs. (9, 10): at c2 = 2 one singularity in the plotted range, on the 2-2
+    // state's junction with sync; at c2 = 0 both, mirror images under beta -> -beta, on
+    // sync's transverse curve, and (0, 0), where the coupling vanishes and the units'
+    // extra symmetry (complex conjugation at c2 = 0, beta = 0) makes q vanish too.
+    let singularities = |analysis: &str| -> Vec<(f64, f64)> {
+        let record: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join(analysis).join("record.json")).unwrap())
+                .unwrap();
+        let mut found: Vec<(f64, f64)> = record["details"]["cluster_singularities"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{analysis}: no cluster_singularities"))
+            .iter()
+            .map(|s| (s["beta"].as_f64().unwrap(), s["alpha"].as_f64().unwrap()))
+            .collect();
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        found
+    };
+    let root3 = 3f64.sqrt();
+    let close = |found: &[(f64, f64)], expected: &[(f64, f64)]| {
+        found.len() == expected.len()
+            && found
+                .iter()
+                .zip(expected)
+                .all(|(f, e)| (f.0 - e.0).abs() < 1e-8 && (f.1 - e.1).abs() < 1e-8)
+    };
+    let found = singularities("curves");
+    assert!(
+        close(&found, &[(-(2.0 + root3) / 2.0, (2.0 * root3 - 1.0) / 2.0)]),
+        "{found:?}"
+    );
+    let found = singularities("sync-curves");
+    assert!(
+        close(
+            &found,
+            &[(-root3 / 2.0, -0.5), (0.0, 0.0), (root3 / 2.0, -0.5)]
+        ),
+        "{found:?}"
+    );
+    let data = std::fs::read_to_string(out.join("curves/curves_diagram.csv")).unwrap();
+    assert_eq!(data.lines().filter(|l| l.starts_with(",CS,")).count(), 1);
+
+    // Another format, one plot, and the choices refused with what there is.
+    let curves = out.join("curves");
+    let output = plot(&[
+        curves.to_str().unwrap(),
+        "--only",
+        "curves",
+        "--format",
+        "svg",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let svg = std::fs::read_to_string(curves.join("curves.svg")).unwrap();
+    assert!(svg.contains("cluster singularity"), "no legend entry");
+    assert!(!curves.join("bifurcation.svg").exists());
+    let output = plot(&[curves.to_str().unwrap(), "-o", "one.png"]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("bifurcation, curves") && stderr(&output).contains("--only"),
+        "{}",
+        stderr(&output)
+    );
+    let output = plot(&[curves.to_str().unwrap(), "--only", "spectrum"]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("no plot `spectrum`")
+            && stderr(&output).contains("bifurcation, curves"),
+        "{}",
+        stderr(&output)
+    );
+    std::fs::write(
+        out.join("sweep/sweep_diagram.csv"),
+        "curve,label,x,y,stable
+0,a,1,?,1
+",
+    )
+    .unwrap();
+    let output = plot(&[out.join("sweep").to_str().unwrap()]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("sweep_diagram.csv, line 2") && stderr(&output).contains("`?`"),
+        "{}",
+        stderr(&output)
+    );
 }
 
 /// Another coordinate changes the picture and names its axis; SVG carries the legend as text;

@@ -382,17 +382,18 @@ fn version() -> &'static str {
     env!("CARGO_PKG_VERSION")
 }
 
-/// Redraws the bifurcation diagram of the finished analysis in `directory` (or of every
-/// `continuation` and `atlas` in a run's directory) from its saved files, as
-/// `clusterfold plot` does; returns the files written.
+/// Redraws the diagrams of the finished analysis in `directory` (or of every analysis in a
+/// run's directory) from its saved files, as `clusterfold plot` does; returns the files
+/// written.
 #[pyfunction]
-#[pyo3(signature = (directory, coordinate = None, format = "png", output = None))]
+#[pyo3(signature = (directory, coordinate = None, format = "png", output = None, only = None))]
 fn plot(
     py: Python<'_>,
     directory: &str,
     coordinate: Option<&str>,
     format: &str,
     output: Option<&str>,
+    only: Option<&str>,
 ) -> PyResult<Vec<String>> {
     use clusterfold::framework::analysis::replot::{replot, Replot};
     use clusterfold::framework::output::plot::PlotFormat;
@@ -407,6 +408,7 @@ fn plot(
             .transpose()
             .map_err(|e| refused(&e))?,
         format,
+        only: only.map(str::to_string),
         output: output.map(PathBuf::from),
     };
     let written = py

@@ -5,20 +5,22 @@
 
 use serde_json::json;
 
+use super::diagram_data::DiagramData;
 use super::record::RecordBuilder;
 use super::saved_point::SavedOrbit;
 use super::start::{cluster_guess, SavedStart};
 use super::{branches, orbits, AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, ContinuationSection};
 use crate::continuation::{
-    branches_through_branch_point, continue_branch_until, continue_through_branch_points,
-    special_curve, tangent_through, BranchStops, ClusterBranchProblem, Continuation,
-    ContinuationOptionsError, Refinement, SpecialCurve, SpecialKind,
+    branches_through_branch_point, cluster_singularities_on, continue_branch_until,
+    continue_through_branch_points, special_curve, tangent_through, BranchStops,
+    ClusterBranchProblem, Continuation, ContinuationOptionsError, Refinement, SpecialCurve,
+    SpecialKind,
 };
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv::{self, Cell};
-use crate::output::plot::{self, DiagramBranch, DiagramMark};
+use crate::output::plot::{DiagramBranch, DiagramMark};
 use crate::reduce::ClusterField;
 
 /// A continuation ready to run.
@@ -480,6 +482,8 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
     let refs: Vec<_> = computed.iter().collect();
     // After an interrupt the branches end where they were; nothing new is started from them.
     let interrupted = context.interrupt.is_requested();
+    // The cluster singularities found on the curves, in the curves' plane.
+    let mut singularities: Option<serde_json::Value> = None;
     if let (Some(second), Some(range), false) = (plan.second, section.second_range, interrupted) {
         let field =
             ClusterField::new(model, start.partition.clone()).map_err(|e| failed(e.to_string()))?;
@@ -621,6 +625,23 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         )
         .map_err(write)?;
         record.file("codimension_two.csv");
+        // Where the curves run along sync's transverse bifurcation, the point on them where
+        // the unbalanced branch's fold meets it (the paper's cluster singularity).
+        let bounds = [(options.bounds.0, options.bounds.1), (range[0], range[1])];
+        let found = cluster_singularities_on(model, (plan.parameter, second), p, &curves, bounds);
+        singularities = Some(serde_json::Value::Array(
+            found
+                .iter()
+                .map(|f| {
+                    json!({
+                        section.parameter.as_str(): f.first,
+                        second_name: f.second,
+                        "transverse_residual": f.transverse_residual,
+                        "quadratic_coefficient": f.quadratic_coefficient,
+                    })
+                })
+                .collect(),
+        ));
         if context.options.plots && !curves.is_empty() {
             let marks: Vec<DiagramMark> = curves
                 .iter()
@@ -629,6 +650,10 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     label: m.kind.label().to_string(),
                     at: (m.first, m.second),
                 })
+                .chain(found.iter().map(|f| DiagramMark {
+                    label: "CS".to_string(),
+                    at: (f.first, f.second),
+                }))
                 .collect();
             let diagram: Vec<DiagramBranch> = curves
                 .iter()
@@ -637,19 +662,23 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     points: c.points.iter().map(|&(a, b)| (a, b, true)).collect(),
                 })
                 .collect();
-            plot::bifurcation(
-                &context.directory.join("curves.png"),
-                &format!(
+            DiagramData::new(
+                "curves",
+                format!(
                     "{} state {}: special points in two parameters",
                     model.info().name,
                     start.partition
                 ),
                 (&section.parameter, second_name),
-                &diagram,
-                &marks,
+                diagram,
+                marks,
+            )
+            .write(
+                &context.directory,
+                context.options.diagram_format,
+                &mut record,
             )
             .map_err(write)?;
-            record.file("curves.png");
         }
     }
     let periodic = match &section.orbits {
@@ -692,7 +721,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         &title,
         periodic.as_ref(),
     )?;
-    record.details(json!({
+    let mut details = json!({
         "parameter": section.parameter,
         "range": section.range,
         "partition": start.partition.label(),
@@ -723,7 +752,11 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             "reason": e.to_string(),
         })).collect::<Vec<_>>(),
         "orbits": periodic_summary,
-    }));
+    });
+    if let (Some(found), Some(object)) = (singularities, details.as_object_mut()) {
+        object.insert("cluster_singularities".to_string(), found);
+    }
+    record.details(details);
     branches::complete(
         record,
         context,

@@ -18,6 +18,7 @@ use std::ops::ControlFlow;
 
 use serde_json::json;
 
+use super::diagram_data::DiagramData;
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
@@ -28,7 +29,7 @@ use crate::config::{Config, ExponentsSection, InitialKind, Method};
 use crate::exponents::{FullTangent, IntegrityTangent, Lyapunov, LyapunovSpectrum};
 use crate::model::{Model, Parameters};
 use crate::output::csv::{self, Cell};
-use crate::output::plot::{self, DiagramBranch};
+use crate::output::plot::DiagramBranch;
 use crate::reduce::ClusterField;
 use crate::symmetry::Partition;
 
@@ -292,15 +293,15 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 });
             }
         }
-        plot::bifurcation(
-            &directory.join("exponents.png"),
-            &format!("{}: exponents by the QR method", model.info().name),
+        DiagramData::new(
+            "exponents",
+            format!("{}: exponents by the QR method", model.info().name),
             ("t", "running estimate"),
-            &branches,
-            &[],
+            branches,
+            Vec::new(),
         )
+        .write(directory, context.options.diagram_format, &mut record)
         .map_err(write)?;
-        record.file("exponents.png");
     }
     record.details(json!({
         "integrator": integrator.name(),

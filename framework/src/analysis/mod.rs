@@ -11,6 +11,7 @@ pub mod budget;
 mod checkpoint;
 mod cluster_series;
 pub mod continuation;
+mod diagram_data;
 pub mod distributed;
 pub mod exponents;
 mod initial_state;

@@ -17,6 +17,7 @@
 use serde_json::json;
 
 use super::cluster_series::{self, ClusterSeries};
+use super::diagram_data::DiagramData;
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
@@ -476,20 +477,20 @@ fn write_branch(
                 ),
             })
             .collect();
-        plot::bifurcation(
-            &directory.join("branch.png"),
-            &format!(
+        DiagramData::new(
+            "branch",
+            format!(
                 "{}: branch of the relative equilibrium",
                 context.model.info().name
             ),
             (parameter, label),
-            &[DiagramBranch {
+            vec![DiagramBranch {
                 label: "relative equilibrium".to_string(),
                 points,
             }],
-            &marks,
-        )?;
-        record.file("branch.png");
+            marks,
+        )
+        .write(directory, context.options.diagram_format, record)?;
     }
     Ok(Written {
         points: ordered.len(),

@@ -747,6 +747,16 @@ pub enum PlotError {
         /// The system's message.
         message: String,
     },
+    /// A saved table holds something it cannot hold.
+    #[error("{}, line {line}: {message}", path.display())]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// The line, from 1 (the header).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// The directory holds no finished analysis.
     #[error("{} holds no finished analysis (no record.json in it or in a directory below it)", path.display())]
     NotAnAnalysis {
@@ -754,7 +764,7 @@ pub enum PlotError {
         path: PathBuf,
     },
     /// The analysis kind has no plot that can be redrawn yet.
-    #[error("{}: redrawing a `{kind}` analysis is not supported; `plot` redraws the bifurcation diagrams of `continuation` and `atlas` (the other plots are drawn by the run itself)", path.display())]
+    #[error("{}: a `{kind}` analysis has no plot `plot` can redraw (it redraws diagrams: bifurcation diagrams, two-parameter curves, exponents, sweeps, windows, branches of relative equilibria)", path.display())]
     Unsupported {
         /// The analysis directory.
         path: PathBuf,
@@ -783,6 +793,26 @@ pub enum PlotError {
         /// How many analyses the directory holds.
         analyses: usize,
     },
+    /// One output file was given for an analysis of several plots.
+    #[error("one output file ({}) for the {} plots of {} ({}): choose one with `--only`", output.display(), plots.len(), path.display(), plots.join(", "))]
+    OneOutputForSeveralPlots {
+        /// The file given.
+        output: PathBuf,
+        /// The analysis directory.
+        path: PathBuf,
+        /// Its plots.
+        plots: Vec<String>,
+    },
+    /// The plot asked for is not one of the analysis's.
+    #[error("{} has no plot `{name}`; its plots: {}", path.display(), if plots.is_empty() { "none".to_string() } else { plots.join(", ") })]
+    NoSuchPlot {
+        /// The analysis directory.
+        path: PathBuf,
+        /// The name asked for.
+        name: String,
+        /// Its plots.
+        plots: Vec<String>,
+    },
     /// The plot could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -791,11 +821,15 @@ pub enum PlotError {
 /// What `clusterfold plot` draws and where.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Replot {
-    /// The coordinate against the parameter; the diagram's default when `None`.
+    /// The coordinate a bifurcation diagram plots against the parameter; the diagram's
+    /// default when `None`. (The other diagrams plot what their analysis drew.)
     pub coordinate: Option<Coordinate>,
     /// The image format.
     pub format: PlotFormat,
-    /// The file to write (for one analysis); `<analysis>/bifurcation.<format>` when `None`.
+    /// Only the plot of this name (`bifurcation`, `curves`, `exponents`, `sweep`, `windows`,
+    /// `branch`); every plot of the analysis when `None`.
+    pub only: Option<String>,
+    /// The file to write (for one plot); `<analysis>/<plot>.<format>` when `None`.
     pub output: Option<PathBuf>,
 }
 
@@ -804,16 +838,18 @@ impl Default for Replot {
         Self {
             coordinate: None,
             format: PlotFormat::Png,
+            only: None,
             output: None,
         }
     }
 }
 
-/// Redraws the bifurcation diagram of the analysis in `directory`, or of every analysis in
-/// the directories right below it (a run's output directory); returns the files written.
+/// Redraws the plots of the analysis in `directory`, or of every analysis in the directories
+/// right below it (a run's output directory), from their saved files; returns the files
+/// written.
 pub fn replot(directory: &Path, options: &Replot) -> Result<Vec<PathBuf>, PlotError> {
     if directory.join("record.json").is_file() {
-        return Ok(vec![replot_one(directory, options)?]);
+        return replot_one(directory, options);
     }
     let entries = std::fs::read_dir(directory).map_err(|e| PlotError::Unreadable {
         path: directory.to_path_buf(),
@@ -838,16 +874,19 @@ pub fn replot(directory: &Path, options: &Replot) -> Result<Vec<PathBuf>, PlotEr
     let mut written = Vec::new();
     for analysis in analyses {
         match replot_one(&analysis, options) {
-            Ok(file) => written.push(file),
-            // A run's directory holds analyses of every kind: skip those without a diagram.
-            Err(PlotError::Unsupported { .. }) => {}
+            Ok(files) => written.extend(files),
+            // A run's directory holds analyses of every kind: skip those without a diagram,
+            // or without the one asked for.
+            Err(PlotError::Unsupported { .. } | PlotError::NoSuchPlot { .. }) => {}
             Err(e) => return Err(e),
         }
     }
     Ok(written)
 }
 
-fn replot_one(directory: &Path, options: &Replot) -> Result<PathBuf, PlotError> {
+/// The plots of one analysis directory that `plot` redraws: its bifurcation diagram (of a
+/// `continuation` or `atlas`) and the diagrams saved with their data.
+fn replot_one(directory: &Path, options: &Replot) -> Result<Vec<PathBuf>, PlotError> {
     let record_path = directory.join("record.json");
     let text = std::fs::read_to_string(&record_path).map_err(|e| PlotError::Unreadable {
         path: record_path.clone(),
@@ -859,16 +898,73 @@ fn replot_one(directory: &Path, options: &Replot) -> Result<PathBuf, PlotError> 
             message: e.to_string(),
         })?;
     let kind = record["kind"].as_str().unwrap_or("unknown").to_string();
-    if !matches!(kind.as_str(), "continuation" | "atlas") {
+    let mut names = Vec::new();
+    if matches!(kind.as_str(), "continuation" | "atlas") {
+        names.push("bifurcation".to_string());
+    }
+    let mut saved = Vec::new();
+    if let Some(plots) = record["plots"].as_object() {
+        for (name, drawn) in plots {
+            if name == "bifurcation" {
+                continue;
+            }
+            let drawn: PlotRecord =
+                serde_json::from_value(drawn.clone()).map_err(|e| PlotError::Unreadable {
+                    path: record_path.clone(),
+                    message: format!("plots.{name}: {e}"),
+                })?;
+            names.push(name.clone());
+            saved.push((name.clone(), drawn));
+        }
+    }
+    if let Some(only) = &options.only {
+        if !names.contains(only) {
+            return Err(PlotError::NoSuchPlot {
+                path: directory.to_path_buf(),
+                name: only.clone(),
+                plots: names,
+            });
+        }
+        names.retain(|n| n == only);
+        saved.retain(|(n, _)| n == only);
+    }
+    if names.is_empty() {
         return Err(PlotError::Unsupported {
             path: directory.to_path_buf(),
             kind,
         });
     }
+    if let (Some(output), true) = (&options.output, names.len() > 1) {
+        return Err(PlotError::OneOutputForSeveralPlots {
+            output: output.clone(),
+            path: directory.to_path_buf(),
+            plots: names,
+        });
+    }
+    let mut written = Vec::new();
+    if names.first().map(String::as_str) == Some("bifurcation") {
+        written.push(bifurcation(directory, &record, &kind, options)?);
+    }
+    written.extend(super::diagram_data::redraw(
+        directory,
+        &saved,
+        options.format,
+        options.output.as_deref(),
+    )?);
+    Ok(written)
+}
+
+/// Redraws the bifurcation diagram of a `continuation` or `atlas` from its branch tables.
+fn bifurcation(
+    directory: &Path,
+    record: &serde_json::Value,
+    kind: &str,
+    options: &Replot,
+) -> Result<PathBuf, PlotError> {
     let branches = SavedTable::read(&directory.join("branches.csv"))?;
     let special = SavedTable::read(&directory.join("special_points.csv"))?;
     let parameter = branches.header().get(3).cloned().unwrap_or_default();
-    let orbits = saved_orbits(directory, &record)?;
+    let orbits = saved_orbits(directory, record)?;
     let (mut drawn, mut marks, coordinate) =
         diagram(&branches, &special, options.coordinate.as_ref())?;
     if let Some(saved) = orbits {

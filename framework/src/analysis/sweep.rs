@@ -22,6 +22,7 @@ use serde_json::json;
 
 use super::checkpoint::{self, SharedCheckpoint};
 use super::cluster_series;
+use super::diagram_data::DiagramData;
 use super::distributed::Share;
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
@@ -34,7 +35,7 @@ use crate::clusters::Stationarity;
 use crate::config::{Config, StartSection, SweepSection, DEFAULT_CAP_FACTOR};
 use crate::model::{Model, Parameters};
 use crate::output::csv::{self, Cell};
-use crate::output::plot::{self, DiagramBranch, DiagramMark};
+use crate::output::plot::{DiagramBranch, DiagramMark};
 use crate::sweep::{
     LeftState, Protocol, SettleMode, SettledPoint, StepEnd, Sweep, SweepObserver, SweepPath,
     SweepStep, Transition,
@@ -414,8 +415,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         record.file(&name);
     }
     if context.options.plots && tables.iter().any(|t| !t.steps.is_empty()) {
-        plot_sweep(context, (&path, &names, across), &tables).map_err(write)?;
-        record.file("sweep.png");
+        plot_sweep(context, (&path, &names, across), &tables, &mut record).map_err(write)?;
     }
 
     let steps = || tables.iter().flat_map(|t| t.steps.iter());
@@ -686,6 +686,7 @@ fn plot_sweep(
     context: &Context<'_>,
     (path, names, across): (&SweepPath, &[String], Option<&str>),
     tables: &[Table],
+    record: &mut RecordBuilder,
 ) -> Result<(), crate::output::OutputError> {
     let model = context.model;
     let title = format!(
@@ -732,12 +733,10 @@ fn plot_sweep(
     } else {
         (names[0].as_str(), names[1].as_str())
     };
-    plot::bifurcation(
-        &context.directory.join("sweep.png"),
-        &title,
-        labels,
-        &branches,
-        &marks,
+    DiagramData::new("sweep", title, labels, branches, marks).write(
+        &context.directory,
+        context.options.diagram_format,
+        record,
     )
 }
 

@@ -16,6 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use serde_json::json;
 
 use super::checkpoint::{self, SharedCheckpoint};
+use super::diagram_data::DiagramData;
 use super::distributed::Share;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
@@ -29,7 +30,7 @@ use crate::continuation::{
 use crate::equilibria::{ClusterState, Newton};
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv::{self, Cell};
-use crate::output::plot::{self, DiagramBranch, DiagramMark};
+use crate::output::plot::{DiagramBranch, DiagramMark};
 
 /// A windows analysis ready to run.
 #[derive(Clone)]
@@ -283,19 +284,19 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 at: (*r, 0.0),
             })
             .collect();
-        plot::bifurcation(
-            &directory.join("windows.png"),
-            &format!(
+        DiagramData::new(
+            "windows",
+            format!(
                 "{}: stability windows of (N - x, x) states in {}",
                 model.info().name,
                 section.parameter
             ),
             (section.parameter.as_str(), "eps = x / N"),
-            &branches,
-            &marks,
+            branches,
+            marks,
         )
+        .write(directory, context.options.diagram_format, &mut record)
         .map_err(write)?;
-        record.file("windows.png");
     }
     let points: usize = windows.iter().map(|w| w.points).sum();
     record.details(json!({

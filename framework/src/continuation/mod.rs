@@ -53,7 +53,9 @@ pub use relative_equilibria::{
     RelativeEquilibriumBranch, RelativeEquilibriumContinuation, RelativeEquilibriumEvent,
     RelativeEquilibriumPoint,
 };
-pub use singularity::{cluster_singularity, ClusterSingularity, SingularityError};
+pub use singularity::{
+    cluster_singularities_on, cluster_singularity, ClusterSingularity, SingularityError,
+};
 pub use windows::{
     observed_stability_windows, stability_windows, windows_of, Fraction, FractionWindows,
     StabilityWindow, WindowsError, WindowsObserver,

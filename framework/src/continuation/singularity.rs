@@ -32,7 +32,7 @@ use crate::model::Model;
 use crate::reduce::ClusterField;
 use crate::symmetry::Partition;
 
-use super::ClusterBranchProblem;
+use super::{ClusterBranchProblem, SpecialCurve};
 
 /// Relative step of the finite-difference Jacobian of the outer Newton iteration.
 const PARAMETER_STEP: f64 = 1e-6;
@@ -231,4 +231,78 @@ pub fn cluster_singularity(
         second: a,
         residual: value[0].abs().max(value[1].abs()),
     })
+}
+
+/// How many points of a curve seed the search in [`cluster_singularities_on`].
+const SEEDS_PER_CURVE: usize = 6;
+
+/// The cluster singularities on curves of special points in the plane of parameters number
+/// `first` and `second` (at the other parameters `p`). On a curve along which the state is
+/// synchronized (sync's transverse points, or the junctions of a cluster state with sync) the
+/// first condition, det A = 0, holds everywhere, and the singularity is where q changes sign
+/// along it. Newton's method of [`cluster_singularity`] is started from six
+/// points spread along each such curve; a root is kept when it lies on the curve it was
+/// started from (within 1e-3 relative to 1 + |coordinate|, the tolerance
+/// [`SpecialCurve::passes_through`] takes for a polyline's chords) and inside `bounds`
+/// (first, second), once. Curves on which the state is not synchronized (within 1e-6 of its
+/// first cluster) are passed over; a model with no two-cluster reduction has none.
+pub fn cluster_singularities_on(
+    model: &dyn Model,
+    (first, second): (usize, usize),
+    p: &[f64],
+    curves: &[SpecialCurve],
+    bounds: [(f64, f64); 2],
+) -> Vec<ClusterSingularity> {
+    let d = model.layout().unit_dimension;
+    let synchronized = |state: &ClusterState| {
+        let unit = &state.clusters[..d.min(state.clusters.len())];
+        state.clusters.chunks(d).all(|cluster| {
+            cluster
+                .iter()
+                .zip(unit)
+                .all(|(a, b)| (a - b).abs() <= 1e-6 * (1.0 + b.abs()))
+        })
+    };
+    let inside = |(low, high): (f64, f64), v: f64| v >= low.min(high) && v <= low.max(high);
+    let mut found: Vec<ClusterSingularity> = Vec::new();
+    for curve in curves {
+        if curve.points.len() < 2 || !curve.states.iter().all(synchronized) {
+            continue;
+        }
+        let last = curve.points.len() - 1;
+        for k in 0..SEEDS_PER_CURVE {
+            let index = k * last / (SEEDS_PER_CURVE - 1);
+            let (a, b) = curve.points[index];
+            let state = &curve.states[index];
+            let mut q = p.to_vec();
+            q[first] = a;
+            q[second] = b;
+            let Ok(sync) = ClusterState::solve(
+                model,
+                Partition::synchronized(model.layout().units),
+                &state.clusters[..d],
+                state.frequency,
+                &q,
+                &Newton::default(),
+            ) else {
+                continue;
+            };
+            let Ok(point) = cluster_singularity(model, first, second, &q, &sync, (a, b)) else {
+                continue;
+            };
+            let at = (point.first, point.second);
+            let seen = found.iter().any(|f| {
+                (f.first - at.0).abs() <= 1e-6 * (1.0 + at.0.abs())
+                    && (f.second - at.1).abs() <= 1e-6 * (1.0 + at.1.abs())
+            });
+            if !seen
+                && inside(bounds[0], at.0)
+                && inside(bounds[1], at.1)
+                && curve.passes_through(at, 1e-3)
+            {
+                found.push(point);
+            }
+        }
+    }
+    found
 }

@@ -8,8 +8,8 @@ use rayon::prelude::*;
 use super::{atomic, OutputError};
 
 /// Reads back a table this module wrote: the header's cells and the non-empty lines under
-/// it, each still whole. Cells are split at every comma: the tables read back (branches,
-/// special points, orbits) hold numbers, partition labels and kinds, never quoted text.
+/// it, each still whole, for [`split_cells`]. (Text with a line break in it would be cut:
+/// no table read back holds one.)
 pub fn read_lines(path: &Path) -> std::io::Result<(Vec<String>, Vec<String>)> {
     let text = std::fs::read_to_string(path)?;
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
@@ -17,9 +17,29 @@ pub fn read_lines(path: &Path) -> std::io::Result<(Vec<String>, Vec<String>)> {
     Ok((header, lines.map(str::to_string).collect()))
 }
 
-/// A line's cells, split at commas and trimmed.
+/// A line's cells, split at commas and trimmed; a cell in double quotes (as [`Cell::write_to`]
+/// writes text holding a comma or a quote) is taken whole, with `""` read as `"`.
 pub fn split_cells(line: &str) -> Vec<String> {
-    line.split(',').map(|c| c.trim().to_string()).collect()
+    if !line.contains('"') {
+        return line.split(',').map(|c| c.trim().to_string()).collect();
+    }
+    let mut cells = Vec::new();
+    let mut cell = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cell.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => cells.push(std::mem::take(&mut cell).trim().to_string()),
+            (c, _) => cell.push(c),
+        }
+    }
+    cells.push(cell.trim().to_string());
+    cells
 }
 
 /// One cell of a table.
@@ -293,7 +313,26 @@ pub fn read_numbers(path: &Path) -> Result<Vec<Vec<f64>>, OutputError> {
 
 #[cfg(test)]
 mod tests {
-    use super::{write_row, Cell, RowWriter};
+    use super::{split_cells, write_row, Cell, RowWriter};
+
+    #[test]
+    fn cells_split_back_as_written_quoted_text_whole() {
+        let cells = [
+            Cell::Text("beta = -1.5, up".into()),
+            Cell::Number(-0.25),
+            Cell::Empty,
+            Cell::Text("say \"T1\"".into()),
+            Cell::Text("N = 16".into()),
+        ];
+        let mut line = Vec::new();
+        write_row(&mut line, &cells);
+        let line = String::from_utf8(line).unwrap();
+        assert_eq!(
+            split_cells(line.trim_end()),
+            ["beta = -1.5, up", "-0.25", "", "say \"T1\"", "N = 16"]
+        );
+        assert_eq!(split_cells("1, 2,,x"), ["1", "2", "", "x"]);
+    }
 
     #[test]
     fn a_row_written_cell_by_cell_equals_the_row_of_cells() {

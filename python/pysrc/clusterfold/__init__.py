@@ -56,20 +56,25 @@ def plot(
     coordinate: Optional[str] = None,
     format: str = "png",
     output: Optional[Union[str, os.PathLike]] = None,
+    only: Optional[str] = None,
 ) -> List[Path]:
-    """Redraws the bifurcation diagram of a finished `continuation` or `atlas` from its saved
-    files, as `clusterfold plot` does, and returns the files written.
+    """Redraws the diagrams of a finished analysis from its saved files, as `clusterfold
+    plot` does, and returns the files written: the bifurcation diagram of a `continuation` or
+    `atlas` from its branch tables, and the diagrams saved with their data (`curves`,
+    `exponents`, `sweep`, `windows`, `branch`, each from its `<name>_diagram.csv`).
 
     `directory` is an analysis's directory or a run's (every diagram in it is redrawn);
-    `coordinate` is what is plotted against the parameter (`"norm"`, `"|W| (cluster 2)"`,
-    `"Re W (cluster 1)"`; the diagram's default when None); `format` is `"png"`, `"svg"` or
-    `"pdf"`; `output` a file for one analysis (default `<directory>/bifurcation.<format>`).
+    `coordinate` is what a bifurcation diagram plots against the parameter (`"norm"`,
+    `"|W| (cluster 2)"`, `"Re W (cluster 1)"`; the diagram's default when None); `format` is
+    `"png"`, `"svg"` or `"pdf"`; `output` a file for one plot (default
+    `<directory>/<plot>.<format>`); `only` the name of the one plot to redraw.
     """
     written = _native.plot(
         os.fspath(directory),
         coordinate,
         format,
         None if output is None else os.fspath(output),
+        only,
     )
     return [Path(p) for p in written]
 

@@ -23,6 +23,7 @@ def plot(
     coordinate: Optional[str] = ...,
     format: str = ...,
     output: Optional[str] = ...,
+    only: Optional[str] = ...,
 ) -> List[str]: ...
 
 class NativeModel:

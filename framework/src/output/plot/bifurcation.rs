@@ -74,6 +74,7 @@ fn meaning(kind: &str) -> &'static str {
         "CP" => "cusp",
         "ZH" => "zero-Hopf",
         "HH" => "double Hopf",
+        "CS" => "cluster singularity",
         _ => "special point",
     }
 }
