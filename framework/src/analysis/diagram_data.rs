@@ -273,6 +273,8 @@ mod tests {
             ],
         );
         write_table(&dir, &diagram);
+        // The name docs/config.md gives it.
+        assert!(dir.join("sweep_diagram.csv").is_file());
         let back = DiagramData::read(&dir, "sweep", &diagram.drawn).unwrap();
         assert_eq!(back.branches.len(), 3);
         for (a, b) in back.branches.iter().zip(&diagram.branches) {
