@@ -95,11 +95,12 @@ enum Command {
         /// The shell.
         shell: clap_complete::Shell,
     },
-    /// Redraw the diagrams of a finished analysis from its saved files: the bifurcation
-    /// diagram of a `continuation` or `atlas` from its branch tables, and the diagrams saved
-    /// with their data (`curves`, `exponents`, `sweep`, `windows`, `branch`: each from its
-    /// `<name>_diagram.csv`). DIR is the analysis's directory, or a run's output directory:
-    /// every analysis in it with a diagram is redrawn.
+    /// Redraw the plots of a finished analysis from its saved files: the bifurcation
+    /// diagram of a `continuation` or `atlas` from its branch tables, the diagrams saved with
+    /// their data (`curves`, `exponents`, `sweep`, `windows`, `branch`: each from its
+    /// `<name>_diagram.csv`), a scan's `map` (grid.csv, map_curves.csv) and a `spectrum`
+    /// (spectrum_eigenvalues.csv). DIR is the analysis's directory, or a run's output
+    /// directory: every analysis in it with such a plot is redrawn.
     Plot {
         /// The analysis directory (with record.json), or a run's output directory.
         dir: PathBuf,
@@ -113,7 +114,7 @@ enum Command {
         #[arg(long, default_value = "png")]
         format: String,
         /// Only the plot of this name: `bifurcation`, `curves`, `exponents`, `sweep`,
-        /// `windows` or `branch`.
+        /// `windows`, `branch`, `map` or `spectrum`.
         #[arg(long)]
         only: Option<String>,
         /// The file to write (one plot only); default `<DIR>/<plot>.<format>`.

@@ -37,8 +37,9 @@ fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
-/// Every diagram below `dir`: each `bifurcation.png`, and each `<name>.png` saved with its
-/// data (`<name>_diagram.csv`).
+/// Every diagram below `dir`: each `bifurcation.png`, and each picture saved with its data
+/// (`<name>.png` with `<name>_diagram.csv`, `map.png` with `map_curves.csv`, `spectrum.png`
+/// with `spectrum_eigenvalues.csv`).
 fn diagrams(dir: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -50,6 +51,10 @@ fn diagrams(dir: &Path) -> Vec<PathBuf> {
             found.push(path);
         } else if let Some(stem) = name.strip_suffix("_diagram.csv") {
             found.push(path.with_file_name(format!("{stem}.png")));
+        } else if name == "map_curves.csv" {
+            found.push(path.with_file_name("map.png"));
+        } else if name == "spectrum_eigenvalues.csv" {
+            found.push(path.with_file_name("spectrum.png"));
         }
     }
     found.sort();
@@ -78,9 +83,10 @@ fn assert_redrawn_byte_for_byte(dir: &Path, what: &str) -> Vec<PathBuf> {
     drawn
 }
 
-/// An atlas (Fig. 5), continuations of two states (Fig. 2) and a continuation with periodic
-/// orbits (Fig. 3): `plot` on a run's output directory redraws each analysis's diagram from
-/// its saved tables (and orbit profiles) to the same bytes the run wrote.
+/// An atlas (Fig. 5), continuations of two states (Fig. 2), a continuation with periodic
+/// orbits (Fig. 3), and scans and stability spectra (Fig. 4a): `plot` on a run's output
+/// directory redraws each analysis's diagrams, maps and spectra from its saved tables (and
+/// orbit profiles) to the same bytes the run wrote.
 #[test]
 fn plot_redraws_the_examples_diagrams_byte_for_byte() {
     let dir = scratch("examples");
@@ -88,10 +94,37 @@ fn plot_redraws_the_examples_diagrams_byte_for_byte() {
         "fig5_four_oscillators.toml",
         "fig2_two_oscillator_cuts.toml",
         "fig3_periodic_orbits.toml",
+        "fig4_balanced_two_vs_four.toml",
     ] {
         let out = dir.join(example.trim_end_matches(".toml"));
         run_example(example, &out);
-        assert_redrawn_byte_for_byte(&out, example);
+        let drawn = assert_redrawn_byte_for_byte(&out, example);
+        if example.starts_with("fig4") {
+            let names: Vec<String> = drawn
+                .iter()
+                .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+                .collect();
+            assert_eq!(
+                names,
+                ["spectrum.png", "spectrum.png", "map.png", "map.png"],
+                "{drawn:?}"
+            );
+            // A map and a spectrum in the vector formats, their legends as text.
+            let map = out.join("fig4a-two-oscillators");
+            let output = plot(&[map.to_str().unwrap(), "--format", "pdf"]);
+            assert!(output.status.success(), "{}", stderr(&output));
+            assert!(std::fs::read(map.join("map.pdf"))
+                .unwrap()
+                .starts_with(b"%PDF-1.4"));
+            let spectrum = out.join("fig4-cut-point-2-2");
+            let output = plot(&[spectrum.to_str().unwrap(), "--format", "svg"]);
+            assert!(output.status.success(), "{}", stderr(&output));
+            let svg = std::fs::read_to_string(spectrum.join("spectrum.svg")).unwrap();
+            assert!(
+                svg.contains("system orbit") && svg.contains("integrity, cluster 2"),
+                "the spectrum's legend"
+            );
+        }
     }
 }
 

@@ -186,6 +186,7 @@ pub fn write(
             title: title.clone(),
             x: parameter.to_string(),
             y: coordinate.label(),
+            curves: Vec::new(),
         };
         plot::bifurcation(
             &directory.join(&file),

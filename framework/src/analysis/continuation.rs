@@ -5,7 +5,7 @@
 
 use serde_json::json;
 
-use super::diagram_data::DiagramData;
+use super::diagram_data::{DiagramData, SavedPlot};
 use super::record::RecordBuilder;
 use super::saved_point::SavedOrbit;
 use super::start::{cluster_guess, SavedStart};

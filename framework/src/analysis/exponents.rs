@@ -18,7 +18,7 @@ use std::ops::ControlFlow;
 
 use serde_json::json;
 
-use super::diagram_data::DiagramData;
+use super::diagram_data::{DiagramData, SavedPlot};
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};

@@ -17,7 +17,7 @@
 use serde_json::json;
 
 use super::cluster_series::{self, ClusterSeries};
-use super::diagram_data::DiagramData;
+use super::diagram_data::{DiagramData, SavedPlot, SpectrumData};
 use super::initial_state::StartState;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
@@ -32,7 +32,7 @@ use crate::equilibria::{LeadingSpectrum, Newton, NewtonKrylov, RelativeEquilibri
 use crate::linalg::{dot, Complex};
 use crate::model::{Model, Parameters};
 use crate::output::csv::{self, Cell};
-use crate::output::plot::{self, DiagramBranch, DiagramMark};
+use crate::output::plot::{DiagramBranch, DiagramMark};
 use crate::output::{npy, OutputError};
 use crate::symmetry::{continuous_generators, moving_generators, Generator};
 use crate::tolerance::STABILITY;
@@ -231,17 +231,16 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         .map_err(write)?;
     record.file("clusters.csv");
     if context.options.plots && !values.is_empty() {
-        plot::spectrum(
-            &directory.join("spectrum.png"),
-            &format!(
+        SpectrumData::new(
+            format!(
                 "{}: leading eigenvalues of the relative equilibrium, {unstable} unstable",
                 model.info().name
             ),
-            &pairs(values),
-            &[],
+            pairs(values),
+            Vec::new(),
         )
+        .write(directory, context.options.diagram_format, &mut record)
         .map_err(write)?;
-        record.file("spectrum.png");
     }
     let mut status = RunStatus::Completed;
     let mut summary = format!(

@@ -734,6 +734,9 @@ pub struct PlotRecord {
     pub x: String,
     /// The vertical axis (the coordinate drawn).
     pub y: String,
+    /// The names of the curves drawn over a scan's map, in order (absent for other plots).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub curves: Vec<String>,
 }
 
 /// Why a plot could not be redrawn.
@@ -764,7 +767,7 @@ pub enum PlotError {
         path: PathBuf,
     },
     /// The analysis kind has no plot that can be redrawn yet.
-    #[error("{}: a `{kind}` analysis has no plot `plot` can redraw (it redraws diagrams: bifurcation diagrams, two-parameter curves, exponents, sweeps, windows, branches of relative equilibria)", path.display())]
+    #[error("{}: a `{kind}` analysis has no plot `plot` can redraw (it redraws bifurcation diagrams, two-parameter curves, exponents, sweeps, windows, branches of relative equilibria, scans' maps and spectra; a simulation's pictures are drawn by its run only)", path.display())]
     Unsupported {
         /// The analysis directory.
         path: PathBuf,
@@ -827,7 +830,7 @@ pub struct Replot {
     /// The image format.
     pub format: PlotFormat,
     /// Only the plot of this name (`bifurcation`, `curves`, `exponents`, `sweep`, `windows`,
-    /// `branch`); every plot of the analysis when `None`.
+    /// `branch`, `map`, `spectrum`); every plot of the analysis when `None`.
     pub only: Option<String>,
     /// The file to write (for one plot); `<analysis>/<plot>.<format>` when `None`.
     pub output: Option<PathBuf>,

@@ -15,6 +15,7 @@ use serde_json::json;
 use rayon::prelude::*;
 
 use super::checkpoint::{self, Checkpoint};
+use super::diagram_data::{MapData, SavedPlot};
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
 use super::start::cluster_guess;
@@ -27,7 +28,7 @@ use crate::linalg::EigenvalueFailure;
 use crate::model::{ClusterGuess, Model, Parameters};
 use crate::output::csv;
 use crate::output::csv::RowWriter;
-use crate::output::plot::{self, contour, Curve};
+use crate::output::plot::{contour, Curve};
 use crate::random::Random;
 
 /// A scan ready to run.
@@ -493,21 +494,20 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 .map(|p| format!("{p:?}"))
                 .unwrap_or_default()
         });
-        plot::heatmap(
-            &directory.join("map.png"),
-            &format!(
+        MapData::new(
+            format!(
                 "{} ({} units) {what}: unstable directions, {}",
                 model.info().name,
                 layout.units,
                 fixed.join(", ")
             ),
-            (&section.x.parameter, xs),
-            (&section.y.parameter, ys),
-            &counts,
-            &curves,
+            (&section.x.parameter, xs.to_vec()),
+            (&section.y.parameter, ys.to_vec()),
+            counts,
+            curves,
         )
+        .write(directory, context.options.diagram_format, &mut record)
         .map_err(write)?;
-        record.file("map.png");
     }
     record.details(json!({
         "x": { "parameter": section.x.parameter, "range": section.x.range, "points": section.x.points },

@@ -5,13 +5,14 @@
 
 use serde_json::json;
 
+use super::diagram_data::{SavedPlot, SpectrumData};
 use super::record::{RecordBuilder, RunStatus};
 use super::start::{cluster_guess, SavedStart};
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{Config, StabilitySection};
 use crate::equilibria::{ClusterState, Newton, DEFAULT_TOLERANCE};
 use crate::model::{ClusterGuess, Model, Parameters};
-use crate::output::{plot, record};
+use crate::output::record;
 use crate::reduce::ClusterField;
 
 /// A stability analysis ready to run.
@@ -120,19 +121,18 @@ pub fn run(plan: Plan, context: &Context<'_>) -> Result<AnalysisReport, Analysis
                 )
             })
             .collect();
-        plot::spectrum(
-            &directory.join("spectrum.png"),
-            &format!(
-                "{} state {} : {} unstable",
+        SpectrumData::new(
+            format!(
+                "{} state {}: {} unstable",
                 model.info().name,
                 state.partition.label(),
                 stability.unstable
             ),
-            &stability.system_orbit.pairs(),
-            &integrity,
+            stability.system_orbit.pairs(),
+            integrity,
         )
+        .write(directory, context.options.diagram_format, &mut record)
         .map_err(write)?;
-        record.file("spectrum.png");
     }
     record.details(result);
     record

@@ -22,7 +22,7 @@ use serde_json::json;
 
 use super::checkpoint::{self, SharedCheckpoint};
 use super::cluster_series;
-use super::diagram_data::DiagramData;
+use super::diagram_data::{DiagramData, SavedPlot};
 use super::distributed::Share;
 use super::initial_state::StartState;
 use super::progress::RangeProgress;

@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use serde_json::json;
 
 use super::checkpoint::{self, SharedCheckpoint};
-use super::diagram_data::DiagramData;
+use super::diagram_data::{DiagramData, SavedPlot};
 use super::distributed::Share;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};

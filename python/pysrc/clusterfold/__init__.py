@@ -60,8 +60,9 @@ def plot(
 ) -> List[Path]:
     """Redraws the diagrams of a finished analysis from its saved files, as `clusterfold
     plot` does, and returns the files written: the bifurcation diagram of a `continuation` or
-    `atlas` from its branch tables, and the diagrams saved with their data (`curves`,
-    `exponents`, `sweep`, `windows`, `branch`, each from its `<name>_diagram.csv`).
+    `atlas` from its branch tables, the diagrams saved with their data (`curves`,
+    `exponents`, `sweep`, `windows`, `branch`, each from its `<name>_diagram.csv`), a scan's
+    `map` and a `spectrum`.
 
     `directory` is an analysis's directory or a run's (every diagram in it is redrawn);
     `coordinate` is what a bifurcation diagram plots against the parameter (`"norm"`,

@@ -6,6 +6,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::legend::{self, LEGEND_WIDTH};
 use super::{colour, padded, render_figure, tick, Figure, FAMILY};
 use crate::output::OutputError;
 
@@ -120,9 +121,6 @@ fn overlap(a: (i32, i32, i32, i32), b: (i32, i32, i32, i32)) -> bool {
     a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
 }
 
-/// The width of the legend beside the data, in pixels.
-const LEGEND_WIDTH: u32 = 230;
-
 /// Most branch labels the legend lists (the rest are counted).
 const LEGEND_BRANCHES: usize = 24;
 
@@ -198,14 +196,7 @@ impl Diagram<'_> {
             ))
             .map_err(e)?;
             // A label too long for the legend is cut, with an ellipsis.
-            let mut shown = label.to_string();
-            while shown.chars().count() > 1
-                && area.estimate_text_size(&shown, &font).map_err(e)?.0 as i32 > room
-            {
-                shown.pop();
-                shown.pop();
-                shown.push('\u{2026}');
-            }
+            let shown = legend::fitted(area, label, &font, room)?;
             area.draw(&text(shown, 48, y)).map_err(e)?;
             y += line;
         }

@@ -2,9 +2,11 @@
 
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{render, FAMILY};
+use super::legend::{self, Entry, Swatch, LEGEND_WIDTH};
+use super::{render_figure, Figure, FAMILY};
 use crate::output::OutputError;
 
 /// One discrete colour per count; grey marks grid points where the state does not exist.
@@ -40,31 +42,62 @@ pub struct Curve {
     pub segments: Vec<[(f64, f64); 2]>,
 }
 
+/// A map of counts over a grid with curves on top: `counts[j * xs.len() + i]` at
+/// (`xs[i]`, `ys[j]`).
+struct Heatmap<'a> {
+    title: &'a str,
+    x: (&'a str, &'a [f64]),
+    y: (&'a str, &'a [f64]),
+    counts: &'a [Option<usize>],
+    curves: &'a [Curve],
+}
+
 /// Draws `counts[j * xs.len() + i]` at (`xs[i]`, `ys[j]`) as coloured cells (`None` grey), with
-/// `curves` on top and a legend.
+/// `curves` on top and a legend, to `path` in the format its extension names.
 pub fn heatmap(
     path: &Path,
     title: &str,
-    (x_label, xs): (&str, &[f64]),
-    (y_label, ys): (&str, &[f64]),
+    x: (&str, &[f64]),
+    y: (&str, &[f64]),
     counts: &[Option<usize>],
     curves: &[Curve],
 ) -> Result<(), OutputError> {
-    let half = |v: &[f64]| {
-        if v.len() > 1 {
-            0.5 * (v[1] - v[0]).abs()
-        } else {
-            0.5
-        }
-    };
-    let (hx, hy) = (half(xs), half(ys));
-    let x_range = xs[0].min(xs[xs.len() - 1]) - hx..xs[0].max(xs[xs.len() - 1]) + hx;
-    let y_range = ys[0].min(ys[ys.len() - 1]) - hy..ys[0].max(ys[ys.len() - 1]) + hy;
-    let largest = counts.iter().flatten().copied().max();
-    render(path, (1000, 820), |root| {
-        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FAMILY, 20))
+    render_figure(
+        path,
+        &Heatmap {
+            title,
+            x,
+            y,
+            counts,
+            curves,
+        },
+    )
+}
+
+impl Figure for Heatmap<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000 + LEGEND_WIDTH, 820)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let ((x_label, xs), (y_label, ys)) = (self.x, self.y);
+        let (counts, curves) = (self.counts, self.curves);
+        let half = |v: &[f64]| {
+            if v.len() > 1 {
+                0.5 * (v[1] - v[0]).abs()
+            } else {
+                0.5
+            }
+        };
+        let (hx, hy) = (half(xs), half(ys));
+        let x_range = xs[0].min(xs[xs.len() - 1]) - hx..xs[0].max(xs[xs.len() - 1]) + hx;
+        let y_range = ys[0].min(ys[ys.len() - 1]) - hy..ys[0].max(ys[ys.len() - 1]) + hy;
+        let largest = counts.iter().flatten().copied().max();
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let (width, _) = root.dim_in_pixel();
+        let (data, legend_area) = root.split_horizontally(width - LEGEND_WIDTH);
+        let mut chart = ChartBuilder::on(&data)
+            .caption(self.title, (FAMILY, 20))
             .margin(14)
             .x_label_area_size(48)
             .y_label_area_size(64)
@@ -78,33 +111,29 @@ pub fn heatmap(
             .label_style((FAMILY, 16))
             .draw()
             .map_err(e)?;
-        chart
-            .draw_series(ys.iter().enumerate().flat_map(|(j, &y)| {
-                xs.iter().enumerate().map(move |(i, &x)| {
-                    let colour = counts[j * xs.len() + i].map_or(MISSING, count_colour);
-                    Rectangle::new([(x - hx, y - hy), (x + hx, y + hy)], colour.filled())
-                })
-            }))
-            .map_err(e)?;
-        // Legend entries for the counts present, then the curves.
-        let mut legend_anchor = chart
-            .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
-            .map_err(e)?;
-        legend_anchor = legend_anchor
-            .label("does not exist")
-            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], MISSING.filled()));
-        let _ = legend_anchor;
-        for count in 0..=largest.unwrap_or(0) {
-            if counts.contains(&Some(count)) {
-                chart
-                    .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
-                    .map_err(e)?
-                    .label(format!("{count} unstable"))
-                    .legend(move |(x, y)| {
-                        Rectangle::new([(x, y - 6), (x + 14, y + 6)], count_colour(count).filled())
-                    });
+        // Each row as runs of one colour, each run one rectangle outlined in its own colour:
+        // a vector format then shows no seams between cells (a renderer smooths every edge),
+        // and holds a few rectangles per row instead of one per cell.
+        let colour_at = |i: usize, j: usize| counts[j * xs.len() + i].map_or(MISSING, count_colour);
+        let mut runs = Vec::new();
+        for (j, &y) in ys.iter().enumerate() {
+            let mut start = 0;
+            for i in 1..=xs.len() {
+                if i == xs.len() || colour_at(i, j) != colour_at(start, j) {
+                    let corners = [(xs[start] - hx, y - hy), (xs[i - 1] + hx, y + hy)];
+                    runs.push((corners, colour_at(start, j)));
+                    start = i;
+                }
             }
         }
+        chart
+            .draw_series(runs.iter().flat_map(|&(corners, colour)| {
+                [
+                    Rectangle::new(corners, colour.filled()),
+                    Rectangle::new(corners, colour.stroke_width(1)),
+                ]
+            }))
+            .map_err(e)?;
         for (k, curve) in curves.iter().enumerate() {
             let colour = CURVE_COLOURS[k % CURVE_COLOURS.len()];
             chart
@@ -114,20 +143,26 @@ pub fn heatmap(
                         .iter()
                         .map(|&[a, b]| PathElement::new(vec![a, b], colour.stroke_width(2))),
                 )
-                .map_err(e)?
-                .label(curve.label.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                });
+                .map_err(e)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FAMILY, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(e)?;
+        // Beside the map: the counts present, then the curves.
+        let mut entries = vec![Entry {
+            swatch: Swatch::Filled(MISSING),
+            text: "does not exist".to_string(),
+        }];
+        for count in 0..=largest.unwrap_or(0) {
+            if counts.contains(&Some(count)) {
+                entries.push(Entry {
+                    swatch: Swatch::Filled(count_colour(count)),
+                    text: format!("{count} unstable"),
+                });
+            }
+        }
+        entries.extend(curves.iter().enumerate().map(|(k, curve)| Entry {
+            swatch: Swatch::Line(CURVE_COLOURS[k % CURVE_COLOURS.len()]),
+            text: curve.label.clone(),
+        }));
+        legend::draw(&legend_area, &entries)?;
         Ok(())
-    })
+    }
 }

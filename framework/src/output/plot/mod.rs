@@ -5,6 +5,7 @@ mod bifurcation;
 pub mod contour;
 mod field;
 mod heatmap;
+mod legend;
 mod pdf;
 mod spectrum;
 mod trajectory;
