@@ -129,8 +129,8 @@ fn plot_redraws_the_examples_diagrams_byte_for_byte() {
 }
 
 /// Every kind of diagram that is saved with its data: a continuation's curves in two
-/// parameters (with the cluster singularity marked), running exponents, a sweep, stability
-/// windows. Each is redrawn from its `<name>_diagram.csv` to the run's own bytes, in SVG too;
+/// parameters (with the cluster singularity marked, and not searched for on the anti-phase
+/// state's curve), running exponents, a sweep, stability windows. Each is redrawn from its `<name>_diagram.csv` to the run's own bytes, in SVG too;
 /// the cluster singularities are found where the paper's closed form puts them.
 const DIAGRAMS: &str = "\
 [model]
@@ -154,6 +154,16 @@ parameters = { c2 = 0.0, alpha = -0.5, beta = 0.0 }
 parameter = \"beta\"
 range = [-2.0, 2.0]
 start = { state = \"sync\" }
+second_parameter = \"alpha\"
+second_range = [-1.5, 0.99]
+
+[[analysis]]
+kind = \"continuation\"
+name = \"anti-phase-curves\"
+parameters = { c2 = 0.0, alpha = 0.3, beta = 0.0 }
+parameter = \"beta\"
+range = [-2.0, 2.0]
+start = { state = \"anti-phase\" }
 second_parameter = \"alpha\"
 second_range = [-1.5, 0.99]
 
@@ -211,6 +221,8 @@ fn every_diagram_saved_with_its_data_redraws_and_the_cluster_singularity_is_mark
     assert_eq!(
         names,
         [
+            "anti-phase-curves/bifurcation.png",
+            "anti-phase-curves/curves.png",
             "curves/bifurcation.png",
             "curves/curves.png",
             "exponents/exponents.png",
@@ -259,6 +271,9 @@ fn every_diagram_saved_with_its_data_redraws_and_the_cluster_singularity_is_mark
         ),
         "{found:?}"
     );
+    // The anti-phase state's pitchfork curve (the ellipse 3 alpha^2 - 2 alpha + beta^2 = 0)
+    // crosses sync's circle at (0, 0), but the state on it is not synchronized: no search.
+    assert_eq!(singularities("anti-phase-curves"), []);
     let data = std::fs::read_to_string(out.join("curves/curves_diagram.csv")).unwrap();
     assert_eq!(data.lines().filter(|l| l.starts_with(",CS,")).count(), 1);
 

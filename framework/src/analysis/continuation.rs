@@ -627,8 +627,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
         record.file("codimension_two.csv");
         // Where the curves run along sync's transverse bifurcation, the point on them where
         // the unbalanced branch's fold meets it (the paper's cluster singularity).
-        let bounds = [(options.bounds.0, options.bounds.1), (range[0], range[1])];
-        let found = cluster_singularities_on(model, (plan.parameter, second), p, &curves, bounds);
+        let found = cluster_singularities_on(model, (plan.parameter, second), p, &curves);
         singularities = Some(serde_json::Value::Array(
             found
                 .iter()

@@ -240,18 +240,17 @@ const SEEDS_PER_CURVE: usize = 6;
 /// `first` and `second` (at the other parameters `p`). On a curve along which the state is
 /// synchronized (sync's transverse points, or the junctions of a cluster state with sync) the
 /// first condition, det A = 0, holds everywhere, and the singularity is where q changes sign
-/// along it. Newton's method of [`cluster_singularity`] is started from six
-/// points spread along each such curve; a root is kept when it lies on the curve it was
-/// started from (within 1e-3 relative to 1 + |coordinate|, the tolerance
-/// [`SpecialCurve::passes_through`] takes for a polyline's chords) and inside `bounds`
-/// (first, second), once. Curves on which the state is not synchronized (within 1e-6 of its
-/// first cluster) are passed over; a model with no two-cluster reduction has none.
+/// along it. Newton's method of [`cluster_singularity`] is started from six points spread
+/// along each such curve; a root is kept, once, when it lies on the curve it was started from
+/// (within 1e-3 relative to 1 + |coordinate|, the tolerance [`SpecialCurve::passes_through`]
+/// takes for a polyline's chords; the curve stays within its ranges, so the root does too).
+/// Curves on which the state is not synchronized (within 1e-6 of its first cluster) are
+/// passed over; a model with no two-cluster reduction has none.
 pub fn cluster_singularities_on(
     model: &dyn Model,
     (first, second): (usize, usize),
     p: &[f64],
     curves: &[SpecialCurve],
-    bounds: [(f64, f64); 2],
 ) -> Vec<ClusterSingularity> {
     let d = model.layout().unit_dimension;
     let synchronized = |state: &ClusterState| {
@@ -263,13 +262,14 @@ pub fn cluster_singularities_on(
                 .all(|(a, b)| (a - b).abs() <= 1e-6 * (1.0 + b.abs()))
         })
     };
-    let inside = |(low, high): (f64, f64), v: f64| v >= low.min(high) && v <= low.max(high);
     let mut found: Vec<ClusterSingularity> = Vec::new();
     for curve in curves {
-        if curve.points.len() < 2 || !curve.states.iter().all(synchronized) {
+        let Some(last) = curve.points.len().checked_sub(1) else {
+            continue;
+        };
+        if !curve.states.iter().all(synchronized) {
             continue;
         }
-        let last = curve.points.len() - 1;
         for k in 0..SEEDS_PER_CURVE {
             let index = k * last / (SEEDS_PER_CURVE - 1);
             let (a, b) = curve.points[index];
@@ -295,11 +295,7 @@ pub fn cluster_singularities_on(
                 (f.first - at.0).abs() <= 1e-6 * (1.0 + at.0.abs())
                     && (f.second - at.1).abs() <= 1e-6 * (1.0 + at.1.abs())
             });
-            if !seen
-                && inside(bounds[0], at.0)
-                && inside(bounds[1], at.1)
-                && curve.passes_through(at, 1e-3)
-            {
+            if !seen && curve.passes_through(at, 1e-3) {
                 found.push(point);
             }
         }
