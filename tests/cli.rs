@@ -389,6 +389,7 @@ fn output_sets_are_replaced_whole_locked_and_cleaned_of_killed_runs() {
             "parameters.csv",
             "record.json",
             "spectrum.png",
+            "spectrum_eigenvalues.csv",
             "stability.json"
         ]
     );

@@ -734,7 +734,8 @@ pub struct PlotRecord {
     pub x: String,
     /// The vertical axis (the coordinate drawn).
     pub y: String,
-    /// The names of the curves drawn over a scan's map, in order (absent for other plots).
+    /// The names of a map's curves or of a spectrum's series, in order (absent for other
+    /// plots): a curve may have no segment in the window, a series no value.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub curves: Vec<String>,
 }
