@@ -106,8 +106,10 @@ enum Command {
         dir: PathBuf,
         /// What to plot against the parameter: `norm` (RMS over the units), `|W|` or
         /// `|W| (cluster 2)` (a complex component's modulus), `x (cluster 1)` or
-        /// `Re W (cluster 2)` (one component; cluster 1 unless given). Default: |W| of cluster
-        /// 1 for a complex component, else cluster 1's first component that varies.
+        /// `Re W (cluster 2)` (one component; cluster 1 unless given); `range ` before any of
+        /// them for its max - min over a cycle (`range |W|`: a periodic branch's amplitude,
+        /// equilibria at 0). Default: |W| of cluster 1 for a complex component, else cluster
+        /// 1's first component that varies.
         #[arg(long, short = 'y')]
         coordinate: Option<String>,
         /// Image format: png, svg or pdf.

@@ -99,6 +99,23 @@ fn plot_redraws_the_examples_diagrams_byte_for_byte() {
         let out = dir.join(example.trim_end_matches(".toml"));
         run_example(example, &out);
         let drawn = assert_redrawn_byte_for_byte(&out, example);
+        if example.starts_with("fig3") {
+            // The orbits' amplitude, max - min of |W| over a cycle, instead of their extremes.
+            let analysis = out.join("fig3-periodic-orbits");
+            let output = plot(&[
+                analysis.to_str().unwrap(),
+                "--format",
+                "svg",
+                "-y",
+                "range |W|",
+            ]);
+            assert!(output.status.success(), "{}", stderr(&output));
+            let svg = std::fs::read_to_string(analysis.join("bifurcation.svg")).unwrap();
+            assert!(
+                svg.contains("max - min of |W| (cluster 1) over a cycle"),
+                "the range's axis label"
+            );
+        }
         if example.starts_with("fig4") {
             let names: Vec<String> = drawn
                 .iter()

@@ -133,16 +133,34 @@ pub enum Coordinate {
     /// The root mean square over all units, sqrt(sum_c n_c |y_c|^2 / N): the state's norm
     /// per unit, the same for every way of writing it in clusters.
     Norm,
+    /// The difference max - min of another coordinate over one cycle of a periodic orbit
+    /// (in the frame its profile is stored in, co-rotating for a relative periodic orbit):
+    /// the oscillation's amplitude, drawn as one curve per orbit branch instead of two. An
+    /// equilibrium's cycle is a single point, so its branches lie at 0 and a Hopf point's
+    /// orbits grow out of the axis.
+    Range(Box<Coordinate>),
 }
 
 impl FromStr for Coordinate {
     type Err = PlotError;
 
-    /// `norm`, `|W|`, `|W| (cluster 2)`, `x`, `Re W (cluster 2)`: the cluster is 1 unless given.
+    /// `norm`, `|W|`, `|W| (cluster 2)`, `x`, `Re W (cluster 2)`: the cluster is 1 unless given;
+    /// `range ` before any of them gives its max - min over a cycle (`range |W|`).
     fn from_str(text: &str) -> Result<Self, PlotError> {
         let text = text.trim();
         if text == "norm" {
             return Ok(Self::Norm);
+        }
+        if let Some(inner) = text.strip_prefix("range ") {
+            return match inner.parse()? {
+                Self::Range(_) => Err(PlotError::Coordinate {
+                    given: text.to_string(),
+                    problem:
+                        "a range is taken of a component, a modulus or the norm, not of a range"
+                            .into(),
+                }),
+                inner => Ok(Self::Range(Box::new(inner))),
+            };
         }
         let (name, cluster) = match text
             .strip_suffix(')')
@@ -187,6 +205,7 @@ impl Coordinate {
             Self::Component { name, cluster } => format!("{name} (cluster {cluster})"),
             Self::Modulus { name, cluster } => format!("|{name}| (cluster {cluster})"),
             Self::Norm => "norm per unit (RMS over the units)".into(),
+            Self::Range(inner) => format!("max - min of {} over a cycle", inner.label()),
         }
     }
 
@@ -225,6 +244,7 @@ impl Coordinate {
                     clusters,
                 })
             }
+            Self::Range(inner) => Ok(Resolved::Range(Box::new(inner.resolve(header)?))),
         }
     }
 
@@ -311,13 +331,15 @@ enum Resolved {
         partition: usize,
         clusters: Vec<Vec<usize>>,
     },
+    Range(Box<Resolved>),
 }
 
 impl Resolved {
     /// The value on a row; `None` where its cells are empty (a cluster the row's partition
-    /// does not have).
+    /// does not have). A row is one state, so its range over a cycle is 0.
     fn value(&self, table: &dyn Cells, row: usize) -> Option<f64> {
         match self {
+            Self::Range(inner) => inner.value(table, row).map(|_| 0.0),
             Self::Column(c) => table.number(row, *c),
             Self::Pair(re, im) => Some(table.number(row, *re)?.hypot(table.number(row, *im)?)),
             Self::Norm {
@@ -596,7 +618,12 @@ pub(crate) fn periodic(
         problem: format!("no `{what}` column in the orbit tables"),
     };
     let header = node_header(orbits);
-    let along = coordinate.resolve(&header)?;
+    // A range is drawn as one curve per branch, the difference of the other two.
+    let (along, range) = match coordinate.resolve(&header)? {
+        Resolved::Range(inner) => (*inner, true),
+        along => (along, false),
+    };
+    let curves_per_branch = if range { 1 } else { 2 };
     let column =
         |table: &dyn Cells, name: &str| table.column(name).ok_or_else(|| table_error(name));
     let (branch, x, stable, partition) = (
@@ -621,7 +648,7 @@ pub(crate) fn periodic(
                 .and_then(|k| labels.get(k as usize))
                 .cloned()
                 .unwrap_or_default();
-            for _ in 0..2 {
+            for _ in 0..curves_per_branch {
                 curves.push(DiagramBranch {
                     label: label.clone(),
                     points: Vec::new(),
@@ -635,8 +662,12 @@ pub(crate) fn periodic(
         let partition = orbits.text(row, partition);
         let (high, low) = extremes((row, partition.as_deref()), profiles, (&header, &along));
         let last = curves.len();
-        curves[last - 2].points.push((p, high, is_stable));
-        curves[last - 1].points.push((p, low, is_stable));
+        if range {
+            curves[last - 1].points.push((p, high - low, is_stable));
+        } else {
+            curves[last - 2].points.push((p, high, is_stable));
+            curves[last - 1].points.push((p, low, is_stable));
+        }
     }
     let mut marks = Vec::new();
     if special.rows() > 0 {
@@ -647,14 +678,14 @@ pub(crate) fn periodic(
                 continue;
             };
             let partition = partition_of(special.number(row, of_branch));
-            let (top, _) = extremes(
+            let (top, bottom) = extremes(
                 (row, partition.as_deref()),
                 special_profiles,
                 (&header, &along),
             );
             marks.push(DiagramMark {
                 label: mark_label(special, row, kind, cluster),
-                at: (p, top),
+                at: (p, if range { top - bottom } else { top }),
             });
         }
     }
@@ -705,8 +736,12 @@ pub(crate) fn diagram_choice(
         .map_err(|e: PlotError| invalid(e.to_string()))?;
     let names = &model.layout().component_names;
     let has = |name: &str| names.iter().any(|n| n == name);
-    let known = match &coordinate {
-        Coordinate::Norm => true,
+    let drawn = match &coordinate {
+        Coordinate::Range(inner) => inner,
+        other => other,
+    };
+    let known = match drawn {
+        Coordinate::Norm | Coordinate::Range(_) => true,
         Coordinate::Component { name, .. } => has(name),
         Coordinate::Modulus { name, .. } => {
             has(&format!("Re {name}")) && has(&format!("Im {name}"))
@@ -1140,8 +1175,29 @@ mod tests {
                 cluster: 1
             }
         );
+        assert_eq!(
+            parse("range |W| (cluster 2)"),
+            Coordinate::Range(Box::new(Coordinate::Modulus {
+                name: "W".into(),
+                cluster: 2
+            }))
+        );
+        assert_eq!(
+            parse("range norm").label(),
+            "max - min of norm per unit (RMS over the units) over a cycle"
+        );
         assert!("x (cluster 0)".parse::<Coordinate>().is_err());
         assert!("".parse::<Coordinate>().is_err());
+        // A component may itself be called `range`.
+        assert_eq!(
+            parse("range"),
+            Coordinate::Component {
+                name: "range".into(),
+                cluster: 1
+            }
+        );
+        let nested = "range range x".parse::<Coordinate>().unwrap_err();
+        assert!(nested.to_string().contains("not of a range"), "{nested}");
     }
 
     const BRANCHES: &str = "branch,partition,point,b,stable,frequency,x (cluster 1),y (cluster 1),x (cluster 2),y (cluster 2)\n\
@@ -1253,6 +1309,36 @@ mod tests {
         assert_eq!(curves[3].points[0].1, two_thirds(0.25 * 0.25));
         assert_eq!(marks[0].at.1, 3.0);
         assert_eq!(marks[1].at.1, two_thirds(81.0 + 0.25));
+        // The range over a cycle: one curve per branch, max - min of x along each orbit, and
+        // the marks at the range of their own orbit.
+        let range = Coordinate::Range(Box::new(x));
+        let (curves, marks) = periodic("b", &drawing, &range).unwrap();
+        assert_eq!(curves.len(), 2);
+        assert_eq!(curves[0].label, "first");
+        assert_eq!(curves[0].points, [(1.0, 2.0, true), (1.1, 2.0, false)]);
+        assert_eq!(curves[1].label, "second");
+        assert_eq!(curves[1].points, [(2.0, 0.5, true)]);
+        assert_eq!((marks[0].label.as_str(), marks[0].at), ("T2", (1.05, 2.5)));
+        assert_eq!((marks[1].label.as_str(), marks[1].at), ("PD", (2.0, 1.5)));
+    }
+
+    #[test]
+    fn an_equilibrium_has_no_range_over_a_cycle_where_its_cluster_exists() {
+        let branches = table(BRANCHES);
+        let special = table("branch,partition,point,b,kind,cluster,x (cluster 1),y (cluster 1),x (cluster 2),y (cluster 2)\n0,3,1,1.5,HB,,2.0,0.7,,\n");
+        let range: Coordinate = "range x (cluster 2)".parse().unwrap();
+        let (drawn, marks, coordinate) = diagram(&branches, &special, Some(&range)).unwrap();
+        assert_eq!(coordinate, range);
+        // Only the (2, 1) branch has a second cluster; the sync branch has no point to draw.
+        assert_eq!(drawn.len(), 1);
+        assert_eq!(drawn[0].points, [(2.0, 0.0, false)]);
+        assert!(marks.is_empty());
+        let (drawn, marks, _) =
+            diagram(&branches, &special, Some(&"range y".parse().unwrap())).unwrap();
+        assert_eq!(drawn.len(), 2);
+        assert!(drawn.iter().flat_map(|b| &b.points).all(|p| p.1 == 0.0));
+        assert_eq!(marks.len(), 1);
+        assert_eq!((marks[0].label.as_str(), marks[0].at), ("HB", (1.5, 0.0)));
     }
 
     #[test]

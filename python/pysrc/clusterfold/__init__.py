@@ -66,7 +66,8 @@ def plot(
 
     `directory` is an analysis's directory or a run's (every diagram in it is redrawn);
     `coordinate` is what a bifurcation diagram plots against the parameter (`"norm"`,
-    `"|W| (cluster 2)"`, `"Re W (cluster 1)"`; the diagram's default when None); `format` is
+    `"|W| (cluster 2)"`, `"Re W (cluster 1)"`, `"range |W|"` for max - min over a cycle; the
+    diagram's default when None); `format` is
     `"png"`, `"svg"` or `"pdf"`; `output` a file for one plot (default
     `<directory>/<plot>.<format>`); `only` the name of the one plot to redraw.
     """
