@@ -98,9 +98,10 @@ enum Command {
     /// Redraw the plots of a finished analysis from its saved files: the bifurcation
     /// diagram of a `continuation` or `atlas` from its branch tables, the diagrams saved with
     /// their data (`curves`, `exponents`, `sweep`, `windows`, `branch`: each from its
-    /// `<name>_diagram.csv`), a scan's `map` (grid.csv, map_curves.csv) and a `spectrum`
-    /// (spectrum_eigenvalues.csv). DIR is the analysis's directory, or a run's output
-    /// directory: every analysis in it with such a plot is redrawn.
+    /// `<name>_diagram.csv`), a scan's `map` (grid.csv, map_curves.csv), a `spectrum`
+    /// (spectrum_eigenvalues.csv) and a simulation's `trajectory`, `field` and `snapshots`
+    /// (trajectory.npy, times.npy; not of a streamed run). DIR is the analysis's directory,
+    /// or a run's output directory: every analysis in it with such a plot is redrawn.
     Plot {
         /// The analysis directory (with record.json), or a run's output directory.
         dir: PathBuf,
@@ -116,7 +117,8 @@ enum Command {
         #[arg(long, default_value = "png")]
         format: String,
         /// Only the plot of this name: `bifurcation`, `curves`, `exponents`, `sweep`,
-        /// `windows`, `branch`, `map` or `spectrum`.
+        /// `windows`, `branch`, `map`, `spectrum`, or a simulation's `trajectory`, `field`
+        /// or `snapshots`.
         #[arg(long)]
         only: Option<String>,
         /// The file to write (one plot only); default `<DIR>/<plot>.<format>`.

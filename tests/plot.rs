@@ -55,6 +55,17 @@ fn diagrams(dir: &Path) -> Vec<PathBuf> {
             found.push(path.with_file_name("map.png"));
         } else if name == "spectrum_eigenvalues.csv" {
             found.push(path.with_file_name("spectrum.png"));
+        } else if name == "trajectory.npy" && path.with_file_name("record.json").is_file() {
+            // A simulation's pictures: the trajectory always, the field and snapshots where
+            // the run drew them (their record).
+            found.push(path.with_file_name("trajectory.png"));
+            let record = std::fs::read_to_string(path.with_file_name("record.json")).unwrap();
+            let record: serde_json::Value = serde_json::from_str(&record).unwrap();
+            for picture in ["field", "snapshots"] {
+                if !record["plots"][picture].is_null() {
+                    found.push(path.with_file_name(format!("{picture}.png")));
+                }
+            }
         }
     }
     found.sort();
@@ -336,6 +347,77 @@ fn every_diagram_saved_with_its_data_redraws_and_the_cluster_singularity_is_mark
         "{}",
         stderr(&output)
     );
+}
+
+/// A simulation that held its trajectory in memory: its trajectory, field and snapshot
+/// pictures are redrawn from `trajectory.npy` and `times.npy` to the run's own bytes, and in
+/// SVG; a streamed run's pictures (drawn from the units it kept) are not offered for a
+/// redraw, and a missing array is named.
+#[test]
+fn a_simulations_pictures_are_redrawn_from_its_saved_trajectory() {
+    let dir = scratch("simulation");
+    let config =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/ginzburg-landau/simulate_1d.toml");
+    let run = |out: &Path, set: &[&str]| {
+        let mut command = binary();
+        command
+            .args(["run", "--quiet"])
+            .arg(&config)
+            .arg("--out")
+            .arg(out);
+        for s in set {
+            command.args(["--set", s]);
+        }
+        let output = command.output().unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+    };
+    let held = dir.join("held");
+    run(
+        &held,
+        &[
+            "analysis.field.t_end=40.0",
+            "analysis.field.snapshots=[0.0, 20.0, 40.0]",
+        ],
+    );
+    let drawn = assert_redrawn_byte_for_byte(&held, "a field simulation");
+    let names: Vec<String> = drawn
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["field.png", "snapshots.png", "trajectory.png"]);
+    let analysis = held.join("field");
+    let output = plot(&[
+        analysis.to_str().unwrap(),
+        "--only",
+        "trajectory",
+        "--format",
+        "svg",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let svg = std::fs::read_to_string(analysis.join("trajectory.svg")).unwrap();
+    assert!(
+        svg.contains("|W|") && svg.contains("final state, t = 40"),
+        "the trajectory's text"
+    );
+    assert!(!analysis.join("field.svg").exists());
+
+    let streamed = dir.join("streamed");
+    run(
+        &streamed,
+        &[
+            "analysis.field.t_end=40.0",
+            "analysis.field.stream=true",
+            "analysis.field.snapshots=[20.0]",
+        ],
+    );
+    let output = plot(&[streamed.join("field").to_str().unwrap()]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("streamed"), "{}", stderr(&output));
+
+    std::fs::remove_file(analysis.join("times.npy")).unwrap();
+    let output = plot(&[analysis.to_str().unwrap()]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("times.npy"), "{}", stderr(&output));
 }
 
 /// Another coordinate changes the picture and names its axis; SVG carries the legend as text;

@@ -187,6 +187,8 @@ pub fn write(
             x: parameter.to_string(),
             y: coordinate.label(),
             curves: Vec::new(),
+            length: None,
+            times: Vec::new(),
         };
         plot::bifurcation(
             &directory.join(&file),

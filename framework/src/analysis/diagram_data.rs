@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 
 use super::record::RecordBuilder;
 use super::replot::{Cells, PlotError, PlotRecord, SavedTable};
+use super::simulation_plots;
 use crate::output::csv::{self, Cell};
 use crate::output::plot::{self, Curve, DiagramBranch, DiagramMark, PlotFormat};
 use crate::output::OutputError;
@@ -94,6 +95,8 @@ impl DiagramData {
                 x: axes.0.to_string(),
                 y: axes.1.to_string(),
                 curves: Vec::new(),
+                length: None,
+                times: Vec::new(),
             },
             branches,
             marks,
@@ -261,6 +264,14 @@ pub(crate) fn redraw(
             MapData::read(directory, drawn)?.draw(&path)?;
         } else if name == SPECTRUM {
             SpectrumData::read(directory, drawn)?.draw(&path)?;
+        } else if [
+            simulation_plots::TRAJECTORY,
+            simulation_plots::FIELD,
+            simulation_plots::SNAPSHOTS,
+        ]
+        .contains(&name.as_str())
+        {
+            simulation_plots::redraw(directory, name, drawn, &path)?;
         } else {
             DiagramData::read(directory, name, drawn)?.draw(&path)?;
         }
@@ -308,6 +319,8 @@ impl MapData {
                 x: x.to_string(),
                 y: y.to_string(),
                 curves: curves.iter().map(|c| c.label.clone()).collect(),
+                length: None,
+                times: Vec::new(),
             },
             xs,
             ys,
@@ -472,6 +485,8 @@ impl SpectrumData {
                 x: "Re".to_string(),
                 y: "Im".to_string(),
                 curves,
+                length: None,
+                times: Vec::new(),
             },
             system_orbit,
             integrity,
@@ -613,12 +628,7 @@ mod tests {
     #[test]
     fn a_table_that_is_not_a_diagrams_is_refused_at_its_line() {
         let dir = scratch("malformed");
-        let drawn = PlotRecord {
-            title: String::new(),
-            x: String::new(),
-            y: String::new(),
-            curves: Vec::new(),
-        };
+        let drawn = PlotRecord::default();
         let refused = |text: &str| {
             std::fs::write(dir.join(table_name("d")), text).unwrap();
             match DiagramData::read(&dir, "d", &drawn) {

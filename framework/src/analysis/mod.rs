@@ -24,6 +24,7 @@ pub mod saved_point;
 pub mod scan;
 mod setup;
 pub mod simulate;
+mod simulation_plots;
 pub mod singularity;
 mod snapshots;
 pub mod stability;

@@ -761,7 +761,7 @@ pub(crate) fn diagram_choice(
 }
 
 /// How a plot was drawn, as `record.json` keeps it (`plots`), for a redraw.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlotRecord {
     /// The title.
     pub title: String,
@@ -773,6 +773,13 @@ pub struct PlotRecord {
     /// plots): a curve may have no segment in the window, a series no value.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub curves: Vec<String>,
+    /// The domain's length of a field's picture (absent for other plots).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// The times of the samples a snapshot picture shows, in its order (absent for other
+    /// plots).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub times: Vec<f64>,
 }
 
 /// Why a plot could not be redrawn.
@@ -803,7 +810,7 @@ pub enum PlotError {
         path: PathBuf,
     },
     /// The analysis kind has no plot that can be redrawn yet.
-    #[error("{}: a `{kind}` analysis has no plot `plot` can redraw (it redraws bifurcation diagrams, two-parameter curves, exponents, sweeps, windows, branches of relative equilibria, scans' maps and spectra; a simulation's pictures are drawn by its run only)", path.display())]
+    #[error("{}: a `{kind}` analysis has no plot `plot` can redraw (it redraws bifurcation diagrams, two-parameter curves, exponents, sweeps, windows, branches of relative equilibria, scans' maps and spectra; a simulation's pictures are redrawn where it held its trajectory in memory, not where it streamed it)", path.display())]
     Unsupported {
         /// The analysis directory.
         path: PathBuf,

@@ -1,7 +1,8 @@
 //! `kind = "simulate"`: integrate the model from an initial state and save the trajectory.
 //!
 //! Writes `trajectory.npy` (samples x state), `times.npy`, `final_state.csv` (one row per unit),
-//! `record.json` and `trajectory.png` (amplitudes over time, final state in the complex plane).
+//! `record.json` and `trajectory.png` (amplitudes over time, final state in the complex plane;
+//! `[output] diagram_format` chooses the format).
 //! For a field on a grid the trajectory has the grid's shape, `(samples, [n_y,] n_x, 2)`, and
 //! the run also writes `clusters.csv` (the clusters detected in every sample, with the domain
 //! walls) and `field.png` (space-time maps in 1D, images in 2D); `clusters = { ... }` asks
@@ -15,6 +16,7 @@ use super::cluster_series;
 use super::initial_state::initial_state;
 use super::progress::RangeProgress;
 use super::record::{RecordBuilder, RunStatus};
+use super::simulation_plots::{self, Samples};
 use super::snapshots::Snapshots;
 use super::{AnalysisError, AnalysisReport, Context};
 use crate::config::{InitialKind, Method, SimulateSection};
@@ -452,9 +454,15 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             } else {
                 "unit index"
             };
-            plot::snapshots(&directory.join("snapshots.png"), &title, colour, &picked)
-                .map_err(write)?;
-            record.file("snapshots.png");
+            let held = matches!(watch.sink, Sink::Memory(_));
+            simulation_plots::write_snapshots(
+                directory,
+                context.options.diagram_format,
+                (&picked, held),
+                (&title, colour),
+                &mut record,
+            )
+            .map_err(write)?;
         }
     }
     let mut final_clusters = None;
@@ -487,25 +495,30 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 record.file("clusters.csv");
             }
             if plots && samples >= 2 {
-                plot::trajectory(
-                    &directory.join("trajectory.png"),
-                    layout,
-                    &trajectory.times,
-                    &trajectory.states,
+                // Held in memory, the pictures are drawn from what trajectory.npy saves, and
+                // recorded for a redraw.
+                let format = context.options.diagram_format;
+                let drawn = Samples {
+                    times: &trajectory.times,
+                    states: &trajectory.states,
+                };
+                simulation_plots::write_trajectory(
+                    directory,
+                    format,
+                    (layout, &drawn),
                     &title,
+                    &mut record,
                 )
                 .map_err(write)?;
-                record.file("trajectory.png");
                 if let Some(domain) = field {
-                    plot::field(
-                        &directory.join("field.png"),
-                        domain,
-                        &trajectory.times,
-                        &trajectory.states,
+                    simulation_plots::write_field(
+                        directory,
+                        format,
+                        (domain, &drawn),
                         &title,
+                        &mut record,
                     )
                     .map_err(write)?;
-                    record.file("field.png");
                 }
             }
             samples
@@ -538,18 +551,21 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 record.file("clusters.csv");
             }
             if plots && kept.times.len() >= 2 {
-                // The plots of a streamed run draw the kept units and samples.
+                // The plots of a streamed run draw the kept units and samples, which are not
+                // saved: they are not recorded for a redraw.
+                let extension = context.options.diagram_format.extension();
                 let mut thinned = layout.clone();
                 thinned.units = kept_units.len();
+                let picture = format!("{}.{extension}", simulation_plots::TRAJECTORY);
                 plot::trajectory(
-                    &directory.join("trajectory.png"),
+                    &directory.join(&picture),
                     &thinned,
                     &kept.times,
                     &kept.states,
                     &title,
                 )
                 .map_err(write)?;
-                record.file("trajectory.png");
+                record.file(&picture);
                 if let Some(domain) = field {
                     let (shape, times, states) = match domain.shape[..] {
                         [_] => (vec![kept_units.len()], &kept.times[..], &kept.states[..]),
@@ -559,9 +575,10 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                         shape,
                         length: domain.length,
                     };
-                    plot::field(&directory.join("field.png"), &drawn, times, states, &title)
+                    let picture = format!("{}.{extension}", simulation_plots::FIELD);
+                    plot::field(&directory.join(&picture), &drawn, times, states, &title)
                         .map_err(write)?;
-                    record.file("field.png");
+                    record.file(&picture);
                 }
             }
             times.len()

@@ -62,7 +62,8 @@ def plot(
     plot` does, and returns the files written: the bifurcation diagram of a `continuation` or
     `atlas` from its branch tables, the diagrams saved with their data (`curves`,
     `exponents`, `sweep`, `windows`, `branch`, each from its `<name>_diagram.csv`), a scan's
-    `map` and a `spectrum`.
+    `map`, a `spectrum`, and a simulation's `trajectory`, `field` and `snapshots` (from
+    `trajectory.npy`; not of a streamed run).
 
     `directory` is an analysis's directory or a run's (every diagram in it is redrawn);
     `coordinate` is what a bifurcation diagram plots against the parameter (`"norm"`,

@@ -4,9 +4,10 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{render, FAMILY};
+use super::{render_figure, Figure, FAMILY};
 use crate::model::Domain;
 use crate::output::OutputError;
 
@@ -76,6 +77,7 @@ fn subsample(n: usize, most: usize) -> Vec<usize> {
 /// In 1D: |W|(x, t) and `arg(W / <W>)`(x, t) as maps, and the last sample in the complex
 /// plane coloured by x. In 2D: |W| and `arg(W / <W>)` of the last sample as images, and the
 /// same complex plane.
+/// Written in the format `path`'s extension names.
 pub fn field(
     path: &Path,
     domain: &Domain,
@@ -83,153 +85,187 @@ pub fn field(
     states: &[f64],
     title: &str,
 ) -> Result<(), OutputError> {
-    let n = 2 * domain.points();
-    let samples = times.len();
-    let last = &states[(samples - 1) * n..samples * n];
-    let (last_amplitude, last_phase) = amplitude_and_phase(last);
-    let length = domain.length;
-    let h = domain.spacing();
-    // Map cells: (x0, x1, y0, y1, amplitude, phase).
-    let mut cells: Vec<(f64, f64, f64, f64, f64, f64)> = Vec::new();
-    let (vertical, vertical_label) = match domain.shape[..] {
-        [points] => {
-            let rows = subsample(samples, MAX_ROWS);
-            let columns = subsample(points, MAX_COLUMNS);
-            let dx = h * points.div_ceil(MAX_COLUMNS).max(1) as f64;
-            for (r, &s) in rows.iter().enumerate() {
-                let (amplitude, phase) = amplitude_and_phase(&states[s * n..(s + 1) * n]);
-                let t0 = times[s];
-                let t1 = rows
-                    .get(r + 1)
-                    .map_or(times[samples - 1], |&next| times[next]);
-                let t1 = if t1 > t0 { t1 } else { t0 + 1e-9 };
-                for &j in &columns {
-                    let x = j as f64 * h;
-                    cells.push((x, x + dx, t0, t1, amplitude[j], phase[j]));
-                }
-            }
-            ((times[0], times[samples - 1]), "t")
-        }
-        [nx, ny] => {
-            let stride_x = nx.div_ceil(MAX_COLUMNS).max(1);
-            let stride_y = ny.div_ceil(MAX_COLUMNS).max(1);
-            for iy in (0..ny).step_by(stride_y) {
-                for ix in (0..nx).step_by(stride_x) {
-                    let k = iy * nx + ix;
-                    let (x, y) = (ix as f64 * h, iy as f64 * h);
-                    cells.push((
-                        x,
-                        x + stride_x as f64 * h,
-                        y,
-                        y + stride_y as f64 * h,
-                        last_amplitude[k],
-                        last_phase[k],
-                    ));
-                }
-            }
-            ((0.0, length), "y")
-        }
-        _ => return Ok(()),
-    };
-    // Colour ranges from the 1st to the 99th percentile, so that the disordered start of a
-    // run does not wash out the structure that forms.
-    let (lo, hi) = percentiles(cells.iter().map(|c| c.4));
-    let (phase_lo, phase_hi) = percentiles(cells.iter().map(|c| c.5));
-    let span = if hi > lo { hi - lo } else { 1.0 };
-    let phase_span = if phase_hi > phase_lo {
-        phase_hi - phase_lo
-    } else {
-        1.0
-    };
-    let extent = last.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-6) * 1.15;
-    let points = domain.points();
-    let plane: Vec<(f64, f64, f64)> = subsample(points, 4096)
-        .into_iter()
-        .map(|k| (last[2 * k], last[2 * k + 1], k as f64 / points as f64))
-        .collect();
-    let one_d = domain.dimension() == 1;
-    let captions = if one_d {
-        [
-            format!("|W|, from {lo:.3} (dark) to {hi:.3} (yellow)"),
-            format!("arg(W / <W>), from {phase_lo:.3} to {phase_hi:.3}"),
-        ]
-    } else {
-        [
-            format!("|W| at t = {:.3}: {lo:.3} to {hi:.3}", times[samples - 1]),
-            format!(
-                "arg(W / <W>) at t = {:.3}: {phase_lo:.3} to {phase_hi:.3}",
-                times[samples - 1]
-            ),
-        ]
-    };
+    render_figure(
+        path,
+        &Field {
+            domain,
+            times,
+            states,
+            title,
+        },
+    )
+}
 
-    render(path, (1500, 540), |root| {
-        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-        let root = root.titled(title, (FAMILY, 22)).map_err(e)?;
-        let panels = root.split_evenly((1, 3));
-        for (panel, (area, caption)) in panels.iter().take(2).zip(&captions).enumerate() {
-            let mut chart = ChartBuilder::on(area)
+/// The picture of [`field`].
+struct Field<'a> {
+    domain: &'a Domain,
+    times: &'a [f64],
+    states: &'a [f64],
+    title: &'a str,
+}
+
+impl Figure for Field<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1500, 540)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let Self {
+            domain,
+            times,
+            states,
+            title,
+        } = *self;
+        let n = 2 * domain.points();
+        let samples = times.len();
+        let last = &states[(samples - 1) * n..samples * n];
+        let (last_amplitude, last_phase) = amplitude_and_phase(last);
+        let length = domain.length;
+        let h = domain.spacing();
+        // Map cells: (x0, x1, y0, y1, amplitude, phase).
+        let mut cells: Vec<(f64, f64, f64, f64, f64, f64)> = Vec::new();
+        let (vertical, vertical_label) = match domain.shape[..] {
+            [points] => {
+                let rows = subsample(samples, MAX_ROWS);
+                let columns = subsample(points, MAX_COLUMNS);
+                let dx = h * points.div_ceil(MAX_COLUMNS).max(1) as f64;
+                for (r, &s) in rows.iter().enumerate() {
+                    let (amplitude, phase) = amplitude_and_phase(&states[s * n..(s + 1) * n]);
+                    let t0 = times[s];
+                    let t1 = rows
+                        .get(r + 1)
+                        .map_or(times[samples - 1], |&next| times[next]);
+                    let t1 = if t1 > t0 { t1 } else { t0 + 1e-9 };
+                    for &j in &columns {
+                        let x = j as f64 * h;
+                        cells.push((x, x + dx, t0, t1, amplitude[j], phase[j]));
+                    }
+                }
+                ((times[0], times[samples - 1]), "t")
+            }
+            [nx, ny] => {
+                let stride_x = nx.div_ceil(MAX_COLUMNS).max(1);
+                let stride_y = ny.div_ceil(MAX_COLUMNS).max(1);
+                for iy in (0..ny).step_by(stride_y) {
+                    for ix in (0..nx).step_by(stride_x) {
+                        let k = iy * nx + ix;
+                        let (x, y) = (ix as f64 * h, iy as f64 * h);
+                        cells.push((
+                            x,
+                            x + stride_x as f64 * h,
+                            y,
+                            y + stride_y as f64 * h,
+                            last_amplitude[k],
+                            last_phase[k],
+                        ));
+                    }
+                }
+                ((0.0, length), "y")
+            }
+            _ => return Ok(()),
+        };
+        // Colour ranges from the 1st to the 99th percentile, so that the disordered start of a
+        // run does not wash out the structure that forms.
+        let (lo, hi) = percentiles(cells.iter().map(|c| c.4));
+        let (phase_lo, phase_hi) = percentiles(cells.iter().map(|c| c.5));
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        let phase_span = if phase_hi > phase_lo {
+            phase_hi - phase_lo
+        } else {
+            1.0
+        };
+        let extent = last.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-6) * 1.15;
+        let points = domain.points();
+        let plane: Vec<(f64, f64, f64)> = subsample(points, 4096)
+            .into_iter()
+            .map(|k| (last[2 * k], last[2 * k + 1], k as f64 / points as f64))
+            .collect();
+        let one_d = domain.dimension() == 1;
+        let captions = if one_d {
+            [
+                format!("|W|, from {lo:.3} (dark) to {hi:.3} (yellow)"),
+                format!("arg(W / <W>), from {phase_lo:.3} to {phase_hi:.3}"),
+            ]
+        } else {
+            [
+                format!("|W| at t = {:.3}: {lo:.3} to {hi:.3}", times[samples - 1]),
+                format!(
+                    "arg(W / <W>) at t = {:.3}: {phase_lo:.3} to {phase_hi:.3}",
+                    times[samples - 1]
+                ),
+            ]
+        };
+
+        {
+            let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+            let root = root.titled(title, (FAMILY, 22)).map_err(e)?;
+            let panels = root.split_evenly((1, 3));
+            for (panel, (area, caption)) in panels.iter().take(2).zip(&captions).enumerate() {
+                let mut chart = ChartBuilder::on(area)
+                    .margin(10)
+                    .caption(caption, (FAMILY, 16))
+                    .x_label_area_size(40)
+                    .y_label_area_size(56)
+                    .build_cartesian_2d(0.0..length, vertical.0..vertical.1)
+                    .map_err(e)?;
+                chart
+                    .configure_mesh()
+                    .disable_mesh()
+                    .x_desc("x")
+                    .y_desc(vertical_label)
+                    .label_style((FAMILY, 14))
+                    .draw()
+                    .map_err(e)?;
+                chart
+                    .draw_series(cells.iter().map(|&(x0, x1, y0, y1, a, phase)| {
+                        let style = if panel == 0 {
+                            sequential((a - lo) / span).filled()
+                        } else {
+                            sequential((phase - phase_lo) / phase_span).filled()
+                        };
+                        Rectangle::new([(x0, y0), (x1, y1)], style)
+                    }))
+                    .map_err(e)?;
+            }
+            let mut chart = ChartBuilder::on(&panels[2])
                 .margin(10)
-                .caption(caption, (FAMILY, 16))
+                .caption(
+                    format!(
+                        "W at t = {:.3}, coloured by {}",
+                        times[samples - 1],
+                        if one_d { "x" } else { "point index" }
+                    ),
+                    (FAMILY, 16),
+                )
                 .x_label_area_size(40)
                 .y_label_area_size(56)
-                .build_cartesian_2d(0.0..length, vertical.0..vertical.1)
+                .build_cartesian_2d(-extent..extent, -extent..extent)
                 .map_err(e)?;
             chart
                 .configure_mesh()
-                .disable_mesh()
-                .x_desc("x")
-                .y_desc(vertical_label)
+                .x_desc("Re W")
+                .y_desc("Im W")
                 .label_style((FAMILY, 14))
                 .draw()
                 .map_err(e)?;
             chart
-                .draw_series(cells.iter().map(|&(x0, x1, y0, y1, a, phase)| {
-                    let style = if panel == 0 {
-                        sequential((a - lo) / span).filled()
-                    } else {
-                        sequential((phase - phase_lo) / phase_span).filled()
-                    };
-                    Rectangle::new([(x0, y0), (x1, y1)], style)
-                }))
+                .draw_series(
+                    plane
+                        .iter()
+                        .map(|&(x, y, s)| Circle::new((x, y), 3, sequential(s).filled())),
+                )
                 .map_err(e)?;
+            Ok(())
         }
-        let mut chart = ChartBuilder::on(&panels[2])
-            .margin(10)
-            .caption(
-                format!(
-                    "W at t = {:.3}, coloured by {}",
-                    times[samples - 1],
-                    if one_d { "x" } else { "point index" }
-                ),
-                (FAMILY, 16),
-            )
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(-extent..extent, -extent..extent)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("Re W")
-            .y_desc("Im W")
-            .label_style((FAMILY, 14))
-            .draw()
-            .map_err(e)?;
-        chart
-            .draw_series(
-                plane
-                    .iter()
-                    .map(|&(x, y, s)| Circle::new((x, y), 3, sequential(s).filled())),
-            )
-            .map_err(e)?;
-        Ok(())
-    })
+    }
 }
 
 /// The states `picked` ((time, state) pairs of complex units) in the complex plane, one panel
 /// each, in the frame of their mean field (every W multiplied by `conj(<W>) / |<W>|`, so the
 /// panels are comparable although the state rotates), points coloured by their index (the
 /// position x on a 1D field: `colour` names it).
+///
+/// Written in the format `path`'s extension names.
 pub fn snapshots(
     path: &Path,
     title: &str,
@@ -265,43 +301,74 @@ pub fn snapshots(
         * 1.15;
     let columns = turned.len().min(4);
     let rows = turned.len().div_ceil(columns.max(1));
-    render(
+    render_figure(
         path,
-        (420 * columns as u32, 420 * rows as u32 + 40),
-        |root| {
-            let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-            let root = root.titled(title, (FAMILY, 20)).map_err(e)?;
-            let panels = root.split_evenly((rows, columns));
-            for (area, (t, points)) in panels.iter().zip(&turned) {
-                let mut chart = ChartBuilder::on(area)
-                    .margin(10)
-                    .caption(
-                        format!("t = {t:.4}, W / (<W> / |<W>|), colour: {colour}"),
-                        (FAMILY, 14),
-                    )
-                    .x_label_area_size(36)
-                    .y_label_area_size(48)
-                    .build_cartesian_2d(-extent..extent, -extent..extent)
-                    .map_err(e)?;
-                chart
-                    .configure_mesh()
-                    .x_desc("Re")
-                    .y_desc("Im")
-                    .label_style((FAMILY, 12))
-                    .draw()
-                    .map_err(e)?;
-                let n = points.len().max(1) as f64;
-                let shown = subsample(points.len(), 4096);
-                chart
-                    .draw_series(shown.into_iter().map(|k| {
-                        let (a, b) = points[k];
-                        Circle::new((a, b), 3, sequential(k as f64 / n).filled())
-                    }))
-                    .map_err(e)?;
-            }
-            Ok(())
+        &Snapshots {
+            title,
+            colour,
+            turned: &turned,
+            extent,
+            grid: (rows, columns),
         },
     )
+}
+
+/// The picture of [`snapshots`]: each state turned into its mean field's frame.
+struct Snapshots<'a> {
+    title: &'a str,
+    colour: &'a str,
+    turned: &'a [(f64, Vec<(f64, f64)>)],
+    extent: f64,
+    /// Rows and columns of panels.
+    grid: (usize, usize),
+}
+
+impl Figure for Snapshots<'_> {
+    fn size(&self) -> (u32, u32) {
+        let (rows, columns) = self.grid;
+        (420 * columns as u32, 420 * rows as u32 + 40)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let Self {
+            title,
+            colour,
+            turned,
+            extent,
+            grid: (rows, columns),
+        } = *self;
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let root = root.titled(title, (FAMILY, 20)).map_err(e)?;
+        let panels = root.split_evenly((rows, columns));
+        for (area, (t, points)) in panels.iter().zip(turned) {
+            let mut chart = ChartBuilder::on(area)
+                .margin(10)
+                .caption(
+                    format!("t = {t:.4}, W / (<W> / |<W>|), colour: {colour}"),
+                    (FAMILY, 14),
+                )
+                .x_label_area_size(36)
+                .y_label_area_size(48)
+                .build_cartesian_2d(-extent..extent, -extent..extent)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("Re")
+                .y_desc("Im")
+                .label_style((FAMILY, 12))
+                .draw()
+                .map_err(e)?;
+            let n = points.len().max(1) as f64;
+            let shown = subsample(points.len(), 4096);
+            chart
+                .draw_series(shown.into_iter().map(|k| {
+                    let (a, b) = points[k];
+                    Circle::new((a, b), 3, sequential(k as f64 / n).filled())
+                }))
+                .map_err(e)?;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -15,6 +15,7 @@ pub use bifurcation::{bifurcation, DiagramBranch, DiagramMark};
 pub use field::{field, snapshots};
 pub use heatmap::{heatmap, Curve};
 pub use spectrum::spectrum;
+pub(crate) use trajectory::amplitude_label;
 pub use trajectory::trajectory;
 
 use std::path::Path;

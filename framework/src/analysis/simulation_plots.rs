@@ -1,0 +1,264 @@
+//! A simulation's pictures, recorded so that `clusterfold plot` redraws them from the saved
+//! trajectory: `trajectory` (amplitudes over time and the final state) from `trajectory.npy`,
+//! `times.npy` and the component names in `final_state.csv`; `field` (space-time maps in 1D,
+//! images in 2D) from the same arrays, the grid's shape read off the array and its length
+//! kept in `record.json`; `snapshots` (chosen samples in the complex plane) from the samples
+//! whose times `record.json` keeps.
+//!
+//! Only a run that held its trajectory in memory is recorded: a streamed run's pictures draw
+//! the units and samples it kept while streaming, and those are not saved (its
+//! `trajectory.npy` can be larger than memory).
+
+use std::path::Path;
+
+use super::record::RecordBuilder;
+use super::replot::{Cells, PlotError, PlotRecord, SavedTable};
+use crate::model::{Domain, StateLayout};
+use crate::output::plot::{self, PlotFormat};
+use crate::output::OutputError;
+
+/// The name of a simulation's trajectory picture (`trajectory.png`).
+pub(crate) const TRAJECTORY: &str = "trajectory";
+/// The name of a field simulation's picture (`field.png`).
+pub(crate) const FIELD: &str = "field";
+/// The name of the picture of a simulation's `snapshots` (`snapshots.png`).
+pub(crate) const SNAPSHOTS: &str = "snapshots";
+
+/// A simulation's samples, as `trajectory.npy` and `times.npy` hold them.
+pub(crate) struct Samples<'a> {
+    /// The sample times.
+    pub times: &'a [f64],
+    /// The states, sample after sample.
+    pub states: &'a [f64],
+}
+
+/// Draws the trajectory picture `trajectory.<format>` into `directory` and notes it, and
+/// how it was drawn, in `record`.
+pub(crate) fn write_trajectory(
+    directory: &Path,
+    format: PlotFormat,
+    (layout, samples): (&StateLayout, &Samples<'_>),
+    title: &str,
+    record: &mut RecordBuilder,
+) -> Result<(), OutputError> {
+    let picture = format!("{TRAJECTORY}.{}", format.extension());
+    plot::trajectory(
+        &directory.join(&picture),
+        layout,
+        samples.times,
+        samples.states,
+        title,
+    )?;
+    record.file(&picture);
+    record.plot(
+        TRAJECTORY,
+        PlotRecord {
+            title: title.to_string(),
+            x: "t".into(),
+            y: plot::amplitude_label(layout),
+            curves: Vec::new(),
+            length: None,
+            times: Vec::new(),
+        },
+    );
+    Ok(())
+}
+
+/// Draws the field picture `field.<format>` of a field on `domain` into `directory` and
+/// notes it, and how it was drawn, in `record`.
+pub(crate) fn write_field(
+    directory: &Path,
+    format: PlotFormat,
+    (domain, samples): (&Domain, &Samples<'_>),
+    title: &str,
+    record: &mut RecordBuilder,
+) -> Result<(), OutputError> {
+    let picture = format!("{FIELD}.{}", format.extension());
+    plot::field(
+        &directory.join(&picture),
+        domain,
+        samples.times,
+        samples.states,
+        title,
+    )?;
+    record.file(&picture);
+    record.plot(
+        FIELD,
+        PlotRecord {
+            title: title.to_string(),
+            x: "x".into(),
+            y: if domain.dimension() == 1 { "t" } else { "y" }.into(),
+            curves: Vec::new(),
+            length: Some(domain.length),
+            times: Vec::new(),
+        },
+    );
+    Ok(())
+}
+
+/// Draws the snapshot picture `snapshots.<format>` of the samples `picked` (time, state)
+/// into `directory`, points coloured by `colour`, and notes it in `record`; with how it was
+/// drawn if the run holds its trajectory (`held`), so that a redraw finds the samples in
+/// `trajectory.npy`.
+pub(crate) fn write_snapshots(
+    directory: &Path,
+    format: PlotFormat,
+    (picked, held): (&[(f64, &[f64])], bool),
+    (title, colour): (&str, &str),
+    record: &mut RecordBuilder,
+) -> Result<(), OutputError> {
+    let picture = format!("{SNAPSHOTS}.{}", format.extension());
+    plot::snapshots(&directory.join(&picture), title, colour, picked)?;
+    record.file(&picture);
+    if held {
+        record.plot(
+            SNAPSHOTS,
+            PlotRecord {
+                title: title.to_string(),
+                x: "Re".into(),
+                y: colour.to_string(),
+                curves: Vec::new(),
+                length: None,
+                times: picked.iter().map(|p| p.0).collect(),
+            },
+        );
+    }
+    Ok(())
+}
+
+/// Redraws the simulation picture `name` (`trajectory`, `field` or `snapshots`) of `directory`, drawn as
+/// `drawn` says, to `path`.
+pub(crate) fn redraw(
+    directory: &Path,
+    name: &str,
+    drawn: &PlotRecord,
+    path: &Path,
+) -> Result<(), PlotError> {
+    let read = |file: &str| {
+        let at = directory.join(file);
+        crate::output::npy::read(&at).map_err(|e| PlotError::Unreadable {
+            path: at,
+            message: e.to_string(),
+        })
+    };
+    let (shape, states) = read("trajectory.npy")?;
+    let (_, times) = read("times.npy")?;
+    let malformed = |message: String| PlotError::Malformed {
+        path: directory.join("trajectory.npy"),
+        line: 1,
+        message,
+    };
+    let samples = times.len();
+    if shape.first() != Some(&(samples as u64)) || samples < 2 {
+        return Err(malformed(format!(
+            "an array of shape {shape:?} for the {samples} sample times of times.npy (a picture needs two or more)"
+        )));
+    }
+    let per_sample = states.len() / samples;
+    if name == SNAPSHOTS {
+        // Each picked sample by its time, which times.npy holds bit for bit.
+        let picked = drawn
+            .times
+            .iter()
+            .map(|&t| {
+                let k = times
+                    .iter()
+                    .position(|&s| s == t)
+                    .ok_or_else(|| PlotError::Malformed {
+                        path: directory.join("times.npy"),
+                        line: 1,
+                        message: format!(
+                            "no sample at t = {t}, which record.json's plots.{SNAPSHOTS} shows"
+                        ),
+                    })?;
+                Ok((t, &states[k * per_sample..(k + 1) * per_sample]))
+            })
+            .collect::<Result<Vec<_>, PlotError>>()?;
+        plot::snapshots(path, &drawn.title, &drawn.y, &picked)?;
+        return Ok(());
+    }
+    if name == FIELD {
+        let length = drawn.length.ok_or_else(|| PlotError::Unreadable {
+            path: directory.join("record.json"),
+            message: format!("plots.{FIELD} has no `length` (the domain's length)"),
+        })?;
+        // A field's array is (samples, [n_y,] n_x, 2).
+        let grid = match &shape[1..] {
+            [grid @ .., 2] if matches!(grid.len(), 1 | 2) => grid,
+            _ => {
+                return Err(malformed(format!(
+                    "an array of shape {shape:?}, not (samples, [n_y,] n_x, 2) of a field"
+                )))
+            }
+        };
+        let domain = Domain {
+            shape: grid.iter().rev().map(|&k| k as usize).collect(),
+            length,
+        };
+        plot::field(path, &domain, &times, &states, &drawn.title)?;
+        return Ok(());
+    }
+    let final_state = directory.join("final_state.csv");
+    let table = SavedTable::read(&final_state)?;
+    let names: Vec<String> = table.header().iter().skip(1).cloned().collect();
+    if names.is_empty() || per_sample % names.len() != 0 || table.rows() * names.len() != per_sample
+    {
+        return Err(PlotError::Malformed {
+            path: final_state,
+            line: 1,
+            message: format!(
+                "{} units of {} components, where trajectory.npy has {per_sample} values per sample",
+                table.rows(),
+                names.len()
+            ),
+        });
+    }
+    let layout = layout_drawn(names, table.rows(), &drawn.y);
+    plot::trajectory(path, &layout, &times, &states, &drawn.title)?;
+    Ok(())
+}
+
+/// The layout a trajectory picture was drawn with: units of the components `names`, whose
+/// amplitude `|W|` (the recorded vertical axis) names the complex component the picture
+/// plots; any other axis is the first component.
+fn layout_drawn(names: Vec<String>, units: usize, axis: &str) -> StateLayout {
+    let complex = axis
+        .strip_prefix('|')
+        .and_then(|a| a.strip_suffix('|'))
+        .and_then(|w| {
+            let re = names.iter().position(|n| *n == format!("Re {w}"));
+            match re {
+                Some(re) => (names.get(re + 1) == Some(&format!("Im {w}"))).then_some(re),
+                // A pair not named `Re W`, `Im W` is labelled by its first component's name.
+                None => names.iter().position(|n| n == w),
+            }
+        });
+    StateLayout {
+        units,
+        unit_dimension: names.len(),
+        complex_offsets: complex.into_iter().collect(),
+        component_names: names,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plotted_amplitude_names_the_complex_component() {
+        let names = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let layout = layout_drawn(names(&["u", "Re W", "Im W"]), 3, "|W|");
+        assert_eq!(layout.complex_offsets, [1]);
+        assert_eq!((layout.units, layout.unit_dimension), (3, 3));
+        assert_eq!(plot::amplitude_label(&layout), "|W|");
+        // A real layout plots its first component; a pair out of order is not complex.
+        let layout = layout_drawn(names(&["x", "y"]), 2, "x");
+        assert!(layout.complex_offsets.is_empty());
+        assert_eq!(plot::amplitude_label(&layout), "x");
+        let layout = layout_drawn(names(&["Im W", "Re W"]), 2, "|W|");
+        assert!(layout.complex_offsets.is_empty());
+        let layout = layout_drawn(names(&["a", "u1", "u2"]), 2, "|u1|");
+        assert_eq!(layout.complex_offsets, [1]);
+    }
+}
