@@ -147,3 +147,71 @@ impl TangentFlow for IntegrityTangent<'_> {
         self.unit_dimension()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symmetry::Partition;
+    use crate::testing::models::CoupledLinear;
+
+    /// a = -2, b = 0.5 in x_k' = a x_k + b <x>, so J v = a v + b <v>.
+    const P: [f64; 2] = [-2.0, 0.5];
+
+    fn names(specs: &[ParameterSpec]) -> Vec<&str> {
+        specs.iter().map(|s| s.name.as_str()).collect()
+    }
+
+    #[test]
+    fn the_full_flow_moves_the_state_by_the_field_and_each_vector_by_its_jacobian() {
+        let model = CoupledLinear::new(3);
+        let flow = FullTangent::new(&model, 2);
+        assert_eq!(flow.dimension(), 9);
+        let shape = (
+            flow.base_dimension(),
+            flow.tangent_dimension(),
+            flow.vectors(),
+        );
+        assert_eq!(shape, (3, 3, 2));
+        assert_eq!(names(flow.parameters()), ["a", "b"]);
+        let z = [1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0, 1.0, -1.0];
+        let mut dz = [f64::NAN; 9];
+        flow.eval(&z, &P, &mut dz).unwrap();
+        // <x> = 2; <v_1> = 1/3; <v_2> = 0.
+        let sixth = 0.5 / 3.0;
+        let expected = [-1.0, -3.0, -5.0, -2.0 + sixth, sixth, sixth, 0.0, -2.0, 2.0];
+        for (k, (got, want)) in dz.iter().zip(expected).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-6,
+                "component {k}: {got} against {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_integrity_flow_moves_a_units_perturbation_at_the_integrity_rate() {
+        // Two clusters of sizes 2 and 1 of scalar units; cluster 1's perturbations, which keep
+        // its mean, see only x_k' = a x_k: the rate a.
+        let model = CoupledLinear::new(3);
+        let field = ClusterField::new(&model, Partition::new(&[2, 1]).unwrap()).unwrap();
+        let flow = IntegrityTangent::new(&field, 0);
+        assert_eq!(flow.dimension(), 3);
+        let shape = (
+            flow.base_dimension(),
+            flow.tangent_dimension(),
+            flow.vectors(),
+        );
+        assert_eq!(shape, (2, 1, 1));
+        assert_eq!(names(flow.parameters()), names(field.parameters()));
+        let z = [1.0, 4.0, 0.5];
+        let mut dz = [f64::NAN; 3];
+        flow.eval(&z, &P, &mut dz).unwrap();
+        // <x> = (2 * 1 + 4) / 3 = 2.
+        let expected = [-1.0, -7.0, -1.0];
+        for (k, (got, want)) in dz.iter().zip(expected).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-6,
+                "component {k}: {got} against {want}"
+            );
+        }
+    }
+}
