@@ -92,3 +92,64 @@ fn solve(
     let stability = state.stability(&field, p, STABILITY).ok()?;
     Some(Refined { state, stability })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::models::{CoupledLinear, StraightMerger};
+
+    fn solved(model: &dyn Model, sizes: &[usize], guess: &[f64], p: &[f64]) -> ClusterState {
+        let field = ClusterField::new(model, Partition::new(sizes).unwrap()).unwrap();
+        ClusterState::solve_reduced(&field, guess, None, p, &Newton::default()).unwrap()
+    }
+
+    #[test]
+    fn the_leading_exponent_is_the_largest_of_the_system_orbit_and_integrity_exponents() {
+        // x_k' = a x_k + b <x>: at sync (x = 0) the system-orbit exponent is a + b, every
+        // integrity exponent a.
+        let model = CoupledLinear::new(3);
+        let state = solved(&model, &[3], &[0.3], &[-2.0, 0.5]);
+        for (b, leading, unstable) in [(0.5, -1.5, 0), (2.5, 0.5, 1), (-1.0, -2.0, 0)] {
+            let there = follow(&model, &[-2.0, b], &state, &Newton::default())
+                .unwrap_or_else(|| panic!("b = {b}: not followed"));
+            assert!(
+                (there.leading() - leading).abs() < 1e-9,
+                "b = {b}: {}",
+                there.leading()
+            );
+            assert_eq!(there.unstable(), unstable, "b = {b}");
+            assert!(
+                there.state.clusters[0].abs() < 1e-9,
+                "{:?}",
+                there.state.clusters
+            );
+        }
+    }
+
+    #[test]
+    fn a_followed_two_cluster_state_is_refused_once_its_clusters_have_merged() {
+        // The (2, 1) branch of three units is (y_1, y_2) = (alpha, -2 alpha), alpha = lambda - a:
+        // its clusters are 3 |alpha| apart and merge at alpha = 0.
+        let model = StraightMerger::new(3);
+        let p = |alpha: f64| [alpha, 0.0, 20.0];
+        let state = solved(&model, &[2, 1], &[0.011, -0.019], &p(0.01));
+        assert!(
+            (state.clusters[0] - 0.01).abs() < 1e-7,
+            "{:?}",
+            state.clusters
+        );
+        let newton = Newton::default();
+        let there = follow(&model, &p(0.005), &state, &newton).expect("still two clusters");
+        assert!(
+            (there.state.clusters[0] - 0.005).abs() < 1e-7,
+            "{:?}",
+            there.state.clusters
+        );
+        assert!((there.state.clusters[1] + 0.01).abs() < 1e-7);
+        assert!(3.0 * 1e-7 < MERGED_ALONG_BRANCH);
+        assert_eq!(follow(&model, &p(1e-7), &state, &newton), None);
+        // One cluster has no pair to merge.
+        let sync = solved(&model, &[3], &[0.0], &p(0.01));
+        assert!(follow(&model, &p(0.005), &sync, &newton).is_some());
+    }
+}
