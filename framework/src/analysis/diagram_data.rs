@@ -551,13 +551,7 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!(
-            "clusterfold-diagram-data-{name}-{}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+        crate::testing::scratch_directory(&format!("diagram-data-{name}"))
     }
 
     fn write_table(directory: &Path, diagram: &DiagramData) {

@@ -244,6 +244,85 @@ fn layout_drawn(names: Vec<String>, units: usize, axis: &str) -> StateLayout {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::npy;
+
+    /// A directory with three samples of two complex units and a record of each picture.
+    fn saved(name: &str) -> std::path::PathBuf {
+        let dir = crate::testing::scratch_directory(&format!("simulation-plots-{name}"));
+        npy::write(&dir.join("times.npy"), &[3], &[0.0, 0.5, 1.0]).unwrap();
+        let states: Vec<f64> = (0..12).map(|k| 0.1 * k as f64).collect();
+        npy::write(&dir.join("trajectory.npy"), &[3, 4], &states).unwrap();
+        std::fs::write(
+            dir.join("final_state.csv"),
+            "unit,Re W,Im W\n1,0,0\n2,0,0\n",
+        )
+        .unwrap();
+        dir
+    }
+
+    fn drawn(y: &str) -> PlotRecord {
+        PlotRecord {
+            title: "t".into(),
+            y: y.into(),
+            ..PlotRecord::default()
+        }
+    }
+
+    #[test]
+    fn saved_samples_are_redrawn_and_what_does_not_fit_is_named() {
+        let dir = saved("fit");
+        let picture = dir.join("trajectory.svg");
+        redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture).unwrap();
+        assert!(std::fs::read_to_string(&picture).unwrap().contains("|W|"));
+        let snapshots = PlotRecord {
+            times: vec![0.5, 1.0],
+            ..drawn("unit index")
+        };
+        redraw(&dir, SNAPSHOTS, &snapshots, &dir.join("snapshots.svg")).unwrap();
+        let message = |result: Result<(), PlotError>| result.unwrap_err().to_string();
+
+        // A time the samples do not have, a field without its length, a trajectory that is
+        // not a field's.
+        let missing = PlotRecord {
+            times: vec![0.25],
+            ..drawn("unit index")
+        };
+        let refused = message(redraw(&dir, SNAPSHOTS, &missing, &picture));
+        assert!(refused.contains("no sample at t = 0.25"), "{refused}");
+        let refused = message(redraw(&dir, FIELD, &drawn("t"), &picture));
+        assert!(refused.contains("`length`"), "{refused}");
+        let field = PlotRecord {
+            length: Some(1.0),
+            ..drawn("t")
+        };
+        let refused = message(redraw(&dir, FIELD, &field, &picture));
+        assert!(
+            refused.contains("[3, 4]") && refused.contains("n_x, 2"),
+            "{refused}"
+        );
+
+        // Three units named where the samples hold two; fewer samples than times.
+        std::fs::write(
+            dir.join("final_state.csv"),
+            "unit,Re W,Im W\n1,0,0\n2,0,0\n3,0,0\n",
+        )
+        .unwrap();
+        let refused = message(redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture));
+        assert!(
+            refused.contains("final_state.csv") && refused.contains("3 units of 2"),
+            "{refused}"
+        );
+        npy::write(&dir.join("times.npy"), &[2], &[0.0, 1.0]).unwrap();
+        let refused = message(redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture));
+        assert!(
+            refused.contains("[3, 4]") && refused.contains("2 sample times"),
+            "{refused}"
+        );
+        npy::write(&dir.join("times.npy"), &[1], &[0.0]).unwrap();
+        npy::write(&dir.join("trajectory.npy"), &[1, 4], &[0.0; 4]).unwrap();
+        let refused = message(redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture));
+        assert!(refused.contains("two or more"), "{refused}");
+    }
 
     #[test]
     fn the_plotted_amplitude_names_the_complex_component() {
