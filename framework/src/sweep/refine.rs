@@ -146,7 +146,7 @@ mod tests {
             there.state.clusters
         );
         assert!((there.state.clusters[1] + 0.01).abs() < 1e-7);
-        assert!(3.0 * 1e-7 < MERGED_ALONG_BRANCH);
+        const { assert!(3.0 * 1e-7 < MERGED_ALONG_BRANCH) };
         assert_eq!(follow(&model, &p(1e-7), &state, &newton), None);
         // One cluster has no pair to merge.
         let sync = solved(&model, &[3], &[0.0], &p(0.01));
