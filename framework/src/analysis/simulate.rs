@@ -456,8 +456,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             };
             let held = matches!(watch.sink, Sink::Memory(_));
             simulation_plots::write_snapshots(
-                directory,
-                context.options.diagram_format,
+                (directory, context.options.diagram_format),
                 (&picked, held),
                 (&title, colour),
                 &mut record,
@@ -503,8 +502,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                     states: &trajectory.states,
                 };
                 simulation_plots::write_trajectory(
-                    directory,
-                    format,
+                    (directory, format),
                     (layout, &drawn),
                     &title,
                     &mut record,
@@ -512,8 +510,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 .map_err(write)?;
                 if let Some(domain) = field {
                     simulation_plots::write_field(
-                        directory,
-                        format,
+                        (directory, format),
                         (domain, &drawn),
                         &title,
                         &mut record,

@@ -32,68 +32,59 @@ pub(crate) struct Samples<'a> {
     pub states: &'a [f64],
 }
 
+/// Draws picture `name` with `draw` into `directory` as `<name>.<format>` and notes the file
+/// in `record`, and, given `drawn`, how it was drawn (what a redraw needs).
+fn write_picture(
+    (directory, format): (&Path, PlotFormat),
+    name: &str,
+    draw: impl FnOnce(&Path) -> Result<(), OutputError>,
+    drawn: Option<PlotRecord>,
+    record: &mut RecordBuilder,
+) -> Result<(), OutputError> {
+    let picture = format!("{name}.{}", format.extension());
+    draw(&directory.join(&picture))?;
+    record.file(&picture);
+    if let Some(drawn) = drawn {
+        record.plot(name, drawn);
+    }
+    Ok(())
+}
+
 /// Draws the trajectory picture `trajectory.<format>` into `directory` and notes it, and
 /// how it was drawn, in `record`.
 pub(crate) fn write_trajectory(
-    directory: &Path,
-    format: PlotFormat,
+    directory: (&Path, PlotFormat),
     (layout, samples): (&StateLayout, &Samples<'_>),
     title: &str,
     record: &mut RecordBuilder,
 ) -> Result<(), OutputError> {
-    let picture = format!("{TRAJECTORY}.{}", format.extension());
-    plot::trajectory(
-        &directory.join(&picture),
-        layout,
-        samples.times,
-        samples.states,
-        title,
-    )?;
-    record.file(&picture);
-    record.plot(
-        TRAJECTORY,
-        PlotRecord {
-            title: title.to_string(),
-            x: "t".into(),
-            y: plot::amplitude_label(layout),
-            curves: Vec::new(),
-            length: None,
-            times: Vec::new(),
-        },
-    );
-    Ok(())
+    let drawn = PlotRecord {
+        title: title.to_string(),
+        x: "t".into(),
+        y: plot::amplitude_label(layout),
+        ..PlotRecord::default()
+    };
+    let draw = |path: &Path| plot::trajectory(path, layout, samples.times, samples.states, title);
+    write_picture(directory, TRAJECTORY, draw, Some(drawn), record)
 }
 
 /// Draws the field picture `field.<format>` of a field on `domain` into `directory` and
 /// notes it, and how it was drawn, in `record`.
 pub(crate) fn write_field(
-    directory: &Path,
-    format: PlotFormat,
+    directory: (&Path, PlotFormat),
     (domain, samples): (&Domain, &Samples<'_>),
     title: &str,
     record: &mut RecordBuilder,
 ) -> Result<(), OutputError> {
-    let picture = format!("{FIELD}.{}", format.extension());
-    plot::field(
-        &directory.join(&picture),
-        domain,
-        samples.times,
-        samples.states,
-        title,
-    )?;
-    record.file(&picture);
-    record.plot(
-        FIELD,
-        PlotRecord {
-            title: title.to_string(),
-            x: "x".into(),
-            y: if domain.dimension() == 1 { "t" } else { "y" }.into(),
-            curves: Vec::new(),
-            length: Some(domain.length),
-            times: Vec::new(),
-        },
-    );
-    Ok(())
+    let drawn = PlotRecord {
+        title: title.to_string(),
+        x: "x".into(),
+        y: if domain.dimension() == 1 { "t" } else { "y" }.into(),
+        length: Some(domain.length),
+        ..PlotRecord::default()
+    };
+    let draw = |path: &Path| plot::field(path, domain, samples.times, samples.states, title);
+    write_picture(directory, FIELD, draw, Some(drawn), record)
 }
 
 /// Draws the snapshot picture `snapshots.<format>` of the samples `picked` (time, state)
@@ -101,29 +92,20 @@ pub(crate) fn write_field(
 /// drawn if the run holds its trajectory (`held`), so that a redraw finds the samples in
 /// `trajectory.npy`.
 pub(crate) fn write_snapshots(
-    directory: &Path,
-    format: PlotFormat,
+    directory: (&Path, PlotFormat),
     (picked, held): (&[(f64, &[f64])], bool),
     (title, colour): (&str, &str),
     record: &mut RecordBuilder,
 ) -> Result<(), OutputError> {
-    let picture = format!("{SNAPSHOTS}.{}", format.extension());
-    plot::snapshots(&directory.join(&picture), title, colour, picked)?;
-    record.file(&picture);
-    if held {
-        record.plot(
-            SNAPSHOTS,
-            PlotRecord {
-                title: title.to_string(),
-                x: "Re".into(),
-                y: colour.to_string(),
-                curves: Vec::new(),
-                length: None,
-                times: picked.iter().map(|p| p.0).collect(),
-            },
-        );
-    }
-    Ok(())
+    let drawn = held.then(|| PlotRecord {
+        title: title.to_string(),
+        x: "Re".into(),
+        y: colour.to_string(),
+        times: picked.iter().map(|p| p.0).collect(),
+        ..PlotRecord::default()
+    });
+    let draw = |path: &Path| plot::snapshots(path, title, colour, picked);
+    write_picture(directory, SNAPSHOTS, draw, drawn, record)
 }
 
 /// Redraws the simulation picture `name` (`trajectory`, `field` or `snapshots`) of `directory`, drawn as
