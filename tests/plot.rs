@@ -15,9 +15,10 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// Runs `examples/<example>` (a path below `examples/`) into `out`.
 fn run_example(example: &str, out: &Path) {
     let config = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/paper")
+        .join("examples")
         .join(example);
     let output = binary()
         .args(["run", "--quiet"])
@@ -94,23 +95,37 @@ fn assert_redrawn_byte_for_byte(dir: &Path, what: &str) -> Vec<PathBuf> {
     drawn
 }
 
-/// An atlas (Fig. 5), continuations of two states (Fig. 2), a continuation with periodic
-/// orbits (Fig. 3), and scans and stability spectra (Fig. 4a): `plot` on a run's output
-/// directory redraws each analysis's diagrams, maps and spectra from its saved tables (and
-/// orbit profiles) to the same bytes the run wrote.
+/// The shipped examples: atlases (Figs. 5, 6 and the quick start), continuations with curves
+/// in two parameters and periodic orbits (Figs. 1-4), scans and stability spectra (Figs. 3, 4),
+/// a sweep (Fig. 7), simulations of an ensemble and of a field: `plot` on a run's output
+/// directory redraws each analysis's pictures from its saved tables, arrays and orbit
+/// profiles to the same bytes the run wrote.
 #[test]
 fn plot_redraws_the_examples_diagrams_byte_for_byte() {
     let dir = scratch("examples");
+    // Every shipped example that runs in a few seconds; the others (the Ginzburg-Landau
+    // studies, Fig. 8's N = 100 sweeps, the atlas up to N = 10^4, the 2D field) draw the same
+    // kinds of picture and were checked by hand (docs/testing.md).
     for example in [
-        "fig5_four_oscillators.toml",
-        "fig2_two_oscillator_cuts.toml",
-        "fig3_periodic_orbits.toml",
-        "fig4_balanced_two_vs_four.toml",
+        "quickstart.toml",
+        "two_cluster_simulation.toml",
+        "ginzburg-landau/simulate_1d.toml",
+        "paper/fig1_pitchfork_curves.toml",
+        "paper/fig1_sync_antiphase_c2_0.toml",
+        "paper/fig2_two_oscillator_cuts.toml",
+        "paper/fig3_asymmetric_maps.toml",
+        "paper/fig3_hopf_curve.toml",
+        "paper/fig3_periodic_orbits.toml",
+        "paper/fig4_balanced_two_vs_four.toml",
+        "paper/fig4_bifurcation_curves.toml",
+        "paper/fig5_four_oscillators.toml",
+        "paper/fig6_sixteen_oscillators.toml",
+        "paper/fig7_hysteresis_sixteen.toml",
     ] {
-        let out = dir.join(example.trim_end_matches(".toml"));
+        let out = dir.join(example.trim_end_matches(".toml").replace('/', "-"));
         run_example(example, &out);
         let drawn = assert_redrawn_byte_for_byte(&out, example);
-        if example.starts_with("fig3") {
+        if example == "paper/fig3_periodic_orbits.toml" {
             // The orbits' amplitude, max - min of |W| over a cycle, instead of their extremes.
             let analysis = out.join("fig3-periodic-orbits");
             let output = plot(&[
@@ -127,7 +142,7 @@ fn plot_redraws_the_examples_diagrams_byte_for_byte() {
                 "the range's axis label"
             );
         }
-        if example.starts_with("fig4") {
+        if example == "paper/fig4_balanced_two_vs_four.toml" {
             let names: Vec<String> = drawn
                 .iter()
                 .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
@@ -425,7 +440,7 @@ fn a_simulations_pictures_are_redrawn_from_its_saved_trajectory() {
 #[test]
 fn plot_draws_other_coordinates_in_svg_and_names_what_it_cannot_do() {
     let dir = scratch("choices");
-    run_example("fig5_four_oscillators.toml", &dir);
+    run_example("paper/fig5_four_oscillators.toml", &dir);
     let analysis = dir.join("fig5a-four-oscillators");
     let default = std::fs::read(analysis.join("bifurcation.png")).unwrap();
     let second = analysis.join("second.png");
