@@ -215,3 +215,60 @@ pub(super) fn replay(
     });
     Settled { point, refined }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::cell::Cell;
+
+    use super::*;
+    use crate::clusters::Stationarity;
+    use crate::integrate::Rk4;
+    use crate::testing::models::CoupledLinear;
+
+    /// x_k' = a (x_k - <x>) with a = -1 (b = -a): the mean stays, the differences decay as
+    /// e^{-t}, so the state comes to rest at its mean.
+    const P: [f64; 2] = [-1.0, 1.0];
+    const X0: [f64; 3] = [1.0, 2.0, 3.0];
+
+    fn settled(sweep: &Sweep, stop: &dyn Fn() -> bool) -> SettledPoint {
+        let model = CoupledLinear::new(3);
+        let rk4 = Rk4::new(0.5);
+        settle(sweep, &model, &P, &[], None, &rk4, &X0, stop)
+            .unwrap()
+            .point
+    }
+
+    #[test]
+    fn a_stop_ends_a_step_as_interrupted_unless_it_came_with_the_last_step() {
+        // Eight steps of 0.5 over 4 time units.
+        let sweep = Sweep::fixed(4.0);
+        let point = settled(&sweep, &|| true);
+        assert_eq!((point.end, point.time), (StepEnd::Interrupted, 0.5));
+        let calls = Cell::new(0);
+        let at_the_last_step = || {
+            calls.set(calls.get() + 1);
+            calls.get() == 8
+        };
+        let point = settled(&sweep, &at_the_last_step);
+        assert_eq!((point.end, point.time), (StepEnd::Settled, 4.0));
+        let point = settled(&sweep, &|| false);
+        assert_eq!((point.end, point.time), (StepEnd::Settled, 4.0));
+    }
+
+    #[test]
+    fn an_early_stop_looks_every_window_until_the_state_is_at_rest() {
+        // The relative speed |a| |x - <x>| / |x| = e^{-t} sqrt(2 / 12) falls below 1e-7 at
+        // t = 15.2: the look after it, every 0.5 time units, stops the step.
+        let sweep = Sweep {
+            mode: SettleMode::Fixed { early_stop: true },
+            stationarity: Stationarity {
+                window: 0.5,
+                ..Stationarity::default()
+            },
+            ..Sweep::fixed(40.0)
+        };
+        let point = settled(&sweep, &|| false);
+        assert_eq!(point.end, StepEnd::Stationary);
+        assert!((15.0..=16.5).contains(&point.time), "{}", point.time);
+    }
+}
