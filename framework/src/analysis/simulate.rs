@@ -550,19 +550,17 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             if plots && kept.times.len() >= 2 {
                 // The plots of a streamed run draw the kept units and samples, which are not
                 // saved: they are not recorded for a redraw.
-                let extension = context.options.diagram_format.extension();
+                let into = (directory.as_path(), context.options.diagram_format);
                 let mut thinned = layout.clone();
                 thinned.units = kept_units.len();
-                let picture = format!("{}.{extension}", simulation_plots::TRAJECTORY);
-                plot::trajectory(
-                    &directory.join(&picture),
-                    &thinned,
-                    &kept.times,
-                    &kept.states,
-                    &title,
+                simulation_plots::write_picture(
+                    into,
+                    simulation_plots::TRAJECTORY,
+                    |path| plot::trajectory(path, &thinned, &kept.times, &kept.states, &title),
+                    None,
+                    &mut record,
                 )
                 .map_err(write)?;
-                record.file(&picture);
                 if let Some(domain) = field {
                     let (shape, times, states) = match domain.shape[..] {
                         [_] => (vec![kept_units.len()], &kept.times[..], &kept.states[..]),
@@ -572,10 +570,14 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                         shape,
                         length: domain.length,
                     };
-                    let picture = format!("{}.{extension}", simulation_plots::FIELD);
-                    plot::field(&directory.join(&picture), &drawn, times, states, &title)
-                        .map_err(write)?;
-                    record.file(&picture);
+                    simulation_plots::write_picture(
+                        into,
+                        simulation_plots::FIELD,
+                        |path| plot::field(path, &drawn, times, states, &title),
+                        None,
+                        &mut record,
+                    )
+                    .map_err(write)?;
                 }
             }
             times.len()

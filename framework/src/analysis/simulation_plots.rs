@@ -33,8 +33,9 @@ pub(crate) struct Samples<'a> {
 }
 
 /// Draws picture `name` with `draw` into `directory` as `<name>.<format>` and notes the file
-/// in `record`, and, given `drawn`, how it was drawn (what a redraw needs).
-fn write_picture(
+/// in `record`, and, given `drawn`, how it was drawn (what a redraw needs; a streamed run's
+/// pictures give none).
+pub(crate) fn write_picture(
     (directory, format): (&Path, PlotFormat),
     name: &str,
     draw: impl FnOnce(&Path) -> Result<(), OutputError>,
