@@ -944,10 +944,9 @@ fn replot_one(directory: &Path, options: &Replot) -> Result<Vec<PathBuf>, PlotEr
             message: e.to_string(),
         })?;
     let kind = record["kind"].as_str().unwrap_or("unknown").to_string();
-    let mut names = Vec::new();
-    if matches!(kind.as_str(), "continuation" | "atlas") {
-        names.push("bifurcation".to_string());
-    }
+    // The bifurcation diagram is drawn from the branch tables; every other plot from what
+    // `plots` in the record says.
+    let mut bifurcation = matches!(kind.as_str(), "continuation" | "atlas");
     let mut saved = Vec::new();
     if let Some(plots) = record["plots"].as_object() {
         for (name, drawn) in plots {
@@ -959,21 +958,28 @@ fn replot_one(directory: &Path, options: &Replot) -> Result<Vec<PathBuf>, PlotEr
                     path: record_path.clone(),
                     message: format!("plots.{name}: {e}"),
                 })?;
-            names.push(name.clone());
             saved.push((name.clone(), drawn));
         }
     }
+    let names = |bifurcation: bool, saved: &[(String, PlotRecord)]| -> Vec<String> {
+        let first = bifurcation.then(|| "bifurcation".to_string());
+        first
+            .into_iter()
+            .chain(saved.iter().map(|(n, _)| n.clone()))
+            .collect()
+    };
     if let Some(only) = &options.only {
-        if !names.contains(only) {
+        if !names(bifurcation, &saved).contains(only) {
             return Err(PlotError::NoSuchPlot {
                 path: directory.to_path_buf(),
                 name: only.clone(),
-                plots: names,
+                plots: names(bifurcation, &saved),
             });
         }
-        names.retain(|n| n == only);
+        bifurcation &= only == "bifurcation";
         saved.retain(|(n, _)| n == only);
     }
+    let names = names(bifurcation, &saved);
     if names.is_empty() {
         return Err(PlotError::Unsupported {
             path: directory.to_path_buf(),
@@ -988,8 +994,8 @@ fn replot_one(directory: &Path, options: &Replot) -> Result<Vec<PathBuf>, PlotEr
         });
     }
     let mut written = Vec::new();
-    if names.first().map(String::as_str) == Some("bifurcation") {
-        written.push(bifurcation(directory, &record, &kind, options)?);
+    if bifurcation {
+        written.push(bifurcation_diagram(directory, &record, &kind, options)?);
     }
     written.extend(super::diagram_data::redraw(
         directory,
@@ -1001,7 +1007,7 @@ fn replot_one(directory: &Path, options: &Replot) -> Result<Vec<PathBuf>, PlotEr
 }
 
 /// Redraws the bifurcation diagram of a `continuation` or `atlas` from its branch tables.
-fn bifurcation(
+fn bifurcation_diagram(
     directory: &Path,
     record: &serde_json::Value,
     kind: &str,
