@@ -256,6 +256,7 @@ pub(crate) fn redraw(
     output: Option<&Path>,
 ) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::new();
+    let mut samples = None;
     for (name, drawn) in plots {
         let path = output
             .map(Path::to_path_buf)
@@ -264,14 +265,13 @@ pub(crate) fn redraw(
             MapData::read(directory, drawn)?.draw(&path)?;
         } else if name == SPECTRUM {
             SpectrumData::read(directory, drawn)?.draw(&path)?;
-        } else if [
-            simulation_plots::TRAJECTORY,
-            simulation_plots::FIELD,
-            simulation_plots::SNAPSHOTS,
-        ]
-        .contains(&name.as_str())
-        {
-            simulation_plots::redraw(directory, name, drawn, &path)?;
+        } else if simulation_plots::is_simulation_picture(name) {
+            // The trajectory is read once for all of a simulation's pictures.
+            let saved = match &mut samples {
+                Some(saved) => saved,
+                None => samples.insert(simulation_plots::SavedSamples::read(directory)?),
+            };
+            simulation_plots::redraw(directory, saved, name, drawn, &path)?;
         } else {
             DiagramData::read(directory, name, drawn)?.draw(&path)?;
         }

@@ -109,34 +109,69 @@ pub(crate) fn write_snapshots(
     write_picture(directory, SNAPSHOTS, draw, drawn, record)
 }
 
-/// Redraws the simulation picture `name` (`trajectory`, `field` or `snapshots`) of `directory`, drawn as
-/// `drawn` says, to `path`.
+/// A simulation's saved samples, read once for all its pictures: `trajectory.npy` (its
+/// shape and values) and `times.npy`, at least two samples, one row per time.
+pub(crate) struct SavedSamples {
+    shape: Vec<u64>,
+    states: Vec<f64>,
+    times: Vec<f64>,
+}
+
+impl SavedSamples {
+    /// Reads the samples of the simulation in `directory`.
+    pub(crate) fn read(directory: &Path) -> Result<Self, PlotError> {
+        let read = |file: &str| {
+            let at = directory.join(file);
+            crate::output::npy::read(&at).map_err(|e| PlotError::Unreadable {
+                path: at,
+                message: e.to_string(),
+            })
+        };
+        let (shape, states) = read("trajectory.npy")?;
+        let (_, times) = read("times.npy")?;
+        let samples = times.len();
+        if shape.first() != Some(&(samples as u64)) || samples < 2 {
+            return Err(PlotError::Malformed {
+                path: directory.join("trajectory.npy"),
+                line: 1,
+                message: format!(
+                    "an array of shape {shape:?} for the {samples} sample times of times.npy (a picture needs two or more)"
+                ),
+            });
+        }
+        Ok(Self {
+            shape,
+            states,
+            times,
+        })
+    }
+}
+
+/// Whether `name` is one of a simulation's pictures.
+pub(crate) fn is_simulation_picture(name: &str) -> bool {
+    [TRAJECTORY, FIELD, SNAPSHOTS].contains(&name)
+}
+
+/// Redraws the simulation picture `name` (`trajectory`, `field` or `snapshots`) of
+/// `directory` from its `saved` samples, drawn as `drawn` says, to `path`.
 pub(crate) fn redraw(
     directory: &Path,
+    saved: &SavedSamples,
     name: &str,
     drawn: &PlotRecord,
     path: &Path,
 ) -> Result<(), PlotError> {
-    let read = |file: &str| {
-        let at = directory.join(file);
-        crate::output::npy::read(&at).map_err(|e| PlotError::Unreadable {
-            path: at,
-            message: e.to_string(),
-        })
-    };
-    let (shape, states) = read("trajectory.npy")?;
-    let (_, times) = read("times.npy")?;
+    let SavedSamples {
+        shape,
+        states,
+        times,
+    } = saved;
     let malformed = |message: String| PlotError::Malformed {
         path: directory.join("trajectory.npy"),
         line: 1,
         message,
     };
     let samples = times.len();
-    if shape.first() != Some(&(samples as u64)) || samples < 2 {
-        return Err(malformed(format!(
-            "an array of shape {shape:?} for the {samples} sample times of times.npy (a picture needs two or more)"
-        )));
-    }
     let per_sample = states.len() / samples;
     if name == SNAPSHOTS {
         // Each picked sample by its time, which times.npy holds bit for bit.
@@ -178,7 +213,7 @@ pub(crate) fn redraw(
             shape: grid.iter().rev().map(|&k| k as usize).collect(),
             length,
         };
-        plot::field(path, &domain, &times, &states, &drawn.title)?;
+        plot::field(path, &domain, times, states, &drawn.title)?;
         return Ok(());
     }
     let final_state = directory.join("final_state.csv");
@@ -197,7 +232,7 @@ pub(crate) fn redraw(
         });
     }
     let layout = layout_drawn(names, table.rows(), &drawn.y);
-    plot::trajectory(path, &layout, &times, &states, &drawn.title)?;
+    plot::trajectory(path, &layout, times, states, &drawn.title)?;
     Ok(())
 }
 
@@ -243,6 +278,16 @@ mod tests {
         dir
     }
 
+    /// Reads the samples and redraws one picture, as `plot` does.
+    fn redraw_from(
+        dir: &std::path::Path,
+        name: &str,
+        drawn: &PlotRecord,
+        path: &std::path::Path,
+    ) -> Result<(), PlotError> {
+        redraw(dir, &SavedSamples::read(dir)?, name, drawn, path)
+    }
+
     fn drawn(y: &str) -> PlotRecord {
         PlotRecord {
             title: "t".into(),
@@ -255,13 +300,13 @@ mod tests {
     fn saved_samples_are_redrawn_and_what_does_not_fit_is_named() {
         let dir = saved("fit");
         let picture = dir.join("trajectory.svg");
-        redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture).unwrap();
+        redraw_from(&dir, TRAJECTORY, &drawn("|W|"), &picture).unwrap();
         assert!(std::fs::read_to_string(&picture).unwrap().contains("|W|"));
         let snapshots = PlotRecord {
             times: vec![0.5, 1.0],
             ..drawn("unit index")
         };
-        redraw(&dir, SNAPSHOTS, &snapshots, &dir.join("snapshots.svg")).unwrap();
+        redraw_from(&dir, SNAPSHOTS, &snapshots, &dir.join("snapshots.svg")).unwrap();
         let message = |result: Result<(), PlotError>| result.unwrap_err().to_string();
 
         // A time the samples do not have, a field without its length, a trajectory that is
@@ -270,15 +315,15 @@ mod tests {
             times: vec![0.25],
             ..drawn("unit index")
         };
-        let refused = message(redraw(&dir, SNAPSHOTS, &missing, &picture));
+        let refused = message(redraw_from(&dir, SNAPSHOTS, &missing, &picture));
         assert!(refused.contains("no sample at t = 0.25"), "{refused}");
-        let refused = message(redraw(&dir, FIELD, &drawn("t"), &picture));
+        let refused = message(redraw_from(&dir, FIELD, &drawn("t"), &picture));
         assert!(refused.contains("`length`"), "{refused}");
         let field = PlotRecord {
             length: Some(1.0),
             ..drawn("t")
         };
-        let refused = message(redraw(&dir, FIELD, &field, &picture));
+        let refused = message(redraw_from(&dir, FIELD, &field, &picture));
         assert!(
             refused.contains("[3, 4]") && refused.contains("n_x, 2"),
             "{refused}"
@@ -290,20 +335,20 @@ mod tests {
             "unit,Re W,Im W\n1,0,0\n2,0,0\n3,0,0\n",
         )
         .unwrap();
-        let refused = message(redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture));
+        let refused = message(redraw_from(&dir, TRAJECTORY, &drawn("|W|"), &picture));
         assert!(
             refused.contains("final_state.csv") && refused.contains("3 units of 2"),
             "{refused}"
         );
         npy::write(&dir.join("times.npy"), &[2], &[0.0, 1.0]).unwrap();
-        let refused = message(redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture));
+        let refused = message(redraw_from(&dir, TRAJECTORY, &drawn("|W|"), &picture));
         assert!(
             refused.contains("[3, 4]") && refused.contains("2 sample times"),
             "{refused}"
         );
         npy::write(&dir.join("times.npy"), &[1], &[0.0]).unwrap();
         npy::write(&dir.join("trajectory.npy"), &[1, 4], &[0.0; 4]).unwrap();
-        let refused = message(redraw(&dir, TRAJECTORY, &drawn("|W|"), &picture));
+        let refused = message(redraw_from(&dir, TRAJECTORY, &drawn("|W|"), &picture));
         assert!(refused.contains("two or more"), "{refused}");
     }
 
