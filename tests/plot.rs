@@ -364,20 +364,23 @@ fn every_diagram_saved_with_its_data_redraws_and_the_cluster_singularity_is_mark
     );
 }
 
-/// A simulation that held its trajectory in memory: its trajectory, field and snapshot
-/// pictures are redrawn from `trajectory.npy` and `times.npy` to the run's own bytes, and in
-/// SVG; a streamed run's pictures (drawn from the units it kept) are not offered for a
-/// redraw, and a missing array is named.
+/// A simulation's trajectory, field and snapshot pictures are redrawn from `trajectory.npy`
+/// and `times.npy` to the run's own bytes, and in SVG: held in memory, from every sample;
+/// streamed, from every k-th sample of every j-th grid point, read row by row (1D), and from
+/// the last sample on the whole grid (2D). A missing array is named.
 #[test]
 fn a_simulations_pictures_are_redrawn_from_its_saved_trajectory() {
     let dir = scratch("simulation");
-    let config =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/ginzburg-landau/simulate_1d.toml");
-    let run = |out: &Path, set: &[&str]| {
+    let example = |name: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/ginzburg-landau")
+            .join(name)
+    };
+    let run = |config: &Path, out: &Path, set: &[&str]| {
         let mut command = binary();
         command
             .args(["run", "--quiet"])
-            .arg(&config)
+            .arg(config)
             .arg("--out")
             .arg(out);
         for s in set {
@@ -388,6 +391,7 @@ fn a_simulations_pictures_are_redrawn_from_its_saved_trajectory() {
     };
     let held = dir.join("held");
     run(
+        &example("simulate_1d.toml"),
         &held,
         &[
             "analysis.field.t_end=40.0",
@@ -416,18 +420,34 @@ fn a_simulations_pictures_are_redrawn_from_its_saved_trajectory() {
     );
     assert!(!analysis.join("field.svg").exists());
 
+    // 1024 grid points and 401 samples: the pictures keep every 2nd of each.
     let streamed = dir.join("streamed");
     run(
+        &example("simulate_1d.toml"),
         &streamed,
         &[
+            "model.options.points=1024",
             "analysis.field.t_end=40.0",
             "analysis.field.stream=true",
             "analysis.field.snapshots=[20.0]",
         ],
     );
-    let output = plot(&[streamed.join("field").to_str().unwrap()]);
-    assert!(!output.status.success());
-    assert!(stderr(&output).contains("streamed"), "{}", stderr(&output));
+    let record = std::fs::read_to_string(streamed.join("field/record.json")).unwrap();
+    for stride in ["\"sample_stride\": 2", "\"unit_stride\": 2"] {
+        assert!(record.contains(stride), "{record}");
+    }
+    assert_redrawn_byte_for_byte(&streamed, "a streamed field simulation");
+    let streamed_2d = dir.join("streamed-2d");
+    run(
+        &example("simulate_2d.toml"),
+        &streamed_2d,
+        &[
+            "model.options.points=32",
+            "analysis.field-2d.t_end=5.0",
+            "analysis.field-2d.stream=true",
+        ],
+    );
+    assert_redrawn_byte_for_byte(&streamed_2d, "a streamed 2D field simulation");
 
     std::fs::remove_file(analysis.join("times.npy")).unwrap();
     let output = plot(&[analysis.to_str().unwrap()]);

@@ -187,8 +187,7 @@ pub fn write(
             x: parameter.to_string(),
             y: coordinate.label(),
             curves: Vec::new(),
-            length: None,
-            times: Vec::new(),
+            ..PlotRecord::default()
         };
         plot::bifurcation(
             &directory.join(&file),

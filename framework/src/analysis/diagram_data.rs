@@ -95,8 +95,7 @@ impl DiagramData {
                 x: axes.0.to_string(),
                 y: axes.1.to_string(),
                 curves: Vec::new(),
-                length: None,
-                times: Vec::new(),
+                ..PlotRecord::default()
             },
             branches,
             marks,
@@ -319,8 +318,7 @@ impl MapData {
                 x: x.to_string(),
                 y: y.to_string(),
                 curves: curves.iter().map(|c| c.label.clone()).collect(),
-                length: None,
-                times: Vec::new(),
+                ..PlotRecord::default()
             },
             xs,
             ys,
@@ -485,8 +483,7 @@ impl SpectrumData {
                 x: "Re".to_string(),
                 y: "Im".to_string(),
                 curves,
-                length: None,
-                times: Vec::new(),
+                ..PlotRecord::default()
             },
             system_orbit,
             integrity,

@@ -780,6 +780,14 @@ pub struct PlotRecord {
     /// plots).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub times: Vec<f64>,
+    /// A streamed simulation's pictures draw every `sample_stride`-th sample, from the first
+    /// (absent: every sample).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_stride: Option<usize>,
+    /// A streamed simulation's pictures draw every `unit_stride`-th unit (or grid point of
+    /// a 1D field), from the first (absent: every unit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit_stride: Option<usize>,
 }
 
 /// Why a plot could not be redrawn.
@@ -810,7 +818,7 @@ pub enum PlotError {
         path: PathBuf,
     },
     /// The analysis kind has no plot that can be redrawn yet.
-    #[error("{}: a `{kind}` analysis has no plot `plot` can redraw (it redraws bifurcation diagrams, two-parameter curves, exponents, sweeps, windows, branches of relative equilibria, scans' maps and spectra; a simulation's pictures are redrawn where it held its trajectory in memory, not where it streamed it)", path.display())]
+    #[error("{}: a `{kind}` analysis has no plot `plot` can redraw (it redraws bifurcation diagrams, two-parameter curves, exponents, sweeps, windows, branches of relative equilibria, scans' maps and spectra, and simulations' pictures)", path.display())]
     Unsupported {
         /// The analysis directory.
         path: PathBuf,

@@ -24,7 +24,7 @@ use crate::integrate::{
     solve, AdamsBashforthMoulton, DormandPrince, Etdrk4, Integrator, Observer, Rk4, Rosenbrock,
     Sampling, Status, Trajectory, DEFAULT_MAX_STEPS,
 };
-use crate::output::{csv, npy, plot};
+use crate::output::{csv, npy};
 
 /// The integrator a section asks for, with defaults applied.
 pub fn integrator(section: &SimulateSection) -> Box<dyn Integrator> {
@@ -149,7 +149,7 @@ struct Streamed<'a> {
     clusters: Option<cluster_series::ClusterSeries<'a>>,
     kept_units: Vec<usize>,
     kept: Trajectory,
-    stride: usize,
+    strides: simulation_plots::Strides,
     unit_dimension: usize,
 }
 
@@ -205,7 +205,7 @@ impl Streamed<'_> {
         if let Some(series) = &mut self.clusters {
             series.push(t, x);
         }
-        if self.times.len().is_multiple_of(self.stride) {
+        if self.times.len().is_multiple_of(self.strides.samples) {
             let d = self.unit_dimension;
             let thinned: Vec<f64> = self
                 .kept_units
@@ -365,7 +365,10 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             }),
             kept_units: (0..units).step_by(unit_stride).collect(),
             kept: Trajectory::default(),
-            stride: (samples / KEPT_SAMPLES as f64).ceil().max(1.0) as usize,
+            strides: simulation_plots::Strides {
+                samples: (samples / KEPT_SAMPLES as f64).ceil().max(1.0) as usize,
+                units: unit_stride,
+            },
             unit_dimension: layout.unit_dimension,
         }))
     } else {
@@ -454,10 +457,9 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
             } else {
                 "unit index"
             };
-            let held = matches!(watch.sink, Sink::Memory(_));
             simulation_plots::write_snapshots(
                 (directory, context.options.diagram_format),
-                (&picked, held),
+                &picked,
                 (&title, colour),
                 &mut record,
             )
@@ -494,12 +496,12 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 record.file("clusters.csv");
             }
             if plots && samples >= 2 {
-                // Held in memory, the pictures are drawn from what trajectory.npy saves, and
-                // recorded for a redraw.
+                // Held in memory, the pictures draw every sample that trajectory.npy saves.
                 let format = context.options.diagram_format;
                 let drawn = Samples {
                     times: &trajectory.times,
                     states: &trajectory.states,
+                    strides: None,
                 };
                 simulation_plots::write_trajectory(
                     (directory, format),
@@ -529,6 +531,7 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 clusters,
                 kept_units,
                 kept,
+                strides,
                 ..
             } = *stream;
             if let Some(failure) = failure {
@@ -548,33 +551,43 @@ pub fn run(plan: Plan<'_>, context: &Context<'_>) -> Result<AnalysisReport, Anal
                 record.file("clusters.csv");
             }
             if plots && kept.times.len() >= 2 {
-                // The plots of a streamed run draw the kept units and samples, which are not
-                // saved: they are not recorded for a redraw.
-                let into = (directory.as_path(), context.options.diagram_format);
+                // The pictures of a streamed run draw the samples and units it kept, and a
+                // 2D field its last sample; the strides are recorded for a redraw.
+                let format = context.options.diagram_format;
+                let drawn = Samples {
+                    times: &kept.times,
+                    states: &kept.states,
+                    strides: Some(strides),
+                };
                 let mut thinned = layout.clone();
                 thinned.units = kept_units.len();
-                simulation_plots::write_picture(
-                    into,
-                    simulation_plots::TRAJECTORY,
-                    |path| plot::trajectory(path, &thinned, &kept.times, &kept.states, &title),
-                    None,
+                simulation_plots::write_trajectory(
+                    (directory, format),
+                    (&thinned, &drawn),
+                    &title,
                     &mut record,
                 )
                 .map_err(write)?;
                 if let Some(domain) = field {
-                    let (shape, times, states) = match domain.shape[..] {
-                        [_] => (vec![kept_units.len()], &kept.times[..], &kept.states[..]),
-                        _ => (domain.shape.clone(), &times[times.len() - 1..], &last[..]),
+                    let (shape, drawn) = match domain.shape[..] {
+                        [_] => (vec![kept_units.len()], drawn),
+                        _ => (
+                            domain.shape.clone(),
+                            Samples {
+                                times: &times[times.len() - 1..],
+                                states: &last,
+                                ..drawn
+                            },
+                        ),
                     };
-                    let drawn = crate::model::Domain {
+                    let thinned = crate::model::Domain {
                         shape,
                         length: domain.length,
                     };
-                    simulation_plots::write_picture(
-                        into,
-                        simulation_plots::FIELD,
-                        |path| plot::field(path, &drawn, times, states, &title),
-                        None,
+                    simulation_plots::write_field(
+                        (directory, format),
+                        (&thinned, &drawn),
+                        &title,
                         &mut record,
                     )
                     .map_err(write)?;

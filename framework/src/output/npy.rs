@@ -44,6 +44,97 @@ pub fn read(path: &Path) -> Result<(Vec<u64>, Vec<f64>), OutputError> {
     Ok((shape, data))
 }
 
+/// The rows of an `f64` array of shape (rows, tail...) on disk, read one at a time where they
+/// are asked for, so that a few rows of an array larger than memory can be read (the samples
+/// a picture of a long simulation draws).
+pub struct RowReader {
+    path: std::path::PathBuf,
+    shape: Vec<u64>,
+    row_length: u64,
+    data: npyz::NpyReader<f64, std::io::BufReader<std::fs::File>>,
+}
+
+impl RowReader {
+    /// Opens the array at `path` and reads its header.
+    pub fn open(path: &Path) -> Result<Self, OutputError> {
+        let bad = |message: String| OutputError::BadArray {
+            path: path.to_path_buf(),
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(|source| OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let file = npyz::NpyFile::new(std::io::BufReader::new(file))
+            .map_err(|e| bad(format!("not a valid .npy file: {e}")))?;
+        let shape = file.shape().to_vec();
+        if shape.is_empty() {
+            return Err(bad("a scalar, not an array of rows".into()));
+        }
+        if file.order() == npyz::Order::Fortran && shape.len() > 1 {
+            return Err(bad(
+                "Fortran-ordered arrays are not supported; save with numpy's default C order"
+                    .into(),
+            ));
+        }
+        let data = file
+            .data::<f64>()
+            .map_err(|e| bad(format!("expected an array of float64: {e}")))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            row_length: shape[1..].iter().product(),
+            shape,
+            data,
+        })
+    }
+
+    /// The array's shape, rows first.
+    pub fn shape(&self) -> &[u64] {
+        &self.shape
+    }
+
+    /// The number of rows.
+    pub fn rows(&self) -> u64 {
+        self.shape[0]
+    }
+
+    /// The values of one row, `row_length = product of the tail shape` of them.
+    pub fn row_length(&self) -> usize {
+        self.row_length as usize
+    }
+
+    /// Row `k` (from 0), in C order.
+    pub fn read(&mut self, k: u64) -> Result<Vec<f64>, OutputError> {
+        let bad = |message: String| OutputError::BadArray {
+            path: self.path.clone(),
+            message,
+        };
+        if k >= self.rows() {
+            return Err(bad(format!(
+                "no row {k}: the array has {} rows",
+                self.rows()
+            )));
+        }
+        let io = |source| OutputError::Io {
+            path: self.path.clone(),
+            source,
+        };
+        self.data.seek_to(k * self.row_length).map_err(io)?;
+        let row: Vec<f64> = (&mut self.data)
+            .take(self.row_length as usize)
+            .collect::<std::io::Result<_>>()
+            .map_err(|e| {
+                bad(format!(
+                    "row {k} cannot be read ({e}): is the file cut short?"
+                ))
+            })?;
+        if row.len() != self.row_length as usize {
+            return Err(bad(format!("row {k} is cut short")));
+        }
+        Ok(row)
+    }
+}
+
 /// An `f64` array of shape (rows, tail...) written row by row, for outputs too large to hold
 /// in memory (the samples of a long 2D simulation).
 ///
@@ -182,5 +273,43 @@ mod stream_tests {
         write(&whole, &[5, 3, 2], &data).unwrap();
         assert_eq!(read(&whole).unwrap(), (shape, data));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn rows_are_read_where_they_are_asked_for_and_a_short_file_is_named() {
+        let dir = crate::testing::scratch_directory("npy-rows");
+        let path = dir.join("rows.npy");
+        let data: Vec<f64> = (0..24).map(|k| k as f64 * 0.25 - 1.0).collect();
+        write(&path, &[4, 3, 2], &data).unwrap();
+        let mut rows = RowReader::open(&path).unwrap();
+        assert_eq!(
+            (rows.shape(), rows.rows(), rows.row_length()),
+            (&[4, 3, 2][..], 4, 6)
+        );
+        // Out of order, and the same row twice.
+        for k in [2, 0, 3, 3, 1] {
+            assert_eq!(
+                rows.read(k).unwrap(),
+                &data[6 * k as usize..6 * (k as usize + 1)]
+            );
+        }
+        let refused = rows.read(4).unwrap_err().to_string();
+        assert!(
+            refused.contains("no row 4") && refused.contains("4 rows"),
+            "{refused}"
+        );
+
+        // The last row cut in half: the rows before it still read.
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 24]).unwrap();
+        let mut rows = RowReader::open(&path).unwrap();
+        assert_eq!(rows.read(2).unwrap(), &data[12..18]);
+        let refused = rows.read(3).unwrap_err().to_string();
+        assert!(
+            refused.contains("row 3") && refused.contains("rows.npy"),
+            "{refused}"
+        );
+        std::fs::write(&path, b"not an array").unwrap();
+        assert!(RowReader::open(&path).is_err());
     }
 }
