@@ -14,10 +14,14 @@ use clusterfold_framework::continuation::{
 use clusterfold_framework::equilibria::{
     LeadingSpectrum, NewtonKrylov, RelativeEquilibriumSolution,
 };
-use clusterfold_framework::linalg::{eigenvalues, DMatrix};
-use clusterfold_framework::model::{Model, VectorField};
+use clusterfold_framework::linalg::{eigenvalues, DMatrix, Preconditioner};
+use clusterfold_framework::model::{
+    Domain, FieldError, Model, ModelInfo, ParameterSpec, StateLayout, VectorField,
+};
 use clusterfold_framework::nalgebra::Complex;
-use clusterfold_framework::symmetry::{continuous_generators, moving_generators, Generator};
+use clusterfold_framework::symmetry::{
+    continuous_generators, moving_generators, Generator, GroupFactor, Lattice, SymmetryGroup,
+};
 use clusterfold_ginzburg_landau::{analytic, GinzburgLandau};
 
 use std::f64::consts::TAU;
@@ -200,6 +204,184 @@ fn the_leading_eigenvalues_agree_with_the_dense_spectrum() {
         assert!(
             (found - exact).norm() < 1e-8,
             "leading {found} against dense {exact}"
+        );
+    }
+}
+
+/// The Ginzburg-Landau field with an advection term, W_t = F(W) - v dW/dx = F(W) + v T W
+/// (T = -d/dx, the translation generator): it keeps the phase rotation and the translations
+/// and loses the reflection. If W0 is a relative equilibrium of F, F(W0) = omega T_phase W0 +
+/// c0 T W0, then W0 is one of the advected field with the same omega and drift rate c0 + v:
+/// it travels with velocity v more.
+struct Advected<'a> {
+    model: &'a GinzburgLandau,
+    velocity: f64,
+    translation: Generator,
+    info: ModelInfo,
+    symmetry: SymmetryGroup,
+}
+
+impl<'a> Advected<'a> {
+    fn new(model: &'a GinzburgLandau, velocity: f64) -> Self {
+        let domain = model.domain().expect("a field");
+        let symmetry = SymmetryGroup::new(
+            model.layout().clone(),
+            vec![
+                GroupFactor::LatticeTranslations(Lattice::ring(domain.points())),
+                GroupFactor::PhaseRotation,
+            ],
+        );
+        Self {
+            model,
+            velocity,
+            translation: Generator::translations(&domain).unwrap().remove(0),
+            info: ModelInfo {
+                name: "advected-ginzburg-landau".into(),
+                version: "0".into(),
+                description: "the Ginzburg-Landau field advected with velocity v".into(),
+            },
+            symmetry,
+        }
+    }
+
+    /// out += v T x.
+    fn advect(&self, x: &[f64], out: &mut [f64]) {
+        let mut moved = vec![0.0; x.len()];
+        self.translation.apply(self.layout(), x, &mut moved);
+        for (o, m) in out.iter_mut().zip(moved) {
+            *o += self.velocity * m;
+        }
+    }
+}
+
+impl VectorField for Advected<'_> {
+    fn dimension(&self) -> usize {
+        self.model.dimension()
+    }
+
+    fn parameters(&self) -> &[ParameterSpec] {
+        self.model.parameters()
+    }
+
+    fn eval(&self, x: &[f64], p: &[f64], dx: &mut [f64]) -> Result<(), FieldError> {
+        self.model.eval(x, p, dx)?;
+        self.advect(x, dx);
+        Ok(())
+    }
+
+    fn jacobian_vector_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        self.model.jacobian_vector_product(x, p, v, out)?;
+        self.advect(v, out);
+        Ok(())
+    }
+
+    fn has_analytic_jacobian_vector_product(&self) -> bool {
+        true
+    }
+
+    /// The field's own: the inverse of its diffusion, without the advection (an
+    /// approximation, which is all a preconditioner needs to be).
+    fn preconditioner(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        shift: Complex<f64>,
+    ) -> Option<Box<dyn Preconditioner + '_>> {
+        self.model.preconditioner(x, p, shift)
+    }
+}
+
+impl Model for Advected<'_> {
+    fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    fn layout(&self) -> &StateLayout {
+        self.model.layout()
+    }
+
+    fn symmetry(&self) -> &SymmetryGroup {
+        &self.symmetry
+    }
+
+    fn domain(&self) -> Option<Domain> {
+        self.model.domain()
+    }
+}
+
+/// A travelling wave with its velocity unknown: the standing two-wall state of the advected
+/// field, found by Newton-Krylov with the phase and the drift frozen from a guess that does
+/// not move. The solver finds the drift rate c0 + v, the frequency and the state it started
+/// from (to the solver's tolerance), and the co-moving spectrum, which the advection does not
+/// change, with its two neutral modes deflated.
+#[test]
+fn newton_krylov_finds_a_travelling_waves_unknown_velocity() {
+    let model = GinzburgLandau::on_grid(1, 256, 1.0).unwrap();
+    let p = parameters(-1.7);
+    let (_, generators, standing) = two_cluster_state(&model, -1.7);
+    let [omega, drift] = standing.frequencies[..] else {
+        panic!()
+    };
+    let velocity = 0.013;
+    let advected = Advected::new(&model, velocity);
+    let frozen = continuous_generators(&advected).unwrap();
+    assert_eq!(frozen, generators, "phase and translation");
+    let travelling = NewtonKrylov::default()
+        .solve_relative_equilibrium(
+            &advected,
+            &p,
+            &frozen,
+            &standing.state,
+            &[omega + 0.02, 0.0],
+        )
+        .expect("Newton-Krylov for the travelling wave");
+    assert!(travelling.residual <= 1e-10, "{:e}", travelling.residual);
+    let [found_omega, found_drift] = travelling.frequencies[..] else {
+        panic!()
+    };
+    eprintln!(
+        "standing: omega {omega}, drift {drift:e}; advected: omega {found_omega}, drift \
+         {found_drift}, {} Newton steps",
+        travelling.iterations
+    );
+    assert!(
+        (found_drift - (drift + velocity)).abs() < 1e-9,
+        "drift rate {found_drift} for velocity {velocity} (standing: {drift:e})"
+    );
+    assert!(
+        (found_omega - omega).abs() < 1e-9,
+        "frequency {found_omega} against {omega}"
+    );
+    let moved = max_difference(&travelling.state, &standing.state);
+    assert!(moved < 1e-8, "the profile moved by {moved:e}");
+
+    let spectrum = |field: &dyn Model, solution| {
+        LeadingSpectrum {
+            count: 4,
+            ..LeadingSpectrum::default()
+        }
+        .compute(field, &p, &frozen, solution)
+        .unwrap()
+    };
+    let (advected_spectrum, standing_spectrum) = (
+        spectrum(&advected, &travelling),
+        spectrum(&model, &standing),
+    );
+    assert_eq!(advected_spectrum.deflated, 2);
+    for (a, b) in advected_spectrum
+        .values
+        .iter()
+        .zip(&standing_spectrum.values)
+    {
+        assert!(
+            (a - b).norm() < 1e-8,
+            "co-moving eigenvalue {a} against {b}"
         );
     }
 }
