@@ -63,7 +63,7 @@ def plot(
     `atlas` from its branch tables, the diagrams saved with their data (`curves`,
     `exponents`, `sweep`, `windows`, `branch`, each from its `<name>_diagram.csv`), a scan's
     `map`, a `spectrum`, and a simulation's `trajectory`, `field` and `snapshots` (from
-    `trajectory.npy`; not of a streamed run).
+    `trajectory.npy`; a streamed run's from the samples and units it drew, read row by row).
 
     `directory` is an analysis's directory or a run's (every diagram in it is redrawn);
     `coordinate` is what a bifurcation diagram plots against the parameter (`"norm"`,
