@@ -176,6 +176,10 @@ mod tests {
         let values: Vec<f64> = fine.legs[0].points.iter().map(|p| p[0]).collect();
         assert_eq!(values[2], -2.72);
         assert_eq!(values[7], -2.62);
+        // Around zero too: (to - from) decides the rounding, not (to + from).
+        let around_zero = SweepPath::line(0, [-0.3, 0.3], 0.1, Protocol::Up).unwrap();
+        let values: Vec<f64> = around_zero.legs[0].points.iter().map(|p| p[0]).collect();
+        assert_eq!(values, vec![-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3]);
         // A tiny range is divided exactly, without rounding.
         let tiny = SweepPath::line(0, [1e-9, 2e-9], 1e-10, Protocol::Up).unwrap();
         assert_eq!(tiny.legs[0].points[5][0], (1e-9 * 5.0 + 2e-9 * 5.0) / 10.0);
@@ -212,9 +216,17 @@ mod tests {
             SweepPath::line(0, [1.0, 1.0], 0.1, Protocol::Up),
             Err(SweepError::Range { .. })
         ));
+        for range in [[0.0, f64::INFINITY], [f64::NAN, 1.0]] {
+            assert!(matches!(
+                SweepPath::line(0, range, 0.1, Protocol::Up),
+                Err(SweepError::Range { .. })
+            ));
+        }
         assert!(matches!(
             SweepPath::line(0, [0.0, 1.0], 1e-9, Protocol::Up),
-            Err(SweepError::TooManyPoints { .. })
+            Err(SweepError::TooManyPoints {
+                points: 1_000_000_001
+            })
         ));
     }
 
