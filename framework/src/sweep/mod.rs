@@ -543,3 +543,122 @@ impl Sweep {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Rk4;
+    use crate::testing::models::{CoupledLinear, Lorenz};
+
+    /// The option `validate` names, or `None` where it accepts the options.
+    fn refused(sweep: &Sweep) -> Option<&'static str> {
+        match sweep.validate() {
+            Ok(()) => None,
+            Err(SweepError::Option { name, .. }) => Some(name),
+            Err(other) => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn options_are_checked_by_name_at_their_bounds() {
+        let fixed = Sweep::fixed(100.0);
+        assert_eq!(refused(&fixed), None);
+        for settle in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            assert_eq!(
+                refused(&Sweep {
+                    settle,
+                    ..fixed.clone()
+                }),
+                Some("settle")
+            );
+        }
+        let stationarity = |window, tolerance| Sweep {
+            stationarity: Stationarity { window, tolerance },
+            ..fixed.clone()
+        };
+        assert_eq!(refused(&stationarity(0.0, 1e-7)), Some("window"));
+        assert_eq!(refused(&stationarity(10.0, 0.0)), Some("tolerance"));
+        assert_eq!(refused(&stationarity(10.0, f64::NAN)), Some("tolerance"));
+        // No noise is allowed; negative or infinite noise is not.
+        assert_eq!(
+            refused(&Sweep {
+                noise: 0.0,
+                ..fixed.clone()
+            }),
+            None
+        );
+        for noise in [-1e-9, f64::INFINITY, f64::NAN] {
+            assert_eq!(
+                refused(&Sweep {
+                    noise,
+                    ..fixed.clone()
+                }),
+                Some("noise")
+            );
+        }
+        // Without the early stop the window is never used: any positive one will do.
+        assert_eq!(refused(&stationarity(1000.0, 1e-7)), None);
+        // With it, the window is at most half the settle time (two looks): 50 of 100 is.
+        let early = Sweep {
+            mode: SettleMode::Fixed { early_stop: true },
+            ..stationarity(50.0, 1e-7)
+        };
+        assert_eq!(refused(&early), None);
+        let window = |window, mode| Sweep {
+            mode,
+            stationarity: Stationarity {
+                window,
+                tolerance: 1e-7,
+            },
+            ..fixed.clone()
+        };
+        let early_stop = SettleMode::Fixed { early_stop: true };
+        assert_eq!(refused(&window(50.1, early_stop)), Some("window"));
+        // The adaptive mode's cap is what it simulates at most: its window is half the cap's.
+        let adaptive = |cap| SettleMode::Adaptive { cap };
+        assert_eq!(refused(&window(150.0, adaptive(300.0))), None);
+        assert_eq!(refused(&window(150.1, adaptive(300.0))), Some("window"));
+        assert_eq!(refused(&window(10.0, adaptive(0.0))), Some("cap"));
+        assert_eq!(refused(&window(10.0, adaptive(f64::NAN))), Some("cap"));
+    }
+
+    #[test]
+    fn a_start_that_does_not_fit_and_an_adaptive_sweep_without_clusters_are_refused() {
+        let model = CoupledLinear::new(4);
+        let p = [-1.0, 0.5];
+        let path = SweepPath::line(0, [-1.0, -0.5], 0.25, Protocol::Up).unwrap();
+        let sweep = Sweep::fixed(1.0);
+        let run = |sweep: &Sweep, model: &dyn Model, start: &[f64]| {
+            let mut observer = ();
+            sweep.run(model, &p, &path, start, &Rk4::new(0.1), &mut observer)
+        };
+        assert!(matches!(
+            run(&sweep, &model, &[0.0; 3]),
+            Err(SweepError::StartLength {
+                expected: 4,
+                found: 3
+            })
+        ));
+        assert!(matches!(
+            run(&sweep, &model, &[0.0, 1.0, f64::NAN, 0.0]),
+            Err(SweepError::NonFiniteStart { component: 2, .. })
+        ));
+        let adaptive = Sweep {
+            mode: SettleMode::Adaptive { cap: 100.0 },
+            ..sweep.clone()
+        };
+        assert!(matches!(
+            run(&adaptive, &Lorenz::new(), &[1.0, 1.0, 1.0]),
+            Err(SweepError::AdaptiveNeedsReduction { .. })
+        ));
+        // An invalid option is refused before anything runs.
+        let noisy = Sweep {
+            noise: -1.0,
+            ..sweep
+        };
+        assert!(matches!(
+            run(&noisy, &model, &[0.0; 4]),
+            Err(SweepError::Option { name: "noise", .. })
+        ));
+    }
+}
