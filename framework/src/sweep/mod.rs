@@ -622,6 +622,99 @@ mod tests {
         assert_eq!(refused(&window(10.0, adaptive(f64::NAN))), Some("cap"));
     }
 
+    /// The linear ensemble x_k' = a x_k + b <x> from x = (1, 1, 3, 3): its mean 2 moves at the
+    /// rate a + b, the deviations +-1 at the rate a. Swept in b over (0.9, 0.8) with 5 time
+    /// units a point and no noise, each point carries on from the state the last one left:
+    /// unit 1 is m - d with m = 2 e^{5 (a + 0.9)} e^{5 (a + 0.8)} and d = e^{10 a} at the end.
+    #[test]
+    fn each_point_carries_on_from_the_last_state_at_its_own_parameter_values() {
+        let model = CoupledLinear::new(4);
+        let a = -1.0;
+        let p = [a, 0.0];
+        let path = SweepPath::line(1, [0.9, 0.8], 0.1, Protocol::Up).unwrap();
+        let sweep = Sweep {
+            noise: 0.0,
+            ..Sweep::fixed(5.0)
+        };
+        let outcome = sweep
+            .run(
+                &model,
+                &p,
+                &path,
+                &[1.0, 1.0, 3.0, 3.0],
+                &Rk4::new(0.01),
+                &mut (),
+            )
+            .unwrap();
+        assert_eq!(outcome.steps.len(), 2);
+        assert!(!outcome.interrupted);
+        let mut mean = 2.0;
+        let mut deviation = 1.0_f64;
+        for (k, (step, b)) in outcome.steps.iter().zip([0.9, 0.8]).enumerate() {
+            assert_eq!((step.leg, step.step, step.direction), (0, k, "up"));
+            assert_eq!(step.values, [b]);
+            assert_eq!(step.time, 5.0);
+            assert_eq!(step.end, StepEnd::Settled);
+            mean *= (5.0 * (a + b)).exp();
+            deviation *= (5.0 * a).exp();
+            let expected = mean - deviation;
+            assert!(
+                (step.unit_amplitude - expected).abs() < 1e-9,
+                "point {k}: unit 1 at {} against {expected}",
+                step.unit_amplitude
+            );
+            // Still moving (the mean decays): not at rest, by the field's speed.
+            assert!(!step.resting && step.residual > 0.01, "{}", step.residual);
+            assert_eq!(step.frequency, None);
+        }
+        let last = &outcome.final_state;
+        assert!((last[3] - (mean + deviation)).abs() < 1e-9, "{last:?}");
+    }
+
+    /// The same ensemble with a = -10 and 0.3 time units a point: the deviations shrink from
+    /// 1 to e^-3 = 0.05 (two clusters of two) and then to e^-6 = 0.0025 (one cluster, within
+    /// the detection's resolution), a transition at the second point. The (2, 2) state that
+    /// was left refines to the origin, where its clusters merge, so how it was left is not
+    /// known.
+    #[test]
+    fn a_change_of_partition_is_a_transition_at_the_point_it_shows() {
+        let model = CoupledLinear::new(4);
+        let path = SweepPath::line(1, [9.9, 9.8], 0.1, Protocol::Up).unwrap();
+        let sweep = Sweep {
+            noise: 0.0,
+            ..Sweep::fixed(0.3)
+        };
+        let outcome = sweep
+            .run(
+                &model,
+                &[-10.0, 0.0],
+                &path,
+                &[1.0, 1.0, 3.0, 3.0],
+                &Rk4::new(0.001),
+                &mut (),
+            )
+            .unwrap();
+        let sizes: Vec<Vec<usize>> = outcome.steps.iter().map(SweepStep::sizes).collect();
+        assert_eq!(sizes, [vec![2, 2], vec![4]]);
+        assert!(outcome.steps[0].refined.is_none(), "merged at the origin");
+        assert_eq!(outcome.transitions.len(), 1);
+        let transition = &outcome.transitions[0];
+        assert_eq!(
+            (transition.index, transition.direction, transition.step),
+            (1, "up", 1)
+        );
+        assert_eq!(transition.values, [9.8]);
+        assert_eq!(transition.before.sizes(), [2, 2]);
+        assert_eq!(transition.after.sizes(), [4]);
+        assert_eq!(transition.left, LeftState::Unknown);
+        let expected = 2.0 * (0.3 * (-0.1 - 0.2_f64)).exp() - (-6.0_f64).exp();
+        let found = outcome.steps[1].unit_amplitude;
+        assert!(
+            (found - expected).abs() < 1e-9,
+            "{found} against {expected}"
+        );
+    }
+
     #[test]
     fn a_start_that_does_not_fit_and_an_adaptive_sweep_without_clusters_are_refused() {
         let model = CoupledLinear::new(4);
