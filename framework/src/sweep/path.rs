@@ -254,6 +254,16 @@ mod tests {
             SweepPath::polyline([0, 1], &square[..1], 0.25, false, false),
             Err(SweepError::Vertices { count: 1 })
         ));
+        // A segment of length 2 is divided by its arclength: t = s / 2 along it.
+        let long = SweepPath::polyline([0, 1], &[[0.0, 1.0], [2.0, 1.0]], 0.5, false, false);
+        let xs: Vec<f64> = long.unwrap().legs[0].points.iter().map(|p| p[0]).collect();
+        assert_eq!(xs, [0.0, 0.5, 1.0, 1.5, 2.0]);
+        assert!(!path.is_empty());
+        let no_legs = SweepPath {
+            parameters: vec![0],
+            legs: Vec::new(),
+        };
+        assert!(no_legs.is_empty());
         // A repeated vertex is a segment of length zero.
         assert!(matches!(
             SweepPath::polyline([0, 1], &[[0.0, 0.0], [0.0, 0.0]], 0.25, false, false),
