@@ -715,6 +715,69 @@ mod tests {
         );
     }
 
+    /// The states each point ends in, as the observer is handed them.
+    struct States(Vec<Vec<f64>>);
+
+    impl SweepObserver for States {
+        fn step(&mut self, _step: &SweepStep, state: &[f64]) -> ControlFlow<()> {
+            self.0.push(state.to_vec());
+            ControlFlow::Continue(())
+        }
+    }
+
+    /// Uncoupled units (b = 0) decay as e^-t: after one time unit each ends at
+    /// (x_k + noise n_k) e^-1, with n_k the seed's normal numbers, one per component in
+    /// order, drawn afresh at each point.
+    #[test]
+    fn each_point_adds_the_seeds_noise_to_every_component() {
+        let model = CoupledLinear::new(3);
+        let path = SweepPath::line(1, [0.0, 0.5], 0.5, Protocol::Up).unwrap();
+        let sweep = Sweep {
+            noise: 0.1,
+            seed: 7,
+            ..Sweep::fixed(1.0)
+        };
+        let start = [1.0, 2.0, 3.0];
+        let mut states = States(Vec::new());
+        sweep
+            .run(
+                &model,
+                &[-1.0, 0.0],
+                &path,
+                &start,
+                &Rk4::new(0.01),
+                &mut states,
+            )
+            .unwrap();
+        let mut normals = Random::seeded(7);
+        let decay = (-1.0_f64).exp();
+        for (k, &x) in start.iter().enumerate() {
+            let expected = (x + 0.1 * normals.normal()) * decay;
+            let found = states.0[0][k];
+            assert!(
+                (found - expected).abs() < 1e-9,
+                "unit {k}: {found} against {expected}"
+            );
+        }
+        // The second point's noise comes after the first's in the same stream.
+        let second: Vec<f64> = (0..3).map(|_| normals.normal()).collect();
+        let carried: Vec<f64> = states.0[0]
+            .iter()
+            .zip(&second)
+            .map(|(x, n)| x + 0.1 * n)
+            .collect();
+        let mean = carried.iter().sum::<f64>() / 3.0;
+        // x_k' = -x_k + 0.5 <x>: the mean decays as e^-0.5, the deviations as e^-1.
+        for (k, x) in carried.iter().enumerate() {
+            let expected = mean * (-0.5_f64).exp() + (x - mean) * decay;
+            let found = states.0[1][k];
+            assert!(
+                (found - expected).abs() < 1e-9,
+                "second point, unit {k}: {found} against {expected}"
+            );
+        }
+    }
+
     #[test]
     fn a_start_that_does_not_fit_and_an_adaptive_sweep_without_clusters_are_refused() {
         let model = CoupledLinear::new(4);
