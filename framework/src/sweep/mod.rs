@@ -778,6 +778,54 @@ mod tests {
         }
     }
 
+    /// The state a transition leaves, re-solved where it was left: the linear ensemble's sync
+    /// (x = 0) has the system exponent a + b and the integrity exponent a (N - 1 = 3 times).
+    #[test]
+    fn the_state_left_is_judged_by_its_exponents_where_it_was_left() {
+        let model = CoupledLinear::new(4);
+        let path = SweepPath::line(1, [0.5, 0.4], 0.1, Protocol::Up).unwrap();
+        let sweep = Sweep {
+            noise: 0.0,
+            ..Sweep::fixed(30.0)
+        };
+        let outcome = sweep
+            .run(
+                &model,
+                &[-1.0, 0.0],
+                &path,
+                &[0.1, 0.2, 0.3, 0.4],
+                &Rk4::new(0.01),
+                &mut (),
+            )
+            .unwrap();
+        let sync = &outcome.steps[0];
+        assert_eq!(sync.sizes(), [4]);
+        assert!(sync.refined.is_some(), "sync refines to x = 0");
+        let left = |q: [f64; 2]| sweep.left_state(&model, &q, sync);
+        // Still stable: leading exponent max(a + b, a) = -0.5.
+        match left([-1.0, 0.5]) {
+            LeftState::Stable { leading } => assert!((leading + 0.5).abs() < 1e-9, "{leading}"),
+            other => panic!("{other:?}"),
+        }
+        // Transversally unstable (a = 1, a + b = -1): three unstable integrity directions.
+        match left([1.0, -2.0]) {
+            LeftState::Unstable { unstable, leading } => {
+                assert_eq!(unstable, 3);
+                assert!((leading - 1.0).abs() < 1e-9, "{leading}");
+            }
+            other => panic!("{other:?}"),
+        }
+        // A step whose state was not refined leaves an unknown one.
+        let unrefined = SweepStep {
+            refined: None,
+            ..sync.clone()
+        };
+        assert_eq!(
+            sweep.left_state(&model, &[-1.0, 0.5], &unrefined),
+            LeftState::Unknown
+        );
+    }
+
     #[test]
     fn a_start_that_does_not_fit_and_an_adaptive_sweep_without_clusters_are_refused() {
         let model = CoupledLinear::new(4);
