@@ -114,6 +114,7 @@ mod tests {
     #[test]
     fn ring_translation_and_reflection() {
         let ring = Lattice::ring(5);
+        assert_eq!((ring.shape(), ring.units()), (&[5][..], 5));
         let t = ring.translation(&[2]);
         assert_eq!(
             (0..5).map(|k| t.image(k)).collect::<Vec<_>>(),
@@ -129,6 +130,7 @@ mod tests {
     #[test]
     fn torus_axes_and_exchange() {
         let torus = Lattice::torus(3, 2);
+        assert_eq!((torus.shape(), torus.units()), (&[3, 2][..], 6));
         // (i0, i1) -> (i0 + 1, i1 + 1): unit 0 = (0, 0) -> (1, 1) = 4.
         let t = torus.translation(&[1, 1]);
         assert_eq!(t.image(0), 4);
