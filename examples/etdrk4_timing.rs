@@ -83,6 +83,36 @@ fn main() {
         "2D 256 x 256: forward + inverse transform {:.3e} s",
         transforms[transforms.len() / 2]
     );
+    // The nonlinear term's F N(F^-1 c) both ways, alternating in each batch: the grid's fused
+    // pass against inverse, the cubic on the whole array, forward.
+    let cubic = |piece: &mut [clusterfold::framework::nalgebra::Complex<f64>]| {
+        for w in piece {
+            *w *= -w.norm_sqr();
+        }
+    };
+    let (mut fused, mut stepwise): (Vec<f64>, Vec<f64>) = (0..repeats)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..20 {
+                plane.grid().through_grid(&mut data, cubic);
+            }
+            let fused = start.elapsed().as_secs_f64() / 20.0;
+            let start = Instant::now();
+            for _ in 0..20 {
+                plane.grid().inverse(&mut data);
+                cubic(&mut data);
+                plane.grid().forward(&mut data);
+            }
+            (fused, start.elapsed().as_secs_f64() / 20.0)
+        })
+        .unzip();
+    fused.sort_by(f64::total_cmp);
+    stepwise.sort_by(f64::total_cmp);
+    eprintln!(
+        "2D 256 x 256: nonlinear term fused {:.3e} s, step by step {:.3e} s",
+        fused[fused.len() / 2],
+        stepwise[stepwise.len() / 2]
+    );
     // The first grid point after the checking batch: the peers must land on the same values.
     println!(
         "{{\"step_2d_256\": {t2:e}, \"step_1d_4096\": {t1:e}, \"check_2d\": [{}, {}], \"check_1d\": [{}, {}], \"dimension_2d\": {}, \"threads\": {}}}",

@@ -187,7 +187,6 @@ struct Stages {
     na: Vec<Complex<f64>>,
     nb: Vec<Complex<f64>>,
     nc: Vec<Complex<f64>>,
-    spectrum: Vec<Complex<f64>>,
     grid: Vec<f64>,
     nonlinear: Vec<f64>,
 }
@@ -201,8 +200,7 @@ impl Stages {
             c: zero.clone(),
             na: zero.clone(),
             nb: zero.clone(),
-            nc: zero.clone(),
-            spectrum: zero,
+            nc: zero,
             grid: vec![0.0; 2 * m],
             nonlinear: vec![0.0; 2 * m],
         }
@@ -286,18 +284,15 @@ impl Etdrk4Stepper {
         split: &dyn SemilinearField,
         t: f64,
     ) -> Result<(), IntegrationError> {
-        let s = &mut self.stages;
-        let at = |source| IntegrationError::Field { time: t, source };
-        s.spectrum.copy_from_slice(&self.v);
         split
-            .inverse_transform(&mut s.spectrum, &mut self.x)
-            .map_err(at)?;
-        split
-            .nonlinear(&self.x, &self.p, &mut s.nonlinear)
-            .map_err(at)?;
-        split
-            .forward_transform(&s.nonlinear, &mut self.nv)
-            .map_err(at)?;
+            .nonlinear_transform_keeping_state(
+                &self.v,
+                &self.p,
+                &mut self.nv,
+                &mut self.x,
+                &mut self.stages.nonlinear,
+            )
+            .map_err(|source| IntegrationError::Field { time: t, source })?;
         self.counters.evaluations += 1;
         Ok(())
     }
@@ -340,7 +335,6 @@ impl Stepper for Etdrk4Stepper {
             na,
             nb,
             nc,
-            spectrum: _,
             grid,
             nonlinear,
         } = &mut self.stages;

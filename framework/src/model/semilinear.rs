@@ -57,4 +57,25 @@ pub trait SemilinearField: Send + Sync {
         self.nonlinear(grid, p, values)?;
         self.forward_transform(values, out)
     }
+
+    /// [`nonlinear_transform`](Self::nonlinear_transform) that also writes the state
+    /// x = F^-1 c into `x` (2 m values): an exponential integrator needs both at the end of
+    /// every step. `values` is scratch of 2 m values. The default takes the steps of
+    /// `nonlinear_transform`'s default one by one; a field may fuse the passes (the results
+    /// must be the same bits).
+    fn nonlinear_transform_keeping_state(
+        &self,
+        stage: &[Complex<f64>],
+        p: &[f64],
+        out: &mut [Complex<f64>],
+        x: &mut [f64],
+        values: &mut [f64],
+    ) -> Result<(), FieldError> {
+        // The steps themselves, not `nonlinear_transform`: a field that fuses that one has no
+        // grid values left to keep.
+        out.copy_from_slice(stage);
+        self.inverse_transform(out, x)?;
+        self.nonlinear(x, p, values)?;
+        self.forward_transform(values, out)
+    }
 }

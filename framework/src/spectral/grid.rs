@@ -12,6 +12,10 @@ use super::pool::{Buffer, BufferPool};
 /// Grids of at least this many points transform their rows and columns in parallel.
 const PARALLEL_FROM: usize = 128 * 128;
 
+/// Rows per piece in the fused middle of [`PeriodicGrid::through_grid`]: 8 rows of 256 points
+/// are 32 KiB, which stays in a core's first-level cache between the passes.
+const FUSED_ROWS: usize = 8;
+
 /// A grid that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {
@@ -214,6 +218,97 @@ impl PeriodicGrid {
         }
     }
 
+    /// data <- F(map(F^-1 data)): the coefficients taken to the grid, the point-wise `map`
+    /// applied to the grid values there, and the result transformed back. This is the
+    /// pseudo-spectral evaluation of a local nonlinear term.
+    ///
+    /// `map` is handed the grid values in contiguous pieces (whole rows, in no set order) and
+    /// must act on each value alone. The result is the same bits as `inverse`, `map` on the
+    /// whole array, then `forward`; in 2D the passes in the middle are fused, so the inverse's
+    /// last row transforms, its scaling, `map` and the forward's first row transforms run on
+    /// a few rows at a time while they are in cache, instead of four passes over the array.
+    pub fn through_grid(
+        &self,
+        data: &mut [Complex<f64>],
+        map: impl Fn(&mut [Complex<f64>]) + Sync,
+    ) {
+        self.fused_through_grid(data, None, map);
+    }
+
+    /// [`through_grid`](Self::through_grid) that also keeps the grid values F^-1 data, before
+    /// `map`, in `grid_values` as (re, im) pairs, 2 per point, in the grid's point order.
+    pub fn through_grid_keeping(
+        &self,
+        data: &mut [Complex<f64>],
+        grid_values: &mut [f64],
+        map: impl Fn(&mut [Complex<f64>]) + Sync,
+    ) {
+        assert_eq!(
+            grid_values.len(),
+            2 * self.len(),
+            "grid values and grid differ in size"
+        );
+        self.fused_through_grid(data, Some(grid_values), map);
+    }
+
+    fn fused_through_grid(
+        &self,
+        data: &mut [Complex<f64>],
+        mut keep: Option<&mut [f64]>,
+        map: impl Fn(&mut [Complex<f64>]) + Sync,
+    ) {
+        assert_eq!(data.len(), self.len(), "array and grid differ in size");
+        if self.dimension == 1 {
+            self.inverse(data);
+            if let Some(keep) = keep.as_deref_mut() {
+                store_pairs(data, keep);
+            }
+            map(data);
+            self.forward(data);
+            return;
+        }
+        let n = self.points;
+        let scale = 1.0 / data.len() as f64;
+        self.transform_rows(&self.inverse, data);
+        let mut transposed = self.fields.take();
+        transpose(n, data, &mut transposed);
+        let chunk = FUSED_ROWS * n;
+        // One piece of the kept values per piece of rows (empty ones when nothing is kept).
+        let pieces = data.len().div_ceil(chunk);
+        let kept: Vec<&mut [f64]> = match keep {
+            Some(keep) => keep.chunks_mut(2 * chunk).collect(),
+            None => std::iter::repeat_with(|| -> &mut [f64] { &mut [] })
+                .take(pieces)
+                .collect(),
+        };
+        let rows_on_the_grid = |scratch: &mut Buffer<'_>, ((input, rows), kept): Piece<'_>| {
+            self.inverse
+                .process_outofplace_with_scratch(input, rows, scratch);
+            rows.iter_mut().for_each(|z| *z *= scale);
+            if !kept.is_empty() {
+                store_pairs(rows, kept);
+            }
+            map(rows);
+            self.forward.process_with_scratch(rows, scratch);
+        };
+        if data.len() >= PARALLEL_FROM {
+            transposed
+                .par_chunks_mut(chunk)
+                .zip(data.par_chunks_mut(chunk))
+                .zip(kept.into_par_iter())
+                .for_each_init(|| self.scratch.take(), rows_on_the_grid);
+        } else {
+            let mut scratch = self.scratch.take();
+            transposed
+                .chunks_mut(chunk)
+                .zip(data.chunks_mut(chunk))
+                .zip(kept)
+                .for_each(|piece| rows_on_the_grid(&mut scratch, piece));
+        }
+        transpose(n, data, &mut transposed);
+        self.transform_rows_into(&self.forward, &mut transposed, data);
+    }
+
     /// Rows, transpose, rows, times `scale`: a 2D transform whose output is the transpose of
     /// the usual layout. Applied twice (forward, then inverse) the layouts cancel, so the
     /// transposes a standard 2D FFT needs to restore its layout are never done.
@@ -264,6 +359,30 @@ impl PeriodicGrid {
         } else {
             fft.process_with_scratch(data, &mut self.scratch.take());
         }
+    }
+}
+
+/// One piece of the fused pass: rows of the transposed array, the grid rows they become, and
+/// the grid values' copy (empty when none is kept).
+type Piece<'a> = (
+    (&'a mut [Complex<f64>], &'a mut [Complex<f64>]),
+    &'a mut [f64],
+);
+
+/// out = (re, im) of every value of `data`, in order.
+fn store_pairs(data: &[Complex<f64>], out: &mut [f64]) {
+    let store = |(out, data): (&mut [f64], &[Complex<f64>])| {
+        for (pair, z) in out.chunks_exact_mut(2).zip(data) {
+            pair[0] = z.re;
+            pair[1] = z.im;
+        }
+    };
+    if data.len() >= PARALLEL_FROM {
+        out.par_chunks_mut(8192)
+            .zip(data.par_chunks(4096))
+            .for_each(store);
+    } else {
+        store((out, data));
     }
 }
 
@@ -356,6 +475,53 @@ mod tests {
             for (a, b) in data.iter().zip(&original) {
                 assert!((a - b).norm() < 1e-13, "{dimension}D: {a} != {b}");
             }
+        }
+    }
+
+    #[test]
+    fn through_the_grid_is_the_same_bits_as_inverse_map_forward_and_keeps_the_grid_values() {
+        // Sizes below and above the parallel threshold, with and without a partial last piece
+        // of rows (130 = 16 x 8 + 2), and a 1D grid.
+        let cube = |piece: &mut [Complex<f64>]| {
+            for z in piece {
+                *z = *z * z.norm_sqr() - Complex::new(0.5, 0.25) * *z;
+            }
+        };
+        for (dimension, points) in [(1, 64), (2, 6), (2, 16), (2, 130)] {
+            let grid = PeriodicGrid::new(dimension, points, 1.0).unwrap();
+            let mut spectrum = sample(&grid, |x, y| {
+                Complex::new((TAU * x).sin() + 0.3 * (2.0 * TAU * y).cos(), x * y + 0.1)
+            });
+            grid.forward(&mut spectrum);
+            let mut stepwise = spectrum.clone();
+            grid.inverse(&mut stepwise);
+            let on_the_grid: Vec<f64> = stepwise.iter().flat_map(|z| [z.re, z.im]).collect();
+            cube(&mut stepwise);
+            grid.forward(&mut stepwise);
+            let mut fused = spectrum.clone();
+            grid.through_grid(&mut fused, cube);
+            let mut kept_too = spectrum.clone();
+            let mut kept = vec![f64::NAN; 2 * grid.len()];
+            grid.through_grid_keeping(&mut kept_too, &mut kept, cube);
+            let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+            for (j, ((a, b), c)) in fused.iter().zip(&stepwise).zip(&kept_too).enumerate() {
+                assert!(
+                    same(a.re, b.re) && same(a.im, b.im) && same(c.re, b.re) && same(c.im, b.im),
+                    "{dimension}D n = {points}: coefficient {j} is {a} fused, {c} fused keeping \
+                     the grid values, {b} step by step"
+                );
+            }
+            for (i, (a, b)) in kept.iter().zip(&on_the_grid).enumerate() {
+                assert!(
+                    same(*a, *b),
+                    "{dimension}D n = {points}: kept value {i} is {a}, not {b}"
+                );
+            }
+            // And the map did act: the result is not the spectrum it started from.
+            assert!(fused
+                .iter()
+                .zip(&spectrum)
+                .any(|(a, b)| (a - b).norm() > 1e-3));
         }
     }
 

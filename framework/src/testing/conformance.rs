@@ -63,7 +63,8 @@ pub struct ConformanceReport {
     /// weighted Jacobian and the full one (within the dense limit).
     pub mean_field: Option<(f64, Option<f64>)>,
     /// For a semilinear field, the worst relative difference between f(x) and its split
-    /// F^-1 Lambda F x + N(x), and of the round trip F^-1 F x against x.
+    /// F^-1 Lambda F x + N(x), of the round trip F^-1 F x against x, and of the field's
+    /// nonlinear transform against F N(F^-1 c) taken step by step.
     pub semilinear: Option<f64>,
     /// The named states that exist at the parameters and solved from the model's guess.
     pub named_states_solved: Vec<String>,
@@ -285,8 +286,9 @@ impl Conformance {
         Ok(Some((field_error, jacobian_error)))
     }
 
-    /// A semilinear field's split adds up to the field, f(x) = F^-1 Lambda F x + N(x), and its
-    /// transforms invert each other.
+    /// A semilinear field's split adds up to the field, f(x) = F^-1 Lambda F x + N(x), its
+    /// transforms invert each other, and its nonlinear transform (which a field may fuse) is
+    /// F N(F^-1 c).
     fn check_semilinear(
         &self,
         model: &dyn Model,
@@ -310,7 +312,11 @@ impl Conformance {
         let (mut lambda, mut spectrum) = (vec![zero; m], vec![zero; m]);
         split.linear_diagonal(p, &mut lambda)?;
         let (mut full, mut linear, mut nonlinear) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let (mut split_error, mut round_trip): (f64, f64) = (0.0, 0.0);
+        let (mut split_error, mut round_trip, mut fused): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        let (mut grid, mut values) = (vec![0.0; n], vec![0.0; n]);
+        let (mut scratch, mut kept) = (vec![0.0; n], vec![0.0; n]);
+        let (mut coefficients, mut stepwise) = (vec![zero; m], vec![zero; m]);
+        let mut fused_out = vec![zero; m];
         for _ in 0..self.samples {
             let x = self.random_state(n, rng);
             model.eval(&x, p, &mut full)?;
@@ -322,6 +328,42 @@ impl Conformance {
             }
             split.inverse_transform(&mut spectrum, &mut linear)?;
             split.nonlinear(&x, p, &mut nonlinear)?;
+            // The exponential integrator's F N(F^-1 c), however the field computes it (and the
+            // state F^-1 c it keeps on the way), against the steps taken one by one.
+            split.forward_transform(&x, &mut coefficients)?;
+            split.inverse_transform(&mut coefficients.clone(), &mut grid)?;
+            split.nonlinear(&grid, p, &mut values)?;
+            split.forward_transform(&values, &mut stepwise)?;
+            split.nonlinear_transform(
+                &coefficients,
+                p,
+                &mut fused_out,
+                &mut scratch,
+                &mut values,
+            )?;
+            let reference = interleaved(&stepwise);
+            let relative = |out: &[nalgebra::Complex<f64>]| {
+                max_difference(&interleaved(out), &reference) / max_norm(&reference).max(1.0)
+            };
+            let mut error = relative(&fused_out);
+            split.nonlinear_transform_keeping_state(
+                &coefficients,
+                p,
+                &mut fused_out,
+                &mut kept,
+                &mut values,
+            )?;
+            for e in [
+                relative(&fused_out),
+                max_difference(&kept, &grid) / max_norm(&grid).max(1.0),
+            ] {
+                error = if e.is_nan() { e } else { error.max(e) };
+            }
+            fused = if error.is_nan() || fused.is_nan() {
+                f64::NAN
+            } else {
+                fused.max(error)
+            };
             for (l, q) in linear.iter_mut().zip(&nonlinear) {
                 *l += q;
             }
@@ -335,6 +377,10 @@ impl Conformance {
         for (what, error) in [
             ("the split F^-1 Lambda F x + N(x) from f(x)", split_error),
             ("the round trip F^-1 F x from x", round_trip),
+            (
+                "the nonlinear transform F N(F^-1 c), or the state it keeps, from the steps one by one",
+                fused,
+            ),
         ] {
             if error.is_nan() || error > self.equivariance_tolerance {
                 return Err(ConformanceFailure::Semilinear {
@@ -345,7 +391,7 @@ impl Conformance {
                 });
             }
         }
-        Ok(Some(split_error.max(round_trip)))
+        Ok(Some(split_error.max(round_trip).max(fused)))
     }
 
     /// Every named state that exists at `p` solves by Newton from the model's guess.
@@ -431,4 +477,9 @@ impl Conformance {
             .map(|_| rng.uniform_in(-self.scale, self.scale))
             .collect()
     }
+}
+
+/// (re, im) of every value, in order.
+fn interleaved(values: &[nalgebra::Complex<f64>]) -> Vec<f64> {
+    values.iter().flat_map(|z| [z.re, z.im]).collect()
 }

@@ -361,8 +361,8 @@ impl SemilinearField for GinzburgLandau {
         Ok(())
     }
 
-    /// The default's passes fused: the cubic acts on the complex values in place, with the
-    /// default's arithmetic, so the bits are the same.
+    /// The default's passes fused: the cubic acts on the complex values in place, inside the
+    /// grid's fused transform pair, with the default's arithmetic, so the bits are the same.
     fn nonlinear_transform(
         &self,
         stage: &[Complex<f64>],
@@ -371,9 +371,35 @@ impl SemilinearField for GinzburgLandau {
         _grid: &mut [f64],
         _values: &mut [f64],
     ) -> Result<(), FieldError> {
+        self.cubic_through_grid(stage, p[C2], out, None);
+        Ok(())
+    }
+
+    /// Fused as `nonlinear_transform` is, keeping the grid values on the way.
+    fn nonlinear_transform_keeping_state(
+        &self,
+        stage: &[Complex<f64>],
+        p: &[f64],
+        out: &mut [Complex<f64>],
+        x: &mut [f64],
+        _values: &mut [f64],
+    ) -> Result<(), FieldError> {
+        self.cubic_through_grid(stage, p[C2], out, Some(x));
+        Ok(())
+    }
+}
+
+impl GinzburgLandau {
+    /// out = F N(F^-1 stage) for the cubic N of `cubic`, computed on the complex values in
+    /// place; with `keep`, the grid values F^-1 stage are written there too.
+    fn cubic_through_grid(
+        &self,
+        stage: &[Complex<f64>],
+        c2: f64,
+        out: &mut [Complex<f64>],
+        keep: Option<&mut [f64]>,
+    ) {
         out.copy_from_slice(stage);
-        self.grid.inverse(out);
-        let c2 = p[C2];
         let apply = |chunk: &mut [Complex<f64>]| {
             for w in chunk {
                 let (u, v) = (w.re, w.im);
@@ -381,13 +407,18 @@ impl SemilinearField for GinzburgLandau {
                 *w = Complex::new(r2 * (c2 * v - u), -r2 * (v + c2 * u));
             }
         };
-        if out.len() >= PARALLEL_FROM {
-            out.par_chunks_mut(4096).for_each(apply);
-        } else {
-            apply(out);
+        // In 2D the grid hands over a few rows at a time; a long 1D grid comes whole.
+        let map = |piece: &mut [Complex<f64>]| {
+            if piece.len() >= PARALLEL_FROM {
+                piece.par_chunks_mut(4096).for_each(apply);
+            } else {
+                apply(piece);
+            }
+        };
+        match keep {
+            Some(x) => self.grid.through_grid_keeping(out, x, map),
+            None => self.grid.through_grid(out, map),
         }
-        self.grid.forward(out);
-        Ok(())
     }
 }
 
