@@ -4,7 +4,9 @@
 
 use std::f64::consts::TAU;
 
-use clusterfold_framework::equilibria::{LeadingSpectrum, NewtonKrylov};
+use clusterfold_framework::equilibria::{
+    LeadingSpectrum, NewtonKrylov, RelativeEquilibriumSolution,
+};
 #[cfg(feature = "faer")]
 use clusterfold_framework::linalg::{dense_eigenvalues, DenseLu};
 use clusterfold_framework::linalg::{
@@ -343,16 +345,29 @@ fn newton_krylov_finds_the_uniform_state_and_a_plane_wave_of_a_ring_of_ten_thous
             .fold(0.0, f64::max);
         assert!(worst < 1e-9, "q = {q}: |W| off by {worst:e}");
         assert!(
-            solution.iterations <= 12,
+            (1..=12).contains(&solution.iterations),
             "q = {q}: {} iterations",
+            solution.iterations
+        );
+        // Every Newton step costs at least one product in its inner solve.
+        assert!(
+            solution.products >= solution.iterations,
+            "q = {q}: {} products in {} iterations",
+            solution.products,
             solution.iterations
         );
     }
 }
 
-#[test]
-fn leading_eigenvalues_of_the_uniform_ring_match_the_dispersion_relation() {
-    let n = 10_000;
+/// The ring of `n` units, its parameters and generators, and its uniform state solved.
+fn uniform_ring(
+    n: usize,
+) -> (
+    StuartLandauRing,
+    Vec<f64>,
+    Vec<Generator>,
+    RelativeEquilibriumSolution,
+) {
     let ring = StuartLandauRing::new(n);
     let p = ring_parameters(n);
     let generators = ring.symmetry().generators();
@@ -360,6 +375,12 @@ fn leading_eigenvalues_of_the_uniform_ring_match_the_dispersion_relation() {
     let solution = stiff_newton()
         .solve_relative_equilibrium(&ring, &p, &generators, &x, &[omega])
         .unwrap();
+    (ring, p, generators, solution)
+}
+
+#[test]
+fn leading_eigenvalues_of_the_uniform_ring_match_the_dispersion_relation() {
+    let (ring, p, generators, solution) = uniform_ring(10_000);
     let found = LeadingSpectrum {
         count: 6,
         ..LeadingSpectrum::default()
@@ -404,6 +425,38 @@ fn leading_eigenvalues_of_the_uniform_ring_match_the_dispersion_relation() {
             (z - distinct[k]).norm() < 1e-8,
             "distinct eigenvalue {k}: {z} vs {}",
             distinct[k]
+        );
+    }
+}
+
+#[test]
+fn a_neutral_mode_moved_only_a_little_way_is_found_where_it_was_moved() {
+    // Deflated by 0.05 past -sigma, the phase mode lands at -(sigma + 0.05) = -0.55, nearer
+    // sigma = 0.5 than any eigenvalue of the ring's uniform state (all at or left of -1), so
+    // the shift-invert eigensolver finds it first, there and nowhere else.
+    let (ring, p, generators, solution) = uniform_ring(1_000);
+    let spectrum = LeadingSpectrum {
+        count: 3,
+        neutral_offset: 0.05,
+        ..LeadingSpectrum::default()
+    };
+    let found = spectrum.compute(&ring, &p, &generators, &solution).unwrap();
+    assert_eq!(found.deflated, 1);
+    let moved = Complex::new(-(spectrum.shift + spectrum.neutral_offset), 0.0);
+    assert!(
+        (found.values[0] - moved).norm() < 1e-8,
+        "the moved mode: {:?}",
+        found.values
+    );
+    let analytic = ring.uniform_state_spectrum(&p);
+    for z in &found.values[1..] {
+        let error = analytic
+            .iter()
+            .map(|a| (a - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            error < 1e-8,
+            "{z} is off the dispersion relation by {error:e}"
         );
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! The co-rotating Jacobian A = J - sum_j omega_j T_j of a relative equilibrium has one
 //! eigenvalue 0 per frozen generator, with eigenvector T_j x. Those neutral modes are moved to
-//! sigma - `neutral_offset` by Wielandt deflation ([`Deflated`]), then the eigenvalues of A
+//! -(sigma + `neutral_offset`) by Wielandt deflation ([`Deflated`]), then the eigenvalues of A
 //! nearest the real shift sigma are found by [`KrylovSchur`] on the shift-invert transform
 //! (A - sigma)^-1, whose inner solves are GMRES preconditioned by the model's approximation
 //! of (J - sigma - sum_j omega_j T_j)^-1. With sigma to the right of the spectrum, the
@@ -26,7 +26,8 @@ pub struct LeadingSpectrum {
     pub count: usize,
     /// The real shift sigma; choose it right of the eigenvalues wanted.
     pub shift: f64,
-    /// Where the neutral modes go: sigma - this (far from sigma, so they are not found).
+    /// Where the neutral modes go: -(sigma + this), at distance 2 sigma + this from sigma (far,
+    /// so they are not found).
     pub neutral_offset: f64,
     /// The eigensolver's relative tolerance.
     pub tolerance: f64,
