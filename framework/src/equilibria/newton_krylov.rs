@@ -302,6 +302,7 @@ impl<P: Preconditioner> Preconditioner for BorderedPreconditioner<P> {
 }
 
 /// Where [`NewtonKrylov::solve_system`] ended.
+#[derive(Debug)]
 pub(crate) struct KrylovIterate {
     pub z: Vec<f64>,
     pub residual: f64,
@@ -470,4 +471,112 @@ pub(crate) fn frame_shift(
         .zip(frequencies)
         .filter_map(|(g, &omega)| g.frame_shift(omega))
         .fold(Complex::new(base, 0.0), |a, b| a + b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// F(z) = atan(z), component by component, with exact linear solves (one product each),
+    /// or with solves of the wrong sign. Full Newton steps on atan diverge from |z| > 1.39.
+    struct Arctangent {
+        wrong_sign: bool,
+    }
+
+    impl KrylovSystem for Arctangent {
+        fn size(&self) -> usize {
+            2
+        }
+
+        fn residual(&self, z: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+            for (o, z) in out.iter_mut().zip(z) {
+                *o = z.atan();
+            }
+            Ok(())
+        }
+
+        fn solve_linear(
+            &self,
+            z: &[f64],
+            rhs: &[f64],
+            _gmres: &Gmres,
+            out: &mut [f64],
+        ) -> Result<usize, KrylovError> {
+            let sign = if self.wrong_sign { -1.0 } else { 1.0 };
+            for ((o, z), r) in out.iter_mut().zip(z).zip(rhs) {
+                *o = sign * r * (1.0 + z * z);
+            }
+            Ok(1)
+        }
+    }
+
+    #[test]
+    fn damped_steps_converge_from_where_full_newton_steps_diverge() {
+        let solver = NewtonKrylov::default();
+        let end = solver
+            .solve_system(&Arctangent { wrong_sign: false }, vec![3.0, -2.0])
+            .unwrap();
+        assert!(end.z.iter().all(|z| z.abs() < 1e-11), "{:?}", end.z);
+        assert!(end.residual <= solver.newton.tolerance);
+        // One exact solve, so one product, per iteration; full steps from 3 overshoot to
+        // -9.5, so the damped iteration needs several.
+        assert_eq!(end.products, end.iterations);
+        assert!((4..=20).contains(&end.iterations), "{}", end.iterations);
+        // Undamped (the smallest damping 1), the same start diverges.
+        let mut undamped = NewtonKrylov::default();
+        undamped.newton.min_damping = 1.0;
+        assert!(matches!(
+            undamped.solve_system(&Arctangent { wrong_sign: false }, vec![3.0, -2.0]),
+            Err(NewtonKrylovError::Stalled { iterations: 0, .. })
+        ));
+    }
+
+    #[test]
+    fn steps_that_never_lower_the_residual_stall_and_say_where() {
+        let stalled = NewtonKrylov::default()
+            .solve_system(&Arctangent { wrong_sign: true }, vec![0.5, 0.25])
+            .unwrap_err();
+        assert_eq!(
+            stalled,
+            NewtonKrylovError::Stalled {
+                iterations: 0,
+                residual: 0.5_f64.atan()
+            }
+        );
+        assert_eq!(
+            NewtonKrylov::default()
+                .solve_system(&Arctangent { wrong_sign: false }, vec![f64::NAN, 0.0])
+                .unwrap_err(),
+            NewtonKrylovError::NonFiniteGuess
+        );
+    }
+
+    #[test]
+    fn the_iteration_limit_ends_the_solve_with_the_residual_reached() {
+        let mut solver = NewtonKrylov::default();
+        solver.newton.max_iterations = 2;
+        let Err(NewtonKrylovError::NotConverged {
+            iterations,
+            residual,
+        }) = solver.solve_system(&Arctangent { wrong_sign: false }, vec![0.5, 0.0])
+        else {
+            panic!("two Newton steps from 0.5 do not reach 1e-11");
+        };
+        assert_eq!(iterations, 2);
+        // Newton on atan from 0.5: z1 = 0.5 - atan(0.5) 1.25 = -0.0795, z2 = 3.3e-4.
+        let mut z: f64 = 0.5;
+        for _ in 0..2 {
+            z -= z.atan() * (1.0 + z * z);
+        }
+        assert!(
+            (residual - z.atan().abs()).abs() < 1e-15,
+            "{residual} vs {}",
+            z.atan()
+        );
+        // Already converged at the guess: no iteration, no product.
+        let end = NewtonKrylov::default()
+            .solve_system(&Arctangent { wrong_sign: false }, vec![0.0, 1e-13])
+            .unwrap();
+        assert_eq!((end.iterations, end.products), (0, 0));
+    }
 }
