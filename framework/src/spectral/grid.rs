@@ -7,6 +7,7 @@ use nalgebra::Complex;
 use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
 
+use super::pairs::store_pairs;
 use super::pool::{Buffer, BufferPool};
 
 /// Grids of at least this many points transform their rows and columns in parallel.
@@ -368,23 +369,6 @@ type Piece<'a> = (
     (&'a mut [Complex<f64>], &'a mut [Complex<f64>]),
     &'a mut [f64],
 );
-
-/// out = (re, im) of every value of `data`, in order.
-fn store_pairs(data: &[Complex<f64>], out: &mut [f64]) {
-    let store = |(out, data): (&mut [f64], &[Complex<f64>])| {
-        for (pair, z) in out.chunks_exact_mut(2).zip(data) {
-            pair[0] = z.re;
-            pair[1] = z.im;
-        }
-    };
-    if data.len() >= PARALLEL_FROM {
-        out.par_chunks_mut(8192)
-            .zip(data.par_chunks(4096))
-            .for_each(store);
-    } else {
-        store((out, data));
-    }
-}
 
 /// data *= scale, in parallel on large arrays.
 fn scale_all(data: &mut [Complex<f64>], scale: f64) {

@@ -37,7 +37,7 @@ use clusterfold_framework::model::{
 };
 use clusterfold_framework::nalgebra::Complex;
 use clusterfold_framework::plugin::{BuiltinModel, ModelSpec};
-use clusterfold_framework::spectral::PeriodicGrid;
+use clusterfold_framework::spectral::{load_pairs, store_pairs, PeriodicGrid};
 use clusterfold_framework::symmetry::{GroupFactor, Lattice, Partition, SymmetryGroup};
 use rayon::prelude::*;
 
@@ -160,7 +160,7 @@ impl GinzburgLandau {
     /// out = F^-1 Lambda F v: the linear part applied to v.
     fn apply_linear(&self, v: &[f64], p: &[f64], out: &mut [f64]) {
         let mut buffer = self.grid.buffer();
-        load(v, &mut buffer);
+        load_pairs(v, &mut buffer);
         self.grid.forward(&mut buffer);
         let (local, d, zero_mode) = self.symbol_parts(p);
         buffer[0] *= zero_mode;
@@ -172,7 +172,7 @@ impl GinzburgLandau {
             *z *= local - d * k2;
         }
         self.grid.inverse(&mut buffer);
-        store(&buffer, out);
+        store_pairs(&buffer, out);
     }
 }
 
@@ -187,49 +187,8 @@ pub fn parameter_specs() -> Vec<ParameterSpec> {
     ]
 }
 
-/// Grid values (re, im) pairs into complex numbers.
-fn load(x: &[f64], out: &mut [Complex<f64>]) {
-    pointwise(out, x, |z, pair| *z = Complex::new(pair[0], pair[1]));
-}
-
 /// Grids of at least this many points run their point-wise loops in parallel.
 const PARALLEL_FROM: usize = 16384;
-
-/// f(a_j, b_j) for every grid point j, where a holds `A` per point and b two numbers per
-/// point; in parallel chunks on large grids (each point computed alike either way).
-fn pointwise<A: Send, B: Sync>(a: &mut [A], b: &[B], f: impl Fn(&mut A, &[B]) + Sync) {
-    const CHUNK: usize = 4096;
-    if a.len() >= PARALLEL_FROM {
-        a.par_chunks_mut(CHUNK)
-            .zip(b.par_chunks(2 * CHUNK))
-            .for_each(|(a, b)| {
-                a.iter_mut()
-                    .zip(b.chunks_exact(2))
-                    .for_each(|(a, b)| f(a, b))
-            });
-    } else {
-        a.iter_mut()
-            .zip(b.chunks_exact(2))
-            .for_each(|(a, b)| f(a, b));
-    }
-}
-
-/// Complex numbers into (re, im) pairs.
-fn store(z: &[Complex<f64>], out: &mut [f64]) {
-    let store_chunk = |(out, z): (&mut [f64], &[Complex<f64>])| {
-        for (pair, w) in out.chunks_exact_mut(2).zip(z) {
-            pair[0] = w.re;
-            pair[1] = w.im;
-        }
-    };
-    if z.len() >= PARALLEL_FROM {
-        out.par_chunks_mut(8192)
-            .zip(z.par_chunks(4096))
-            .for_each(store_chunk);
-    } else {
-        store_chunk((out, z));
-    }
-}
 
 /// out = N(x) = -(1 + i c2)|W|^2 W per grid point, added to `out` when `add`.
 #[inline]
@@ -341,7 +300,7 @@ impl SemilinearField for GinzburgLandau {
         x: &[f64],
         spectrum: &mut [Complex<f64>],
     ) -> Result<(), FieldError> {
-        load(x, spectrum);
+        load_pairs(x, spectrum);
         self.grid.forward(spectrum);
         Ok(())
     }
@@ -352,7 +311,7 @@ impl SemilinearField for GinzburgLandau {
         x: &mut [f64],
     ) -> Result<(), FieldError> {
         self.grid.inverse(spectrum);
-        store(spectrum, x);
+        store_pairs(spectrum, x);
         Ok(())
     }
 
@@ -431,13 +390,13 @@ struct DiffusionInverse<'a> {
 impl Preconditioner for DiffusionInverse<'_> {
     fn apply(&self, r: &[f64], out: &mut [f64]) {
         let mut buffer = self.grid.buffer();
-        load(r, &mut buffer);
+        load_pairs(r, &mut buffer);
         self.grid.forward(&mut buffer);
         for (z, s) in buffer.iter_mut().zip(&self.inverse_symbol) {
             *z *= s;
         }
         self.grid.inverse(&mut buffer);
-        store(&buffer, out);
+        store_pairs(&buffer, out);
     }
 }
 
