@@ -25,6 +25,14 @@ use clusterfold_framework::testing::models::StuartLandauRing;
 use clusterfold_framework::testing::{Conformance, ConformanceFailure};
 
 /// A well-conditioned nonsymmetric matrix: identity-dominated with a random part.
+/// The distance from z to the nearest of `values`.
+fn distance_to_nearest(values: &[Complex<f64>], z: &Complex<f64>) -> f64 {
+    values
+        .iter()
+        .map(|v| (v - z).norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn random_matrix(n: usize, seed: u64) -> DMatrix<f64> {
     let mut rng = Random::seeded(seed);
     DMatrix::from_fn(n, n, |i, j| {
@@ -98,10 +106,7 @@ fn krylov_schur_finds_the_dominant_eigenvalues_of_a_dense_matrix() {
         .eigenvalues(&a)
         .unwrap();
     for (k, value) in found.values.iter().enumerate() {
-        let nearest = dense
-            .iter()
-            .map(|d| (d - value).norm())
-            .fold(f64::INFINITY, f64::min);
+        let nearest = distance_to_nearest(&dense, value);
         assert!(
             nearest < 1e-10,
             "{k}: {value} is no eigenvalue ({nearest:e})"
@@ -407,10 +412,7 @@ fn leading_eigenvalues_of_the_uniform_ring_match_the_dispersion_relation() {
     }
     let mut found_distinct: Vec<Complex<f64>> = Vec::new();
     for z in &found.values {
-        let error = analytic
-            .iter()
-            .map(|a| (a - z).norm())
-            .fold(f64::INFINITY, f64::min);
+        let error = distance_to_nearest(&analytic, z);
         assert!(
             error < 1e-8,
             "{z} is off the dispersion relation by {error:e}"
@@ -450,10 +452,7 @@ fn a_neutral_mode_moved_only_a_little_way_is_found_where_it_was_moved() {
     );
     let analytic = ring.uniform_state_spectrum(&p);
     for z in &found.values[1..] {
-        let error = analytic
-            .iter()
-            .map(|a| (a - z).norm())
-            .fold(f64::INFINITY, f64::min);
+        let error = distance_to_nearest(&analytic, z);
         assert!(
             error < 1e-8,
             "{z} is off the dispersion relation by {error:e}"
@@ -499,10 +498,7 @@ fn faer_and_nalgebra_eigenvalues_agree_and_krylov_schur_matches_faer_at_512() {
     let nalgebra = eigenvalues(&a).unwrap();
     assert_eq!(faer.len(), 64);
     for z in &faer {
-        let nearest = nalgebra
-            .iter()
-            .map(|w| (w - z).norm())
-            .fold(f64::INFINITY, f64::min);
+        let nearest = distance_to_nearest(&nalgebra, z);
         assert!(
             nearest < 1e-10,
             "{z}: nearest nalgebra eigenvalue {nearest:e} away"
