@@ -330,6 +330,38 @@ mod tests {
     use super::*;
 
     #[test]
+    fn options_are_checked_where_they_are_set_and_named() {
+        let refused = |result: Result<KrylovSchur, KrylovError>| match result {
+            Err(KrylovError::InvalidOption { option, value, .. }) => (option, value),
+            Ok(solver) => panic!("accepted: {solver:?}"),
+            Err(other) => panic!("{other}"),
+        };
+        let solver = || KrylovSchur::new(4, Target::LargestMagnitude).unwrap();
+        assert_eq!(solver().subspace, 20);
+        assert_eq!(
+            KrylovSchur::new(7, Target::LargestMagnitude)
+                .unwrap()
+                .subspace,
+            24
+        );
+        assert_eq!(
+            refused(KrylovSchur::new(0, Target::LargestMagnitude)),
+            ("count", 0.0)
+        );
+        // The subspace must exceed the count by 3: 7 is the smallest for 4 eigenvalues.
+        assert_eq!(solver().with_subspace(7).unwrap().subspace, 7);
+        assert_eq!(refused(solver().with_subspace(6)), ("subspace", 6.0));
+        assert_eq!(refused(solver().with_tolerance(0.0)), ("tolerance", 0.0));
+        assert_eq!(refused(solver().with_tolerance(1.0)), ("tolerance", 1.0));
+        assert_eq!(solver().with_tolerance(0.5).unwrap().tolerance, 0.5);
+        assert_eq!(
+            refused(solver().with_max_restarts(0)),
+            ("max_restarts", 0.0)
+        );
+        assert_eq!(solver().with_max_restarts(1).unwrap().max_restarts, 1);
+    }
+
+    #[test]
     fn reordering_keeps_the_schur_relation() {
         let mut rng = Random::seeded(11);
         let h = DMatrix::from_fn(8, 8, |_, _| Complex::new(rng.uniform_in(-1.0, 1.0), 0.0));
