@@ -196,3 +196,94 @@ impl Gmres {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::Identity;
+    use nalgebra::DMatrix;
+
+    /// diag(1, 2, 3, 1, 2, 3): three distinct eigenvalues, so the Krylov space of any b has
+    /// dimension at most 3 and GMRES is exact in 3 steps.
+    fn three_eigenvalues() -> DMatrix<f64> {
+        DMatrix::from_fn(6, 6, |i, j| if i == j { (i % 3 + 1) as f64 } else { 0.0 })
+    }
+
+    #[test]
+    fn gmres_is_exact_after_as_many_steps_as_distinct_eigenvalues() {
+        let a = three_eigenvalues();
+        let b = [1.0, 1.0, 1.0, 2.0, -1.0, 0.5];
+        let mut x = vec![0.0; 6];
+        let solution = Gmres::default().solve(&a, &Identity, &b, &mut x).unwrap();
+        // One product for r0, then one per Arnoldi step: the third ends the space.
+        assert_eq!(solution.iterations, 4);
+        assert!(solution.residual < 1e-14, "{}", solution.residual);
+        for (i, (x, b)) in x.iter().zip(&b).enumerate() {
+            let exact = b / (i % 3 + 1) as f64;
+            assert!((x - exact).abs() < 1e-14, "x[{i}] = {x}, not {exact}");
+        }
+        // Restarted every 2 steps it needs more products but reaches the same solution: each
+        // cycle costs one product for its residual and at most 2 for its steps.
+        let mut restarted = vec![0.0; 6];
+        let cycles = Gmres::new(2, 100, 1e-12)
+            .unwrap()
+            .solve(&a, &Identity, &b, &mut restarted)
+            .unwrap();
+        assert!(cycles.iterations > 4, "{}", cycles.iterations);
+        assert!(cycles.residual <= 1e-12);
+        for (x, r) in x.iter().zip(&restarted) {
+            assert!((x - r).abs() < 1e-11);
+        }
+        // Started at the solution, one product confirms it.
+        let at_solution = Gmres::default().solve(&a, &Identity, &b, &mut x).unwrap();
+        assert_eq!(at_solution.iterations, 1);
+    }
+
+    #[test]
+    fn a_zero_right_hand_side_gives_zero_at_no_cost() {
+        let mut x = vec![5.0; 6];
+        let solution = Gmres::default()
+            .solve(&three_eigenvalues(), &Identity, &[0.0; 6], &mut x)
+            .unwrap();
+        assert_eq!(x, vec![0.0; 6]);
+        assert_eq!((solution.iterations, solution.residual), (0, 0.0));
+    }
+
+    #[test]
+    fn gmres_one_stagnates_on_a_rotation_and_says_how_far_it_got() {
+        // [[0, 1], [-1, 0]] b is orthogonal to b: the best multiple of it is zero, so GMRES(1)
+        // never moves and the residual stays |b|; 5 products are all it may spend.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, 0.0]);
+        let mut x = vec![0.0; 2];
+        let error = Gmres::new(1, 5, 1e-8)
+            .unwrap()
+            .solve(&a, &Identity, &[1.0, 0.0], &mut x)
+            .unwrap_err();
+        let KrylovError::NotConverged {
+            iterations,
+            residual,
+            target,
+        } = error
+        else {
+            panic!("{error}");
+        };
+        assert_eq!(iterations, 5);
+        assert!((residual - 1.0).abs() < 1e-15, "{residual}");
+        assert_eq!(target, 1e-8);
+        assert_eq!(x, vec![0.0; 2]);
+    }
+
+    #[test]
+    fn options_are_refused_by_name_and_value() {
+        let refused = |result: Result<Gmres, KrylovError>| match result {
+            Err(KrylovError::InvalidOption { option, value, .. }) => (option, value),
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(refused(Gmres::new(0, 10, 1e-8)), ("restart", 0.0));
+        assert_eq!(refused(Gmres::new(5, 0, 1e-8)), ("max_iterations", 0.0));
+        assert_eq!(refused(Gmres::new(5, 10, 1.5)), ("tolerance", 1.5));
+        let gmres = Gmres::new(1, 1, 0.25).unwrap();
+        assert_eq!(gmres.tolerance(), 0.25);
+        assert_eq!((gmres.restart, gmres.max_iterations), (1, 1));
+    }
+}
