@@ -362,6 +362,25 @@ mod tests {
     }
 
     #[test]
+    fn a_subspace_as_large_as_the_operator_finds_its_eigenvalues_without_a_restart() {
+        // diag(1, ..., 10) in a subspace of all 10 dimensions: the Krylov space of a random
+        // start is the whole space after 10 products, and the Ritz values are exact.
+        let a = DMatrix::from_fn(10, 10, |i, j| if i == j { (i + 1) as f64 } else { 0.0 });
+        let found = KrylovSchur::new(3, Target::LargestMagnitude)
+            .unwrap()
+            .eigenvalues(&a)
+            .unwrap();
+        for (z, expected) in found.values.iter().zip([10.0, 9.0, 8.0]) {
+            assert!(
+                (z - Complex::new(expected, 0.0)).norm() < 1e-12,
+                "{z} vs {expected}"
+            );
+        }
+        assert_eq!(found.values.len(), 3);
+        assert_eq!((found.products, found.restarts), (10, 0));
+    }
+
+    #[test]
     fn reordering_keeps_the_schur_relation() {
         let mut rng = Random::seeded(11);
         let h = DMatrix::from_fn(8, 8, |_, _| Complex::new(rng.uniform_in(-1.0, 1.0), 0.0));
