@@ -33,6 +33,7 @@
 //! space, from the values and derivatives Lambda v + N(v) at both ends of the step, which
 //! the method has computed anyway.
 
+use std::collections::HashMap;
 use std::sync::Mutex;
 
 use nalgebra::Complex;
@@ -80,14 +81,32 @@ pub struct Coefficients {
 
 impl Coefficients {
     /// The coefficients of step `h` for the diagonal `lambda`.
+    ///
+    /// Modes with the same lambda share their coefficients (wavenumbers k and -k, and in 2D
+    /// every mode of the same |k|^2), so each distinct value is computed once: the same bits
+    /// as computing every mode, for about an eighth of the contour sums on a square grid.
     pub fn new(lambda: &[Complex<f64>], h: f64) -> Self {
-        let entry = |&l: &Complex<f64>| mode_coefficients(h * l, h);
-        let entries: Vec<[Complex<f64>; 6]> = if lambda.len() >= PARALLEL_FROM {
-            lambda.par_iter().map(entry).collect()
+        let mut distinct: Vec<Complex<f64>> = Vec::new();
+        let mut index_of: HashMap<(u64, u64), usize> = HashMap::new();
+        let slots: Vec<usize> = lambda
+            .iter()
+            .map(|l| {
+                *index_of
+                    .entry((l.re.to_bits(), l.im.to_bits()))
+                    .or_insert_with(|| {
+                        distinct.push(*l);
+                        distinct.len() - 1
+                    })
+            })
+            .collect();
+        let nodes = contour_nodes();
+        let entry = |&l: &Complex<f64>| mode_coefficients(h * l, h, &nodes);
+        let entries: Vec<[Complex<f64>; 6]> = if distinct.len() >= PARALLEL_FROM {
+            distinct.par_iter().map(entry).collect()
         } else {
-            lambda.iter().map(entry).collect()
+            distinct.iter().map(entry).collect()
         };
-        let column = |i: usize| entries.iter().map(|e| e[i]).collect();
+        let column = |i: usize| slots.iter().map(|&s| entries[s][i]).collect();
         Self {
             e: column(0),
             e_half: column(1),
@@ -99,13 +118,25 @@ impl Coefficients {
     }
 }
 
-/// [E, E2, Q, f1, f2, f3] at z = h lambda, the quotients by the contour mean.
-fn mode_coefficients(z: Complex<f64>, h: f64) -> [Complex<f64>; 6] {
+/// The contour's points on the unit circle, e^{i 2 pi (j + 1/2) / M}, j = 0..M.
+fn contour_nodes() -> [Complex<f64>; CONTOUR_POINTS] {
+    std::array::from_fn(|j| {
+        let angle = std::f64::consts::TAU * (j as f64 + 0.5) / CONTOUR_POINTS as f64;
+        Complex::from_polar(1.0, angle)
+    })
+}
+
+/// [E, E2, Q, f1, f2, f3] at z = h lambda, the quotients by the contour mean over `nodes`
+/// (from [`contour_nodes`]).
+fn mode_coefficients(
+    z: Complex<f64>,
+    h: f64,
+    nodes: &[Complex<f64>; CONTOUR_POINTS],
+) -> [Complex<f64>; 6] {
     let zero = Complex::new(0.0, 0.0);
     let (mut q, mut f1, mut f2, mut f3) = (zero, zero, zero, zero);
-    for j in 0..CONTOUR_POINTS {
-        let angle = std::f64::consts::TAU * (j as f64 + 0.5) / CONTOUR_POINTS as f64;
-        let w = z + Complex::from_polar(1.0, angle);
+    for node in nodes {
+        let w = z + node;
         let (ew, ew_half) = (w.exp(), (w * 0.5).exp());
         let w3 = w * w * w;
         q += (ew_half - 1.0) / w;
@@ -438,7 +469,7 @@ mod tests {
             Complex::new(0.7, -1.9),
             Complex::new(-40.0, 15.0),
         ] {
-            let (contour, exact) = (mode_coefficients(z, 0.1), direct(z, 0.1));
+            let (contour, exact) = (mode_coefficients(z, 0.1, &contour_nodes()), direct(z, 0.1));
             for (i, (a, b)) in contour.iter().zip(&exact).enumerate() {
                 assert!(
                     (a - b).norm() <= 1e-13 * b.norm().max(1e-3),
@@ -449,9 +480,40 @@ mod tests {
     }
 
     #[test]
+    fn modes_of_equal_lambda_share_coefficients_computed_as_for_each_alone() {
+        let (a, b, c) = (
+            Complex::new(-3.0, 1.0),
+            Complex::new(-0.5, -2.0),
+            Complex::new(0.0, 0.0),
+        );
+        let lambda = [a, b, a, c, b, a, Complex::new(-0.0, 0.0)];
+        let h = 0.05;
+        let all = Coefficients::new(&lambda, h);
+        let columns = [&all.e, &all.e_half, &all.q, &all.f1, &all.f2, &all.f3];
+        let same = |x: Complex<f64>, y: Complex<f64>| {
+            x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits()
+        };
+        for (j, l) in lambda.iter().enumerate() {
+            let alone = mode_coefficients(h * l, h, &contour_nodes());
+            for (i, column) in columns.iter().enumerate() {
+                assert_eq!(column.len(), lambda.len());
+                assert!(
+                    same(column[j], alone[i]),
+                    "mode {j}, coefficient {i}: {} vs {}",
+                    column[j],
+                    alone[i]
+                );
+            }
+        }
+        // Different lambdas got different coefficients.
+        assert!(!same(all.q[0], all.q[1]) && !same(all.q[1], all.q[3]));
+    }
+
+    #[test]
     fn at_zero_the_coefficients_are_the_rk4_weights() {
         // z -> 0: Q -> h/2, f1 -> h/6, f2 -> h/6, f3 -> h/6 (the classical RK4 weights).
-        let [e, e_half, q, f1, f2, f3] = mode_coefficients(Complex::new(0.0, 0.0), 0.3);
+        let [e, e_half, q, f1, f2, f3] =
+            mode_coefficients(Complex::new(0.0, 0.0), 0.3, &contour_nodes());
         assert_eq!(
             (e, e_half),
             (Complex::new(1.0, 0.0), Complex::new(1.0, 0.0))
