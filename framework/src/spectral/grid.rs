@@ -63,6 +63,8 @@ pub struct PeriodicGrid {
     squared_wavenumbers: Vec<f64>,
     scratch: BufferPool,
     fields: BufferPool,
+    /// Blocks of [`FUSED_ROWS`] rows (fewer when the grid has fewer), gathered columns.
+    blocks: BufferPool,
 }
 
 impl std::fmt::Debug for PeriodicGrid {
@@ -120,6 +122,7 @@ impl PeriodicGrid {
             squared_wavenumbers,
             scratch: BufferPool::new(scratch_len),
             fields: BufferPool::new(total),
+            blocks: BufferPool::new(FUSED_ROWS.min(points) * points),
         })
     }
 
@@ -225,9 +228,12 @@ impl PeriodicGrid {
     ///
     /// `map` is handed the grid values in contiguous pieces (whole rows, in no set order) and
     /// must act on each value alone. The result is the same bits as `inverse`, `map` on the
-    /// whole array, then `forward`; in 2D the passes in the middle are fused, so the inverse's
-    /// last row transforms, its scaling, `map` and the forward's first row transforms run on
-    /// a few rows at a time while they are in cache, instead of four passes over the array.
+    /// whole array, then `forward`. In 2D the array is crossed three times (eight when the three
+    /// are done one after the other):
+    /// the inverse's first row transforms; then, a few grid rows at a time while they are in
+    /// cache, the columns they are gathered from (the inverse's transpose), their transforms,
+    /// the scaling, `map` and the forward's first row transforms; then the forward's second
+    /// row transforms, each on columns gathered the same way.
     pub fn through_grid(
         &self,
         data: &mut [Complex<f64>],
@@ -271,8 +277,9 @@ impl PeriodicGrid {
         let n = self.points;
         let scale = 1.0 / data.len() as f64;
         self.transform_rows(&self.inverse, data);
-        let mut transposed = self.fields.take();
-        transpose(n, data, &mut transposed);
+        // The grid's rows are the columns of `data` now: each piece gathers a few of them,
+        // which is the transpose done while they are in cache rather than as its own pass.
+        let mut grid = self.fields.take();
         let chunk = FUSED_ROWS * n;
         // One piece of the kept values per piece of rows (empty ones when nothing is kept).
         let pieces = data.len().div_ceil(chunk);
@@ -282,32 +289,59 @@ impl PeriodicGrid {
                 .take(pieces)
                 .collect(),
         };
-        let rows_on_the_grid = |scratch: &mut Buffer<'_>, ((input, rows), kept): Piece<'_>| {
+        let spectrum: &[Complex<f64>] = data;
+        let rows_on_the_grid = |work: &mut Workspace<'_>, ((piece, rows), kept): Piece<'_>| {
+            let gathered = &mut work.block[..rows.len()];
+            gather_columns(n, spectrum, piece * FUSED_ROWS, gathered);
             self.inverse
-                .process_outofplace_with_scratch(input, rows, scratch);
+                .process_outofplace_with_scratch(gathered, rows, &mut work.scratch);
             rows.iter_mut().for_each(|z| *z *= scale);
             if !kept.is_empty() {
                 store_pairs(rows, kept);
             }
             map(rows);
-            self.forward.process_with_scratch(rows, scratch);
+            self.forward.process_with_scratch(rows, &mut work.scratch);
         };
-        if data.len() >= PARALLEL_FROM {
-            transposed
-                .par_chunks_mut(chunk)
-                .zip(data.par_chunks_mut(chunk))
+        let parallel = data.len() >= PARALLEL_FROM;
+        if parallel {
+            grid.par_chunks_mut(chunk)
+                .enumerate()
                 .zip(kept.into_par_iter())
-                .for_each_init(|| self.scratch.take(), rows_on_the_grid);
+                .for_each_init(|| self.workspace(), rows_on_the_grid);
         } else {
-            let mut scratch = self.scratch.take();
-            transposed
-                .chunks_mut(chunk)
-                .zip(data.chunks_mut(chunk))
+            let mut work = self.workspace();
+            grid.chunks_mut(chunk)
+                .enumerate()
                 .zip(kept)
-                .for_each(|piece| rows_on_the_grid(&mut scratch, piece));
+                .for_each(|piece| rows_on_the_grid(&mut work, piece));
         }
-        transpose(n, data, &mut transposed);
-        self.transform_rows_into(&self.forward, &mut transposed, data);
+        // The forward transform's second pass: the grid's columns, gathered, into `data`.
+        let grid: &[Complex<f64>] = &grid;
+        let columns_into =
+            |work: &mut Workspace<'_>, (piece, rows): (usize, &mut [Complex<f64>])| {
+                let gathered = &mut work.block[..rows.len()];
+                gather_columns(n, grid, piece * FUSED_ROWS, gathered);
+                self.forward
+                    .process_outofplace_with_scratch(gathered, rows, &mut work.scratch);
+            };
+        if parallel {
+            data.par_chunks_mut(chunk)
+                .enumerate()
+                .for_each_init(|| self.workspace(), columns_into);
+        } else {
+            let mut work = self.workspace();
+            data.chunks_mut(chunk)
+                .enumerate()
+                .for_each(|piece| columns_into(&mut work, piece));
+        }
+    }
+
+    /// FFT scratch and a block of [`FUSED_ROWS`] rows, from the grid's pools.
+    fn workspace(&self) -> Workspace<'_> {
+        Workspace {
+            scratch: self.scratch.take(),
+            block: self.blocks.take(),
+        }
     }
 
     /// Rows, transpose, rows, times `scale`: a 2D transform whose output is the transpose of
@@ -363,12 +397,26 @@ impl PeriodicGrid {
     }
 }
 
-/// One piece of the fused pass: rows of the transposed array, the grid rows they become, and
-/// the grid values' copy (empty when none is kept).
-type Piece<'a> = (
-    (&'a mut [Complex<f64>], &'a mut [Complex<f64>]),
-    &'a mut [f64],
-);
+/// One piece of the fused pass: its index, the grid rows it computes, and the grid values'
+/// copy (empty when none is kept).
+type Piece<'a> = ((usize, &'a mut [Complex<f64>]), &'a mut [f64]);
+
+/// What one task of the fused passes works in: FFT scratch and a block of gathered columns.
+struct Workspace<'a> {
+    scratch: Buffer<'a>,
+    block: Buffer<'a>,
+}
+
+/// out's row r <- column `first + r` of the n x n array `data`, for as many rows as `out`
+/// holds: a few rows of the transpose, read from `data` in contiguous runs of that width.
+fn gather_columns(n: usize, data: &[Complex<f64>], first: usize, out: &mut [Complex<f64>]) {
+    let width = out.len() / n;
+    for (i, row) in data.chunks_exact(n).enumerate() {
+        for (r, &z) in row[first..first + width].iter().enumerate() {
+            out[r * n + i] = z;
+        }
+    }
+}
 
 /// data *= scale, in parallel on large arrays.
 fn scale_all(data: &mut [Complex<f64>], scale: f64) {
