@@ -5,6 +5,15 @@
 //! reorthogonalisation pass where the new vector lost most of its length; the small least
 //! squares problem is kept triangular by Givens rotations, so the residual norm is known at
 //! every iteration without forming x.
+//!
+//! A solve stops when that norm, the least-squares residual of the Krylov problem, reaches
+//! the tolerance; the true residual b - A x is formed only at the start of each cycle. The two
+//! agree in exact arithmetic. In floating point the true residual cannot fall much below
+//! eps |A| |x| / |b|, while the recursive estimate can: on a stiff operator ask for a tolerance
+//! above that floor where the true value matters. (scipy's GMRES, which checks the true
+//! residual at every restart, stalled at 4e-12 to 8e-12 on the Stuart-Landau ring of 1024 units
+//! with the test models' diffusion, |A| about 7e4, and could not reach 1e-11 at 16,384 units;
+//! docs/benchmarks.md.)
 
 use super::{check_count, check_tolerance, KrylovError};
 use crate::linalg::{axpy, dot, norm};
@@ -34,7 +43,8 @@ impl Default for Gmres {
 pub struct GmresSolution {
     /// Matrix-vector products spent (one per iteration, plus one per restart).
     pub iterations: usize,
-    /// |b - A x| / |b| reached.
+    /// |b - A x| / |b| reached, as the Givens rotations estimate it (exact at a restart, and
+    /// below the true value where rounding sets a floor: see the module docs).
     pub residual: f64,
 }
 
