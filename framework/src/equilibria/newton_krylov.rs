@@ -477,6 +477,35 @@ pub(crate) fn frame_shift(
 mod tests {
     use super::*;
 
+    #[test]
+    fn a_parameter_adds_one_column_and_one_border_row_to_the_bordered_operator() {
+        use crate::model::VectorField;
+        use crate::testing::models::StuartLandauRing;
+        let ring = StuartLandauRing::new(4);
+        let p = [1.0, 0.5, 0.4];
+        let (x, omega) = ring.plane_wave(0, &p);
+        let generators = ring.symmetry().generators();
+        let (n, k) = (ring.dimension(), generators.len());
+        assert_eq!(k, 1, "the ring's one continuous generator, its phase");
+        let conditions = vec![vec![0.25; n]];
+        let plain = Bordered::new(&ring, &x, &p, &generators, &[omega], &conditions).unwrap();
+        assert_eq!(plain.dimension(), n + k);
+        // The parameter's column df/dl and the border row, told apart by their entries.
+        let derivative: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let border: Vec<f64> = (0..=n + k).map(|i| 0.5 * i as f64).collect();
+        let bordered = plain.with_parameter(derivative.clone(), &border);
+        assert_eq!(bordered.dimension(), n + k + 1);
+        // The unit vector of the parameter: the state rows get the column, the phase row
+        // nothing (it reads the state only), the border row its last entry.
+        let mut unit = vec![0.0; n + k + 1];
+        unit[n + k] = 1.0;
+        let mut out = vec![f64::NAN; n + k + 1];
+        bordered.apply(&unit, &mut out).unwrap();
+        assert_eq!(&out[..n], derivative.as_slice());
+        assert_eq!(out[n], 0.0);
+        assert_eq!(out[n + k], border[n + k]);
+    }
+
     /// F(z) = atan(z), component by component, with exact linear solves (one product each),
     /// or with solves of the wrong sign. Full Newton steps on atan diverge from |z| > 1.39.
     struct Arctangent {
