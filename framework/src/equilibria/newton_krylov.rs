@@ -580,6 +580,46 @@ mod tests {
         );
     }
 
+    /// F(z) = z with a linear solve that returns no step at all: every trial point is z.
+    struct NoStep;
+
+    impl KrylovSystem for NoStep {
+        fn size(&self) -> usize {
+            2
+        }
+
+        fn residual(&self, z: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+            out.copy_from_slice(z);
+            Ok(())
+        }
+
+        fn solve_linear(
+            &self,
+            _z: &[f64],
+            _rhs: &[f64],
+            _gmres: &Gmres,
+            out: &mut [f64],
+        ) -> Result<usize, KrylovError> {
+            out.fill(0.0);
+            Ok(1)
+        }
+    }
+
+    #[test]
+    fn a_step_that_leaves_the_residual_as_it_was_is_not_accepted() {
+        // Sufficient decrease asks |F| < (1 - 1e-4 damping) |F|: an unchanged residual fails
+        // it at every damping, so the solve stalls at once instead of repeating the same point.
+        assert_eq!(
+            NewtonKrylov::default()
+                .solve_system(&NoStep, vec![1.0, -0.5])
+                .unwrap_err(),
+            NewtonKrylovError::Stalled {
+                iterations: 0,
+                residual: 1.0
+            }
+        );
+    }
+
     #[test]
     fn the_iteration_limit_ends_the_solve_with_the_residual_reached() {
         let mut solver = NewtonKrylov::default();
