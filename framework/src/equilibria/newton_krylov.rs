@@ -580,10 +580,11 @@ mod tests {
         );
     }
 
-    /// F(z) = z with a linear solve that returns no step at all: every trial point is z.
-    struct NoStep;
+    /// F(z) = z with a linear solve that returns `0` times the Newton step -z: with 0 every
+    /// trial point is z itself; with c the trial at damping d is (1 - d c) z.
+    struct ScaledStep(f64);
 
-    impl KrylovSystem for NoStep {
+    impl KrylovSystem for ScaledStep {
         fn size(&self) -> usize {
             2
         }
@@ -596,11 +597,13 @@ mod tests {
         fn solve_linear(
             &self,
             _z: &[f64],
-            _rhs: &[f64],
+            rhs: &[f64],
             _gmres: &Gmres,
             out: &mut [f64],
         ) -> Result<usize, KrylovError> {
-            out.fill(0.0);
+            for (o, r) in out.iter_mut().zip(rhs) {
+                *o = self.0 * r;
+            }
             Ok(1)
         }
     }
@@ -611,13 +614,28 @@ mod tests {
         // it at every damping, so the solve stalls at once instead of repeating the same point.
         assert_eq!(
             NewtonKrylov::default()
-                .solve_system(&NoStep, vec![1.0, -0.5])
+                .solve_system(&ScaledStep(0.0), vec![1.0, -0.5])
                 .unwrap_err(),
             NewtonKrylovError::Stalled {
                 iterations: 0,
                 residual: 1.0
             }
         );
+    }
+
+    #[test]
+    fn the_sufficient_decrease_asked_of_a_damped_step_shrinks_with_its_damping() {
+        // Steps of 3.9997 times Newton's on F(z) = z: the full step triples |F|, half of it
+        // leaves 0.99985 |F|, which passes 1 - 1e-4 x 0.5 = 0.99995 (a decrease asked in
+        // proportion to the damping) though not 1 - 2e-4. One iteration shows which was taken.
+        let mut solver = NewtonKrylov::default();
+        solver.newton.max_iterations = 1;
+        let Err(NewtonKrylovError::NotConverged { residual, .. }) =
+            solver.solve_system(&ScaledStep(3.9997), vec![1.0, -0.5])
+        else {
+            panic!("one iteration does not converge");
+        };
+        assert!((residual - 0.99985).abs() < 1e-12, "{residual}");
     }
 
     #[test]
