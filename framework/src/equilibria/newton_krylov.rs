@@ -639,6 +639,24 @@ mod tests {
     }
 
     #[test]
+    fn the_smallest_damping_allowed_is_itself_tried() {
+        // Steps of 1500 Newton steps on F(z) = z: (1 - d 1500) z shrinks |F| first at
+        // d = 2^-10, the default smallest damping, which must be tried before giving up.
+        let mut solver = NewtonKrylov::default();
+        assert_eq!(solver.newton.min_damping, 1.0 / 1024.0);
+        solver.newton.max_iterations = 1;
+        let Err(NewtonKrylovError::NotConverged { residual, .. }) =
+            solver.solve_system(&ScaledStep(1500.0), vec![1.0, -0.5])
+        else {
+            panic!("the step at the smallest damping is taken, and one iteration ends the solve");
+        };
+        assert!(
+            (residual - (1500.0 / 1024.0 - 1.0)).abs() < 1e-12,
+            "{residual}"
+        );
+    }
+
+    #[test]
     fn the_iteration_limit_ends_the_solve_with_the_residual_reached() {
         let mut solver = NewtonKrylov::default();
         solver.newton.max_iterations = 2;
