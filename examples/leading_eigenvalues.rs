@@ -2,16 +2,19 @@
 //! printing JSON: the median time, the eigenvalues, the inner solves and the peak memory.
 //!
 //! Used by `benches/peers/eigs_arpack.py`, which runs scipy's ARPACK on the same operator in
-//! the same run: `cargo run --release --example leading_eigenvalues -- UNITS COUNT REPEATS`.
+//! the same run: `cargo run --release --example leading_eigenvalues -- UNITS COUNT REPEATS
+//! [TOLERANCE INNER_TOLERANCE]` (the eigensolver's and its inner GMRES(60)'s relative
+//! tolerances; the `LeadingSpectrum` defaults, 1e-12 and 1e-13, otherwise).
 
 use std::f64::consts::TAU;
 use std::time::Instant;
 
 use clusterfold::framework::equilibria::{LeadingSpectrum, RelativeEquilibriumSolution};
+use clusterfold::framework::linalg::Gmres;
 use clusterfold::framework::model::Model;
 use clusterfold::framework::testing::models::StuartLandauRing;
 
-fn argument(k: usize, default: usize) -> usize {
+fn argument<T: std::str::FromStr>(k: usize, default: T) -> T {
     std::env::args()
         .nth(k)
         .and_then(|s| s.parse().ok())
@@ -28,6 +31,10 @@ fn peak_memory() -> Option<u64> {
 
 fn main() {
     let (units, count, repeats) = (argument(1, 65_536), argument(2, 10), argument(3, 5));
+    // The eigensolver's and the inner GMRES's relative tolerances (the defaults otherwise).
+    let defaults = LeadingSpectrum::default();
+    let tolerance = argument(4, defaults.tolerance);
+    let inner_tolerance = argument(5, defaults.inner.tolerance());
     let ring = StuartLandauRing::new(units);
     // The ring of the tests: length 2 pi, D = 0.5 + 0.4 i, c2 = 1.
     let scale = (units as f64 / TAU).powi(2);
@@ -43,7 +50,9 @@ fn main() {
     let generators = ring.symmetry().generators();
     let options = LeadingSpectrum {
         count,
-        ..LeadingSpectrum::default()
+        tolerance,
+        inner: Gmres::new(60, 5000, inner_tolerance).expect("an inner tolerance in (0, 1)"),
+        ..defaults
     };
     let mut samples = Vec::new();
     let mut last = None;
