@@ -13,8 +13,9 @@ use super::pool::{Buffer, BufferPool};
 /// Grids of at least this many points transform their rows and columns in parallel.
 const PARALLEL_FROM: usize = 128 * 128;
 
-/// Rows per piece in the fused middle of [`PeriodicGrid::through_grid`]: 8 rows of 256 points
-/// are 32 KiB, which stays in a core's first-level cache between the passes.
+/// Rows per piece in the fused passes of [`PeriodicGrid::through_grid`]: 8 rows of 256 points
+/// are 32 KiB, so a piece's gathered columns and the rows they become stay in a core's cache
+/// between the passes.
 const FUSED_ROWS: usize = 8;
 
 /// A grid that cannot be built.
