@@ -52,10 +52,7 @@ pub trait SemilinearField: Send + Sync {
         grid: &mut [f64],
         values: &mut [f64],
     ) -> Result<(), FieldError> {
-        out.copy_from_slice(stage);
-        self.inverse_transform(out, grid)?;
-        self.nonlinear(grid, p, values)?;
-        self.forward_transform(values, out)
+        step_by_step(self, stage, p, out, grid, values)
     }
 
     /// [`nonlinear_transform`](Self::nonlinear_transform) that also writes the state
@@ -73,9 +70,22 @@ pub trait SemilinearField: Send + Sync {
     ) -> Result<(), FieldError> {
         // The steps themselves, not `nonlinear_transform`: a field that fuses that one has no
         // grid values left to keep.
-        out.copy_from_slice(stage);
-        self.inverse_transform(out, x)?;
-        self.nonlinear(x, p, values)?;
-        self.forward_transform(values, out)
+        step_by_step(self, stage, p, out, x, values)
     }
+}
+
+/// out = F N(F^-1 stage) through the state: the inverse transform into `x`, N(x) into
+/// `values`, the forward transform into `out`. The default of both nonlinear transforms.
+fn step_by_step<F: SemilinearField + ?Sized>(
+    field: &F,
+    stage: &[Complex<f64>],
+    p: &[f64],
+    out: &mut [Complex<f64>],
+    x: &mut [f64],
+    values: &mut [f64],
+) -> Result<(), FieldError> {
+    out.copy_from_slice(stage);
+    field.inverse_transform(out, x)?;
+    field.nonlinear(x, p, values)?;
+    field.forward_transform(values, out)
 }
