@@ -8,8 +8,11 @@
 /// load throughput rather than by the latency of one addition chain, and with AVX where the
 /// processor has it: this check runs on every plugin output, and at N = 100 its cost is most of
 /// what the dynamic call boundary adds.
+///
+/// A slice shorter than the lanes (a unit's few components, a small reduced state) is
+/// searched directly: there the reduction of 32 lanes would cost more than the search.
 pub fn first_non_finite(x: &[f64]) -> Option<(usize, f64)> {
-    if sum(x).is_finite() {
+    if x.len() >= LANES && sum(x).is_finite() {
         return None;
     }
     x.iter().copied().enumerate().find(|(_, v)| !v.is_finite())

@@ -98,14 +98,16 @@ pub fn parameter_derivative<F: VectorField + ?Sized>(
     out: &mut [f64],
 ) -> Result<(), FieldError> {
     let n = field.dimension();
-    let mut shifted = p.to_vec();
-    let mut minus = vec![0.0; n];
+    // On the stack for small systems: collocation asks for this at every point of an orbit.
+    let mut buffers = SmallVector::<{ 2 * SMALL }>::zeros(p.len() + n);
+    let (shifted, minus) = buffers.split_at_mut(p.len());
+    shifted.copy_from_slice(p);
     let h = step(p[k]);
     shifted[k] = p[k] + h;
-    field.eval(x, &shifted, out)?;
+    field.eval(x, shifted, out)?;
     shifted[k] = p[k] - h;
-    field.eval(x, &shifted, &mut minus)?;
-    for (o, m) in out.iter_mut().zip(&minus) {
+    field.eval(x, shifted, minus)?;
+    for (o, m) in out.iter_mut().zip(minus.iter()) {
         *o = (*o - m) / (2.0 * h);
     }
     Ok(())
