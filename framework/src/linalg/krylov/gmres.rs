@@ -247,6 +247,66 @@ mod tests {
         // Started at the solution, one product confirms it.
         let at_solution = Gmres::default().solve(&a, &Identity, &b, &mut x).unwrap();
         assert_eq!(at_solution.iterations, 1);
+        // Started within the tolerance of it, too: the residual reported is that start's,
+        // relative to |b| (2.78 here).
+        let mut near: Vec<f64> = (0..6).map(|i| b[i] / (i % 3 + 1) as f64 + 1e-9).collect();
+        let start = &a * nalgebra::DVector::from_column_slice(&near);
+        let relative = (nalgebra::DVector::from_column_slice(&b) - start).norm() / norm(&b);
+        let confirmed = Gmres::new(40, 100, 1e-6)
+            .unwrap()
+            .solve(&a, &Identity, &b, &mut near)
+            .unwrap();
+        assert_eq!(confirmed.iterations, 1);
+        assert!(
+            (confirmed.residual - relative).abs() < 1e-6 * relative,
+            "{confirmed:?}"
+        );
+    }
+
+    /// The tridiagonal matrix tridiag(-1, 2.5, -1) of size `n`: its eigenvalues spread over
+    /// (0.5, 4.5), so GMRES converges over several steps rather than exactly.
+    fn spread_spectrum(n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+            0 => 2.5,
+            1 => -1.0,
+            _ => 0.0,
+        })
+    }
+
+    #[test]
+    fn the_tolerance_is_relative_to_the_right_hand_side() {
+        // The same system with b scaled by 1e8 and by 1e-8 takes the same steps to the same
+        // relative residual; the stop comes once that residual is below the tolerance, and
+        // not long after (a product earlier it was above).
+        let a = spread_spectrum(40);
+        let gmres = Gmres::new(40, 200, 1e-6).unwrap();
+        let b: Vec<f64> = (0..40).map(|i| ((i * 7 % 11) as f64 - 5.0) / 5.0).collect();
+        let solve = |scale: f64| {
+            let scaled: Vec<f64> = b.iter().map(|v| v * scale).collect();
+            let mut x = vec![0.0; 40];
+            let solution = gmres.solve(&a, &Identity, &scaled, &mut x).unwrap();
+            let ax = &a * nalgebra::DVector::from_column_slice(&x);
+            let true_residual =
+                (nalgebra::DVector::from_column_slice(&scaled) - ax).norm() / norm(&scaled);
+            (solution, true_residual)
+        };
+        let (unit, unit_true) = solve(1.0);
+        assert!(unit.iterations > 5, "{}", unit.iterations);
+        assert!(
+            unit.residual <= 1e-6 && unit.residual > 1e-9,
+            "{}",
+            unit.residual
+        );
+        assert!((unit_true - unit.residual).abs() < 1e-9, "{unit_true}");
+        let fewer = Gmres::new(40, unit.iterations - 1, 1e-6).unwrap();
+        let mut x = vec![0.0; 40];
+        assert!(fewer.solve(&a, &Identity, &b, &mut x).is_err());
+        for scale in [1e8, 1e-8] {
+            let (scaled, scaled_true) = solve(scale);
+            assert_eq!(scaled.iterations, unit.iterations, "scale {scale}");
+            assert!((scaled.residual - unit.residual).abs() < 1e-9 * unit.residual);
+            assert!(scaled_true <= 1e-6, "scale {scale}: {scaled_true}");
+        }
     }
 
     #[test]
