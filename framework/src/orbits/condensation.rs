@@ -167,11 +167,11 @@ impl Elimination {
 
     /// Takes a border row's coefficients on the eliminated unknowns (`eliminated`) out of it:
     /// `rest[c]` (its coefficient on remaining column c) loses gamma F, with gamma U =
-    /// eliminated; gamma is returned (the row's right-hand side loses gamma y_pivot).
-    fn reduce_border(&self, eliminated: &[f64], rest: &mut [f64]) -> Vec<f64> {
+    /// eliminated; gamma is written to `gamma` (the row's right-hand side loses gamma y_pivot).
+    fn reduce_border(&self, eliminated: &[f64], rest: &mut [f64], gamma: &mut [f64]) {
         let (k, height) = (self.count, self.rows.nrows());
         let a = self.rows.as_slice();
-        let mut gamma = eliminated.to_vec();
+        gamma.copy_from_slice(eliminated);
         for i in 0..k {
             let column = &a[i * height..i * height + i];
             let value = gamma[i]
@@ -184,9 +184,8 @@ impl Elimination {
         }
         for (c, r) in rest.iter_mut().enumerate() {
             let column = &a[(k + c) * height..(k + c) * height + k];
-            *r -= column.iter().zip(&gamma).map(|(f, g)| f * g).sum::<f64>();
+            *r -= column.iter().zip(&*gamma).map(|(f, g)| f * g).sum::<f64>();
         }
-        gamma
     }
 
     /// Runs the elimination on a right-hand side `y` (one value per row): afterwards its first
@@ -197,7 +196,7 @@ impl Elimination {
         &self,
         y: &mut [f64],
         border: &mut [f64],
-        gammas: impl Iterator<Item = &'g Vec<f64>>,
+        gammas: impl Iterator<Item = &'g [f64]>,
     ) {
         let height = self.rows.nrows();
         let a = self.rows.as_slice();
@@ -284,16 +283,22 @@ impl CondensedBlocks {
             jacobian.scalars,
         );
         let interior = (m - 1) * n;
-        // Level 1: the interior nodes of each interval.
-        let source: Vec<usize> = (1..m)
-            .flat_map(|k| (0..n).map(move |c| k * n + c))
-            .chain(0..n)
-            .chain((0..n).map(|c| m * n + c))
-            .chain((0..q).map(|s| (m + 1) * n + s))
-            .collect();
+        // Level 1: the interior nodes of each interval. The block's columns are reordered
+        // to (interior nodes, left node, right node, scalars): three runs of whole columns,
+        // contiguous in column-major storage.
+        let height = m * n;
+        let runs = [
+            (n * height..m * n * height, 0),
+            (0..n * height, interior * height),
+            (m * n * height..((m + 1) * n + q) * height, m * n * height),
+        ];
         let mut interiors = Vec::with_capacity(big_n);
         for block in &jacobian.blocks {
-            let rows = DMatrix::from_fn(m * n, source.len(), |r, c| block[(r, source[c])]);
+            let mut rows = DMatrix::zeros(height, (m + 1) * n + q);
+            let (from, to) = (block.as_slice(), rows.as_mut_slice());
+            for (source, start) in runs.iter().cloned() {
+                to[start..start + source.len()].copy_from_slice(&from[source]);
+            }
             interiors.push(Elimination::new(rows, interior)?);
         }
         // Level 2: mesh nodes 1..N-1. `carried` holds n rows in (node 0, node j, scalars).
@@ -351,13 +356,27 @@ impl CondensedBlocks {
         (j % self.intervals) * self.degree * self.dimension + c
     }
 
+    /// Where elimination `index`'s gamma lies in a border row's gammas (level 1 by interval,
+    /// (m - 1) n values each, then the chain, n each).
+    fn gamma_range(&self, index: usize) -> std::ops::Range<usize> {
+        let (interior, n) = ((self.degree - 1) * self.dimension, self.dimension);
+        if index < self.intervals {
+            index * interior..(index + 1) * interior
+        } else {
+            let start = self.intervals * interior + (index - self.intervals) * n;
+            start..start + n
+        }
+    }
+
     /// Takes the coefficients of every eliminated unknown out of the border row `row` (over
-    /// all of z), in the order of the eliminations; returns the gamma of each.
-    fn reduce(&self, row: &mut [f64]) -> Vec<Vec<f64>> {
+    /// all of z), in the order of the eliminations; returns the gammas of all, one after
+    /// another ([`gamma_range`](Self::gamma_range)).
+    fn reduce(&self, row: &mut [f64]) -> Vec<f64> {
         let (big_n, m, n, q) = (self.intervals, self.degree, self.dimension, self.scalars);
         let interior = (m - 1) * n;
         let profile = big_n * m * n;
-        let mut gammas = Vec::with_capacity(self.interiors.len() + self.chain.len());
+        let mut gammas = vec![0.0; big_n * interior + self.chain.len() * n];
+        let mut written = 0;
         let mut rest = vec![0.0; 2 * n + q];
         // With one interval its right node is its left: the row's coefficient counts once,
         // and both nodes' updates go into it. The chain's last node is node 0 likewise.
@@ -373,7 +392,9 @@ impl CondensedBlocks {
             }
             rest[2 * n..].copy_from_slice(&row[profile..]);
             let count = elimination.count;
-            let gamma = elimination.reduce_border(&row[eliminated..eliminated + count], &mut rest);
+            let gamma = &mut gammas[written..written + count];
+            written += count;
+            elimination.reduce_border(&row[eliminated..eliminated + count], &mut rest, gamma);
             for c in 0..n {
                 if same {
                     row[left + c] = rest[c] + rest[n + c];
@@ -383,7 +404,6 @@ impl CondensedBlocks {
                 }
             }
             row[profile..].copy_from_slice(&rest[2 * n..]);
-            gammas.push(gamma);
         };
         for (j, elimination) in self.interiors.iter().enumerate() {
             let first_interior = self.node(j, 0) + n;
@@ -448,7 +468,7 @@ impl CondensedBlocks {
 pub(crate) struct CondensedFactorization {
     blocks: Arc<CondensedBlocks>,
     /// Per border row, its gamma at each elimination (level 1 by interval, then the chain).
-    gammas: Vec<Vec<Vec<f64>>>,
+    gammas: Vec<Vec<f64>>,
     last: LuFactorization,
 }
 
@@ -527,7 +547,10 @@ impl CondensedFactorization {
         let interior = (m - 1) * n;
         let profile = big_n * m * n;
         let mut border = b[profile..].to_vec();
-        let step = |index: usize| self.gammas.iter().map(move |g| &g[index]);
+        let step = |index: usize| {
+            let range = blocks.gamma_range(index);
+            self.gammas.iter().map(move |g| &g[range.clone()])
+        };
         // Level 1 forward: each interval's rows.
         let mut eliminated = b[..profile].to_vec();
         for (j, elimination) in blocks.interiors.iter().enumerate() {
@@ -539,17 +562,18 @@ impl CondensedFactorization {
         }
         let condensed = |j: usize| &eliminated[j * m * n + interior..(j + 1) * m * n];
         // Level 2 forward: the chain of mesh nodes.
-        let mut carried = condensed(0).to_vec();
-        let mut pivots = Vec::with_capacity(blocks.chain.len());
+        // y: the n rows carried so far, then the next interval's n condensed rows.
+        let mut y = vec![0.0; 2 * n];
+        y[..n].copy_from_slice(condensed(0));
+        let mut pivots = vec![0.0; blocks.chain.len() * n];
         for (index, elimination) in blocks.chain.iter().enumerate() {
-            let mut y = carried.clone();
-            y.extend_from_slice(condensed(index + 1));
+            y[n..].copy_from_slice(condensed(index + 1));
             elimination.forward(&mut y, &mut border, step(big_n + index));
-            carried = y[n..].to_vec();
-            y.truncate(n);
-            pivots.push(y);
+            pivots[index * n..(index + 1) * n].copy_from_slice(&y[..n]);
+            y.copy_within(n.., 0);
         }
-        let mut last = carried;
+        let mut last = y;
+        last.truncate(n);
         last.extend_from_slice(&border);
         self.last.solve_in_place(&mut last);
         let (first, scalars) = last.split_at(n);
@@ -563,7 +587,8 @@ impl CondensedFactorization {
             rest[..n].copy_from_slice(first);
             rest[n..2 * n].copy_from_slice(&mesh[next..next + n]);
             rest[2 * n..].copy_from_slice(scalars);
-            elimination.back(&pivots[index], &rest, &mut mesh[j * n..(j + 1) * n]);
+            let pivot = &pivots[index * n..(index + 1) * n];
+            elimination.back(pivot, &rest, &mut mesh[j * n..(j + 1) * n]);
         }
         // Level 1 back: the interior nodes.
         let nodes = big_n * m;

@@ -339,13 +339,17 @@ impl<'a> PeriodicOrbitProblem<'a> {
             }
             self.field
                 .parameter_derivative(u, p, self.parameter, by_parameter)?;
+            // Column-major like the block: D f's column c is jacobian[c n .. (c + 1) n].
+            let derivative = jacobian.as_slice();
             for k in 0..=m {
                 let (basis, slope) = (self.mesh.basis(i, k), self.mesh.slope(i, k) / h);
+                let weight = period * basis;
                 for c in 0..n {
                     let column = &mut a[(k * n + c) * height + i * n..][..n];
-                    for (r, entry) in column.iter_mut().enumerate() {
+                    let source = &derivative[c * n..(c + 1) * n];
+                    for (r, (entry, d)) in column.iter_mut().zip(source).enumerate() {
                         let identity = if r == c { slope } else { 0.0 };
-                        *entry += (identity - period * basis * jacobian[(r, c)]) / s;
+                        *entry += (identity - weight * d) / s;
                     }
                 }
             }
