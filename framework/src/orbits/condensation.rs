@@ -182,9 +182,21 @@ impl Elimination {
                     .sum::<f64>();
             gamma[i] = value / a[i * height + i];
         }
-        for (c, r) in rest.iter_mut().enumerate() {
-            let column = &a[(k + c) * height..(k + c) * height + k];
-            *r -= column.iter().zip(&*gamma).map(|(f, g)| f * g).sum::<f64>();
+        // rest[c] -= sum_i F[i, c] gamma[i], four columns side by side: four independent
+        // chains of additions instead of one, each summed in the order (and from the start
+        // value) of `Iterator::sum`, so the bits are those of one dot product at a time.
+        let start: f64 = std::iter::empty::<f64>().sum();
+        for (group, rests) in rest.chunks_mut(4).enumerate() {
+            let first = (k + 4 * group) * height;
+            let mut sums = [start; 4];
+            for (i, g) in gamma.iter().enumerate() {
+                for (t, sum) in sums.iter_mut().enumerate().take(rests.len()) {
+                    *sum += a[first + t * height + i] * g;
+                }
+            }
+            for (r, sum) in rests.iter_mut().zip(sums) {
+                *r -= sum;
+            }
         }
     }
 
