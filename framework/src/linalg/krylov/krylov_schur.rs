@@ -380,6 +380,94 @@ mod tests {
         assert_eq!((found.products, found.restarts), (10, 0));
     }
 
+    /// A real 60 x 60 block diagonal matrix with 20 complex pairs -0.1 k +- 0.3 k i and 20
+    /// real eigenvalues -3 - 0.1 k (k = 1..20), and those eigenvalues. The pairs nearest the
+    /// origin are vertices of the spectrum's hull, where Krylov methods converge: a real
+    /// eigenvalue inside the hull, even if rightmost, is not found reliably (the
+    /// `Target::LargestRealPart` caveat).
+    fn pairs_and_reals() -> (DMatrix<f64>, Vec<Complex<f64>>) {
+        let mut a = DMatrix::zeros(60, 60);
+        let mut values = Vec::new();
+        for k in 1..=20 {
+            let (re, im) = (-0.1 * k as f64, 0.3 * k as f64);
+            let i = 2 * (k - 1);
+            a[(i, i)] = re;
+            a[(i + 1, i + 1)] = re;
+            a[(i, i + 1)] = im;
+            a[(i + 1, i)] = -im;
+            a[(39 + k, 39 + k)] = -3.0 - 0.1 * k as f64;
+            values.extend([Complex::new(re, im), Complex::new(re, -im)]);
+            values.push(Complex::new(-3.0 - 0.1 * k as f64, 0.0));
+        }
+        (a, values)
+    }
+
+    #[test]
+    fn restarted_runs_find_complex_pairs_at_either_end() {
+        let (a, _) = pairs_and_reals();
+        // Rightmost: the pairs -0.1 +- 0.3i and -0.2 +- 0.6i, found with restarts in the
+        // default 20 vectors. (In 12 the run stagnates: 0 of 4 converged in 500 restarts.)
+        let rightmost = KrylovSchur::new(4, Target::LargestRealPart)
+            .unwrap()
+            .with_tolerance(1e-10)
+            .unwrap()
+            .eigenvalues(&a)
+            .unwrap();
+        assert_eq!(rightmost.values.len(), 4);
+        let expected = [
+            Complex::new(-0.1, 0.3),
+            Complex::new(-0.1, -0.3),
+            Complex::new(-0.2, 0.6),
+            Complex::new(-0.2, -0.6),
+        ];
+        for want in expected {
+            let nearest = rightmost
+                .values
+                .iter()
+                .map(|z| (z - want).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-8, "{want} not among {:?}", rightmost.values);
+        }
+        let real_parts: Vec<f64> = rightmost.values.iter().map(|z| z.re).collect();
+        assert!(real_parts[1] > real_parts[2], "best first: {real_parts:?}");
+        assert!(rightmost.restarts > 0, "{rightmost:?}");
+        assert!(
+            rightmost.residuals.iter().all(|r| *r <= 1e-10),
+            "{:?}",
+            rightmost.residuals
+        );
+        assert!(rightmost.products > 20, "{}", rightmost.products);
+        // Largest magnitude: the pair -2 +- 6i (|.| = 6.32), ahead of -1.9 +- 5.7i (6.01).
+        let largest = KrylovSchur::new(2, Target::LargestMagnitude)
+            .unwrap()
+            .with_subspace(12)
+            .unwrap()
+            .with_tolerance(1e-10)
+            .unwrap()
+            .eigenvalues(&a)
+            .unwrap();
+        assert_eq!(largest.values.len(), 2);
+        for z in &largest.values {
+            assert!(
+                (z.re + 2.0).abs() < 1e-8 && (z.im.abs() - 6.0).abs() < 1e-8,
+                "{z}"
+            );
+        }
+        assert!((largest.values[0].im + largest.values[1].im).abs() < 1e-8);
+        // Too few restarts to converge is an error that says so.
+        let short = KrylovSchur::new(4, Target::LargestRealPart)
+            .unwrap()
+            .with_subspace(7)
+            .unwrap()
+            .with_max_restarts(1)
+            .unwrap()
+            .eigenvalues(&a);
+        assert!(
+            matches!(short, Err(KrylovError::EigenvaluesNotConverged { .. })),
+            "{short:?}"
+        );
+    }
+
     #[test]
     fn reordering_keeps_the_schur_relation() {
         let mut rng = Random::seeded(11);
