@@ -387,12 +387,13 @@ impl CondensedBlocks {
         let (big_n, m, n, q) = (self.intervals, self.degree, self.dimension, self.scalars);
         let interior = (m - 1) * n;
         let profile = big_n * m * n;
-        let mut gammas = vec![0.0; big_n * interior + self.chain.len() * n];
-        let mut written = 0;
+        let eliminations = self.interiors.len() + self.chain.len();
+        let mut gammas = vec![0.0; self.gamma_range(eliminations).start];
         let mut rest = vec![0.0; 2 * n + q];
         // With one interval its right node is its left: the row's coefficient counts once,
         // and both nodes' updates go into it. The chain's last node is node 0 likewise.
-        let mut reduce_one = |elimination: &Elimination,
+        let mut reduce_one = |index: usize,
+                              elimination: &Elimination,
                               eliminated: usize,
                               left: usize,
                               right: usize,
@@ -403,9 +404,8 @@ impl CondensedBlocks {
                 rest[n + c] = if same { 0.0 } else { row[right + c] };
             }
             rest[2 * n..].copy_from_slice(&row[profile..]);
+            let gamma = &mut gammas[self.gamma_range(index)];
             let count = elimination.count;
-            let gamma = &mut gammas[written..written + count];
-            written += count;
             elimination.reduce_border(&row[eliminated..eliminated + count], &mut rest, gamma);
             for c in 0..n {
                 if same {
@@ -421,6 +421,7 @@ impl CondensedBlocks {
             let first_interior = self.node(j, 0) + n;
             debug_assert_eq!(elimination.count, interior);
             reduce_one(
+                j,
                 elimination,
                 first_interior,
                 self.node(j, 0),
@@ -431,6 +432,7 @@ impl CondensedBlocks {
         for (index, elimination) in self.chain.iter().enumerate() {
             let j = index + 1;
             reduce_one(
+                big_n + index,
                 elimination,
                 self.node(j, 0),
                 self.node(0, 0),
