@@ -140,4 +140,47 @@ mod tests {
         assert_eq!(e.image(1), 3); // (1, 0) -> (0, 1)
         assert!(!torus.is_square() && square.is_square());
     }
+
+    #[test]
+    fn random_reflections_are_the_point_groups_elements_and_reach_all_of_them() {
+        // Each draw is one of the group's elements (no axis exchange off the square), and 64
+        // draws meet every element: 2 of the ring, 4 of a 3 x 4 torus, 8 of the square.
+        let mut rng = Random::seeded(3);
+        for (lattice, order) in [
+            (Lattice::ring(5), 2),
+            (Lattice::torus(3, 4), 4),
+            (Lattice::torus(3, 3), 8),
+        ] {
+            let axes = lattice.shape().len();
+            let mut elements = Vec::new();
+            for flips in 0..1 << axes {
+                let flip: Vec<bool> = (0..axes).map(|a| flips >> a & 1 == 1).collect();
+                elements.push(lattice.reflection(&flip, false));
+                if lattice.is_square() {
+                    elements.push(lattice.reflection(&flip, true));
+                }
+            }
+            assert_eq!(elements.len(), order);
+            let mut seen = vec![false; order];
+            for _ in 0..64 {
+                let g = lattice.random_reflection(&mut rng);
+                let at = elements.iter().position(|e| *e == g);
+                seen[at.expect("a random reflection is a point-group element")] = true;
+            }
+            assert!(seen.iter().all(|s| *s), "{seen:?}");
+        }
+    }
+
+    #[test]
+    fn a_shift_of_any_size_is_taken_modulo_the_axis() {
+        // usize::MAX = 2^64 - 1 is 0 mod 5 (2^4 = 1 mod 5) and 3 mod 4: reducing the shift
+        // first keeps c + shift from overflowing.
+        let ring = Lattice::ring(5);
+        assert_eq!(ring.translation(&[usize::MAX]), ring.translation(&[0]));
+        let torus = Lattice::torus(4, 5);
+        assert_eq!(
+            torus.translation(&[usize::MAX, usize::MAX - 1]),
+            torus.translation(&[3, 4])
+        );
+    }
 }
