@@ -136,11 +136,10 @@ impl KrylovSchur {
                     fresh.iter_mut().for_each(|f| *f /= length);
                     fresh
                 };
-                if basis.len() == j + 1 {
-                    basis.push(v);
-                } else {
-                    basis[j + 1] = v;
-                }
+                // The basis holds v_0 .. v_j here: the first pass starts from one vector, a
+                // restart from the p kept ones and the residual, with j = p.
+                debug_assert_eq!(basis.len(), j + 1);
+                basis.push(v);
             }
             let h = projected.rows(0, m).into_owned();
             let coupling_row: Vec<f64> = (0..m).map(|i| projected[(m, i)]).collect();
@@ -462,10 +461,93 @@ mod tests {
             .with_max_restarts(1)
             .unwrap()
             .eigenvalues(&a);
-        assert!(
-            matches!(short, Err(KrylovError::EigenvaluesNotConverged { .. })),
-            "{short:?}"
+        match short {
+            Err(KrylovError::EigenvaluesNotConverged {
+                converged,
+                wanted,
+                restarts,
+                residual,
+            }) => {
+                // One restart of 7 vectors converges none of the 4 to 1e-12.
+                assert_eq!((converged, wanted, restarts), (0, 4, 1));
+                assert!(residual > 1e-12, "{residual}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn scaling_the_operator_by_a_power_of_two_scales_the_eigenvalues_and_nothing_else() {
+        // The convergence test is relative (|coupling| <= tolerance |theta|): A and 2^s A take
+        // the same restarts, and their eigenvalues differ by the factor 2^s, here exactly.
+        let (a, _) = pairs_and_reals();
+        let solver = KrylovSchur::new(4, Target::LargestRealPart)
+            .unwrap()
+            .with_tolerance(1e-10)
+            .unwrap();
+        let unscaled = solver.eigenvalues(&a).unwrap();
+        for scale in [2f64.powi(20), 2f64.powi(-20)] {
+            let scaled = solver.eigenvalues(&(&a * scale)).unwrap();
+            assert_eq!(
+                (scaled.restarts, scaled.products),
+                (unscaled.restarts, unscaled.products),
+                "scale {scale}"
+            );
+            for (z, w) in scaled.values.iter().zip(&unscaled.values) {
+                assert!((z / scale - w).norm() <= 1e-12 * w.norm(), "{z} vs {w}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_restart_keeps_the_count_and_half_the_rest() {
+        // A real spectrum (no conjugate partner is added): the first pass spends m products,
+        // each restart m - keep with keep = k + (m - k)/2, here 12 - 7 = 5.
+        let a = DMatrix::from_fn(
+            100,
+            100,
+            |i, j| {
+                if i == j {
+                    1.05f64.powi(i as i32)
+                } else {
+                    0.0
+                }
+            },
         );
+        let found = KrylovSchur::new(3, Target::LargestMagnitude)
+            .unwrap()
+            .with_subspace(12)
+            .unwrap()
+            .eigenvalues(&a)
+            .unwrap();
+        assert!(found.restarts > 1, "{found:?}");
+        assert_eq!(found.products, 12 + 5 * found.restarts);
+        for (z, i) in found.values.iter().zip([99, 98, 97]) {
+            let expected = 1.05f64.powi(i);
+            assert!(
+                (z.re - expected).abs() < 1e-10 * expected && z.im == 0.0,
+                "{z}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_exhausted_krylov_space_goes_on_with_a_fresh_direction() {
+        // Three distinct eigenvalues, ten times each: a start vector's Krylov space has
+        // dimension 3, and only fresh directions after each breakdown reach the other copies
+        // of the eigenvalue 3 (which must come out to the tolerance, twice).
+        let a = DMatrix::from_fn(30, 30, |i, j| if i == j { (1 + i % 3) as f64 } else { 0.0 });
+        let found = KrylovSchur::new(2, Target::LargestMagnitude)
+            .unwrap()
+            .with_subspace(12)
+            .unwrap()
+            .eigenvalues(&a)
+            .unwrap();
+        for z in &found.values {
+            assert!((z - Complex::new(3.0, 0.0)).norm() < 1e-12, "{z}");
+        }
+        assert_eq!(found.values.len(), 2);
+        assert!(found.residuals.iter().all(|r| *r <= 1e-12));
     }
 
     #[test]
