@@ -532,6 +532,28 @@ mod tests {
     }
 
     #[test]
+    fn the_random_start_reaches_an_eigenvector_orthogonal_to_the_constant_vector() {
+        // I + 4 u u^T with u = (e_0 - e_1)/sqrt 2: eigenvalue 5 on u, 1 elsewhere. A start
+        // vector with equal entries has no component along u and would find only 1.
+        let a = DMatrix::from_fn(20, 20, |i, j| {
+            let u = |k: usize| match k {
+                0 => 1.0 / 2f64.sqrt(),
+                1 => -1.0 / 2f64.sqrt(),
+                _ => 0.0,
+            };
+            f64::from(u8::from(i == j)) + 4.0 * u(i) * u(j)
+        });
+        let found = KrylovSchur::new(1, Target::LargestMagnitude)
+            .unwrap()
+            .eigenvalues(&a)
+            .unwrap();
+        assert!(
+            (found.values[0] - Complex::new(5.0, 0.0)).norm() < 1e-12,
+            "{found:?}"
+        );
+    }
+
+    #[test]
     fn an_exhausted_krylov_space_goes_on_with_a_fresh_direction() {
         // Three distinct eigenvalues, ten times each: a start vector's Krylov space has
         // dimension 3, and only fresh directions after each breakdown reach the other copies
