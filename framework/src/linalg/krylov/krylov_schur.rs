@@ -405,7 +405,10 @@ mod tests {
     fn restarted_runs_find_complex_pairs_at_either_end() {
         let (a, _) = pairs_and_reals();
         // Rightmost: the pairs -0.1 +- 0.3i and -0.2 +- 0.6i, found with restarts in the
-        // default 20 vectors. (In 12 the run stagnates: 0 of 4 converged in 500 restarts.)
+        // default 20 vectors. (In 12 the run stagnates: 0 of 4 converged in 500 restarts.
+        // ARPACK, scipy.sparse.linalg.eigs(which = "LR", ncv = 12, tol = 1e-10), stops
+        // unconverged on this matrix too: 0 or 2 of 4 after 500 iterations from four start
+        // vectors; with 20 it converges.)
         let rightmost = KrylovSchur::new(4, Target::LargestRealPart)
             .unwrap()
             .with_tolerance(1e-10)
