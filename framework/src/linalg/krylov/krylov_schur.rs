@@ -482,7 +482,7 @@ mod tests {
     #[test]
     fn scaling_the_operator_by_a_power_of_two_scales_the_eigenvalues_and_nothing_else() {
         // The convergence test is relative (|coupling| <= tolerance |theta|): A and 2^s A take
-        // the same restarts, and their eigenvalues differ by the factor 2^s, here exactly.
+        // the same restarts, and their eigenvalues differ by the factor 2^s (to 1e-12 here).
         let (a, _) = pairs_and_reals();
         let solver = KrylovSchur::new(4, Target::LargestRealPart)
             .unwrap()
